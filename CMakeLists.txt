@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(skelseg VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Skeleton-driven segmentation of 3-D meshes")
+
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SKELSEG_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(SKELSEG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SKELSEG_BUILD_BENCH "Build the Google Benchmark programs" ON)
+set(SKELSEG_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Test and experiment data (meshes/, psb-dev/); the SKELSEG_DATA environment variable overrides it")
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(Warnings)
+include(Sanitize)
+include(Dependencies)
+
+# Every stage is a library; links follow the data flow, upstream only.
+add_subdirectory(core)
+add_subdirectory(voxel)
+add_subdirectory(skeleton)
+add_subdirectory(sweep)
+add_subdirectory(graphcut)
+add_subdirectory(pipeline)
+add_subdirectory(apps)
+
+if(SKELSEG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SKELSEG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,169 @@
+// skelseg: the command-line program. One line on stderr and a non-zero exit for any error.
+
+#include "core/config.hpp"
+#include "core/errors.hpp"
+#include "core/labels.hpp"
+#include "core/mesh_info.hpp"
+#include "core/mesh_io.hpp"
+#include "core/progress.hpp"
+#include "pipeline/demo.hpp"
+#include "voxel/shapes.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <new>
+
+namespace fs = std::filesystem;
+using namespace skelseg;
+
+namespace {
+
+struct ConfigArgs {
+    std::optional<fs::path> file;
+    std::vector<std::string> sets;
+};
+
+void add_config_options(CLI::App* cmd, ConfigArgs& args, const std::string& set_help) {
+    cmd->add_option("--config", args.file, "TOML file of parameters")->check(CLI::ExistingFile);
+    cmd->add_option("--set", args.sets, set_help)->type_name("KEY=VALUE")->allow_extra_args(false);
+}
+
+std::string shapes_footer() {
+    std::string s = "\nShapes and their parameters (--set key=value):\n";
+    for (const auto& name : shape_names()) {
+        s += fmt::format("\n{}: {}\n", name, shape_description(name));
+        s += shape_schema(name).describe();
+    }
+    return s;
+}
+
+int run_info(const fs::path& mesh_path, bool json) {
+    const LoadedMesh loaded = load_mesh(mesh_path);
+    const MeshInfo info = analyze_mesh(loaded.soup, loaded.mesh.repair);
+    if (json) {
+        auto j = to_json(info);
+        j["file"] = mesh_path.string();
+        std::cout << j.dump(2) << '\n';
+    } else {
+        std::cout << fmt::format("{:<24}{}\n", "file", mesh_path.string()) << to_text(info);
+    }
+    return 0;
+}
+
+int run_shape(const std::string& name, const ConfigArgs& cfg, const fs::path& out, const std::optional<fs::path>& labels_out) {
+    mesh_format_of(out);  // reject an unknown output format before the work
+    const ParamSchema& schema = shape_schema(name);
+    const Config params = resolve_config(schema, cfg.file, cfg.sets);
+    const ShapeResult shape = make_shape(name, params);
+    write_mesh(out, shape.mesh);
+    if (labels_out) write_seg(*labels_out, shape.labels);
+    fs::path config_path = out;
+    config_path.replace_extension(".config.toml");
+    write_config(config_path, params, fmt::format("skelseg shape {}", name));
+    spdlog::info("{}: {} vertices, {} faces, {} parts, voxel size {:.4g} -> {}", name, shape.mesh.n_vertices(),
+                 shape.mesh.n_faces(), shape.part_names.size(), shape.voxel_size, out.string());
+    return 0;
+}
+
+int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
+    const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
+    const DemoResult result = run_demo(out, config);
+    std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>8}  {}\n", "shape", "vertices", "faces", "parts",
+                             "found", "genus", "want", "secs", "status");
+    for (const auto& s : result.shapes) {
+        if (!s.ok) {
+            std::cout << fmt::format("{:<14}{:>63}  FAILED: {}\n", s.shape, "", s.error);
+            continue;
+        }
+        const bool good = s.closed && s.components == 1 && s.genus == s.genus_expected && s.parts_labelled == s.parts_expected;
+        std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>8.2f}  {}\n", s.shape, s.vertices, s.faces,
+                                 s.parts_expected, s.parts_labelled, s.genus, s.genus_expected, s.seconds,
+                                 good ? "ok" : "MISMATCH");
+    }
+    std::cout << "outputs in " << out.string() << "\n";
+    if (!result.all_ok()) throw InputError("demo: some shapes failed (see summary.json)");
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"skelseg: skeleton-driven segmentation of 3-D meshes"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "skelseg 0.1.0");
+    int threads = 0;
+    std::string log_level = "info";
+    bool quiet = false, progress = false;
+    app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+    app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
+        ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+    app.add_flag("--quiet", quiet, "only warnings and errors; no progress");
+    app.add_flag("--progress", progress, "show progress even when stderr is not a terminal");
+
+    fs::path info_mesh;
+    bool info_json = false;
+    auto* info = app.add_subcommand("info", "counts, size and topology of a mesh (OFF, OBJ, PLY, STL)");
+    info->add_option("MESH", info_mesh, "mesh file")->required();
+    info->add_flag("--json", info_json, "print JSON instead of text");
+
+    std::string shape_name;
+    fs::path shape_out;
+    std::optional<fs::path> shape_labels;
+    ConfigArgs shape_cfg;
+    auto* shape = app.add_subcommand("shape", "a procedural shape with ground-truth part labels");
+    shape->add_option("NAME", shape_name, "shape name (see below)")->required();
+    shape->add_option("-o,--output", shape_out, "output mesh (.off .obj .ply .stl)")->required();
+    shape->add_option("--labels", shape_labels, "also write per-face part labels (.seg)");
+    add_config_options(shape, shape_cfg, "set a shape parameter, e.g. --set radius=1.5 (repeatable)");
+    shape->footer(shapes_footer());
+
+    fs::path demo_out = "demo-out";
+    ConfigArgs demo_cfg;
+    auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
+    demo->add_option("-o,--output", demo_out, "output folder")->capture_default_str();
+    add_config_options(demo, demo_cfg, "set a parameter, e.g. --set demo.resolution=48 (repeatable)");
+    demo->footer("\nParameters:\n" + demo_schema().describe());
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::fprintf(stderr, "skelseg: error: %s (see --help)\n", e.what());
+        return 2;
+    }
+
+    try {
+        auto logger = spdlog::stderr_color_mt("skelseg");
+        logger->set_pattern("%^%l%$: %v");
+        spdlog::set_default_logger(logger);
+        spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::from_str(log_level));
+        Progress::set_mode(quiet ? ProgressMode::Never : progress ? ProgressMode::Always : ProgressMode::Auto);
+        const int n_threads = threads > 0 ? threads : tbb::info::default_concurrency();
+        tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n_threads));
+
+        if (*info) return run_info(info_mesh, info_json);
+        if (*shape) return run_shape(shape_name, shape_cfg, shape_out, shape_labels);
+        if (*demo) return run_demo_cmd(demo_out, demo_cfg);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "skelseg: error: %s\n", e.what());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "skelseg: error: out of memory\n");
+        return 3;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "skelseg: internal error: %s\n", e.what());
+        return 3;
+    } catch (...) {
+        std::fprintf(stderr, "skelseg: internal error: unknown exception\n");
+        return 3;
+    }
+    return 0;
+}

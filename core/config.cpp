@@ -1,0 +1,245 @@
+#include "core/config.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+namespace skelseg {
+namespace {
+
+const char* type_name(const ParamValue& v) {
+    switch (v.index()) {
+        case 0: return "boolean";
+        case 1: return "integer";
+        case 2: return "number";
+        default: return "string";
+    }
+}
+
+std::string show(const ParamValue& v) {
+    return std::visit(
+        [](const auto& x) -> std::string {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
+            else if constexpr (std::is_same_v<T, std::string>) return fmt::format("\"{}\"", x);
+            else return fmt::format("{}", x);
+        },
+        v);
+}
+
+std::string known_keys(const ParamSchema& schema) {
+    std::string s;
+    for (const auto& p : schema.params()) s += (s.empty() ? "" : ", ") + p.key;
+    return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+std::string ParamSpec::allowed() const {
+    std::string s = type_name(default_value);
+    if (min && max) {
+        if (default_value.index() == 1) s += fmt::format(" in [{}, {}]", static_cast<long long>(*min), static_cast<long long>(*max));
+        else s += fmt::format(" in [{}, {}]", *min, *max);
+    }
+    if (!choices.empty()) {
+        s = "one of ";
+        for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
+    }
+    return s;
+}
+
+ParamSchema& ParamSchema::add(ParamSpec spec) {
+    SKELSEG_ASSERT(find(spec.key) == nullptr, "duplicate parameter key");
+    params_.push_back(std::move(spec));
+    return *this;
+}
+ParamSchema& ParamSchema::add_bool(std::string key, bool def, std::string help) {
+    return add({std::move(key), def, std::nullopt, std::nullopt, {}, std::move(help)});
+}
+ParamSchema& ParamSchema::add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help) {
+    return add({std::move(key), def, static_cast<double>(min), static_cast<double>(max), {}, std::move(help)});
+}
+ParamSchema& ParamSchema::add_double(std::string key, double def, double min, double max, std::string help) {
+    return add({std::move(key), def, min, max, {}, std::move(help)});
+}
+ParamSchema& ParamSchema::add_string(std::string key, std::string def, std::vector<std::string> choices, std::string help) {
+    return add({std::move(key), std::move(def), std::nullopt, std::nullopt, std::move(choices), std::move(help)});
+}
+ParamSchema& ParamSchema::merge(const ParamSchema& other) {
+    for (const auto& p : other.params()) add(p);
+    return *this;
+}
+
+const ParamSpec* ParamSchema::find(const std::string& key) const {
+    auto it = std::find_if(params_.begin(), params_.end(), [&](const ParamSpec& p) { return p.key == key; });
+    return it == params_.end() ? nullptr : &*it;
+}
+
+std::string ParamSchema::describe() const {
+    std::size_t width = 0;
+    for (const auto& p : params_) width = std::max(width, p.key.size());
+    std::string s;
+    for (const auto& p : params_)
+        s += fmt::format("  {:<{}}  {} (default {}; {})\n", p.key, width, p.help, show(p.default_value), p.allowed());
+    return s;
+}
+
+Config::Config(const ParamSchema& schema) : schema_(&schema) {
+    for (const auto& p : schema.params()) values_.emplace(p.key, p.default_value);
+}
+
+const ParamValue& Config::get(const std::string& key) const {
+    auto it = values_.find(key);
+    SKELSEG_ASSERT(it != values_.end(), "config key not in schema");
+    return it->second;
+}
+bool Config::get_bool(const std::string& key) const { return std::get<bool>(get(key)); }
+std::int64_t Config::get_int(const std::string& key) const { return std::get<std::int64_t>(get(key)); }
+double Config::get_double(const std::string& key) const { return std::get<double>(get(key)); }
+const std::string& Config::get_string(const std::string& key) const { return std::get<std::string>(get(key)); }
+
+void Config::set(const std::string& key, const ParamValue& given) {
+    const ParamSpec* spec = schema_->find(key);
+    if (!spec) throw ConfigError(fmt::format("unknown config key '{}' (known keys: {})", key, known_keys(*schema_)));
+    ParamValue value = given;
+    // An integer is a fine value for a real-valued key.
+    if (spec->default_value.index() == 2 && value.index() == 1)
+        value = static_cast<double>(std::get<std::int64_t>(value));
+    if (value.index() != spec->default_value.index())
+        throw ConfigError(fmt::format("config key '{}' must be {}, not the {} {}", key, spec->allowed(),
+                                      type_name(value), show(value)));
+    if (spec->min && spec->max) {
+        const double x = value.index() == 1 ? static_cast<double>(std::get<std::int64_t>(value)) : std::get<double>(value);
+        if (!std::isfinite(x) || x < *spec->min || x > *spec->max)
+            throw ConfigError(fmt::format("config key '{}' = {} is out of range: must be {}", key, show(value), spec->allowed()));
+    }
+    if (!spec->choices.empty() &&
+        std::find(spec->choices.begin(), spec->choices.end(), std::get<std::string>(value)) == spec->choices.end())
+        throw ConfigError(fmt::format("config key '{}' = {} is not allowed: must be {}", key, show(value), spec->allowed()));
+    values_[key] = std::move(value);
+}
+
+void Config::set_from_string(const std::string& key, const std::string& text) {
+    const ParamSpec* spec = schema_->find(key);
+    if (!spec) throw ConfigError(fmt::format("unknown config key '{}' (known keys: {})", key, known_keys(*schema_)));
+    auto bad = [&]() {
+        return ConfigError(fmt::format("config key '{}' must be {}, not '{}'", key, spec->allowed(), text));
+    };
+    switch (spec->default_value.index()) {
+        case 0: {
+            if (text == "true" || text == "1" || text == "yes" || text == "on") set(key, true);
+            else if (text == "false" || text == "0" || text == "no" || text == "off") set(key, false);
+            else throw bad();
+            return;
+        }
+        case 1: {
+            std::int64_t v = 0;
+            auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+            if (ec != std::errc() || p != text.data() + text.size()) throw bad();
+            set(key, v);
+            return;
+        }
+        case 2: {
+            double v = 0;
+            auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+            if (ec != std::errc() || p != text.data() + text.size()) throw bad();
+            set(key, v);
+            return;
+        }
+        default: set(key, text); return;
+    }
+}
+
+std::string Config::to_toml() const {
+    toml::table root;
+    for (const auto& p : schema_->params()) {
+        const auto& v = get(p.key);
+        toml::table* table = &root;
+        std::string_view rest = p.key;
+        for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
+            auto [it, _] = table->insert(rest.substr(0, dot), toml::table{});
+            table = it->second.as_table();
+            rest.remove_prefix(dot + 1);
+        }
+        std::visit([&](const auto& x) { table->insert_or_assign(rest, x); }, v);
+    }
+    std::ostringstream out;
+    out << toml::toml_formatter(root, toml::format_flags::none) << '\n';
+    return out.str();
+}
+
+nlohmann::json Config::to_json() const {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& p : schema_->params()) std::visit([&](const auto& x) { j[p.key] = x; }, get(p.key));
+    return j;
+}
+
+namespace {
+
+void apply_table(Config& config, const toml::table& table, const std::string& prefix,
+                 const std::filesystem::path& file) {
+    for (const auto& [k, node] : table) {
+        const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        auto where = [&]() {
+            const auto& src = node.source();
+            return fmt::format("{}:{}", file.string(), src.begin.line);
+        };
+        try {
+            if (const auto* sub = node.as_table()) {
+                apply_table(config, *sub, key, file);
+            } else if (auto b = node.value_exact<bool>()) {
+                config.set(key, *b);
+            } else if (auto i = node.value_exact<std::int64_t>()) {
+                config.set(key, *i);
+            } else if (auto d = node.value_exact<double>()) {
+                config.set(key, *d);
+            } else if (auto s = node.value_exact<std::string>()) {
+                config.set(key, *s);
+            } else {
+                throw ConfigError(fmt::format("config key '{}' has a value of an unsupported kind (arrays and dates are not parameters)", key));
+            }
+        } catch (const ConfigError& e) {
+            throw ConfigError(fmt::format("{}: {}", where(), e.what()));
+        }
+    }
+}
+
+}  // namespace
+
+Config resolve_config(const ParamSchema& schema, const std::optional<std::filesystem::path>& file,
+                      const std::vector<std::string>& overrides) {
+    Config config(schema);
+    if (file) {
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(*file, ec))
+            throw FileError(fmt::format("config file '{}' does not exist", file->string()));
+        try {
+            const toml::table table = toml::parse_file(file->string());
+            apply_table(config, table, "", *file);
+        } catch (const toml::parse_error& e) {
+            throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file->string(), e.source().begin.line,
+                                          e.description()));
+        }
+    }
+    for (const auto& o : overrides) {
+        const auto eq = o.find('=');
+        if (eq == std::string::npos || eq == 0)
+            throw ConfigError(fmt::format("--set '{}' is not of the form key=value", o));
+        config.set_from_string(o.substr(0, eq), o.substr(eq + 1));
+    }
+    return config;
+}
+
+void write_config(const std::filesystem::path& path, const Config& config, const std::string& run) {
+    write_text_atomically(path, fmt::format("# resolved configuration of: {}\n{}", run, config.to_toml()));
+}
+
+}  // namespace skelseg

@@ -1,0 +1,86 @@
+#pragma once
+//! Parameters: a schema of typed keys with defaults and ranges, resolved from a TOML file and
+//! `--set key=value` overrides.
+//!
+//! Keys are dotted (`voxel.resolution` is `resolution` in the TOML table `[voxel]`). An unknown
+//! key, a value of the wrong type and a value out of range are ConfigErrors that name the key
+//! and what is allowed. Every run writes its resolved config next to its outputs.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace skelseg {
+
+using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
+
+struct ParamSpec {
+    std::string key;
+    ParamValue default_value;
+    std::optional<double> min;         //!< inclusive, numeric keys only
+    std::optional<double> max;         //!< inclusive, numeric keys only
+    std::vector<std::string> choices;  //!< allowed values of a string key (empty: any)
+    std::string help;
+
+    //! "integer in [16, 1024]", "one of direct, fft", ... for messages and --help.
+    std::string allowed() const;
+};
+
+class ParamSchema {
+public:
+    ParamSchema& add_bool(std::string key, bool def, std::string help);
+    ParamSchema& add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help);
+    ParamSchema& add_double(std::string key, double def, double min, double max, std::string help);
+    ParamSchema& add_string(std::string key, std::string def, std::vector<std::string> choices, std::string help);
+    //! Adds every key of another schema (duplicates are a programming error).
+    ParamSchema& merge(const ParamSchema& other);
+
+    const ParamSpec* find(const std::string& key) const;
+    const std::vector<ParamSpec>& params() const { return params_; }
+    //! One line per key: key, default, allowed values, help.
+    std::string describe() const;
+
+private:
+    ParamSchema& add(ParamSpec spec);
+    std::vector<ParamSpec> params_;
+};
+
+//! A complete set of values for a schema.
+class Config {
+public:
+    explicit Config(const ParamSchema& schema);
+
+    bool get_bool(const std::string& key) const;
+    std::int64_t get_int(const std::string& key) const;
+    double get_double(const std::string& key) const;
+    const std::string& get_string(const std::string& key) const;
+
+    //! Sets a value, checking type and range against the schema (throws ConfigError).
+    void set(const std::string& key, const ParamValue& value);
+    //! Parses `text` as the type of `key` and sets it.
+    void set_from_string(const std::string& key, const std::string& text);
+
+    const ParamSchema& schema() const { return *schema_; }
+    std::string to_toml() const;
+    nlohmann::json to_json() const;
+
+private:
+    const ParamValue& get(const std::string& key) const;
+    const ParamSchema* schema_;
+    std::map<std::string, ParamValue> values_;
+};
+
+//! Defaults, then the TOML file (if any), then each `key=value` override in order.
+Config resolve_config(const ParamSchema& schema, const std::optional<std::filesystem::path>& file,
+                      const std::vector<std::string>& overrides);
+
+//! Writes `config.to_toml()` to `path` atomically, with a header comment naming the run.
+void write_config(const std::filesystem::path& path, const Config& config, const std::string& run);
+
+}  // namespace skelseg

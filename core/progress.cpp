@@ -1,0 +1,58 @@
+#include "core/progress.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <unistd.h>
+
+namespace skelseg {
+namespace {
+std::atomic<ProgressMode> g_mode{ProgressMode::Auto};
+}
+
+void Progress::set_mode(ProgressMode mode) { g_mode = mode; }
+
+bool Progress::enabled() {
+    switch (g_mode.load()) {
+        case ProgressMode::Always: return true;
+        case ProgressMode::Never: return false;
+        case ProgressMode::Auto: return ::isatty(STDERR_FILENO) == 1;
+    }
+    return false;
+}
+
+Progress::Progress(std::string stage, std::size_t total)
+    : stage_(std::move(stage)), total_(total), start_(std::chrono::steady_clock::now()), active_(enabled()) {}
+
+Progress::~Progress() {
+    if (active_ && drawn_) draw(true);
+}
+
+void Progress::advance(std::size_t n) {
+    const std::size_t done = done_ += n;
+    if (!active_) return;
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start_).count();
+    // Quiet for the first half second (fast stages print nothing), then ten updates a second.
+    if (ms < 500 || ms - last_draw_ms_.load() < 100) return;
+    std::unique_lock lock(mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) return;
+    last_draw_ms_ = ms;
+    (void)done;
+    draw(false);
+}
+
+void Progress::draw(bool final) {
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const std::size_t done = std::min(done_.load(), total_);
+    const double frac = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
+    const int width = 30;
+    const int filled = static_cast<int>(frac * width);
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(width, '.');
+    std::fputs(fmt::format("\r{:<18} [{}] {:5.1f}%  {:.1f}s{}", stage_, bar, 100.0 * frac, secs, final ? "\n" : "").c_str(),
+               stderr);
+    std::fflush(stderr);
+    drawn_ = true;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,106 @@
+#include "pipeline/demo.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+#include "core/labels.hpp"
+#include "core/mesh_info.hpp"
+#include "core/mesh_io.hpp"
+#include "voxel/shapes.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <sstream>
+
+namespace skelseg {
+namespace fs = std::filesystem;
+
+const ParamSchema& demo_schema() {
+    static const ParamSchema schema = [] {
+        ParamSchema s;
+        s.add_string("demo.shapes", "all", {}, "comma-separated built-in shapes to run, or 'all'")
+            .add_int("demo.resolution", 64, 16, 512, "grid resolution the shapes are meshed at");
+        return s;
+    }();
+    return schema;
+}
+
+bool DemoResult::all_ok() const {
+    for (const auto& s : shapes)
+        if (!s.ok) return false;
+    return true;
+}
+
+namespace {
+
+std::vector<std::string> selected_shapes(const std::string& spec) {
+    if (spec == "all") return shape_names();
+    std::vector<std::string> out;
+    std::stringstream ss(spec);
+    for (std::string item; std::getline(ss, item, ',');) {
+        if (item.empty()) continue;
+        shape_schema(item);  // throws InputError naming the known shapes
+        out.push_back(item);
+    }
+    if (out.empty()) throw ConfigError("config key 'demo.shapes' names no shape");
+    return out;
+}
+
+DemoShapeResult run_shape(const std::string& name, const fs::path& dir, std::int64_t resolution) {
+    DemoShapeResult r;
+    r.shape = name;
+    const auto t0 = std::chrono::steady_clock::now();
+    Config params(shape_schema(name));
+    params.set("resolution", resolution);
+    ShapeResult shape = make_shape(name, params);
+    const MeshInfo info = analyze_mesh(soup_of(shape.mesh));
+
+    write_coloured_ply(dir / "mesh.ply", shape.mesh, label_colours(shape.labels));
+    write_seg(dir / "labels.seg", shape.labels);
+    write_text_atomically(dir / "info.json", to_json(info).dump(2) + "\n");
+    write_config(dir / "shape.toml", params, fmt::format("skelseg shape {}", name));
+
+    r.ok = true;
+    r.vertices = info.vertices;
+    r.faces = info.faces;
+    r.parts_expected = shape.part_names.size();
+    r.parts_labelled = count_labels(shape.labels);
+    r.genus_expected = shape.expected_genus;
+    r.genus = info.components.size() == 1 && info.components[0].genus ? *info.components[0].genus : -1;
+    r.closed = info.closed;
+    r.components = info.components.size();
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+}  // namespace
+
+DemoResult run_demo(const fs::path& out_dir, const Config& config) {
+    DemoResult result;
+    result.out_dir = out_dir;
+    const auto shapes = selected_shapes(config.get_string("demo.shapes"));
+    write_config(out_dir / "config.toml", config, "skelseg demo");
+    for (const auto& name : shapes) {
+        DemoShapeResult r;
+        try {
+            r = run_shape(name, out_dir / name, config.get_int("demo.resolution"));
+        } catch (const std::exception& e) {
+            r.shape = name;
+            r.ok = false;
+            r.error = e.what();
+            spdlog::error("demo: shape '{}' failed: {}", name, e.what());
+        }
+        result.shapes.push_back(r);
+    }
+    nlohmann::json summary = nlohmann::json::array();
+    for (const auto& s : result.shapes)
+        summary.push_back({{"shape", s.shape}, {"ok", s.ok}, {"error", s.error}, {"vertices", s.vertices},
+                           {"faces", s.faces}, {"parts_expected", s.parts_expected}, {"parts_labelled", s.parts_labelled},
+                           {"genus_expected", s.genus_expected}, {"genus", s.genus}, {"closed", s.closed},
+                           {"components", s.components}, {"seconds", s.seconds}});
+    write_text_atomically(out_dir / "summary.json", nlohmann::json{{"shapes", summary}}.dump(2) + "\n");
+    return result;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,44 @@
+#pragma once
+//! `skelseg demo`: the main job on the built-in shapes, running every stage that exists.
+
+#include "core/config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+//! demo.* parameters.
+const ParamSchema& demo_schema();
+
+struct DemoShapeResult {
+    std::string shape;
+    bool ok = false;
+    std::string error;          //!< why the shape failed, when !ok
+    std::size_t vertices = 0;
+    std::size_t faces = 0;
+    std::size_t parts_expected = 0;
+    std::size_t parts_labelled = 0;
+    int genus_expected = 0;
+    long genus = -1;            //!< measured; -1 when undefined
+    bool closed = false;
+    std::size_t components = 0;
+    double seconds = 0.0;
+};
+
+struct DemoResult {
+    std::vector<DemoShapeResult> shapes;
+    std::filesystem::path out_dir;
+    bool all_ok() const;
+};
+
+//! Builds each shape named by demo.shapes, and for each writes into `out_dir/<shape>/`:
+//! `mesh.ply` (faces coloured by part), `labels.seg`, `info.json`, `shape.toml` (resolved
+//! shape parameters). A shape that fails is recorded with its error and the others go on.
+//! Writes `out_dir/summary.json` and `out_dir/config.toml`.
+DemoResult run_demo(const std::filesystem::path& out_dir, const Config& config);
+
+}  // namespace skelseg
