@@ -97,7 +97,7 @@ int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
 
 int main(int argc, char** argv) {
     CLI::App app{"skelseg: skeleton-driven segmentation of 3-D meshes"};
-    app.require_subcommand(1);
+    app.require_subcommand(0, 1);
     app.set_version_flag("--version", "skelseg 0.1.0");
     int threads = 0;
     std::string log_level = "info";
@@ -152,6 +152,8 @@ int main(int argc, char** argv) {
         if (*info) return run_info(info_mesh, info_json);
         if (*shape) return run_shape(shape_name, shape_cfg, shape_out, shape_labels);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape or demo (see --help)\n");
+        return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());
         return 1;

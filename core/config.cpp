@@ -158,22 +158,53 @@ void Config::set_from_string(const std::string& key, const std::string& text) {
     }
 }
 
+namespace {
+
+// TOML text of a value; doubles in their shortest round-trip form, always with a point.
+std::string toml_value(const ParamValue& v) {
+    return std::visit(
+        [](const auto& x) -> std::string {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, bool>) {
+                return x ? "true" : "false";
+            } else if constexpr (std::is_same_v<T, double>) {
+                std::string t = fmt::format("{}", x);
+                if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+                return t;
+            } else if constexpr (std::is_same_v<T, std::string>) {
+                std::string t = "\"";
+                for (char c : x) {
+                    if (c == '"' || c == '\\') t += '\\';
+                    t += c;
+                }
+                return t + "\"";
+            } else {
+                return fmt::format("{}", x);
+            }
+        },
+        v);
+}
+
+}  // namespace
+
 std::string Config::to_toml() const {
-    toml::table root;
+    // Top-level keys first, then one table per section, in schema order.
+    std::vector<std::string> sections;
+    std::map<std::string, std::string> body;
     for (const auto& p : schema_->params()) {
-        const auto& v = get(p.key);
-        toml::table* table = &root;
-        std::string_view rest = p.key;
-        for (auto dot = rest.find('.'); dot != std::string_view::npos; dot = rest.find('.')) {
-            auto [it, _] = table->insert(rest.substr(0, dot), toml::table{});
-            table = it->second.as_table();
-            rest.remove_prefix(dot + 1);
-        }
-        std::visit([&](const auto& x) { table->insert_or_assign(rest, x); }, v);
+        const auto dot = p.key.rfind('.');
+        const std::string section = dot == std::string::npos ? "" : p.key.substr(0, dot);
+        const std::string name = dot == std::string::npos ? p.key : p.key.substr(dot + 1);
+        if (!body.contains(section)) sections.push_back(section);
+        body[section] += fmt::format("{} = {}\n", name, toml_value(get(p.key)));
     }
-    std::ostringstream out;
-    out << toml::toml_formatter(root, toml::format_flags::none) << '\n';
-    return out.str();
+    std::stable_partition(sections.begin(), sections.end(), [](const std::string& x) { return x.empty(); });
+    std::string out;
+    for (const auto& section : sections) {
+        if (!section.empty()) out += fmt::format("{}[{}]\n", out.empty() ? "" : "\n", section);
+        out += body[section];
+    }
+    return out;
 }
 
 nlohmann::json Config::to_json() const {

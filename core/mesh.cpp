@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <mutex>
+#include <unordered_map>
 
 namespace skelseg {
 namespace {
@@ -22,16 +23,16 @@ void silence_openmesh() {
     std::call_once(once, [] { omerr().disable(); });
 }
 
-// A mask is usable when the corners it keeps shared are distinct vertices.
-bool keeps_distinct(const std::array<int, 3>& t, std::uint8_t mask) {
-    for (int i = 0; i < 3; ++i)
-        for (int j = i + 1; j < 3; ++j)
-            if (!(mask >> i & 1) && !(mask >> j & 1) && t[i] == t[j]) return false;
-    return true;
-}
+// One way to add a face: which corners get a copy, and which of those reuse the copy made
+// for that vertex by an earlier repaired face (so a bowtie's second fan shares one copy).
+struct Choice {
+    std::uint8_t copy = 0;
+    std::uint8_t reuse = 0;
+};
 
 struct Builder {
     Mesh mesh;
+    std::unordered_map<int, int> latest_copy;  // soup vertex -> its newest copy in a kept face
 
     explicit Builder(const TriangleSoup& soup) {
         mesh.tri.reserve(soup.points.size(), soup.triangles.size() * 3 / 2, soup.triangles.size());
@@ -43,17 +44,31 @@ struct Builder {
         }
     }
 
-    OpenMesh::VertexHandle copy_of(int v) {
-        const auto h = mesh.tri.add_vertex(mesh.tri.point(OpenMesh::VertexHandle(v)));
-        mesh.source_vertex.push_back(v);
-        return h;
+    bool can_reuse(const std::array<int, 3>& t, std::uint8_t reuse) const {
+        for (int i = 0; i < 3; ++i)
+            if ((reuse >> i & 1) && !latest_copy.contains(t[static_cast<std::size_t>(i)])) return false;
+        return true;
     }
 
-    bool add(const std::array<int, 3>& t, std::uint8_t mask) {
+    bool add(const std::array<int, 3>& t, Choice c) {
         std::array<OpenMesh::VertexHandle, 3> vh;
-        for (int i = 0; i < 3; ++i)
-            vh[i] = (mask >> i & 1) ? copy_of(t[i]) : OpenMesh::VertexHandle(t[i]);
-        return mesh.tri.add_face(vh[0], vh[1], vh[2]).is_valid();
+        std::array<bool, 3> fresh{};
+        for (std::size_t i = 0; i < 3; ++i) {
+            if (!(c.copy >> i & 1)) {
+                vh[i] = OpenMesh::VertexHandle(t[i]);
+            } else if (c.reuse >> i & 1) {
+                vh[i] = OpenMesh::VertexHandle(latest_copy.at(t[i]));
+            } else {
+                vh[i] = mesh.tri.add_vertex(mesh.tri.point(OpenMesh::VertexHandle(t[i])));
+                mesh.source_vertex.push_back(t[i]);
+                fresh[i] = true;
+            }
+        }
+        if (vh[0] == vh[1] || vh[1] == vh[2] || vh[0] == vh[2]) return false;
+        if (!mesh.tri.add_face(vh[0], vh[1], vh[2]).is_valid()) return false;
+        for (std::size_t i = 0; i < 3; ++i)
+            if (fresh[i]) latest_copy[t[i]] = vh[i].idx();
+        return true;
     }
 };
 
@@ -66,22 +81,27 @@ Mesh build_mesh(const TriangleSoup& soup) {
         for (int v : t) SKELSEG_ASSERT(v >= 0 && v < n_points, "soup index out of range");
 
     // Pass 1: add faces; for a refused face, find the smallest corner subset whose copies let it
-    // in. Failed tries leave isolated copies behind, which change no later add_face decision.
-    std::vector<std::uint8_t> plan(soup.triangles.size(), 0);
+    // in, reusing earlier copies where they fit. Failed tries leave isolated copies behind,
+    // which change no later add_face decision and are never reused.
+    std::vector<Choice> plan(soup.triangles.size());
     bool any_repair = false;
     Builder probe(soup);
     for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
         const auto& t = soup.triangles[f];
-        if (keeps_distinct(t, 0) && probe.add(t, 0)) continue;
+        if (probe.add(t, {})) continue;
+        bool added = false;
         for (std::uint8_t mask : kMasks) {
-            if (!keeps_distinct(t, mask)) continue;
-            if (probe.add(t, mask)) {
-                plan[f] = mask;
-                any_repair = true;
-                break;
+            for (std::uint8_t reuse : {mask, std::uint8_t{0}}) {
+                if (reuse != 0 && !probe.can_reuse(t, reuse)) continue;
+                if (probe.add(t, {mask, reuse})) {
+                    plan[f] = {mask, reuse};
+                    added = any_repair = true;
+                    break;
+                }
             }
+            if (added) break;
         }
-        SKELSEG_ASSERT(plan[f] != 0, "a face with three fresh vertices was refused");
+        SKELSEG_ASSERT(added, "a face with three fresh vertices was refused");
     }
     if (!any_repair) return std::move(probe.mesh);
 
@@ -89,13 +109,11 @@ Mesh build_mesh(const TriangleSoup& soup) {
     Builder final_build(soup);
     for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
         bool ok = final_build.add(soup.triangles[f], plan[f]);
-        if (!ok) ok = final_build.add(soup.triangles[f], 7);
+        if (!ok) ok = final_build.add(soup.triangles[f], {7, 0});
         SKELSEG_ASSERT(ok, "repair replay refused a face");
-        if (plan[f] != 0) {
-            ++final_build.mesh.repair.faces_repaired;
-            final_build.mesh.repair.vertices_added += static_cast<std::size_t>(std::popcount(plan[f]));
-        }
+        if (plan[f].copy != 0) ++final_build.mesh.repair.faces_repaired;
     }
+    final_build.mesh.repair.vertices_added = final_build.mesh.tri.n_vertices() - soup.points.size();
     SKELSEG_ASSERT(final_build.mesh.tri.n_faces() == soup.triangles.size(), "face lost in repair");
     return std::move(final_build.mesh);
 }

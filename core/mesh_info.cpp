@@ -209,7 +209,9 @@ std::string to_text(const MeshInfo& info) {
     for (std::size_t i = 0; i < info.components.size(); ++i) {
         const auto& c = info.components[i];
         std::string topo = c.genus ? fmt::format("closed, genus {}", *c.genus)
-                                   : fmt::format("{}{}{}", c.closed ? "closed" : fmt::format("open ({} boundary edges)", c.boundary_edges),
+                                   : fmt::format("{}{}{}", c.closed                ? std::string("closed")
+                                                 : c.boundary_edges ? fmt::format("open ({} boundary edges)", c.boundary_edges)
+                                                                    : std::string("not closed (non-manifold edges)"),
                                                  c.manifold ? "" : ", non-manifold", c.oriented ? "" : ", not oriented");
         line(fmt::format("  component {}", i), fmt::format("{} faces, {} vertices, {}", c.faces, c.vertices, topo));
     }

@@ -1,0 +1,157 @@
+// The command line as a user meets it: exit codes, one-line errors, files written.
+
+#include "core/labels.hpp"
+#include "core/mesh_io.hpp"
+#include "test_support.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <sys/wait.h>
+
+using skelseg::test::TempDir;
+using skelseg::test::read_file;
+using skelseg::test::write_file;
+
+namespace {
+
+struct CliRun {
+    int code = -1;
+    std::string out;
+    std::string err;
+};
+
+CliRun run(const TempDir& dir, const std::string& args) {
+    const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd = std::string(SKELSEG_BIN) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    CliRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = read_file(out);
+    r.err = read_file(err);
+    return r;
+}
+
+std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+// A failure: non-zero exit, exactly one line on stderr that contains `what`.
+void expect_one_line_error(const CliRun& r, const std::string& what, int code = 1) {
+    EXPECT_EQ(r.code, code) << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("skelseg: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+TEST(Cli, ShapeWritesMeshLabelsAndResolvedConfig) {
+    TempDir dir;
+    const CliRun r = run(dir, "shape dumbbell --set resolution=40 --set length=5 -o " + (dir / "d.off").string() + " --labels " +
+                               (dir / "d.seg").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto mesh = skelseg::load_mesh(dir / "d.off");
+    const auto labels = skelseg::read_seg(dir / "d.seg", mesh.mesh.n_faces());
+    EXPECT_EQ(skelseg::count_labels(labels), 3u);
+    const std::string config = read_file(dir / "d.config.toml");
+    EXPECT_NE(config.find("length = 5"), std::string::npos) << config;
+    EXPECT_NE(config.find("resolution = 40"), std::string::npos) << config;
+    EXPECT_NE(config.find("bar_radius = 0.35"), std::string::npos) << config;
+}
+
+TEST(Cli, InfoReportsTopologyAsJson) {
+    TempDir dir;
+    ASSERT_EQ(run(dir, "shape double-torus --set resolution=40 -o " + (dir / "t.ply").string()).code, 0);
+    const CliRun r = run(dir, "info --json " + (dir / "t.ply").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["connected_components"], 1);
+    EXPECT_EQ(j["components"][0]["genus"], 2);
+    EXPECT_EQ(j["closed"], true);
+    const CliRun text = run(dir, "info " + (dir / "t.ply").string());
+    EXPECT_NE(text.out.find("closed, genus 2"), std::string::npos) << text.out;
+}
+
+TEST(Cli, SameOutputAtAnyThreadCount) {
+    TempDir dir;
+    ASSERT_EQ(run(dir, "--threads 1 shape quadruped --set perturb=0.05 -o " + (dir / "a.ply").string() + " --labels " +
+                           (dir / "a.seg").string()).code, 0);
+    ASSERT_EQ(run(dir, "--threads 2 shape quadruped --set perturb=0.05 -o " + (dir / "b.ply").string() + " --labels " +
+                           (dir / "b.seg").string()).code, 0);
+    EXPECT_EQ(read_file(dir / "a.ply"), read_file(dir / "b.ply"));
+    EXPECT_EQ(read_file(dir / "a.seg"), read_file(dir / "b.seg"));
+}
+
+TEST(Cli, DemoRunsEveryShapeAndRecordsTheRun) {
+    TempDir dir;
+    const CliRun r = run(dir, "demo --set demo.resolution=40 -o " + (dir / "demo").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto summary = nlohmann::json::parse(read_file(dir / "demo/summary.json"));
+    ASSERT_EQ(summary["shapes"].size(), 8u);
+    for (const auto& s : summary["shapes"]) {
+        EXPECT_TRUE(s["ok"].get<bool>()) << s.dump();
+        EXPECT_EQ(s["parts_labelled"], s["parts_expected"]) << s.dump();
+        EXPECT_EQ(s["genus"], s["genus_expected"]) << s.dump();
+        const std::string name = s["shape"];
+        for (const char* f : {"mesh.ply", "labels.seg", "info.json", "shape.toml"})
+            EXPECT_TRUE(std::filesystem::exists(dir / "demo" / name / f)) << name << "/" << f;
+    }
+    EXPECT_NE(read_file(dir / "demo/config.toml").find("resolution = 40"), std::string::npos);
+}
+
+TEST(CliRejects, MissingMeshFile) {
+    TempDir dir;
+    expect_one_line_error(run(dir, "info /nonexistent/m.off"), "does not exist");
+}
+
+TEST(CliRejects, UnknownFormat) {
+    TempDir dir;
+    write_file(dir / "m.xyz", "x");
+    expect_one_line_error(run(dir, "info " + (dir / "m.xyz").string()), "unknown mesh format '.xyz'");
+    expect_one_line_error(run(dir, "shape torus -o " + (dir / "out.xyz").string()), "unknown mesh format '.xyz'");
+}
+
+TEST(CliRejects, EmptyMesh) {
+    TempDir dir;
+    write_file(dir / "e.off", "OFF\n0 0 0\n");
+    expect_one_line_error(run(dir, "info " + (dir / "e.off").string()), "empty mesh");
+}
+
+TEST(CliRejects, NonFiniteCoordinate) {
+    TempDir dir;
+    write_file(dir / "n.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    expect_one_line_error(run(dir, "info " + (dir / "n.obj").string()), "non-finite coordinate");
+}
+
+TEST(CliRejects, FaceIndexOutOfRange) {
+    TempDir dir;
+    write_file(dir / "i.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n");
+    expect_one_line_error(run(dir, "info " + (dir / "i.off").string()), "refers to vertex 9, but there are 3 vertices");
+}
+
+TEST(CliRejects, UnknownConfigKeyAndOutOfRangeValue) {
+    TempDir dir;
+    expect_one_line_error(run(dir, "shape torus --set radius=2 -o " + (dir / "t.off").string()),
+                          "unknown config key 'radius'");
+    expect_one_line_error(run(dir, "shape torus --set resolution=4 -o " + (dir / "t.off").string()),
+                          "'resolution' = 4 is out of range: must be integer in [16, 512]");
+    write_file(dir / "c.toml", "[demo]\nresolution = 100000\n");
+    expect_one_line_error(run(dir, "demo --config " + (dir / "c.toml").string() + " -o " + (dir / "d").string()),
+                          "'demo.resolution' = 100000 is out of range");
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.off")) << "nothing written on a rejected run";
+}
+
+TEST(CliRejects, UnknownShapeAndSubcommandAndBadOption) {
+    TempDir dir;
+    expect_one_line_error(run(dir, "shape cube -o " + (dir / "c.off").string()), "unknown shape 'cube'");
+    expect_one_line_error(run(dir, "frobnicate"), "frobnicate", 2);
+    expect_one_line_error(run(dir, "--threads 0 info x.off"), "--threads", 2);
+    expect_one_line_error(run(dir, "shape torus"), "-o", 2);
+}
+
+TEST(Cli, HelpListsShapesAndTheirParameters) {
+    TempDir dir;
+    const CliRun r = run(dir, "shape --help");
+    EXPECT_EQ(r.code, 0);
+    for (const char* s : {"duo-spheres", "dumbbell", "double-torus", "quadruped", "overlap", "arms", "resolution", "seed"})
+        EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}

@@ -1,0 +1,91 @@
+#include "core/mesh_info.hpp"
+#include "core/mesh_io.hpp"
+#include "test_support.hpp"
+
+#include <nlohmann/json.hpp>
+
+using namespace skelseg;
+using skelseg::test::TempDir;
+
+namespace {
+MeshInfo info_of(const std::filesystem::path& path) {
+    const LoadedMesh m = load_mesh(path);
+    return analyze_mesh(m.soup, m.mesh.repair);
+}
+}  // namespace
+
+TEST(MeshInfo, CubeIsClosedGenusZero) {
+    TempDir dir;
+    skelseg::test::write_file(dir / "cube.off", skelseg::test::cube_off());
+    const MeshInfo info = info_of(dir / "cube.off");
+    EXPECT_EQ(info.vertices, 8u);
+    EXPECT_EQ(info.faces, 12u);
+    EXPECT_EQ(info.edges, 18u);
+    EXPECT_TRUE(info.closed);
+    EXPECT_EQ(info.boundary_edges, 0u);
+    EXPECT_EQ(info.misoriented_edges, 0u);
+    ASSERT_EQ(info.components.size(), 1u);
+    EXPECT_EQ(info.components[0].euler, 2);
+    EXPECT_EQ(info.components[0].genus, 0);
+    // 12 unit edges and 6 face diagonals of length sqrt 2.
+    EXPECT_NEAR(info.mean_edge_length, (12 + 6 * std::sqrt(2.0)) / 18, 1e-12);
+    EXPECT_EQ(info.bbox.extent(), Eigen::Vector3d(1, 1, 1));
+}
+
+TEST(MeshInfo, OpenSquareHasFourBoundaryEdgesAndNoGenus) {
+    TempDir dir;
+    skelseg::test::write_file(dir / "sq.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+    const MeshInfo info = info_of(dir / "sq.off");
+    EXPECT_FALSE(info.closed);
+    EXPECT_EQ(info.boundary_edges, 4u);
+    ASSERT_EQ(info.components.size(), 1u);
+    EXPECT_FALSE(info.components[0].genus.has_value());
+}
+
+TEST(MeshInfo, FlippedFaceIsMisoriented) {
+    TempDir dir;
+    std::string cube = skelseg::test::cube_off();
+    cube.replace(cube.find("3 0 2 1"), 7, "3 0 1 2");
+    skelseg::test::write_file(dir / "flip.off", cube);
+    const MeshInfo info = info_of(dir / "flip.off");
+    EXPECT_EQ(info.misoriented_edges, 3u);
+    EXPECT_FALSE(info.components[0].genus.has_value());
+}
+
+TEST(MeshInfo, SharedMeshesHaveTheirKnownTopology) {
+    SKELSEG_REQUIRE_DATA(data);
+    const MeshInfo kitten = info_of(data / "meshes/kitten_5k.off");
+    ASSERT_EQ(kitten.components.size(), 1u);
+    EXPECT_EQ(kitten.components[0].genus, 1);
+
+    const MeshInfo fertility = info_of(data / "meshes/fertility_4.5k.off");
+    ASSERT_EQ(fertility.components.size(), 1u);
+    EXPECT_EQ(fertility.components[0].genus, 4);
+
+    const MeshInfo dinopet = info_of(data / "meshes/dinopet_8k_open.off");
+    EXPECT_EQ(dinopet.boundary_edges, 215u);
+    EXPECT_EQ(dinopet.components.size(), 13u);
+    EXPECT_FALSE(dinopet.closed);
+
+    const MeshInfo hand = info_of(data / "meshes/hand_810_open.obj");
+    EXPECT_EQ(hand.boundary_edges, 16u);
+    EXPECT_EQ(hand.vertices, 810u);
+
+    const MeshInfo dragon = info_of(data / "meshes/dragon_2.5k.off");
+    EXPECT_EQ(dragon.non_manifold_edges, 7u);
+    EXPECT_EQ(dragon.faces_kept, 5000u);
+
+    const MeshInfo octopus = info_of(data / "meshes/octopus_4k_4parts.off");
+    EXPECT_EQ(octopus.components.size(), 4u);
+    EXPECT_TRUE(octopus.closed);
+}
+
+TEST(MeshInfo, JsonCarriesEveryReportedNumber) {
+    TempDir dir;
+    skelseg::test::write_file(dir / "cube.off", skelseg::test::cube_off());
+    const auto j = to_json(info_of(dir / "cube.off"));
+    for (const char* key : {"vertices", "faces", "bounding_box", "mean_edge_length", "boundary_edges", "non_manifold_edges",
+                            "non_manifold_vertices", "degenerate_faces", "connected_components", "components", "closed"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["components"][0]["genus"], 0);
+}

@@ -1,0 +1,67 @@
+#pragma once
+// Helpers shared by the test programs.
+
+#include "core/data_path.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+namespace skelseg::test {
+
+//! Skips the test, visibly, when the shared data folder is absent.
+#define SKELSEG_REQUIRE_DATA(var)                                                                  \
+    const auto var##_opt = ::skelseg::data_dir();                                                  \
+    if (!var##_opt)                                                                                \
+        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()    \
+                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                              \
+    const std::filesystem::path var = *var##_opt
+
+//! A fresh, empty folder for one test, removed afterwards.
+class TempDir {
+public:
+    TempDir() {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+        for (char& c : name)
+            if (c == '/') c = '_';
+        path_ = std::filesystem::temp_directory_path() / ("skelseg-test-" + name + "-" + std::to_string(::getpid()));
+        std::filesystem::remove_all(path_);
+        std::filesystem::create_directories(path_);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path_, ec);
+    }
+    const std::filesystem::path& path() const { return path_; }
+    std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+private:
+    std::filesystem::path path_;
+};
+
+inline void write_file(const std::filesystem::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+}
+
+inline std::string read_file(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+//! A unit cube, 8 vertices and 12 outward triangles, as OFF text.
+inline std::string cube_off() {
+    return "OFF\n8 12 0\n"
+           "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+           "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n"
+           "3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+}
+
+}  // namespace skelseg::test

@@ -1,0 +1,1 @@
+skelseg_test(test_voxel test_shapes.cpp LIBS skelseg::voxel)
