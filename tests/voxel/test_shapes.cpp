@@ -56,8 +56,8 @@ TEST_P(EveryShape, SameSeedSameMeshOtherSeedOtherMesh) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, EveryShape, ::testing::ValuesIn(shape_names()),
-                         [](const auto& info) {
-                             std::string n = info.param;
+                         [](const auto& param_info) {
+                             std::string n = param_info.param;
                              for (char& ch : n)
                                  if (ch == '-') ch = '_';
                              return n;
@@ -100,9 +100,15 @@ TEST(Shapes, DumbbellBarIsTheMiddlePart) {
     for (auto f : s.mesh.faces()) {
         const double x = centroid(s.mesh, f).x();
         const int l = s.labels[static_cast<std::size_t>(f.idx())];
-        if (x > 1.2 && x < 2.8) EXPECT_EQ(l, 1) << "x = " << x;  // only the bar lies between the spheres
-        if (x < 0.0) EXPECT_EQ(l, 0);
-        if (x > 4.0) EXPECT_EQ(l, 2);
+        if (x > 1.2 && x < 2.8) {
+            EXPECT_EQ(l, 1) << "x = " << x;  // only the bar lies between the spheres
+        }
+        if (x < 0.0) {
+            EXPECT_EQ(l, 0) << "x = " << x;
+        }
+        if (x > 4.0) {
+            EXPECT_EQ(l, 2) << "x = " << x;
+        }
     }
 }
 
