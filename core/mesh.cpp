@@ -59,7 +59,9 @@ struct Builder {
             } else if (c.reuse >> i & 1) {
                 vh[i] = OpenMesh::VertexHandle(latest_copy.at(t[i]));
             } else {
-                vh[i] = mesh.tri.add_vertex(mesh.tri.point(OpenMesh::VertexHandle(t[i])));
+                // A copy of the point: add_vertex may reallocate the storage point() refers to.
+                const TriMesh::Point p = mesh.tri.point(OpenMesh::VertexHandle(t[i]));
+                vh[i] = mesh.tri.add_vertex(p);
                 mesh.source_vertex.push_back(t[i]);
                 fresh[i] = true;
             }
