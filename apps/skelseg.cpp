@@ -7,10 +7,13 @@
 #include "core/mesh_io.hpp"
 #include "core/progress.hpp"
 #include "pipeline/demo.hpp"
+#include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
+#include "voxel/voxelize.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
@@ -73,6 +76,62 @@ int run_shape(const std::string& name, const ConfigArgs& cfg, const fs::path& ou
     return 0;
 }
 
+const ParamSchema& volume_schema() {
+    static const ParamSchema schema = [] {
+        ParamSchema s = voxel_schema();
+        s.merge(field_schema());
+        return s;
+    }();
+    return schema;
+}
+
+fs::path config_beside(fs::path out) { return out.replace_extension(".config.toml"); }
+
+VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bool for_field) {
+    const TriangleSoup soup = read_soup(mesh_path);
+    const VoxelizeOptions options = voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
+    if (for_field) {  // refuse an oversized field before spending the voxelization on it
+        const GridGeometry grid = voxel_grid(soup, options);
+        check_field_memory(grid, grid.size(), field_options(config));
+    }
+    const VoxelizeResult vox = voxelize(soup, options);
+    const auto& g = vox.mask.geom;
+    std::cout << fmt::format("{:<24}{}\n{:<24}{} x {} x {} ({} voxels), voxel size {:.6g}\n{:<24}{}\n{:<24}{} ({:.6g} cubic units)\n",
+                             "mesh", mesh_path.string(), "grid", g.dims[0], g.dims[1], g.dims[2], g.size(), g.voxel_size,
+                             "method", to_string(vox.method), "interior voxels", vox.mask.count, vox.mask.volume());
+    const auto parts = interior_components(vox.mask);
+    std::cout << fmt::format("{:<24}{} (voxels: {})\n", "interior components", parts.size(),
+                             fmt::join(parts.begin(), parts.begin() + static_cast<long>(std::min<std::size_t>(parts.size(), 8)), ", "));
+    if (vox.specks_removed) std::cout << fmt::format("{:<24}{}\n", "specks removed", vox.specks_removed);
+    if (vox.holes_filled) std::cout << fmt::format("{:<24}{}\n", "holes filled", vox.holes_filled);
+    if (vox.method == VoxelizeMethod::Shell) std::cout << fmt::format("{:<24}{}\n", "shell voxels", vox.shell_voxels);
+    std::cout << fmt::format("{:<24}{:.3f}\n", "voxelize seconds", vox.seconds);
+    return vox;
+}
+
+int run_voxelize(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
+    const Config config = resolve_config(volume_schema(), cfg.file, cfg.sets);
+    const VoxelizeResult vox = voxelize_file(mesh_path, config, false);
+    write_mask_vdb(out, vox.mask);
+    write_config(config_beside(out), config, "skelseg voxelize " + mesh_path.string());
+    return 0;
+}
+
+int run_field(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
+    const Config config = resolve_config(volume_schema(), cfg.file, cfg.sets);
+    const VoxelizeResult vox = voxelize_file(mesh_path, config, true);
+    const ForceField field = compute_field(vox.mask, field_options(config));
+    std::cout << fmt::format("{:<24}{}\n{:<24}{}\n{:<24}{:.3f} (charges {:.3f}, sum {:.3f}, normalise+divergence {:.3f})\n"
+                             "{:<24}{:.1f} MB\n",
+                             "charge voxels", field.charge_voxels, "field method", to_string(field.method), "field seconds",
+                             field.seconds_charges + field.seconds_sum + field.seconds_post, field.seconds_charges,
+                             field.seconds_sum, field.seconds_post, "sum working memory",
+                             static_cast<double>(field.working_bytes) / 1e6);
+    write_field_vdb(out, field);
+    write_config(config_beside(out), config, "skelseg field " + mesh_path.string());
+    return 0;
+}
+
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
@@ -125,6 +184,22 @@ int main(int argc, char** argv) {
     add_config_options(shape, shape_cfg, "set a shape parameter, e.g. --set radius=1.5 (repeatable)");
     shape->footer(shapes_footer());
 
+    fs::path vox_mesh, vox_out;
+    ConfigArgs vox_cfg;
+    auto* vox = app.add_subcommand("voxelize", "voxelize a mesh into an interior mask (.vdb BoolGrid \"interior\")");
+    vox->add_option("MESH", vox_mesh, "mesh file")->required();
+    vox->add_option("-o,--output", vox_out, "output .vdb")->required();
+    add_config_options(vox, vox_cfg, "set a parameter, e.g. --set voxel.resolution=128 (repeatable)");
+    vox->footer("\nParameters:\n" + volume_schema().describe());
+
+    fs::path field_mesh, field_out;
+    ConfigArgs field_cfg;
+    auto* field = app.add_subcommand("field", "the repulsive force field and its divergence (.vdb: force, divergence, interior)");
+    field->add_option("MESH", field_mesh, "mesh file")->required();
+    field->add_option("-o,--output", field_out, "output .vdb")->required();
+    add_config_options(field, field_cfg, "set a parameter, e.g. --set field.method=direct (repeatable)");
+    field->footer("\nParameters:\n" + volume_schema().describe());
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -151,8 +226,10 @@ int main(int argc, char** argv) {
 
         if (*info) return run_info(info_mesh, info_json);
         if (*shape) return run_shape(shape_name, shape_cfg, shape_out, shape_labels);
+        if (*vox) return run_voxelize(vox_mesh, vox_cfg, vox_out);
+        if (*field) return run_field(field_mesh, field_cfg, field_out);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

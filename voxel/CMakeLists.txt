@@ -1,4 +1,9 @@
-add_library(skelseg_voxel STATIC shapes.cpp)
+add_library(skelseg_voxel STATIC
+  field.cpp field_direct.cpp field_vdb.cpp shapes.cpp vdb_common.cpp voxelize.cpp)
 add_library(skelseg::voxel ALIAS skelseg_voxel)
 skelseg_target(skelseg_voxel)
-target_link_libraries(skelseg_voxel PUBLIC skelseg::core PRIVATE OpenVDB::openvdb TBB::tbb)
+# The direct sum's inner loop: SIMD reduction pragmas only (no OpenMP runtime).
+set_source_files_properties(field_direct.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
+target_link_libraries(skelseg_voxel
+  PUBLIC skelseg::core
+  PRIVATE OpenVDB::openvdb TBB::tbb PkgConfig::FFTW3 fftw3_threads)

@@ -2,6 +2,7 @@
 
 #include "core/errors.hpp"
 #include "core/progress.hpp"
+#include "voxel/vdb_common.hpp"
 
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
@@ -329,11 +330,6 @@ openvdb::FloatGrid::Ptr sample(const Primitive& prim, double dx) {
             }
     openvdb::tools::signedFloodFill(grid->tree());
     return grid;
-}
-
-void init_openvdb() {
-    static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
 }
 
 }  // namespace

@@ -155,3 +155,34 @@ TEST(Cli, HelpListsShapesAndTheirParameters) {
     for (const char* s : {"duo-spheres", "dumbbell", "double-torus", "quadruped", "overlap", "arms", "resolution", "seed"})
         EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
+
+TEST(Cli, VoxelizeAndFieldWriteVdbAndPrintCounts) {
+    TempDir dir;
+    ASSERT_EQ(run(dir, "shape star --set resolution=40 -o " + (dir / "s.off").string()).code, 0);
+    const CliRun v = run(dir, "voxelize " + (dir / "s.off").string() + " --set voxel.resolution=40 -o " + (dir / "s.vdb").string());
+    ASSERT_EQ(v.code, 0) << v.err;
+    EXPECT_NE(v.out.find("interior voxels"), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("level-set"), std::string::npos) << v.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "s.vdb"));
+    EXPECT_NE(read_file(dir / "s.config.toml").find("resolution = 40"), std::string::npos);
+    const CliRun f = run(dir, "field " + (dir / "s.off").string() + " --set voxel.resolution=40 --set field.method=direct -o " +
+                                  (dir / "f.vdb").string());
+    ASSERT_EQ(f.code, 0) << f.err;
+    EXPECT_NE(f.out.find("charge voxels"), std::string::npos) << f.out;
+    EXPECT_NE(f.out.find("direct"), std::string::npos) << f.out;
+    EXPECT_GT(std::filesystem::file_size(dir / "f.vdb"), std::filesystem::file_size(dir / "s.vdb"));
+}
+
+TEST(CliRejects, LeakingOpenMeshAndOversizedField) {
+    TempDir dir;
+    write_file(dir / "open.off",
+               "OFF\n8 10 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 2 1\n3 0 3 2\n3 0 1 5\n"
+               "3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n");
+    expect_one_line_error(run(dir, "voxelize " + (dir / "open.off").string() + " --set voxel.fill_holes=false -o " +
+                                       (dir / "o.vdb").string()),
+                          "raise voxel.shell");
+    expect_one_line_error(run(dir, "field " + (dir / "open.off").string() +
+                                       " --set voxel.resolution=400 --set field.max_memory_gb=0.5 -o " + (dir / "o.vdb").string()),
+                          "above field.max_memory_gb = 0.5");
+    EXPECT_FALSE(std::filesystem::exists(dir / "o.vdb"));
+}

@@ -1,0 +1,132 @@
+#include "core/errors.hpp"
+#include "core/mesh_io.hpp"
+#include "test_support.hpp"
+#include "voxel/shapes.hpp"
+#include "voxel/voxelize.hpp"
+
+#include <cmath>
+#include <numbers>
+
+using namespace skelseg;
+
+namespace {
+
+// A latitude-longitude sphere of radius r: closed, manifold, outward.
+TriangleSoup uv_sphere(double r, int stacks, int slices) {
+    TriangleSoup s;
+    s.points.emplace_back(0, 0, r);
+    for (int i = 1; i < stacks; ++i) {
+        const double th = std::numbers::pi * i / stacks;
+        for (int j = 0; j < slices; ++j) {
+            const double ph = 2 * std::numbers::pi * j / slices;
+            s.points.emplace_back(r * std::sin(th) * std::cos(ph), r * std::sin(th) * std::sin(ph), r * std::cos(th));
+        }
+    }
+    s.points.emplace_back(0, 0, -r);
+    const int south = static_cast<int>(s.points.size()) - 1;
+    auto ring = [&](int i, int j) { return 1 + (i - 1) * slices + (j % slices); };
+    for (int j = 0; j < slices; ++j) s.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+    for (int i = 1; i + 1 < stacks; ++i)
+        for (int j = 0; j < slices; ++j) {
+            s.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+            s.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+        }
+    for (int j = 0; j < slices; ++j) s.triangles.push_back({south, ring(stacks - 1, j + 1), ring(stacks - 1, j)});
+    s.faces_in_file = s.triangles.size();
+    s.source_face.resize(s.triangles.size());
+    return s;
+}
+
+}  // namespace
+
+TEST(Voxelize, SphereVolumeWithinTwoPercentAtRadiusTwentyVoxels) {
+    const TriangleSoup sphere = uv_sphere(1.0, 200, 400);
+    const double exact = 4.0 / 3.0 * std::numbers::pi;
+    for (int resolution : {40, 64}) {  // r = 20 and 32 voxels
+        for (VoxelizeMethod method : {VoxelizeMethod::LevelSet, VoxelizeMethod::Shell}) {
+            VoxelizeOptions o;
+            o.resolution = resolution;
+            o.method = method;
+            const VoxelizeResult v = voxelize(sphere, o);
+            EXPECT_EQ(v.method, method);
+            EXPECT_NEAR(v.mask.volume() / exact, 1.0, 0.02) << to_string(method) << " at " << resolution;
+            EXPECT_EQ(interior_components(v.mask).size(), 1u);
+        }
+    }
+}
+
+TEST(Voxelize, GridFitsTheLongestSideAndPadsForCharges) {
+    const ShapeResult s = make_shape("dumbbell");
+    VoxelizeOptions o;
+    o.resolution = 50;
+    o.padding = 4;
+    const VoxelizeResult v = voxelize(soup_of(s.mesh), o);
+    EXPECT_NEAR(v.mask.geom.voxel_size, 6.0 / 50, 1e-3);  // longest side: 4 + 2 radii
+    EXPECT_GE(v.mask.geom.dims[0], 50 + 8);
+    const auto& g = v.mask.geom;
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i)
+                if (v.mask.at(i, j, k)) {
+                    ASSERT_GE(std::min({i, j, k}), 4);
+                    ASSERT_LT(std::max({i - g.dims[0], j - g.dims[1], k - g.dims[2]}), -4);
+                }
+}
+
+TEST(Voxelize, AutoPicksLevelSetForCleanMeshesAndShellForBrokenOnes) {
+    const ShapeResult s = make_shape("torus");
+    EXPECT_EQ(voxelize(soup_of(s.mesh)).method, VoxelizeMethod::LevelSet);
+    SKELSEG_REQUIRE_DATA(data);
+    EXPECT_EQ(voxelize(read_soup(data / "meshes/dragon_2.5k.off")).method, VoxelizeMethod::Shell);
+    EXPECT_EQ(voxelize(read_soup(data / "meshes/octopus_4k_4parts.off")).method, VoxelizeMethod::Shell);
+}
+
+TEST(Voxelize, ShellMatchesLevelSetOnClosedMeshes) {
+    SKELSEG_REQUIRE_DATA(data);
+    for (const char* name : {"hand_8k.obj", "cow_2903.obj"}) {
+        const TriangleSoup soup = read_soup(data / "meshes" / name);
+        VoxelizeOptions o;
+        o.method = VoxelizeMethod::LevelSet;
+        const double ls = voxelize(soup, o).mask.volume();
+        o.method = VoxelizeMethod::Shell;
+        EXPECT_NEAR(voxelize(soup, o).mask.volume() / ls, 1.0, 0.01) << name;
+    }
+}
+
+TEST(Voxelize, OpenMeshesBecomeOneSolid) {
+    SKELSEG_REQUIRE_DATA(data);
+    const double closed = voxelize(read_soup(data / "meshes/hand_8k.obj")).mask.volume();
+    for (VoxelizeMethod method : {VoxelizeMethod::Auto, VoxelizeMethod::Shell}) {
+        VoxelizeOptions o;
+        o.method = method;
+        const VoxelizeResult open = voxelize(read_soup(data / "meshes/hand_810_open.obj"), o);
+        EXPECT_EQ(open.holes_filled, 1u);
+        EXPECT_EQ(interior_components(open.mask).size(), 1u);
+        EXPECT_NEAR(open.mask.volume() / closed, 1.0, 0.05) << to_string(method);
+    }
+    const VoxelizeResult dinopet = voxelize(read_soup(data / "meshes/dinopet_8k_open.off"));
+    EXPECT_EQ(dinopet.method, VoxelizeMethod::Shell);
+    EXPECT_EQ(interior_components(dinopet.mask).size(), 1u);
+}
+
+TEST(Voxelize, LeakingHolesFailNamingTheShellOption) {
+    // A cube with its top face missing: without hole filling the flood runs inside.
+    TriangleSoup cube;
+    cube.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    for (auto& p : cube.points) p += Eigen::Vector3d::Constant(0.01);  // faces off the voxel centres
+    cube.triangles = {{0, 2, 1}, {0, 3, 2}, {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+    VoxelizeOptions o;
+    o.resolution = 32;
+    o.fill_holes = false;
+    try {
+        voxelize(cube, o);
+        const auto r = voxelize(cube, o);
+        FAIL() << "expected a leak; got " << r.mask.count << " interior voxels, " << r.shell_voxels << " shell voxels, method " << to_string(r.method);
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("voxel.shell"), std::string::npos) << e.what();
+    }
+    o.fill_holes = true;
+    const VoxelizeResult filled = voxelize(cube, o);
+    EXPECT_EQ(filled.holes_filled, 1u);
+    EXPECT_NEAR(filled.mask.volume(), 1.0, 0.05);
+}

@@ -1,0 +1,415 @@
+#include "voxel/field.hpp"
+
+#include "core/errors.hpp"
+#include "core/progress.hpp"
+#include "voxel/field_direct.hpp"
+
+#include <fftw3.h>
+#include <fmt/format.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+namespace skelseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+constexpr std::array<std::array<int, 3>, 6> kFaces = {{{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}};
+
+bool smooth(int n) {
+    for (int p : {2, 3, 5, 7})
+        while (n % p == 0) n /= p;
+    return n == 1;
+}
+
+// Interior voxel list in storage order.
+std::vector<std::size_t> interior_list(const InteriorMask& mask) {
+    std::vector<std::size_t> out;
+    out.reserve(mask.count);
+    for (std::size_t v = 0; v < mask.inside.size(); ++v)
+        if (mask.inside[v]) out.push_back(v);
+    return out;
+}
+
+// ---------------------------------------------------------------------------------- direct
+std::vector<Eigen::Vector3d> direct_sum(const GridGeometry& g, const std::vector<std::size_t>& targets,
+                                        const std::vector<std::array<int, 3>>& charges, int m, Progress& progress) {
+    std::vector<double> cx(charges.size()), cy(charges.size()), cz(charges.size());
+    for (std::size_t s = 0; s < charges.size(); ++s) {
+        cx[s] = charges[s][0];
+        cy[s] = charges[s][1];
+        cz[s] = charges[s][2];
+    }
+    std::vector<Eigen::Vector3d> raw(targets.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, targets.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t t = r.begin(); t != r.end(); ++t) {
+            const auto [i, j, k] = g.coords(targets[t]);
+            double out[3] = {0, 0, 0};
+            detail::direct_force(m, cx.data(), cy.data(), cz.data(), charges.size(), i, j, k, out);
+            raw[t] = {out[0], out[1], out[2]};
+        }
+        progress.advance(r.size());
+    });
+    return raw;
+}
+
+// ---------------------------------------------------------------------------------- fft
+std::mutex& fftw_planner_mutex() {
+    static std::mutex m;
+    return m;
+}
+
+void fftw_threads_once() {
+    static std::once_flag once;
+    std::call_once(once, [] { fftw_init_threads(); });
+}
+
+struct FftwFree {
+    void operator()(void* p) const { fftw_free(p); }
+};
+template <class T>
+using FftwBuffer = std::unique_ptr<T[], FftwFree>;
+
+template <class T>
+FftwBuffer<T> fftw_buffer(std::size_t n) {
+    auto* p = static_cast<T*>(fftw_malloc(sizeof(T) * std::max<std::size_t>(n, 1)));
+    if (!p) throw std::bad_alloc();
+    return FftwBuffer<T>(p);
+}
+
+struct Plan {
+    fftw_plan p = nullptr;
+    ~Plan() {
+        if (p) {
+            std::lock_guard lock(fftw_planner_mutex());
+            fftw_destroy_plan(p);
+        }
+    }
+};
+
+// The force is the circular convolution of the charge indicator with K(d) = d / |d|^(m+1) on a
+// grid padded to at least twice each dimension, so no wrapped term reaches a target. Component
+// a of K is odd along axis a and even along the others, so its DFT is −i times a real
+// separable DST-I/DCT-I transform of one octant: three small r2r transforms replace three
+// full-size kernel FFTs. What remains is one r2c of the charges and one c2r per component.
+std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<std::size_t>& targets,
+                                     const std::vector<std::array<int, 3>>& charges, int m, Progress& progress,
+                                     std::size_t& working_bytes) {
+    fftw_threads_once();
+    const std::array<int, 3> L = fft_lengths(g);
+    const std::array<int, 3> M = {L[0] / 2, L[1] / 2, L[2] / 2};
+    const std::size_t hx = static_cast<std::size_t>(L[0] / 2 + 1);  // complex x-length
+    const std::size_t ny = static_cast<std::size_t>(L[1]), nz = static_cast<std::size_t>(L[2]);
+    const std::size_t nc = hx * ny * nz;
+    const std::size_t row = 2 * hx;  // padded real row length of in-place transforms
+    const int threads = tbb::this_task_arena::max_concurrency();
+
+    auto spectrum = fftw_buffer<fftw_complex>(nc);
+    auto product = fftw_buffer<fftw_complex>(nc);
+    std::size_t kernel_max = 0;
+    for (int a = 0; a < 3; ++a) {
+        std::size_t n = 1;
+        for (int b = 0; b < 3; ++b) n *= static_cast<std::size_t>(b == a ? M[static_cast<std::size_t>(b)] - 1 : M[static_cast<std::size_t>(b)] + 1);
+        kernel_max = std::max(kernel_max, n);
+    }
+    auto kernel = fftw_buffer<double>(kernel_max);
+    working_bytes = 2 * nc * sizeof(fftw_complex) + kernel_max * sizeof(double);
+
+    Plan forward, inverse;
+    {
+        std::lock_guard lock(fftw_planner_mutex());
+        fftw_plan_with_nthreads(threads);
+        auto* real = reinterpret_cast<double*>(spectrum.get());
+        forward.p = fftw_plan_dft_r2c_3d(L[2], L[1], L[0], real, spectrum.get(), FFTW_ESTIMATE);
+        inverse.p = fftw_plan_dft_c2r_3d(L[2], L[1], L[0], product.get(), reinterpret_cast<double*>(product.get()),
+                                         FFTW_ESTIMATE);
+    }
+    SKELSEG_ASSERT(forward.p && inverse.p, "FFTW could not plan the field transforms");
+
+    {  // Charge indicator, zero-padded, in the in-place real layout.
+        auto* real = reinterpret_cast<double*>(spectrum.get());
+        std::fill(real, real + 2 * nc, 0.0);
+        for (const auto& c : charges)
+            real[(static_cast<std::size_t>(c[2]) * ny + static_cast<std::size_t>(c[1])) * row + static_cast<std::size_t>(c[0])] = 1.0;
+        fftw_execute(forward.p);
+    }
+    progress.advance();
+
+    std::vector<Eigen::Vector3d> raw(targets.size(), Eigen::Vector3d::Zero());
+    const double norm = 1.0 / (static_cast<double>(L[0]) * L[1] * L[2]);
+    for (int a = 0; a < 3; ++a) {
+        std::array<int, 3> n{};
+        std::array<fftw_r2r_kind, 3> kind{};
+        for (int b = 0; b < 3; ++b) {
+            const auto ub = static_cast<std::size_t>(b);
+            n[ub] = b == a ? M[ub] - 1 : M[ub] + 1;
+            kind[ub] = b == a ? FFTW_RODFT00 : FFTW_REDFT00;
+        }
+        // One octant of K_a: offsets 1..M−1 along a, 0..M along the others.
+        tbb::parallel_for(0, n[2], [&](int iz) {
+            for (int iy = 0; iy < n[1]; ++iy)
+                for (int ix = 0; ix < n[0]; ++ix) {
+                    const std::array<int, 3> idx = {ix, iy, iz};
+                    double d[3];
+                    for (int b = 0; b < 3; ++b) d[b] = idx[static_cast<std::size_t>(b)] + (b == a ? 1 : 0);
+                    const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                    kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) + static_cast<std::size_t>(iy)) *
+                               static_cast<std::size_t>(n[0]) +
+                           static_cast<std::size_t>(ix)] = d[a] / std::pow(r, m + 1);
+                }
+        });
+        {
+            Plan r2r;
+            {
+                std::lock_guard lock(fftw_planner_mutex());
+                fftw_plan_with_nthreads(threads);
+                r2r.p = fftw_plan_r2r_3d(n[2], n[1], n[0], kernel.get(), kernel.get(), kind[2], kind[1], kind[0], FFTW_ESTIMATE);
+            }
+            SKELSEG_ASSERT(r2r.p, "FFTW could not plan the kernel transform");
+            fftw_execute(r2r.p);
+        }
+        // Spectrum times K̂_a = −i · sign · R[index], mapping each full-DFT frequency to the
+        // octant by the symmetry of its axis.
+        auto map = [&](int b, int k, std::size_t& index, double& sign) {
+            const auto ub = static_cast<std::size_t>(b);
+            if (b == a) {
+                if (k == 0 || k == M[ub]) return false;
+                if (k < M[ub]) { index = static_cast<std::size_t>(k - 1); sign = 1.0; }
+                else { index = static_cast<std::size_t>(L[ub] - k - 1); sign = -1.0; }
+            } else {
+                index = static_cast<std::size_t>(k <= M[ub] ? k : L[ub] - k);
+                sign = 1.0;
+            }
+            return true;
+        };
+        tbb::parallel_for(0, L[2], [&](int kz) {
+            std::size_t iz = 0, iy = 0, ix = 0;
+            double sz = 0, sy = 0, sx = 0;
+            const bool oz = map(2, kz, iz, sz);
+            for (int ky = 0; ky < L[1]; ++ky) {
+                const bool oy = map(1, ky, iy, sy);
+                for (std::size_t kx = 0; kx < hx; ++kx) {
+                    const std::size_t c = (static_cast<std::size_t>(kz) * ny + static_cast<std::size_t>(ky)) * hx + kx;
+                    const bool ox = map(0, static_cast<int>(kx), ix, sx);
+                    if (!(oz && oy && ox)) {
+                        product[c][0] = product[c][1] = 0.0;
+                        continue;
+                    }
+                    const double v = sx * sy * sz *
+                                     kernel[(iz * static_cast<std::size_t>(n[1]) + iy) * static_cast<std::size_t>(n[0]) + ix];
+                    // (re + i·im) · (−i·v) = v·im − i·v·re
+                    product[c][0] = v * spectrum[c][1];
+                    product[c][1] = -v * spectrum[c][0];
+                }
+            }
+        });
+        fftw_execute(inverse.p);
+        const auto* real = reinterpret_cast<const double*>(product.get());
+        tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
+            const auto [i, j, k] = g.coords(targets[t]);
+            raw[t][a] = real[(static_cast<std::size_t>(k) * ny + static_cast<std::size_t>(j)) * row + static_cast<std::size_t>(i)] * norm;
+        });
+        progress.advance();
+    }
+    return raw;
+}
+
+}  // namespace
+
+std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int layers) {
+    const GridGeometry& g = mask.geom;
+    std::vector<std::uint8_t> grown = mask.inside;
+    for (int l = 0; l < layers; ++l) {
+        std::vector<std::uint8_t> next = grown;
+        tbb::parallel_for(0, g.dims[2], [&](int k) {
+            for (int j = 0; j < g.dims[1]; ++j)
+                for (int i = 0; i < g.dims[0]; ++i) {
+                    const std::size_t v = g.index(i, j, k);
+                    if (grown[v]) continue;
+                    for (const auto& f : kFaces) {
+                        const int a = i + f[0], b = j + f[1], c = k + f[2];
+                        if (g.contains(a, b, c) && grown[g.index(a, b, c)]) {
+                            next[v] = 1;
+                            break;
+                        }
+                    }
+                }
+        });
+        grown.swap(next);
+    }
+    std::vector<std::array<int, 3>> charges;
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i) {
+                if (!grown[g.index(i, j, k)]) continue;
+                for (const auto& f : kFaces) {
+                    const int a = i + f[0], b = j + f[1], c = k + f[2];
+                    SKELSEG_ASSERT(g.contains(a, b, c), "the grown object touches the grid border (padding too small)");
+                    if (!grown[g.index(a, b, c)]) {
+                        charges.push_back({i, j, k});
+                        break;
+                    }
+                }
+            }
+    return charges;
+}
+
+std::array<int, 3> fft_lengths(const GridGeometry& geom) {
+    std::array<int, 3> L{};
+    for (std::size_t a = 0; a < 3; ++a) {
+        int n = 2 * geom.dims[a];
+        while (n % 2 != 0 || !smooth(n)) ++n;
+        L[a] = n;
+    }
+    return L;
+}
+
+std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior_voxels, FieldMethod method) {
+    std::size_t bytes = geom.size() * (sizeof(Eigen::Vector3f) + sizeof(float) + 1) + interior_voxels * sizeof(Eigen::Vector3d);
+    if (method == FieldMethod::Fft) {
+        const auto L = fft_lengths(geom);
+        const std::size_t hx = static_cast<std::size_t>(L[0] / 2 + 1);
+        bytes += 2 * hx * static_cast<std::size_t>(L[1]) * static_cast<std::size_t>(L[2]) * 16;
+        bytes += hx * static_cast<std::size_t>(L[1] / 2 + 1) * static_cast<std::size_t>(L[2] / 2 + 1) * 8;
+    }
+    return bytes;
+}
+
+void check_field_memory(const GridGeometry& g, std::size_t interior_voxels, const FieldOptions& o) {
+    const double estimate_gb = static_cast<double>(field_memory_estimate(g, interior_voxels, o.method)) / (1 << 30);
+    if (estimate_gb > o.max_memory_gb)
+        throw ConfigError(fmt::format(
+            "the {} field on a {}x{}x{} grid needs an estimated {:.2f} GB, above field.max_memory_gb = {}: lower "
+            "voxel.resolution or raise field.max_memory_gb",
+            to_string(o.method), g.dims[0], g.dims[1], g.dims[2], estimate_gb, o.max_memory_gb));
+}
+
+ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
+    if (o.order < 1 || o.order > 12) throw ConfigError(fmt::format("config key 'field.order' = {} is out of range: must be integer in [1, 12]", o.order));
+    const GridGeometry& g = mask.geom;
+    ForceField field;
+    field.geom = g;
+    field.method = o.method;
+    field.interior = mask.inside;
+    const std::vector<std::size_t> targets = interior_list(mask);
+    field.interior_voxels = targets.size();
+    check_field_memory(g, targets.size(), o);
+
+    auto t = Clock::now();
+    const auto charges = charge_voxels(mask, o.charge_layers);
+    field.charge_voxels = charges.size();
+    field.seconds_charges = since(t);
+
+    t = Clock::now();
+    std::vector<Eigen::Vector3d> raw;
+    if (o.method == FieldMethod::Direct) {
+        Progress progress("field (direct)", targets.size());
+        raw = direct_sum(g, targets, charges, o.order, progress);
+        field.working_bytes = charges.size() * 3 * sizeof(double);
+    } else {
+        Progress progress("field (fft)", 4);
+        raw = fft_sum(g, targets, charges, o.order, progress, field.working_bytes);
+    }
+    field.seconds_sum = since(t);
+
+    t = Clock::now();
+    // A force below the round-off floor of the sum has no direction (the voxel is critical to
+    // machine precision, e.g. on a symmetry centre): it stays zero rather than noise. The FFT's
+    // round-off is relative to the largest force in the grid, so the floor is too.
+    double largest = 0.0;
+    for (const auto& f : raw) largest = std::max(largest, f.norm());
+    field.zero_force_floor = 1e-10 * largest;
+    field.force.assign(g.size(), Eigen::Vector3f::Zero());
+    for (std::size_t n = 0; n < targets.size(); ++n) {
+        const double len = raw[n].norm();
+        if (len > field.zero_force_floor) field.force[targets[n]] = (raw[n] / len).cast<float>();
+        else ++field.zero_force_voxels;
+    }
+    // Boundary-layer voxels (an outside face neighbour) take the normalised mean of their
+    // interior, non-boundary 26-neighbours.
+    std::vector<std::uint8_t> boundary(g.size(), 0);
+    for (std::size_t v : targets) {
+        const auto [i, j, k] = g.coords(v);
+        for (const auto& f : kFaces)
+            if (!mask.at(i + f[0], j + f[1], k + f[2])) {
+                boundary[v] = 1;
+                break;
+            }
+        field.boundary_layer_voxels += boundary[v];
+    }
+    std::vector<Eigen::Vector3f> smoothed = field.force;
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const std::size_t v = targets[n];
+        if (!boundary[v]) return;
+        const auto [i, j, k] = g.coords(v);
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    if (!mask.at(i + dx, j + dy, k + dz)) continue;
+                    const std::size_t w = g.index(i + dx, j + dy, k + dz);
+                    if (!boundary[w]) sum += field.force[w].cast<double>();
+                }
+        if (sum.norm() > 0) smoothed[v] = (sum / sum.norm()).cast<float>();
+    });
+    field.force.swap(smoothed);
+
+    // Divergence: central differences of the unit field sampled at half-voxel offsets
+    // (trilinear: the mean of the voxel and its neighbour; the voxel itself past the object).
+    field.divergence.assign(g.size(), 0.0f);
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const std::size_t v = targets[n];
+        const auto [i, j, k] = g.coords(v);
+        const std::array<int, 3> c = {i, j, k};
+        double div = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            std::array<int, 3> lo = c, hi = c;
+            lo[static_cast<std::size_t>(a)] -= 1;
+            hi[static_cast<std::size_t>(a)] += 1;
+            const double here = field.force[v][a];
+            const double plus = mask.at(hi[0], hi[1], hi[2]) ? field.force[g.index(hi[0], hi[1], hi[2])][a] : here;
+            const double minus = mask.at(lo[0], lo[1], lo[2]) ? field.force[g.index(lo[0], lo[1], lo[2])][a] : here;
+            div += 0.5 * (here + plus) - 0.5 * (here + minus);
+        }
+        field.divergence[v] = static_cast<float>(div);
+    });
+    field.seconds_post = since(t);
+    return field;
+}
+
+ParamSchema field_schema() {
+    ParamSchema s;
+    s.add_int("charges.layers", 1, 0, 8, "voxel layers the object grows by before the charges are placed on its boundary")
+        .add_int("field.order", 6, 1, 12, "m: each charge contributes magnitude 1/r^m (useful range 4-9)")
+        .add_string("field.method", "fft", {"fft", "direct"},
+                    "fft: exact full sum as an FFT convolution; direct: the O(interior x charges) reference sum")
+        .add_double("field.max_memory_gb", 8.0, 0.01, 4096.0, "refuse a grid whose estimated peak memory exceeds this");
+    return s;
+}
+
+FieldOptions field_options(const Config& c) {
+    FieldOptions o;
+    o.charge_layers = static_cast<int>(c.get_int("charges.layers"));
+    o.order = static_cast<int>(c.get_int("field.order"));
+    o.method = c.get_string("field.method") == "direct" ? FieldMethod::Direct : FieldMethod::Fft;
+    o.max_memory_gb = c.get_double("field.max_memory_gb");
+    return o;
+}
+
+const char* to_string(FieldMethod method) { return method == FieldMethod::Direct ? "direct" : "fft"; }
+
+double angle_degrees(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    const double na = a.norm(), nb = b.norm();
+    if (na == 0 || nb == 0) return 0.0;
+    const double c = std::clamp(static_cast<double>(a.dot(b)) / (na * nb), -1.0, 1.0);
+    return std::acos(c) * 180.0 / 3.14159265358979323846;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,79 @@
+#pragma once
+//! The repulsive potential field (ALGORITHM.md §2, after Cornea et al. 2005) and its divergence.
+//!
+//! Charges sit on the boundary of the object grown by `charge_layers` voxel layers. At every
+//! interior voxel R the force is F(R) = Σ_s (R − P_s) / |R − P_s|^(m+1) over all charges (no
+//! cut-off), then normalised; boundary-layer voxels take the normalised mean of their interior
+//! 26-neighbours. Two ways to the same sum: `Direct` (the reference, O(interior × charges)) and
+//! `Fft` (an exact circular convolution on a zero-padded grid, O(G log G)).
+
+#include "core/config.hpp"
+#include "voxel/grid.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+enum class FieldMethod { Direct, Fft };
+
+struct FieldOptions {
+    int order = 6;                   //!< m: each charge contributes magnitude 1/r^m
+    int charge_layers = 1;           //!< layers the object grows by before charges are placed
+    FieldMethod method = FieldMethod::Fft;
+    double max_memory_gb = 8.0;      //!< refuse an Fft grid whose estimated peak exceeds this
+};
+
+struct ForceField {
+    GridGeometry geom;
+    std::vector<std::uint8_t> interior;     //!< the mask the field was computed on
+    std::vector<Eigen::Vector3f> force;     //!< unit force per voxel; zero outside the interior
+    std::vector<float> divergence;          //!< div F per voxel; zero outside the interior
+    std::size_t interior_voxels = 0;
+    std::size_t charge_voxels = 0;
+    std::size_t boundary_layer_voxels = 0;
+    std::size_t zero_force_voxels = 0;      //!< interior voxels whose force is below the floor
+    double zero_force_floor = 0.0;          //!< 1e-10 of the largest raw force
+    FieldMethod method = FieldMethod::Fft;
+    std::size_t working_bytes = 0;          //!< memory the sum itself used (Fft: FFT buffers)
+    double seconds_charges = 0.0, seconds_sum = 0.0, seconds_post = 0.0;
+};
+
+//! Charge voxels (grid coordinates) for a mask, in grid storage order. The grid must leave
+//! `layers` + 1 empty voxels around the object (voxelize pads for that).
+std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int layers);
+
+//! Padded FFT grid lengths (x, y, z) for a grid: even, at least twice each dimension, with no
+//! prime factor above 7.
+std::array<int, 3> fft_lengths(const GridGeometry& geom);
+
+//! Estimated peak memory in bytes of computing a field on `geom` with `method`, outputs
+//! included: for Fft, 2 complex half-spectra (32·(Lx/2+1)·Ly·Lz bytes) + one reduced kernel
+//! (8·(Lx/2+1)(Ly/2+1)(Lz/2+1)) + 17 bytes per grid voxel + 24 per interior voxel.
+std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior_voxels, FieldMethod method);
+
+//! Throws ConfigError when the estimate for `interior_voxels` interior voxels on `geom` exceeds
+//! options.max_memory_gb (compute_field checks this itself; callers may check before voxelizing,
+//! with the grid size as a bound on the interior).
+void check_field_memory(const GridGeometry& geom, std::size_t interior_voxels, const FieldOptions& options);
+
+//! Computes the field. Throws ConfigError when Fft's estimate exceeds max_memory_gb.
+ForceField compute_field(const InteriorMask& mask, const FieldOptions& options = {});
+
+//! charges.layers, field.order, field.method, field.max_memory_gb.
+ParamSchema field_schema();
+FieldOptions field_options(const Config& config);
+const char* to_string(FieldMethod method);
+
+//! Angle in degrees between two vectors (0 when either is zero).
+double angle_degrees(const Eigen::Vector3f& a, const Eigen::Vector3f& b);
+
+//! Writes the field as OpenVDB grids: "force" (Vec3f, unit), "divergence" (float) and
+//! "interior" (bool), atomically.
+void write_field_vdb(const std::filesystem::path& path, const ForceField& field);
+
+}  // namespace skelseg

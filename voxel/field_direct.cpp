@@ -1,0 +1,50 @@
+#include "voxel/field_direct.hpp"
+
+#include <cmath>
+
+namespace skelseg::detail {
+namespace {
+
+template <int M>
+[[gnu::always_inline]] inline void sum(const double* cx, const double* cy, const double* cz, std::size_t n, double rx,
+                                       double ry, double rz, double out[3]) {
+    double sx = 0.0, sy = 0.0, sz = 0.0;
+#pragma omp simd reduction(+ : sx, sy, sz)
+    for (std::size_t s = 0; s < n; ++s) {
+        const double dx = rx - cx[s], dy = ry - cy[s], dz = rz - cz[s];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double inv = r2 > 0.0 ? 1.0 / std::sqrt(r2) : 0.0;
+        double w = inv;
+        for (int e = 0; e < M; ++e) w *= inv;  // |d|^-(M+1)
+        sx += dx * w;
+        sy += dy * w;
+        sz += dz * w;
+    }
+    out[0] += sx;
+    out[1] += sy;
+    out[2] += sz;
+}
+
+}  // namespace
+
+__attribute__((target_clones("avx2", "default"))) void direct_force(int m, const double* cx, const double* cy,
+                                                                     const double* cz, std::size_t n, double rx,
+                                                                     double ry, double rz, double out[3]) {
+    switch (m) {
+        case 1: sum<1>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 2: sum<2>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 3: sum<3>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 4: sum<4>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 5: sum<5>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 6: sum<6>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 7: sum<7>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 8: sum<8>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 9: sum<9>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 10: sum<10>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 11: sum<11>(cx, cy, cz, n, rx, ry, rz, out); return;
+        case 12: sum<12>(cx, cy, cz, n, rx, ry, rz, out); return;
+        default: return;
+    }
+}
+
+}  // namespace skelseg::detail

@@ -1,0 +1,58 @@
+#pragma once
+//! Dense voxel grids as plain value types, shared by the volumetric stages. No OpenVDB here:
+//! stages hand each other these; OpenVDB stays inside voxel/ .cpp files.
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace skelseg {
+
+//! Where a dense grid sits. Voxel (i, j, k) has its centre at (offset + (i, j, k)) · voxel_size in
+//! world space, exactly as OpenVDB's linear transform with that voxel size maps index
+//! coordinate offset + (i, j, k). Storage is x-fastest: index = (k · ny + j) · nx + i.
+struct GridGeometry {
+    std::array<int, 3> dims{0, 0, 0};
+    std::array<int, 3> offset{0, 0, 0};
+    double voxel_size = 1.0;
+
+    std::size_t size() const {
+        return static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
+    }
+    std::size_t index(int i, int j, int k) const {
+        return (static_cast<std::size_t>(k) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(j)) *
+                   static_cast<std::size_t>(dims[0]) +
+               static_cast<std::size_t>(i);
+    }
+    bool contains(int i, int j, int k) const {
+        return i >= 0 && j >= 0 && k >= 0 && i < dims[0] && j < dims[1] && k < dims[2];
+    }
+    std::array<int, 3> coords(std::size_t idx) const {
+        const auto nx = static_cast<std::size_t>(dims[0]), ny = static_cast<std::size_t>(dims[1]);
+        return {static_cast<int>(idx % nx), static_cast<int>(idx / nx % ny), static_cast<int>(idx / (nx * ny))};
+    }
+    //! World position of a voxel centre.
+    Eigen::Vector3d world(int i, int j, int k) const {
+        return Eigen::Vector3d(offset[0] + i, offset[1] + j, offset[2] + k) * voxel_size;
+    }
+    //! Continuous index coordinates (voxel centres at integers) of a world point.
+    Eigen::Vector3d to_index(const Eigen::Vector3d& p) const {
+        return p / voxel_size - Eigen::Vector3d(offset[0], offset[1], offset[2]);
+    }
+};
+
+//! The voxels inside an object. One byte per voxel of geom (1 inside, 0 outside).
+struct InteriorMask {
+    GridGeometry geom;
+    std::vector<std::uint8_t> inside;
+    std::size_t count = 0;  //!< number of inside voxels
+
+    bool at(int i, int j, int k) const { return geom.contains(i, j, k) && inside[geom.index(i, j, k)] != 0; }
+    //! Interior volume in world units.
+    double volume() const { return static_cast<double>(count) * geom.voxel_size * geom.voxel_size * geom.voxel_size; }
+};
+
+}  // namespace skelseg

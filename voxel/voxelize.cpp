@@ -1,0 +1,301 @@
+#include "voxel/voxelize.hpp"
+
+#include "core/errors.hpp"
+#include "core/fill_holes.hpp"
+#include "core/mesh_info.hpp"
+#include "core/progress.hpp"
+#include "voxel/vdb_common.hpp"
+
+#include <fmt/format.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <algorithm>
+#include <functional>
+
+namespace skelseg {
+namespace {
+
+struct VdbMesh {
+    std::vector<openvdb::Vec3s> points;
+    std::vector<openvdb::Vec3I> triangles;
+};
+
+VdbMesh to_vdb(const TriangleSoup& soup) {
+    VdbMesh m;
+    m.points.reserve(soup.points.size());
+    for (const auto& p : soup.points)
+        m.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    m.triangles.reserve(soup.triangles.size());
+    for (const auto& t : soup.triangles)
+        m.triangles.emplace_back(static_cast<unsigned>(t[0]), static_cast<unsigned>(t[1]), static_cast<unsigned>(t[2]));
+    return m;
+}
+
+}  // namespace
+
+GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
+    const BoundingBox box = bounding_box(soup.points);
+    const double longest = box.extent().maxCoeff();
+    if (!(longest > 0)) throw InputError("cannot voxelize a mesh whose bounding box is a point");
+    GridGeometry g;
+    g.voxel_size = longest / o.resolution;
+    for (int a = 0; a < 3; ++a) {
+        const int lo = static_cast<int>(std::floor(box.min[a] / g.voxel_size)) - o.padding;
+        const int hi = static_cast<int>(std::ceil(box.max[a] / g.voxel_size)) + o.padding;
+        g.offset[static_cast<std::size_t>(a)] = lo;
+        g.dims[static_cast<std::size_t>(a)] = hi - lo + 1;
+    }
+    return g;
+}
+
+namespace {
+
+// Samples a predicate on a float grid at every voxel of geom, in parallel over z-slices.
+template <class Pred>
+std::vector<std::uint8_t> sample(const openvdb::FloatGrid& grid, const GridGeometry& g, Pred pred) {
+    std::vector<std::uint8_t> out(g.size(), 0);
+    tbb::parallel_for(0, g.dims[2], [&](int k) {
+        auto acc = grid.getConstAccessor();
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i) {
+                const openvdb::Coord c(g.offset[0] + i, g.offset[1] + j, g.offset[2] + k);
+                out[g.index(i, j, k)] = pred(acc.getValue(c)) ? 1 : 0;
+            }
+    });
+    return out;
+}
+
+// Voxels reachable from the grid border through voxels where `open` is set (6-connected).
+std::vector<std::uint8_t> flood_from_border(const GridGeometry& g, const std::vector<std::uint8_t>& open) {
+    std::vector<std::uint8_t> reached(g.size(), 0);
+    std::vector<std::size_t> stack;
+    auto push = [&](int i, int j, int k) {
+        if (!g.contains(i, j, k)) return;
+        const std::size_t v = g.index(i, j, k);
+        if (reached[v] || !open[v]) return;
+        reached[v] = 1;
+        stack.push_back(v);
+    };
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i)
+                if (i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1) push(i, j, k);
+    while (!stack.empty()) {
+        const std::size_t v = stack.back();
+        stack.pop_back();
+        const auto [i, j, k] = g.coords(v);
+        push(i - 1, j, k);
+        push(i + 1, j, k);
+        push(i, j - 1, k);
+        push(i, j + 1, k);
+        push(i, j, k - 1);
+        push(i, j, k + 1);
+    }
+    return reached;
+}
+
+}  // namespace
+
+namespace {
+
+// 6-connected components of the interior: a component id per voxel (-1 outside) and sizes.
+std::pair<std::vector<int>, std::vector<std::size_t>> label_components(const InteriorMask& mask) {
+    const GridGeometry& g = mask.geom;
+    std::vector<int> label(g.size(), -1);
+    std::vector<std::size_t> sizes;
+    std::vector<std::size_t> stack;
+    for (std::size_t s = 0; s < g.size(); ++s) {
+        if (!mask.inside[s] || label[s] >= 0) continue;
+        const int id = static_cast<int>(sizes.size());
+        sizes.push_back(0);
+        label[s] = id;
+        stack.push_back(s);
+        while (!stack.empty()) {
+            const auto [i, j, k] = g.coords(stack.back());
+            stack.pop_back();
+            ++sizes.back();
+            for (const auto& d : {std::array<int, 3>{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}) {
+                if (!mask.at(i + d[0], j + d[1], k + d[2])) continue;
+                const std::size_t w = g.index(i + d[0], j + d[1], k + d[2]);
+                if (label[w] < 0) {
+                    label[w] = id;
+                    stack.push_back(w);
+                }
+            }
+        }
+    }
+    return {std::move(label), std::move(sizes)};
+}
+
+// Removes components smaller than min_voxels; returns how many went.
+std::size_t remove_specks(InteriorMask& mask, std::size_t min_voxels) {
+    if (min_voxels <= 1) return 0;
+    const auto [label, sizes] = label_components(mask);
+    std::size_t removed = 0;
+    for (std::size_t s : sizes) removed += s < min_voxels;
+    if (removed == 0) return 0;
+    for (std::size_t v = 0; v < mask.inside.size(); ++v)
+        if (label[v] >= 0 && sizes[static_cast<std::size_t>(label[v])] < min_voxels) {
+            mask.inside[v] = 0;
+            --mask.count;
+        }
+    return removed;
+}
+
+}  // namespace
+
+std::vector<std::size_t> interior_components(const InteriorMask& mask) {
+    auto sizes = label_components(mask).second;
+    std::sort(sizes.begin(), sizes.end(), std::greater<>());
+    return sizes;
+}
+
+const char* to_string(VoxelizeMethod method) {
+    switch (method) {
+        case VoxelizeMethod::Auto: return "auto";
+        case VoxelizeMethod::LevelSet: return "level-set";
+        case VoxelizeMethod::Shell: return "shell";
+    }
+    return "?";
+}
+
+ParamSchema voxel_schema() {
+    ParamSchema s;
+    s.add_int("voxel.resolution", 96, 8, 1024, "voxels along the longest side of the bounding box")
+        .add_string("voxel.method", "auto", {"auto", "level-set", "shell"},
+                    "auto: level-set for closed, manifold, one-component meshes, shell otherwise")
+        .add_double("voxel.shell", 1.0, 0.5, 16.0,
+                    "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
+        .add_int("voxel.min_component", 8, 1, 1000000,
+                 "interior components with fewer voxels than this are removed as specks (1: keep all)")
+        .add_bool("voxel.fill_holes", true, "close each boundary loop with a fan around its centroid before voxelizing");
+    return s;
+}
+
+VoxelizeOptions voxelize_options(const Config& c, int charge_layers) {
+    VoxelizeOptions o;
+    o.resolution = static_cast<int>(c.get_int("voxel.resolution"));
+    o.shell = c.get_double("voxel.shell");
+    o.fill_holes = c.get_bool("voxel.fill_holes");
+    o.min_component = static_cast<int>(c.get_int("voxel.min_component"));
+    const std::string& m = c.get_string("voxel.method");
+    o.method = m == "level-set" ? VoxelizeMethod::LevelSet : m == "shell" ? VoxelizeMethod::Shell : VoxelizeMethod::Auto;
+    o.padding = charge_layers + 2 + static_cast<int>(std::ceil(o.shell));
+    return o;
+}
+
+VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    init_openvdb();
+    VoxelizeResult result;
+    result.method = o.method;
+    // The grid is fitted to the input; the fill only closes holes inside its bounding box.
+    const GridGeometry g = voxel_grid(input, o);
+    FilledSoup filled;
+    if (o.fill_holes) {
+        filled = fill_holes(input);
+        result.holes_filled = filled.holes_filled;
+    }
+    const TriangleSoup& soup = o.fill_holes ? filled.soup : input;
+    if (o.method == VoxelizeMethod::Auto) {
+        const MeshInfo info = analyze_mesh(soup);
+        const bool clean = info.closed && info.non_manifold_edges == 0 && info.non_manifold_vertices == 0 &&
+                           info.components.size() == 1;
+        result.method = clean ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
+    }
+    const auto xform = openvdb::math::Transform::createLinearTransform(g.voxel_size);
+    const VdbMesh vm = to_vdb(soup);
+    Progress progress("voxelize", 3);
+    InteriorMask& mask = result.mask;
+    mask.geom = g;
+
+    if (result.method == VoxelizeMethod::LevelSet) {
+        auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, vm.points, vm.triangles, 3.0f);
+        progress.advance(2);
+        mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
+    } else {
+        // The shell (udf < shell) seals gaps narrower than itself; the exterior is what the grid
+        // border reaches around it. T = not exterior is the object thickened by the shell; its
+        // outer surface is the offset surface udf = shell, which the udf gives to sub-voxel
+        // accuracy. Rebuilding T's signed distance from that surface and keeping what lies
+        // deeper than `shell` undoes the thickening (a morphological closing of the object).
+        const float shell_world = static_cast<float>(o.shell * g.voxel_size);
+        const float band = static_cast<float>((o.shell + 3.0) * g.voxel_size);
+        auto udf = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(
+            *xform, vm.points, vm.triangles, std::vector<openvdb::Vec4I>{}, static_cast<float>(o.shell + 3.0));
+        const auto open = sample(*udf, g, [&](float v) { return v >= shell_world; });
+        progress.advance();
+        const auto exterior = flood_from_border(g, open);
+
+        auto thick = openvdb::FloatGrid::create(band);
+        thick->setTransform(xform);
+        thick->setGridClass(openvdb::GRID_LEVEL_SET);
+        {
+            auto ua = udf->getConstAccessor();
+            auto ta = thick->getAccessor();
+            for (int k = 0; k < g.dims[2]; ++k)
+                for (int j = 0; j < g.dims[1]; ++j)
+                    for (int i = 0; i < g.dims[0]; ++i) {
+                        const std::size_t v = g.index(i, j, k);
+                        const auto c = coord_of(g, i, j, k);
+                        const float d = ua.getValue(c) - shell_world;
+                        if (exterior[v]) {
+                            if (d < band) ta.setValue(c, d);
+                        } else {
+                            if (d < 0.0f) ta.setValue(c, d);
+                            else ta.setValueOff(c, -band);
+                        }
+                    }
+        }
+        thick->pruneGrid();
+        auto rebuilt = openvdb::tools::levelSetRebuild(*thick, 0.0f, static_cast<float>(o.shell + 3.0));
+        progress.advance();
+        mask.inside = sample(*rebuilt, g, [&](float v) { return v < -shell_world; });
+        std::size_t not_exterior = 0;
+        for (std::size_t v = 0; v < g.size(); ++v) {
+            not_exterior += exterior[v] == 0;
+            mask.count += mask.inside[v];
+        }
+        result.shell_voxels = not_exterior - std::min(not_exterior, mask.count);
+        if (mask.count == 0 || static_cast<double>(mask.count) < 0.02 * static_cast<double>(not_exterior))
+            throw InputError(fmt::format(
+                "voxelization leaked: the exterior flood fill entered the mesh through holes wider than the shell "
+                "({} interior voxels against {} shell voxels); raise voxel.shell (now {}) or repair the holes",
+                mask.count, result.shell_voxels, o.shell));
+    }
+    if (result.method == VoxelizeMethod::LevelSet) {
+        for (auto b : mask.inside) mask.count += b;
+        if (mask.count == 0)
+            throw InputError("voxelization found no interior voxel: the mesh is too thin for voxel.resolution "
+                             "(raise it) or not closed (use voxel.method=shell)");
+    }
+    result.specks_removed = remove_specks(mask, static_cast<std::size_t>(o.min_component));
+    progress.advance();
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+}  // namespace skelseg
+
+namespace skelseg {
+
+void write_mask_vdb(const std::filesystem::path& path, const InteriorMask& mask) {
+    init_openvdb();
+    auto grid = openvdb::BoolGrid::create(false);
+    grid->setTransform(transform_of(mask.geom));
+    grid->setName("interior");
+    auto acc = grid->getAccessor();
+    const auto& g = mask.geom;
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i)
+                if (mask.inside[g.index(i, j, k)]) acc.setValue(coord_of(g, i, j, k), true);
+    write_grids_atomically(path, {grid});
+}
+
+}  // namespace skelseg

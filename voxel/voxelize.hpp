@@ -1,0 +1,58 @@
+#pragma once
+//! Voxelization of a mesh into an interior mask (ALGORITHM.md §1).
+
+#include "core/config.hpp"
+#include "core/mesh.hpp"
+#include "voxel/grid.hpp"
+
+#include <filesystem>
+#include <string>
+
+namespace skelseg {
+
+enum class VoxelizeMethod {
+    Auto,      //!< LevelSet for closed, manifold, one-component meshes (after hole filling); Shell otherwise
+    LevelSet,  //!< OpenVDB's signed distance (meshToLevelSet); interior = negative distance
+    Shell,     //!< unsigned-distance shell + exterior flood fill, for open or broken meshes
+};
+
+struct VoxelizeOptions {
+    int resolution = 96;   //!< voxels along the longest bounding-box side
+    int padding = 3;       //!< empty voxels beyond the bounding box (≥ charge layers + 2)
+    double shell = 1.0;    //!< Shell: half thickness of the shell around the surface, in voxels
+    bool fill_holes = true;  //!< close boundary loops (centroid fans) before voxelizing
+    int min_component = 8;   //!< interior components smaller than this many voxels are removed
+    VoxelizeMethod method = VoxelizeMethod::Auto;
+};
+
+struct VoxelizeResult {
+    InteriorMask mask;
+    VoxelizeMethod method = VoxelizeMethod::LevelSet;  //!< the method actually used
+    std::size_t shell_voxels = 0;                      //!< Shell: voxels within the shell
+    std::size_t holes_filled = 0;                      //!< boundary loops closed before voxelizing
+    std::size_t specks_removed = 0;                    //!< components below min_component removed
+    double seconds = 0.0;
+};
+
+//! Voxelizes the soup. Throws InputError when the Shell method's exterior flood leaks into the
+//! object (holes wider than the shell) and the interior comes out empty or tiny; the message
+//! names voxel.shell.
+VoxelizeResult voxelize(const TriangleSoup& soup, const VoxelizeOptions& options = {});
+
+//! The grid voxelize() will use for this soup and these options.
+GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& options);
+
+//! voxel.* keys (resolution, method, shell).
+ParamSchema voxel_schema();
+//! Options from a resolved config holding voxel_schema() keys; padding from `charge_layers`.
+VoxelizeOptions voxelize_options(const Config& config, int charge_layers);
+
+const char* to_string(VoxelizeMethod method);
+
+//! Voxel counts of the 6-connected components of the interior, largest first.
+std::vector<std::size_t> interior_components(const InteriorMask& mask);
+
+//! Writes the mask as an OpenVDB BoolGrid named "interior" (world transform included), atomically.
+void write_mask_vdb(const std::filesystem::path& path, const InteriorMask& mask);
+
+}  // namespace skelseg
