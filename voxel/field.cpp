@@ -103,7 +103,16 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
                                      const std::vector<std::array<int, 3>>& charges, int m, Progress& progress,
                                      std::size_t& working_bytes) {
     fftw_threads_once();
-    const std::array<int, 3> L = fft_lengths(g);
+    // Charges enclose every target, so the charges' bounding box is all the grid the sum needs.
+    std::array<int, 3> lo = {g.dims[0], g.dims[1], g.dims[2]}, hi = {0, 0, 0};
+    for (const auto& c : charges)
+        for (std::size_t a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], c[a]);
+            hi[a] = std::max(hi[a], c[a]);
+        }
+    GridGeometry box;
+    for (std::size_t a = 0; a < 3; ++a) box.dims[a] = std::max(1, hi[a] - lo[a] + 1);
+    const std::array<int, 3> L = fft_lengths(box);
     const std::array<int, 3> M = {L[0] / 2, L[1] / 2, L[2] / 2};
     const std::size_t hx = static_cast<std::size_t>(L[0] / 2 + 1);  // complex x-length
     const std::size_t ny = static_cast<std::size_t>(L[1]), nz = static_cast<std::size_t>(L[2]);
@@ -137,7 +146,8 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
         auto* real = reinterpret_cast<double*>(spectrum.get());
         std::fill(real, real + 2 * nc, 0.0);
         for (const auto& c : charges)
-            real[(static_cast<std::size_t>(c[2]) * ny + static_cast<std::size_t>(c[1])) * row + static_cast<std::size_t>(c[0])] = 1.0;
+            real[(static_cast<std::size_t>(c[2] - lo[2]) * ny + static_cast<std::size_t>(c[1] - lo[1])) * row +
+                 static_cast<std::size_t>(c[0] - lo[0])] = 1.0;
         fftw_execute(forward.p);
     }
     progress.advance();
@@ -214,7 +224,9 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
         const auto* real = reinterpret_cast<const double*>(product.get());
         tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
             const auto [i, j, k] = g.coords(targets[t]);
-            raw[t][a] = real[(static_cast<std::size_t>(k) * ny + static_cast<std::size_t>(j)) * row + static_cast<std::size_t>(i)] * norm;
+            raw[t][a] = real[(static_cast<std::size_t>(k - lo[2]) * ny + static_cast<std::size_t>(j - lo[1])) * row +
+                             static_cast<std::size_t>(i - lo[0])] *
+                        norm;
         });
         progress.advance();
     }
@@ -292,6 +304,7 @@ void check_field_memory(const GridGeometry& g, std::size_t interior_voxels, cons
 }
 
 ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
+    if (mask.count == 0) throw InputError("cannot compute a field on an empty interior");
     if (o.order < 1 || o.order > 12) throw ConfigError(fmt::format("config key 'field.order' = {} is out of range: must be integer in [1, 12]", o.order));
     const GridGeometry& g = mask.geom;
     ForceField field;
@@ -327,23 +340,23 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     for (const auto& f : raw) largest = std::max(largest, f.norm());
     field.zero_force_floor = 1e-10 * largest;
     field.force.assign(g.size(), Eigen::Vector3f::Zero());
-    for (std::size_t n = 0; n < targets.size(); ++n) {
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
         const double len = raw[n].norm();
         if (len > field.zero_force_floor) field.force[targets[n]] = (raw[n] / len).cast<float>();
-        else ++field.zero_force_voxels;
-    }
+    });
+    for (std::size_t n = 0; n < targets.size(); ++n) field.zero_force_voxels += field.force[targets[n]].isZero();
     // Boundary-layer voxels (an outside face neighbour) take the normalised mean of their
     // interior, non-boundary 26-neighbours.
     std::vector<std::uint8_t> boundary(g.size(), 0);
-    for (std::size_t v : targets) {
-        const auto [i, j, k] = g.coords(v);
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const auto [i, j, k] = g.coords(targets[n]);
         for (const auto& f : kFaces)
             if (!mask.at(i + f[0], j + f[1], k + f[2])) {
-                boundary[v] = 1;
+                boundary[targets[n]] = 1;
                 break;
             }
-        field.boundary_layer_voxels += boundary[v];
-    }
+    });
+    for (std::size_t v : targets) field.boundary_layer_voxels += boundary[v];
     std::vector<Eigen::Vector3f> smoothed = field.force;
     tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
         const std::size_t v = targets[n];

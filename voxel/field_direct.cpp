@@ -5,6 +5,19 @@
 namespace skelseg::detail {
 namespace {
 
+// x^N by squaring, unrolled at compile time (a loop here would keep the caller from vectorising).
+template <int N>
+[[gnu::always_inline]] inline double ipow(double x) {
+    if constexpr (N == 0) {
+        return 1.0;
+    } else if constexpr (N % 2 == 0) {
+        const double h = ipow<N / 2>(x);
+        return h * h;
+    } else {
+        return x * ipow<N - 1>(x);
+    }
+}
+
 template <int M>
 [[gnu::always_inline]] inline void sum(const double* cx, const double* cy, const double* cz, std::size_t n, double rx,
                                        double ry, double rz, double out[3]) {
@@ -13,9 +26,10 @@ template <int M>
     for (std::size_t s = 0; s < n; ++s) {
         const double dx = rx - cx[s], dy = ry - cy[s], dz = rz - cz[s];
         const double r2 = dx * dx + dy * dy + dz * dz;
-        const double inv = r2 > 0.0 ? 1.0 / std::sqrt(r2) : 0.0;
-        double w = inv;
-        for (int e = 0; e < M; ++e) w *= inv;  // |d|^-(M+1)
+        // Branch-free so the loop vectorises: a charge at r itself gets weight 0.
+        const double on = r2 > 0.0 ? 1.0 : 0.0;
+        const double inv = 1.0 / std::sqrt(r2 > 0.0 ? r2 : 1.0);
+        const double w = on * ipow<M + 1>(inv);  // |d|^-(M+1)
         sx += dx * w;
         sy += dy * w;
         sz += dz * w;
@@ -27,7 +41,7 @@ template <int M>
 
 }  // namespace
 
-__attribute__((target_clones("avx2", "default"))) void direct_force(int m, const double* cx, const double* cy,
+__attribute__((target_clones("avx512f", "avx2", "default"))) void direct_force(int m, const double* cx, const double* cy,
                                                                      const double* cz, std::size_t n, double rx,
                                                                      double ry, double rz, double out[3]) {
     switch (m) {

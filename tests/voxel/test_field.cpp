@@ -161,18 +161,19 @@ TEST(Field, DirectIsBitIdenticalAndFftCloseAtAnyThreadCount) {
 }
 
 TEST(Field, RefusesAGridAboveTheMemoryLimit) {
-    InteriorMask mask;
-    mask.geom.dims = {1024, 1024, 1024};
+    GridGeometry g;
+    g.dims = {1024, 1024, 1024};
     FieldOptions o;
     o.max_memory_gb = 8;
     try {
-        // Estimated before anything grid-sized is allocated: the mask itself is empty.
-        mask.inside.clear();
-        compute_field(mask, o);
+        check_field_memory(g, g.size(), o);
         FAIL() << "expected a refusal";
     } catch (const ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("above field.max_memory_gb = 8"), std::string::npos) << e.what();
     }
+    g.dims = {64, 64, 64};
+    EXPECT_NO_THROW(check_field_memory(g, g.size(), o));
+    EXPECT_THROW(compute_field(InteriorMask{}), InputError);
 }
 
 TEST(Field, MemoryEstimateGrowsWithTheGrid) {
