@@ -1,3 +1,8 @@
 add_executable(bench_core bench_core.cpp)
 skelseg_target(bench_core)
 target_link_libraries(bench_core PRIVATE skelseg::voxel benchmark::benchmark)
+
+# A bench command (prints the Markdown table of bench/README.md).
+add_executable(bench_field bench_field.cpp)
+skelseg_target(bench_field)
+target_link_libraries(bench_field PRIVATE skelseg::voxel TBB::tbb)

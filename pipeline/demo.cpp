@@ -5,7 +5,9 @@
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
+#include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
+#include "voxel/voxelize.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -21,6 +23,8 @@ const ParamSchema& demo_schema() {
         ParamSchema s;
         s.add_string("demo.shapes", "all", {}, "comma-separated built-in shapes to run, or 'all'")
             .add_int("demo.resolution", 64, 16, 512, "grid resolution the shapes are meshed at");
+        s.merge(voxel_schema());
+        s.merge(field_schema());
         return s;
     }();
     return schema;
@@ -47,7 +51,8 @@ std::vector<std::string> selected_shapes(const std::string& spec) {
     return out;
 }
 
-DemoShapeResult run_shape(const std::string& name, const fs::path& dir, std::int64_t resolution) {
+DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Config& config) {
+    const std::int64_t resolution = config.get_int("demo.resolution");
     DemoShapeResult r;
     r.shape = name;
     const auto t0 = std::chrono::steady_clock::now();
@@ -60,6 +65,15 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, std::int
     write_seg(dir / "labels.seg", shape.labels);
     write_text_atomically(dir / "info.json", to_json(info).dump(2) + "\n");
     write_config(dir / "shape.toml", params, fmt::format("skelseg shape {}", name));
+
+    const FieldOptions field_opts = field_options(config);
+    const VoxelizeResult vox =
+        voxelize(soup_of(shape.mesh), voxelize_options(config, field_opts.charge_layers));
+    const ForceField field = compute_field(vox.mask, field_opts);
+    write_field_vdb(dir / "field.vdb", field);
+    r.interior_voxels = field.interior_voxels;
+    r.charge_voxels = field.charge_voxels;
+    r.field_seconds = field.seconds_charges + field.seconds_sum + field.seconds_post;
 
     r.ok = true;
     r.vertices = info.vertices;
@@ -84,7 +98,7 @@ DemoResult run_demo(const fs::path& out_dir, const Config& config) {
     for (const auto& name : shapes) {
         DemoShapeResult r;
         try {
-            r = run_shape(name, out_dir / name, config.get_int("demo.resolution"));
+            r = run_shape(name, out_dir / name, config);
         } catch (const std::exception& e) {
             r.shape = name;
             r.ok = false;
@@ -98,7 +112,8 @@ DemoResult run_demo(const fs::path& out_dir, const Config& config) {
         summary.push_back({{"shape", s.shape}, {"ok", s.ok}, {"error", s.error}, {"vertices", s.vertices},
                            {"faces", s.faces}, {"parts_expected", s.parts_expected}, {"parts_labelled", s.parts_labelled},
                            {"genus_expected", s.genus_expected}, {"genus", s.genus}, {"closed", s.closed},
-                           {"components", s.components}, {"seconds", s.seconds}});
+                           {"components", s.components}, {"interior_voxels", s.interior_voxels},
+                           {"charge_voxels", s.charge_voxels}, {"field_seconds", s.field_seconds}, {"seconds", s.seconds}});
     write_text_atomically(out_dir / "summary.json", nlohmann::json{{"shapes", summary}}.dump(2) + "\n");
     return result;
 }

@@ -26,6 +26,9 @@ struct DemoShapeResult {
     long genus = -1;            //!< measured; -1 when undefined
     bool closed = false;
     std::size_t components = 0;
+    std::size_t interior_voxels = 0;  //!< of the voxelized shape
+    std::size_t charge_voxels = 0;
+    double field_seconds = 0.0;
     double seconds = 0.0;
 };
 
@@ -37,7 +40,8 @@ struct DemoResult {
 
 //! Builds each shape named by demo.shapes, and for each writes into `out_dir/<shape>/`:
 //! `mesh.ply` (faces coloured by part), `labels.seg`, `info.json`, `shape.toml` (resolved
-//! shape parameters). A shape that fails is recorded with its error and the others go on.
+//! shape parameters) and `field.vdb` (the repulsive force field and its divergence at
+//! voxel.resolution). A shape that fails is recorded with its error and the others go on.
 //! Writes `out_dir/summary.json` and `out_dir/config.toml`.
 DemoResult run_demo(const std::filesystem::path& out_dir, const Config& config);
 

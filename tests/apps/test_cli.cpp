@@ -83,7 +83,7 @@ TEST(Cli, SameOutputAtAnyThreadCount) {
 
 TEST(Cli, DemoRunsEveryShapeAndRecordsTheRun) {
     TempDir dir;
-    const CliRun r = run(dir, "demo --set demo.resolution=40 -o " + (dir / "demo").string());
+    const CliRun r = run(dir, "demo --set demo.resolution=40 --set voxel.resolution=40 -o " + (dir / "demo").string());
     ASSERT_EQ(r.code, 0) << r.err;
     const auto summary = nlohmann::json::parse(read_file(dir / "demo/summary.json"));
     ASSERT_EQ(summary["shapes"].size(), 8u);
@@ -92,7 +92,9 @@ TEST(Cli, DemoRunsEveryShapeAndRecordsTheRun) {
         EXPECT_EQ(s["parts_labelled"], s["parts_expected"]) << s.dump();
         EXPECT_EQ(s["genus"], s["genus_expected"]) << s.dump();
         const std::string name = s["shape"];
-        for (const char* f : {"mesh.ply", "labels.seg", "info.json", "shape.toml"})
+        EXPECT_GT(s["interior_voxels"].get<int>(), 1000) << s.dump();
+        EXPECT_GT(s["charge_voxels"].get<int>(), 100) << s.dump();
+        for (const char* f : {"mesh.ply", "labels.seg", "info.json", "shape.toml", "field.vdb"})
             EXPECT_TRUE(std::filesystem::exists(dir / "demo" / name / f)) << name << "/" << f;
     }
     EXPECT_NE(read_file(dir / "demo/config.toml").find("resolution = 40"), std::string::npos);
