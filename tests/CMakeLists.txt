@@ -11,4 +11,5 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(voxel)
+add_subdirectory(graphcut)
 add_subdirectory(apps)
