@@ -6,7 +6,9 @@
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
 #include "core/progress.hpp"
+#include "pipeline/binary_cut.hpp"
 #include "pipeline/demo.hpp"
+#include "pipeline/duo_spheres_study.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
@@ -132,6 +134,46 @@ int run_field(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& 
     return 0;
 }
 
+int run_cut(const fs::path& mesh_path, const std::vector<std::string>& source_specs,
+            const std::vector<std::string>& sink_specs, const std::optional<std::string>& weight,
+            const std::optional<std::string>& graph, const ConfigArgs& cfg, const fs::path& out) {
+    std::vector<std::string> sets = cfg.sets;
+    if (weight) sets.push_back("cut.weight=" + *weight);
+    if (graph) sets.push_back("cut.graph=" + *graph);
+    const Config config = resolve_config(cut_schema(), cfg.file, sets);
+    const LoadedMesh loaded = load_mesh(mesh_path);
+    const TriMesh& mesh = loaded.mesh.tri;
+    std::vector<int> sources, sinks;
+    for (const auto& s : source_specs) sources.push_back(parse_vertex(mesh, s));
+    for (const auto& s : sink_specs) sinks.push_back(parse_vertex(mesh, s));
+    const BinaryCutOptions options = cut_options(config);
+    const BinaryCut cut = binary_cut(mesh, sources, sinks, options);
+    write_binary_cut(out, mesh, cut,
+                     {{"mesh", mesh_path.string()}, {"weight", to_string(options.weight)},
+                      {"graph", config.get_string("cut.graph")}, {"sources", sources}, {"sinks", sinks},
+                      {"parameters", config.to_json()}});
+    write_config(out / "config.toml", config, "skelseg cut " + mesh_path.string());
+    std::cout << fmt::format("{:<16}{}\n{:<16}{} ({} graph)\n{:<16}{:.6g}\n{:<16}{}\n{:<16}{} faces, area {:.6g}\n"
+                             "{:<16}{} faces, area {:.6g}\n{:<16}{:.3f} (weights {:.3f}, cut {:.3f})\n",
+                             "mesh", mesh_path.string(), "weight", to_string(options.weight), config.get_string("cut.graph"),
+                             "cut value", cut.value, "cut edges", cut.cut_edges.size(), "source side", cut.faces[0],
+                             cut.area[0], "sink side", cut.faces[1], cut.area[1], "seconds",
+                             cut.seconds_weights + cut.seconds_cut, cut.seconds_weights, cut.seconds_cut);
+    return 0;
+}
+
+int run_study(const ConfigArgs& cfg, const fs::path& out) {
+    const Config config = resolve_config(duo_spheres_study_schema(), cfg.file, cfg.sets);
+    const StudyResult result = run_duo_spheres_study(config, out);
+    std::cout << fmt::format("{:<14}{:<7}{:>8}{:>8}{:>8}{:>10}{:>9}  {}\n", "variant", "weight", "IoU 1", "IoU 2", "seam",
+                             "random", "mark", "");
+    for (const auto& r : result.rows)
+        std::cout << fmt::format("{:<14}{:<7}{:>8.3f}{:>8.3f}{:>8.2f}{:>6}/{:<3}{:>6}\n", r.variant, r.weight, r.iou_sphere1,
+                                 r.iou_sphere2, r.seam_distance, r.random_successes, r.random_trials, r.mark);
+    std::cout << "table2.md and table2.csv in " << out.string() << "\n";
+    return 0;
+}
+
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
@@ -202,6 +244,29 @@ int main(int argc, char** argv) {
     add_config_options(field, field_cfg, "set a parameter, e.g. --set field.method=direct (repeatable)");
     field->footer("\nParameters:\n" + volume_schema().describe());
 
+    fs::path cut_mesh, cut_out;
+    std::vector<std::string> cut_sources, cut_sinks;
+    std::optional<std::string> cut_weight, cut_graph;
+    ConfigArgs cut_cfg;
+    auto* cut = app.add_subcommand("cut", "interactive binary segmentation: a min cut between source and sink vertices");
+    cut->add_option("MESH", cut_mesh, "mesh file")->required();
+    cut->add_option("--source", cut_sources, "source vertex: an index or a point x,y,z (nearest vertex); repeatable")
+        ->required()->allow_extra_args(false);
+    cut->add_option("--sink", cut_sinks, "sink vertex: an index or a point x,y,z (nearest vertex); repeatable")
+        ->required()->allow_extra_args(false);
+    cut->add_option("--weight", cut_weight, "edge weight: M, RM (default), KL, RKL, LT, RLT");
+    cut->add_option("--graph", cut_graph, "vertices (default) or faces");
+    cut->add_option("-o,--output", cut_out, "output folder")->required();
+    add_config_options(cut, cut_cfg, "set a parameter, e.g. --set weights.epsilon=1e-9 (repeatable)");
+    cut->footer("\nParameters:\n" + cut_schema().describe());
+
+    fs::path study_out;
+    ConfigArgs study_cfg;
+    auto* study = app.add_subcommand("duo-spheres-study", "the duo-spheres paper's Table 2, measured (every weight, every variant)");
+    study->add_option("-o,--output", study_out, "output folder")->required();
+    add_config_options(study, study_cfg, "set a parameter, e.g. --set study.random_pairs=50 (repeatable)");
+    study->footer("\nParameters:\n" + duo_spheres_study_schema().describe());
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -230,8 +295,10 @@ int main(int argc, char** argv) {
         if (*shape) return run_shape(shape_name, shape_cfg, shape_out, shape_labels);
         if (*vox) return run_voxelize(vox_mesh, vox_cfg, vox_out);
         if (*field) return run_field(field_mesh, field_cfg, field_out);
+        if (*cut) return run_cut(cut_mesh, cut_sources, cut_sinks, cut_weight, cut_graph, cut_cfg, cut_out);
+        if (*study) return run_study(study_cfg, study_out);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, cut, duo-spheres-study or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

@@ -92,7 +92,7 @@ std::string ParamSchema::describe() const {
     return s;
 }
 
-Config::Config(const ParamSchema& schema) : schema_(&schema) {
+Config::Config(const ParamSchema& schema) : schema_(std::make_shared<const ParamSchema>(schema)) {
     for (const auto& p : schema.params()) values_.emplace(p.key, p.default_value);
 }
 

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -51,7 +52,7 @@ private:
     std::vector<ParamSpec> params_;
 };
 
-//! A complete set of values for a schema.
+//! A complete set of values for a schema (it keeps its own copy of the schema).
 class Config {
 public:
     explicit Config(const ParamSchema& schema);
@@ -72,7 +73,7 @@ public:
 
 private:
     const ParamValue& get(const std::string& key) const;
-    const ParamSchema* schema_;
+    std::shared_ptr<const ParamSchema> schema_;  // a copy: a Config never outlives its schema
     std::map<std::string, ParamValue> values_;
 };
 

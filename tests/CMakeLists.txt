@@ -5,7 +5,7 @@ function(skelseg_test name)
   skelseg_target(${name})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE SKELSEG_BIN="$<TARGET_FILE:skelseg>")
+  target_compile_definitions(${name} PRIVATE SKELSEG_BIN="$<TARGET_FILE:skelseg>" SKELSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -82,7 +82,14 @@ struct ShapeSpec {
     std::vector<Primitive> primitives;
     std::vector<std::string> parts;
     int genus = 0;
+    double blend = 0.0;  // > 0: smooth union with this blend radius instead of OpenVDB's sharp CSG
 };
+
+// Polynomial smooth minimum (blend radius k): min(a, b) rounded over |a − b| < k.
+double smooth_min(double a, double b, double k) {
+    const double h = std::max(k - std::fabs(a - b), 0.0) / k;
+    return std::min(a, b) - h * h * k / 4.0;
+}
 
 // ------------------------------------------------------------------------------ registry
 struct ShapeDef {
@@ -110,11 +117,14 @@ std::vector<ShapeDef> make_registry() {
         add_common(d.schema, 64);
         d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the first sphere")
             .add_double("radius2", 1.0, 0.05, 100.0, "radius of the second sphere")
-            .add_double("overlap", 0.25, 0.02, 0.9, "depth of the overlap as a fraction of the smaller diameter");
+            .add_double("overlap", 0.25, 0.02, 0.9, "depth of the overlap as a fraction of the smaller diameter")
+            .add_double("blend", 0.0, 0.0, 100.0, "radius of a smooth fillet at the join (0: the sharp crease)");
         d.build = [](const Config& c) {
             const double r1 = c.get_double("radius"), r2 = c.get_double("radius2");
             const double dist = r1 + r2 - c.get_double("overlap") * 2 * std::min(r1, r2);
-            return ShapeSpec{{sphere({0, 0, 0}, r1, 0), sphere({dist, 0, 0}, r2, 1)}, {"sphere-1", "sphere-2"}, 0};
+            ShapeSpec spec{{sphere({0, 0, 0}, r1, 0), sphere({dist, 0, 0}, r2, 1)}, {"sphere-1", "sphere-2"}, 0};
+            spec.blend = c.get_double("blend");
+            return spec;
         };
         defs.push_back(std::move(d));
     }
@@ -296,13 +306,11 @@ void perturb(ShapeSpec& spec, double amount, std::uint64_t seed) {
 // ------------------------------------------------------------------------------ level sets
 constexpr double kHalfBand = 3.0;  // narrow-band half width in voxels
 
-openvdb::FloatGrid::Ptr sample(const Primitive& prim, double dx) {
+openvdb::FloatGrid::Ptr sample(const std::function<double(const Vec&)>& sdf, Vec lo, Vec hi, double dx) {
     const float background = static_cast<float>(kHalfBand * dx);
     auto grid = openvdb::FloatGrid::create(background);
     grid->setTransform(openvdb::math::Transform::createLinearTransform(dx));
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
-    Vec lo, hi;
-    prim.bounds(lo, hi);
     const int pad = static_cast<int>(kHalfBand) + 2;
     const openvdb::Coord c0(static_cast<int>(std::floor(lo.x() / dx)) - pad, static_cast<int>(std::floor(lo.y() / dx)) - pad,
                             static_cast<int>(std::floor(lo.z() / dx)) - pad);
@@ -317,7 +325,7 @@ openvdb::FloatGrid::Ptr sample(const Primitive& prim, double dx) {
                 const Vec p(static_cast<double>(c0.x() + i) * dx, static_cast<double>(c0.y() + j) * dx,
                             static_cast<double>(c0.z() + k) * dx);
                 values[static_cast<std::size_t>(i) * nyz + static_cast<std::size_t>(j) * static_cast<std::size_t>(dim.z()) +
-                       static_cast<std::size_t>(k)] = static_cast<float>(prim.sdf(p));
+                       static_cast<std::size_t>(k)] = static_cast<float>(sdf(p));
             }
     });
     auto acc = grid->getAccessor();
@@ -374,11 +382,26 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
 
     Progress progress(fmt::format("shape {}", name), spec.primitives.size() + 2);
     openvdb::FloatGrid::Ptr uni;
-    for (const auto& p : spec.primitives) {
-        auto g = sample(p, dx);
-        if (!uni) uni = g;
-        else openvdb::tools::csgUnion(*uni, *g);
-        progress.advance();
+    if (spec.blend > 0) {
+        // One level set of the smoothly blended union over the whole bounding box.
+        const double k = spec.blend;
+        uni = sample(
+            [&](const Vec& p) {
+                double dist = spec.primitives.front().sdf(p);
+                for (std::size_t i = 1; i < spec.primitives.size(); ++i) dist = smooth_min(dist, spec.primitives[i].sdf(p), k);
+                return dist;
+            },
+            lo, hi, dx);
+        progress.advance(spec.primitives.size());
+    } else {
+        for (const auto& p : spec.primitives) {
+            Vec a, b;
+            p.bounds(a, b);
+            auto g = sample([&](const Vec& x) { return p.sdf(x); }, a, b, dx);
+            if (!uni) uni = g;
+            else openvdb::tools::csgUnion(*uni, *g);
+            progress.advance();
+        }
     }
 
     std::vector<openvdb::Vec3s> points;

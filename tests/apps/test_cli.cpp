@@ -188,3 +188,56 @@ TEST(CliRejects, LeakingOpenMeshAndOversizedField) {
                           "above field.max_memory_gb = 0.5");
     EXPECT_FALSE(std::filesystem::exists(dir / "o.vdb"));
 }
+
+TEST(Cli, CutSeparatesTheDuoSpheresWithRm) {
+    TempDir dir;
+    ASSERT_EQ(run(dir, "shape duo-spheres -o " + (dir / "d.ply").string() + " --labels " +
+                           (dir / "truth.seg").string()).code, 0);
+    // Terminals by position: the nearest vertices to the far poles.
+    const CliRun r = run(dir, "cut " + (dir / "d.ply").string() + " --source=-1.2,0,0 --sink=2.7,0,0 --weight RM -o " +
+                                  (dir / "cut").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto mesh = skelseg::load_mesh(dir / "d.ply");
+    const auto labels = skelseg::read_seg(dir / "cut/labels.seg", mesh.mesh.n_faces());
+    const auto truth = skelseg::read_seg(dir / "truth.seg", mesh.mesh.n_faces());
+    std::size_t agree = 0;
+    for (std::size_t f = 0; f < labels.size(); ++f) agree += labels[f] == truth[f];
+    EXPECT_GT(static_cast<double>(agree) / static_cast<double>(labels.size()), 0.98);
+    const auto report = nlohmann::json::parse(read_file(dir / "cut/report.json"));
+    EXPECT_EQ(report["weight"], "RM");
+    EXPECT_GT(report["cut_edges"].get<int>(), 50);
+    EXPECT_EQ(report["sides"][0]["faces"].get<std::size_t>() + report["sides"][1]["faces"].get<std::size_t>(), labels.size());
+    for (const char* f : {"segmented.ply", "cut_edges.csv", "cut_edges.obj", "config.toml"})
+        EXPECT_TRUE(std::filesystem::exists(dir / "cut" / f)) << f;
+}
+
+TEST(CliRejects, BadCutTerminals) {
+    TempDir dir;
+    ASSERT_EQ(run(dir, "shape torus --set resolution=32 -o " + (dir / "t.off").string()).code, 0);
+    const std::string mesh = (dir / "t.off").string(), out = " -o " + (dir / "c").string();
+    expect_one_line_error(run(dir, "cut " + mesh + " --source 0 --sink 999999" + out), "vertex 999999 is out of range");
+    expect_one_line_error(run(dir, "cut " + mesh + " --source 3 --sink 3" + out), "both a source and a sink");
+    expect_one_line_error(run(dir, "cut " + mesh + " --source 1,2 --sink 3" + out), "neither an index nor a point");
+    expect_one_line_error(run(dir, "cut " + mesh + " --source 0 --sink 5 --weight XY" + out), "must be one of M, RM");
+}
+
+TEST(Cli, DuoSpheresStudyWritesTable2) {
+    TempDir dir;
+    const CliRun r = run(dir, "duo-spheres-study --set study.variants=default --set study.random_pairs=3 -o " +
+                                  (dir / "s").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string md = read_file(dir / "s/table2.md");
+    EXPECT_NE(md.find("| Reciprocal Melax | RM | ✓ | ✓ |"), std::string::npos) << md;
+    const std::string csv = read_file(dir / "s/table2.csv");
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);  // header + six weights
+}
+
+TEST(Cli, CommittedTable2IsWhatTheCodeProduces) {
+    TempDir dir;
+    const std::filesystem::path exp = std::filesystem::path(SKELSEG_SOURCE_DIR) / "experiments/duo_spheres";
+    const CliRun r = run(dir, "duo-spheres-study --config " + (exp / "study.toml").string() + " -o " + (dir / "s").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(read_file(dir / "s/table2.csv"), read_file(exp / "results/table2.csv"))
+        << "regenerate with: skelseg duo-spheres-study --config experiments/duo_spheres/study.toml -o experiments/duo_spheres/results";
+    EXPECT_EQ(read_file(dir / "s/table2.md"), read_file(exp / "results/table2.md"));
+}

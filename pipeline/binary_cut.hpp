@@ -1,0 +1,52 @@
+#pragma once
+//! Interactive binary segmentation (the duo-spheres paper): a min cut between user terminals
+//! with one of the six edge weights.
+
+#include "core/config.hpp"
+#include "core/labels.hpp"
+#include "core/mesh.hpp"
+#include "graphcut/weights.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+enum class CutGraphKind { Vertices, Faces };
+
+struct BinaryCutOptions {
+    EdgeWeight weight = EdgeWeight::RM;
+    CutGraphKind graph = CutGraphKind::Vertices;
+    WeightOptions weights;
+};
+
+struct BinaryCut {
+    Labels labels;                       //!< per face: 0 source side, 1 sink side
+    std::vector<int> cut_edges;          //!< mesh edges across the cut
+    std::vector<double> edge_weight;     //!< per mesh edge, the weight used
+    double value = 0.0;                  //!< cut value (sum of the cut edges' weights)
+    std::array<std::size_t, 2> faces{};  //!< faces per side
+    std::array<double, 2> area{};        //!< surface area per side
+    double seconds_weights = 0.0, seconds_cut = 0.0;
+};
+
+//! Cuts between the source and sink vertex sets. With CutGraphKind::Faces each terminal vertex
+//! contributes its incident faces. A vertex graph labels a face with the side of the majority
+//! of its three vertices (a triangle has no ties).
+BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
+                     const BinaryCutOptions& options);
+
+//! "12" is vertex 12; "0.5,1,-2" is the vertex nearest that point. Throws InputError otherwise.
+int parse_vertex(const TriMesh& mesh, const std::string& spec);
+
+//! cut.* and weights.* keys.
+ParamSchema cut_schema();
+BinaryCutOptions cut_options(const Config& config);
+
+//! Writes labels.seg, segmented.ply, cut_edges.csv, cut_edges.obj and report.json into dir.
+void write_binary_cut(const std::filesystem::path& dir, const TriMesh& mesh, const BinaryCut& cut,
+                      const nlohmann::json& extra_report);
+
+}  // namespace skelseg

@@ -1,0 +1,241 @@
+#include "pipeline/duo_spheres_study.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+#include "core/mesh_info.hpp"
+#include "core/progress.hpp"
+#include "graphcut/weights.hpp"
+#include "pipeline/binary_cut.hpp"
+#include "voxel/shapes.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <sstream>
+
+namespace skelseg {
+namespace {
+
+struct Variant {
+    std::string name;
+    std::string description;
+    std::vector<std::string> shape_sets;  // duo-spheres parameters
+};
+
+const std::vector<Variant>& variants() {
+    static const std::vector<Variant> v = {
+        {"default", "two unit spheres, overlap 0.25, resolution 64", {}},
+        {"overlap-0.1", "shallow overlap (0.1 of the diameter)", {"overlap=0.1"}},
+        {"overlap-0.45", "deep overlap (0.45 of the diameter)", {"overlap=0.45"}},
+        {"coarse", "coarse tessellation (resolution 32)", {"resolution=32"}},
+        {"fine", "fine tessellation (resolution 128)", {"resolution=128"}},
+        {"smooth-join", "the crease rounded by a fillet of radius 0.3", {"blend=0.3"}},
+        {"unequal", "second sphere of radius 0.6", {"radius2=0.6"}},
+    };
+    return v;
+}
+
+// The seam: the circle where the two spheres' surfaces meet.
+struct Seam {
+    double x0 = 0, rho = 0;
+    double distance(const TriMesh::Point& p) const {
+        return std::hypot(p[0] - x0, std::hypot(p[1], p[2]) - rho);
+    }
+};
+
+Seam seam_of(const Config& shape) {
+    const double r1 = shape.get_double("radius"), r2 = shape.get_double("radius2");
+    const double d = r1 + r2 - shape.get_double("overlap") * 2 * std::min(r1, r2);
+    Seam s;
+    s.x0 = (d * d + r1 * r1 - r2 * r2) / (2 * d);
+    s.rho = std::sqrt(std::max(r1 * r1 - s.x0 * s.x0, 0.0));
+    return s;
+}
+
+std::array<double, 2> iou(const Labels& cut, const Labels& truth) {
+    std::array<double, 2> out{};
+    for (int part : {0, 1}) {
+        std::size_t inter = 0, uni = 0;
+        for (std::size_t f = 0; f < cut.size(); ++f) {
+            inter += cut[f] == part && truth[f] == part;
+            uni += cut[f] == part || truth[f] == part;
+        }
+        out[static_cast<std::size_t>(part)] = uni ? static_cast<double>(inter) / static_cast<double>(uni) : 0.0;
+    }
+    return out;
+}
+
+// Vertices all of whose faces lie on one sphere.
+std::array<std::vector<int>, 2> vertices_by_sphere(const ShapeResult& s) {
+    std::array<std::vector<int>, 2> out;
+    for (auto v : s.mesh.vertices()) {
+        int seen = -1;
+        bool mixed = false;
+        for (auto f : s.mesh.vf_range(v)) {
+            const int l = s.labels[static_cast<std::size_t>(f.idx())];
+            if (seen >= 0 && l != seen) mixed = true;
+            seen = l;
+        }
+        if (!mixed && seen >= 0) out[static_cast<std::size_t>(seen)].push_back(v.idx());
+    }
+    return out;
+}
+
+const char* paper_mark(const std::string& w) {
+    static const std::map<std::string, const char*> marks = {{"M", "×"},   {"RM", "✓"}, {"KL", "×"},
+                                                             {"RKL", "△"}, {"LT", "×"}, {"RLT", "×"}};
+    return marks.at(w);
+}
+
+}  // namespace
+
+ParamSchema duo_spheres_study_schema() {
+    ParamSchema s;
+    s.add_string("study.variants", "all", {}, "comma-separated variants to run, or 'all'")
+        .add_int("study.random_pairs", 20, 0, 10000, "random terminal pairs per variant and weight (one vertex per sphere)")
+        .add_int("study.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed of the random terminal pairs")
+        .add_double("study.success_iou", 0.9, 0.5, 1.0, "a cut succeeds when each side's IoU with its sphere reaches this")
+        .add_string("study.graph", "vertices", {"vertices", "faces"}, "cut the vertex graph or the face graph");
+    s.merge(weight_schema());
+    return s;
+}
+
+StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::path& out_dir) {
+    std::vector<Variant> chosen;
+    const std::string& spec = config.get_string("study.variants");
+    if (spec == "all") {
+        chosen = variants();
+    } else {
+        std::stringstream ss(spec);
+        for (std::string item; std::getline(ss, item, ',');) {
+            auto it = std::find_if(variants().begin(), variants().end(), [&](const Variant& v) { return v.name == item; });
+            if (it == variants().end()) {
+                std::string known;
+                for (const auto& v : variants()) known += (known.empty() ? "" : ", ") + v.name;
+                throw ConfigError(fmt::format("config key 'study.variants': unknown variant '{}' (known: {})", item, known));
+            }
+            chosen.push_back(*it);
+        }
+    }
+    BinaryCutOptions cut_opts;
+    cut_opts.weights = weight_options(config);
+    cut_opts.graph = config.get_string("study.graph") == "faces" ? CutGraphKind::Faces : CutGraphKind::Vertices;
+    const auto pairs = static_cast<std::size_t>(config.get_int("study.random_pairs"));
+    const double threshold = config.get_double("study.success_iou");
+
+    StudyResult result;
+    nlohmann::json variants_json = nlohmann::json::array();
+    Progress progress("duo-spheres study", chosen.size() * all_edge_weights().size());
+    for (const auto& variant : chosen) {
+        const Config shape_params = resolve_config(shape_schema("duo-spheres"), std::nullopt, variant.shape_sets);
+        const ShapeResult shape = make_shape("duo-spheres", shape_params);
+        const TriMesh& mesh = shape.mesh;
+        const Seam seam = seam_of(shape_params);
+        const double mean_edge = analyze_mesh(soup_of(mesh)).mean_edge_length;
+        // Salient terminals: the poles farthest from the join.
+        int pole1 = 0, pole2 = 0;
+        for (auto v : mesh.vertices()) {
+            if (mesh.point(v)[0] < mesh.point(OpenMesh::VertexHandle(pole1))[0]) pole1 = v.idx();
+            if (mesh.point(v)[0] > mesh.point(OpenMesh::VertexHandle(pole2))[0]) pole2 = v.idx();
+        }
+        const auto by_sphere = vertices_by_sphere(shape);
+        std::mt19937_64 rng(static_cast<std::uint64_t>(config.get_int("study.seed")));
+        std::vector<std::pair<int, int>> random_pairs;
+        for (std::size_t i = 0; i < pairs; ++i) {
+            std::uniform_int_distribution<std::size_t> a(0, by_sphere[0].size() - 1), b(0, by_sphere[1].size() - 1);
+            random_pairs.emplace_back(by_sphere[0][a(rng)], by_sphere[1][b(rng)]);
+        }
+        variants_json.push_back({{"name", variant.name}, {"description", variant.description},
+                                 {"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()},
+                                 {"mean_edge_length", mean_edge}, {"salient_terminals", {pole1, pole2}},
+                                 {"shape", shape_params.to_json()}});
+        for (EdgeWeight w : all_edge_weights()) {
+            cut_opts.weight = w;
+            StudyRow row;
+            row.variant = variant.name;
+            row.weight = to_string(w);
+            const BinaryCut salient = binary_cut(mesh, {pole1}, {pole2}, cut_opts);
+            const auto ious = iou(salient.labels, shape.labels);
+            row.iou_sphere1 = ious[0];
+            row.iou_sphere2 = ious[1];
+            row.salient_success = ious[0] >= threshold && ious[1] >= threshold;
+            row.cut_value = salient.value;
+            row.cut_edges = salient.cut_edges.size();
+            double dist = 0.0;
+            for (int e : salient.cut_edges) {
+                const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
+                dist += seam.distance((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) / 2.0);
+            }
+            row.seam_distance = salient.cut_edges.empty() ? 0.0 : dist / static_cast<double>(salient.cut_edges.size()) / mean_edge;
+            for (const auto& [s, t] : random_pairs) {
+                const BinaryCut c = binary_cut(mesh, {s}, {t}, cut_opts);
+                const auto r = iou(c.labels, shape.labels);
+                ++row.random_trials;
+                row.random_successes += r[0] >= threshold && r[1] >= threshold;
+            }
+            const std::size_t trials = 1 + row.random_trials;
+            const std::size_t wins = (row.salient_success ? 1 : 0) + row.random_successes;
+            row.mark = wins == trials ? "✓" : wins == 0 ? "×" : "△";
+            result.rows.push_back(row);
+            progress.advance();
+        }
+    }
+
+    // table2.csv
+    std::string csv = "variant,weight,salient_success,iou_sphere1,iou_sphere2,seam_distance_edges,cut_value,cut_edges,"
+                      "random_trials,random_successes,random_success_rate,mark,paper_mark\n";
+    for (const auto& r : result.rows)
+        csv += fmt::format("{},{},{},{:.4f},{:.4f},{:.3f},{:.6g},{},{},{},{:.3f},{},{}\n", r.variant, r.weight,
+                           r.salient_success ? 1 : 0, r.iou_sphere1, r.iou_sphere2, r.seam_distance, r.cut_value,
+                           r.cut_edges, r.random_trials, r.random_successes,
+                           r.random_trials ? static_cast<double>(r.random_successes) / static_cast<double>(r.random_trials) : 0.0,
+                           r.mark, paper_mark(r.weight));
+    write_text_atomically(out_dir / "table2.csv", csv);
+
+    // table2.md: the paper's format, then the measurements behind each mark.
+    std::string md = "# Table 2, measured: binary segmentation of two overlapping spheres\n\n";
+    md += fmt::format("✓ every trial separates the spheres (IoU ≥ {} on both sides), △ some do, × none do. "
+                      "Trials: the salient poles plus {} seeded random pairs (one vertex per sphere).\n\n",
+                      threshold, pairs);
+    md += "| weight function | | paper |";
+    for (const auto& v : chosen) md += fmt::format(" {} |", v.name);
+    md += "\n|---|---|---|";
+    for (std::size_t i = 0; i < chosen.size(); ++i) md += "---|";
+    md += "\n";
+    const std::map<std::string, std::string> long_names = {{"M", "Stan Melax"},        {"RM", "Reciprocal Melax"},
+                                                           {"KL", "Kims-Levin"},        {"RKL", "Reciprocal Kims-Levin"},
+                                                           {"LT", "Lindstrom-Turk"},    {"RLT", "Reciprocal Lindstrom-Turk"}};
+    for (EdgeWeight w : all_edge_weights()) {
+        const std::string name = to_string(w);
+        md += fmt::format("| {} | {} | {} |", long_names.at(name), name, paper_mark(name));
+        for (const auto& v : chosen)
+            for (const auto& r : result.rows)
+                if (r.variant == v.name && r.weight == name) md += fmt::format(" {} |", r.mark);
+        md += "\n";
+    }
+    md += "\n## Measurements (salient poles; random pairs as successes/trials)\n\n"
+          "| variant | weight | IoU sphere 1 | IoU sphere 2 | seam distance (mean edges) | cut value | cut edges | random |\n"
+          "|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : result.rows)
+        md += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.2f} | {:.4g} | {} | {}/{} |\n", r.variant, r.weight, r.iou_sphere1,
+                          r.iou_sphere2, r.seam_distance, r.cut_value, r.cut_edges, r.random_successes, r.random_trials);
+    md += "\nVariants:\n\n";
+    for (const auto& v : chosen) md += fmt::format("- `{}`: {}\n", v.name, v.description);
+    write_text_atomically(out_dir / "table2.md", md);
+
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& r : result.rows)
+        rows.push_back({{"variant", r.variant}, {"weight", r.weight}, {"salient_success", r.salient_success},
+                        {"iou", {r.iou_sphere1, r.iou_sphere2}}, {"seam_distance_edges", r.seam_distance},
+                        {"cut_value", r.cut_value}, {"cut_edges", r.cut_edges}, {"random_trials", r.random_trials},
+                        {"random_successes", r.random_successes}, {"mark", r.mark}, {"paper_mark", paper_mark(r.weight)}});
+    write_text_atomically(out_dir / "report.json",
+                          nlohmann::json{{"variants", variants_json}, {"rows", rows}, {"parameters", config.to_json()}}.dump(2) + "\n");
+    write_config(out_dir / "config.toml", config, "skelseg duo-spheres-study");
+    return result;
+}
+
+}  // namespace skelseg
