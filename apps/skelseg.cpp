@@ -5,6 +5,7 @@
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
+#include "core/metrics.hpp"
 #include "core/progress.hpp"
 #include "pipeline/binary_cut.hpp"
 #include "pipeline/demo.hpp"
@@ -21,6 +22,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -174,6 +176,38 @@ int run_study(const ConfigArgs& cfg, const fs::path& out) {
     return 0;
 }
 
+int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vector<fs::path>& refs, bool json) {
+    const LoadedMesh loaded = load_mesh(mesh_path);
+    const std::size_t faces = loaded.mesh.n_faces();
+    const Labels seg = read_seg(seg_path, faces);
+    std::vector<SegmentationScores> scores;
+    nlohmann::json per = nlohmann::json::array();
+    for (const auto& r : refs) {
+        scores.push_back(score_segmentation(loaded.mesh.tri, seg, read_seg(r, faces)));
+        auto j = to_json(scores.back());
+        j["reference"] = r.string();
+        per.push_back(j);
+    }
+    const SegmentationScores mean = mean_scores(scores);
+    if (json) {
+        std::cout << nlohmann::json{{"mesh", mesh_path.string()}, {"segmentation", seg_path.string()},
+                                    {"segments", count_labels(seg)}, {"references", per}, {"mean", to_json(mean)}}
+                         .dump(2)
+                  << '\n';
+        return 0;
+    }
+    auto row = [](const std::string& name, const SegmentationScores& x) {
+        const std::string cd = std::isfinite(x.cut_discrepancy) ? fmt::format("{:.6f}", x.cut_discrepancy) : "-";
+        return fmt::format("{:<28}{:>10}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}\n", name, cd,
+                           x.hamming, x.hamming_rm, x.hamming_rf, x.rand_index, x.gce, x.lce, x.gce_area, x.lce_area);
+    };
+    std::cout << fmt::format("{:<28}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "reference", "CD", "HD", "Rm",
+                             "Rf", "1-RI", "GCE", "LCE", "GCE_area", "LCE_area");
+    for (std::size_t i = 0; i < refs.size(); ++i) std::cout << row(refs[i].filename().string(), scores[i]);
+    if (refs.size() > 1) std::cout << row("mean", mean);
+    return 0;
+}
+
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
@@ -267,6 +301,15 @@ int main(int argc, char** argv) {
     add_config_options(study, study_cfg, "set a parameter, e.g. --set study.random_pairs=50 (repeatable)");
     study->footer("\nParameters:\n" + duo_spheres_study_schema().describe());
 
+    fs::path eval_mesh, eval_seg;
+    std::vector<fs::path> eval_refs;
+    bool eval_json = false;
+    auto* eval = app.add_subcommand("eval", "score a segmentation against references with the PSB metrics");
+    eval->add_option("MESH", eval_mesh, "mesh file")->required();
+    eval->add_option("SEG", eval_seg, "the segmentation (.seg, one label per face)")->required();
+    eval->add_option("REF", eval_refs, "reference segmentations (.seg)")->required();
+    eval->add_flag("--json", eval_json, "print JSON instead of a table");
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -297,8 +340,9 @@ int main(int argc, char** argv) {
         if (*field) return run_field(field_mesh, field_cfg, field_out);
         if (*cut) return run_cut(cut_mesh, cut_sources, cut_sinks, cut_weight, cut_graph, cut_cfg, cut_out);
         if (*study) return run_study(study_cfg, study_out);
+        if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, cut, duo-spheres-study or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, cut, duo-spheres-study, eval or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

@@ -241,3 +241,21 @@ TEST(Cli, CommittedTable2IsWhatTheCodeProduces) {
         << "regenerate with: skelseg duo-spheres-study --config experiments/duo_spheres/study.toml -o experiments/duo_spheres/results";
     EXPECT_EQ(read_file(dir / "s/table2.md"), read_file(exp / "results/table2.md"));
 }
+
+TEST(Cli, EvalScoresAgainstEachReferenceAndTheirMean) {
+    TempDir dir;
+    ASSERT_EQ(run(dir, "shape dumbbell --set resolution=32 -o " + (dir / "d.off").string() + " --labels " +
+                           (dir / "truth.seg").string()).code, 0);
+    const CliRun same = run(dir, "eval --json " + (dir / "d.off").string() + " " + (dir / "truth.seg").string() + " " +
+                                     (dir / "truth.seg").string() + " " + (dir / "truth.seg").string());
+    ASSERT_EQ(same.code, 0) << same.err;
+    const auto j = nlohmann::json::parse(same.out);
+    EXPECT_EQ(j["references"].size(), 2u);
+    EXPECT_EQ(j["segments"], 3);
+    EXPECT_EQ(j["mean"]["one_minus_rand_index"].get<double>(), 0.0);
+    EXPECT_EQ(j["mean"]["cut_discrepancy"].get<double>(), 0.0);
+    write_file(dir / "short.seg", "0\n1\n");
+    expect_one_line_error(run(dir, "eval " + (dir / "d.off").string() + " " + (dir / "short.seg").string() + " " +
+                                       (dir / "truth.seg").string()),
+                          "has 2 labels but the mesh has");
+}

@@ -1,0 +1,215 @@
+#include "core/metrics.hpp"
+
+#include "core/errors.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <queue>
+
+namespace skelseg {
+namespace {
+
+struct Table {
+    std::vector<int> a, b;           // compact region ids per face
+    std::vector<double> na, nb;      // region sizes (weighted)
+    std::map<std::pair<int, int>, double> joint;
+};
+
+Table contingency(const Labels& s1, const Labels& s2, const std::vector<double>& w) {
+    Table t;
+    t.a = compact_labels(s1);
+    t.b = compact_labels(s2);
+    t.na.assign(static_cast<std::size_t>(*std::max_element(t.a.begin(), t.a.end()) + 1), 0.0);
+    t.nb.assign(static_cast<std::size_t>(*std::max_element(t.b.begin(), t.b.end()) + 1), 0.0);
+    for (std::size_t f = 0; f < w.size(); ++f) {
+        t.na[static_cast<std::size_t>(t.a[f])] += w[f];
+        t.nb[static_cast<std::size_t>(t.b[f])] += w[f];
+        t.joint[{t.a[f], t.b[f]}] += w[f];
+    }
+    return t;
+}
+
+// Consistency errors (Martin et al.): E(S1,S2,f) = |R1(f) \ R2(f)| / |R1(f)| with region sizes
+// measured by `w`, averaged over faces (counted, as the benchmark's evaluator does).
+std::pair<double, double> consistency(const Labels& s1, const Labels& s2, const std::vector<double>& w) {
+    const Table t = contingency(s1, s2, w);
+    double e12 = 0, e21 = 0, local = 0;
+    for (std::size_t f = 0; f < w.size(); ++f) {
+        const double inter = t.joint.at({t.a[f], t.b[f]});
+        const double x = (t.na[static_cast<std::size_t>(t.a[f])] - inter) / t.na[static_cast<std::size_t>(t.a[f])];
+        const double y = (t.nb[static_cast<std::size_t>(t.b[f])] - inter) / t.nb[static_cast<std::size_t>(t.b[f])];
+        e12 += x;
+        e21 += y;
+        local += std::min(x, y);
+    }
+    const double n = static_cast<double>(w.size());
+    return {std::min(e12, e21) / n, local / n};
+}
+
+// Vertices on cut edges: mesh edges whose two faces carry different labels.
+std::vector<int> cut_vertices(const TriMesh& m, const Labels& labels) {
+    std::vector<std::uint8_t> on(m.n_vertices(), 0);
+    for (auto e : m.edges()) {
+        if (m.is_boundary(e)) continue;
+        const auto f0 = m.face_handle(m.halfedge_handle(e, 0)), f1 = m.face_handle(m.halfedge_handle(e, 1));
+        if (labels[static_cast<std::size_t>(f0.idx())] != labels[static_cast<std::size_t>(f1.idx())]) {
+            on[static_cast<std::size_t>(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx())] = 1;
+            on[static_cast<std::size_t>(m.to_vertex_handle(m.halfedge_handle(e, 0)).idx())] = 1;
+        }
+    }
+    std::vector<int> out;
+    for (std::size_t v = 0; v < on.size(); ++v)
+        if (on[v]) out.push_back(static_cast<int>(v));
+    return out;
+}
+
+// Geodesic distance (shortest paths along mesh edges) from a vertex set to every vertex.
+std::vector<double> distance_from(const TriMesh& m, const std::vector<int>& sources) {
+    std::vector<double> d(m.n_vertices(), std::numeric_limits<double>::infinity());
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    for (int s : sources) {
+        d[static_cast<std::size_t>(s)] = 0;
+        queue.emplace(0.0, s);
+    }
+    while (!queue.empty()) {
+        const auto [du, u] = queue.top();
+        queue.pop();
+        if (du > d[static_cast<std::size_t>(u)]) continue;
+        for (auto h : m.voh_range(OpenMesh::VertexHandle(u))) {
+            const auto v = m.to_vertex_handle(h);
+            const double nd = du + (m.point(v) - m.point(OpenMesh::VertexHandle(u))).norm();
+            if (nd < d[static_cast<std::size_t>(v.idx())]) {
+                d[static_cast<std::size_t>(v.idx())] = nd;
+                queue.emplace(nd, v.idx());
+            }
+        }
+    }
+    return d;
+}
+
+double mean_at(const std::vector<double>& d, const std::vector<int>& at) {
+    double s = 0;
+    std::size_t n = 0;
+    for (int v : at)
+        if (std::isfinite(d[static_cast<std::size_t>(v)])) {
+            s += d[static_cast<std::size_t>(v)];
+            ++n;
+        }
+    return n ? s / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const Labels& ref) {
+    const std::size_t n = m.n_faces();
+    if (seg.size() != n || ref.size() != n)
+        throw InputError(fmt::format("segmentations have {} and {} labels but the mesh has {} faces", seg.size(), ref.size(), n));
+    if (n < 2) throw InputError("scoring needs a mesh with at least two faces");
+    SegmentationScores s;
+    std::vector<double> area(n), ones(n, 1.0);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> centre(n);
+    double total = 0;
+    for (auto f : m.faces()) {
+        std::array<Eigen::Vector3d, 3> p;
+        int i = 0;
+        for (auto v : m.fv_range(f)) p[static_cast<std::size_t>(i++)] = {m.point(v)[0], m.point(v)[1], m.point(v)[2]};
+        const auto fi = static_cast<std::size_t>(f.idx());
+        area[fi] = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+        centre[fi] = (p[0] + p[1] + p[2]) / 3.0;
+        centroid += area[fi] * centre[fi];
+        total += area[fi];
+    }
+    if (!(total > 0)) throw InputError("scoring needs a mesh with non-zero area");
+    centroid /= total;
+
+    // Rand index over face pairs; the benchmark's evaluator divides by (n − 1)² / 2.
+    {
+        const Table t = contingency(seg, ref, ones);
+        double sa = 0, sb = 0, sab = 0;
+        for (double x : t.na) sa += x * x;
+        for (double x : t.nb) sb += x * x;
+        for (const auto& [k, x] : t.joint) sab += x * x;
+        const double disagree = (sa + sb) / 2 - sab;
+        s.rand_index = 2 * disagree / ((static_cast<double>(n) - 1) * (static_cast<double>(n) - 1));
+    }
+    std::tie(s.gce, s.lce) = consistency(seg, ref, ones);
+    std::tie(s.gce_area, s.lce_area) = consistency(seg, ref, area);
+    // Hamming distance (Huang & Dom), area-weighted: each region against its best match.
+    {
+        const Table t = contingency(seg, ref, area);
+        std::vector<double> best_b(t.nb.size(), 0.0), best_a(t.na.size(), 0.0);
+        for (const auto& [k, x] : t.joint) {
+            best_b[static_cast<std::size_t>(k.second)] = std::max(best_b[static_cast<std::size_t>(k.second)], x);
+            best_a[static_cast<std::size_t>(k.first)] = std::max(best_a[static_cast<std::size_t>(k.first)], x);
+        }
+        double rm = 0, rf = 0;
+        for (std::size_t j = 0; j < t.nb.size(); ++j) rm += t.nb[j] - best_b[j];
+        for (std::size_t i = 0; i < t.na.size(); ++i) rf += t.na[i] - best_a[i];
+        s.hamming_rm = rm / total;
+        s.hamming_rf = rf / total;
+        s.hamming = (s.hamming_rm + s.hamming_rf) / 2;
+    }
+    // Cut discrepancy: mean geodesic distance from the cut vertices of each to the other's cut,
+    // averaged both ways, over the area-weighted mean distance of the surface to its centroid.
+    {
+        const auto c1 = cut_vertices(m, seg), c2 = cut_vertices(m, ref);
+        if (c1.empty() || c2.empty()) {
+            s.cut_discrepancy = std::numeric_limits<double>::quiet_NaN();
+        } else {
+            double radius = 0;
+            for (std::size_t f = 0; f < n; ++f) radius += area[f] * (centre[f] - centroid).norm();
+            radius /= total;
+            const double d12 = mean_at(distance_from(m, c2), c1), d21 = mean_at(distance_from(m, c1), c2);
+            s.cut_discrepancy = (d12 + d21) / 2 / radius;
+        }
+    }
+    return s;
+}
+
+SegmentationScores mean_scores(const std::vector<SegmentationScores>& all) {
+    SegmentationScores m;
+    if (all.empty()) return m;
+    std::size_t cd = 0;
+    m.cut_discrepancy = 0;
+    for (const auto& s : all) {
+        if (std::isfinite(s.cut_discrepancy)) {
+            m.cut_discrepancy += s.cut_discrepancy;
+            ++cd;
+        }
+        m.hamming += s.hamming;
+        m.hamming_rm += s.hamming_rm;
+        m.hamming_rf += s.hamming_rf;
+        m.rand_index += s.rand_index;
+        m.gce += s.gce;
+        m.lce += s.lce;
+        m.gce_area += s.gce_area;
+        m.lce_area += s.lce_area;
+    }
+    const double k = static_cast<double>(all.size());
+    m.cut_discrepancy = cd ? m.cut_discrepancy / static_cast<double>(cd) : std::numeric_limits<double>::quiet_NaN();
+    m.hamming /= k;
+    m.hamming_rm /= k;
+    m.hamming_rf /= k;
+    m.rand_index /= k;
+    m.gce /= k;
+    m.lce /= k;
+    m.gce_area /= k;
+    m.lce_area /= k;
+    return m;
+}
+
+nlohmann::json to_json(const SegmentationScores& s) {
+    auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+    return {{"cut_discrepancy", num(s.cut_discrepancy)}, {"hamming", s.hamming}, {"hamming_rm", s.hamming_rm},
+            {"hamming_rf", s.hamming_rf}, {"one_minus_rand_index", s.rand_index}, {"gce", s.gce}, {"lce", s.lce},
+            {"gce_area", s.gce_area}, {"lce_area", s.lce_area}};
+}
+
+}  // namespace skelseg

@@ -1,0 +1,34 @@
+#pragma once
+//! The Princeton Segmentation Benchmark metrics (Chen, Golovinskiy, Funkhouser 2009),
+//! following the conventions of the benchmark's own evaluator (ALGORITHM.md §11 and
+//! ../shared/data/psb-dev/REFERENCE_SCORES.tsv). Lower is better everywhere.
+
+#include "core/labels.hpp"
+#include "core/mesh.hpp"
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <vector>
+
+namespace skelseg {
+
+struct SegmentationScores {
+    double cut_discrepancy = 0.0;  //!< NaN when either segmentation has no cut
+    double hamming = 0.0;          //!< (Rm + Rf) / 2, faces weighted by area
+    double hamming_rm = 0.0;       //!< missing rate: reference regions against their best match
+    double hamming_rf = 0.0;       //!< false-alarm rate: segmentation regions against their best match
+    double rand_index = 0.0;       //!< 1 − RI, face pairs
+    double gce = 0.0, lce = 0.0;            //!< consistency errors, faces counted
+    double gce_area = 0.0, lce_area = 0.0;  //!< region sizes by area
+};
+
+//! Scores `segmentation` against `reference` (one label per face each; labels are arbitrary).
+SegmentationScores score_segmentation(const TriMesh& mesh, const Labels& segmentation, const Labels& reference);
+
+//! The benchmark's protocol: the mean over references (cut discrepancy over those where it is
+//! defined).
+SegmentationScores mean_scores(const std::vector<SegmentationScores>& scores);
+
+nlohmann::json to_json(const SegmentationScores& s);
+
+}  // namespace skelseg

@@ -1,0 +1,94 @@
+#include "core/labels.hpp"
+#include "core/mesh_io.hpp"
+#include "core/metrics.hpp"
+#include "test_support.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using namespace skelseg;
+
+namespace {
+
+TriMesh grid(int n) {
+    TriangleSoup s;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) s.points.emplace_back(i, j, 0);
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i;
+            s.triangles.push_back({a, a + 1, a + n + 2});
+            s.triangles.push_back({a, a + n + 2, a + n + 1});
+        }
+    s.faces_in_file = s.triangles.size();
+    s.source_face.resize(s.triangles.size());
+    return build_mesh(s).tri;
+}
+
+}  // namespace
+
+TEST(Metrics, IdenticalSegmentationsScoreZero) {
+    const TriMesh m = grid(6);
+    Labels a(m.n_faces());
+    for (std::size_t f = 0; f < a.size(); ++f) a[f] = static_cast<int>(f % 3);
+    Labels relabelled = a;
+    for (int& l : relabelled) l = 10 - l;  // labels are arbitrary
+    const SegmentationScores s = score_segmentation(m, a, relabelled);
+    for (double x : {s.cut_discrepancy, s.hamming, s.hamming_rm, s.hamming_rf, s.rand_index, s.gce, s.lce, s.gce_area, s.lce_area})
+        EXPECT_NEAR(x, 0.0, 1e-15);
+}
+
+TEST(Metrics, OneSegmentAgainstEveryFaceItsOwn) {
+    const TriMesh m = grid(5);
+    const std::size_t n = m.n_faces();
+    Labels one(n, 7), every(n);
+    for (std::size_t f = 0; f < n; ++f) every[f] = static_cast<int>(f);
+    const SegmentationScores s = score_segmentation(m, one, every);
+    // Every pair disagrees: the evaluator's 1 − RI is C(n,2) / ((n − 1)²/2) = n/(n − 1).
+    EXPECT_NEAR(s.rand_index, static_cast<double>(n) / static_cast<double>(n - 1), 1e-12);
+    // One segmentation refines the other: no consistency error either way.
+    EXPECT_NEAR(s.gce, 0.0, 1e-15);
+    EXPECT_NEAR(s.lce, 0.0, 1e-15);
+    // Every reference face is inside the one segment (Rm = 0); the segment misses all but the
+    // largest face (Rf = 1 − 1/n on equal areas).
+    EXPECT_NEAR(s.hamming_rm, 0.0, 1e-15);
+    EXPECT_NEAR(s.hamming_rf, 1.0 - 1.0 / static_cast<double>(n), 1e-12);
+    EXPECT_TRUE(std::isnan(s.cut_discrepancy)) << "a one-segment answer has no cut";
+}
+
+TEST(Metrics, ReproduceTheBenchmarkEvaluator) {
+    SKELSEG_REQUIRE_DATA(data);
+    std::ifstream in(data / "psb-dev/REFERENCE_SCORES.tsv");
+    std::string line;
+    std::getline(in, line);  // header
+    std::size_t rows = 0;
+    while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        std::istringstream ss(line);
+        std::string model, seg, ref;
+        double cd, gce, lce, gce_a, lce_a, hd, rm, rf, ri;
+        ss >> model >> seg >> ref >> cd >> gce >> lce >> gce_a >> lce_a >> hd >> rm >> rf >> ri;
+        SCOPED_TRACE(model);
+        const LoadedMesh m = load_mesh(data / "psb-dev/off" / (model + ".off"));
+        const auto n = m.mesh.n_faces();
+        const SegmentationScores s = score_segmentation(m.mesh.tri, read_seg(data / "psb-dev/seg" / model / seg, n),
+                                                        read_seg(data / "psb-dev/seg" / model / ref, n));
+        EXPECT_NEAR(s.gce, gce, 1e-4);
+        EXPECT_NEAR(s.lce, lce, 1e-4);
+        EXPECT_NEAR(s.gce_area, gce_a, 1e-4);
+        EXPECT_NEAR(s.lce_area, lce_a, 1e-4);
+        EXPECT_NEAR(s.hamming, hd, 1e-4);
+        EXPECT_NEAR(s.hamming_rm, rm, 1e-4);
+        EXPECT_NEAR(s.hamming_rf, rf, 1e-4);
+        EXPECT_NEAR(s.rand_index, ri, 1e-4);
+        // Cut discrepancy: our geodesics run along mesh edges; the evaluator's differ slightly.
+        // Measured gap: < 1e-6 on models 22 and 102, 2.1e-4 on model 1, 4.7e-3 on model 283.
+        EXPECT_NEAR(s.cut_discrepancy, cd, 0.08 * cd);
+        if (model == "22" || model == "102") {
+            EXPECT_NEAR(s.cut_discrepancy, cd, 1e-4);
+        }
+        ++rows;
+    }
+    EXPECT_EQ(rows, 4u);
+}
