@@ -10,6 +10,7 @@
 #include "pipeline/binary_cut.hpp"
 #include "pipeline/demo.hpp"
 #include "pipeline/duo_spheres_study.hpp"
+#include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
@@ -23,6 +24,7 @@
 #include <tbb/info.h>
 
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -208,6 +210,42 @@ int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vec
     return 0;
 }
 
+const ParamSchema& skeleton_cmd_schema() {
+    static const ParamSchema schema = [] {
+        ParamSchema s = volume_schema();
+        s.merge(skeleton_schema());
+        return s;
+    }();
+    return schema;
+}
+
+int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
+    const Config config = resolve_config(skeleton_cmd_schema(), cfg.file, cfg.sets);
+    const auto t0 = std::chrono::steady_clock::now();
+    const VoxelizeResult vox = voxelize_file(mesh_path, config, true);
+    const ForceField field = compute_field(vox.mask, field_options(config));
+    const SkeletonResult sk = compute_skeleton(field, skeleton_options(config));
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto& a = sk.analysis;
+    std::size_t terminals = 0, branch_nodes = 0;
+    for (std::size_t i = 0; i < a.degree.size(); ++i) {
+        terminals += a.degree[i] == 1;
+        branch_nodes += a.degree[i] >= 3;
+    }
+    std::cout << fmt::format("{:<24}{}\n{:<24}{} ({} branch nodes, {} terminals), {} branches, {} rings, {} components\n"
+                             "{:<24}{:.3f} (field {:.3f}, critical points {:.3f}, core {:.3f}, level 1 {:.3f}, graph {:.3f})\n",
+                             "critical points", sk.critical_points.size(), "skeleton points", sk.graph.points.size(),
+                             branch_nodes, terminals, a.branches.size(), a.rings, a.components, "seconds", total,
+                             field.seconds_charges + field.seconds_sum + field.seconds_post, sk.seconds_critical,
+                             sk.seconds_core, sk.seconds_level1, sk.seconds_graph);
+    nlohmann::json extra = {{"mesh", mesh_path.string()}, {"parameters", config.to_json()}};
+    extra["seconds"] = {{"voxelize", vox.seconds}, {"field", field.seconds_charges + field.seconds_sum + field.seconds_post},
+                        {"total", total}};
+    write_skeleton(out, sk, field.geom, extra);
+    write_config(out / "config.toml", config, "skelseg skeleton " + mesh_path.string());
+    return 0;
+}
+
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
@@ -310,6 +348,14 @@ int main(int argc, char** argv) {
     eval->add_option("REF", eval_refs, "reference segmentations (.seg)")->required();
     eval->add_flag("--json", eval_json, "print JSON instead of a table");
 
+    fs::path skel_mesh, skel_out = "skeleton-out";
+    ConfigArgs skel_cfg;
+    auto* skel = app.add_subcommand("skeleton", "the core and level-1 skeleton by force following (OBJ lines, .cg, CSV, report)");
+    skel->add_option("MESH", skel_mesh, "mesh file")->required();
+    skel->add_option("-o,--output", skel_out, "output folder")->capture_default_str();
+    add_config_options(skel, skel_cfg, "set a parameter, e.g. --set skeleton.divergence_percent=0 (repeatable)");
+    skel->footer("\nParameters:\n" + skeleton_cmd_schema().describe());
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -340,9 +386,10 @@ int main(int argc, char** argv) {
         if (*field) return run_field(field_mesh, field_cfg, field_out);
         if (*cut) return run_cut(cut_mesh, cut_sources, cut_sinks, cut_weight, cut_graph, cut_cfg, cut_out);
         if (*study) return run_study(study_cfg, study_out);
+        if (*skel) return run_skeleton(skel_mesh, skel_cfg, skel_out);
         if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, cut, duo-spheres-study, eval or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, cut, duo-spheres-study, eval or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

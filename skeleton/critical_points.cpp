@@ -1,0 +1,122 @@
+#include "skeleton/critical_points.hpp"
+
+#include "skeleton/field_sampler.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <numeric>
+#include <optional>
+
+namespace skelseg {
+namespace {
+
+// Sign test over the 8 corner vectors: each component not all > 0 and not all < 0.
+bool straddles(const std::array<Eigen::Vector3d, 8>& c) {
+    for (int a = 0; a < 3; ++a) {
+        bool pos = true, neg = true;
+        for (const auto& v : c) {
+            pos = pos && v[a] > 0;
+            neg = neg && v[a] < 0;
+        }
+        if (pos || neg) return false;
+    }
+    return true;
+}
+
+std::optional<Eigen::Vector3d> newton(const FieldSampler& s, const Eigen::Vector3d& lo, double size) {
+    Eigen::Vector3d p = lo + Eigen::Vector3d::Constant(size / 2);
+    const double h = std::max(size * 1e-3, 1e-7);
+    for (int it = 0; it < 30; ++it) {
+        const Eigen::Vector3d f = s.at(p);
+        if (f.norm() < 1e-9) return p;
+        const Eigen::Matrix3d J = s.jacobian(p, h);
+        Eigen::FullPivLU<Eigen::Matrix3d> lu(J);
+        if (!lu.isInvertible()) return std::nullopt;
+        p -= lu.solve(f);
+        if ((p - lo).minCoeff() < -1e-9 || (p - lo).maxCoeff() > size + 1e-9) return std::nullopt;
+    }
+    return s.at(p).norm() < 1e-6 ? std::optional<Eigen::Vector3d>(p) : std::nullopt;
+}
+
+void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int depth, int max_depth,
+            std::vector<Eigen::Vector3d>& out) {
+    if (auto p = newton(s, lo, size)) {
+        out.push_back(*p);
+        return;
+    }
+    if (depth >= max_depth) return;
+    const double half = size / 2;
+    for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(c & 1, c >> 1 & 1, c >> 2 & 1);
+        std::array<Eigen::Vector3d, 8> corners;
+        for (int q = 0; q < 8; ++q) corners[static_cast<std::size_t>(q)] = s.at(sub + half * Eigen::Vector3d(q & 1, q >> 1 & 1, q >> 2 & 1));
+        if (straddles(corners)) refine(s, sub, half, depth + 1, max_depth, out);
+        if (!out.empty()) return;  // one critical point per cell
+    }
+}
+
+}  // namespace
+
+const char* to_string(CriticalType t) {
+    switch (t) {
+        case CriticalType::Attracting: return "attracting";
+        case CriticalType::Repelling: return "repelling";
+        case CriticalType::Saddle: return "saddle";
+        case CriticalType::Reversal: return "reversal";
+    }
+    return "?";
+}
+
+std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& o) {
+    const GridGeometry& g = field.geom;
+    const FieldSampler s(field);
+    const int nx = g.dims[0] - 1, ny = g.dims[1] - 1, nz = g.dims[2] - 1;
+    std::vector<std::vector<CriticalPoint>> per_slice(static_cast<std::size_t>(std::max(nz, 0)));
+    tbb::parallel_for(0, std::max(nz, 0), [&](int k) {
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                std::array<Eigen::Vector3d, 8> corners;
+                bool all_inside = true;
+                for (int c = 0; c < 8 && all_inside; ++c) {
+                    const int a = i + (c & 1), b = j + (c >> 1 & 1), e = k + (c >> 2 & 1);
+                    const std::size_t v = g.index(a, b, e);
+                    all_inside = field.interior[v] != 0;
+                    corners[static_cast<std::size_t>(c)] = field.force[v].cast<double>();
+                }
+                if (!all_inside || !straddles(corners)) continue;
+                std::vector<Eigen::Vector3d> found;
+                refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o.max_depth, found);
+                for (const auto& p : found) {
+                    CriticalPoint cp;
+                    cp.position = p;
+                    Eigen::EigenSolver<Eigen::Matrix3d> es(s.jacobian(p, 1e-3));
+                    std::array<int, 3> order = {0, 1, 2};
+                    const Eigen::Vector3d re = es.eigenvalues().real();
+                    std::sort(order.begin(), order.end(), [&](int x, int y) { return re[x] < re[y]; });
+                    for (int q = 0; q < 3; ++q) {
+                        cp.eigenvalues[q] = re[order[static_cast<std::size_t>(q)]];
+                        Eigen::Vector3d vec = es.eigenvectors().col(order[static_cast<std::size_t>(q)]).real();
+                        const double n = vec.norm();
+                        cp.eigenvectors.col(q) = n > 0 ? Eigen::Vector3d(vec / n) : Eigen::Vector3d::Zero();
+                    }
+                    const int positive = (cp.eigenvalues.array() > 0).count();
+                    cp.type = positive == 0 ? CriticalType::Attracting : positive == 3 ? CriticalType::Repelling : CriticalType::Saddle;
+                    per_slice[static_cast<std::size_t>(k)].push_back(cp);
+                }
+            }
+    });
+    std::vector<CriticalPoint> all;
+    for (auto& v : per_slice)
+        for (auto& cp : v) {
+            const bool duplicate = std::any_of(all.begin(), all.end(), [&](const CriticalPoint& q) {
+                return (q.position - cp.position).norm() < o.merge_distance;
+            });
+            if (!duplicate) all.push_back(cp);
+        }
+    return all;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,32 @@
+#pragma once
+//! Critical points of the force field (ALGORITHM.md §3).
+
+#include "voxel/field.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace skelseg {
+
+enum class CriticalType { Attracting, Repelling, Saddle, Reversal };
+const char* to_string(CriticalType t);
+
+struct CriticalPoint {
+    Eigen::Vector3d position;     //!< voxel-index coordinates
+    CriticalType type = CriticalType::Saddle;
+    Eigen::Vector3d eigenvalues;  //!< real parts, ascending
+    Eigen::Matrix3d eigenvectors; //!< columns, unit, matching eigenvalues (real parts)
+};
+
+struct CriticalPointOptions {
+    int max_depth = 20;           //!< subdivision depth
+    double merge_distance = 1e-6; //!< voxels
+};
+
+//! Candidate cells (all corners interior, every component changes sign or vanishes), refined by
+//! Newton steps with recursive 2×2×2 subdivision, classified by the Jacobian's eigenvalues, and
+//! merged. Parallel over cells; the result is in cell order whatever the thread count.
+std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& options = {});
+
+}  // namespace skelseg

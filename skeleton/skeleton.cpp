@@ -1,0 +1,490 @@
+#include "skeleton/skeleton.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/progress.hpp"
+#include "core/union_find.hpp"
+#include "skeleton/field_sampler.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <unordered_map>
+
+namespace skelseg {
+namespace {
+
+using Vec = Eigen::Vector3d;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Points bucketed by voxel, for "within r of an existing point" queries.
+class PointHash {
+public:
+    void add(const Vec& p, int id) { buckets_[key(cell(p))].push_back({p, id}); }
+    //! The nearest point within r (r ≤ 1 voxel), or −1.
+    int near(const Vec& p, double r) const {
+        const auto c = cell(p);
+        int best = -1;
+        double best_d = r;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                    if (it == buckets_.end()) continue;
+                    for (const auto& [q, id] : it->second) {
+                        const double d = (q - p).norm();
+                        if (d < best_d || (d == best_d && best >= 0 && id < best)) {
+                            best_d = d;
+                            best = id;
+                        }
+                    }
+                }
+        return best;
+    }
+
+    //! Whether any point lies within r (any r).
+    bool any_within(const Vec& p, double r) const {
+        const auto c = cell(p);
+        const int R = static_cast<int>(std::ceil(r));
+        for (int dz = -R; dz <= R; ++dz)
+            for (int dy = -R; dy <= R; ++dy)
+                for (int dx = -R; dx <= R; ++dx) {
+                    auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                    if (it == buckets_.end()) continue;
+                    for (const auto& [q, id] : it->second)
+                        if ((q - p).norm() < r) return true;
+                }
+        return false;
+    }
+
+private:
+    static std::array<int, 3> cell(const Vec& p) {
+        return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())), static_cast<int>(std::floor(p.z()))};
+    }
+    static std::uint64_t key(const std::array<int, 3>& c) {
+        return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0]) & 0x1fffff) << 42) |
+               (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[1]) & 0x1fffff) << 21) |
+               (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[2]) & 0x1fffff));
+    }
+    std::unordered_map<std::uint64_t, std::vector<std::pair<Vec, int>>> buckets_;
+};
+
+struct Trace {
+    std::vector<Vec> points;  // after the start point
+    TraceEnd end = TraceEnd::StepLimit;
+    int joined_critical = -1;  // CriticalPoint end
+    Vec reversal = Vec::Zero();
+};
+
+// Moves q within the plane normal to t until the field there is parallel to t (its transverse
+// components vanish): Newton on the 2×2 transverse system, at most `limit` far. Near a skeleton
+// curve the unit field converges on the curve from the sides far more strongly than it flows
+// along it, so plain steps zig-zag across the curve; this corrector keeps the trace on it.
+Vec correct(const FieldSampler& s, Vec q, const Vec& t, double limit) {
+    const Vec n1 = t.unitOrthogonal(), n2 = t.cross(n1);
+    const Vec start = q;
+    for (int it = 0; it < 6; ++it) {
+        const Vec f = s.at(q);
+        const Eigen::Vector2d r(f.dot(n1), f.dot(n2));
+        if (r.norm() <= 1e-3 * std::max(f.norm(), 1e-12)) break;
+        const Eigen::Matrix3d J = s.jacobian(q, 0.05);
+        Eigen::Matrix2d A;
+        A << n1.dot(J * n1), n1.dot(J * n2), n2.dot(J * n1), n2.dot(J * n2);
+        if (std::fabs(A.determinant()) < 1e-12) break;
+        const Eigen::Vector2d x = A.partialPivLu().solve(-r);
+        const Vec next = q + x[0] * n1 + x[1] * n2;
+        if ((next - start).norm() > limit) break;
+        q = next;
+    }
+    return q;
+}
+
+// Follows the field from `start` (excluded from the output) in steps of σ: predictor along the
+// current direction, corrector onto the curve where the field is parallel to it.
+Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int seed_critical,
+             const PointHash& critical_hash, const SkeletonOptions& o) {
+    Trace t;
+    const double h = o.step;
+    Vec dir = first_dir.normalized();
+    Vec p = correct(s, start + h * dir, dir, 2 * h);
+    for (int step = 0; step < o.max_steps; ++step) {
+        if (!s.inside(p)) {
+            t.end = TraceEnd::LeftObject;
+            return t;
+        }
+        const int c = critical_hash.near(p, h);
+        if (c >= 0 && c != seed_critical) {
+            t.end = TraceEnd::CriticalPoint;
+            t.joined_critical = c;
+            return t;
+        }
+        t.points.push_back(p);
+        const Vec f = s.at(p);
+        const double along = f.dot(dir), across = (f - along * dir).norm();
+        // The flow turning back along the trace: it crossed a critical point it did not find.
+        // A field that mostly points across the trace means the corrector lost the curve, not a
+        // reversal: keep the direction and let the next correction pull the trace back.
+        if (f.norm() < 1e-9 || (along < 0 && -along >= across)) {
+            t.end = TraceEnd::Reversal;
+            t.reversal = t.points.size() >= 2 ? Vec((t.points[t.points.size() - 2] + p) / 2) : p;
+            t.points.pop_back();
+            return t;
+        }
+        if (along > 0) dir = f.normalized();
+        p = correct(s, p + h * dir, dir, 2 * h);
+    }
+    t.end = TraceEnd::StepLimit;
+    return t;
+}
+
+// Strict 26-neighbour minima of divergence away from the boundary, most negative first.
+std::vector<Vec> divergence_seeds(const ForceField& f, double percent) {
+    const GridGeometry& g = f.geom;
+    std::vector<std::pair<float, std::size_t>> minima;
+    for (int k = 1; k + 1 < g.dims[2]; ++k)
+        for (int j = 1; j + 1 < g.dims[1]; ++j)
+            for (int i = 1; i + 1 < g.dims[0]; ++i) {
+                const std::size_t v = g.index(i, j, k);
+                if (!f.interior[v]) continue;
+                bool ok = true;
+                for (int dz = -1; dz <= 1 && ok; ++dz)
+                    for (int dy = -1; dy <= 1 && ok; ++dy)
+                        for (int dx = -1; dx <= 1 && ok; ++dx) {
+                            if (!dx && !dy && !dz) continue;
+                            const std::size_t w = g.index(i + dx, j + dy, k + dz);
+                            ok = f.interior[w] && f.divergence[v] < f.divergence[w];
+                        }
+                if (ok) minima.emplace_back(f.divergence[v], v);
+            }
+    std::stable_sort(minima.begin(), minima.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const auto keep = static_cast<std::size_t>(std::ceil(percent / 100.0 * static_cast<double>(minima.size())));
+    std::vector<Vec> seeds;
+    for (std::size_t n = 0; n < std::min(keep, minima.size()); ++n) {
+        const auto c = g.coords(minima[n].second);
+        seeds.emplace_back(c[0], c[1], c[2]);
+    }
+    return seeds;
+}
+
+// Joins skeleton components whose nearest points are within `reach` voxels and see each other
+// through the object, shortest first (Kruskal), so that gaps left by critical points the search
+// did not find are closed. Returns the number of bridges added.
+std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double reach) {
+    const std::size_t n = g.points.size();
+    std::vector<int> degree(n, 0);
+    for (const auto& [u, v] : g.edges) {
+        ++degree[static_cast<std::size_t>(u)];
+        ++degree[static_cast<std::size_t>(v)];
+    }
+    UnionFind uf(n);
+    for (const auto& [u, v] : g.edges) uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
+    // Coarse buckets of `reach` voxels; candidate pairs from neighbouring buckets.
+    std::unordered_map<std::uint64_t, std::vector<int>> buckets;
+    auto cell = [&](const Vec& p) {
+        return std::array<long, 3>{static_cast<long>(std::floor(p.x() / reach)), static_cast<long>(std::floor(p.y() / reach)),
+                                   static_cast<long>(std::floor(p.z() / reach))};
+    };
+    auto key = [](const std::array<long, 3>& c) {
+        return (static_cast<std::uint64_t>(c[0] & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c[1] & 0x1fffff) << 21) |
+               static_cast<std::uint64_t>(c[2] & 0x1fffff);
+    };
+    for (std::size_t i = 0; i < n; ++i)
+        if (degree[i] > 0) buckets[key(cell(g.points[i]))].push_back(static_cast<int>(i));
+    // Best candidate per component pair.
+    std::map<std::pair<std::size_t, std::size_t>, std::tuple<double, int, int>> best;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (degree[i] == 0) continue;
+        const auto c = cell(g.points[i]);
+        for (long dz = -1; dz <= 1; ++dz)
+            for (long dy = -1; dy <= 1; ++dy)
+                for (long dx = -1; dx <= 1; ++dx) {
+                    auto it = buckets.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                    if (it == buckets.end()) continue;
+                    for (int j : it->second) {
+                        if (static_cast<std::size_t>(j) <= i) continue;
+                        const std::size_t a = uf.find(i), b = uf.find(static_cast<std::size_t>(j));
+                        if (a == b) continue;
+                        const double d = (g.points[i] - g.points[static_cast<std::size_t>(j)]).norm();
+                        if (d > reach) continue;
+                        const auto pair = std::minmax(a, b);
+                        auto found = best.find(pair);
+                        if (found == best.end() || d < std::get<0>(found->second)) best[pair] = {d, static_cast<int>(i), j};
+                    }
+                }
+    }
+    std::vector<std::tuple<double, int, int>> candidates;
+    for (const auto& [k, v] : best) candidates.push_back(v);
+    std::sort(candidates.begin(), candidates.end());
+    std::size_t added = 0;
+    for (const auto& [d, i, j] : candidates) {
+        if (uf.find(static_cast<std::size_t>(i)) == uf.find(static_cast<std::size_t>(j))) continue;
+        const Vec a = g.points[static_cast<std::size_t>(i)], b = g.points[static_cast<std::size_t>(j)];
+        bool clear = true;
+        for (double u = 0; u <= 1.0 && clear; u += 0.5 / std::max(d, 0.5)) clear = s.inside(a + u * (b - a));
+        if (!clear) continue;
+        g.edges.emplace_back(i, j);
+        uf.unite(static_cast<std::size_t>(i), static_cast<std::size_t>(j));
+        ++added;
+    }
+    return added;
+}
+
+}  // namespace
+
+ParamSchema skeleton_schema() {
+    ParamSchema s;
+    s.add_double("skeleton.step", 0.2, 0.01, 2.0, "force-following step sigma, in voxels")
+        .add_int("skeleton.max_steps", 6000, 10, 1000000, "step limit of one trace")
+        .add_double("skeleton.divergence_percent", 0.0, 0.0, 100.0,
+                    "level-1 skeleton: trace from this percentage of the divergence minima (0: core skeleton only)")
+        .add_int("skeleton.min_segment_points", 5, 1, 1000, "level-1 segments with fewer points are dropped")
+        .add_double("skeleton.level1_min_distance", 4.0, 0.0, 100.0,
+                    "level-1 seeds closer than this (voxels) to the skeleton so far are skipped (they only make spurs)")
+        .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
+                    "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)");
+    return s;
+}
+
+SkeletonOptions skeleton_options(const Config& c) {
+    SkeletonOptions o;
+    o.step = c.get_double("skeleton.step");
+    o.max_steps = static_cast<int>(c.get_int("skeleton.max_steps"));
+    o.divergence_percent = c.get_double("skeleton.divergence_percent");
+    o.min_segment_points = static_cast<int>(c.get_int("skeleton.min_segment_points"));
+    o.bridge_distance = c.get_double("skeleton.bridge_distance");
+    o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
+    return o;
+}
+
+SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o) {
+    SkeletonResult r;
+    const FieldSampler s(field);
+    auto t = Clock::now();
+    r.critical_points = find_critical_points(field);
+    r.seconds_critical = since(t);
+
+    // Graph nodes for every critical point first; traces add their points after.
+    SkeletonGraph& g = r.graph;
+    PointHash critical_hash, skeleton_hash, reversal_hash;  // critical_hash ids are node ids
+    for (std::size_t c = 0; c < r.critical_points.size(); ++c) {
+        g.points.push_back(r.critical_points[c].position);
+        g.critical_point.push_back(static_cast<int>(c));
+        critical_hash.add(r.critical_points[c].position, static_cast<int>(c));
+    }
+
+    // Appends a trace from node `from`, joining existing skeleton points it comes within σ of.
+    auto accept = [&](int from, const Trace& tr, bool require_join) {
+        std::vector<int> ids;
+        int join = -1;
+        std::size_t n = 0;
+        for (; n < tr.points.size(); ++n) {
+            if (n >= 1) {
+                const int q = skeleton_hash.near(tr.points[n], o.step);
+                if (q >= 0 && q != from) {
+                    join = q;
+                    break;
+                }
+            }
+        }
+        const bool joined = join >= 0 || tr.end == TraceEnd::CriticalPoint;
+        if (require_join && (!joined || static_cast<int>(n) < o.min_segment_points)) {
+            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
+            return;
+        }
+        int prev = from;
+        for (std::size_t i = 0; i < n; ++i) {
+            const int id = static_cast<int>(g.points.size());
+            g.points.push_back(tr.points[i]);
+            g.critical_point.push_back(-1);
+            g.edges.emplace_back(prev, id);
+            ids.push_back(id);
+            prev = id;
+        }
+        if (join >= 0) {
+            g.edges.emplace_back(prev, join);
+            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Segment)];
+        } else if (tr.end == TraceEnd::CriticalPoint) {
+            g.edges.emplace_back(prev, tr.joined_critical);  // critical point c is node c
+            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::CriticalPoint)];
+        } else if (tr.end == TraceEnd::Reversal) {
+            // An undetected critical point: take a known one in the surrounding cell, else the
+            // reversal point becomes one (and later traces reversing nearby join it).
+            int node = critical_hash.near(tr.reversal, 1.0);
+            if (node < 0) node = reversal_hash.near(tr.reversal, 1.0);
+            if (node < 0) {
+                CriticalPoint cp;
+                cp.position = tr.reversal;
+                cp.type = CriticalType::Reversal;
+                cp.eigenvalues.setZero();
+                cp.eigenvectors.setZero();
+                r.critical_points.push_back(cp);
+                node = static_cast<int>(g.points.size());
+                g.points.push_back(tr.reversal);
+                g.critical_point.push_back(static_cast<int>(r.critical_points.size()) - 1);
+                reversal_hash.add(tr.reversal, node);
+                ids.push_back(node);
+            }
+            g.edges.emplace_back(prev, node);
+            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Reversal)];
+        } else {
+            ++r.trace_ends[static_cast<std::size_t>(tr.end)];
+        }
+        for (int id : ids) skeleton_hash.add(g.points[static_cast<std::size_t>(id)], id);
+        skeleton_hash.add(g.points[static_cast<std::size_t>(from)], from);
+    };
+
+    // Core skeleton: from each saddle along ± every outflow eigenvector.
+    t = Clock::now();
+    struct Seed {
+        int critical;
+        Vec dir;
+    };
+    std::vector<Seed> seeds;
+    for (std::size_t c = 0; c < r.critical_points.size(); ++c) {
+        const auto& cp = r.critical_points[c];
+        if (cp.type != CriticalType::Saddle) continue;
+        for (int q = 0; q < 3; ++q)
+            if (cp.eigenvalues[q] > 0)
+                for (double sign : {1.0, -1.0}) seeds.push_back({static_cast<int>(c), sign * cp.eigenvectors.col(q)});
+    }
+    std::vector<Trace> traces(seeds.size());
+    {
+        Progress progress("skeleton (core)", seeds.size());
+        tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t i) {
+            const auto& seed = seeds[i];
+            traces[i] = follow(s, r.critical_points[static_cast<std::size_t>(seed.critical)].position, seed.dir, seed.critical,
+                               critical_hash, o);
+            progress.advance();
+        });
+    }
+    for (std::size_t i = 0; i < seeds.size(); ++i) accept(seeds[i].critical, traces[i], false);
+    r.core_traces = seeds.size();
+    r.seconds_core = since(t);
+
+    // Level-1: from divergence minima until they meet the skeleton.
+    t = Clock::now();
+    if (o.divergence_percent > 0) {
+        const auto starts = divergence_seeds(field, o.divergence_percent);
+        r.level1_seeds = starts.size();
+        std::vector<Trace> l1(starts.size());
+        Progress progress("skeleton (level 1)", starts.size());
+        tbb::parallel_for(std::size_t{0}, starts.size(), [&](std::size_t i) {
+            Vec dir = s.at(starts[i]);
+            if (dir.norm() > 0) dir.normalize();
+            l1[i] = follow(s, starts[i] - o.step * dir, dir, -1, critical_hash, o);
+            progress.advance();
+        });
+        for (std::size_t i = 0; i < starts.size(); ++i) {
+            // The seed point becomes the trace's first node.
+            const int id = static_cast<int>(g.points.size());
+            const std::size_t before_points = g.points.size(), before_edges = g.edges.size();
+            g.points.push_back(starts[i]);
+            g.critical_point.push_back(-1);
+            // A seed near the skeleton lies in a part the skeleton already reaches: it would only
+            // add a spur.
+            if (skeleton_hash.any_within(starts[i], o.level1_min_distance)) {
+                g.points.resize(before_points);
+                g.critical_point.resize(before_points);
+                ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
+                continue;
+            }
+            const std::size_t dropped = r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
+            accept(id, l1[i], true);
+            if (r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)] != dropped) {
+                g.points.resize(before_points);
+                g.critical_point.resize(before_points);
+                g.edges.resize(before_edges);
+            } else {
+                ++r.level1_traces;
+            }
+        }
+    }
+    r.seconds_level1 = since(t);
+
+    t = Clock::now();
+    if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
+    r.analysis = analyze_skeleton(g);
+    r.seconds_graph = since(t);
+    return r;
+}
+
+void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, const GridGeometry& geom,
+                    const nlohmann::json& extra) {
+    auto world = [&](const Vec& p) { return Vec((p + Vec(geom.offset[0], geom.offset[1], geom.offset[2])) * geom.voxel_size); };
+    const auto& g = s.graph;
+    const auto& a = s.analysis;
+    // Only points on the skeleton (an edge, or a lone critical point when there is no edge).
+    std::vector<int> out_id(g.points.size(), -1);
+    std::vector<int> kept;
+    for (std::size_t i = 0; i < g.points.size(); ++i)
+        if (a.degree[i] > 0 || (g.edges.empty() && g.critical_point[i] >= 0)) {
+            out_id[i] = static_cast<int>(kept.size());
+            kept.push_back(static_cast<int>(i));
+        }
+    std::string obj = "# skelseg skeleton: vertices and line segments, world coordinates\n", cg;
+    cg = fmt::format("# D:3 NV:{} NE:{}\n", kept.size(), g.edges.size());
+    for (int i : kept) {
+        const Vec w = world(g.points[static_cast<std::size_t>(i)]);
+        obj += fmt::format("v {} {} {}\n", w.x(), w.y(), w.z());
+        cg += fmt::format("v {} {} {}\n", w.x(), w.y(), w.z());
+    }
+    for (const auto& [u, v] : g.edges) {
+        obj += fmt::format("l {} {}\n", out_id[static_cast<std::size_t>(u)] + 1, out_id[static_cast<std::size_t>(v)] + 1);
+        cg += fmt::format("e {} {}\n", out_id[static_cast<std::size_t>(u)] + 1, out_id[static_cast<std::size_t>(v)] + 1);
+    }
+    write_text_atomically(dir / "skeleton.obj", obj);
+    write_text_atomically(dir / "skeleton.cg", cg);
+
+    std::string cp = "id,type,x,y,z,eigenvalue0,eigenvalue1,eigenvalue2,on_skeleton\n";
+    std::vector<std::uint8_t> on(s.critical_points.size(), 0);
+    for (std::size_t i = 0; i < g.points.size(); ++i)
+        if (g.critical_point[i] >= 0 && a.degree[i] > 0) on[static_cast<std::size_t>(g.critical_point[i])] = 1;
+    for (std::size_t c = 0; c < s.critical_points.size(); ++c) {
+        const auto& p = s.critical_points[c];
+        const Vec w = world(p.position);
+        cp += fmt::format("{},{},{},{},{},{},{},{},{}\n", c, to_string(p.type), w.x(), w.y(), w.z(), p.eigenvalues[0],
+                          p.eigenvalues[1], p.eigenvalues[2], on[c]);
+    }
+    write_text_atomically(dir / "critical_points.csv", cp);
+
+    std::string br = "id,type,ring,points,length,priority,start_point,end_point\n";
+    for (std::size_t b = 0; b < a.branches.size(); ++b) {
+        const auto& x = a.branches[b];
+        double len = 0;
+        for (std::size_t i = 1; i < x.points.size(); ++i)
+            len += (g.points[static_cast<std::size_t>(x.points[i])] - g.points[static_cast<std::size_t>(x.points[i - 1])]).norm();
+        br += fmt::format("{},{},{},{},{},{},{},{}\n", b, x.type, x.ring ? 1 : 0, x.points.size(), len * geom.voxel_size,
+                          x.priority, out_id[static_cast<std::size_t>(x.points.front())] + 1,
+                          out_id[static_cast<std::size_t>(x.points.back())] + 1);
+    }
+    write_text_atomically(dir / "branches.csv", br);
+
+    std::size_t by_type[4] = {0, 0, 0, 0}, crit[4] = {0, 0, 0, 0};
+    for (int i : kept) ++by_type[static_cast<int>(a.node_type[static_cast<std::size_t>(i)])];
+    for (const auto& p : s.critical_points) ++crit[static_cast<int>(p.type)];
+    nlohmann::json report = extra;
+    report["critical_points"] = {{"attracting", crit[0]}, {"repelling", crit[1]}, {"saddle", crit[2]}, {"reversal", crit[3]}};
+    report["skeleton"] = {{"points", kept.size()}, {"edges", g.edges.size()}, {"terminal_nodes", by_type[1]},
+                          {"common_nodes", by_type[2]}, {"branch_nodes", by_type[3]}, {"branches", a.branches.size()},
+                          {"rings", a.rings}, {"components", a.components}};
+    report["bridges"] = s.bridges;
+    report["traces"] = {{"core", s.core_traces}, {"level1_seeds", s.level1_seeds}, {"level1_kept", s.level1_traces},
+                        {"ended_at_critical_point", s.trace_ends[0]}, {"joined_segment", s.trace_ends[1]},
+                        {"reversal", s.trace_ends[2]}, {"left_object", s.trace_ends[3]}, {"step_limit", s.trace_ends[4]},
+                        {"dropped", s.trace_ends[5]}};
+    report["seconds"]["critical_points"] = s.seconds_critical;
+    report["seconds"]["core_skeleton"] = s.seconds_core;
+    report["seconds"]["level1_skeleton"] = s.seconds_level1;
+    report["seconds"]["graph"] = s.seconds_graph;
+    write_text_atomically(dir / "report.json", report.dump(2) + "\n");
+}
+
+}  // namespace skelseg

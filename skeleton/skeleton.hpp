@@ -1,0 +1,52 @@
+#pragma once
+//! The core skeleton by force following (ALGORITHM.md §4), the level-1 skeleton from
+//! divergence minima, and the skeleton graph.
+
+#include "core/config.hpp"
+#include "skeleton/critical_points.hpp"
+#include "skeleton/skeleton_graph.hpp"
+#include "voxel/field.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+struct SkeletonOptions {
+    double step = 0.2;              //!< σ, voxels
+    int max_steps = 6000;           //!< per trace
+    double divergence_percent = 0;  //!< level-1 seeds: this % of the divergence minima (0: core only)
+    int min_segment_points = 5;     //!< level-1 segments shorter than this are dropped
+    double level1_min_distance = 4.0; //!< level-1 seeds this close (voxels) to the skeleton are skipped
+    double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
+};
+
+//! How a trace ended.
+enum class TraceEnd { CriticalPoint, Segment, Reversal, LeftObject, StepLimit, Dropped };
+
+struct SkeletonResult {
+    std::vector<CriticalPoint> critical_points;  //!< found ones, then reversal points added by traces
+    SkeletonGraph graph;
+    SkeletonAnalysis analysis;
+    std::size_t core_traces = 0, level1_seeds = 0, level1_traces = 0;
+    std::size_t bridges = 0;                     //!< edges added to join components
+    std::array<std::size_t, 6> trace_ends{};     //!< count per TraceEnd
+    double seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0;
+};
+
+//! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so
+//! the result is the same at any thread count.
+SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& options = {});
+
+//! skeleton.* keys.
+ParamSchema skeleton_schema();
+SkeletonOptions skeleton_options(const Config& config);
+
+//! Writes skeleton.obj (l lines), skeleton.cg, critical_points.csv, branches.csv and report.json
+//! (with `extra` merged in) into dir, in world coordinates.
+void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, const GridGeometry& geom,
+                    const nlohmann::json& extra);
+
+}  // namespace skelseg

@@ -1,0 +1,151 @@
+#include "skeleton/skeleton_graph.hpp"
+
+#include "core/union_find.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <deque>
+
+namespace skelseg {
+
+SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limit) {
+    SkeletonAnalysis a;
+    const std::size_t n = g.points.size();
+    std::vector<std::vector<int>> adj(n);
+    for (const auto& [u, v] : g.edges) {
+        adj[static_cast<std::size_t>(u)].push_back(v);
+        adj[static_cast<std::size_t>(v)].push_back(u);
+    }
+    a.degree.resize(n);
+    a.node_type.resize(n);
+    std::vector<int> used;
+    for (std::size_t i = 0; i < n; ++i) {
+        const int d = static_cast<int>(adj[i].size());
+        a.degree[i] = d;
+        a.node_type[i] = d == 0 ? NodeType::Isolated : d == 1 ? NodeType::Terminal : d == 2 ? NodeType::Common : NodeType::Branch;
+        if (d > 0) used.push_back(static_cast<int>(i));
+    }
+    UnionFind uf(n);
+    for (const auto& [u, v] : g.edges) uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
+    std::vector<std::uint8_t> root(n, 0);
+    for (int i : used) root[uf.find(static_cast<std::size_t>(i))] = 1;
+    a.components = static_cast<std::size_t>(std::count(root.begin(), root.end(), 1));
+    a.rings = static_cast<long>(g.edges.size()) - static_cast<long>(used.size()) + static_cast<long>(a.components);
+
+    // Centricity: mean hop count to the (sampled) points, exact integer sums in any order.
+    a.centricity.assign(n, 0.0);
+    if (!used.empty()) {
+        const std::size_t stride = std::max<std::size_t>(1, (used.size() + exact_limit - 1) / exact_limit);
+        std::vector<int> targets;
+        for (std::size_t i = 0; i < used.size(); i += stride) targets.push_back(used[i]);
+        tbb::enumerable_thread_specific<std::vector<long long>> sums(std::vector<long long>(n, 0));
+        tbb::enumerable_thread_specific<std::vector<long long>> counts(std::vector<long long>(n, 0));
+        tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
+            auto& s = sums.local();
+            auto& c = counts.local();
+            std::vector<int> hop(n, -1);
+            std::deque<int> queue{targets[t]};
+            hop[static_cast<std::size_t>(targets[t])] = 0;
+            while (!queue.empty()) {
+                const int u = queue.front();
+                queue.pop_front();
+                s[static_cast<std::size_t>(u)] += hop[static_cast<std::size_t>(u)];
+                ++c[static_cast<std::size_t>(u)];
+                for (int v : adj[static_cast<std::size_t>(u)])
+                    if (hop[static_cast<std::size_t>(v)] < 0) {
+                        hop[static_cast<std::size_t>(v)] = hop[static_cast<std::size_t>(u)] + 1;
+                        queue.push_back(v);
+                    }
+            }
+        });
+        std::vector<long long> total(n, 0), count(n, 0);
+        for (const auto& s : sums)
+            for (std::size_t i = 0; i < n; ++i) total[i] += s[i];
+        for (const auto& c : counts)
+            for (std::size_t i = 0; i < n; ++i) count[i] += c[i];
+        double largest = 0;
+        for (int i : used) {
+            const auto ui = static_cast<std::size_t>(i);
+            a.centricity[ui] = count[ui] ? static_cast<double>(total[ui]) / static_cast<double>(count[ui]) : 0.0;
+            largest = std::max(largest, a.centricity[ui]);
+        }
+        if (largest > 0)
+            for (double& c : a.centricity) c /= largest;
+    }
+
+    // Branches: maximal chains between feature points (degree ≠ 2), then pure rings.
+    std::vector<std::uint8_t> edge_seen;
+    std::vector<std::vector<std::pair<int, int>>> inc(n);  // (neighbour, edge id)
+    for (std::size_t e = 0; e < g.edges.size(); ++e) {
+        inc[static_cast<std::size_t>(g.edges[e].first)].emplace_back(g.edges[e].second, static_cast<int>(e));
+        inc[static_cast<std::size_t>(g.edges[e].second)].emplace_back(g.edges[e].first, static_cast<int>(e));
+    }
+    edge_seen.assign(g.edges.size(), 0);
+    auto walk = [&](int start, int first_edge, int next) {
+        SkeletonBranch b;
+        b.points = {start};
+        edge_seen[static_cast<std::size_t>(first_edge)] = 1;
+        int prev = start, cur = next;
+        while (true) {
+            b.points.push_back(cur);
+            if (a.degree[static_cast<std::size_t>(cur)] != 2 || cur == start) break;
+            int step = -1, edge = -1;
+            for (const auto& [w, e] : inc[static_cast<std::size_t>(cur)])
+                if (!edge_seen[static_cast<std::size_t>(e)]) {
+                    step = w;
+                    edge = e;
+                    break;
+                }
+            if (step < 0) break;
+            edge_seen[static_cast<std::size_t>(edge)] = 1;
+            prev = cur;
+            cur = step;
+        }
+        (void)prev;
+        return b;
+    };
+    auto finish = [&](SkeletonBranch& b) {
+        const int s = b.points.front(), t = b.points.back();
+        const bool st = a.degree[static_cast<std::size_t>(s)] == 1, tt = a.degree[static_cast<std::size_t>(t)] == 1;
+        b.type = b.ring ? 0 : (st && tt) ? 2 : (st || tt) ? 1 : 0;
+        double c = 0;
+        for (int p : b.points) c += a.centricity[static_cast<std::size_t>(p)];
+        b.priority = b.type + c / static_cast<double>(b.points.size());
+        a.branches.push_back(std::move(b));
+    };
+    for (int i : used) {
+        if (a.degree[static_cast<std::size_t>(i)] == 2) continue;
+        for (const auto& [w, e] : inc[static_cast<std::size_t>(i)])
+            if (!edge_seen[static_cast<std::size_t>(e)]) {
+                SkeletonBranch b = walk(i, e, w);
+                finish(b);
+            }
+    }
+    for (int i : used)
+        for (const auto& [w, e] : inc[static_cast<std::size_t>(i)])
+            if (!edge_seen[static_cast<std::size_t>(e)]) {
+                SkeletonBranch b = walk(i, e, w);
+                b.ring = true;
+                finish(b);
+            }
+    return a;
+}
+
+SkeletonGraph remove_points(const SkeletonGraph& g, const std::vector<std::uint8_t>& remove) {
+    SkeletonGraph out;
+    std::vector<int> map(g.points.size(), -1);
+    for (std::size_t i = 0; i < g.points.size(); ++i)
+        if (!remove[i]) {
+            map[i] = static_cast<int>(out.points.size());
+            out.points.push_back(g.points[i]);
+            out.critical_point.push_back(g.critical_point[i]);
+        }
+    for (const auto& [u, v] : g.edges)
+        if (map[static_cast<std::size_t>(u)] >= 0 && map[static_cast<std::size_t>(v)] >= 0)
+            out.edges.emplace_back(map[static_cast<std::size_t>(u)], map[static_cast<std::size_t>(v)]);
+    return out;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,45 @@
+#pragma once
+//! The skeleton as a graph of points, and its analysis (ALGORITHM.md §5): node types, branches
+//! between feature points, centricity, branch type and priority, rings.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace skelseg {
+
+struct SkeletonGraph {
+    std::vector<Eigen::Vector3d> points;          //!< voxel-index coordinates
+    std::vector<std::pair<int, int>> edges;       //!< undirected
+    std::vector<int> critical_point;              //!< per point: index into the critical points, or −1
+};
+
+enum class NodeType { Isolated, Terminal, Common, Branch };
+
+struct SkeletonBranch {
+    std::vector<int> points;  //!< in order, both feature ends included (a ring repeats its start)
+    int type = 0;             //!< 2: terminal–terminal, 1: terminal–branch node, 0: branch–branch or ring
+    double priority = 0.0;    //!< Type(b) + mean centricity of its points
+    bool ring = false;        //!< a cycle with no feature point
+};
+
+struct SkeletonAnalysis {
+    std::vector<int> degree;
+    std::vector<NodeType> node_type;
+    std::vector<double> centricity;  //!< C(t) = avgH(t) / max avgH
+    std::vector<SkeletonBranch> branches;
+    std::size_t components = 0;      //!< over points with at least one edge
+    long rings = 0;                  //!< independent cycles: E − V + components
+};
+
+//! Analyses the graph. Centricity uses exact hop counts to every point for graphs up to
+//! `exact_limit` points, and to an even sample of that many points beyond (deterministic).
+SkeletonAnalysis analyze_skeleton(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
+
+//! The graph without the given points (and their edges), renumbered; the sweep stage calls this
+//! after each cut and re-analyses (centricity is recomputed on what remains).
+SkeletonGraph remove_points(const SkeletonGraph& graph, const std::vector<std::uint8_t>& remove);
+
+}  // namespace skelseg
