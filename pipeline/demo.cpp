@@ -5,6 +5,7 @@
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
+#include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
@@ -25,6 +26,7 @@ const ParamSchema& demo_schema() {
             .add_int("demo.resolution", 64, 16, 512, "grid resolution the shapes are meshed at");
         s.merge(voxel_schema());
         s.merge(field_schema());
+        s.merge(skeleton_schema());
         return s;
     }();
     return schema;
@@ -71,6 +73,13 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
         voxelize(soup_of(shape.mesh), voxelize_options(config, field_opts.charge_layers));
     const ForceField field = compute_field(vox.mask, field_opts);
     write_field_vdb(dir / "field.vdb", field);
+    const SkeletonResult skeleton = compute_skeleton(field, skeleton_options(config));
+    write_skeleton(dir / "skeleton", skeleton, field.geom, {{"shape", name}});
+    std::size_t terminals = 0;
+    for (int d : skeleton.analysis.degree) terminals += d == 1;
+    r.skeleton_terminals = terminals;
+    r.skeleton_rings = skeleton.analysis.rings;
+    r.skeleton_components = skeleton.analysis.components;
     r.interior_voxels = field.interior_voxels;
     r.charge_voxels = field.charge_voxels;
     r.field_seconds = field.seconds_charges + field.seconds_sum + field.seconds_post;
@@ -113,7 +122,9 @@ DemoResult run_demo(const fs::path& out_dir, const Config& config) {
                            {"faces", s.faces}, {"parts_expected", s.parts_expected}, {"parts_labelled", s.parts_labelled},
                            {"genus_expected", s.genus_expected}, {"genus", s.genus}, {"closed", s.closed},
                            {"components", s.components}, {"interior_voxels", s.interior_voxels},
-                           {"charge_voxels", s.charge_voxels}, {"field_seconds", s.field_seconds}, {"seconds", s.seconds}});
+                           {"charge_voxels", s.charge_voxels}, {"field_seconds", s.field_seconds},
+                           {"skeleton_terminals", s.skeleton_terminals}, {"skeleton_rings", s.skeleton_rings},
+                           {"skeleton_components", s.skeleton_components}, {"seconds", s.seconds}});
     write_text_atomically(out_dir / "summary.json", nlohmann::json{{"shapes", summary}}.dump(2) + "\n");
     return result;
 }

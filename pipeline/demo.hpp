@@ -29,6 +29,9 @@ struct DemoShapeResult {
     std::size_t interior_voxels = 0;  //!< of the voxelized shape
     std::size_t charge_voxels = 0;
     double field_seconds = 0.0;
+    std::size_t skeleton_terminals = 0;
+    long skeleton_rings = 0;
+    std::size_t skeleton_components = 0;
     double seconds = 0.0;
 };
 
@@ -41,7 +44,7 @@ struct DemoResult {
 //! Builds each shape named by demo.shapes, and for each writes into `out_dir/<shape>/`:
 //! `mesh.ply` (faces coloured by part), `labels.seg`, `info.json`, `shape.toml` (resolved
 //! shape parameters) and `field.vdb` (the repulsive force field and its divergence at
-//! voxel.resolution). A shape that fails is recorded with its error and the others go on.
+//! voxel.resolution) and `skeleton/` (the skeleton's outputs, see write_skeleton). A shape that fails is recorded with its error and the others go on.
 //! Writes `out_dir/summary.json` and `out_dir/config.toml`.
 DemoResult run_demo(const std::filesystem::path& out_dir, const Config& config);
 

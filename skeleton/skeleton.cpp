@@ -110,7 +110,7 @@ Vec correct(const FieldSampler& s, Vec q, const Vec& t, double limit) {
 // Follows the field from `start` (excluded from the output) in steps of σ: predictor along the
 // current direction, corrector onto the curve where the field is parallel to it.
 Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int seed_critical,
-             const PointHash& critical_hash, const SkeletonOptions& o) {
+             const PointHash& critical_hash, const SkeletonOptions& o, double sign = 1.0) {
     Trace t;
     const double h = o.step;
     Vec dir = first_dir.normalized();
@@ -127,7 +127,7 @@ Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int 
             return t;
         }
         t.points.push_back(p);
-        const Vec f = s.at(p);
+        const Vec f = sign * s.at(p);
         const double along = f.dot(dir), across = (f - along * dir).norm();
         // The flow turning back along the trace: it crossed a critical point it did not find.
         // A field that mostly points across the trace means the corrector lost the curve, not a
@@ -248,6 +248,10 @@ ParamSchema skeleton_schema() {
         .add_int("skeleton.min_segment_points", 5, 1, 1000, "level-1 segments with fewer points are dropped")
         .add_double("skeleton.level1_min_distance", 4.0, 0.0, 100.0,
                     "level-1 seeds closer than this (voxels) to the skeleton so far are skipped (they only make spurs)")
+        .add_bool("skeleton.extend_terminals", true,
+                  "extend terminal attracting nodes against the flow along the limb's axis to its end")
+        .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
+                    "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
         .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
                     "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)");
     return s;
@@ -260,6 +264,8 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.divergence_percent = c.get_double("skeleton.divergence_percent");
     o.min_segment_points = static_cast<int>(c.get_int("skeleton.min_segment_points"));
     o.bridge_distance = c.get_double("skeleton.bridge_distance");
+    o.extend_terminals = c.get_bool("skeleton.extend_terminals");
+    o.prune_length = c.get_double("skeleton.prune_length");
     o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
     return o;
 }
@@ -409,9 +415,67 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     }
     r.seconds_level1 = since(t);
 
+    // Limbs end in an attracting node short of their tip (the field flows in along the limb's
+    // axis); extend each such terminal against the flow, on the axis, to the limb's end.
+    if (o.extend_terminals) {
+        std::vector<int> degree(g.points.size(), 0), neighbour(g.points.size(), -1);
+        for (const auto& [u, v] : g.edges) {
+            ++degree[static_cast<std::size_t>(u)];
+            ++degree[static_cast<std::size_t>(v)];
+            neighbour[static_cast<std::size_t>(u)] = v;
+            neighbour[static_cast<std::size_t>(v)] = u;
+        }
+        std::vector<std::pair<int, Vec>> ends;
+        for (std::size_t i = 0; i < g.points.size(); ++i) {
+            const int c = g.critical_point[i];
+            if (degree[i] != 1 || c < 0 || r.critical_points[static_cast<std::size_t>(c)].type != CriticalType::Attracting) continue;
+            const Vec out = g.points[i] - g.points[static_cast<std::size_t>(neighbour[i])];
+            if (out.norm() > 0) ends.emplace_back(static_cast<int>(i), out.normalized());
+        }
+        std::vector<Trace> ext(ends.size());
+        const PointHash none;
+        tbb::parallel_for(std::size_t{0}, ends.size(), [&](std::size_t i) {
+            ext[i] = follow(s, g.points[static_cast<std::size_t>(ends[i].first)], ends[i].second, -1, none, o, -1.0);
+        });
+        for (std::size_t i = 0; i < ends.size(); ++i) {
+            int prev = ends[i].first;
+            for (const Vec& p : ext[i].points) {
+                if (skeleton_hash.near(p, o.step) >= 0 && prev != ends[i].first) break;
+                const int id = static_cast<int>(g.points.size());
+                g.points.push_back(p);
+                g.critical_point.push_back(-1);
+                g.edges.emplace_back(prev, id);
+                prev = id;
+            }
+            r.extensions += ext[i].points.empty() ? 0 : 1;
+        }
+    }
+
     t = Clock::now();
     if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
     r.analysis = analyze_skeleton(g);
+    // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length.
+    for (int pass = 0; pass < 3 && o.prune_length > 0; ++pass) {
+        std::vector<std::uint8_t> remove(g.points.size(), 0);
+        bool any = false;
+        for (const auto& b : r.analysis.branches) {
+            if (b.type != 1) continue;
+            double len = 0;
+            for (std::size_t i = 1; i < b.points.size(); ++i)
+                len += (g.points[static_cast<std::size_t>(b.points[i])] - g.points[static_cast<std::size_t>(b.points[i - 1])]).norm();
+            if (len >= o.prune_length) continue;
+            const bool front_is_terminal = r.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
+            for (std::size_t i = 0; i < b.points.size(); ++i) {
+                const bool branch_end = front_is_terminal ? i + 1 == b.points.size() : i == 0;
+                if (!branch_end) remove[static_cast<std::size_t>(b.points[i])] = 1;
+            }
+            any = true;
+            ++r.pruned;
+        }
+        if (!any) break;
+        g = remove_points(g, remove);
+        r.analysis = analyze_skeleton(g);
+    }
     r.seconds_graph = since(t);
     return r;
 }
@@ -476,6 +540,8 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
                           {"common_nodes", by_type[2]}, {"branch_nodes", by_type[3]}, {"branches", a.branches.size()},
                           {"rings", a.rings}, {"components", a.components}};
     report["bridges"] = s.bridges;
+    report["terminal_extensions"] = s.extensions;
+    report["pruned_spurs"] = s.pruned;
     report["traces"] = {{"core", s.core_traces}, {"level1_seeds", s.level1_seeds}, {"level1_kept", s.level1_traces},
                         {"ended_at_critical_point", s.trace_ends[0]}, {"joined_segment", s.trace_ends[1]},
                         {"reversal", s.trace_ends[2]}, {"left_object", s.trace_ends[3]}, {"step_limit", s.trace_ends[4]},

@@ -20,6 +20,8 @@ struct SkeletonOptions {
     double divergence_percent = 0;  //!< level-1 seeds: this % of the divergence minima (0: core only)
     int min_segment_points = 5;     //!< level-1 segments shorter than this are dropped
     double level1_min_distance = 4.0; //!< level-1 seeds this close (voxels) to the skeleton are skipped
+    bool extend_terminals = true;   //!< extend terminal attractors against the flow to the limb's end
+    double prune_length = 8.0;      //!< terminal branches shorter than this (voxels) are pruned
     double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
 };
 
@@ -32,6 +34,8 @@ struct SkeletonResult {
     SkeletonAnalysis analysis;
     std::size_t core_traces = 0, level1_seeds = 0, level1_traces = 0;
     std::size_t bridges = 0;                     //!< edges added to join components
+    std::size_t extensions = 0;                  //!< terminals extended to their limb's end
+    std::size_t pruned = 0;                      //!< spurs pruned
     std::array<std::size_t, 6> trace_ends{};     //!< count per TraceEnd
     double seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0;
 };

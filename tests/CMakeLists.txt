@@ -11,5 +11,6 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(voxel)
+add_subdirectory(skeleton)
 add_subdirectory(graphcut)
 add_subdirectory(apps)

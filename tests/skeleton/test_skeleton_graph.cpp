@@ -1,0 +1,52 @@
+#include "skeleton/skeleton_graph.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace skelseg;
+
+TEST(SkeletonGraph, PriorityMatchesAHandComputation) {
+    // A path 0-1-2-3-4 with a side chain 2-5-6 (a "Y"): terminals 0, 4, 6; branch node 2.
+    SkeletonGraph g;
+    for (int i = 0; i < 7; ++i) g.points.emplace_back(i, 0, 0);
+    g.critical_point.assign(7, -1);
+    g.edges = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {2, 5}, {5, 6}};
+    const SkeletonAnalysis a = analyze_skeleton(g);
+    // Hop sums to all 7 points: node 0: 0+1+2+3+4+3+4 = 17; 1: 12; 2: 9; 3: 12; 4: 17; 5: 12; 6: 17.
+    const double sums[7] = {17, 12, 9, 12, 17, 12, 17};
+    for (int i = 0; i < 7; ++i) EXPECT_NEAR(a.centricity[static_cast<std::size_t>(i)], sums[i] / 17.0, 1e-12);
+    EXPECT_EQ(a.node_type[2], NodeType::Branch);
+    EXPECT_EQ(a.node_type[0], NodeType::Terminal);
+    EXPECT_EQ(a.node_type[1], NodeType::Common);
+    ASSERT_EQ(a.branches.size(), 3u);
+    for (const auto& b : a.branches) {
+        // Each branch: terminal, common, branch node (type 1): P = 1 + (C(terminal) + C(common) + C(2)) / 3.
+        ASSERT_EQ(b.points.size(), 3u);
+        EXPECT_EQ(b.type, 1);
+        EXPECT_NEAR(b.priority, 1.0 + (17.0 + 12.0 + 9.0) / 17.0 / 3.0, 1e-12);
+    }
+    EXPECT_EQ(a.rings, 0);
+    EXPECT_EQ(a.components, 1u);
+}
+
+TEST(SkeletonGraph, RingsAndRemoval) {
+    // A square cycle 0-1-2-3 with a tail 3-4.
+    SkeletonGraph g;
+    for (int i = 0; i < 5; ++i) g.points.emplace_back(i, 0, 0);
+    g.critical_point.assign(5, -1);
+    g.edges = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {3, 4}};
+    SkeletonAnalysis a = analyze_skeleton(g);
+    EXPECT_EQ(a.rings, 1);
+    EXPECT_EQ(a.branches.size(), 2u);  // the loop from node 3 back to itself, and the tail
+    int terminal_terminal = 0;
+    for (const auto& b : a.branches) terminal_terminal += b.type == 2;
+    EXPECT_EQ(terminal_terminal, 0);
+    // Removing the tail leaves a pure ring: one branch, no feature point, type 0.
+    std::vector<std::uint8_t> remove = {0, 0, 0, 0, 1};
+    const SkeletonGraph ring = remove_points(g, remove);
+    a = analyze_skeleton(ring);
+    ASSERT_EQ(a.branches.size(), 1u);
+    EXPECT_TRUE(a.branches[0].ring);
+    EXPECT_EQ(a.branches[0].type, 0);
+    EXPECT_EQ(a.rings, 1);
+    for (double c : a.centricity) EXPECT_NEAR(c, 1.0, 1e-12);  // a cycle is symmetric
+}
