@@ -1,3 +1,4 @@
+#include "analytic_mask.hpp"
 #include "skeleton/skeleton.hpp"
 #include "test_support.hpp"
 #include "voxel/field.hpp"
@@ -15,19 +16,7 @@ using namespace skelseg;
 
 namespace {
 
-InteriorMask analytic_mask(std::array<int, 3> dims, const std::function<bool(double, double, double)>& inside) {
-    InteriorMask m;
-    m.geom.dims = dims;
-    m.inside.resize(m.geom.size());
-    for (int k = 0; k < dims[2]; ++k)
-        for (int j = 0; j < dims[1]; ++j)
-            for (int i = 0; i < dims[0]; ++i) {
-                const bool in = inside(i, j, k);
-                m.inside[m.geom.index(i, j, k)] = in;
-                m.count += in;
-            }
-    return m;
-}
+using skelseg::test::analytic_mask;
 
 struct SkelRun {
     ForceField field;

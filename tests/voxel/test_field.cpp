@@ -1,5 +1,6 @@
 #include "core/errors.hpp"
 #include "core/mesh_io.hpp"
+#include "analytic_mask.hpp"
 #include "test_support.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -17,19 +18,8 @@ using namespace skelseg;
 
 namespace {
 
-// A mask from an analytic inside test on a grid of n³ voxels (centres at integers).
 InteriorMask analytic_mask(int n, const std::function<bool(double, double, double)>& inside) {
-    InteriorMask m;
-    m.geom.dims = {n, n, n};
-    m.inside.resize(m.geom.size());
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) {
-                const bool in = inside(i, j, k);
-                m.inside[m.geom.index(i, j, k)] = in;
-                m.count += in;
-            }
-    return m;
+    return skelseg::test::analytic_mask({n, n, n}, inside);
 }
 
 struct Agreement {
