@@ -5,7 +5,6 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <algorithm>
-#include <bit>
 #include <cstdint>
 #include <limits>
 #include <mutex>
@@ -148,6 +147,13 @@ BoundingBox bounding_box(const std::vector<Eigen::Vector3d>& points) {
         box.max = box.max.cwiseMax(p);
     }
     return box;
+}
+
+double face_area(const TriMesh& mesh, OpenMesh::FaceHandle f) {
+    std::array<TriMesh::Point, 3> p;
+    int i = 0;
+    for (auto v : mesh.fv_range(f)) p[static_cast<std::size_t>(i++)] = mesh.point(v);
+    return 0.5 * OpenMesh::cross(p[1] - p[0], p[2] - p[0]).norm();
 }
 
 double signed_volume(const TriangleSoup& soup) {

@@ -68,6 +68,9 @@ struct BoundingBox {
 };
 BoundingBox bounding_box(const std::vector<Eigen::Vector3d>& points);
 
+//! Area of a triangle of the mesh.
+double face_area(const TriMesh& mesh, OpenMesh::FaceHandle f);
+
 //! Signed volume enclosed by the triangles (positive for a closed, outward-oriented mesh).
 double signed_volume(const TriangleSoup& soup);
 

@@ -31,13 +31,6 @@ Vec face_normal(const TriMesh& m, OpenMesh::FaceHandle f) {
     return len > 0 ? Vec(n / len) : Vec::Zero();
 }
 
-double face_area(const TriMesh& m, OpenMesh::FaceHandle f) {
-    auto h = m.halfedge_handle(f);
-    const Vec a = P(m, m.from_vertex_handle(h)), b = P(m, m.to_vertex_handle(h));
-    const Vec c = P(m, m.to_vertex_handle(m.next_halfedge_handle(h)));
-    return 0.5 * (b - a).cross(c - a).norm();
-}
-
 // Interior angle of face f at vertex v (0 for a degenerate corner).
 double corner_angle(const TriMesh& m, OpenMesh::HalfedgeHandle into_v) {
     const auto v = m.to_vertex_handle(into_v);

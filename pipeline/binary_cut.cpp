@@ -17,13 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double area_of(const TriMesh& m, OpenMesh::FaceHandle f) {
-    std::array<TriMesh::Point, 3> p;
-    int i = 0;
-    for (auto v : m.fv_range(f)) p[static_cast<std::size_t>(i++)] = m.point(v);
-    return 0.5 * OpenMesh::cross(p[1] - p[0], p[2] - p[0]).norm();
-}
-
 }  // namespace
 
 ParamSchema cut_schema() {
@@ -120,7 +113,7 @@ BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const
         const int label = side[static_cast<std::size_t>(f.idx())] ? 0 : 1;
         out.labels[static_cast<std::size_t>(f.idx())] = label;
         ++out.faces[static_cast<std::size_t>(label)];
-        out.area[static_cast<std::size_t>(label)] += area_of(mesh, f);
+        out.area[static_cast<std::size_t>(label)] += face_area(mesh, f);
     }
     return out;
 }

@@ -482,7 +482,6 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 
 void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, const GridGeometry& geom,
                     const nlohmann::json& extra) {
-    auto world = [&](const Vec& p) { return Vec((p + Vec(geom.offset[0], geom.offset[1], geom.offset[2])) * geom.voxel_size); };
     const auto& g = s.graph;
     const auto& a = s.analysis;
     // Only points on the skeleton (an edge, or a lone critical point when there is no edge).
@@ -496,7 +495,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
     std::string obj = "# skelseg skeleton: vertices and line segments, world coordinates\n", cg;
     cg = fmt::format("# D:3 NV:{} NE:{}\n", kept.size(), g.edges.size());
     for (int i : kept) {
-        const Vec w = world(g.points[static_cast<std::size_t>(i)]);
+        const Vec w = geom.world(g.points[static_cast<std::size_t>(i)]);
         obj += fmt::format("v {} {} {}\n", w.x(), w.y(), w.z());
         cg += fmt::format("v {} {} {}\n", w.x(), w.y(), w.z());
     }
@@ -513,7 +512,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
         if (g.critical_point[i] >= 0 && a.degree[i] > 0) on[static_cast<std::size_t>(g.critical_point[i])] = 1;
     for (std::size_t c = 0; c < s.critical_points.size(); ++c) {
         const auto& p = s.critical_points[c];
-        const Vec w = world(p.position);
+        const Vec w = geom.world(p.position);
         cp += fmt::format("{},{},{},{},{},{},{},{},{}\n", c, to_string(p.type), w.x(), w.y(), w.z(), p.eigenvalues[0],
                           p.eigenvalues[1], p.eigenvalues[2], on[c]);
     }

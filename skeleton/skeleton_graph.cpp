@@ -87,7 +87,7 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
         SkeletonBranch b;
         b.points = {start};
         edge_seen[static_cast<std::size_t>(first_edge)] = 1;
-        int prev = start, cur = next;
+        int cur = next;
         while (true) {
             b.points.push_back(cur);
             if (a.degree[static_cast<std::size_t>(cur)] != 2 || cur == start) break;
@@ -100,10 +100,8 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
                 }
             if (step < 0) break;
             edge_seen[static_cast<std::size_t>(edge)] = 1;
-            prev = cur;
             cur = step;
         }
-        (void)prev;
         return b;
     };
     auto finish = [&](SkeletonBranch& b) {

@@ -21,8 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-constexpr std::array<std::array<int, 3>, 6> kFaces = {{{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}};
-
 bool smooth(int n) {
     for (int p : {2, 3, 5, 7})
         while (n % p == 0) n /= p;
@@ -245,7 +243,7 @@ std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int laye
                 for (int i = 0; i < g.dims[0]; ++i) {
                     const std::size_t v = g.index(i, j, k);
                     if (grown[v]) continue;
-                    for (const auto& f : kFaces) {
+                    for (const auto& f : kFaceNeighbours) {
                         const int a = i + f[0], b = j + f[1], c = k + f[2];
                         if (g.contains(a, b, c) && grown[g.index(a, b, c)]) {
                             next[v] = 1;
@@ -261,7 +259,7 @@ std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int laye
         for (int j = 0; j < g.dims[1]; ++j)
             for (int i = 0; i < g.dims[0]; ++i) {
                 if (!grown[g.index(i, j, k)]) continue;
-                for (const auto& f : kFaces) {
+                for (const auto& f : kFaceNeighbours) {
                     const int a = i + f[0], b = j + f[1], c = k + f[2];
                     SKELSEG_ASSERT(g.contains(a, b, c), "the grown object touches the grid border (padding too small)");
                     if (!grown[g.index(a, b, c)]) {
@@ -350,7 +348,7 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     std::vector<std::uint8_t> boundary(g.size(), 0);
     tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
         const auto [i, j, k] = g.coords(targets[n]);
-        for (const auto& f : kFaces)
+        for (const auto& f : kFaceNeighbours)
             if (!mask.at(i + f[0], j + f[1], k + f[2])) {
                 boundary[targets[n]] = 1;
                 break;

@@ -11,6 +11,10 @@
 
 namespace skelseg {
 
+//! The six face neighbours of a voxel (6-connectivity).
+inline constexpr std::array<std::array<int, 3>, 6> kFaceNeighbours = {
+    {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}};
+
 //! Where a dense grid sits. Voxel (i, j, k) has its centre at (offset + (i, j, k)) · voxel_size in
 //! world space, exactly as OpenVDB's linear transform with that voxel size maps index
 //! coordinate offset + (i, j, k). Storage is x-fastest: index = (k · ny + j) · nx + i.
@@ -34,10 +38,12 @@ struct GridGeometry {
         const auto nx = static_cast<std::size_t>(dims[0]), ny = static_cast<std::size_t>(dims[1]);
         return {static_cast<int>(idx % nx), static_cast<int>(idx / nx % ny), static_cast<int>(idx / (nx * ny))};
     }
-    //! World position of a voxel centre.
-    Eigen::Vector3d world(int i, int j, int k) const {
-        return Eigen::Vector3d(offset[0] + i, offset[1] + j, offset[2] + k) * voxel_size;
+    //! World position of continuous index coordinates (voxel centres at integers).
+    Eigen::Vector3d world(const Eigen::Vector3d& index) const {
+        return (index + Eigen::Vector3d(offset[0], offset[1], offset[2])) * voxel_size;
     }
+    //! World position of a voxel centre.
+    Eigen::Vector3d world(int i, int j, int k) const { return world(Eigen::Vector3d(i, j, k)); }
     //! Continuous index coordinates (voxel centres at integers) of a world point.
     Eigen::Vector3d to_index(const Eigen::Vector3d& p) const {
         return p / voxel_size - Eigen::Vector3d(offset[0], offset[1], offset[2]);

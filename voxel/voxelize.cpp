@@ -89,12 +89,7 @@ std::vector<std::uint8_t> flood_from_border(const GridGeometry& g, const std::ve
         const std::size_t v = stack.back();
         stack.pop_back();
         const auto [i, j, k] = g.coords(v);
-        push(i - 1, j, k);
-        push(i + 1, j, k);
-        push(i, j - 1, k);
-        push(i, j + 1, k);
-        push(i, j, k - 1);
-        push(i, j, k + 1);
+        for (const auto& d : kFaceNeighbours) push(i + d[0], j + d[1], k + d[2]);
     }
     return reached;
 }
@@ -119,7 +114,7 @@ std::pair<std::vector<int>, std::vector<std::size_t>> label_components(const Int
             const auto [i, j, k] = g.coords(stack.back());
             stack.pop_back();
             ++sizes.back();
-            for (const auto& d : {std::array<int, 3>{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}) {
+            for (const auto& d : kFaceNeighbours) {
                 if (!mask.at(i + d[0], j + d[1], k + d[2])) continue;
                 const std::size_t w = g.index(i + d[0], j + d[1], k + d[2]);
                 if (label[w] < 0) {

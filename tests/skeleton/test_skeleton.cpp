@@ -37,10 +37,6 @@ SkelRun skeleton_of_shape(const std::string& name, int resolution = 96, const st
     return skeleton_of(voxelize(soup_of(s.mesh), vo).mask);
 }
 
-Eigen::Vector3d world(const GridGeometry& g, const Eigen::Vector3d& p) {
-    return (p + Eigen::Vector3d(g.offset[0], g.offset[1], g.offset[2])) * g.voxel_size;
-}
-
 // Points of the skeleton that lie on an edge.
 std::vector<Eigen::Vector3d> skeleton_points(const SkelRun& r) {
     std::vector<Eigen::Vector3d> out;
@@ -52,7 +48,7 @@ std::vector<Eigen::Vector3d> skeleton_points(const SkelRun& r) {
 std::vector<Eigen::Vector3d> terminals(const SkelRun& r) {
     std::vector<Eigen::Vector3d> out;
     for (std::size_t i = 0; i < r.skeleton.graph.points.size(); ++i)
-        if (r.skeleton.analysis.degree[i] == 1) out.push_back(world(r.field.geom, r.skeleton.graph.points[i]));
+        if (r.skeleton.analysis.degree[i] == 1) out.push_back(r.field.geom.world(r.skeleton.graph.points[i]));
     return out;
 }
 
@@ -103,7 +99,7 @@ TEST(Skeleton, TorusIsOneRingOnItsCoreCircle) {
     EXPECT_EQ(r.skeleton.analysis.rings, 1);
     EXPECT_EQ(r.skeleton.analysis.components, 1u);
     for (const auto& p : skeleton_points(r)) {
-        const Eigen::Vector3d w = world(r.field.geom, p);
+        const Eigen::Vector3d w = r.field.geom.world(p);
         const double off_core = std::hypot(std::hypot(w.x(), w.y()) - 1.0, w.z());
         EXPECT_LT(off_core, r.field.geom.voxel_size) << "a point " << off_core / r.field.geom.voxel_size << " voxels off";
     }
@@ -161,7 +157,7 @@ TEST(Skeleton, DumbbellSkeletonPassesThroughTheNeck) {
     EXPECT_EQ(r.skeleton.analysis.components, 1u);
     bool through = false;
     for (const auto& p : skeleton_points(r)) {
-        const Eigen::Vector3d w = world(r.field.geom, p);
+        const Eigen::Vector3d w = r.field.geom.world(p);
         through = through || (std::fabs(w.x() - 2.0) < 0.2 && std::hypot(w.y(), w.z()) < 0.2);
     }
     EXPECT_TRUE(through);
