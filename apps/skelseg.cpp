@@ -10,6 +10,7 @@
 #include "pipeline/binary_cut.hpp"
 #include "pipeline/demo.hpp"
 #include "pipeline/duo_spheres_study.hpp"
+#include "pipeline/segment.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -246,6 +247,46 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
     return 0;
 }
 
+int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out, const std::vector<fs::path>& truth) {
+    const Config config = resolve_config(segment_schema(), cfg.file, cfg.sets);
+    const LoadedMesh loaded = load_mesh(mesh_path);
+    std::vector<Labels> refs;
+    for (const auto& t : truth) refs.push_back(read_seg(t, loaded.mesh.n_faces()));
+    const SegmentResult r = segment_mesh(loaded.mesh.tri, config);
+    nlohmann::json extra = {{"mesh", mesh_path.string()}};
+    if (!refs.empty()) {
+        std::vector<SegmentationScores> scores;
+        nlohmann::json per = nlohmann::json::array();
+        for (std::size_t i = 0; i < refs.size(); ++i) {
+            scores.push_back(score_segmentation(loaded.mesh.tri, r.labels, refs[i]));
+            auto j = to_json(scores.back());
+            j["reference"] = truth[i].string();
+            per.push_back(j);
+        }
+        extra["metrics"] = {{"references", per}, {"mean", to_json(mean_scores(scores))}};
+    }
+    write_segmentation(out, loaded.mesh.tri, r, config, extra);
+    write_config(out / "config.toml", config, "skelseg segment " + mesh_path.string());
+    std::size_t accepted = 0;
+    for (const auto& c : r.cuts) accepted += c.accepted;
+    const auto report = segmentation_report(loaded.mesh.tri, r, config);
+    const auto& sec = report["seconds"];
+    std::cout << fmt::format("{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"
+                             "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, prepare {:.3f})\n",
+                             "mesh", mesh_path.string(), "faces", loaded.mesh.n_faces(), "parts", r.parts, r.cuts.size(),
+                             accepted, "seconds", sec["total"].get<double>(), sec["voxelize"].get<double>(),
+                             sec["field"].get<double>(), sec["skeleton"].get<double>(), sec["sweep"].get<double>(),
+                             sec["boundary"].get<double>(), sec["prepare"].get<double>());
+    if (extra.contains("metrics")) {
+        const auto& m = extra["metrics"]["mean"];
+        std::cout << fmt::format("{:<20}1-RI {:.4f}, HD {:.4f}, GCE {:.4f}, LCE {:.4f}, CD {}\n", "vs ground truth",
+                                 m["one_minus_rand_index"].get<double>(), m["hamming"].get<double>(), m["gce"].get<double>(),
+                                 m["lce"].get<double>(), m["cut_discrepancy"].dump());
+    }
+    std::cout << "outputs in " << out.string() << "\n";
+    return 0;
+}
+
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
@@ -356,6 +397,16 @@ int main(int argc, char** argv) {
     add_config_options(skel, skel_cfg, "set a parameter, e.g. --set skeleton.divergence_percent=0 (repeatable)");
     skel->footer("\nParameters:\n" + skeleton_cmd_schema().describe());
 
+    fs::path seg_mesh, seg_out = "segment-out";
+    std::vector<fs::path> seg_truth;
+    ConfigArgs seg_cfg;
+    auto* segment = app.add_subcommand("segment", "the short-cut-rule segmentation (labels.seg, segmented.ply, skeleton, profiles, report)");
+    segment->add_option("MESH", seg_mesh, "mesh file")->required();
+    segment->add_option("-o,--output", seg_out, "output folder")->capture_default_str();
+    segment->add_option("--ground-truth", seg_truth, "reference segmentations (.seg) to score against (repeatable)");
+    add_config_options(segment, seg_cfg, "set a parameter, e.g. --set sweep.peak=0.5 (repeatable)");
+    segment->footer("\nParameters:\n" + segment_schema().describe());
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -388,8 +439,9 @@ int main(int argc, char** argv) {
         if (*study) return run_study(study_cfg, study_out);
         if (*skel) return run_skeleton(skel_mesh, skel_cfg, skel_out);
         if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
+        if (*segment) return run_segment(seg_mesh, seg_cfg, seg_out, seg_truth);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, cut, duo-spheres-study, eval or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, cut, duo-spheres-study, eval or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

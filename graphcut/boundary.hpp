@@ -1,0 +1,105 @@
+#pragma once
+//! Cut boundaries inside restricting zones (ALGORITHM.md §7): the zone, concave feature
+//! contours, and the min cut that closes the boundary.
+//!
+//! A zone is the slab |(x − c)·n| ≤ d around a cutting point c, limited to the surface piece
+//! around the local cross-section (faces reached from the face nearest c without leaving the
+//! slab, within `zone.radius_scale` inscribed radii of c) and to the part (label) being cut.
+//! Faces just beyond the part-side plane are tied to the source, those beyond the other plane to
+//! the sink; the min cut of the face graph between them is a closed loop through the zone.
+//!
+//! The three `boundary.method`s differ only in the edge capacities of that cut:
+//! - `graphcut`: the RM weight (the duo-spheres paper's choice for boundaries);
+//! - `contour`: edge length, cheaper on concave edges (1/(1 + max(0, −κ̂))), and the longest
+//!   surviving feature contour's edges scaled by `boundary.contour_bias`. On the annulus a zone
+//!   is, this min cut is the shortest closed path around the part that follows the contour: the
+//!   contour "completed to a closed loop by a shortest path";
+//! - `contour+graphcut`: RM with the contour's edges scaled by `boundary.contour_bias`.
+//! With a contour method, a zone with no surviving contour gives no cut.
+
+#include "core/config.hpp"
+#include "core/labels.hpp"
+#include "core/mesh.hpp"
+#include "graphcut/weights.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+enum class BoundaryMethod { Contour, GraphCut, ContourGraphCut };
+const char* to_string(BoundaryMethod m);
+
+struct BoundaryOptions {
+    BoundaryMethod method = BoundaryMethod::ContourGraphCut;
+    double zone_scale = 3.0;         //!< d = zone_scale · max(σ · voxel size, mean edge length)
+    double zone_radius_scale = 2.0;  //!< zone faces lie within this many inscribed radii of c (plus d)
+    double contour_threshold = -1.0; //!< concave feature vertices: normalised κ_min below this
+    double contour_angle = 45.0;     //!< degrees: a contour's plane normal must be this close to n
+    double contour_bias = 0.1;       //!< capacity factor of the contour's edges
+    EdgeWeight weight = EdgeWeight::RM;
+};
+
+//! zone.* , contour.* and boundary.* keys.
+ParamSchema boundary_schema();
+BoundaryOptions boundary_options(const Config& config);
+
+//! Everything about a mesh the boundary stage needs, computed once per mesh.
+struct BoundaryMesh {
+    const TriMesh* mesh = nullptr;
+    std::vector<Eigen::Vector3d> centroid;        //!< per face
+    std::vector<double> face_area;
+    std::vector<std::array<int, 3>> face_vertices;
+    std::vector<std::array<int, 3>> face_edges;   //!< edge opposite nothing: the three edges of the face
+    std::vector<std::array<int, 3>> face_across;  //!< neighbour face across each edge, −1 on the border
+    std::vector<std::array<int, 2>> edge_vertices;
+    std::vector<double> edge_length;
+    std::vector<double> kappa;                    //!< normalised κ_min per vertex
+    std::vector<double> weight;                   //!< the chosen weight per edge
+    std::vector<std::vector<int>> vertex_ring;    //!< one-ring neighbours of each vertex, in order
+    double mean_edge = 0.0;
+    double total_area = 0.0;
+};
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight);
+
+//! One restricting zone.
+struct ZoneRequest {
+    Eigen::Vector3d center;       //!< world
+    Eigen::Vector3d to_part;      //!< unit, world: the normal pointing into the part being cut off
+    double half_width = 0.0;      //!< d, world
+    double radius = 0.0;          //!< inscribed radius at the centre, world
+    bool require_contour = true;  //!< with a contour method: no surviving contour, no cut
+};
+
+struct ZoneResult {
+    std::vector<int> faces;                  //!< zone faces
+    std::vector<std::vector<int>> contours;  //!< thinned concave contours (vertex indices), all found
+    std::vector<std::uint8_t> contour_kept;  //!< per contour: passed the angle test
+    int used_contour = -1;                   //!< the longest kept one, or −1
+};
+
+struct Boundary {
+    bool ok = false;
+    std::string reason;                      //!< why not, when !ok
+    int region = -1;                         //!< the label of the part that was cut
+    std::vector<int> part_faces;             //!< faces of the part cut off (sorted)
+    std::vector<int> cut_edges;              //!< mesh edges of the boundary
+    std::vector<std::vector<int>> loops;     //!< the boundary as closed vertex loops
+    std::vector<ZoneResult> zones;
+    double cut_length = 0.0;                 //!< world
+    double cut_value = 0.0;                  //!< the min cut's capacity
+    double strength = 0.0;                   //!< mean normalised κ_min of the boundary's vertices
+    double part_area = 0.0;
+};
+
+//! Cuts the part of `labels` that holds the zones into two pieces: the part beyond the zones'
+//! part-side planes and the rest. Several zones are cut together (the two cuts of a ring).
+//! Never throws for geometry: a zone that cannot give a closed, separating boundary returns
+//! !ok with the reason.
+Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
+                       const BoundaryOptions& options);
+
+}  // namespace skelseg

@@ -1,0 +1,107 @@
+#include "graphcut/curvature.hpp"
+
+#include <Eigen/Dense>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace skelseg {
+namespace {
+
+Eigen::Vector3d vec(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
+
+// Orientation sign: +1 for outward faces (positive enclosed volume), −1 for inward.
+double orientation(const TriMesh& mesh) {
+    double v = 0.0;
+    for (const auto f : mesh.faces()) {
+        auto it = mesh.cfv_iter(f);
+        const Eigen::Vector3d a = vec(mesh.point(*it)), b = vec(mesh.point(*++it)), c = vec(mesh.point(*++it));
+        v += a.dot(b.cross(c));
+    }
+    return v < 0.0 ? -1.0 : 1.0;
+}
+
+}  // namespace
+
+PrincipalCurvatures principal_curvatures(const TriMesh& mesh) {
+    const std::size_t n = mesh.n_vertices();
+    PrincipalCurvatures k;
+    k.kmin.assign(n, 0.0);
+    k.kmax.assign(n, 0.0);
+    std::vector<std::uint8_t> fitted(n, 0);
+    const double sign = orientation(mesh);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::vector<int> ring;
+        for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
+            const Eigen::Vector3d p = vec(mesh.point(vh));
+            Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+            for (const auto f : mesh.vf_range(vh)) {
+                auto it = mesh.cfv_iter(f);
+                const Eigen::Vector3d a = vec(mesh.point(*it)), b = vec(mesh.point(*++it)), c = vec(mesh.point(*++it));
+                normal += (b - a).cross(c - a);  // twice the area times the unit normal
+            }
+            if (normal.norm() == 0.0) continue;
+            normal = sign * normal.normalized();
+            // 2-ring, sorted and unique (deterministic, no duplicates from the two paths).
+            ring.clear();
+            for (const auto u : mesh.vv_range(vh)) {
+                ring.push_back(u.idx());
+                for (const auto w : mesh.vv_range(u)) ring.push_back(w.idx());
+            }
+            std::sort(ring.begin(), ring.end());
+            ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+            ring.erase(std::remove(ring.begin(), ring.end(), static_cast<int>(i)), ring.end());
+            if (ring.size() < 5) continue;
+            const Eigen::Vector3d helper = std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+            const Eigen::Vector3d t1 = normal.cross(helper).normalized(), t2 = normal.cross(t1);
+            Eigen::MatrixXd A(static_cast<Eigen::Index>(ring.size()), 5);
+            Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
+            double scale = 0.0;
+            for (int q : ring) scale += (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(q)))) - p).norm();
+            scale /= static_cast<double>(ring.size());
+            if (scale == 0.0) continue;
+            for (std::size_t j = 0; j < ring.size(); ++j) {
+                const Eigen::Vector3d d = (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(ring[j])))) - p) / scale;
+                const double x = d.dot(t1), y = d.dot(t2);
+                A.row(static_cast<Eigen::Index>(j)) << x * x, x * y, y * y, x, y;
+                h(static_cast<Eigen::Index>(j)) = d.dot(normal);
+            }
+            const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+            if (svd.singularValues()(4) < 1e-9 * svd.singularValues()(0)) continue;
+            const Eigen::VectorXd c = svd.solve(h);
+            // Graph surface h(x, y): first and second fundamental forms at the origin.
+            const double hx = c(3), hy = c(4);
+            const double w = std::sqrt(1.0 + hx * hx + hy * hy);
+            Eigen::Matrix2d I, II;
+            I << 1.0 + hx * hx, hx * hy, hx * hy, 1.0 + hy * hy;
+            II << 2.0 * c(0), c(1), c(1), 2.0 * c(2);
+            II /= w;
+            // Outward normal: a convex surface bends away from it (h < 0), so κ = −eig(I⁻¹ II).
+            const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> eig(-II, I);
+            if (eig.info() != Eigen::Success) continue;
+            k.kmin[i] = eig.eigenvalues()(0) / scale;
+            k.kmax[i] = eig.eigenvalues()(1) / scale;
+            fitted[i] = 1;
+        }
+    });
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        if (fitted[i]) {
+            sum += 0.5 * (std::abs(k.kmin[i]) + std::abs(k.kmax[i]));
+            ++count;
+        }
+    k.mean_abs = count ? sum / static_cast<double>(count) : 0.0;
+    return k;
+}
+
+std::vector<double> normalized_min_curvature(const PrincipalCurvatures& k) {
+    std::vector<double> out(k.kmin.size(), 0.0);
+    if (k.mean_abs <= 0.0) return out;
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = k.kmin[i] / k.mean_abs;
+    return out;
+}
+
+}  // namespace skelseg

@@ -1,0 +1,34 @@
+#pragma once
+//! Principal curvatures per vertex by local quadric fitting (ALGORITHM.md §7), and the
+//! normalised minimal curvature that marks concave feature vertices.
+//!
+//! At each vertex, the 2-ring neighbours are expressed in a tangent frame of the area-weighted
+//! vertex normal and the height field h = a x² + b xy + c y² + d x + e y is fitted by least
+//! squares; the principal curvatures are the eigenvalues of the graph's shape operator at the
+//! origin. Signs: positive on convex regions of an outward-oriented surface (a sphere of radius r
+//! has κ_min = κ_max = 1/r), negative in concave creases. A mesh whose signed volume is negative
+//! is treated as inward-oriented and its signs are flipped, so both orientations give the same
+//! answer.
+
+#include "core/mesh.hpp"
+
+#include <vector>
+
+namespace skelseg {
+
+struct PrincipalCurvatures {
+    std::vector<double> kmin;  //!< per vertex, κ_min ≤ κ_max
+    std::vector<double> kmax;
+    double mean_abs = 0.0;  //!< mean of (|κ_min| + |κ_max|) / 2 over the vertices with a fit
+};
+
+//! Curvatures of every vertex; a vertex with fewer than 5 distinct 2-ring neighbours (or a
+//! degenerate fit) gets 0.
+PrincipalCurvatures principal_curvatures(const TriMesh& mesh);
+
+//! κ_min divided by the mesh's mean absolute curvature (mean of (|κ_min| + |κ_max|) / 2): scale-free,
+//! and stable where most of the surface is cylindrical (κ_min ≈ 0 there, so a mean of |κ_min|
+//! alone would turn fitting noise into "features"). 0 on a flat mesh.
+std::vector<double> normalized_min_curvature(const PrincipalCurvatures& k);
+
+}  // namespace skelseg

@@ -1,0 +1,454 @@
+#include "pipeline/segment.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+#include "core/mesh_io.hpp"
+#include "voxel/field.hpp"
+#include "voxel/voxelize.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+namespace skelseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+long peak_rss_kb() {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+    return 0;
+}
+
+struct SalienceOptions {
+    double min_area = 0.01;
+    double min_protrusion = 0.25;
+    double max_strength = 0.5;
+};
+
+// Nearest face centroid of a point, over a uniform bucket grid.
+class FaceLocator {
+public:
+    FaceLocator(const std::vector<Eigen::Vector3d>& centroids, double cell) : c_(centroids), cell_(cell) {
+        for (std::size_t f = 0; f < c_.size(); ++f) buckets_[key(cell_of(c_[f]))].push_back(static_cast<int>(f));
+    }
+    int nearest(const Eigen::Vector3d& p) const {
+        const auto c = cell_of(p);
+        int best = -1;
+        double bd = 0.0;
+        for (int r = 0; r < 4096; ++r) {
+            for (int dz = -r; dz <= r; ++dz)
+                for (int dy = -r; dy <= r; ++dy)
+                    for (int dx = -r; dx <= r; ++dx) {
+                        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
+                        const auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                        if (it == buckets_.end()) continue;
+                        for (int f : it->second) {
+                            const double d = (c_[static_cast<std::size_t>(f)] - p).squaredNorm();
+                            if (best < 0 || d < bd || (d == bd && f < best)) {
+                                best = f;
+                                bd = d;
+                            }
+                        }
+                    }
+            if (best >= 0 && std::sqrt(bd) < r * cell_) break;
+        }
+        return best;
+    }
+
+private:
+    std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
+        return {static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
+                static_cast<int>(std::floor(p.z() / cell_))};
+    }
+    static std::int64_t key(const std::array<int, 3>& c) {
+        return (static_cast<std::int64_t>(c[0]) * 73856093) ^ (static_cast<std::int64_t>(c[1]) * 19349663) ^
+               (static_cast<std::int64_t>(c[2]) * 83492791);
+    }
+    const std::vector<Eigen::Vector3d>& c_;
+    double cell_;
+    std::unordered_map<std::int64_t, std::vector<int>> buckets_;
+};
+
+// One level of the segmentation on one mesh: everything except the hierarchy.
+struct LevelRun {
+    Labels labels;
+    std::vector<CutRecord> cuts;
+    SegmentLevel level;
+};
+
+LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config& config, int level_index) {
+    LevelRun run;
+    SegmentLevel& lv = run.level;
+    lv.level = level_index;
+    run.labels.assign(mesh.n_faces(), 0);
+
+    auto t = Clock::now();
+    const VoxelizeOptions vopt = voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
+    const TriangleSoup soup = soup_of(mesh);
+    const VoxelizeResult vox = voxelize(soup, vopt);
+    lv.seconds_voxelize = since(t);
+    lv.geom = vox.mask.geom;
+    t = Clock::now();
+    const ForceField field = compute_field(vox.mask, field_options(config));
+    lv.seconds_field = since(t);
+    t = Clock::now();
+    const SkeletonOptions sopt = skeleton_options(config);
+    lv.skeleton = compute_skeleton(field, sopt);
+    lv.seconds_skeleton = since(t);
+
+    const SweepOptions swopt = sweep_options(config);
+    const BoundaryOptions bopt = boundary_options(config);
+    const SalienceOptions sal{config.get_double("salience.min_area"), config.get_double("salience.min_protrusion"),
+                              config.get_double("salience.max_boundary_strength")};
+    const GridGeometry& geom = lv.geom;
+    const double vs = geom.voxel_size;
+    const double d = bopt.zone_scale * std::max(sopt.step * vs, bm.mean_edge);
+    t = Clock::now();
+    const SweepVolume volume = sweep_volume(vox.mask);
+    lv.seconds_sweep += since(t);
+    const FaceLocator locator(bm.centroid, 4.0 * vs);
+
+    SkeletonGraph graph = lv.skeleton.graph;
+    std::vector<int> orig(graph.points.size());
+    for (std::size_t i = 0; i < orig.size(); ++i) orig[i] = static_cast<int>(i);
+    std::set<std::array<int, 3>> processed;
+    int next_label = 1;
+    const std::size_t limit = 4 * lv.skeleton.analysis.branches.size() + 16;
+
+    for (std::size_t iter = 0; iter < limit; ++iter) {
+        const SkeletonAnalysis analysis = analyze_skeleton(graph);
+        // The unprocessed branch of maximal priority (ties: the first).
+        std::size_t pick = SIZE_MAX;
+        std::array<int, 3> pick_key{};
+        for (std::size_t b = 0; b < analysis.branches.size(); ++b) {
+            const auto& br = analysis.branches[b];
+            const int a0 = orig[static_cast<std::size_t>(br.points.front())], a1 = orig[static_cast<std::size_t>(br.points.back())];
+            const std::array<int, 3> key{std::min(a0, a1), std::max(a0, a1), static_cast<int>(br.points.size())};
+            if (processed.count(key)) continue;
+            if (pick == SIZE_MAX || br.priority > analysis.branches[pick].priority) {
+                pick = b;
+                pick_key = key;
+            }
+        }
+        if (pick == SIZE_MAX) break;
+        processed.insert(pick_key);
+        const SkeletonBranch& br = analysis.branches[pick];
+        std::vector<std::uint8_t> remove(graph.points.size(), 0);
+        auto remove_branch = [&] {
+            for (int p : br.points)
+                if (analysis.degree[static_cast<std::size_t>(p)] < 3) remove[static_cast<std::size_t>(p)] = 1;
+        };
+        if (br.points.size() < 3) {
+            remove_branch();
+        } else {
+            t = Clock::now();
+            BranchProfile prof = sweep_branch(volume, graph, analysis, pick, swopt);
+            if (br.ring) ring_constraint(prof);
+            for (int& gp : prof.graph_point) gp = orig[static_cast<std::size_t>(gp)];
+            lv.seconds_sweep += since(t);
+            const std::size_t prof_index = lv.profiles.size();
+
+            t = Clock::now();
+            std::vector<const CuttingPoint*> kept;
+            for (const auto& c : prof.candidates)
+                if (c.kept) kept.push_back(&c);
+            auto request = [&](const CuttingPoint& c, const Eigen::Vector3d& to_part) {
+                return ZoneRequest{geom.world(c.position), to_part.normalized(), d, volume.radius(c.position) * vs,
+                                   c.kind != CutKind::Ring};
+            };
+            // The cuts to try: a ring's first two cutting points together, then the rest one by one.
+            std::vector<std::vector<ZoneRequest>> tries;
+            std::vector<std::vector<const CuttingPoint*>> tried;
+            std::size_t first = 0;
+            if (br.ring && kept.size() >= 2) {
+                tries.push_back({request(*kept[0], kept[0]->normal), request(*kept[1], -kept[1]->normal)});
+                tried.push_back({kept[0], kept[1]});
+                first = 2;
+            }
+            for (std::size_t k = first; k < kept.size(); ++k) {
+                tries.push_back({request(*kept[k], part_direction(prof, *kept[k]))});
+                tried.push_back({kept[k]});
+            }
+            for (std::size_t k = 0; k < tries.size(); ++k) {
+                const Boundary bd = find_boundary(bm, run.labels, tries[k], bopt);
+                CutRecord rec;
+                rec.level = level_index;
+                rec.profile = prof_index;
+                rec.sample = tried[k][0]->sample;
+                rec.kind = tried[k][0]->kind;
+                rec.position = tries[k][0].center;
+                rec.to_part = tries[k][0].to_part;
+                rec.part_area = bd.part_area;
+                rec.cut_length = bd.cut_length;
+                rec.strength = bd.strength;
+                rec.protrusion = bd.cut_length > 0 ? bd.part_area / (bd.cut_length * bd.cut_length) : 0.0;
+                for (const auto& z : bd.zones)
+                    for (int f : z.faces)
+                        for (int e = 0; e < 3; ++e) {
+                            const int g = bm.face_across[static_cast<std::size_t>(f)][static_cast<std::size_t>(e)];
+                            if (g >= 0 && std::binary_search(z.faces.begin(), z.faces.end(), g)) continue;
+                            const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(bm.face_edges[static_cast<std::size_t>(f)][static_cast<std::size_t>(e)])];
+                            rec.zone_outline.push_back({a, b});
+                        }
+                const bool ring_cut = rec.kind == CutKind::Ring;
+                if (!bd.ok) {
+                    rec.reason = bd.reason;
+                } else if (bd.part_area < sal.min_area * bm.total_area) {
+                    rec.reason = fmt::format("part too small: area fraction {:.4f} < salience.min_area", bd.part_area / bm.total_area);
+                } else if (bd.part_area > (1.0 - sal.min_area) * bm.total_area) {
+                    rec.reason = "rest too small";
+                } else if (!ring_cut && rec.protrusion < sal.min_protrusion) {
+                    rec.reason = fmt::format("part does not protrude: area / cut length^2 = {:.3f} < salience.min_protrusion", rec.protrusion);
+                } else if (!ring_cut && bd.strength > sal.max_strength) {
+                    rec.reason = fmt::format("weak boundary: mean normalised kappa_min {:.3f} > salience.max_boundary_strength", bd.strength);
+                } else {
+                    rec.accepted = true;
+                    rec.label = next_label++;
+                    rec.loops = bd.loops;
+                    for (int f : bd.part_faces) run.labels[static_cast<std::size_t>(f)] = rec.label;
+                    for (const auto* c : tried[k]) lv.cut_world.push_back(geom.world(c->position));
+                    // The part's skeleton goes: points whose nearest face is now in the part.
+                    for (std::size_t p = 0; p < graph.points.size(); ++p) {
+                        const int f = locator.nearest(geom.world(graph.points[p]));
+                        if (f >= 0 && run.labels[static_cast<std::size_t>(f)] == rec.label) remove[p] = 1;
+                    }
+                }
+                run.cuts.push_back(std::move(rec));
+            }
+            lv.seconds_boundary += since(t);
+            lv.profiles.push_back(std::move(prof));
+            remove_branch();
+        }
+        // Keep the original ids of what remains, then drop the points.
+        std::vector<int> kept_orig;
+        for (std::size_t p = 0; p < graph.points.size(); ++p)
+            if (!remove[p]) kept_orig.push_back(orig[p]);
+        graph = remove_points(graph, remove);
+        orig = std::move(kept_orig);
+        if (graph.points.empty()) break;
+    }
+    return run;
+}
+
+// The sub-mesh of the faces with one label, and the map back.
+struct SubMesh {
+    TriMesh mesh;
+    std::vector<int> face_of;  // sub face -> mesh face
+};
+SubMesh extract(const TriMesh& mesh, const Labels& labels, int label) {
+    TriangleSoup soup;
+    SubMesh out;
+    std::vector<int> vmap(mesh.n_vertices(), -1);
+    for (const auto f : mesh.faces()) {
+        if (labels[static_cast<std::size_t>(f.idx())] != label) continue;
+        std::array<int, 3> tri{};
+        int k = 0;
+        for (const auto v : mesh.fv_range(f)) {
+            int& m = vmap[static_cast<std::size_t>(v.idx())];
+            if (m < 0) {
+                m = static_cast<int>(soup.points.size());
+                const auto& p = mesh.point(v);
+                soup.points.emplace_back(p[0], p[1], p[2]);
+            }
+            tri[static_cast<std::size_t>(k++)] = m;
+        }
+        soup.triangles.push_back(tri);
+        soup.source_face.push_back(soup.triangles.size() - 1);
+        out.face_of.push_back(f.idx());
+    }
+    soup.faces_in_file = soup.triangles.size();
+    out.mesh = build_mesh(soup).tri;
+    return out;
+}
+
+void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, SegmentResult& result,
+                       Labels& labels) {
+    const auto t = Clock::now();
+    const BoundaryMesh bm = prepare_boundary_mesh(mesh, edge_weight_from_string(config.get_string("boundary.weight")));
+    result.seconds_prepare += since(t);
+    LevelRun run = segment_level(mesh, bm, config, level);
+    run.level.parent_label = parent;
+    labels = run.labels;
+    for (auto& c : run.cuts) result.cuts.push_back(std::move(c));
+    result.levels.push_back(std::move(run.level));
+    if (level + 1 >= config.get_int("hierarchy.max_level")) return;
+    const int parts = *std::max_element(labels.begin(), labels.end()) + 1;
+    if (parts < 2) return;  // no cutting point: nothing to refine
+    int next = parts;
+    for (int label = 0; label < parts; ++label) {
+        const SubMesh sub = extract(mesh, labels, label);
+        if (sub.mesh.n_faces() < 64) continue;
+        Labels sub_labels;
+        try {
+            segment_recursive(sub.mesh, config, level + 1, label, result, sub_labels);
+        } catch (const InputError& e) {
+            spdlog::warn("level {} part {}: not refined: {}", level + 1, label, e.what());
+            continue;
+        }
+        for (std::size_t f = 0; f < sub_labels.size(); ++f)
+            if (sub_labels[f] > 0) labels[static_cast<std::size_t>(sub.face_of[f])] = next + sub_labels[f] - 1;
+        next += *std::max_element(sub_labels.begin(), sub_labels.end());
+    }
+}
+
+void write_obj_lines(const std::filesystem::path& path, const std::vector<std::vector<Eigen::Vector3d>>& lines, bool closed,
+                     const std::string& header) {
+    std::ostringstream o;
+    o << "# " << header << "\n";
+    std::size_t base = 1;
+    for (const auto& l : lines) {
+        for (const auto& p : l) o << fmt::format("v {:.9g} {:.9g} {:.9g}\n", p.x(), p.y(), p.z());
+        if (l.size() >= 2) {
+            o << "l";
+            for (std::size_t i = 0; i < l.size(); ++i) o << ' ' << base + i;
+            if (closed) o << ' ' << base;
+            o << "\n";
+        }
+        base += l.size();
+    }
+    write_text_atomically(path, o.str());
+}
+
+}  // namespace
+
+const ParamSchema& segment_schema() {
+    static const ParamSchema schema = [] {
+        ParamSchema s = voxel_schema();
+        s.merge(field_schema()).merge(skeleton_schema()).merge(sweep_schema()).merge(boundary_schema());
+        s.add_double("salience.min_area", 0.01, 0.0, 0.5, "reject a part whose area is below this fraction of the mesh")
+            .add_double("salience.min_protrusion", 0.25, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
+            .add_double("salience.max_boundary_strength", 0.5, -100.0, 100.0,
+                        "reject a cut whose mean normalised kappa_min along the boundary is above this")
+            .add_int("hierarchy.max_level", 1, 1, 4, "levels of segmentation (1: no refinement of the parts)");
+        return s;
+    }();
+    return schema;
+}
+
+SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
+    if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
+    const auto t = Clock::now();
+    SegmentResult result;
+    segment_recursive(mesh, config, 0, -1, result, result.labels);
+    result.labels = compact_labels(result.labels);
+    result.parts = count_labels(result.labels);
+    result.seconds_total = since(t);
+    result.peak_rss_kb = peak_rss_kb();
+    return result;
+}
+
+nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, const Config& config) {
+    using nlohmann::json;
+    json parts = json::array();
+    {
+        std::vector<double> area(r.parts, 0.0);
+        std::vector<std::size_t> faces(r.parts, 0);
+        for (const auto f : mesh.faces()) {
+            auto it = mesh.cfv_iter(f);
+            const auto a = mesh.point(*it), b = mesh.point(*++it), c = mesh.point(*++it);
+            const auto l = static_cast<std::size_t>(r.labels[static_cast<std::size_t>(f.idx())]);
+            area[l] += 0.5 * OpenMesh::cross(b - a, c - a).norm();
+            ++faces[l];
+        }
+        for (std::size_t l = 0; l < r.parts; ++l) parts.push_back({{"label", l}, {"faces", faces[l]}, {"area", area[l]}});
+    }
+    json cuts = json::array();
+    std::size_t accepted = 0;
+    for (const auto& c : r.cuts) {
+        accepted += c.accepted;
+        json j = {{"level", c.level}, {"profile", c.profile}, {"sample", c.sample}, {"kind", to_string(c.kind)},
+                  {"position", {c.position.x(), c.position.y(), c.position.z()}}, {"accepted", c.accepted},
+                  {"part_area", c.part_area}, {"cut_length", c.cut_length}, {"strength", c.strength},
+                  {"protrusion", c.protrusion}};
+        if (!c.accepted) j["reason"] = c.reason;
+        cuts.push_back(j);
+    }
+    json levels = json::array();
+    double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0;
+    for (const auto& l : r.levels) {
+        const auto& a = l.skeleton.analysis;
+        levels.push_back({{"level", l.level}, {"parent_label", l.parent_label},
+                          {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}}, {"voxel_size", l.geom.voxel_size},
+                          {"skeleton_points", l.skeleton.graph.points.size()}, {"branches", a.branches.size()},
+                          {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()}});
+        sv += l.seconds_voxelize;
+        sf += l.seconds_field;
+        ss += l.seconds_skeleton;
+        sw += l.seconds_sweep;
+        sb += l.seconds_boundary;
+    }
+    return {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts},
+            {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
+            {"parameters", config.to_json()},
+            {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb},
+                         {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
+            {"peak_rss_kb", r.peak_rss_kb}};
+}
+
+void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r, const Config& config,
+                        const nlohmann::json& extra) {
+    std::filesystem::create_directories(dir);
+    write_seg(dir / "labels.seg", r.labels);
+    write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
+    const SegmentLevel& top = r.levels.front();
+    write_skeleton(dir / "skeleton", top.skeleton, top.geom, {{"level", 0}});
+
+    auto vpos = [&](int v) {
+        const auto& p = mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)));
+        return Eigen::Vector3d(p[0], p[1], p[2]);
+    };
+    std::ostringstream cp;
+    cp << "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason\n";
+    std::vector<std::vector<Eigen::Vector3d>> loops, zones;
+    for (const auto& c : r.cuts) {
+        cp << fmt::format("{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\"\n", c.level,
+                          c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
+                          c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
+                          c.strength, c.reason);
+        if (c.level != 0) continue;  // loops and zones index the level-0 mesh
+        for (const auto& l : c.loops) {
+            loops.emplace_back();
+            for (int v : l) loops.back().push_back(vpos(v));
+        }
+        for (const auto& e : c.zone_outline) zones.push_back({vpos(e[0]), vpos(e[1])});
+    }
+    write_text_atomically(dir / "cutting_points.csv", cp.str());
+    write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries (closed loops)");
+    write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut (level 0)");
+
+    std::ostringstream pr;
+    pr << "level,profile,branch,sample,graph_point,x,y,z,area,g,swept,candidate,kept\n";
+    for (const auto& l : r.levels)
+        for (std::size_t p = 0; p < l.profiles.size(); ++p) {
+            const auto& prof = l.profiles[p];
+            std::map<std::size_t, const CuttingPoint*> cand;
+            for (const auto& c : prof.candidates) cand[c.sample] = &c;
+            for (std::size_t s = 0; s < prof.samples.size(); ++s) {
+                const Eigen::Vector3d w = l.geom.world(prof.samples[s]);
+                const auto it = cand.find(s);
+                pr << fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{}\n", l.level, p, prof.branch, s,
+                                  prof.graph_point[s], w.x(), w.y(), w.z(), prof.area[s], prof.g[s], int(prof.swept[s]),
+                                  it == cand.end() ? "" : to_string(it->second->kind),
+                                  it == cand.end() ? "" : (it->second->kept ? "1" : "0"));
+            }
+        }
+    write_text_atomically(dir / "profiles.csv", pr.str());
+    nlohmann::json report = segmentation_report(mesh, r, config);
+    report.update(extra);
+    write_text_atomically(dir / "report.json", report.dump(2) + "\n");
+}
+
+}  // namespace skelseg

@@ -1,0 +1,77 @@
+#pragma once
+//! `skelseg segment`: the short-cut-rule segmentation end to end (ALGORITHM.md §9).
+//!
+//! voxelize → field → skeleton → (branch of maximal priority → sweep → cutting points →
+//! zone, contours, min cut → salience → label; remove the part's skeleton, recompute
+//! centricity) until no branch is left; then, up to `hierarchy.max_level`, each part is
+//! segmented again on its own.
+
+#include "core/config.hpp"
+#include "core/labels.hpp"
+#include "core/mesh.hpp"
+#include "graphcut/boundary.hpp"
+#include "skeleton/skeleton.hpp"
+#include "sweep/sweep.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+//! Every key segment uses: voxel.*, charges.*, field.*, skeleton.*, sweep.*, zone.*, contour.*,
+//! boundary.*, salience.*, hierarchy.*.
+const ParamSchema& segment_schema();
+
+//! One cutting point and what became of it.
+struct CutRecord {
+    int level = 0;
+    std::size_t profile = 0;       //!< index into SegmentResult::profiles
+    std::size_t sample = 0;
+    CutKind kind = CutKind::Peak;
+    Eigen::Vector3d position;      //!< world
+    Eigen::Vector3d to_part;       //!< unit
+    bool accepted = false;
+    std::string reason;            //!< why not, when rejected
+    int label = -1;                //!< the part's label, when accepted
+    double part_area = 0.0, cut_length = 0.0, strength = 0.0, protrusion = 0.0;
+    std::vector<std::vector<int>> loops;  //!< the boundary's vertex loops (mesh of its level)
+    std::vector<std::vector<int>> zone_outline;  //!< zone outline edges as vertex pairs
+};
+
+struct SegmentLevel {
+    int level = 0;
+    int parent_label = -1;                 //!< the part of the level above it refines (−1: the mesh)
+    GridGeometry geom;
+    SkeletonResult skeleton;
+    std::vector<BranchProfile> profiles;   //!< every swept branch, in processing order
+    std::vector<Eigen::Vector3d> cut_world;  //!< accepted cutting points, world
+    double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0;
+};
+
+struct SegmentResult {
+    Labels labels;                   //!< one per face, 0..parts-1
+    std::size_t parts = 0;
+    std::vector<CutRecord> cuts;
+    std::vector<SegmentLevel> levels;  //!< level 0 first, then refinements
+    double seconds_prepare = 0.0;      //!< curvature and weights
+    double seconds_total = 0.0;
+    long peak_rss_kb = 0;
+};
+
+//! Segments a mesh with a resolved config (segment_schema keys). Throws InputError when the
+//! mesh cannot be voxelized or has no faces; a mesh whose skeleton has no cutting point comes
+//! back as one part.
+SegmentResult segment_mesh(const TriMesh& mesh, const Config& config);
+
+//! Writes labels.seg, segmented.ply, skeleton/ (level 0), cutting_points.csv, profiles.csv,
+//! boundaries.obj, zones.obj and report.json (with `extra` merged in) into dir.
+void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& result,
+                        const Config& config, const nlohmann::json& extra);
+
+//! The report.json object (without `extra`).
+nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& result, const Config& config);
+
+}  // namespace skelseg

@@ -1,0 +1,321 @@
+#include "sweep/sweep.hpp"
+
+#include "core/errors.hpp"
+#include "voxel/distance.hpp"
+
+#include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace skelseg {
+namespace {
+
+constexpr double kLattice = 0.5;  // plane sampling, voxels
+
+struct Resampled {
+    std::vector<Eigen::Vector3d> points;
+    std::vector<int> graph_point;
+};
+
+// Even arc-length samples of the polyline through `ids`, the last point always included.
+Resampled resample(const SkeletonGraph& graph, const std::vector<int>& ids, double spacing) {
+    Resampled r;
+    auto pos = [&](std::size_t i) { return graph.points[static_cast<std::size_t>(ids[i])]; };
+    r.points.push_back(pos(0));
+    r.graph_point.push_back(ids[0]);
+    double carry = 0.0;  // arc length since the last sample
+    for (std::size_t i = 0; i + 1 < ids.size(); ++i) {
+        const Eigen::Vector3d a = pos(i), b = pos(i + 1);
+        const double len = (b - a).norm();
+        double t = spacing - carry;
+        while (t <= len) {
+            r.points.push_back(a + (b - a) * (t / len));
+            r.graph_point.push_back(t < 0.5 * len ? ids[i] : ids[i + 1]);
+            t += spacing;
+        }
+        carry = len - (t - spacing);
+    }
+    if (carry > 0.25 * spacing || r.points.size() == 1) {
+        r.points.push_back(pos(ids.size() - 1));
+        r.graph_point.push_back(ids.back());
+    }
+    return r;
+}
+
+std::vector<Eigen::Vector3d> tangents_of(const std::vector<Eigen::Vector3d>& s, int window, bool ring) {
+    const auto n = static_cast<long>(s.size());
+    std::vector<Eigen::Vector3d> t(s.size(), Eigen::Vector3d::UnitX());
+    for (long i = 0; i < n; ++i) {
+        long lo = i - window, hi = i + window;
+        if (ring) {
+            lo = ((lo % (n - 1)) + (n - 1)) % (n - 1);  // the last sample repeats the first
+            hi = hi % (n - 1);
+        } else {
+            lo = std::max(0L, lo);
+            hi = std::min(n - 1, hi);
+        }
+        Eigen::Vector3d d = s[static_cast<std::size_t>(hi)] - s[static_cast<std::size_t>(lo)];
+        if (d.norm() < 1e-9 && n > 1) d = s[static_cast<std::size_t>(std::min(i + 1, n - 1))] - s[static_cast<std::size_t>(std::max(i - 1, 0L))];
+        if (d.norm() > 1e-12) t[static_cast<std::size_t>(i)] = d.normalized();
+        else if (i > 0) t[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>(i - 1)];
+    }
+    return t;
+}
+
+}  // namespace
+
+ParamSchema sweep_schema() {
+    ParamSchema s;
+    s.add_double("sweep.trough", -0.15, -10.0, 0.0, "G(p) trough a negative pulse must reach below to mark a cutting point")
+        .add_double("sweep.peak", 0.4, 0.0, 100.0, "G(p) peak a positive pulse must exceed to mark a cutting point")
+        .add_double("sweep.spacing", 1.0, 0.1, 10.0, "distance between swept samples along a branch, voxels")
+        .add_int("sweep.tangent_window", 3, 1, 50, "samples on either side used for the sweep plane's normal")
+        .add_double("sweep.end_sphere_scale", 0.5, 0.0, 2.0,
+                    "exclusion sphere at P_end: this times the distance from P_end to the surface")
+        .add_bool("sweep.exclusion", true, "collapse candidates in the same space (the L-shape rule)")
+        .add_double("sweep.g_step_radius", 1.0, 0.0, 10.0,
+                    "G(p) compares the section at p with the one this many local radii further (0: the next sample)")
+        .add_double("sweep.cap_scale", 1.5, 0.0, 10.0,
+                    "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far are not swept");
+    return s;
+}
+
+SweepOptions sweep_options(const Config& c) {
+    SweepOptions o;
+    o.trough = c.get_double("sweep.trough");
+    o.peak = c.get_double("sweep.peak");
+    o.spacing = c.get_double("sweep.spacing");
+    o.tangent_window = static_cast<int>(c.get_int("sweep.tangent_window"));
+    o.end_sphere_scale = c.get_double("sweep.end_sphere_scale");
+    o.exclusion = c.get_bool("sweep.exclusion");
+    o.g_step_radius = c.get_double("sweep.g_step_radius");
+    o.cap_scale = c.get_double("sweep.cap_scale");
+    return o;
+}
+
+const char* to_string(CutKind kind) {
+    switch (kind) {
+        case CutKind::Trough: return "trough";
+        case CutKind::Peak: return "peak";
+        case CutKind::Ring: return "ring";
+    }
+    return "?";
+}
+
+SweepVolume sweep_volume(const InteriorMask& mask) { return {&mask, interior_distance(mask)}; }
+
+double SweepVolume::radius(const Eigen::Vector3d& p) const {
+    const GridGeometry& g = mask->geom;
+    const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
+              k = static_cast<int>(std::lround(p.z()));
+    if (!g.contains(i, j, k)) return 0.0;
+    return distance[g.index(i, j, k)];
+}
+
+double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    const Eigen::Vector3d nn = n.normalized();
+    const Eigen::Vector3d helper = std::abs(nn.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d u = nn.cross(helper).normalized() * kLattice, v = nn.cross(u.normalized()) * kLattice;
+    auto inside = [&](int a, int b) {
+        const Eigen::Vector3d q = p + a * u + b * v;
+        return mask.at(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())),
+                       static_cast<int>(std::lround(q.z())));
+    };
+    if (!inside(0, 0)) return 0.0;
+    const auto& d = mask.geom.dims;
+    const int m = static_cast<int>(std::ceil(std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) + 1;
+    const int side = 2 * m + 1;
+    thread_local std::vector<std::uint8_t> seen;
+    thread_local std::vector<int> stack, touched;
+    if (seen.size() < static_cast<std::size_t>(side) * static_cast<std::size_t>(side))
+        seen.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), 0);
+    auto cell = [&](int a, int b) { return static_cast<std::size_t>(b + m) * static_cast<std::size_t>(side) + static_cast<std::size_t>(a + m); };
+    stack.clear();
+    touched.clear();
+    stack.push_back(static_cast<int>(cell(0, 0)));
+    seen[cell(0, 0)] = 1;
+    touched.push_back(static_cast<int>(cell(0, 0)));
+    std::size_t count = 0;
+    while (!stack.empty()) {
+        const int c = stack.back();
+        stack.pop_back();
+        ++count;
+        const int a = c % side - m, b = c / side - m;
+        const int na[4] = {a - 1, a + 1, a, a}, nb[4] = {b, b, b - 1, b + 1};
+        for (int q = 0; q < 4; ++q) {
+            if (na[q] < -m || na[q] > m || nb[q] < -m || nb[q] > m) continue;
+            const std::size_t id = cell(na[q], nb[q]);
+            if (seen[id] || !inside(na[q], nb[q])) continue;
+            seen[id] = 1;
+            touched.push_back(static_cast<int>(id));
+            stack.push_back(static_cast<int>(id));
+        }
+    }
+    for (int id : touched) seen[static_cast<std::size_t>(id)] = 0;
+    return static_cast<double>(count) * kLattice * kLattice;
+}
+
+BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+                           std::size_t branch, const SweepOptions& o) {
+    const SkeletonBranch& b = analysis.branches.at(branch);
+    SKELSEG_ASSERT(b.points.size() >= 2, "a branch has two ends");
+    const InteriorMask& mask = *volume.mask;
+    BranchProfile prof;
+    prof.branch = branch;
+    std::vector<int> ids = b.points;
+    auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
+    if (!b.ring) {
+        if (terminal(ids.back()) && !terminal(ids.front())) prof.reversed = true;  // medium: terminal first
+        else if (terminal(ids.front()) == terminal(ids.back())) {                    // high or low: thinner end first
+            const Resampled probe = resample(graph, ids, o.spacing);
+            const auto t = tangents_of(probe.points, o.tangent_window, false);
+            const double a0 = cross_section_area(mask, probe.points.front(), t.front());
+            const double a1 = cross_section_area(mask, probe.points.back(), t.back());
+            prof.reversed = a1 < a0;
+        }
+        if (prof.reversed) std::reverse(ids.begin(), ids.end());
+    }
+    if (!b.ring) {
+        prof.start_terminal = terminal(ids.front());
+        prof.end_terminal = terminal(ids.back());
+    }
+    const Resampled r = resample(graph, ids, o.spacing);
+    prof.samples = r.points;
+    prof.graph_point = r.graph_point;
+    prof.tangents = tangents_of(prof.samples, o.tangent_window, b.ring);
+    const std::size_t n = prof.samples.size();
+    prof.area.assign(n, 0.0);
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { prof.area[i] = cross_section_area(mask, prof.samples[i], prof.tangents[i]); });
+    // G(p) compares the section at p with the one a local radius further on (see README).
+    prof.g.assign(n, 0.0);
+    prof.stride.assign(n, 1);
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+        const double k = std::round(o.g_step_radius * volume.radius(prof.samples[i]) / o.spacing);
+        const std::size_t stride = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1.0, k)), 1, n - 1 - i);
+        prof.stride[i] = static_cast<int>(stride);
+        prof.g[i] = prof.area[i] > 0.0 ? (prof.area[i + stride] - prof.area[i]) / prof.area[i] : 0.0;
+    }
+
+    // Exclusion spheres: around a branch-node end (scaled distance to the surface), and the cap
+    // of a terminal start (samples still inside the inscribed ball of an earlier sample).
+    prof.swept.assign(n, 1);
+    if (!b.ring) {
+        auto exclude_end = [&](const Eigen::Vector3d& end) {
+            const double radius = o.end_sphere_scale * volume.radius(end);
+            for (std::size_t i = 0; i < n; ++i)
+                if ((prof.samples[i] - end).norm() < radius) prof.swept[i] = 0;
+        };
+        exclude_end(prof.samples.back());
+        if (terminal(ids.front())) {
+            double reach = 0.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                reach = std::max(reach, volume.radius(prof.samples[i]));
+                if ((prof.samples[i] - prof.samples.front()).norm() >= o.cap_scale * reach) break;
+                prof.swept[i] = 0;
+            }
+        } else {
+            exclude_end(prof.samples.front());
+        }
+    }
+
+    // Candidates: negative pulses below the trough that rise back through zero (at the
+    // crossing), positive pulses above the peak (at the peak).
+    std::size_t i = 0;
+    while (i + 1 < n) {
+        if (!prof.swept[i]) {
+            ++i;
+            continue;
+        }
+        const bool negative = prof.g[i] < 0.0;
+        std::size_t j = i;
+        double extreme = 0.0;
+        std::size_t at = i;
+        while (j + 1 < n && prof.swept[j] && ((prof.g[j] < 0.0) == negative) && (negative || prof.g[j] > 0.0)) {
+            if (std::abs(prof.g[j]) > extreme) {
+                extreme = std::abs(prof.g[j]);
+                at = j;
+            }
+            ++j;
+        }
+        if (j == i) {  // a zero that starts no pulse
+            ++i;
+            continue;
+        }
+        // A trough's windows span [i, j − 1 + stride]: its cut goes where the section is smallest
+        // inside that span (the crossing, located to a sample). A peak's cut is at its peak.
+        const std::size_t span_end = std::min(n - 1, j - 1 + static_cast<std::size_t>(prof.stride[j - 1]));
+        auto in_span = [&](std::size_t q) { return q >= i && q <= span_end && prof.swept[q]; };
+        if (negative && -extreme < o.trough && j + 1 < n && prof.swept[j] && prof.g[j] >= 0.0) {
+            std::size_t cut = j;
+            for (std::size_t q = i; q <= span_end; ++q)
+                if (in_span(q) && prof.area[q] < prof.area[cut]) cut = q;
+            prof.candidates.push_back({cut, prof.samples[cut], prof.tangents[cut], CutKind::Trough, extreme, true});
+        } else if (!negative && extreme > o.peak) {
+            prof.candidates.push_back({at, prof.samples[at], prof.tangents[at], CutKind::Peak, extreme, true});
+        }
+        i = j;
+    }
+
+    // Exclusion: candidates in the same space (one inside the other's inscribed ball) collapse
+    // to one: of two peaks the larger survives, otherwise the first.
+    if (o.exclusion) {
+        std::size_t last = SIZE_MAX;
+        for (std::size_t c = 0; c < prof.candidates.size(); ++c) {
+            auto& cur = prof.candidates[c];
+            if (last != SIZE_MAX) {
+                auto& prev = prof.candidates[last];
+                const double reach = std::max(volume.radius(prev.position), volume.radius(cur.position));
+                if ((cur.position - prev.position).norm() < reach) {
+                    if (prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength) {
+                        prev.kept = false;
+                        last = c;
+                    } else {
+                        cur.kept = false;
+                    }
+                    continue;
+                }
+            }
+            last = c;
+        }
+    }
+    return prof;
+}
+
+Eigen::Vector3d part_direction(const BranchProfile& prof, const CuttingPoint& c) {
+    const std::size_t n = prof.samples.size(), s = c.sample;
+    if (prof.start_terminal && (!prof.end_terminal || 2 * s <= n)) return -c.normal;
+    if (prof.end_terminal) return c.normal;
+    const std::size_t k = std::max<std::size_t>(2, static_cast<std::size_t>(prof.stride[std::min(s, n - 1)]));
+    const double behind = prof.area[s >= k ? s - k : 0], ahead = prof.area[std::min(n - 1, s + k)];
+    return ahead < behind ? c.normal : Eigen::Vector3d(-c.normal);
+}
+
+void ring_constraint(BranchProfile& prof) {
+    const std::size_t n = prof.samples.size();
+    if (n < 8) return;
+    const std::size_t m = n - 1;  // distinct samples (the last repeats the first)
+    std::vector<std::size_t> kept;
+    for (const auto& c : prof.candidates)
+        if (c.kept) kept.push_back(c.sample);
+    if (kept.size() >= 2) return;
+    auto argmin_area = [&](std::size_t from, std::size_t count) {
+        std::size_t best = from % m;
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t s = (from + k) % m;
+            if (prof.area[s] < prof.area[best]) best = s;
+        }
+        return best;
+    };
+    auto add = [&](std::size_t s) {
+        prof.candidates.push_back({s, prof.samples[s], prof.tangents[s], CutKind::Ring, 0.0, true});
+    };
+    if (kept.empty()) {
+        kept.push_back(argmin_area(0, m));
+        add(kept.back());
+    }
+    add(argmin_area(kept.front() + m / 4, m / 2 + 1));  // the opposite half of the ring
+}
+
+}  // namespace skelseg

@@ -1,0 +1,92 @@
+#pragma once
+//! Space sweeping along skeleton branches and the critical cutting points (ALGORITHM.md §6).
+//!
+//! A branch is resampled at `sweep.spacing` voxels; at each sample a plane normal to the local
+//! tangent cuts the interior, and AreaCS is the area of the connected piece of that section
+//! containing the sample (in voxels², sampled on a lattice of half-voxel spacing). The profile
+//! G(p) = (AreaCS(p+1) − AreaCS(p)) / AreaCS(p) marks cutting points at troughs that rise back
+//! through zero and at peaks. Decision: "p+1" is the sample one local inscribed radius further
+//! (`sweep.g_step_radius`), not the next sample: the paper leaves the spacing of skeleton points
+//! open, and a per-sample G shrinks with the resolution (at 1-voxel samples the L-shape's corner
+//! never passes −0.15 or 0.4), while a per-radius G measures the same change at any resolution.
+
+#include "core/config.hpp"
+#include "skeleton/skeleton_graph.hpp"
+#include "voxel/grid.hpp"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+struct SweepOptions {
+    double trough = -0.15;        //!< a negative pulse must reach below this
+    double peak = 0.4;            //!< a positive pulse must exceed this
+    double spacing = 1.0;         //!< resampling of the branch, voxels
+    int tangent_window = 3;       //!< tangent from the samples this many steps either side
+    double end_sphere_scale = 0.5;  //!< exclusion sphere at P_end: this × its distance to the surface
+    bool exclusion = true;        //!< collapse candidates in the same space (the L-shape rule)
+    double g_step_radius = 1.0;   //!< G compares sections this many local radii apart (0: next sample)
+    double cap_scale = 1.5;       //!< terminal cap: samples within this × the running max radius of P_start
+};
+
+//! sweep.* keys.
+ParamSchema sweep_schema();
+SweepOptions sweep_options(const Config& config);
+
+//! The interior of a mask and the distance of each interior voxel to the surface.
+struct SweepVolume {
+    const InteriorMask* mask = nullptr;
+    std::vector<float> distance;  //!< voxels, see interior_distance
+    //! Inscribed radius at a point (trilinear distance of the nearest voxel, voxels).
+    double radius(const Eigen::Vector3d& p) const;
+};
+SweepVolume sweep_volume(const InteriorMask& mask);
+
+//! Area (voxels²) of the connected piece of the section of the interior by the plane through
+//! p with normal n that contains p; 0 when p is outside.
+double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n);
+
+enum class CutKind { Trough, Peak, Ring };
+const char* to_string(CutKind kind);
+
+struct CuttingPoint {
+    std::size_t sample = 0;     //!< index into the profile's samples
+    Eigen::Vector3d position;   //!< voxel coordinates
+    Eigen::Vector3d normal;     //!< unit sweep direction there (from the part towards P_end)
+    CutKind kind = CutKind::Peak;
+    double strength = 0.0;      //!< |G| of the trough or peak
+    bool kept = true;           //!< false: removed by the exclusion rule
+};
+
+struct BranchProfile {
+    std::size_t branch = 0;                  //!< index into the analysis' branches
+    std::vector<Eigen::Vector3d> samples;    //!< voxel coordinates, P_start first
+    std::vector<Eigen::Vector3d> tangents;   //!< unit, sweep direction
+    std::vector<int> graph_point;            //!< nearest skeleton graph point of each sample
+    std::vector<double> area;                //!< AreaCS per sample
+    std::vector<double> g;                   //!< G(p), last sample 0
+    std::vector<int> stride;                 //!< samples between p and the section G(p) compares it with
+    std::vector<std::uint8_t> swept;         //!< 0: inside an exclusion sphere (no candidates)
+    std::vector<CuttingPoint> candidates;    //!< in sweep order; `kept` after exclusion
+    bool reversed = false;                   //!< swept from the branch's last point
+    bool start_terminal = false, end_terminal = false;  //!< the sweep's ends are terminal nodes
+};
+
+//! Sweeps one branch: direction (terminal → branch node; otherwise from the end with the
+//! smaller cross-section), profile, candidates and the exclusion rule.
+BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+                           std::size_t branch, const SweepOptions& options);
+
+//! Unit direction from a cutting point into the part it cuts off: towards the nearer terminal
+//! end of the branch (a protrusion hangs from a terminal); between two branch nodes, towards the
+//! side where the section is smaller a stride away.
+Eigen::Vector3d part_direction(const BranchProfile& profile, const CuttingPoint& cut);
+
+//! The ring constraint: a ring branch with fewer than two kept cutting points gets them
+//! (at the smallest cross-section and the sample opposite it), so the ring is divided.
+void ring_constraint(BranchProfile& profile);
+
+}  // namespace skelseg

@@ -1,0 +1,61 @@
+#include "analytic_mask.hpp"
+#include "sweep/sweep.hpp"
+#include "voxel/distance.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace skelseg;
+using skelseg::test::analytic_mask;
+
+namespace {
+
+// A cylinder of radius r along x through (·, c, c), from x = x0 to x1.
+InteriorMask cylinder(int n, double r, double x0, double x1) {
+    const double c = 0.5 * (n - 1);
+    return analytic_mask({n, n, n}, [=](double x, double y, double z) {
+        return x >= x0 && x <= x1 && (y - c) * (y - c) + (z - c) * (z - c) <= r * r;
+    });
+}
+
+}  // namespace
+
+TEST(CrossSection, CylinderAreaIsPiRSquaredAtAnyTilt) {
+    const int n = 48;
+    const double r = 10.0, c = 0.5 * (n - 1);
+    const InteriorMask m = cylinder(n, r, 4, 43);
+    const double want = std::numbers::pi * r * r;
+    EXPECT_NEAR(cross_section_area(m, {24, c, c}, {1, 0, 0}), want, 0.05 * want);
+    // A plane tilted by 30° cuts an ellipse of area πr²/cos 30°.
+    const double tilt = 30.0 * std::numbers::pi / 180.0;
+    EXPECT_NEAR(cross_section_area(m, {24, c, c}, {std::cos(tilt), std::sin(tilt), 0}), want / std::cos(tilt), 0.06 * want);
+    EXPECT_EQ(cross_section_area(m, {1, 1, 1}, {1, 0, 0}), 0.0);
+}
+
+TEST(CrossSection, CountsOnlyThePieceAroundThePoint) {
+    // Two parallel cylinders: the plane through one must not count the other.
+    const int n = 48;
+    const InteriorMask m = analytic_mask({n, n, n}, [](double x, double y, double z) {
+        auto in = [&](double cy) { return x >= 4 && x <= 43 && (y - cy) * (y - cy) + (z - 24) * (z - 24) <= 36.0; };
+        return in(12) || in(36);
+    });
+    const double one = std::numbers::pi * 36.0;
+    EXPECT_NEAR(cross_section_area(m, {24, 12, 24}, {1, 0, 0}), one, 0.08 * one);
+}
+
+TEST(InteriorDistance, BallCentreIsItsRadius) {
+    const int n = 41;
+    const double r = 15.0;
+    const InteriorMask m = analytic_mask({n, n, n}, [=](double x, double y, double z) {
+        return (x - 20) * (x - 20) + (y - 20) * (y - 20) + (z - 20) * (z - 20) <= r * r;
+    });
+    const auto d = interior_distance(m);
+    // The surface lies halfway between the last inside and first outside voxel centres, at
+    // r + 0.5; fast sweeping is first-order and comes out up to two voxels short at this size.
+    EXPECT_NEAR(d[m.geom.index(20, 20, 20)], r + 0.5, 2.0);
+    EXPECT_NEAR(d[m.geom.index(30, 20, 20)], r + 0.5 - 10, 1.0);
+    EXPECT_GT(d[m.geom.index(20, 20, 20)], d[m.geom.index(25, 20, 20)]);
+    EXPECT_EQ(d[m.geom.index(0, 0, 0)], 0.0f);
+}
