@@ -290,19 +290,20 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
-    std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8}{:>7}{:>7}{:>8}  {}\n", "shape",
+    std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8}{:>7}{:>7}{:>7}{:>8}{:>8}  {}\n", "shape",
                              "vertices", "faces", "parts", "found", "genus", "want", "interior", "charges", "field s",
-                             "ends", "rings", "total s", "status");
+                             "ends", "rings", "seg", "1-RI", "total s", "status");
     for (const auto& s : result.shapes) {
         if (!s.ok) {
-            std::cout << fmt::format("{:<14}{:>102}  FAILED: {}\n", s.shape, "", s.error);
+            std::cout << fmt::format("{:<14}{:>117}  FAILED: {}\n", s.shape, "", s.error);
             continue;
         }
         const bool good = s.closed && s.components == 1 && s.genus == s.genus_expected && s.parts_labelled == s.parts_expected;
-        std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8.2f}{:>7}{:>7}{:>8.2f}  {}\n",
+        std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8.2f}{:>7}{:>7}{:>7}{:>8.4f}{:>8.2f}  {}\n",
                                  s.shape, s.vertices, s.faces, s.parts_expected, s.parts_labelled, s.genus,
                                  s.genus_expected, s.interior_voxels, s.charge_voxels, s.field_seconds,
-                                 s.skeleton_terminals, s.skeleton_rings, s.seconds, good ? "ok" : "MISMATCH");
+                                 s.skeleton_terminals, s.skeleton_rings, s.parts_segmented, s.one_minus_rand, s.seconds,
+                                 good ? "ok" : "MISMATCH");
     }
     std::cout << "outputs in " << out.string() << "\n";
     if (!result.all_ok()) throw InputError("demo: some shapes failed (see summary.json)");

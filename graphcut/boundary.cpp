@@ -92,6 +92,7 @@ const char* to_string(BoundaryMethod m) {
 ParamSchema boundary_schema() {
     ParamSchema s;
     s.add_double("zone.scale", 3.0, 0.1, 100.0, "zone half width d = scale * max(sigma * voxel size, mean edge length)")
+        .add_double("zone.sigma", 1.0, 0.0, 100.0, "sigma of the zone width formula, voxels")
         .add_double("zone.radius_scale", 2.0, 0.5, 100.0, "zone faces lie within this many inscribed radii of the cutting point (plus d)")
         .add_double("contour.threshold", -1.0, -100.0, 0.0, "concave feature vertices: kappa_min / mean |kappa_min| below this")
         .add_double("contour.angle", 45.0, 0.0, 90.0, "degrees: a contour's plane normal must be within this of the sweep direction")
@@ -106,6 +107,7 @@ BoundaryOptions boundary_options(const Config& c) {
     BoundaryOptions o;
     o.zone_scale = c.get_double("zone.scale");
     o.zone_radius_scale = c.get_double("zone.radius_scale");
+    o.zone_sigma = c.get_double("zone.sigma");
     o.contour_threshold = c.get_double("contour.threshold");
     o.contour_angle = c.get_double("contour.angle");
     o.contour_bias = c.get_double("boundary.contour_bias");

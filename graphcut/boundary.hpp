@@ -36,6 +36,7 @@ const char* to_string(BoundaryMethod m);
 struct BoundaryOptions {
     BoundaryMethod method = BoundaryMethod::ContourGraphCut;
     double zone_scale = 3.0;         //!< d = zone_scale · max(σ · voxel size, mean edge length)
+    double zone_sigma = 1.0;         //!< σ of that formula, voxels (see README: not skeleton.step)
     double zone_radius_scale = 2.0;  //!< zone faces lie within this many inscribed radii of c (plus d)
     double contour_threshold = -1.0; //!< concave feature vertices: normalised κ_min below this
     double contour_angle = 45.0;     //!< degrees: a contour's plane normal must be this close to n

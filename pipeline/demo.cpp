@@ -5,6 +5,8 @@
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
+#include "core/metrics.hpp"
+#include "pipeline/segment.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -24,9 +26,7 @@ const ParamSchema& demo_schema() {
         ParamSchema s;
         s.add_string("demo.shapes", "all", {}, "comma-separated built-in shapes to run, or 'all'")
             .add_int("demo.resolution", 64, 16, 512, "grid resolution the shapes are meshed at");
-        s.merge(voxel_schema());
-        s.merge(field_schema());
-        s.merge(skeleton_schema());
+        s.merge(segment_schema());
         return s;
     }();
     return schema;
@@ -83,6 +83,18 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     r.interior_voxels = field.interior_voxels;
     r.charge_voxels = field.charge_voxels;
     r.field_seconds = field.seconds_charges + field.seconds_sum + field.seconds_post;
+    // The segmentation, with the demo's values of every segment key.
+    Config seg(segment_schema());
+    for (const auto& spec : segment_schema().params()) {
+        if (std::holds_alternative<bool>(spec.default_value)) seg.set(spec.key, config.get_bool(spec.key));
+        else if (std::holds_alternative<std::int64_t>(spec.default_value)) seg.set(spec.key, config.get_int(spec.key));
+        else if (std::holds_alternative<double>(spec.default_value)) seg.set(spec.key, config.get_double(spec.key));
+        else seg.set(spec.key, config.get_string(spec.key));
+    }
+    const SegmentResult segmented = segment_mesh(shape.mesh, seg);
+    write_segmentation(dir / "segment", shape.mesh, segmented, seg, {{"shape", name}});
+    r.parts_segmented = segmented.parts;
+    r.one_minus_rand = score_segmentation(shape.mesh, segmented.labels, shape.labels).rand_index;
 
     r.ok = true;
     r.vertices = info.vertices;
@@ -124,7 +136,8 @@ DemoResult run_demo(const fs::path& out_dir, const Config& config) {
                            {"components", s.components}, {"interior_voxels", s.interior_voxels},
                            {"charge_voxels", s.charge_voxels}, {"field_seconds", s.field_seconds},
                            {"skeleton_terminals", s.skeleton_terminals}, {"skeleton_rings", s.skeleton_rings},
-                           {"skeleton_components", s.skeleton_components}, {"seconds", s.seconds}});
+                           {"skeleton_components", s.skeleton_components}, {"parts_segmented", s.parts_segmented},
+                           {"one_minus_rand_index", s.one_minus_rand}, {"seconds", s.seconds}});
     write_text_atomically(out_dir / "summary.json", nlohmann::json{{"shapes", summary}}.dump(2) + "\n");
     return result;
 }

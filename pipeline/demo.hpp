@@ -31,6 +31,8 @@ struct DemoShapeResult {
     double field_seconds = 0.0;
     std::size_t skeleton_terminals = 0;
     long skeleton_rings = 0;
+    std::size_t parts_segmented = 0;  //!< parts `segment` found
+    double one_minus_rand = 0.0;      //!< 1 − Rand Index of that segmentation against the shape's parts
     std::size_t skeleton_components = 0;
     double seconds = 0.0;
 };
@@ -44,7 +46,8 @@ struct DemoResult {
 //! Builds each shape named by demo.shapes, and for each writes into `out_dir/<shape>/`:
 //! `mesh.ply` (faces coloured by part), `labels.seg`, `info.json`, `shape.toml` (resolved
 //! shape parameters) and `field.vdb` (the repulsive force field and its divergence at
-//! voxel.resolution) and `skeleton/` (the skeleton's outputs, see write_skeleton). A shape that fails is recorded with its error and the others go on.
+//! voxel.resolution), `skeleton/` (the skeleton's outputs, see write_skeleton) and `segment/`
+//! (the segmentation's outputs, see write_segmentation). A shape that fails is recorded with its error and the others go on.
 //! Writes `out_dir/summary.json` and `out_dir/config.toml`.
 DemoResult run_demo(const std::filesystem::path& out_dir, const Config& config);
 

@@ -115,7 +115,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                               config.get_double("salience.max_boundary_strength")};
     const GridGeometry& geom = lv.geom;
     const double vs = geom.voxel_size;
-    const double d = bopt.zone_scale * std::max(sopt.step * vs, bm.mean_edge);
+    const double d = bopt.zone_scale * std::max(bopt.zone_sigma * vs, bm.mean_edge);
     t = Clock::now();
     const SweepVolume volume = sweep_volume(vox.mask);
     lv.seconds_sweep += since(t);

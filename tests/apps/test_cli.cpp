@@ -259,3 +259,26 @@ TEST(Cli, EvalScoresAgainstEachReferenceAndTheirMean) {
                                        (dir / "truth.seg").string()),
                           "has 2 labels but the mesh has");
 }
+
+TEST(Cli, SegmentScoresAgainstGroundTruth) {
+    TempDir dir;
+    const std::string mesh = (dir / "star.ply").string(), seg = (dir / "star.seg").string();
+    ASSERT_EQ(run(dir, "shape star -o " + mesh + " --labels " + seg).code, 0);
+    const CliRun r = run(dir, "segment " + mesh + " --ground-truth " + seg + " -o " + (dir / "out").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("parts               6"), std::string::npos) << r.out;
+    const std::string report = read_file(dir / "out" / "report.json");
+    EXPECT_NE(report.find("\"metrics\""), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / "config.toml"));
+}
+
+TEST(Cli, SegmentRejectsBadInputWithOneLine) {
+    TempDir dir;
+    write_file(dir / "cube.off", skelseg::test::cube_off());
+    write_file(dir / "short.seg", "0\n1\n");
+    expect_one_line_error(run(dir, "segment " + (dir / "missing.off").string()), "does not exist");
+    expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --ground-truth " + (dir / "short.seg").string() +
+                                       " -o " + (dir / "o").string()),
+                          "short.seg");
+    expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --set sweep.trough=0.5"), "sweep.trough");
+}

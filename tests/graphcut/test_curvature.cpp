@@ -1,0 +1,117 @@
+#include "graphcut/curvature.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace skelseg;
+
+namespace {
+
+// A triangulated height field z = f(x, y) on [−h, h]² (n × n vertices), oriented +z.
+template <class F>
+TriMesh height_field(int n, double h, F f) {
+    TriMesh m;
+    std::vector<TriMesh::VertexHandle> v;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const double x = -h + 2 * h * i / (n - 1), y = -h + 2 * h * j / (n - 1);
+            v.push_back(m.add_vertex({x, y, f(x, y)}));
+        }
+    auto at = [&](int i, int j) { return v[static_cast<std::size_t>(j * n + i)]; };
+    for (int j = 0; j + 1 < n; ++j)
+        for (int i = 0; i + 1 < n; ++i) {
+            m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+            m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+    return m;
+}
+
+// A UV sphere of radius r, outward.
+TriMesh uv_sphere(double r, int rings, int segments) {
+    TriMesh m;
+    std::vector<TriMesh::VertexHandle> v;
+    const auto top = m.add_vertex({0, 0, r}), bottom = m.add_vertex({0, 0, -r});
+    for (int a = 1; a < rings; ++a)
+        for (int b = 0; b < segments; ++b) {
+            const double th = std::numbers::pi * a / rings, ph = 2 * std::numbers::pi * b / segments;
+            v.push_back(m.add_vertex({r * std::sin(th) * std::cos(ph), r * std::sin(th) * std::sin(ph), r * std::cos(th)}));
+        }
+    auto at = [&](int a, int b) { return v[static_cast<std::size_t>((a - 1) * segments + (b % segments))]; };
+    for (int b = 0; b < segments; ++b) {
+        m.add_face(top, at(1, b), at(1, b + 1));
+        m.add_face(bottom, at(rings - 1, b + 1), at(rings - 1, b));
+        for (int a = 1; a + 1 < rings; ++a) {
+            m.add_face(at(a, b), at(a + 1, b), at(a + 1, b + 1));
+            m.add_face(at(a, b), at(a + 1, b + 1), at(a, b + 1));
+        }
+    }
+    return m;
+}
+
+}  // namespace
+
+TEST(Curvature, SphereIsOneOverRadiusEverywhere) {
+    const double r = 2.5;
+    const TriMesh m = uv_sphere(r, 40, 80);
+    const auto k = principal_curvatures(m);
+    for (std::size_t i = 0; i < m.n_vertices(); ++i) {
+        EXPECT_NEAR(k.kmin[i], 1.0 / r, 0.02 / r) << i;
+        EXPECT_NEAR(k.kmax[i], 1.0 / r, 0.02 / r) << i;
+    }
+}
+
+TEST(Curvature, CylinderHasZeroAndOneOverRadius) {
+    const double r = 1.5;
+    // The top half of a cylinder along x as a height field seen from +z: z = sqrt(r² − y²).
+    const TriMesh m = height_field(41, 1.0, [&](double, double y) { return std::sqrt(r * r - y * y); });
+    const auto k = principal_curvatures(m);
+    const auto centre = static_cast<std::size_t>(20 * 41 + 20);
+    EXPECT_NEAR(k.kmin[centre], 0.0, 0.01);
+    EXPECT_NEAR(k.kmax[centre], 1.0 / r, 0.02 / r);
+}
+
+TEST(Curvature, SaddleAndConcaveSigns) {
+    // z = (x² − y²)/2 has principal curvatures ±1 at the origin.
+    const TriMesh saddle = height_field(41, 0.4, [](double x, double y) { return 0.5 * (x * x - y * y); });
+    const auto k = principal_curvatures(saddle);
+    const auto centre = static_cast<std::size_t>(20 * 41 + 20);
+    EXPECT_NEAR(k.kmin[centre], -1.0, 0.03);
+    EXPECT_NEAR(k.kmax[centre], 1.0, 0.03);
+}
+
+TEST(Curvature, TorusIsConcaveOnItsInnerEquator) {
+    // R = 3, r = 1: on the inner equator κ = 1/r = 1 across the tube and cos θ/(R + r cos θ) =
+    // −1/2 along it; on the outer equator 1 and 1/4. Orientation comes from the enclosed volume,
+    // so the inward-wound copy gives the same signs.
+    const double R = 3.0, r = 1.0;
+    const int nu = 120, nv = 60;
+    for (bool inward : {false, true}) {
+        TriMesh m;
+        std::vector<TriMesh::VertexHandle> v;
+        for (int a = 0; a < nu; ++a)
+            for (int b = 0; b < nv; ++b) {
+                const double u = 2 * std::numbers::pi * a / nu, t = 2 * std::numbers::pi * b / nv;
+                v.push_back(m.add_vertex({(R + r * std::cos(t)) * std::cos(u), (R + r * std::cos(t)) * std::sin(u), r * std::sin(t)}));
+            }
+        auto at = [&](int a, int b) { return v[static_cast<std::size_t>((a % nu) * nv + (b % nv))]; };
+        for (int a = 0; a < nu; ++a)
+            for (int b = 0; b < nv; ++b) {
+                if (inward) {
+                    m.add_face(at(a, b), at(a, b + 1), at(a + 1, b + 1));
+                    m.add_face(at(a, b), at(a + 1, b + 1), at(a + 1, b));
+                } else {
+                    m.add_face(at(a, b), at(a + 1, b), at(a + 1, b + 1));
+                    m.add_face(at(a, b), at(a + 1, b + 1), at(a, b + 1));
+                }
+            }
+        const auto k = principal_curvatures(m);
+        const auto outer = static_cast<std::size_t>(0), inner = static_cast<std::size_t>(nv / 2);
+        EXPECT_NEAR(k.kmin[inner], -0.5, 0.02) << "inward " << inward;
+        EXPECT_NEAR(k.kmax[inner], 1.0, 0.02);
+        EXPECT_NEAR(k.kmin[outer], 0.25, 0.02);
+        EXPECT_NEAR(k.kmax[outer], 1.0, 0.02);
+        EXPECT_LT(normalized_min_curvature(k)[inner], 0.0);
+    }
+}

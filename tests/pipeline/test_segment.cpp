@@ -1,0 +1,195 @@
+#include "core/mesh_io.hpp"
+#include "core/metrics.hpp"
+#include "pipeline/segment.hpp"
+#include "test_support.hpp"
+#include "voxel/shapes.hpp"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <filesystem>
+#include <set>
+
+using namespace skelseg;
+
+namespace {
+
+struct Segmented {
+    ShapeResult shape;
+    SegmentResult result;
+};
+
+Segmented segment_shape(const std::string& name, const std::vector<std::string>& sets = {}) {
+    Segmented s{make_shape(name), {}};
+    Config config(segment_schema());
+    for (const auto& kv : sets) {
+        const auto eq = kv.find('=');
+        config.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    s.result = segment_mesh(s.shape.mesh, config);
+    return s;
+}
+
+double one_minus_rand(const Segmented& s) { return score_segmentation(s.shape.mesh, s.result.labels, s.shape.labels).rand_index; }
+
+// Each label is one edge-connected piece of surface; every face has a label.
+void expect_connected_parts(const TriMesh& mesh, const Labels& labels, std::size_t parts) {
+    ASSERT_EQ(labels.size(), mesh.n_faces());
+    std::vector<std::uint8_t> seen(mesh.n_faces(), 0);
+    std::set<int> started;
+    for (const auto f0 : mesh.faces()) {
+        if (seen[static_cast<std::size_t>(f0.idx())]) continue;
+        const int label = labels[static_cast<std::size_t>(f0.idx())];
+        EXPECT_TRUE(started.insert(label).second) << "label " << label << " is in more than one piece";
+        std::vector<OpenMesh::FaceHandle> queue{f0};
+        seen[static_cast<std::size_t>(f0.idx())] = 1;
+        for (std::size_t q = 0; q < queue.size(); ++q)
+            for (const auto g : mesh.ff_range(queue[q]))
+                if (!seen[static_cast<std::size_t>(g.idx())] && labels[static_cast<std::size_t>(g.idx())] == label) {
+                    seen[static_cast<std::size_t>(g.idx())] = 1;
+                    queue.push_back(g);
+                }
+    }
+    EXPECT_EQ(started.size(), parts);
+}
+
+// Every accepted boundary is a closed loop of mesh edges.
+void expect_closed_loops(const TriMesh& mesh, const SegmentResult& r) {
+    for (const auto& c : r.cuts) {
+        if (!c.accepted || c.level != 0) continue;
+        ASSERT_FALSE(c.loops.empty());
+        for (const auto& loop : c.loops) {
+            ASSERT_GE(loop.size(), 3u);
+            for (std::size_t i = 0; i < loop.size(); ++i) {
+                const auto a = mesh.vertex_handle(static_cast<unsigned>(loop[i]));
+                const auto b = mesh.vertex_handle(static_cast<unsigned>(loop[(i + 1) % loop.size()]));
+                EXPECT_TRUE(mesh.find_halfedge(a, b).is_valid()) << "loop vertices " << loop[i] << " and "
+                                                                  << loop[(i + 1) % loop.size()] << " share no edge";
+            }
+        }
+    }
+}
+
+}  // namespace
+
+TEST(Segment, StarWithFiveArmsHasSixParts) {
+    const Segmented s = segment_shape("star");
+    EXPECT_EQ(s.result.parts, 6u);
+    EXPECT_LT(one_minus_rand(s), 0.05);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    expect_closed_loops(s.shape.mesh, s.result);
+}
+
+TEST(Segment, QuadrupedHasBodyLegsHeadAndTail) {
+    const Segmented s = segment_shape("quadruped");
+    EXPECT_EQ(s.result.parts, 7u);  // body, four legs, neck with head, tail
+    EXPECT_LT(one_minus_rand(s), 0.05);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    expect_closed_loops(s.shape.mesh, s.result);
+}
+
+TEST(Segment, DumbbellIsCutInBothNecks) {
+    const Segmented s = segment_shape("dumbbell");
+    EXPECT_EQ(s.result.parts, 3u);
+    EXPECT_LT(one_minus_rand(s), 0.05);
+    // Each accepted cut lies at a neck: the bar (radius 0.35) meets a unit sphere sqrt(1 − 0.35²)
+    // from its centre; the centres are one radius inside the ends of the bounding box.
+    double lo = 1e300, hi = -1e300;
+    for (const auto v : s.shape.mesh.vertices()) {
+        lo = std::min(lo, s.shape.mesh.point(v)[0]);
+        hi = std::max(hi, s.shape.mesh.point(v)[0]);
+    }
+    const double neck = std::sqrt(1.0 - 0.35 * 0.35);
+    for (const auto& c : s.result.cuts)
+        if (c.accepted) {
+            const double from_centre = std::min(std::abs(c.position.x() - (lo + 1.0)), std::abs(c.position.x() - (hi - 1.0)));
+            EXPECT_NEAR(from_centre, neck, 0.25) << c.position.transpose();
+        }
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+}
+
+TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
+    // Two parts instead of three: only troughs (the first neck) make cuts.
+    const Segmented s = segment_shape("dumbbell", {"sweep.peak=100"});
+    EXPECT_EQ(s.result.parts, 2u);
+}
+
+TEST(Segment, LShapeSplitsAtTheCorner) {
+    const Segmented s = segment_shape("L");
+    EXPECT_EQ(s.result.parts, 2u);
+    // The corner cube is [0, 1]² in (x, y): the boundary stays in the corner region and runs
+    // through the inner crease (the line x = y = 1).
+    std::size_t accepted = 0;
+    for (const auto& c : s.result.cuts) {
+        if (!c.accepted) continue;
+        ++accepted;
+        double crease = 1e300;
+        for (const auto& loop : c.loops)
+            for (int v : loop) {
+                const auto& p = s.shape.mesh.point(s.shape.mesh.vertex_handle(static_cast<unsigned>(v)));
+                EXPECT_LT(std::max(p[0], p[1]), 1.2) << p;
+                crease = std::min(crease, std::hypot(p[0] - 1.0, p[1] - 1.0));
+            }
+        EXPECT_LT(crease, 0.1);
+    }
+    EXPECT_EQ(accepted, 1u);
+    // The per-sample G of the paper's formula never passes the thresholds at this resolution;
+    // the per-radius G does (see the README).
+    EXPECT_EQ(segment_shape("L", {"sweep.g_step_radius=0"}).result.parts, 1u);
+}
+
+TEST(Segment, TorusIsDividedByTheRingConstraint) {
+    const Segmented s = segment_shape("torus");
+    EXPECT_GE(s.result.parts, 2u);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    bool ring = false;
+    for (const auto& c : s.result.cuts) ring |= c.accepted && c.kind == CutKind::Ring;
+    EXPECT_TRUE(ring);
+}
+
+TEST(Segment, SameLabelsAtOneAndTwoThreads) {
+    Labels one, two;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        one = segment_shape("quadruped").result.labels;
+    }
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+        two = segment_shape("quadruped").result.labels;
+    }
+    EXPECT_EQ(one, two);
+}
+
+TEST(Segment, WritesEveryOutput) {
+    const Segmented s = segment_shape("star");
+    test::TempDir dir;
+    write_segmentation(dir.path(), s.shape.mesh, s.result, Config(segment_schema()), {{"mesh", "star"}});
+    for (const char* f : {"labels.seg", "segmented.ply", "cutting_points.csv", "profiles.csv", "boundaries.obj", "zones.obj",
+                          "report.json", "skeleton/skeleton.obj"})
+        EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
+    EXPECT_EQ(read_seg(dir.path() / "labels.seg", s.shape.mesh.n_faces()), s.result.labels);
+    const std::string report = test::read_file(dir.path() / "report.json");
+    EXPECT_NE(report.find("\"parts\": 6"), std::string::npos);
+}
+
+TEST(Segment, HierarchyRefinesParts) {
+    // A second level re-voxelizes each part: the result has at least the first level's parts
+    // and every face still has exactly one label.
+    const Segmented one = segment_shape("quadruped");
+    const Segmented two = segment_shape("quadruped", {"hierarchy.max_level=2"});
+    EXPECT_GE(two.result.parts, one.result.parts);
+    EXPECT_GT(two.result.levels.size(), 1u);
+    expect_connected_parts(two.shape.mesh, two.result.labels, two.result.parts);
+}
+
+TEST(Segment, EverySharedMeshSegmentsAt96) {
+    SKELSEG_REQUIRE_DATA(data);
+    Config config(segment_schema());
+    for (const auto& entry : std::filesystem::directory_iterator(data / "meshes")) {
+        SCOPED_TRACE(entry.path().filename().string());
+        const LoadedMesh m = load_mesh(entry.path());
+        const SegmentResult r = segment_mesh(m.mesh.tri, config);
+        EXPECT_EQ(r.labels.size(), m.mesh.n_faces());
+        EXPECT_GE(r.parts, 1u);
+    }
+}
