@@ -10,6 +10,7 @@
 #include "pipeline/binary_cut.hpp"
 #include "pipeline/demo.hpp"
 #include "pipeline/duo_spheres_study.hpp"
+#include "pipeline/experiment.hpp"
 #include "pipeline/segment.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
@@ -287,6 +288,48 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     return 0;
 }
 
+int run_run(const fs::path& file, const std::vector<std::string>& sets, const std::optional<fs::path>& out, bool force, int jobs,
+            const std::optional<std::string>& only) {
+    const Experiment ex = load_experiment(file);
+    const Config config = experiment_config(ex, sets);
+    const fs::path output = out ? *out : ex.output;
+    RunOptions o;
+    o.force = force;
+    o.jobs = jobs;
+    o.only = only;
+    const auto rows = run_experiment(ex, config, output, o);
+    std::size_t ok = 0, cached = 0, failed = 0;
+    for (const auto& r : rows) {
+        ok += r.status == "ok";
+        cached += r.status == "cached";
+        failed += r.status == "failed";
+    }
+    std::cout << fmt::format("{}: {} inputs, {} run, {} finished earlier, {} failed\nsummary.csv and summary.md in {}\n", ex.name,
+                             rows.size(), ok, cached, failed, output.string());
+    return failed ? 1 : 0;
+}
+
+int run_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, int jobs, bool force, const std::string& emit,
+                  bool collect, const std::string& program) {
+    const Sweep sw = load_sweep(file);
+    if (!emit.empty()) {
+        emit_sweep(sw, emit, program, sets);
+        std::cout << fmt::format("{} jobs written to {}{}\n", sw.settings.size() * sw.base.inputs.size(),
+                                 (sw.output / "jobs.txt").string(), emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
+        return 0;
+    }
+    if (!collect) {
+        SweepRunOptions o;
+        o.jobs = jobs;
+        o.force = force;
+        run_sweep(sw, sets, o);
+    }
+    const std::size_t finished = collect_sweep(sw);
+    std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n", sw.settings.size(),
+                             sw.base.inputs.size(), finished, sw.output.string());
+    return finished == sw.settings.size() * sw.base.inputs.size() ? 0 : 1;
+}
+
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
@@ -408,6 +451,34 @@ int main(int argc, char** argv) {
     add_config_options(segment, seg_cfg, "set a parameter, e.g. --set sweep.peak=0.5 (repeatable)");
     segment->footer("\nParameters:\n" + segment_schema().describe());
 
+    fs::path run_file;
+    std::vector<std::string> run_sets;
+    std::optional<fs::path> run_out;
+    bool run_force = false;
+    int run_jobs = 1;
+    std::optional<std::string> run_only;
+    auto* run = app.add_subcommand("run", "run an experiment file: every input segmented, resumable, summary.csv and summary.md");
+    run->add_option("EXPERIMENT", run_file, "experiment file (.toml)")->required();
+    run->add_option("--set", run_sets, "override a parameter, e.g. --set voxel.resolution=64 (repeatable)");
+    run->add_option("-o,--output", run_out, "output folder (default: the experiment's experiment.output)");
+    run->add_flag("--force", run_force, "rerun inputs that finished earlier");
+    run->add_option("--jobs", run_jobs, "inputs run in parallel")->check(CLI::Range(1, 256))->capture_default_str();
+    run->add_option("--only", run_only, "run only the input of this name");
+
+    fs::path sweep_file;
+    std::vector<std::string> sweep_sets;
+    int sweep_jobs = 1;
+    bool sweep_force = false, sweep_collect = false;
+    std::string sweep_emit;
+    auto* sweep = app.add_subcommand("sweep", "a parameter sweep over an experiment: sweep.csv and per-setting means");
+    sweep->add_option("SWEEP", sweep_file, "sweep file (.toml)")->required();
+    sweep->add_option("--set", sweep_sets, "a parameter for every setting (repeatable)");
+    sweep->add_option("--jobs", sweep_jobs, "jobs run in parallel")->check(CLI::Range(1, 256))->capture_default_str();
+    sweep->add_flag("--force", sweep_force, "rerun jobs that finished earlier");
+    sweep->add_option("--emit", sweep_emit, "write the job list instead of running: list (jobs.txt) or slurm (jobs.txt + sweep.slurm)")
+        ->check(CLI::IsMember({"list", "slurm"}));
+    sweep->add_flag("--collect", sweep_collect, "only aggregate the jobs that finished");
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -441,8 +512,11 @@ int main(int argc, char** argv) {
         if (*skel) return run_skeleton(skel_mesh, skel_cfg, skel_out);
         if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
         if (*segment) return run_segment(seg_mesh, seg_cfg, seg_out, seg_truth);
+        if (*run) return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only);
+        if (*sweep) return run_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
+                                         fs::absolute(fs::path(argv[0])).string());
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, cut, duo-spheres-study, eval or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, sweep, cut, duo-spheres-study, eval or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

@@ -245,21 +245,23 @@ void apply_table(Config& config, const toml::table& table, const std::string& pr
 
 }  // namespace
 
+void apply_config_file(Config& config, const std::filesystem::path& file, const std::vector<std::string>& skip) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec))
+        throw FileError(fmt::format("config file '{}' does not exist", file.string()));
+    try {
+        toml::table table = toml::parse_file(file.string());
+        for (const auto& name : skip) table.erase(name);
+        apply_table(config, table, "", file);
+    } catch (const toml::parse_error& e) {
+        throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
+    }
+}
+
 Config resolve_config(const ParamSchema& schema, const std::optional<std::filesystem::path>& file,
                       const std::vector<std::string>& overrides) {
     Config config(schema);
-    if (file) {
-        std::error_code ec;
-        if (!std::filesystem::is_regular_file(*file, ec))
-            throw FileError(fmt::format("config file '{}' does not exist", file->string()));
-        try {
-            const toml::table table = toml::parse_file(file->string());
-            apply_table(config, table, "", *file);
-        } catch (const toml::parse_error& e) {
-            throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file->string(), e.source().begin.line,
-                                          e.description()));
-        }
-    }
+    if (file) apply_config_file(config, *file, {});
     for (const auto& o : overrides) {
         const auto eq = o.find('=');
         if (eq == std::string::npos || eq == 0)

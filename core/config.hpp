@@ -81,6 +81,10 @@ private:
 Config resolve_config(const ParamSchema& schema, const std::optional<std::filesystem::path>& file,
                       const std::vector<std::string>& overrides);
 
+//! Applies the parameters of a TOML file to `config`, ignoring the top-level tables named in
+//! `skip` (an experiment file keeps its own sections beside the stage parameters).
+void apply_config_file(Config& config, const std::filesystem::path& file, const std::vector<std::string>& skip);
+
 //! Writes `config.to_toml()` to `path` atomically, with a header comment naming the run.
 void write_config(const std::filesystem::path& path, const Config& config, const std::string& run);
 

@@ -1,0 +1,641 @@
+#include "pipeline/experiment.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/data_path.hpp"
+#include "core/errors.hpp"
+#include "core/labels.hpp"
+#include "core/mesh_io.hpp"
+#include "core/metrics.hpp"
+#include "pipeline/segment.hpp"
+#include "voxel/shapes.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <toml++/toml.h>
+
+#include <glob.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+namespace skelseg {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const std::vector<std::string> kMetrics = {"cd", "hd", "rm", "rf", "one_minus_ri", "gce", "lce", "gce_area", "lce_area"};
+
+std::string replace_all(std::string s, const std::string& what, const std::string& with) {
+    for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) s.replace(at, what.size(), with);
+    return s;
+}
+
+// Expands {data}; throws naming the folder when the pattern needs it and it is absent.
+std::string expand_data(const std::string& pattern, const fs::path& file) {
+    if (pattern.find("{data}") == std::string::npos) return pattern;
+    const auto data = data_dir();
+    if (!data)
+        throw ConfigError(fmt::format("{}: '{}' needs the shared data folder, not found at '{}' (set SKELSEG_DATA)", file.string(),
+                                      pattern, data_dir_candidate().string()));
+    return replace_all(pattern, "{data}", data->string());
+}
+
+std::vector<fs::path> glob_paths(const std::string& pattern) {
+    glob_t g{};
+    std::vector<fs::path> out;
+    if (::glob(pattern.c_str(), 0, nullptr, &g) == 0)
+        for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+    ::globfree(&g);
+    // Natural order: "10" after "9", so model ids sort as numbers.
+    std::sort(out.begin(), out.end(), [](const fs::path& a, const fs::path& b) {
+        const std::string x = a.stem().string(), y = b.stem().string();
+        const bool nx = !x.empty() && std::all_of(x.begin(), x.end(), ::isdigit), ny = !y.empty() && std::all_of(y.begin(), y.end(), ::isdigit);
+        if (nx && ny && a.parent_path() == b.parent_path()) return std::stoll(x) < std::stoll(y);
+        return a < b;
+    });
+    return out;
+}
+
+fs::path resolve_against(const fs::path& p, const fs::path& file) {
+    return p.is_absolute() ? p : file.parent_path() / p;
+}
+
+std::map<std::string, std::string> read_categories(const fs::path& tsv) {
+    std::ifstream in(tsv);
+    if (!in) throw FileError(fmt::format("categories file '{}' cannot be read", tsv.string()));
+    std::map<std::string, std::string> out;
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+        std::istringstream row(line);
+        std::string id, category;
+        if (std::getline(row, id, '\t') && std::getline(row, category, '\t')) out[id] = category;
+    }
+    return out;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+    std::ifstream in(p);
+    if (!in) return nullptr;
+    try {
+        return nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception&) {
+        return nullptr;
+    }
+}
+
+double num(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+
+std::string fmt_value(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : ""; }
+
+std::string csv_field(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    return fmt::format("\"{}\"", replace_all(s, "\"", "\"\""));
+}
+
+}  // namespace
+
+Experiment load_experiment(const fs::path& file) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw FileError(fmt::format("experiment file '{}' does not exist", file.string()));
+    toml::table t;
+    try {
+        t = toml::parse_file(file.string());
+    } catch (const toml::parse_error& e) {
+        throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
+    }
+    Experiment ex;
+    ex.file = file;
+    const auto* head = t["experiment"].as_table();
+    if (!head) throw ConfigError(fmt::format("{}: no [experiment] table (name, output)", file.string()));
+    for (const auto& [k, v] : *head)
+        if (k.str() != "name" && k.str() != "output")
+            throw ConfigError(fmt::format("{}: unknown key experiment.{} (known: name, output)", file.string(), k.str()));
+    ex.name = head->get_as<std::string>("name") ? head->get_as<std::string>("name")->get() : file.stem().string();
+    ex.output = resolve_against(head->get_as<std::string>("output") ? fs::path(head->get_as<std::string>("output")->get())
+                                                                   : fs::path("results") / ex.name,
+                                file);
+    const auto* inputs = t["inputs"].as_array();
+    if (!inputs || inputs->empty()) throw ConfigError(fmt::format("{}: no [[inputs]] (files or shape)", file.string()));
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < inputs->size(); ++i) {
+        const auto* in = (*inputs)[i].as_table();
+        const std::string where = fmt::format("{}: inputs[{}]", file.string(), i);
+        if (!in) throw ConfigError(where + " is not a table");
+        for (const auto& [k, v] : *in)
+            if (k.str() != "files" && k.str() != "shape" && k.str() != "ground_truth" && k.str() != "categories")
+                throw ConfigError(fmt::format("{}: unknown key '{}' (known: files, shape, ground_truth, categories)", where, k.str()));
+        auto str = [&](const char* key) -> std::optional<std::string> {
+            if (const auto* s = in->get_as<std::string>(key)) return s->get();
+            if (in->contains(key)) throw ConfigError(fmt::format("{}: '{}' must be a string", where, key));
+            return std::nullopt;
+        };
+        const auto files = str("files"), shape = str("shape"), truth = str("ground_truth"), cats = str("categories");
+        if (files.has_value() == shape.has_value()) throw ConfigError(where + " needs exactly one of 'files' and 'shape'");
+        auto add = [&](ExperimentInput x) {
+            if (!names.insert(x.name).second) throw ConfigError(fmt::format("{}: two inputs are named '{}'", where, x.name));
+            ex.inputs.push_back(std::move(x));
+        };
+        if (shape) {
+            shape_schema(*shape);  // throws naming the known shapes
+            add({fmt::format("shape-{}", *shape), {}, *shape, {}, "shape"});
+            continue;
+        }
+        std::map<std::string, std::string> categories;
+        if (cats) categories = read_categories(resolve_against(expand_data(*cats, file), file));
+        const std::string pattern = resolve_against(expand_data(*files, file), file).string();
+        const auto paths = glob_paths(pattern);
+        if (paths.empty()) throw ConfigError(fmt::format("{}: files '{}' match no file", where, pattern));
+        for (const auto& p : paths) {
+            ExperimentInput x;
+            x.file = p;
+            x.name = p.stem().string();
+            if (truth) {
+                const std::string tp = resolve_against(replace_all(expand_data(*truth, file), "{stem}", x.name), file).string();
+                x.ground_truth = glob_paths(tp);
+            }
+            const auto c = categories.find(x.name);
+            x.category = c == categories.end() ? "" : c->second;
+            add(std::move(x));
+        }
+    }
+    return ex;
+}
+
+Config experiment_config(const Experiment& ex, const std::vector<std::string>& sets) {
+    Config config(segment_schema());
+    apply_config_file(config, ex.file, {"experiment", "inputs"});
+    for (const auto& o : sets) {
+        const auto eq = o.find('=');
+        if (eq == std::string::npos || eq == 0) throw ConfigError(fmt::format("--set '{}' is not of the form key=value", o));
+        config.set_from_string(o.substr(0, eq), o.substr(eq + 1));
+    }
+    return config;
+}
+
+const std::vector<std::string>& run_columns() {
+    static const std::vector<std::string> cols = [] {
+        std::vector<std::string> c = {"faces", "parts", "human_parts", "references", "cutting_points", "cuts_accepted",
+                                      "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "peak_rss_mb"};
+        c.insert(c.end(), kMetrics.begin(), kMetrics.end());
+        return c;
+    }();
+    return cols;
+}
+
+RunRow collect_run(const ExperimentInput& input, const fs::path& dir) {
+    RunRow row{input.name, input.file.empty() ? input.shape : input.file.string(), input.category, "missing", "", {}};
+    const auto report = read_json(dir / "report.json");
+    if (report.is_object() && report.value("complete", false)) {
+        row.status = "ok";
+        auto& v = row.values;
+        v["faces"] = num(report["faces"]);
+        v["parts"] = num(report["parts"]);
+        v["cutting_points"] = num(report["cutting_points"]);
+        v["cuts_accepted"] = num(report["cuts_accepted"]);
+        const auto& s = report["seconds"];
+        v["seconds"] = num(s["total"]);
+        v["s_voxelize"] = num(s["voxelize"]);
+        v["s_field"] = num(s["field"]);
+        v["s_skeleton"] = num(s["skeleton"]);
+        v["s_sweep"] = num(s["sweep"]);
+        v["s_boundary"] = num(s["boundary"]);
+        v["peak_rss_mb"] = num(report["peak_rss_kb"]) / 1024.0;
+        v["human_parts"] = report.contains("human_parts") ? num(report["human_parts"]) : std::nan("");
+        v["references"] = report.contains("metrics") ? num(report["metrics"]["count"]) : 0.0;
+        if (report.contains("metrics")) {
+            const auto& m = report["metrics"]["mean"];
+            v["cd"] = num(m["cut_discrepancy"]);
+            v["hd"] = num(m["hamming"]);
+            v["rm"] = num(m["hamming_rm"]);
+            v["rf"] = num(m["hamming_rf"]);
+            v["one_minus_ri"] = num(m["one_minus_rand_index"]);
+            v["gce"] = num(m["gce"]);
+            v["lce"] = num(m["lce"]);
+            v["gce_area"] = num(m["gce_area"]);
+            v["lce_area"] = num(m["lce_area"]);
+        }
+        return row;
+    }
+    const auto error = read_json(dir / "error.json");
+    if (error.is_object()) {
+        row.status = "failed";
+        row.error = error.value("error", std::string("unknown error"));
+    }
+    return row;
+}
+
+namespace {
+
+// Runs one input into its folder; report.json is written last, so a crash leaves no report.
+void run_one(const ExperimentInput& input, const Config& config, const fs::path& dir) {
+    fs::create_directories(dir);
+    fs::remove(dir / "error.json");
+    fs::remove(dir / "report.json");
+    write_config(dir / "config.toml", config, "skelseg run: " + input.name);
+    TriMesh mesh;
+    std::vector<Labels> refs;
+    if (!input.shape.empty()) {
+        ShapeResult shape = make_shape(input.shape);
+        mesh = std::move(shape.mesh);
+        refs.push_back(shape.labels);
+        write_seg(dir / "ground_truth.seg", shape.labels);
+    } else {
+        LoadedMesh loaded = load_mesh(input.file);
+        mesh = std::move(loaded.mesh.tri);
+        for (const auto& g : input.ground_truth) refs.push_back(read_seg(g, mesh.n_faces()));
+    }
+    const SegmentResult r = segment_mesh(mesh, config);
+    nlohmann::json extra = {{"input", input.file.empty() ? input.shape : input.file.string()}, {"name", input.name}};
+    if (!refs.empty()) {
+        std::vector<SegmentationScores> scores;
+        double human_parts = 0.0;
+        for (const auto& ref : refs) {
+            scores.push_back(score_segmentation(mesh, r.labels, ref));
+            human_parts += static_cast<double>(count_labels(ref));
+        }
+        extra["metrics"] = {{"count", refs.size()}, {"mean", to_json(mean_scores(scores))}};
+        extra["human_parts"] = human_parts / static_cast<double>(refs.size());
+    }
+    // Every output but the report, then the report with "complete" (the finished-run marker).
+    write_segmentation(dir, mesh, r, config, extra);
+    auto report = read_json(dir / "report.json");
+    report["complete"] = true;
+    write_text_atomically(dir / "report.json", report.dump(2) + "\n");
+}
+
+bool same_parameters(const fs::path& dir, const Config& config) {
+    const auto report = read_json(dir / "report.json");
+    return report.is_object() && report.contains("parameters") && report["parameters"] == config.to_json();
+}
+
+}  // namespace
+
+std::vector<RunRow> run_experiment(const Experiment& ex, const Config& config, const fs::path& output, const RunOptions& o) {
+    std::vector<const ExperimentInput*> todo;
+    for (const auto& in : ex.inputs)
+        if (!o.only || in.name == *o.only) todo.push_back(&in);
+    if (o.only && todo.empty()) throw ConfigError(fmt::format("--only '{}' names no input of {}", *o.only, ex.file.string()));
+    fs::create_directories(output);
+    write_config(output / "config.toml", config, "skelseg run " + ex.file.string());
+    std::vector<RunRow> rows(todo.size());
+    std::atomic<std::size_t> done{0}, failed{0};
+    const auto t0 = Clock::now();
+    std::mutex log;
+    tbb::task_arena arena(std::max(1, o.jobs));
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, todo.size(), std::size_t{1}, [&](std::size_t i) {
+            const ExperimentInput& in = *todo[i];
+            const fs::path dir = output / "runs" / in.name;
+            RunRow row = collect_run(in, dir);
+            const bool finished = row.status == "ok" && same_parameters(dir, config);
+            if (finished && !o.force) {
+                row.status = "cached";
+            } else {
+                try {
+                    run_one(in, config, dir);
+                    row = collect_run(in, dir);
+                } catch (const std::exception& e) {
+                    write_text_atomically(dir / "error.json", nlohmann::json{{"input", in.name}, {"error", e.what()}}.dump(2) + "\n");
+                    row = collect_run(in, dir);
+                    row.error = e.what();
+                    row.status = "failed";
+                    ++failed;
+                }
+            }
+            rows[i] = row;
+            const std::size_t n = ++done;
+            const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+            const double eta = el / static_cast<double>(n) * static_cast<double>(todo.size() - n);
+            std::lock_guard lock(log);
+            if (!o.quiet_progress)
+                spdlog::info("[{}/{}] {} {}{} ({} failed, {:.0f} s elapsed, ETA {:.0f} s)", n, todo.size(), in.name, row.status,
+                             row.error.empty() ? "" : ": " + row.error, failed.load(), el, eta);
+        });
+    });
+    write_summary(output, ex, rows, config);
+    return rows;
+}
+
+void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<RunRow>& rows, const Config& config) {
+    std::ostringstream csv;
+    csv << "name,input,category,status,error";
+    for (const auto& c : run_columns()) csv << ',' << c;
+    csv << '\n';
+    for (const auto& r : rows) {
+        csv << csv_field(r.name) << ',' << csv_field(r.input) << ',' << csv_field(r.category) << ',' << r.status << ','
+            << csv_field(r.error);
+        for (const auto& c : run_columns()) {
+            const auto it = r.values.find(c);
+            csv << ',' << (it == r.values.end() ? "" : fmt_value(it->second));
+        }
+        csv << '\n';
+    }
+    write_text_atomically(dir / "summary.csv", csv.str());
+
+    // summary.md: overall, per category, per model.
+    auto mean = [&](const std::vector<const RunRow*>& rs, const std::string& key) {
+        double s = 0;
+        std::size_t n = 0;
+        for (const auto* r : rs) {
+            const auto it = r->values.find(key);
+            if (it != r->values.end() && std::isfinite(it->second)) {
+                s += it->second;
+                ++n;
+            }
+        }
+        return n ? s / static_cast<double>(n) : std::nan("");
+    };
+    auto cell = [](double v, int digits = 3) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–"); };
+    const std::vector<std::string> shown = {"cd", "hd", "gce_area", "lce_area", "one_minus_ri"};
+    std::string header = "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | s / model |\n"
+                         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    auto line = [&](const std::string& label, const std::vector<const RunRow*>& all) {
+        std::vector<const RunRow*> ok;
+        std::size_t failed = 0, one = 0;
+        for (const auto* r : all) {
+            if (r->status == "failed" || r->status == "missing") ++failed;
+            else {
+                ok.push_back(r);
+                one += r->values.at("parts") == 1.0;
+            }
+        }
+        std::string s = fmt::format("| {} | {} | {} |", label, all.size(), failed);
+        for (const auto& k : shown) s += fmt::format(" {} |", cell(mean(ok, k)));
+        s += fmt::format(" {} | {} | {} | {} |\n", cell(mean(ok, "parts"), 1), cell(mean(ok, "human_parts"), 1), one,
+                         cell(mean(ok, "seconds"), 2));
+        return s;
+    };
+    std::vector<const RunRow*> all;
+    std::vector<std::string> categories;
+    for (const auto& r : rows) {
+        all.push_back(&r);
+        if (!r.category.empty() && std::find(categories.begin(), categories.end(), r.category) == categories.end())
+            categories.push_back(r.category);
+    }
+    std::string md = fmt::format("# {}\n\nExperiment `{}`; metrics are means over each model's references, then over models "
+                                 "(lower is better; GCE and LCE weight faces by area, Hamming is (Rm + Rf) / 2). "
+                                 "Parameters: `config.toml` beside this file.\n\n",
+                                 ex.name, ex.file.filename().string());
+    md += fmt::format(fmt::runtime(header), "set") + line("all", all);
+    if (categories.size() > 1) {
+        md += "\n" + fmt::format(fmt::runtime(header), "category");
+        for (const auto& c : categories) {
+            std::vector<const RunRow*> in;
+            for (const auto* r : all)
+                if (r->category == c) in.push_back(r);
+            md += line(c, in);
+        }
+    }
+    md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | seconds |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : rows) {
+        auto v = [&](const std::string& k, int d = 3) {
+            const auto it = r.values.find(k);
+            return it == r.values.end() ? std::string("–") : cell(it->second, d);
+        };
+        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
+                          r.status == "failed" ? "failed: " + replace_all(r.error, "|", "/") : r.status, v("cd"), v("hd"),
+                          v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1), v("seconds", 2));
+    }
+    write_text_atomically(dir / "summary.md", md);
+    (void)config;
+}
+
+Sweep load_sweep(const fs::path& file) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw FileError(fmt::format("sweep file '{}' does not exist", file.string()));
+    toml::table t;
+    try {
+        t = toml::parse_file(file.string());
+    } catch (const toml::parse_error& e) {
+        throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
+    }
+    const auto* s = t["sweep"].as_table();
+    if (!s) throw ConfigError(fmt::format("{}: no [sweep] table (base, output, grid or list)", file.string()));
+    Sweep sw;
+    sw.file = file;
+    const auto* base = s->get_as<std::string>("base");
+    if (!base) throw ConfigError(fmt::format("{}: sweep.base (the experiment file) is missing", file.string()));
+    sw.base = load_experiment(resolve_against(base->get(), file));
+    sw.output = resolve_against(s->get_as<std::string>("output") ? s->get_as<std::string>("output")->get()
+                                                                 : "results/" + file.stem().string(),
+                                file);
+    const Config probe(segment_schema());
+    auto text = [&](const toml::node& n, const std::string& key) {
+        std::ostringstream o;
+        if (const auto* str = n.as_string()) o << str->get();
+        else if (const auto* i = n.as_integer()) o << i->get();
+        else if (const auto* d = n.as_floating_point()) o << fmt::format("{}", d->get());
+        else if (const auto* b = n.as_boolean()) o << (b->get() ? "true" : "false");
+        else throw ConfigError(fmt::format("{}: sweep value of '{}' must be a number, boolean or string", file.string(), key));
+        return o.str();
+    };
+    auto check_key = [&](const std::string& key) {
+        if (!segment_schema().find(key)) throw ConfigError(fmt::format("{}: sweep key '{}' is not a parameter", file.string(), key));
+    };
+    if (const auto* grid = s->get_as<toml::table>("grid")) {
+        std::vector<std::vector<std::string>> values;
+        for (const auto& [k, v] : *grid) {
+            const std::string key(k.str());
+            check_key(key);
+            const auto* arr = v.as_array();
+            if (!arr || arr->empty()) throw ConfigError(fmt::format("{}: sweep.grid.\"{}\" must be a non-empty list", file.string(), key));
+            sw.keys.push_back(key);
+            values.emplace_back();
+            for (const auto& x : *arr) values.back().push_back(text(x, key));
+        }
+        std::vector<std::size_t> idx(values.size(), 0);
+        while (!values.empty()) {
+            std::vector<std::string> setting;
+            for (std::size_t i = 0; i < values.size(); ++i) setting.push_back(values[i][idx[i]]);
+            sw.settings.push_back(setting);
+            std::size_t i = values.size();
+            while (i > 0 && ++idx[i - 1] == values[i - 1].size()) idx[--i] = 0;
+            if (i == 0) break;
+        }
+    } else if (const auto* list = s->get_as<toml::array>("list")) {
+        for (const auto& item : *list) {
+            const auto* tab = item.as_table();
+            if (!tab) throw ConfigError(fmt::format("{}: every [[sweep.list]] entry must be a table", file.string()));
+            for (const auto& [k, v] : *tab) {
+                const std::string key(k.str());
+                check_key(key);
+                if (std::find(sw.keys.begin(), sw.keys.end(), key) == sw.keys.end()) sw.keys.push_back(key);
+            }
+        }
+        for (const auto& item : *list) {
+            const auto* tab = item.as_table();
+            std::vector<std::string> setting;
+            for (const auto& key : sw.keys) {
+                const auto* n = tab->get(key);
+                setting.push_back(n ? text(*n, key) : std::string());
+            }
+            sw.settings.push_back(setting);
+        }
+    } else {
+        throw ConfigError(fmt::format("{}: the sweep needs [sweep.grid] or [[sweep.list]]", file.string()));
+    }
+    // Every setting must be valid before anything runs.
+    for (std::size_t i = 0; i < sw.settings.size(); ++i) experiment_config(sw.base, setting_sets(sw, i));
+    return sw;
+}
+
+std::vector<std::string> setting_sets(const Sweep& sw, std::size_t setting) {
+    std::vector<std::string> sets;
+    for (std::size_t k = 0; k < sw.keys.size(); ++k)
+        if (!sw.settings[setting][k].empty()) sets.push_back(sw.keys[k] + "=" + sw.settings[setting][k]);
+    return sets;
+}
+
+fs::path setting_dir(const Sweep& sw, std::size_t setting) { return sw.output / fmt::format("s{:03}", setting); }
+
+namespace {
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+}  // namespace
+
+void run_sweep(const Sweep& sw, const std::vector<std::string>& extra, const SweepRunOptions& o) {
+    struct Job {
+        std::size_t setting;
+        const ExperimentInput* input;
+    };
+    std::vector<Job> jobs;
+    std::vector<Config> configs;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
+        configs.push_back(experiment_config(sw.base, joined(setting_sets(sw, s), extra)));
+        fs::create_directories(setting_dir(sw, s));
+        write_config(setting_dir(sw, s) / "config.toml", configs.back(), "skelseg sweep " + sw.file.string());
+        for (const auto& in : sw.base.inputs) jobs.push_back({s, &in});
+    }
+    std::atomic<std::size_t> done{0}, failed{0};
+    std::mutex log;
+    const auto t0 = Clock::now();
+    tbb::task_arena arena(std::max(1, o.jobs));
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, jobs.size(), std::size_t{1}, [&](std::size_t j) {
+            const Job& job = jobs[j];
+            const fs::path dir = setting_dir(sw, job.setting) / "runs" / job.input->name;
+            RunRow row = collect_run(*job.input, dir);
+            std::string status = "cached";
+            if (o.force || row.status != "ok" || !same_parameters(dir, configs[job.setting])) {
+                try {
+                    run_one(*job.input, configs[job.setting], dir);
+                    status = "ok";
+                } catch (const std::exception& e) {
+                    write_text_atomically(dir / "error.json",
+                                          nlohmann::json{{"input", job.input->name}, {"error", e.what()}}.dump(2) + "\n");
+                    status = std::string("failed: ") + e.what();
+                    ++failed;
+                }
+            }
+            const std::size_t n = ++done;
+            const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+            std::lock_guard lock(log);
+            spdlog::info("[{}/{}] s{:03} {} {} ({} failed, ETA {:.0f} s)", n, jobs.size(), job.setting, job.input->name, status,
+                         failed.load(), el / static_cast<double>(n) * static_cast<double>(jobs.size() - n));
+        });
+    });
+    collect_sweep(sw);
+}
+
+std::size_t collect_sweep(const Sweep& sw) {
+    std::ostringstream all, means;
+    all << "setting";
+    means << "setting";
+    for (const auto& k : sw.keys) {
+        all << ',' << csv_field(k);
+        means << ',' << csv_field(k);
+    }
+    all << ",name,status,error";
+    for (const auto& c : run_columns()) all << ',' << c;
+    all << '\n';
+    means << ",runs,ok,failed";
+    const std::vector<std::string> averaged = joined(kMetrics, {"parts", "human_parts", "seconds"});
+    for (const auto& c : averaged) means << ",mean_" << c;
+    means << '\n';
+    std::size_t finished = 0;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
+        std::vector<RunRow> rows;
+        for (const auto& in : sw.base.inputs) rows.push_back(collect_run(in, setting_dir(sw, s) / "runs" / in.name));
+        std::size_t ok = 0, bad = 0;
+        std::map<std::string, std::pair<double, std::size_t>> sums;
+        for (const auto& r : rows) {
+            all << fmt::format("s{:03}", s);
+            for (const auto& v : sw.settings[s]) all << ',' << csv_field(v);
+            all << ',' << csv_field(r.name) << ',' << r.status << ',' << csv_field(r.error);
+            for (const auto& c : run_columns()) {
+                const auto it = r.values.find(c);
+                all << ',' << (it == r.values.end() ? "" : fmt_value(it->second));
+            }
+            all << '\n';
+            if (r.status == "ok") {
+                ++ok;
+                for (const auto& c : averaged) {
+                    const auto it = r.values.find(c);
+                    if (it != r.values.end() && std::isfinite(it->second)) {
+                        sums[c].first += it->second;
+                        ++sums[c].second;
+                    }
+                }
+            } else if (r.status == "failed") {
+                ++bad;
+            }
+        }
+        finished += ok;
+        means << fmt::format("s{:03}", s);
+        for (const auto& v : sw.settings[s]) means << ',' << csv_field(v);
+        means << ',' << rows.size() << ',' << ok << ',' << bad;
+        for (const auto& c : averaged) {
+            const auto it = sums.find(c);
+            means << ',' << (it == sums.end() || !it->second.second ? "" : fmt_value(it->second.first / static_cast<double>(it->second.second)));
+        }
+        means << '\n';
+    }
+    fs::create_directories(sw.output);
+    write_text_atomically(sw.output / "sweep.csv", all.str());
+    write_text_atomically(sw.output / "sweep_means.csv", means.str());
+    return finished;
+}
+
+void emit_sweep(const Sweep& sw, const std::string& what, const std::string& program, const std::vector<std::string>& extra) {
+    fs::create_directories(sw.output);
+    auto quote = [](const std::string& s) { return fmt::format("'{}'", replace_all(s, "'", "'\\''")); };
+    std::ostringstream jobs;
+    std::size_t n = 0;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s)
+        for (const auto& in : sw.base.inputs) {
+            jobs << quote(program) << " --threads 1 run " << quote(fs::absolute(sw.base.file).string()) << " -o "
+                 << quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << quote(in.name);
+            for (const auto& x : joined(setting_sets(sw, s), extra)) jobs << " --set " << quote(x);
+            jobs << '\n';
+            ++n;
+        }
+    write_text_atomically(sw.output / "jobs.txt", jobs.str());
+    if (what == "slurm") {
+        const std::string script = fmt::format(
+            "#!/bin/bash\n"
+            "# skelseg sweep {}: {} jobs, one per line of jobs.txt. Submit with: sbatch {}\n"
+            "# then aggregate what finished with: skelseg sweep {} --collect\n"
+            "#SBATCH --job-name=skelseg-sweep\n#SBATCH --array=1-{}\n#SBATCH --cpus-per-task=1\n#SBATCH --output={}/slurm-%A_%a.out\n"
+            "set -euo pipefail\n"
+            "eval \"$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {})\"\n",
+            sw.file.string(), n, (sw.output / "sweep.slurm").string(), sw.file.string(), n, fs::absolute(sw.output).string(),
+            quote(fs::absolute(sw.output / "jobs.txt").string()));
+        write_text_atomically(sw.output / "sweep.slurm", script);
+    }
+}
+
+}  // namespace skelseg

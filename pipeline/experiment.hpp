@@ -1,0 +1,115 @@
+#pragma once
+//! Experiments (`skelseg run`) and parameter sweeps (`skelseg sweep`).
+//!
+//! An experiment file is a segment config (the same `[voxel]`, `[sweep]`, ... tables) plus an
+//! `[experiment]` table (name, output folder) and `[[inputs]]` entries: `files` (a path or glob,
+//! `{data}` standing for the shared data folder) with an optional `ground_truth` pattern
+//! (`{stem}` is the input's file name without extension) and `categories` (a TSV of id and
+//! category), or `shape` (a built-in shape, its parts as ground truth). Each input becomes a run
+//! folder `OUTPUT/runs/NAME` with `config.toml`, the segment outputs and `report.json`, written
+//! last: a folder with a complete report is a finished run. A failed run writes `error.json`.
+//! The experiment writes `summary.csv` and `summary.md` into OUTPUT.
+
+#include "core/config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+struct ExperimentInput {
+    std::string name;              //!< run folder name: the file stem, or shape-NAME
+    std::filesystem::path file;    //!< the mesh, for file inputs
+    std::string shape;             //!< the built-in shape, for shape inputs
+    std::vector<std::filesystem::path> ground_truth;  //!< reference .seg files (shape: its parts)
+    std::string category;          //!< from a categories TSV, or "shape"
+};
+
+struct Experiment {
+    std::string name;
+    std::filesystem::path file;    //!< the experiment's TOML file
+    std::filesystem::path output;  //!< resolved against the file's folder
+    std::vector<ExperimentInput> inputs;
+};
+
+//! Reads an experiment file and expands its inputs. Throws ConfigError for a malformed file, a
+//! glob that matches nothing, a `{data}` pattern when the data folder is absent (naming it),
+//! or two inputs with the same name.
+Experiment load_experiment(const std::filesystem::path& file);
+
+//! segment_schema() values: defaults, the experiment file's parameter tables, then `sets`.
+Config experiment_config(const Experiment& experiment, const std::vector<std::string>& sets);
+
+//! One input's outcome, as summary.csv holds it.
+struct RunRow {
+    std::string name, input, category;
+    std::string status;            //!< "ok" (run now), "cached" (finished earlier), "failed"
+    std::string error;
+    std::map<std::string, double> values;  //!< faces, parts, human_parts, timings, metrics, ...
+};
+
+//! The columns of summary.csv after name, input, category, status and error.
+const std::vector<std::string>& run_columns();
+
+struct RunOptions {
+    bool force = false;               //!< rerun finished runs
+    int jobs = 1;                     //!< inputs run in parallel
+    std::optional<std::string> only;  //!< run just this input (by name)
+    bool quiet_progress = false;
+};
+
+//! Runs (or resumes) every input into `output/runs/NAME`, then writes the summaries. A failing
+//! input is recorded and the others go on.
+std::vector<RunRow> run_experiment(const Experiment& experiment, const Config& config, const std::filesystem::path& output,
+                                   const RunOptions& options);
+
+//! The row of a run folder as it stands (finished, failed or missing).
+RunRow collect_run(const ExperimentInput& input, const std::filesystem::path& run_dir);
+
+//! Writes summary.csv (one row per input) and summary.md (overall, per-category and per-model
+//! means) into dir.
+void write_summary(const std::filesystem::path& dir, const Experiment& experiment, const std::vector<RunRow>& rows,
+                   const Config& config);
+
+//! A sweep file: `[sweep]` with `base` (an experiment file, relative to the sweep file),
+//! `output`, and either `[sweep.grid]` (dotted key = list of values; every combination) or
+//! `[[sweep.list]]` (one table of key = value per setting). Grid settings vary the last key
+//! fastest.
+struct Sweep {
+    std::filesystem::path file;
+    Experiment base;
+    std::filesystem::path output;
+    std::vector<std::string> keys;                    //!< swept keys, sorted (TOML tables are unordered)
+    std::vector<std::vector<std::string>> settings;   //!< per setting, one value per key (TOML text)
+};
+Sweep load_sweep(const std::filesystem::path& file);
+
+//! `--set` overrides of one setting.
+std::vector<std::string> setting_sets(const Sweep& sweep, std::size_t setting);
+//! The folder of one setting: OUTPUT/sNNN.
+std::filesystem::path setting_dir(const Sweep& sweep, std::size_t setting);
+
+struct SweepRunOptions {
+    int jobs = 1;
+    bool force = false;
+};
+
+//! Runs every (setting, input) job, `jobs` at a time, with a progress line, then collects.
+void run_sweep(const Sweep& sweep, const std::vector<std::string>& extra_sets, const SweepRunOptions& options);
+
+//! Aggregates whatever finished into OUTPUT/sweep.csv (one row per job, a column per swept key)
+//! and OUTPUT/sweep_means.csv (per setting: runs ok and failed, mean of every metric). Returns
+//! the number of finished jobs.
+std::size_t collect_sweep(const Sweep& sweep);
+
+//! Writes OUTPUT/jobs.txt (one `skelseg run` command per job) and, for slurm, OUTPUT/sweep.slurm
+//! (an array job over those lines). `program` is the skelseg executable to call.
+void emit_sweep(const Sweep& sweep, const std::string& what, const std::string& program,
+                const std::vector<std::string>& extra_sets);
+
+}  // namespace skelseg
