@@ -235,11 +235,11 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
         branch_nodes += a.degree[i] >= 3;
     }
     std::cout << fmt::format("{:<24}{}\n{:<24}{} ({} branch nodes, {} terminals), {} branches, {} rings, {} components\n"
-                             "{:<24}{:.3f} (field {:.3f}, critical points {:.3f}, core {:.3f}, level 1 {:.3f}, graph {:.3f})\n",
+                             "{:<24}{:.3f} (field {:.3f}, critical points {:.3f}, core {:.3f}, level 1 {:.3f}, graph {:.3f}, smoothing {:.3f})\n",
                              "critical points", sk.critical_points.size(), "skeleton points", sk.graph.points.size(),
                              branch_nodes, terminals, a.branches.size(), a.rings, a.components, "seconds", total,
                              field.seconds_charges + field.seconds_sum + field.seconds_post, sk.seconds_critical,
-                             sk.seconds_core, sk.seconds_level1, sk.seconds_graph);
+                             sk.seconds_core, sk.seconds_level1, sk.seconds_graph, sk.seconds_smooth);
     nlohmann::json extra = {{"mesh", mesh_path.string()}, {"parameters", config.to_json()}};
     extra["seconds"] = {{"voxelize", vox.seconds}, {"field", field.seconds_charges + field.seconds_sum + field.seconds_post},
                         {"total", total}};

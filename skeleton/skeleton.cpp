@@ -1,4 +1,5 @@
 #include "skeleton/skeleton.hpp"
+#include "skeleton/smoothing.hpp"
 
 #include "core/atomic_file.hpp"
 #include "core/progress.hpp"
@@ -253,7 +254,9 @@ ParamSchema skeleton_schema() {
         .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
                     "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
         .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
-                    "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)");
+                    "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)")
+        .add_double("skeleton.smooth_sigma", 0.2, 0.0, 10.0,
+                    "rubber-band smoothing: sleeve radius in voxels around each skeleton point (0: no smoothing)");
     return s;
 }
 
@@ -267,6 +270,7 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.extend_terminals = c.get_bool("skeleton.extend_terminals");
     o.prune_length = c.get_double("skeleton.prune_length");
     o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
+    o.smooth_sigma = c.get_double("skeleton.smooth_sigma");
     return o;
 }
 
@@ -477,6 +481,15 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
         r.analysis = analyze_skeleton(g);
     }
     r.seconds_graph = since(t);
+    t = Clock::now();
+    if (o.smooth_sigma > 0) {
+        const SmoothingStats st = smooth_skeleton(g, r.analysis, o.smooth_sigma);
+        r.smoothing_max_move = st.max_move;
+        r.smoothing_length_before = st.length_before;
+        r.smoothing_length_after = st.length_after;
+        r.analysis = analyze_skeleton(g);  // positions only changed; branch lengths did
+    }
+    r.seconds_smooth = since(t);
     return r;
 }
 
@@ -549,6 +562,9 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
     report["seconds"]["core_skeleton"] = s.seconds_core;
     report["seconds"]["level1_skeleton"] = s.seconds_level1;
     report["seconds"]["graph"] = s.seconds_graph;
+    report["seconds"]["smooth"] = s.seconds_smooth;
+    report["smoothing"] = {{"sigma_max_move_voxels", s.smoothing_max_move}, {"length_before_voxels", s.smoothing_length_before},
+                           {"length_after_voxels", s.smoothing_length_after}};
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
 }
 

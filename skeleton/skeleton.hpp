@@ -23,6 +23,7 @@ struct SkeletonOptions {
     bool extend_terminals = true;   //!< extend terminal attractors against the flow to the limb's end
     double prune_length = 8.0;      //!< terminal branches shorter than this (voxels) are pruned
     double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
+    double smooth_sigma = 0.2;      //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
 };
 
 //! How a trace ended.
@@ -37,7 +38,8 @@ struct SkeletonResult {
     std::size_t extensions = 0;                  //!< terminals extended to their limb's end
     std::size_t pruned = 0;                      //!< spurs pruned
     std::array<std::size_t, 6> trace_ends{};     //!< count per TraceEnd
-    double seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0;
+    double smoothing_max_move = 0.0, smoothing_length_before = 0.0, smoothing_length_after = 0.0;  //!< voxels
+    double seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0, seconds_smooth = 0.0;
 };
 
 //! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so

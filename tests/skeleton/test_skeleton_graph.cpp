@@ -1,4 +1,5 @@
 #include "skeleton/skeleton_graph.hpp"
+#include "skeleton/smoothing.hpp"
 
 #include <gtest/gtest.h>
 
@@ -49,4 +50,40 @@ TEST(SkeletonGraph, RingsAndRemoval) {
     EXPECT_EQ(a.branches[0].type, 0);
     EXPECT_EQ(a.rings, 1);
     for (double c : a.centricity) EXPECT_NEAR(c, 1.0, 1e-12);  // a cycle is symmetric
+}
+
+TEST(Smoothing, ZigZagBecomesStraightWithinTheSleeve) {
+    // A zig-zag of amplitude 0.3 between fixed ends; a sleeve of 0.5 holds the straight line, so
+    // the band is the straight segment and every point lands on it.
+    SkeletonGraph g;
+    const int n = 41;
+    for (int i = 0; i < n; ++i) {
+        const double y = (i == 0 || i == n - 1) ? 0.0 : (i % 2 ? 0.3 : -0.3);
+        g.points.emplace_back(0.5 * i, y, 0.0);
+        if (i) g.edges.emplace_back(i - 1, i);
+    }
+    g.critical_point.assign(g.points.size(), -1);
+    const SkeletonAnalysis a = analyze_skeleton(g);
+    const SmoothingStats st = smooth_skeleton(g, a, 0.5);
+    EXPECT_EQ(st.branches, 1u);
+    EXPECT_NEAR(st.length_after, 20.0, 0.05);
+    EXPECT_GT(st.length_before, 21.0);
+    for (const auto& p : g.points) EXPECT_LT(std::abs(p.y()), 0.05) << p.transpose();
+    EXPECT_EQ(g.points.front(), Eigen::Vector3d(0, 0, 0));
+    EXPECT_EQ(g.points.back(), Eigen::Vector3d(20, 0, 0));
+}
+
+TEST(Smoothing, TheSleeveHoldsABend) {
+    // A right angle with sleeves of 0.5: the band cuts the corner by at most the sleeve.
+    SkeletonGraph g;
+    for (int i = 0; i <= 20; ++i) g.points.emplace_back(i <= 10 ? i : 10, i <= 10 ? 0 : i - 10, 0);
+    for (int i = 1; i <= 20; ++i) g.edges.emplace_back(i - 1, i);
+    g.critical_point.assign(g.points.size(), -1);
+    const SkeletonAnalysis a = analyze_skeleton(g);
+    const SmoothingStats st = smooth_skeleton(g, a, 0.5);
+    EXPECT_LT(st.length_after, 20.0);
+    EXPECT_GT(st.length_after, std::sqrt(200.0));
+    EXPECT_LE(st.max_move, 0.5 * std::sqrt(2.0) + 0.6);
+    const Eigen::Vector3d corner = g.points[10];
+    EXPECT_GT((corner - Eigen::Vector3d(10, 0, 0)).norm(), 0.2);  // the corner was cut
 }
