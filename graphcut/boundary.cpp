@@ -99,6 +99,8 @@ ParamSchema boundary_schema() {
         .add_string("boundary.method", "contour+graphcut", {"contour", "graphcut", "contour+graphcut"},
                     "how a zone's boundary is closed (see README)")
         .add_double("boundary.contour_bias", 0.1, 0.0, 1.0, "capacity factor of the feature contour's edges")
+        .add_bool("contour.required", true,
+                  "with a contour method, drop a cutting point whose zone has no surviving contour (false: cut without one)")
         .add_string("boundary.weight", "RM", {"M", "RM", "KL", "RKL", "LT", "RLT"}, "edge weight of the graph cut");
     return s;
 }
@@ -111,6 +113,7 @@ BoundaryOptions boundary_options(const Config& c) {
     o.contour_threshold = c.get_double("contour.threshold");
     o.contour_angle = c.get_double("contour.angle");
     o.contour_bias = c.get_double("boundary.contour_bias");
+    o.contour_required = c.get_bool("contour.required");
     const std::string& m = c.get_string("boundary.method");
     o.method = m == "contour" ? BoundaryMethod::Contour : m == "graphcut" ? BoundaryMethod::GraphCut : BoundaryMethod::ContourGraphCut;
     o.weight = edge_weight_from_string(c.get_string("boundary.weight"));
@@ -288,7 +291,7 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
                     zr.used_contour = static_cast<int>(c);
             if (zr.used_contour >= 0)
                 for (int v : zr.contours[static_cast<std::size_t>(zr.used_contour)]) contour_vertex[static_cast<std::size_t>(v)] = 1;
-            else if (z.require_contour) {
+            else if (z.require_contour && o.contour_required) {
                 out.zones.push_back(std::move(zr));
                 return fail("no feature contour in the zone survives the angle test");
             }

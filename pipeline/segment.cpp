@@ -104,6 +104,10 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     t = Clock::now();
     const ForceField field = compute_field(vox.mask, field_options(config));
     lv.seconds_field = since(t);
+    if (level_index == 0 && config.get_bool("output.grids")) {
+        lv.mask = std::make_shared<const InteriorMask>(vox.mask);
+        lv.field = std::make_shared<const ForceField>(field);
+    }
     t = Clock::now();
     const SkeletonOptions sopt = skeleton_options(config);
     lv.skeleton = compute_skeleton(field, sopt);
@@ -332,7 +336,8 @@ const ParamSchema& segment_schema() {
             .add_double("salience.min_protrusion", 0.25, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
             .add_double("salience.max_boundary_strength", 0.5, -100.0, 100.0,
                         "reject a cut whose mean normalised kappa_min along the boundary is above this")
-            .add_int("hierarchy.max_level", 1, 1, 4, "levels of segmentation (1: no refinement of the parts)");
+            .add_int("hierarchy.max_level", 1, 1, 4, "levels of segmentation (1: no refinement of the parts)")
+            .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)");
         return s;
     }();
     return schema;
@@ -405,6 +410,8 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
     write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
     const SegmentLevel& top = r.levels.front();
     write_skeleton(dir / "skeleton", top.skeleton, top.geom, {{"level", 0}});
+    if (top.mask) write_mask_vdb(dir / "interior.vdb", *top.mask);
+    if (top.field) write_field_vdb(dir / "field.vdb", *top.field);
 
     auto vpos = [&](int v) {
         const auto& p = mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)));

@@ -16,13 +16,14 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace skelseg {
 
 //! Every key segment uses: voxel.*, charges.*, field.*, skeleton.*, sweep.*, zone.*, contour.*,
-//! boundary.*, salience.*, hierarchy.*.
+//! boundary.*, salience.*, hierarchy.*, output.*.
 const ParamSchema& segment_schema();
 
 //! One cutting point and what became of it.
@@ -48,6 +49,8 @@ struct SegmentLevel {
     SkeletonResult skeleton;
     std::vector<BranchProfile> profiles;   //!< every swept branch, in processing order
     std::vector<Eigen::Vector3d> cut_world;  //!< accepted cutting points, world
+    std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
+    std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
     double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0;
 };
 
@@ -67,7 +70,8 @@ struct SegmentResult {
 SegmentResult segment_mesh(const TriMesh& mesh, const Config& config);
 
 //! Writes labels.seg, segmented.ply, skeleton/ (level 0), cutting_points.csv, profiles.csv,
-//! boundaries.obj, zones.obj and report.json (with `extra` merged in) into dir.
+//! boundaries.obj, zones.obj and report.json (with `extra` merged in) into dir; with
+//! output.grids, also interior.vdb and field.vdb of level 0.
 void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& result,
                         const Config& config, const nlohmann::json& extra);
 

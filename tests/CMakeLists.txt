@@ -16,3 +16,9 @@ add_subdirectory(sweep)
 add_subdirectory(pipeline)
 add_subdirectory(graphcut)
 add_subdirectory(apps)
+
+# The figure pipeline (experiments/figures, system Python with VTK and matplotlib from
+# scripts/setup): one small render, checked for size and part colours.
+add_test(NAME Figures.Smoke
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/experiments/figures/smoke.py ${CMAKE_CURRENT_BINARY_DIR}/figure-smoke)
+set_tests_properties(Figures.Smoke PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 300)
