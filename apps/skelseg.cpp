@@ -1,6 +1,7 @@
 // skelseg: the command-line program. One line on stderr and a non-zero exit for any error.
 
 #include "core/config.hpp"
+#include "core/decimate.hpp"
 #include "core/errors.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
@@ -273,11 +274,11 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     const auto report = segmentation_report(loaded.mesh.tri, r, config);
     const auto& sec = report["seconds"];
     std::cout << fmt::format("{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"
-                             "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, prepare {:.3f})\n",
+                             "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, graph {:.3f}, prepare {:.3f})\n",
                              "mesh", mesh_path.string(), "faces", loaded.mesh.n_faces(), "parts", r.parts, r.cuts.size(),
                              accepted, "seconds", sec["total"].get<double>(), sec["voxelize"].get<double>(),
                              sec["field"].get<double>(), sec["skeleton"].get<double>(), sec["sweep"].get<double>(),
-                             sec["boundary"].get<double>(), sec["prepare"].get<double>());
+                             sec["boundary"].get<double>(), sec["graph"].get<double>(), sec["prepare"].get<double>());
     if (extra.contains("metrics")) {
         const auto& m = extra["metrics"]["mean"];
         std::cout << fmt::format("{:<20}1-RI {:.4f}, HD {:.4f}, GCE {:.4f}, LCE {:.4f}, CD {}\n", "vs ground truth",
@@ -328,6 +329,16 @@ int run_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, in
     std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n", sw.settings.size(),
                              sw.base.inputs.size(), finished, sw.output.string());
     return finished == sw.settings.size() * sw.base.inputs.size() ? 0 : 1;
+}
+
+int run_decimate(const fs::path& mesh_path, std::size_t faces, const fs::path& out) {
+    const LoadedMesh loaded = load_mesh(mesh_path);
+    if (faces < 4) throw InputError("decimate: --faces must be at least 4");
+    const TriMesh coarse = decimate(loaded.mesh.tri, faces);
+    write_mesh(out, coarse);
+    std::cout << fmt::format("{}: {} faces -> {} faces, {}\n", mesh_path.string(), loaded.mesh.n_faces(), coarse.n_faces(),
+                             out.string());
+    return 0;
 }
 
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
@@ -479,6 +490,13 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"list", "slurm"}));
     sweep->add_flag("--collect", sweep_collect, "only aggregate the jobs that finished");
 
+    fs::path dec_mesh, dec_out;
+    std::size_t dec_faces = 0;
+    auto* dec = app.add_subcommand("decimate", "a coarser level of detail (OpenMesh quadric decimater)");
+    dec->add_option("MESH", dec_mesh, "mesh file")->required();
+    dec->add_option("--faces", dec_faces, "target face count")->required();
+    dec->add_option("-o,--output", dec_out, "output mesh (format by extension)")->required();
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -515,8 +533,9 @@ int main(int argc, char** argv) {
         if (*run) return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only);
         if (*sweep) return run_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
                                          fs::absolute(fs::path(argv[0])).string());
+        if (*dec) return run_decimate(dec_mesh, dec_faces, dec_out);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, sweep, cut, duo-spheres-study, eval or demo (see --help)\n");
+        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, sweep, cut, duo-spheres-study, eval, decimate or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", e.what());

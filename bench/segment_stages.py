@@ -16,7 +16,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-STAGES = ["voxelize", "field", "skeleton", "sweep", "boundary", "prepare", "total"]
+STAGES = ["voxelize", "field", "skeleton", "sweep", "boundary", "graph", "prepare", "total"]
 
 
 def main():

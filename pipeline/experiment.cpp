@@ -186,7 +186,7 @@ Config experiment_config(const Experiment& ex, const std::vector<std::string>& s
 const std::vector<std::string>& run_columns() {
     static const std::vector<std::string> cols = [] {
         std::vector<std::string> c = {"faces", "parts", "human_parts", "references", "cutting_points", "cuts_accepted",
-                                      "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "peak_rss_mb"};
+                                      "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "s_graph", "peak_rss_mb"};
         c.insert(c.end(), kMetrics.begin(), kMetrics.end());
         return c;
     }();
@@ -210,6 +210,7 @@ RunRow collect_run(const ExperimentInput& input, const fs::path& dir) {
         v["s_skeleton"] = num(s["skeleton"]);
         v["s_sweep"] = num(s["sweep"]);
         v["s_boundary"] = num(s["boundary"]);
+        v["s_graph"] = num(s["graph"]);
         v["peak_rss_mb"] = num(report["peak_rss_kb"]) / 1024.0;
         v["human_parts"] = report.contains("human_parts") ? num(report["human_parts"]) : std::nan("");
         v["references"] = report.contains("metrics") ? num(report["metrics"]["count"]) : 0.0;

@@ -133,7 +133,12 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     const std::size_t limit = 4 * lv.skeleton.analysis.branches.size() + 16;
 
     for (std::size_t iter = 0; iter < limit; ++iter) {
-        const SkeletonAnalysis analysis = analyze_skeleton(graph);
+        // Centricity for the priorities from hop counts to an even sample of 512 points: the loop
+        // re-analyses after every branch, and exact all-pairs hop counts made level-1 skeletons
+        // (thousands of points, hundreds of branches) spend seconds here.
+        t = Clock::now();
+        const SkeletonAnalysis analysis = analyze_skeleton(graph, 512);
+        lv.seconds_graph += since(t);
         // The unprocessed branch of maximal priority (ties: the first).
         std::size_t pick = SIZE_MAX;
         std::array<int, 3> pick_key{};
@@ -382,7 +387,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
         cuts.push_back(j);
     }
     json levels = json::array();
-    double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0;
+    double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0, sg = 0;
     for (const auto& l : r.levels) {
         const auto& a = l.skeleton.analysis;
         levels.push_back({{"level", l.level}, {"parent_label", l.parent_label},
@@ -394,11 +399,12 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
         ss += l.seconds_skeleton;
         sw += l.seconds_sweep;
         sb += l.seconds_boundary;
+        sg += l.seconds_graph;
     }
     return {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts},
             {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
             {"parameters", config.to_json()},
-            {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb},
+            {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},
                          {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
             {"peak_rss_kb", r.peak_rss_kb}};
 }

@@ -51,7 +51,8 @@ struct SegmentLevel {
     std::vector<Eigen::Vector3d> cut_world;  //!< accepted cutting points, world
     std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
     std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
-    double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0;
+    double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0,
+           seconds_graph = 0;  //!< graph: re-analysing the skeleton between branches
 };
 
 struct SegmentResult {

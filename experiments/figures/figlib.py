@@ -338,3 +338,27 @@ def field_slice(vdb_path, axis=2, at=None):
     h = f.transform.voxelSize()[0]
     U, V = np.meshgrid((np.arange(Fs.shape[0]) + lo[axes[0]]) * h, (np.arange(Fs.shape[1]) + lo[axes[1]]) * h, indexing="ij")
     return U, V, Fs[..., axes[0]], Fs[..., axes[1]], Ms
+
+
+def segmentation_panel(run, png, view=(0, 0, 1), up=(0, 1, 0), size=(600, 600), skeleton=False, transparent=False):
+    """One run folder as a picture: parts coloured (or a transparent grey mesh), optionally the
+    skeleton as tubes with the cutting points (red: cut, grey: rejected)."""
+    V, F, C = read_ply(os.path.join(run, "segmented.ply"))
+    s = Scene()
+    if transparent:
+        s.mesh(V, F, None, colour=(0.85, 0.85, 0.85), opacity=0.25)
+    else:
+        s.mesh(V, F, C, opacity=0.45 if skeleton else 1.0)
+    if skeleton:
+        d = s.diagonal()
+        sv, sl = read_obj_lines(os.path.join(run, "skeleton", "skeleton.obj"))
+        s.lines(sv, sl, colour=(0.1, 0.1, 0.1), radius=0.003 * d)
+        cps = [c for c in read_csv(os.path.join(run, "cutting_points.csv")) if c["level"] == "0"]
+        s.points([[float(c["x"]), float(c["y"]), float(c["z"])] for c in cps if c["accepted"] == "1"], (0.85, 0.1, 0.1), 0.012 * d)
+        s.points([[float(c["x"]), float(c["y"]), float(c["z"])] for c in cps if c["accepted"] != "1"], (0.55, 0.55, 0.55), 0.007 * d)
+    render(s, png, size=size, view=view, up=up)
+    return png
+
+
+def summary_rows(out):
+    return {r["name"]: r for r in read_csv(os.path.join(out, "summary.csv"))}
