@@ -99,7 +99,7 @@ ParamSchema boundary_schema() {
         .add_string("boundary.method", "contour+graphcut", {"contour", "graphcut", "contour+graphcut"},
                     "how a zone's boundary is closed (see README)")
         .add_double("boundary.contour_bias", 0.1, 0.0, 1.0, "capacity factor of the feature contour's edges")
-        .add_bool("contour.required", true,
+        .add_bool("contour.required", false,
                   "with a contour method, drop a cutting point whose zone has no surviving contour (false: cut without one)")
         .add_string("boundary.weight", "RM", {"M", "RM", "KL", "RKL", "LT", "RLT"}, "edge weight of the graph cut");
     return s;

@@ -41,7 +41,7 @@ struct BoundaryOptions {
     double contour_threshold = -1.0; //!< concave feature vertices: normalised κ_min below this
     double contour_angle = 45.0;     //!< degrees: a contour's plane normal must be this close to n
     double contour_bias = 0.1;       //!< capacity factor of the contour's edges
-    bool contour_required = true;    //!< with a contour method, a zone without a surviving contour gives no cut
+    bool contour_required = false;   //!< with a contour method, a zone without a surviving contour gives no cut
     EdgeWeight weight = EdgeWeight::RM;
 };
 

@@ -34,8 +34,8 @@ long peak_rss_kb() {
 
 struct SalienceOptions {
     double min_area = 0.01;
-    double min_protrusion = 0.25;
-    double max_strength = 0.5;
+    double min_protrusion = 0.1;
+    double max_strength = -0.25;
 };
 
 // Nearest face centroid of a point, over a uniform bucket grid.
@@ -338,10 +338,10 @@ const ParamSchema& segment_schema() {
         ParamSchema s = voxel_schema();
         s.merge(field_schema()).merge(skeleton_schema()).merge(sweep_schema()).merge(boundary_schema());
         s.add_double("salience.min_area", 0.01, 0.0, 0.5, "reject a part whose area is below this fraction of the mesh")
-            .add_double("salience.min_protrusion", 0.25, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
-            .add_double("salience.max_boundary_strength", 0.5, -100.0, 100.0,
+            .add_double("salience.min_protrusion", 0.1, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
+            .add_double("salience.max_boundary_strength", -0.25, -100.0, 100.0,
                         "reject a cut whose mean normalised kappa_min along the boundary is above this")
-            .add_int("hierarchy.max_level", 1, 1, 4, "levels of segmentation (1: no refinement of the parts)")
+            .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)");
         return s;
     }();

@@ -68,8 +68,8 @@ std::vector<Eigen::Vector3d> tangents_of(const std::vector<Eigen::Vector3d>& s, 
 
 ParamSchema sweep_schema() {
     ParamSchema s;
-    s.add_double("sweep.trough", -0.15, -10.0, 0.0, "G(p) trough a negative pulse must reach below to mark a cutting point")
-        .add_double("sweep.peak", 0.4, 0.0, 100.0, "G(p) peak a positive pulse must exceed to mark a cutting point")
+    s.add_double("sweep.trough", -0.1, -10.0, 0.0, "G(p) trough a negative pulse must reach below to mark a cutting point")
+        .add_double("sweep.peak", 0.3, 0.0, 100.0, "G(p) peak a positive pulse must exceed to mark a cutting point")
         .add_double("sweep.spacing", 1.0, 0.1, 10.0, "distance between swept samples along a branch, voxels")
         .add_int("sweep.tangent_window", 3, 1, 50, "samples on either side used for the sweep plane's normal")
         .add_double("sweep.end_sphere_scale", 0.5, 0.0, 2.0,

@@ -22,8 +22,8 @@
 namespace skelseg {
 
 struct SweepOptions {
-    double trough = -0.15;        //!< a negative pulse must reach below this
-    double peak = 0.4;            //!< a positive pulse must exceed this
+    double trough = -0.1;         //!< a negative pulse must reach below this (spec: −0.15; dev split: −0.1)
+    double peak = 0.3;            //!< a positive pulse must exceed this (spec: 0.4; dev split: 0.3)
     double spacing = 1.0;         //!< resampling of the branch, voxels
     int tangent_window = 3;       //!< tangent from the samples this many steps either side
     double end_sphere_scale = 0.5;  //!< exclusion sphere at P_end: this × its distance to the surface

@@ -109,8 +109,8 @@ TEST(Segment, DumbbellIsCutInBothNecks) {
 }
 
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
-    // Two parts instead of three: only troughs (the first neck) make cuts.
-    const Segmented s = segment_shape("dumbbell", {"sweep.peak=100"});
+    // Two parts instead of three: only troughs (the first neck) make cuts, one level.
+    const Segmented s = segment_shape("dumbbell", {"sweep.peak=100", "hierarchy.max_level=1"});
     EXPECT_EQ(s.result.parts, 2u);
 }
 
@@ -175,7 +175,7 @@ TEST(Segment, WritesEveryOutput) {
 TEST(Segment, HierarchyRefinesParts) {
     // A second level re-voxelizes each part: the result has at least the first level's parts
     // and every face still has exactly one label.
-    const Segmented one = segment_shape("quadruped");
+    const Segmented one = segment_shape("quadruped", {"hierarchy.max_level=1"});
     const Segmented two = segment_shape("quadruped", {"hierarchy.max_level=2"});
     EXPECT_GE(two.result.parts, one.result.parts);
     EXPECT_GT(two.result.levels.size(), 1u);
