@@ -283,6 +283,17 @@ SubMesh extract(const TriMesh& mesh, const Labels& labels, int label) {
     return out;
 }
 
+double longest_side(const TriMesh& mesh) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+    for (const auto v : mesh.vertices()) {
+        const auto& p = mesh.point(v);
+        const Eigen::Vector3d q(p[0], p[1], p[2]);
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+    }
+    return (hi - lo).maxCoeff();
+}
+
 void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, SegmentResult& result,
                        Labels& labels) {
     const auto t = Clock::now();
@@ -302,7 +313,15 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
         if (sub.mesh.n_faces() < 64) continue;
         Labels sub_labels;
         try {
-            segment_recursive(sub.mesh, config, level + 1, label, result, sub_labels);
+            // The part is re-voxelized at the level above's voxel size (not at the full
+            // resolution across the part): the same detail, a fraction of the voxels.
+            Config sub_config = config;
+            if (config.get_bool("hierarchy.same_voxel_size")) {
+                const double scale = longest_side(sub.mesh) / longest_side(mesh);
+                const auto res = static_cast<std::int64_t>(std::lround(static_cast<double>(config.get_int("voxel.resolution")) * scale));
+                sub_config.set("voxel.resolution", std::max<std::int64_t>(32, std::min(res, config.get_int("voxel.resolution"))));
+            }
+            segment_recursive(sub.mesh, sub_config, level + 1, label, result, sub_labels);
         } catch (const InputError& e) {
             spdlog::warn("level {} part {}: not refined: {}", level + 1, label, e.what());
             continue;
@@ -342,6 +361,8 @@ const ParamSchema& segment_schema() {
             .add_double("salience.max_boundary_strength", -0.25, -100.0, 100.0,
                         "reject a cut whose mean normalised kappa_min along the boundary is above this")
             .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
+            .add_bool("hierarchy.same_voxel_size", true,
+                      "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)");
         return s;
     }();
