@@ -27,6 +27,14 @@ add_subdirectory(graphcut)
 add_subdirectory(pipeline)
 add_subdirectory(apps)
 
+# The optional CGAL peer for the comparison figures (libcgal-dev; scripts/setup installs it).
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  add_subdirectory(experiments/baselines)
+else()
+  message(STATUS "CGAL not found: experiments/baselines/cgal_segment is not built")
+endif()
+
 if(SKELSEG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

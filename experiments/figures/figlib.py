@@ -362,3 +362,20 @@ def segmentation_panel(run, png, view=(0, 0, 1), up=(0, 1, 0), size=(600, 600), 
 
 def summary_rows(out):
     return {r["name"]: r for r in read_csv(os.path.join(out, "summary.csv"))}
+
+
+def label_colour(label):
+    """skelseg's part colour map (core/labels.cpp), for labels that come from elsewhere."""
+    palette = [(31, 120, 180), (227, 26, 28), (51, 160, 44), (255, 127, 0), (106, 61, 154), (177, 89, 40),
+               (166, 206, 227), (251, 154, 153), (178, 223, 138), (253, 191, 111), (202, 178, 214), (255, 255, 153)]
+    if 0 <= label < len(palette):
+        return palette[label]
+    import colorsys
+    r, g, b = colorsys.hsv_to_rgb((label * 137.50776405 % 360.0) / 360.0, 0.65, 0.9)
+    return (int(round(r * 255)), int(round(g * 255)), int(round(b * 255)))
+
+
+def compact(labels):
+    """Relabels to 0..k-1 in order of first appearance (as skelseg does)."""
+    seen = {}
+    return [seen.setdefault(l, len(seen)) for l in labels]
