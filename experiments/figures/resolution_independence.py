@@ -98,8 +98,10 @@ def main():
     bar_png = os.path.join(fl.WORK, "res_bars.png")
     fig.savefig(bar_png, dpi=100)
     plt.close(fig)
+    # armadillo_1k's file faces -z, the other two +z: each seen from the front.
+    front = {"armadillo_1k.off": (0, 0, -1)}
     panels = [fl.segmentation_panel(os.path.join(out, "runs", os.path.splitext(m)[0]),
-                                    os.path.join(fl.WORK, f"res_{os.path.splitext(m)[0]}.png"), view=(0, 0, 1))
+                                    os.path.join(fl.WORK, f"res_{os.path.splitext(m)[0]}.png"), view=front.get(m, (0, 0, 1)))
               for m in FAMILIES["armadillo"]]
     titles = [f"{os.path.splitext(m)[0]}: {rows[os.path.splitext(m)[0]]['parts']} parts" for m in FAMILIES["armadillo"]]
     fl.montage(panels + [bar_png], titles + ["1 − RI between levels"], os.path.join(fl.OUT, "resolution_independence.png"),
