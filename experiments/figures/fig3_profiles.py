@@ -25,7 +25,8 @@ def main():
         # The first swept branch whose profile has a kept candidate of this kind.
         profiles = {}
         for r in rows:
-            profiles.setdefault(r["profile"], []).append(r)
+            if r["level"] == "0":  # the whole shape, not its parts' refinements
+                profiles.setdefault(r["profile"], []).append(r)
         prof = next((p for p in profiles.values() if any(r["candidate"] == kind and r["kept"] == "1" for r in p)),
                     next(iter(profiles.values())))
         x = [float(r["sample"]) for r in prof]
@@ -38,8 +39,9 @@ def main():
         axes[1, col].plot(x, g, color="0.2")
         axes[1, col].scatter([a for a, s in zip(x, swept) if not s], [b for b, s in zip(g, swept) if not s], s=5, color="0.7",
                              label="not swept")
-        axes[1, col].axhline(-0.15, color="tab:blue", ls="--", lw=0.7)
-        axes[1, col].axhline(0.4, color="tab:red", ls="--", lw=0.7)
+        cfg = fl.run_config(os.path.join(out, "runs", f"shape-{shape}"))
+        axes[1, col].axhline(cfg["sweep.trough"], color="tab:blue", ls="--", lw=0.7)
+        axes[1, col].axhline(cfg["sweep.peak"], color="tab:red", ls="--", lw=0.7)
         for r in prof:
             if r["candidate"]:
                 for ax, y in ((axes[0, col], float(r["area"])), (axes[1, col], float(r["g"]))):
@@ -48,7 +50,7 @@ def main():
         axes[1, col].set_xlabel("sample along the branch (voxels)")
         axes[1, col].set_ylabel("G(p)" if col == 0 else "")
     axes[1, 0].legend(fontsize=7)
-    fig.suptitle("Sweeping profiles (green: kept cutting point, orange: excluded; dashed: trough −0.15 and peak 0.4)", fontsize=9)
+    fig.suptitle("Sweeping profiles (green: kept cutting point, orange: excluded; dashed: sweep.trough and sweep.peak)", fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(fl.OUT, "fig3_profiles.png"), dpi=100)
     plt.close(fig)

@@ -28,7 +28,7 @@ def main():
 
     # The profile of the swept branch with its candidates.
     rows = fl.read_csv(os.path.join(run, "profiles.csv"))
-    prof = [r for r in rows if r["profile"] == "0"]
+    prof = [r for r in rows if r["profile"] == "0" and r["level"] == "0"]
     g = [float(r["g"]) for r in prof]
     swept = [r["swept"] == "1" for r in prof]
     fig, ax = plt.subplots(figsize=(3.2, 3.2))
@@ -36,8 +36,9 @@ def main():
     ax.plot(xs, g, color="0.3", lw=1)
     ax.scatter([x for x, w in zip(xs, swept) if not w], [v for v, w in zip(g, swept) if not w], s=6, color="0.7",
                label="not swept (exclusion spheres)")
-    ax.axhline(-0.15, color="tab:blue", lw=0.7, ls="--")
-    ax.axhline(0.4, color="tab:red", lw=0.7, ls="--")
+    cfg = fl.run_config(run)
+    ax.axhline(cfg["sweep.trough"], color="tab:blue", lw=0.7, ls="--", label=f"trough {cfg['sweep.trough']}")
+    ax.axhline(cfg["sweep.peak"], color="tab:red", lw=0.7, ls="--", label=f"peak {cfg['sweep.peak']}")
     for r, x in zip(prof, xs):
         if r["candidate"]:
             kept = r["kept"] == "1"

@@ -379,3 +379,20 @@ def compact(labels):
     """Relabels to 0..k-1 in order of first appearance (as skelseg does)."""
     seen = {}
     return [seen.setdefault(l, len(seen)) for l in labels]
+
+
+def run_config(run):
+    """The resolved config of a run folder, as dotted keys."""
+    import tomllib
+    with open(os.path.join(run, "config.toml"), "rb") as f:
+        t = tomllib.load(f)
+    out = {}
+
+    def walk(d, prefix):
+        for k, v in d.items():
+            if isinstance(v, dict):
+                walk(v, prefix + k + ".")
+            else:
+                out[prefix + k] = v
+    walk(t, "")
+    return out
