@@ -103,17 +103,21 @@ std::string csv_field(const std::string& s) {
     return fmt::format("\"{}\"", replace_all(s, "\"", "\"\""));
 }
 
-}  // namespace
-
-Experiment load_experiment(const fs::path& file) {
+// A TOML file, or one clear error naming it (missing file, syntax error with its line).
+toml::table parse_toml(const fs::path& file, const char* what) {
     std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw FileError(fmt::format("experiment file '{}' does not exist", file.string()));
-    toml::table t;
+    if (!fs::is_regular_file(file, ec)) throw FileError(fmt::format("{} file '{}' does not exist", what, file.string()));
     try {
-        t = toml::parse_file(file.string());
+        return toml::parse_file(file.string());
     } catch (const toml::parse_error& e) {
         throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
     }
+}
+
+}  // namespace
+
+Experiment load_experiment(const fs::path& file) {
+    const toml::table t = parse_toml(file, "experiment");
     Experiment ex;
     ex.file = file;
     const auto* head = t["experiment"].as_table();
@@ -410,18 +414,11 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
                           v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1), v("seconds", 2));
     }
     write_text_atomically(dir / "summary.md", md);
-    (void)config;
+    (void)config;  // the resolved parameters are in config.toml beside the summary
 }
 
 Sweep load_sweep(const fs::path& file) {
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw FileError(fmt::format("sweep file '{}' does not exist", file.string()));
-    toml::table t;
-    try {
-        t = toml::parse_file(file.string());
-    } catch (const toml::parse_error& e) {
-        throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
-    }
+    const toml::table t = parse_toml(file, "sweep");
     const auto* s = t["sweep"].as_table();
     if (!s) throw ConfigError(fmt::format("{}: no [sweep] table (base, output, grid or list)", file.string()));
     Sweep sw;
