@@ -284,6 +284,49 @@ bool same_parameters(const fs::path& dir, const Config& config) {
     return report.is_object() && report.contains("parameters") && report["parameters"] == config.to_json();
 }
 
+// One job: a finished run with the same parameters is kept ("cached") unless forced; otherwise
+// it runs, and a failure is written to error.json and comes back as a "failed" row.
+RunRow run_or_resume(const ExperimentInput& in, const Config& config, const fs::path& dir, bool force) {
+    RunRow row = collect_run(in, dir);
+    if (!force && row.status == "ok" && same_parameters(dir, config)) {
+        row.status = "cached";
+        return row;
+    }
+    try {
+        run_one(in, config, dir);
+        return collect_run(in, dir);
+    } catch (const std::exception& e) {
+        write_text_atomically(dir / "error.json", nlohmann::json{{"input", in.name}, {"error", e.what()}}.dump(2) + "\n");
+        row = collect_run(in, dir);
+        row.error = e.what();
+        row.status = "failed";
+        return row;
+    }
+}
+
+// Runs `count` jobs, `parallel` at a time, and logs one progress line per finished job:
+// done/total, the job's label and status, failures so far, elapsed time and ETA.
+template <class Job>
+void run_jobs(std::size_t count, int parallel, bool quiet, Job&& job) {
+    std::atomic<std::size_t> done{0}, failed{0};
+    std::mutex log;
+    const auto t0 = Clock::now();
+    tbb::task_arena arena(std::max(1, parallel));
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, count, std::size_t{1}, [&](std::size_t i) {
+            const auto [label, row] = job(i);
+            if (row.status == "failed") ++failed;
+            const std::size_t n = ++done;
+            const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+            const double eta = el / static_cast<double>(n) * static_cast<double>(count - n);
+            std::lock_guard lock(log);
+            if (!quiet)
+                spdlog::info("[{}/{}] {} {}{} ({} failed, {:.0f} s elapsed, ETA {:.0f} s)", n, count, label, row.status,
+                             row.error.empty() ? "" : ": " + row.error, failed.load(), el, eta);
+        });
+    });
+}
+
 }  // namespace
 
 std::vector<RunRow> run_experiment(const Experiment& ex, const Config& config, const fs::path& output, const RunOptions& o) {
@@ -294,39 +337,9 @@ std::vector<RunRow> run_experiment(const Experiment& ex, const Config& config, c
     fs::create_directories(output);
     write_config(output / "config.toml", config, "skelseg run " + ex.file.string());
     std::vector<RunRow> rows(todo.size());
-    std::atomic<std::size_t> done{0}, failed{0};
-    const auto t0 = Clock::now();
-    std::mutex log;
-    tbb::task_arena arena(std::max(1, o.jobs));
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t{0}, todo.size(), std::size_t{1}, [&](std::size_t i) {
-            const ExperimentInput& in = *todo[i];
-            const fs::path dir = output / "runs" / in.name;
-            RunRow row = collect_run(in, dir);
-            const bool finished = row.status == "ok" && same_parameters(dir, config);
-            if (finished && !o.force) {
-                row.status = "cached";
-            } else {
-                try {
-                    run_one(in, config, dir);
-                    row = collect_run(in, dir);
-                } catch (const std::exception& e) {
-                    write_text_atomically(dir / "error.json", nlohmann::json{{"input", in.name}, {"error", e.what()}}.dump(2) + "\n");
-                    row = collect_run(in, dir);
-                    row.error = e.what();
-                    row.status = "failed";
-                    ++failed;
-                }
-            }
-            rows[i] = row;
-            const std::size_t n = ++done;
-            const double el = std::chrono::duration<double>(Clock::now() - t0).count();
-            const double eta = el / static_cast<double>(n) * static_cast<double>(todo.size() - n);
-            std::lock_guard lock(log);
-            if (!o.quiet_progress)
-                spdlog::info("[{}/{}] {} {}{} ({} failed, {:.0f} s elapsed, ETA {:.0f} s)", n, todo.size(), in.name, row.status,
-                             row.error.empty() ? "" : ": " + row.error, failed.load(), el, eta);
-        });
+    run_jobs(todo.size(), o.jobs, o.quiet_progress, [&](std::size_t i) {
+        rows[i] = run_or_resume(*todo[i], config, output / "runs" / todo[i]->name, o.force);
+        return std::pair<std::string, RunRow>{todo[i]->name, rows[i]};
     });
     write_summary(output, ex, rows, config);
     return rows;
@@ -518,33 +531,11 @@ void run_sweep(const Sweep& sw, const std::vector<std::string>& extra, const Swe
         write_config(setting_dir(sw, s) / "config.toml", configs.back(), "skelseg sweep " + sw.file.string());
         for (const auto& in : sw.base.inputs) jobs.push_back({s, &in});
     }
-    std::atomic<std::size_t> done{0}, failed{0};
-    std::mutex log;
-    const auto t0 = Clock::now();
-    tbb::task_arena arena(std::max(1, o.jobs));
-    arena.execute([&] {
-        tbb::parallel_for(std::size_t{0}, jobs.size(), std::size_t{1}, [&](std::size_t j) {
-            const Job& job = jobs[j];
-            const fs::path dir = setting_dir(sw, job.setting) / "runs" / job.input->name;
-            RunRow row = collect_run(*job.input, dir);
-            std::string status = "cached";
-            if (o.force || row.status != "ok" || !same_parameters(dir, configs[job.setting])) {
-                try {
-                    run_one(*job.input, configs[job.setting], dir);
-                    status = "ok";
-                } catch (const std::exception& e) {
-                    write_text_atomically(dir / "error.json",
-                                          nlohmann::json{{"input", job.input->name}, {"error", e.what()}}.dump(2) + "\n");
-                    status = std::string("failed: ") + e.what();
-                    ++failed;
-                }
-            }
-            const std::size_t n = ++done;
-            const double el = std::chrono::duration<double>(Clock::now() - t0).count();
-            std::lock_guard lock(log);
-            spdlog::info("[{}/{}] s{:03} {} {} ({} failed, ETA {:.0f} s)", n, jobs.size(), job.setting, job.input->name, status,
-                         failed.load(), el / static_cast<double>(n) * static_cast<double>(jobs.size() - n));
-        });
+    run_jobs(jobs.size(), o.jobs, false, [&](std::size_t j) {
+        const Job& job = jobs[j];
+        const RunRow row = run_or_resume(*job.input, configs[job.setting], setting_dir(sw, job.setting) / "runs" / job.input->name,
+                                         o.force);
+        return std::pair<std::string, RunRow>{fmt::format("s{:03} {}", job.setting, job.input->name), row};
     });
     collect_sweep(sw);
 }
