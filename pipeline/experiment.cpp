@@ -341,11 +341,11 @@ std::vector<RunRow> run_experiment(const Experiment& ex, const Config& config, c
         rows[i] = run_or_resume(*todo[i], config, output / "runs" / todo[i]->name, o.force);
         return std::pair<std::string, RunRow>{todo[i]->name, rows[i]};
     });
-    write_summary(output, ex, rows, config);
+    write_summary(output, ex, rows);
     return rows;
 }
 
-void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<RunRow>& rows, const Config& config) {
+void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<RunRow>& rows) {
     std::ostringstream csv;
     csv << "name,input,category,status,error";
     for (const auto& c : run_columns()) csv << ',' << c;
@@ -427,7 +427,6 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
                           v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1), v("seconds", 2));
     }
     write_text_atomically(dir / "summary.md", md);
-    (void)config;  // the resolved parameters are in config.toml beside the summary
 }
 
 Sweep load_sweep(const fs::path& file) {

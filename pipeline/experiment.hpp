@@ -73,8 +73,7 @@ RunRow collect_run(const ExperimentInput& input, const std::filesystem::path& ru
 
 //! Writes summary.csv (one row per input) and summary.md (overall, per-category and per-model
 //! means) into dir.
-void write_summary(const std::filesystem::path& dir, const Experiment& experiment, const std::vector<RunRow>& rows,
-                   const Config& config);
+void write_summary(const std::filesystem::path& dir, const Experiment& experiment, const std::vector<RunRow>& rows);
 
 //! A sweep file: `[sweep]` with `base` (an experiment file, relative to the sweep file),
 //! `output`, and either `[sweep.grid]` (dotted key = list of values; every combination) or

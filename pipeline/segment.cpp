@@ -32,10 +32,9 @@ long peak_rss_kb() {
     return 0;
 }
 
+// salience.* (the defaults live in segment_schema only).
 struct SalienceOptions {
-    double min_area = 0.01;
-    double min_protrusion = 0.1;
-    double max_strength = -0.25;
+    double min_area, min_protrusion, max_strength;
 };
 
 // Nearest face centroid of a point, over a uniform bucket grid.

@@ -51,25 +51,14 @@ def main():
     plt.close(fig)
     titles.append("(d) repulsive force, middle z slice")
 
-    V, F, C = fl.read_ply(os.path.join(hi_run, "segmented.ply"))
-    s = fl.Scene()
-    s.mesh(V, F, None, colour=(0.85, 0.85, 0.85), opacity=0.25)
-    sv, sl = fl.read_obj_lines(os.path.join(hi_run, "skeleton", "skeleton.obj"))
-    d = s.diagonal()
-    s.lines(sv, sl, colour=(0.1, 0.1, 0.1), radius=0.003 * d)
-    cps = fl.read_csv(os.path.join(hi_run, "cutting_points.csv"))
-    s.points([[float(c["x"]), float(c["y"]), float(c["z"])] for c in cps if c["accepted"] == "1" and c["level"] == "0"],
-             colour=(0.85, 0.1, 0.1), radius=0.012 * d)
-    s.points([[float(c["x"]), float(c["y"]), float(c["z"])] for c in cps if c["accepted"] != "1" and c["level"] == "0"],
-             colour=(0.6, 0.6, 0.6), radius=0.007 * d)
-    panel("e", s, "(e) core skeleton; cutting points (red: cut)")
+    def run_panel(name, run, title, mesh="armadillo_43k", **kw):
+        panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig2_{name}.png"), view=views[mesh], **kw))
+        titles.append(title)
 
-    rows = {r["name"]: r for r in fl.read_csv(os.path.join(out, "summary.csv"))}
+    run_panel("e", hi_run, "(e) core skeleton; cutting points (red: cut)", skeleton=True, transparent=True)
+    rows = fl.summary_rows(out)
     for run, name, label in ((lo_run, "f", "armadillo_1k"), (hi_run, "g", "armadillo_43k")):
-        V, F, C = fl.read_ply(os.path.join(run, "segmented.ply"))
-        s = fl.Scene()
-        s.mesh(V, F, C)
-        panel(name, s, f"({name}) {label}: {rows[label]['parts']} parts", label)
+        run_panel(name, run, f"({name}) {label}: {rows[label]['parts']} parts", label)
     fl.montage(panels, titles, os.path.join(fl.OUT, "fig2_armadillo.png"), cols=4)
 
 

@@ -125,11 +125,15 @@ class Scene:
         else:
             self.bounds = [np.minimum(self.bounds[0], lo), np.maximum(self.bounds[1], hi)]
 
-    def mesh(self, V, F, colours=None, opacity=1.0, wireframe=False, colour=(0.8, 0.8, 0.8)):
-        vtk = self.vtk
-        pts = vtk.vtkPoints()
+    def _points(self, V):
+        pts = self.vtk.vtkPoints()
         for p in V:
             pts.InsertNextPoint(*p)
+        return pts
+
+    def mesh(self, V, F, colours=None, opacity=1.0, wireframe=False, colour=(0.8, 0.8, 0.8)):
+        vtk = self.vtk
+        pts = self._points(V)
         cells = vtk.vtkCellArray()
         for f in F:
             cells.InsertNextCell(3, [int(i) for i in f])
@@ -167,9 +171,7 @@ class Scene:
         if len(V) == 0:
             return
         vtk = self.vtk
-        pts = vtk.vtkPoints()
-        for p in V:
-            pts.InsertNextPoint(*p)
+        pts = self._points(V)
         cells = vtk.vtkCellArray()
         for l in L:
             ids = list(l) + ([l[0]] if closed and l[0] != l[-1] else [])
