@@ -164,7 +164,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         } else {
             t = Clock::now();
             BranchProfile prof = sweep_branch(volume, graph, analysis, pick, swopt);
-            if (br.ring) ring_constraint(prof);
+            if (br.on_cycle) ring_constraint(prof, br.ring);
             for (int& gp : prof.graph_point) gp = orig[static_cast<std::size_t>(gp)];
             lv.seconds_sweep += since(t);
             const std::size_t prof_index = lv.profiles.size();
@@ -177,11 +177,12 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                 return ZoneRequest{geom.world(c.position), to_part.normalized(), d, volume.radius(c.position) * vs,
                                    c.kind != CutKind::Ring};
             };
-            // The cuts to try: a ring's first two cutting points together, then the rest one by one.
+            // The cuts to try: the first two cutting points of a branch on a cycle together (one
+            // cut alone does not separate anything), then the rest one by one.
             std::vector<std::vector<ZoneRequest>> tries;
             std::vector<std::vector<const CuttingPoint*>> tried;
             std::size_t first = 0;
-            if (br.ring && kept.size() >= 2) {
+            if (br.on_cycle && kept.size() >= 2) {
                 tries.push_back({request(*kept[0], kept[0]->normal), request(*kept[1], -kept[1]->normal)});
                 tried.push_back({kept[0], kept[1]});
                 first = 2;
@@ -463,7 +464,7 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
     write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut (level 0)");
 
     std::ostringstream pr;
-    pr << "level,profile,branch,sample,graph_point,x,y,z,area,g,swept,candidate,kept\n";
+    pr << "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept\n";
     for (const auto& l : r.levels)
         for (std::size_t p = 0; p < l.profiles.size(); ++p) {
             const auto& prof = l.profiles[p];
@@ -472,8 +473,10 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
             for (std::size_t s = 0; s < prof.samples.size(); ++s) {
                 const Eigen::Vector3d w = l.geom.world(prof.samples[s]);
                 const auto it = cand.find(s);
-                pr << fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{}\n", l.level, p, prof.branch, s,
-                                  prof.graph_point[s], w.x(), w.y(), w.z(), prof.area[s], prof.g[s], int(prof.swept[s]),
+                const Eigen::Vector3d& t = prof.tangents[s];
+                pr << fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{}\n", l.level, p,
+                                  prof.branch, s, prof.graph_point[s], w.x(), w.y(), w.z(), t.x(), t.y(), t.z(), prof.area[s],
+                                  prof.ahead[s], prof.g[s], prof.stride[s], int(prof.swept[s]),
                                   it == cand.end() ? "" : to_string(it->second->kind),
                                   it == cand.end() ? "" : (it->second->kept ? "1" : "0"));
             }

@@ -429,30 +429,67 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             neighbour[static_cast<std::size_t>(u)] = v;
             neighbour[static_cast<std::size_t>(v)] = u;
         }
-        std::vector<std::pair<int, Vec>> ends;
+        // The limb need not continue the branch: at an L's corner the branch comes down the
+        // upright and the foot leaves sideways; at a T's top both arms of the crossbar do. Every
+        // direction that does not turn back into the branch (the branch's own, ± each
+        // eigenvector of the node) is traced against the flow. The one reaching farthest is a
+        // limb; so is any other reaching at least half as far and twice as far as the nearest
+        // wall (the shortest trace), ending away from the limbs already taken.
+        struct End {
+            int node;
+            std::vector<Vec> dirs;
+        };
+        std::vector<End> ends;
         for (std::size_t i = 0; i < g.points.size(); ++i) {
             const int c = g.critical_point[i];
             if (degree[i] != 1 || c < 0 || r.critical_points[static_cast<std::size_t>(c)].type != CriticalType::Attracting) continue;
             const Vec out = g.points[i] - g.points[static_cast<std::size_t>(neighbour[i])];
-            if (out.norm() > 0) ends.emplace_back(static_cast<int>(i), out.normalized());
+            if (out.norm() == 0) continue;
+            End e{static_cast<int>(i), {out.normalized()}};
+            const auto& cp = r.critical_points[static_cast<std::size_t>(c)];
+            for (int q = 0; q < 3; ++q)
+                for (double sign : {1.0, -1.0}) {
+                    const Vec d = sign * cp.eigenvectors.col(q);
+                    if (d.norm() > 0 && d.normalized().dot(e.dirs.front()) > -0.5) e.dirs.push_back(d.normalized());
+                }
+            ends.push_back(std::move(e));
         }
-        std::vector<Trace> ext(ends.size());
+        std::vector<std::vector<Trace>> ext(ends.size());
         const PointHash none;
         tbb::parallel_for(std::size_t{0}, ends.size(), [&](std::size_t i) {
-            ext[i] = follow(s, g.points[static_cast<std::size_t>(ends[i].first)], ends[i].second, -1, none, o, -1.0);
-        });
-        for (std::size_t i = 0; i < ends.size(); ++i) {
-            int prev = ends[i].first;
-            for (const Vec& p : ext[i].points) {
-                if (skeleton_hash.near(p, o.step) >= 0 && prev != ends[i].first) break;
-                const int id = static_cast<int>(g.points.size());
-                g.points.push_back(p);
-                g.critical_point.push_back(-1);
-                g.edges.emplace_back(prev, id);
-                prev = id;
+            const Vec& from = g.points[static_cast<std::size_t>(ends[i].node)];
+            std::vector<std::pair<double, Trace>> tried;
+            for (const Vec& d : ends[i].dirs) {
+                Trace tr = follow(s, from, d, -1, none, o, -1.0);
+                const double reach = tr.points.empty() ? 0.0 : (tr.points.back() - from).norm();
+                tried.emplace_back(reach, std::move(tr));
             }
-            r.extensions += ext[i].points.empty() ? 0 : 1;
-        }
+            std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+            if (tried.empty() || tried.front().first <= 0.0) return;
+            const double best = tried.front().first, wall = tried.back().first;
+            for (auto& [reach, tr] : tried) {
+                if (!ext[i].empty()) {
+                    if (reach < 0.5 * best || reach < 2.0 * wall) break;
+                    bool apart = true;
+                    for (const Trace& taken : ext[i]) apart &= (taken.points.back() - tr.points.back()).norm() > best;
+                    if (!apart) continue;
+                }
+                ext[i].push_back(std::move(tr));
+            }
+        });
+        for (std::size_t i = 0; i < ends.size(); ++i)
+            for (const Trace& tr : ext[i]) {
+                int prev = ends[i].node;
+                for (const Vec& p : tr.points) {
+                    if (skeleton_hash.near(p, o.step) >= 0 && prev != ends[i].node) break;
+                    const int id = static_cast<int>(g.points.size());
+                    g.points.push_back(p);
+                    g.critical_point.push_back(-1);
+                    g.edges.emplace_back(prev, id);
+                    prev = id;
+                }
+                ++r.extensions;
+            }
     }
 
     t = Clock::now();

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <tuple>
 #include <deque>
 
 namespace skelseg {
@@ -128,6 +129,65 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
                 b.ring = true;
                 finish(b);
             }
+
+    // Branches on cycles: the non-bridges of the multigraph whose nodes are feature points and
+    // whose edges are branches (Tarjan's low-link, by edge so parallel branches count).
+    std::vector<int> node_of(n, -1);
+    std::vector<std::vector<std::pair<int, std::size_t>>> links;  // (node, branch)
+    auto node = [&](int p) {
+        int& id = node_of[static_cast<std::size_t>(p)];
+        if (id < 0) {
+            id = static_cast<int>(links.size());
+            links.emplace_back();
+        }
+        return id;
+    };
+    for (std::size_t b = 0; b < a.branches.size(); ++b) {
+        auto& br = a.branches[b];
+        if (br.ring) {
+            br.on_cycle = true;
+            continue;
+        }
+        const int u = node(br.points.front()), v = node(br.points.back());
+        if (u == v) {
+            br.on_cycle = true;
+            continue;
+        }
+        links[static_cast<std::size_t>(u)].emplace_back(v, b);
+        links[static_cast<std::size_t>(v)].emplace_back(u, b);
+    }
+    std::vector<int> order(links.size(), -1), low(links.size(), 0);
+    int counter = 0;
+    for (std::size_t start = 0; start < links.size(); ++start) {
+        if (order[start] >= 0) continue;
+        // Iterative DFS: (node, branch it was entered by, next neighbour to look at).
+        std::vector<std::tuple<int, std::size_t, std::size_t>> stack{{static_cast<int>(start), SIZE_MAX, 0}};
+        order[start] = low[start] = counter++;
+        while (!stack.empty()) {
+            auto& [u, via, next] = stack.back();
+            const auto uu = static_cast<std::size_t>(u);
+            if (next < links[uu].size()) {
+                const auto [w, b] = links[uu][next++];
+                const auto ww = static_cast<std::size_t>(w);
+                if (b == via) continue;
+                if (order[ww] < 0) {
+                    order[ww] = low[ww] = counter++;
+                    stack.emplace_back(w, b, 0);
+                } else {
+                    low[uu] = std::min(low[uu], order[ww]);
+                }
+                continue;
+            }
+            const int done = u;
+            const std::size_t entered = via;
+            stack.pop_back();
+            if (stack.empty()) break;
+            const auto parent = static_cast<std::size_t>(std::get<0>(stack.back()));
+            low[parent] = std::min(low[parent], low[static_cast<std::size_t>(done)]);
+            // The branch into `done` is a bridge unless something below it reaches above it.
+            if (low[static_cast<std::size_t>(done)] <= order[parent]) a.branches[entered].on_cycle = true;
+        }
+    }
     return a;
 }
 

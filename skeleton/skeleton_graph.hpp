@@ -23,6 +23,7 @@ struct SkeletonBranch {
     int type = 0;             //!< 2: terminal–terminal, 1: terminal–branch node, 0: branch–branch or ring
     double priority = 0.0;    //!< Type(b) + mean centricity of its points
     bool ring = false;        //!< a cycle with no feature point
+    bool on_cycle = false;    //!< a ring, or a branch whose ends stay joined without it (not a bridge)
 };
 
 struct SkeletonAnalysis {

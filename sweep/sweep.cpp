@@ -78,7 +78,9 @@ ParamSchema sweep_schema() {
         .add_double("sweep.g_step_radius", 1.0, 0.0, 10.0,
                     "G(p) compares the section at p with the one this many local radii further (0: the next sample)")
         .add_double("sweep.cap_scale", 1.5, 0.0, 10.0,
-                    "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far are not swept");
+                    "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far are not swept")
+        .add_double("sweep.end_tolerance", 0.1, 0.0, 1.0,
+                    "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally thick");
     return s;
 }
 
@@ -92,6 +94,7 @@ SweepOptions sweep_options(const Config& c) {
     o.exclusion = c.get_bool("sweep.exclusion");
     o.g_step_radius = c.get_double("sweep.g_step_radius");
     o.cap_scale = c.get_double("sweep.cap_scale");
+    o.end_tolerance = c.get_double("sweep.end_tolerance");
     return o;
 }
 
@@ -157,26 +160,17 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
     return static_cast<double>(count) * kLattice * kLattice;
 }
 
-BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
-                           std::size_t branch, const SweepOptions& o) {
+namespace {
+
+// The profile of a branch swept along `ids` (P_start first).
+BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+                            std::size_t branch, const std::vector<int>& ids, bool reversed, const SweepOptions& o) {
     const SkeletonBranch& b = analysis.branches.at(branch);
-    SKELSEG_ASSERT(b.points.size() >= 2, "a branch has two ends");
     const InteriorMask& mask = *volume.mask;
+    auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
     BranchProfile prof;
     prof.branch = branch;
-    std::vector<int> ids = b.points;
-    auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
-    if (!b.ring) {
-        if (terminal(ids.back()) && !terminal(ids.front())) prof.reversed = true;  // medium: terminal first
-        else if (terminal(ids.front()) == terminal(ids.back())) {                    // high or low: thinner end first
-            const Resampled probe = resample(graph, ids, o.spacing);
-            const auto t = tangents_of(probe.points, o.tangent_window, false);
-            const double a0 = cross_section_area(mask, probe.points.front(), t.front());
-            const double a1 = cross_section_area(mask, probe.points.back(), t.back());
-            prof.reversed = a1 < a0;
-        }
-        if (prof.reversed) std::reverse(ids.begin(), ids.end());
-    }
+    prof.reversed = reversed;
     if (!b.ring) {
         prof.start_terminal = terminal(ids.front());
         prof.end_terminal = terminal(ids.back());
@@ -188,15 +182,21 @@ BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph
     const std::size_t n = prof.samples.size();
     prof.area.assign(n, 0.0);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { prof.area[i] = cross_section_area(mask, prof.samples[i], prof.tangents[i]); });
-    // G(p) compares the section at p with the one a local radius further on (see README).
+    // G(p) compares the section at p with the plane swept on, keeping p's normal, to the
+    // skeleton point a local radius further (see README): a sweeping plane meets the next part
+    // while the skeleton is still turning into it, as at the L's corner.
     prof.g.assign(n, 0.0);
+    prof.ahead.assign(n, 0.0);
     prof.stride.assign(n, 1);
     for (std::size_t i = 0; i + 1 < n; ++i) {
         const double k = std::round(o.g_step_radius * volume.radius(prof.samples[i]) / o.spacing);
-        const std::size_t stride = std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1.0, k)), 1, n - 1 - i);
-        prof.stride[i] = static_cast<int>(stride);
-        prof.g[i] = prof.area[i] > 0.0 ? (prof.area[i + stride] - prof.area[i]) / prof.area[i] : 0.0;
+        prof.stride[i] = static_cast<int>(std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1.0, k)), 1, n - 1 - i));
     }
+    tbb::parallel_for(std::size_t{0}, n - 1, [&](std::size_t i) {
+        const std::size_t j = i + static_cast<std::size_t>(prof.stride[i]);
+        prof.ahead[i] = cross_section_area(mask, prof.samples[j], prof.tangents[i]);
+        prof.g[i] = prof.area[i] > 0.0 ? (prof.ahead[i] - prof.area[i]) / prof.area[i] : 0.0;
+    });
 
     // Exclusion spheres: around a branch-node end (scaled distance to the surface), and the cap
     // of a terminal start (samples still inside the inscribed ball of an earlier sample).
@@ -208,7 +208,7 @@ BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph
                 if ((prof.samples[i] - end).norm() < radius) prof.swept[i] = 0;
         };
         exclude_end(prof.samples.back());
-        if (terminal(ids.front())) {
+        if (prof.start_terminal) {
             double reach = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
                 reach = std::max(reach, volume.radius(prof.samples[i]));
@@ -221,7 +221,7 @@ BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph
     }
 
     // Candidates: negative pulses below the trough that rise back through zero (at the
-    // crossing), positive pulses above the peak (at the peak).
+    // crossing), positive pulses above the peak (where the swept plane enters the larger section).
     std::size_t i = 0;
     while (i + 1 < n) {
         if (!prof.swept[i]) {
@@ -243,30 +243,44 @@ BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph
             ++i;
             continue;
         }
-        // A trough's windows span [i, j − 1 + stride]: its cut goes where the section is smallest
-        // inside that span (the crossing, located to a sample). A peak's cut is at its peak.
-        const std::size_t span_end = std::min(n - 1, j - 1 + static_cast<std::size_t>(prof.stride[j - 1]));
-        auto in_span = [&](std::size_t q) { return q >= i && q <= span_end && prof.swept[q]; };
         if (negative && -extreme < o.trough && j + 1 < n && prof.swept[j] && prof.g[j] >= 0.0) {
+            // A trough's windows span [i, j − 1 + stride]: its cut goes where the section is
+            // smallest inside that span (the crossing, located to a sample).
+            const std::size_t span_end = std::min(n - 1, j - 1 + static_cast<std::size_t>(prof.stride[j - 1]));
             std::size_t cut = j;
             for (std::size_t q = i; q <= span_end; ++q)
-                if (in_span(q) && prof.area[q] < prof.area[cut]) cut = q;
+                if (prof.swept[q] && prof.area[q] < prof.area[cut]) cut = q;
             prof.candidates.push_back({cut, prof.samples[cut], prof.tangents[cut], CutKind::Trough, extreme, true});
         } else if (!negative && extreme > o.peak) {
-            prof.candidates.push_back({at, prof.samples[at], prof.tangents[at], CutKind::Peak, extreme, true});
+            // A peak's G measures the plane swept from `at` over one stride: the cut goes just
+            // before that plane's section grows most in one sample, with the plane's normal.
+            const std::size_t last = at + static_cast<std::size_t>(prof.stride[at]);
+            std::size_t cut = at;
+            double before = prof.area[at], steepest = -1e300;
+            for (std::size_t q = at + 1; q <= last; ++q) {
+                const double a = q == last ? prof.ahead[at] : cross_section_area(mask, prof.samples[q], prof.tangents[at]);
+                if (a - before > steepest && prof.swept[q - 1]) {
+                    steepest = a - before;
+                    cut = q - 1;
+                }
+                before = a;
+            }
+            prof.candidates.push_back({cut, prof.samples[cut], prof.tangents[at], CutKind::Peak, extreme, true});
         }
         i = j;
     }
 
-    // Exclusion: candidates in the same space (one inside the other's inscribed ball) collapse
-    // to one: of two peaks the larger survives, otherwise the first.
+    // Exclusion: candidates in the same space collapse to one: of two peaks the larger survives,
+    // otherwise the first. A candidate stands for a change anywhere within its stride, so the
+    // space of two candidates reaches the larger inscribed radius plus that many radii.
     if (o.exclusion) {
         std::size_t last = SIZE_MAX;
         for (std::size_t c = 0; c < prof.candidates.size(); ++c) {
             auto& cur = prof.candidates[c];
             if (last != SIZE_MAX) {
                 auto& prev = prof.candidates[last];
-                const double reach = std::max(volume.radius(prev.position), volume.radius(cur.position));
+                const double reach =
+                    (1.0 + o.g_step_radius) * std::max(volume.radius(prev.position), volume.radius(cur.position));
                 if ((cur.position - prev.position).norm() < reach) {
                     if (prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength) {
                         prev.kept = false;
@@ -283,6 +297,45 @@ BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph
     return prof;
 }
 
+// The sample index of a profile's first kept cutting point (SIZE_MAX: none).
+std::size_t first_kept(const BranchProfile& prof) {
+    for (const auto& c : prof.candidates)
+        if (c.kept) return c.sample;
+    return SIZE_MAX;
+}
+
+// AreaCS where sweeping begins (the first swept sample), 0 when nothing is swept.
+double start_section(const BranchProfile& prof) {
+    for (std::size_t i = 0; i < prof.samples.size(); ++i)
+        if (prof.swept[i]) return prof.area[i];
+    return 0.0;
+}
+
+}  // namespace
+
+BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+                           std::size_t branch, const SweepOptions& o) {
+    const SkeletonBranch& b = analysis.branches.at(branch);
+    SKELSEG_ASSERT(b.points.size() >= 2, "a branch has two ends");
+    std::vector<int> ids = b.points;
+    if (b.ring) return profile_along(volume, graph, analysis, branch, ids, false, o);
+    auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
+    if (terminal(ids.front()) != terminal(ids.back())) {  // medium: from the terminal
+        const bool reversed = terminal(ids.back());
+        if (reversed) std::reverse(ids.begin(), ids.end());
+        return profile_along(volume, graph, analysis, branch, ids, reversed, o);
+    }
+    // High or low: from the end with the smaller cross-section. Ends within
+    // `sweep.end_tolerance` of each other are equally thick: then from the end whose first
+    // cutting point comes sooner (the smaller part first: an L's shorter arm).
+    BranchProfile forward = profile_along(volume, graph, analysis, branch, ids, false, o);
+    std::reverse(ids.begin(), ids.end());
+    BranchProfile backward = profile_along(volume, graph, analysis, branch, ids, true, o);
+    const double a0 = start_section(forward), a1 = start_section(backward);
+    if (std::min(a0, a1) < (1.0 - o.end_tolerance) * std::max(a0, a1)) return a1 < a0 ? backward : forward;
+    return first_kept(backward) < first_kept(forward) ? backward : forward;
+}
+
 Eigen::Vector3d part_direction(const BranchProfile& prof, const CuttingPoint& c) {
     const std::size_t n = prof.samples.size(), s = c.sample;
     if (prof.start_terminal && (!prof.end_terminal || 2 * s <= n)) return -c.normal;
@@ -292,30 +345,51 @@ Eigen::Vector3d part_direction(const BranchProfile& prof, const CuttingPoint& c)
     return ahead < behind ? c.normal : Eigen::Vector3d(-c.normal);
 }
 
-void ring_constraint(BranchProfile& prof) {
+void ring_constraint(BranchProfile& prof, bool closed) {
     const std::size_t n = prof.samples.size();
     if (n < 8) return;
-    const std::size_t m = n - 1;  // distinct samples (the last repeats the first)
     std::vector<std::size_t> kept;
     for (const auto& c : prof.candidates)
         if (c.kept) kept.push_back(c.sample);
     if (kept.size() >= 2) return;
-    auto argmin_area = [&](std::size_t from, std::size_t count) {
-        std::size_t best = from % m;
-        for (std::size_t k = 0; k < count; ++k) {
-            const std::size_t s = (from + k) % m;
-            if (prof.area[s] < prof.area[best]) best = s;
-        }
-        return best;
-    };
     auto add = [&](std::size_t s) {
         prof.candidates.push_back({s, prof.samples[s], prof.tangents[s], CutKind::Ring, 0.0, true});
     };
-    if (kept.empty()) {
-        kept.push_back(argmin_area(0, m));
-        add(kept.back());
+    if (closed) {
+        const std::size_t m = n - 1;  // distinct samples (the last repeats the first)
+        auto argmin_area = [&](std::size_t from, std::size_t count) {
+            std::size_t best = from % m;
+            for (std::size_t k = 0; k < count; ++k) {
+                const std::size_t s = (from + k) % m;
+                if (prof.area[s] < prof.area[best]) best = s;
+            }
+            return best;
+        };
+        if (kept.empty()) {
+            kept.push_back(argmin_area(0, m));
+            add(kept.back());
+        }
+        add(argmin_area(kept.front() + m / 4, m / 2 + 1));  // the opposite half of the ring
+        return;
     }
-    add(argmin_area(kept.front() + m / 4, m / 2 + 1));  // the opposite half of the ring
+    // A branch between branch nodes on a cycle: two cuts on it make the stretch between them a
+    // part. The smallest swept sections, in each half or on the longer side of the one cut,
+    // a quarter of the branch away from it.
+    auto argmin_area = [&](std::size_t lo, std::size_t hi) {  // [lo, hi), swept only
+        std::size_t best = SIZE_MAX;
+        for (std::size_t s = lo; s < hi; ++s)
+            if (prof.swept[s] && (best == SIZE_MAX || prof.area[s] < prof.area[best])) best = s;
+        return best;
+    };
+    if (kept.empty()) {
+        for (const std::size_t s : {argmin_area(0, n / 2), argmin_area(n / 2, n)})
+            if (s != SIZE_MAX) add(s);
+    } else {
+        const std::size_t s = kept.front(), gap = n / 4;
+        const std::size_t other = s >= n - 1 - s ? argmin_area(0, s > gap ? s - gap : 0) : argmin_area(std::min(n, s + gap), n);
+        if (other != SIZE_MAX) add(other);
+    }
+    std::stable_sort(prof.candidates.begin(), prof.candidates.end(), [](const auto& x, const auto& y) { return x.sample < y.sample; });
 }
 
 }  // namespace skelseg

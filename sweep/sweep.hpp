@@ -9,6 +9,9 @@
 //! (`sweep.g_step_radius`), not the next sample: the paper leaves the spacing of skeleton points
 //! open, and a per-sample G shrinks with the resolution (at 1-voxel samples the L-shape's corner
 //! never passes −0.15 or 0.4), while a per-radius G measures the same change at any resolution.
+//! Decision: AreaCS(p+1) is the section of the plane swept on from p, keeping p's normal, to
+//! that sample; the sampled plane of a turning skeleton tilts out of the part it turns into
+//! (at the L's corner it never meets the whole upright).
 
 #include "core/config.hpp"
 #include "skeleton/skeleton_graph.hpp"
@@ -30,6 +33,7 @@ struct SweepOptions {
     bool exclusion = true;        //!< collapse candidates in the same space (the L-shape rule)
     double g_step_radius = 1.0;   //!< G compares sections this many local radii apart (0: next sample)
     double cap_scale = 1.5;       //!< terminal cap: samples within this × the running max radius of P_start
+    double end_tolerance = 0.1;   //!< two ends whose sections differ by less than this fraction are equally thick
 };
 
 //! sweep.* keys.
@@ -67,7 +71,8 @@ struct BranchProfile {
     std::vector<Eigen::Vector3d> tangents;   //!< unit, sweep direction
     std::vector<int> graph_point;            //!< nearest skeleton graph point of each sample
     std::vector<double> area;                //!< AreaCS per sample
-    std::vector<double> g;                   //!< G(p), last sample 0
+    std::vector<double> ahead;               //!< AreaCS a stride further, with p's normal (the swept plane)
+    std::vector<double> g;                   //!< G(p) = (ahead − area) / area, last sample 0
     std::vector<int> stride;                 //!< samples between p and the section G(p) compares it with
     std::vector<std::uint8_t> swept;         //!< 0: inside an exclusion sphere (no candidates)
     std::vector<CuttingPoint> candidates;    //!< in sweep order; `kept` after exclusion
@@ -76,7 +81,8 @@ struct BranchProfile {
 };
 
 //! Sweeps one branch: direction (terminal → branch node; otherwise from the end with the
-//! smaller cross-section), profile, candidates and the exclusion rule.
+//! smaller cross-section, and between equally thick ends the one whose first cutting point
+//! comes sooner), profile, candidates and the exclusion rule.
 BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
                            std::size_t branch, const SweepOptions& options);
 
@@ -85,8 +91,10 @@ BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph
 //! side where the section is smaller a stride away.
 Eigen::Vector3d part_direction(const BranchProfile& profile, const CuttingPoint& cut);
 
-//! The ring constraint: a ring branch with fewer than two kept cutting points gets them
-//! (at the smallest cross-section and the sample opposite it), so the ring is divided.
-void ring_constraint(BranchProfile& profile);
+//! The ring constraint: a branch on a cycle of the skeleton with fewer than two kept cutting
+//! points gets them, so the cycle is divided. A ring (`closed`) at the smallest cross-section and
+//! the sample opposite it; a branch between branch nodes at the smallest swept sections of its
+//! two halves (or of its longer side, a quarter of the branch away from its one cutting point).
+void ring_constraint(BranchProfile& profile, bool closed);
 
 }  // namespace skelseg

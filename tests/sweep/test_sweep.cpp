@@ -59,3 +59,14 @@ TEST(InteriorDistance, BallCentreIsItsRadius) {
     EXPECT_GT(d[m.geom.index(20, 20, 20)], d[m.geom.index(25, 20, 20)]);
     EXPECT_EQ(d[m.geom.index(0, 0, 0)], 0.0f);
 }
+
+TEST(CrossSection, PlaneThroughTheUprightOfAnLCountsAllOfIt) {
+    // An L: upright x ∈ [4, 20], y ∈ [4, 52]; foot x ∈ [4, 44], y ∈ [4, 20]; z ∈ [4, 20].
+    const InteriorMask m = analytic_mask({48, 56, 24}, [](double x, double y, double z) {
+        const bool zin = z >= 4 && z <= 20;
+        return zin && ((x >= 4 && x <= 20 && y >= 4 && y <= 52) || (x >= 4 && x <= 44 && y >= 4 && y <= 20));
+    });
+    const double foot = 17.0 * 17.0, upright = 49.0 * 17.0;
+    EXPECT_NEAR(cross_section_area(m, {30, 12, 12}, {1, 0, 0}), foot, 0.08 * foot);
+    EXPECT_NEAR(cross_section_area(m, {18, 12, 12}, {1, 0, 0}), upright, 0.08 * upright);
+}
