@@ -173,9 +173,11 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             std::vector<const CuttingPoint*> kept;
             for (const auto& c : prof.candidates)
                 if (c.kept) kept.push_back(&c);
+            // The slab covers [−d, span + d] along the sweep direction from the cutting point.
             auto request = [&](const CuttingPoint& c, const Eigen::Vector3d& to_part) {
-                return ZoneRequest{geom.world(c.position), to_part.normalized(), d, volume.radius(c.position) * vs,
-                                   c.kind != CutKind::Ring};
+                const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
+                return ZoneRequest{geom.world(centre), to_part.normalized(), d + 0.5 * c.span * vs,
+                                   volume.radius(c.position) * vs, c.kind != CutKind::Ring};
             };
             // The cuts to try: the first two cutting points of a branch on a cycle together (one
             // cut alone does not separate anything), then the rest one by one.

@@ -79,6 +79,12 @@ ParamSchema sweep_schema() {
                     "G(p) compares the section at p with the one this many local radii further (0: the next sample)")
         .add_double("sweep.cap_scale", 1.5, 0.0, 10.0,
                     "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far are not swept")
+        .add_bool("sweep.swept_plane", true,
+                  "G(p) compares p's section with the plane swept on with p's normal (false: the plane normal to the tangent there)")
+        .add_string("sweep.peak_at", "span", {"span", "growth", "peak"},
+                    "a peak's cut: at G's maximum with a restricting zone reaching on to where the swept plane's section grows most (span), at that growth, or at the maximum alone")
+        .add_double("sweep.same_space_strides", 1.0, 0.0, 10.0,
+                    "two candidates are in the same space within the larger inscribed radius times (1 + this * g_step_radius)")
         .add_double("sweep.end_tolerance", 0.1, 0.0, 1.0,
                     "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally thick");
     return s;
@@ -95,6 +101,10 @@ SweepOptions sweep_options(const Config& c) {
     o.g_step_radius = c.get_double("sweep.g_step_radius");
     o.cap_scale = c.get_double("sweep.cap_scale");
     o.end_tolerance = c.get_double("sweep.end_tolerance");
+    o.swept_plane = c.get_bool("sweep.swept_plane");
+    const std::string peak_at = c.get_string("sweep.peak_at");
+    o.peak_at = peak_at == "growth" ? PeakAt::Growth : peak_at == "peak" ? PeakAt::Peak : PeakAt::Span;
+    o.same_space_strides = c.get_double("sweep.same_space_strides");
     return o;
 }
 
@@ -194,7 +204,7 @@ BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& grap
     }
     tbb::parallel_for(std::size_t{0}, n - 1, [&](std::size_t i) {
         const std::size_t j = i + static_cast<std::size_t>(prof.stride[i]);
-        prof.ahead[i] = cross_section_area(mask, prof.samples[j], prof.tangents[i]);
+        prof.ahead[i] = cross_section_area(mask, prof.samples[j], prof.tangents[o.swept_plane ? i : j]);
         prof.g[i] = prof.area[i] > 0.0 ? (prof.ahead[i] - prof.area[i]) / prof.area[i] : 0.0;
     });
 
@@ -252,20 +262,23 @@ BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& grap
                 if (prof.swept[q] && prof.area[q] < prof.area[cut]) cut = q;
             prof.candidates.push_back({cut, prof.samples[cut], prof.tangents[cut], CutKind::Trough, extreme, true});
         } else if (!negative && extreme > o.peak) {
-            // A peak's G measures the plane swept from `at` over one stride: the cut goes just
-            // before that plane's section grows most in one sample, with the plane's normal.
-            const std::size_t last = at + static_cast<std::size_t>(prof.stride[at]);
-            std::size_t cut = at;
+            // A peak's G measures the plane swept from `at` over one stride: the part ends just
+            // before that plane's section grows most in one sample (the growth).
+            const std::size_t last = o.peak_at == PeakAt::Peak ? at : at + static_cast<std::size_t>(prof.stride[at]);
+            std::size_t growth = at;
             double before = prof.area[at], steepest = -1e300;
             for (std::size_t q = at + 1; q <= last; ++q) {
-                const double a = q == last ? prof.ahead[at] : cross_section_area(mask, prof.samples[q], prof.tangents[at]);
+                const double a = q == last ? prof.ahead[at] : cross_section_area(mask, prof.samples[q], prof.tangents[o.swept_plane ? at : q]);
                 if (a - before > steepest && prof.swept[q - 1]) {
                     steepest = a - before;
-                    cut = q - 1;
+                    growth = q - 1;
                 }
                 before = a;
             }
-            prof.candidates.push_back({cut, prof.samples[cut], prof.tangents[at], CutKind::Peak, extreme, true});
+            const std::size_t cut = o.peak_at == PeakAt::Growth ? growth : at;
+            CuttingPoint c{cut, prof.samples[cut], prof.tangents[o.swept_plane ? at : cut], CutKind::Peak, extreme, true};
+            if (o.peak_at == PeakAt::Span) c.span = std::max(0.0, (prof.samples[growth] - prof.samples[at]).dot(c.normal));
+            prof.candidates.push_back(c);
         }
         i = j;
     }
@@ -279,8 +292,8 @@ BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& grap
             auto& cur = prof.candidates[c];
             if (last != SIZE_MAX) {
                 auto& prev = prof.candidates[last];
-                const double reach =
-                    (1.0 + o.g_step_radius) * std::max(volume.radius(prev.position), volume.radius(cur.position));
+                const double reach = (1.0 + o.same_space_strides * o.g_step_radius) *
+                                     std::max(volume.radius(prev.position), volume.radius(cur.position));
                 if ((cur.position - prev.position).norm() < reach) {
                     if (prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength) {
                         prev.kept = false;

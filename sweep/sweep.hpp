@@ -24,6 +24,10 @@
 
 namespace skelseg {
 
+//! A peak's cut: at G's maximum with its zone reaching on to the growth (where the swept plane's
+//! section grows most in one sample), at the growth, or at the maximum alone.
+enum class PeakAt { Span, Growth, Peak };
+
 struct SweepOptions {
     double trough = -0.1;         //!< a negative pulse must reach below this (spec: −0.15; dev split: −0.1)
     double peak = 0.3;            //!< a positive pulse must exceed this (spec: 0.4; dev split: 0.3)
@@ -34,6 +38,9 @@ struct SweepOptions {
     double g_step_radius = 1.0;   //!< G compares sections this many local radii apart (0: next sample)
     double cap_scale = 1.5;       //!< terminal cap: samples within this × the running max radius of P_start
     double end_tolerance = 0.1;   //!< two ends whose sections differ by less than this fraction are equally thick
+    bool swept_plane = true;      //!< G from the plane swept on with p's normal (false: each sample's own plane)
+    PeakAt peak_at = PeakAt::Span;  //!< where a peak's cut goes (sweep.peak_at)
+    double same_space_strides = 1.0;  //!< same-space reach: larger radius × (1 + this × g_step_radius)
 };
 
 //! sweep.* keys.
@@ -63,6 +70,7 @@ struct CuttingPoint {
     CutKind kind = CutKind::Peak;
     double strength = 0.0;      //!< |G| of the trough or peak
     bool kept = true;           //!< false: removed by the exclusion rule
+    double span = 0.0;          //!< voxels along `normal` from the position to a peak's growth: the zone reaches that far on
 };
 
 struct BranchProfile {
