@@ -173,8 +173,9 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
                 if (order[ww] < 0) {
                     order[ww] = low[ww] = counter++;
                     stack.emplace_back(w, b, 0);
-                } else {
+                } else {  // a branch closing a cycle
                     low[uu] = std::min(low[uu], order[ww]);
+                    a.branches[b].on_cycle = true;
                 }
                 continue;
             }

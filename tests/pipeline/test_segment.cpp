@@ -133,9 +133,75 @@ TEST(Segment, LShapeSplitsAtTheCorner) {
         EXPECT_LT(crease, 0.1);
     }
     EXPECT_EQ(accepted, 1u);
+    EXPECT_LT(one_minus_rand(s), 0.05);  // the foot is cut off the upright, which keeps the corner
     // The per-sample G of the paper's formula never passes the thresholds at this resolution;
     // the per-radius G does (see the README).
     EXPECT_EQ(segment_shape("L", {"sweep.g_step_radius=0"}).result.parts, 1u);
+}
+
+namespace {
+
+// The candidates of the L's one profile inside the corner cube (x, y < 1.2).
+std::vector<CuttingPoint> corner_candidates(const Segmented& s) {
+    std::vector<CuttingPoint> out;
+    const auto& level = s.result.levels.at(0);
+    for (const auto& prof : level.profiles)
+        for (const auto& c : prof.candidates) {
+            const Eigen::Vector3d w = level.geom.world(c.position);
+            if (w.x() < 1.2 && w.y() < 1.2) out.push_back(c);
+        }
+    return out;
+}
+
+}  // namespace
+
+TEST(Segment, LShapeProfileAndTheExclusionRule) {
+    // Fig. 4 of the paper: sweeping round the corner, G(p) peaks where the plane meets the
+    // upright and dips where the section shrinks back; the dip's candidate lies in the peak's
+    // space, and the exclusion rule removes it.
+    const Segmented s = segment_shape("L");
+    ASSERT_EQ(s.result.levels.at(0).profiles.size(), 1u);
+    const auto& prof = s.result.levels[0].profiles[0];
+    const auto corner = corner_candidates(s);
+    ASSERT_EQ(corner.size(), 2u);
+    EXPECT_EQ(corner[0].kind, CutKind::Peak);
+    EXPECT_GT(corner[0].strength, 0.4);  // the spec's peak threshold
+    EXPECT_TRUE(corner[0].kept);
+    EXPECT_EQ(corner[1].kind, CutKind::Trough);
+    EXPECT_GT(corner[1].strength, 0.1);  // a trough below sweep.trough
+    EXPECT_FALSE(corner[1].kept);
+    double lowest = 0.0;
+    for (std::size_t i = corner[0].sample; i < corner[1].sample; ++i) lowest = std::min(lowest, prof.g[i]);
+    EXPECT_LT(lowest, -0.1);
+    // Without the rule both stay candidates.
+    const auto all = corner_candidates(segment_shape("L", {"sweep.exclusion=false"}));
+    ASSERT_EQ(all.size(), 2u);
+    EXPECT_TRUE(all[0].kept && all[1].kept);
+}
+
+TEST(Segment, TShapeLosesItsStem) {
+    // The core skeleton ends in an attracting node where stem and crossbar meet; both arms of
+    // the crossbar are traced from it, and the stem is cut below the crossbar.
+    const Segmented s = segment_shape("T");
+    EXPECT_EQ(s.result.parts, 2u);
+    EXPECT_LT(one_minus_rand(s), 0.05);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    expect_closed_loops(s.shape.mesh, s.result);
+}
+
+TEST(Segment, DuoSpheresSplitIntoTheTwoSpheres) {
+    const Segmented s = segment_shape("duo-spheres");
+    EXPECT_EQ(s.result.parts, 2u);
+    EXPECT_LT(one_minus_rand(s), 0.05);
+}
+
+TEST(Segment, DoubleTorusCyclesAreDivided) {
+    // Its skeleton is a theta graph: no branch is a ring, every branch is on a cycle. One cut
+    // on such a branch separates nothing; two together cut a part off.
+    const Segmented s = segment_shape("double-torus");
+    EXPECT_GE(s.result.parts, 2u);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    expect_closed_loops(s.shape.mesh, s.result);
 }
 
 TEST(Segment, TorusIsDividedByTheRingConstraint) {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 using namespace skelseg;
 
 TEST(SkeletonGraph, PriorityMatchesAHandComputation) {
@@ -50,6 +52,38 @@ TEST(SkeletonGraph, RingsAndRemoval) {
     EXPECT_EQ(a.branches[0].type, 0);
     EXPECT_EQ(a.rings, 1);
     for (double c : a.centricity) EXPECT_NEAR(c, 1.0, 1e-12);  // a cycle is symmetric
+}
+
+TEST(SkeletonGraph, BranchesOnCyclesAreTheNonBridges) {
+    // A theta graph (nodes 0 and 4 joined by three paths: 0-1-4, 0-2-4, 0-3-4) with a tail 4-5-6
+    // and a self-loop on 6 (6-7-8-6).
+    SkeletonGraph g;
+    for (int i = 0; i < 9; ++i) g.points.emplace_back(i, 0, 0);
+    g.critical_point.assign(9, -1);
+    g.edges = {{0, 1}, {1, 4}, {0, 2}, {2, 4}, {0, 3}, {3, 4}, {4, 5}, {5, 6}, {6, 7}, {7, 8}, {8, 6}};
+    const SkeletonAnalysis a = analyze_skeleton(g);
+    EXPECT_EQ(a.rings, 3);
+    ASSERT_EQ(a.branches.size(), 5u);
+    int on_cycle = 0;
+    for (const auto& b : a.branches) {
+        const bool tail = std::set<int>{b.points.front(), b.points.back()} == std::set<int>{4, 6};
+        EXPECT_EQ(b.on_cycle, !tail) << b.points.front() << "-" << b.points.back();
+        on_cycle += b.on_cycle;
+    }
+    EXPECT_EQ(on_cycle, 4);  // the three theta paths and the loop; the tail is a bridge
+    // Without the third path node 0 is no feature point: the other two make one loop at node 4.
+    // Without two of them node 0 is a terminal and the last path a bridge.
+    auto count = [](const SkeletonAnalysis& x) {
+        int c = 0;
+        for (const auto& b : x.branches) c += b.on_cycle;
+        return c;
+    };
+    const SkeletonAnalysis two = analyze_skeleton(remove_points(g, {0, 0, 0, 1, 0, 0, 0, 0, 0}));
+    EXPECT_EQ(two.branches.size(), 3u);
+    EXPECT_EQ(count(two), 2);
+    const SkeletonAnalysis one = analyze_skeleton(remove_points(g, {0, 0, 1, 1, 0, 0, 0, 0, 0}));
+    EXPECT_EQ(one.branches.size(), 2u);
+    EXPECT_EQ(count(one), 1);  // only the loop
 }
 
 TEST(Smoothing, ZigZagBecomesStraightWithinTheSleeve) {
