@@ -209,7 +209,9 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
         if (out.region >= 0 && region != out.region) return fail("the zones of one cut lie in different parts");
         out.region = region;
         const double reach = o.zone_radius_scale * z.radius + z.half_width;
-        auto in_ball = [&](std::size_t f) { return (bm.centroid[f] - z.center).norm() <= reach; };
+        auto in_ball = [&](std::size_t f) {
+            return z.around_section ? z.around_section(bm.centroid[f]) : (bm.centroid[f] - z.center).norm() <= reach;
+        };
         // The zone: flood within the slab, the ball and the region.
         std::vector<int> zone{seed};
         std::vector<std::uint8_t> in_zone(nf, 0);

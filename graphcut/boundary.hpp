@@ -4,7 +4,8 @@
 //!
 //! A zone is the slab |(x − c)·n| ≤ d around a cutting point c, limited to the surface piece
 //! around the local cross-section (faces reached from the face nearest c without leaving the
-//! slab, within `zone.radius_scale` inscribed radii of c) and to the part (label) being cut.
+//! slab, that project onto the connected piece of the section or near it — or, without a
+//! section, within `zone.radius_scale` inscribed radii of c) and to the part (label) being cut.
 //! Faces just beyond the part-side plane are tied to the source, those beyond the other plane to
 //! the sink; the min cut of the face graph between them is a closed loop through the zone.
 //!
@@ -25,6 +26,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,6 +76,9 @@ struct ZoneRequest {
     double half_width = 0.0;      //!< d, world
     double radius = 0.0;          //!< inscribed radius at the centre, world
     bool require_contour = true;  //!< with a contour method: no surviving contour, no cut
+    //! The surface piece around the local cross-section: whether a face centroid (world) belongs
+    //! to it. Empty: within `zone.radius_scale` inscribed radii (plus d) of the centre.
+    std::function<bool(const Eigen::Vector3d&)> around_section;
 };
 
 struct ZoneResult {

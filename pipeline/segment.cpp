@@ -14,6 +14,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -119,6 +120,8 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     const GridGeometry& geom = lv.geom;
     const double vs = geom.voxel_size;
     const double d = bopt.zone_scale * std::max(bopt.zone_sigma * vs, bm.mean_edge);
+    const bool footprint = config.get_bool("zone.footprint");
+    const double footprint_margin = config.get_double("zone.footprint_margin");
     t = Clock::now();
     const SweepVolume volume = sweep_volume(vox.mask);
     lv.seconds_sweep += since(t);
@@ -174,10 +177,18 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             for (const auto& c : prof.candidates)
                 if (c.kept) kept.push_back(&c);
             // The slab covers [−d, span + d] along the sweep direction from the cutting point.
+            // The surface around the section: faces projecting within d (plus
+            // zone.footprint_margin voxels) of the section's connected piece at the cutting point.
             auto request = [&](const CuttingPoint& c, const Eigen::Vector3d& to_part) {
                 const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
-                return ZoneRequest{geom.world(centre), to_part.normalized(), d + 0.5 * c.span * vs,
-                                   volume.radius(c.position) * vs, c.kind != CutKind::Ring};
+                ZoneRequest z{geom.world(centre), to_part.normalized(), d + 0.5 * c.span * vs,
+                              volume.radius(c.position) * vs, c.kind != CutKind::Ring, {}};
+                if (footprint) {
+                    const double grow = d / vs + footprint_margin;
+                    auto fp = std::make_shared<const SectionFootprint>(section_footprint(vox.mask, c.position, c.normal, grow));
+                    z.around_section = [fp, grow, &geom](const Eigen::Vector3d& w) { return fp->distance_to(geom.to_index(w)) <= grow; };
+                }
+                return z;
             };
             // The cuts to try: the first two cutting points of a branch on a cycle together (one
             // cut alone does not separate anything), then the rest one by one.
@@ -362,6 +373,10 @@ const ParamSchema& segment_schema() {
             .add_double("salience.min_protrusion", 0.1, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
             .add_double("salience.max_boundary_strength", -0.25, -100.0, 100.0,
                         "reject a cut whose mean normalised kappa_min along the boundary is above this")
+            .add_bool("zone.footprint", true,
+                      "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of zone.radius_scale radii)")
+            .add_double("zone.footprint_margin", 2.0, 0.0, 100.0,
+                        "voxels beyond the zone's half width that a face may project off that piece")
             .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")

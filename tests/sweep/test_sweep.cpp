@@ -70,3 +70,21 @@ TEST(CrossSection, PlaneThroughTheUprightOfAnLCountsAllOfIt) {
     EXPECT_NEAR(cross_section_area(m, {30, 12, 12}, {1, 0, 0}), foot, 0.08 * foot);
     EXPECT_NEAR(cross_section_area(m, {18, 12, 12}, {1, 0, 0}), upright, 0.08 * upright);
 }
+
+TEST(SectionFootprint, MapsTheConnectedPieceAndTheDistanceToIt) {
+    // Two parallel cylinders of radius 6 along x, 24 apart: the footprint of a plane through
+    // one holds that disc only; a point above the other disc is far from it.
+    const int n = 48;
+    const InteriorMask m = analytic_mask({n, n, n}, [](double x, double y, double z) {
+        auto in = [&](double cy) { return x >= 4 && x <= 43 && (y - cy) * (y - cy) + (z - 24) * (z - 24) <= 36.0; };
+        return in(12) || in(36);
+    });
+    const SectionFootprint f = section_footprint(m, {24, 12, 24}, {1, 0, 0}, 4.0);
+    EXPECT_EQ(f.distance_to({24, 12, 24}), 0.0);
+    EXPECT_EQ(f.distance_to({30, 12, 24}), 0.0);  // off the plane: its projection counts
+    // The disc's rim is about 6 from the axis; 9 from it lies about 3 off the piece.
+    EXPECT_NEAR(f.distance_to({24, 21, 24}), 3.0, 1.0);
+    EXPECT_NEAR(f.distance_to({24, 12, 33}), 3.0, 1.0);
+    EXPECT_GT(f.distance_to({24, 36, 24}), 4.0);  // the other cylinder: beyond the margin
+    EXPECT_GT(section_footprint(m, {1, 1, 1}, {1, 0, 0}, 4.0).distance_to({1, 1, 1}), 1e10);  // outside: empty
+}
