@@ -205,7 +205,15 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                 tried.push_back({kept[k]});
             }
             for (std::size_t k = 0; k < tries.size(); ++k) {
-                const Boundary bd = find_boundary(bm, run.labels, tries[k], bopt);
+                // A zone limited to the section's footprint leaks where the part's own surface
+                // flares out within the slab (a dumbbell's end beyond its neck): then the ball.
+                Boundary bd = find_boundary(bm, run.labels, tries[k], bopt);
+                if (!bd.ok && footprint) {
+                    std::vector<ZoneRequest> ball = tries[k];
+                    for (auto& z : ball) z.around_section = {};
+                    Boundary retry = find_boundary(bm, run.labels, ball, bopt);
+                    if (retry.ok) bd = std::move(retry);
+                }
                 CutRecord rec;
                 rec.level = level_index;
                 rec.profile = prof_index;
