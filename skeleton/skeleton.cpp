@@ -5,6 +5,7 @@
 #include "core/progress.hpp"
 #include "core/union_find.hpp"
 #include "skeleton/field_sampler.hpp"
+#include "voxel/distance.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -244,13 +245,15 @@ ParamSchema skeleton_schema() {
     ParamSchema s;
     s.add_double("skeleton.step", 0.2, 0.01, 2.0, "force-following step sigma, in voxels")
         .add_int("skeleton.max_steps", 6000, 10, 1000000, "step limit of one trace")
-        .add_double("skeleton.divergence_percent", 0.0, 0.0, 100.0,
+        .add_double("skeleton.divergence_percent", 10.0, 0.0, 100.0,
                     "level-1 skeleton: trace from this percentage of the divergence minima (0: core skeleton only)")
         .add_int("skeleton.min_segment_points", 5, 1, 1000, "level-1 segments with fewer points are dropped")
         .add_double("skeleton.level1_min_distance", 4.0, 0.0, 100.0,
                     "level-1 seeds closer than this (voxels) to the skeleton so far are skipped (they only make spurs)")
         .add_bool("skeleton.extend_terminals", true,
                   "extend terminal attracting nodes against the flow along the limb's axis to its end")
+        .add_double("skeleton.level1_spur_scale", 1.5, 0.0, 100.0,
+                    "a level-1 terminal branch ending within this many inscribed radii of its branch node is pruned (0: never)")
         .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
                     "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
         .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
@@ -269,6 +272,7 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.bridge_distance = c.get_double("skeleton.bridge_distance");
     o.extend_terminals = c.get_bool("skeleton.extend_terminals");
     o.prune_length = c.get_double("skeleton.prune_length");
+    o.level1_spur_scale = c.get_double("skeleton.level1_spur_scale");
     o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
     o.smooth_sigma = c.get_double("skeleton.smooth_sigma");
     return o;
@@ -379,8 +383,109 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     r.core_traces = seeds.size();
     r.seconds_core = since(t);
 
+    // Limbs end in an attracting node short of their tip (the field flows in along the limb's
+    // axis); extend each such terminal against the flow, on the axis, to the limb's end.
+    std::vector<std::uint8_t> level1_point;  // per point: added by a level-1 trace (or its extension)
+    // Called for the attracting nodes before the level-1 traces (which may then join the
+    // extensions) and for the level-1 seeds after them.
+    auto extend = [&](bool from_seeds) {
+        std::vector<std::vector<int>> adjacent(g.points.size());
+        for (const auto& [u, v] : g.edges) {
+            adjacent[static_cast<std::size_t>(u)].push_back(v);
+            adjacent[static_cast<std::size_t>(v)].push_back(u);
+        }
+        // The branch's direction at a terminal: from the point a few steps along it (a level-1
+        // trace's first point lies on its seed).
+        auto outward = [&](std::size_t i) {
+            std::size_t prev = i, cur = static_cast<std::size_t>(adjacent[i][0]);
+            for (int k = 1; k < 5 && adjacent[cur].size() == 2; ++k) {
+                const auto next = static_cast<std::size_t>(adjacent[cur][0]) == prev ? adjacent[cur][1] : adjacent[cur][0];
+                prev = cur;
+                cur = static_cast<std::size_t>(next);
+            }
+            return Vec(g.points[i] - g.points[cur]);
+        };
+        // The limb need not continue the branch: at an L's corner the branch comes down the
+        // upright and the foot leaves sideways; at a T's top both arms of the crossbar do. Every
+        // direction that does not turn back into the branch (the branch's own, ± each
+        // eigenvector of the node) is traced against the flow. The one reaching farthest is a
+        // limb; so is any other reaching at least half as far and twice as far as the nearest
+        // wall (the shortest trace), ending away from the limbs already taken.
+        struct End {
+            int node;
+            std::vector<Vec> dirs;
+        };
+        std::vector<End> ends;
+        for (std::size_t i = 0; i < g.points.size(); ++i) {
+            // Attracting nodes, and the seeds of level-1 traces (a divergence minimum lies
+            // inside a limb, short of its end; it has no eigenvectors: its branch's direction only).
+            const int c = g.critical_point[i];
+            if (adjacent[i].size() != 1) continue;
+            if (from_seeds ? (c >= 0 || !level1_point[i]) : (c < 0 || r.critical_points[static_cast<std::size_t>(c)].type != CriticalType::Attracting))
+                continue;
+            const Vec out = outward(i);
+            if (out.norm() == 0) continue;
+            End e{static_cast<int>(i), {out.normalized()}};
+            if (c < 0) {
+                ends.push_back(std::move(e));
+                continue;
+            }
+            const auto& cp = r.critical_points[static_cast<std::size_t>(c)];
+            for (int q = 0; q < 3; ++q)
+                for (double sign : {1.0, -1.0}) {
+                    const Vec d = sign * cp.eigenvectors.col(q);
+                    if (d.norm() > 0 && d.normalized().dot(e.dirs.front()) > -0.5) e.dirs.push_back(d.normalized());
+                }
+            ends.push_back(std::move(e));
+        }
+        std::vector<std::vector<Trace>> ext(ends.size());
+        const PointHash none;
+        tbb::parallel_for(std::size_t{0}, ends.size(), [&](std::size_t i) {
+            const Vec& from = g.points[static_cast<std::size_t>(ends[i].node)];
+            std::vector<std::pair<double, Trace>> tried;
+            for (const Vec& d : ends[i].dirs) {
+                Trace tr = follow(s, from, d, -1, none, o, -1.0);
+                const double reach = tr.points.empty() ? 0.0 : (tr.points.back() - from).norm();
+                tried.emplace_back(reach, std::move(tr));
+            }
+            std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+            if (tried.empty() || tried.front().first <= 0.0) return;
+            const double best = tried.front().first, wall = tried.back().first;
+            for (auto& [reach, tr] : tried) {
+                if (!ext[i].empty()) {
+                    if (reach < 0.5 * best || reach < 2.0 * wall) break;
+                    bool apart = true;
+                    for (const Trace& taken : ext[i]) apart &= (taken.points.back() - tr.points.back()).norm() > best;
+                    if (!apart) continue;
+                }
+                ext[i].push_back(std::move(tr));
+            }
+        });
+        level1_point.resize(g.points.size(), 0);
+        for (std::size_t i = 0; i < ends.size(); ++i)
+            for (const Trace& tr : ext[i]) {
+                int prev = ends[i].node;
+                const std::uint8_t born = from_seeds ? 1 : 0;
+                const std::size_t first = g.points.size();
+                for (const Vec& p : tr.points) {
+                    if (skeleton_hash.near(p, o.step) >= 0 && prev != ends[i].node) break;
+                    const int id = static_cast<int>(g.points.size());
+                    g.points.push_back(p);
+                    g.critical_point.push_back(-1);
+                    g.edges.emplace_back(prev, id);
+                    level1_point.push_back(born);
+                    prev = id;
+                }
+                for (std::size_t q = first; q < g.points.size(); ++q) skeleton_hash.add(g.points[q], static_cast<int>(q));
+                ++r.extensions;
+            }
+    };
+
+    if (o.extend_terminals) extend(false);
+
     // Level-1: from divergence minima until they meet the skeleton.
     t = Clock::now();
+    const std::size_t core_points = g.points.size();  // later points come from level-1 traces
     if (o.divergence_percent > 0) {
         const auto starts = divergence_seeds(field, o.divergence_percent);
         r.level1_seeds = starts.size();
@@ -417,86 +522,31 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             }
         }
     }
+    level1_point.assign(g.points.size(), 0);
+    for (std::size_t i = core_points; i < g.points.size(); ++i) level1_point[i] = 1;
+    if (o.extend_terminals && core_points < g.points.size()) extend(true);
     r.seconds_level1 = since(t);
-
-    // Limbs end in an attracting node short of their tip (the field flows in along the limb's
-    // axis); extend each such terminal against the flow, on the axis, to the limb's end.
-    if (o.extend_terminals) {
-        std::vector<int> degree(g.points.size(), 0), neighbour(g.points.size(), -1);
-        for (const auto& [u, v] : g.edges) {
-            ++degree[static_cast<std::size_t>(u)];
-            ++degree[static_cast<std::size_t>(v)];
-            neighbour[static_cast<std::size_t>(u)] = v;
-            neighbour[static_cast<std::size_t>(v)] = u;
-        }
-        // The limb need not continue the branch: at an L's corner the branch comes down the
-        // upright and the foot leaves sideways; at a T's top both arms of the crossbar do. Every
-        // direction that does not turn back into the branch (the branch's own, ± each
-        // eigenvector of the node) is traced against the flow. The one reaching farthest is a
-        // limb; so is any other reaching at least half as far and twice as far as the nearest
-        // wall (the shortest trace), ending away from the limbs already taken.
-        struct End {
-            int node;
-            std::vector<Vec> dirs;
-        };
-        std::vector<End> ends;
-        for (std::size_t i = 0; i < g.points.size(); ++i) {
-            const int c = g.critical_point[i];
-            if (degree[i] != 1 || c < 0 || r.critical_points[static_cast<std::size_t>(c)].type != CriticalType::Attracting) continue;
-            const Vec out = g.points[i] - g.points[static_cast<std::size_t>(neighbour[i])];
-            if (out.norm() == 0) continue;
-            End e{static_cast<int>(i), {out.normalized()}};
-            const auto& cp = r.critical_points[static_cast<std::size_t>(c)];
-            for (int q = 0; q < 3; ++q)
-                for (double sign : {1.0, -1.0}) {
-                    const Vec d = sign * cp.eigenvectors.col(q);
-                    if (d.norm() > 0 && d.normalized().dot(e.dirs.front()) > -0.5) e.dirs.push_back(d.normalized());
-                }
-            ends.push_back(std::move(e));
-        }
-        std::vector<std::vector<Trace>> ext(ends.size());
-        const PointHash none;
-        tbb::parallel_for(std::size_t{0}, ends.size(), [&](std::size_t i) {
-            const Vec& from = g.points[static_cast<std::size_t>(ends[i].node)];
-            std::vector<std::pair<double, Trace>> tried;
-            for (const Vec& d : ends[i].dirs) {
-                Trace tr = follow(s, from, d, -1, none, o, -1.0);
-                const double reach = tr.points.empty() ? 0.0 : (tr.points.back() - from).norm();
-                tried.emplace_back(reach, std::move(tr));
-            }
-            std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-            if (tried.empty() || tried.front().first <= 0.0) return;
-            const double best = tried.front().first, wall = tried.back().first;
-            for (auto& [reach, tr] : tried) {
-                if (!ext[i].empty()) {
-                    if (reach < 0.5 * best || reach < 2.0 * wall) break;
-                    bool apart = true;
-                    for (const Trace& taken : ext[i]) apart &= (taken.points.back() - tr.points.back()).norm() > best;
-                    if (!apart) continue;
-                }
-                ext[i].push_back(std::move(tr));
-            }
-        });
-        for (std::size_t i = 0; i < ends.size(); ++i)
-            for (const Trace& tr : ext[i]) {
-                int prev = ends[i].node;
-                for (const Vec& p : tr.points) {
-                    if (skeleton_hash.near(p, o.step) >= 0 && prev != ends[i].node) break;
-                    const int id = static_cast<int>(g.points.size());
-                    g.points.push_back(p);
-                    g.critical_point.push_back(-1);
-                    g.edges.emplace_back(prev, id);
-                    prev = id;
-                }
-                ++r.extensions;
-            }
-    }
 
     t = Clock::now();
     if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
+    level1_point.resize(g.points.size(), 0);
     r.analysis = analyze_skeleton(g);
-    // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length.
-    for (int pass = 0; pass < 3 && o.prune_length > 0; ++pass) {
+    // Inscribed radii, for level-1 spurs: a level-1 terminal branch whose end stays within
+    // level1_spur_scale inscribed radii of its branch node is a spur of a round part (a sphere's
+    // divergence minima all trace to its centre), not a limb.
+    std::vector<float> radius;
+    if (o.level1_spur_scale > 0 && o.divergence_percent > 0) {
+        InteriorMask mask{field.geom, field.interior, 0};
+        for (std::uint8_t v : field.interior) mask.count += v != 0;
+        radius = interior_distance(mask);
+    }
+    auto radius_at = [&](const Vec& p) -> double {
+        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())), k = static_cast<int>(std::lround(p.z()));
+        return field.geom.contains(i, j, k) ? radius[field.geom.index(i, j, k)] : 0.0;
+    };
+    // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
+    // level-1 spurs above.
+    for (int pass = 0; pass < 3 && (o.prune_length > 0 || !radius.empty()); ++pass) {
         std::vector<std::uint8_t> remove(g.points.size(), 0);
         bool any = false;
         for (const auto& b : r.analysis.branches) {
@@ -504,8 +554,13 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             double len = 0;
             for (std::size_t i = 1; i < b.points.size(); ++i)
                 len += (g.points[static_cast<std::size_t>(b.points[i])] - g.points[static_cast<std::size_t>(b.points[i - 1])]).norm();
-            if (len >= o.prune_length) continue;
             const bool front_is_terminal = r.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
+            const int tip = front_is_terminal ? b.points.front() : b.points.back();
+            const int node = front_is_terminal ? b.points.back() : b.points.front();
+            const bool spur = !radius.empty() && level1_point[static_cast<std::size_t>(tip)] &&
+                              (g.points[static_cast<std::size_t>(tip)] - g.points[static_cast<std::size_t>(node)]).norm() <
+                                  o.level1_spur_scale * radius_at(g.points[static_cast<std::size_t>(node)]);
+            if (len >= o.prune_length && !spur) continue;
             for (std::size_t i = 0; i < b.points.size(); ++i) {
                 const bool branch_end = front_is_terminal ? i + 1 == b.points.size() : i == 0;
                 if (!branch_end) remove[static_cast<std::size_t>(b.points[i])] = 1;
@@ -514,6 +569,10 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             ++r.pruned;
         }
         if (!any) break;
+        std::vector<std::uint8_t> still;
+        for (std::size_t i = 0; i < g.points.size(); ++i)
+            if (!remove[i]) still.push_back(level1_point[i]);
+        level1_point = std::move(still);
         g = remove_points(g, remove);
         r.analysis = analyze_skeleton(g);
     }

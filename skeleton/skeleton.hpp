@@ -17,11 +17,12 @@ namespace skelseg {
 struct SkeletonOptions {
     double step = 0.2;              //!< σ, voxels
     int max_steps = 6000;           //!< per trace
-    double divergence_percent = 0;  //!< level-1 seeds: this % of the divergence minima (0: core only)
+    double divergence_percent = 10; //!< level-1 seeds: this % of the divergence minima (0: core only)
     int min_segment_points = 5;     //!< level-1 segments shorter than this are dropped
     double level1_min_distance = 4.0; //!< level-1 seeds this close (voxels) to the skeleton are skipped
     bool extend_terminals = true;   //!< extend terminal attractors against the flow to the limb's end
     double prune_length = 8.0;      //!< terminal branches shorter than this (voxels) are pruned
+    double level1_spur_scale = 1.5; //!< level-1 terminal branches ending within this × the node's inscribed radius are pruned
     double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
     double smooth_sigma = 0.2;      //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
 };

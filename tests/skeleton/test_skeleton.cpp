@@ -29,12 +29,13 @@ SkelRun skeleton_of(const InteriorMask& mask, const SkeletonOptions& o = {}) {
     return r;
 }
 
-SkelRun skeleton_of_shape(const std::string& name, int resolution = 96, const std::vector<std::string>& sets = {}) {
+SkelRun skeleton_of_shape(const std::string& name, int resolution = 96, const std::vector<std::string>& sets = {},
+                          const SkeletonOptions& o = {}) {
     const ShapeResult s = make_shape(name, resolve_config(shape_schema(name), std::nullopt, sets));
     VoxelizeOptions vo;
     vo.resolution = resolution;
     vo.padding = 5;
-    return skeleton_of(voxelize(soup_of(s.mesh), vo).mask);
+    return skeleton_of(voxelize(soup_of(s.mesh), vo).mask, o);
 }
 
 // Points of the skeleton that lie on an edge.
@@ -161,6 +162,30 @@ TEST(Skeleton, DumbbellSkeletonPassesThroughTheNeck) {
         through = through || (std::fabs(w.x() - 2.0) < 0.2 && std::hypot(w.y(), w.z()) < 0.2);
     }
     EXPECT_TRUE(through);
+}
+
+TEST(Skeleton, Level1SpursOfRoundPartsArePruned) {
+    // The dumbbell's divergence minima lie all over its balls; their traces run to the skeleton
+    // and end within an inscribed radius or so of where they join it.
+    SkeletonOptions o;
+    o.divergence_percent = 30;
+    EXPECT_EQ(terminals(skeleton_of_shape("dumbbell", 96, {}, o)).size(), 2u);
+    o.level1_spur_scale = 0;
+    EXPECT_GT(terminals(skeleton_of_shape("dumbbell", 96, {}, o)).size(), 2u);
+}
+
+TEST(Skeleton, LimbsWithoutSaddlesAreReached) {
+    // The T's top has no saddle in either arm of its crossbar: its attracting node is extended
+    // along both, and the stem's end too: three terminals, one at each end.
+    const auto ends = terminals(skeleton_of_shape("T"));
+    ASSERT_EQ(ends.size(), 3u);
+    int arms = 0, stem = 0;
+    for (const auto& e : ends) {
+        arms += std::fabs(std::fabs(e.x()) - 1.5) < 0.25 && std::fabs(e.y() - 2.5) < 0.25;
+        stem += std::fabs(e.x()) < 0.25 && e.y() < 0.25;
+    }
+    EXPECT_EQ(arms, 2);
+    EXPECT_EQ(stem, 1);
 }
 
 TEST(Skeleton, SameAtAnyThreadCount) {
