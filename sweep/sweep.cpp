@@ -300,7 +300,7 @@ BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& grap
         if (prof.start_terminal) {
             double reach = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
-                reach = std::max(reach, volume.radius(prof.samples[i]));
+                reach = std::max(reach, volume.radius(prof.samples[i]) + 1.0);  // voxel-centre distances fall short of the surface
                 if ((prof.samples[i] - prof.samples.front()).norm() >= o.cap_scale * reach) break;
                 prof.swept[i] = 0;
             }

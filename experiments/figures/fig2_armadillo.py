@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Fig. 2 of the short-cut-rule paper: the Armadillo through the pipeline — the low- and high-res
 meshes (armadillo_1k, armadillo_43k), the 96³ voxelization, the repulsive force field (a slice),
-the core skeleton with the critical cutting points, and both segmentations."""
+the skeleton (core and 10% level-1 seeds, the defaults) with the critical cutting points, and both segmentations."""
 import os
 
 import figlib as fl
@@ -55,7 +55,7 @@ def main():
         panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig2_{name}.png"), view=views[mesh], **kw))
         titles.append(title)
 
-    run_panel("e", hi_run, "(e) core skeleton; cutting points (red: cut)", skeleton=True, transparent=True)
+    run_panel("e", hi_run, "(e) skeleton (core + 10% level-1); cutting points (red: cut)", skeleton=True, transparent=True)
     rows = fl.summary_rows(out)
     for run, name, label in ((lo_run, "f", "armadillo_1k"), (hi_run, "g", "armadillo_43k")):
         run_panel(name, run, f"({name}) {label}: {rows[label]['parts']} parts", label)

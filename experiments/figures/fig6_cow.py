@@ -9,7 +9,7 @@ import figlib as fl
 def main():
     fl.ensure_display()
     cow = [{"files": fl.data("meshes", "cow_2903.obj")}]
-    core = fl.run_experiment("fig6_core", cow, {"voxel.resolution": 128})
+    core = fl.run_experiment("fig6_core", cow, {"voxel.resolution": 128, "skeleton.divergence_percent": 0.0})
     level1 = fl.run_experiment("fig6_level1", cow, {"voxel.resolution": 128, "skeleton.divergence_percent": 30.0})
     view = dict(view=(0.3, 0.35, 1.0), up=(0, 1, 0))
     panels, titles = [], []
