@@ -6,6 +6,7 @@
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
+#include "core/program_id.hpp"
 #include "pipeline/segment.hpp"
 #include "voxel/shapes.hpp"
 
@@ -279,12 +280,14 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
 }
 
+// A finished run is reused only if the same parameters and the same build of the program made it.
 bool same_parameters(const fs::path& dir, const Config& config) {
     const auto report = read_json(dir / "report.json");
-    return report.is_object() && report.contains("parameters") && report["parameters"] == config.to_json();
+    return report.is_object() && report.contains("parameters") && report["parameters"] == config.to_json() &&
+           report.value("program", std::string()) == program_id();
 }
 
-// One job: a finished run with the same parameters is kept ("cached") unless forced; otherwise
+// One job: a finished run with the same parameters and program is kept ("cached") unless forced; otherwise
 // it runs, and a failure is written to error.json and comes back as a "failed" row.
 RunRow run_or_resume(const ExperimentInput& in, const Config& config, const fs::path& dir, bool force) {
     RunRow row = collect_run(in, dir);

@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_io.hpp"
+#include "core/program_id.hpp"
 #include "voxel/field.hpp"
 #include "voxel/voxelize.hpp"
 
@@ -449,7 +450,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     }
     return {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts},
             {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
-            {"parameters", config.to_json()},
+            {"parameters", config.to_json()}, {"program", program_id()},
             {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},
                          {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
             {"peak_rss_kb", r.peak_rss_kb}};

@@ -3,6 +3,7 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <fstream>
@@ -60,6 +61,17 @@ TEST(Experiment, RunsRecordsFailuresAndResumes) {
     EXPECT_EQ(second[1].status, "cached");
     EXPECT_EQ(second[2].status, "failed");
     EXPECT_EQ(second[1].values.at("parts"), 3.0);
+    // A run another build of the program made is not reused either.
+    {
+        const auto report_path = ex.output / "runs" / "shape-star" / "report.json";
+        auto report = nlohmann::json::parse(read_file(report_path));
+        ASSERT_TRUE(report.contains("program"));
+        report["program"] = "another build";
+        write_file(report_path, report.dump());
+        const auto rebuilt = run_experiment(ex, config, ex.output, o);
+        EXPECT_EQ(rebuilt[0].status, "ok");
+        EXPECT_EQ(rebuilt[1].status, "cached");
+    }
     // A changed parameter is not a finished run; --force reruns regardless.
     const auto changed = run_experiment(ex, experiment_config(ex, {"sweep.peak=0.5"}), ex.output, o);
     EXPECT_EQ(changed[0].status, "ok");
