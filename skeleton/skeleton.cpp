@@ -252,6 +252,8 @@ ParamSchema skeleton_schema() {
                     "level-1 seeds closer than this (voxels) to the skeleton so far are skipped (they only make spurs)")
         .add_bool("skeleton.extend_terminals", true,
                   "extend terminal attracting nodes against the flow along the limb's axis to its end")
+        .add_int("skeleton.level1_max_traces", 64, 0, 100000,
+                 "keep at most this many level-1 traces (seeds in order, most negative divergence first)")
         .add_double("skeleton.level1_spur_scale", 1.5, 0.0, 100.0,
                     "a level-1 terminal branch ending within this many inscribed radii of its branch node is pruned (0: never)")
         .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
@@ -273,6 +275,7 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.extend_terminals = c.get_bool("skeleton.extend_terminals");
     o.prune_length = c.get_double("skeleton.prune_length");
     o.level1_spur_scale = c.get_double("skeleton.level1_spur_scale");
+    o.level1_max_traces = static_cast<std::size_t>(c.get_int("skeleton.level1_max_traces"));
     o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
     o.smooth_sigma = c.get_double("skeleton.smooth_sigma");
     return o;
@@ -485,6 +488,21 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 
     // Level-1: from divergence minima until they meet the skeleton.
     t = Clock::now();
+    // Inscribed radii, for level-1 spurs: a seed closer to the skeleton than level1_spur_scale
+    // times its distance to the surface, or a level-1 terminal branch ending that close to its
+    // branch node, lies in a round part the skeleton already crosses (a sphere's divergence
+    // minima all trace to its centre), not in a limb it misses.
+    std::vector<float> radius;
+    if (o.level1_spur_scale > 0 && o.divergence_percent > 0) {
+        InteriorMask mask{field.geom, field.interior, 0};
+        for (std::uint8_t v : field.interior) mask.count += v != 0;
+        radius = interior_distance(mask);
+    }
+    auto radius_at = [&](const Vec& p) -> double {
+        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())), k = static_cast<int>(std::lround(p.z()));
+        return field.geom.contains(i, j, k) ? radius[field.geom.index(i, j, k)] : 0.0;
+    };
+
     const std::size_t core_points = g.points.size();  // later points come from level-1 traces
     if (o.divergence_percent > 0) {
         const auto starts = divergence_seeds(field, o.divergence_percent);
@@ -497,7 +515,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             l1[i] = follow(s, starts[i] - o.step * dir, dir, -1, critical_hash, o);
             progress.advance();
         });
-        for (std::size_t i = 0; i < starts.size(); ++i) {
+        for (std::size_t i = 0; i < starts.size() && r.level1_traces < o.level1_max_traces; ++i) {
             // The seed point becomes the trace's first node.
             const int id = static_cast<int>(g.points.size());
             const std::size_t before_points = g.points.size(), before_edges = g.edges.size();
@@ -505,7 +523,8 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             g.critical_point.push_back(-1);
             // A seed near the skeleton lies in a part the skeleton already reaches: it would only
             // add a spur.
-            if (skeleton_hash.any_within(starts[i], o.level1_min_distance)) {
+            const double keep_off = std::max(o.level1_min_distance, radius.empty() ? 0.0 : o.level1_spur_scale * radius_at(starts[i]));
+            if (skeleton_hash.any_within(starts[i], keep_off)) {
                 g.points.resize(before_points);
                 g.critical_point.resize(before_points);
                 ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
@@ -531,19 +550,6 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
     level1_point.resize(g.points.size(), 0);
     r.analysis = analyze_skeleton(g);
-    // Inscribed radii, for level-1 spurs: a level-1 terminal branch whose end stays within
-    // level1_spur_scale inscribed radii of its branch node is a spur of a round part (a sphere's
-    // divergence minima all trace to its centre), not a limb.
-    std::vector<float> radius;
-    if (o.level1_spur_scale > 0 && o.divergence_percent > 0) {
-        InteriorMask mask{field.geom, field.interior, 0};
-        for (std::uint8_t v : field.interior) mask.count += v != 0;
-        radius = interior_distance(mask);
-    }
-    auto radius_at = [&](const Vec& p) -> double {
-        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())), k = static_cast<int>(std::lround(p.z()));
-        return field.geom.contains(i, j, k) ? radius[field.geom.index(i, j, k)] : 0.0;
-    };
     // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
     // level-1 spurs above.
     for (int pass = 0; pass < 3 && (o.prune_length > 0 || !radius.empty()); ++pass) {

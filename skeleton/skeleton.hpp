@@ -22,6 +22,7 @@ struct SkeletonOptions {
     double level1_min_distance = 4.0; //!< level-1 seeds this close (voxels) to the skeleton are skipped
     bool extend_terminals = true;   //!< extend terminal attractors against the flow to the limb's end
     double prune_length = 8.0;      //!< terminal branches shorter than this (voxels) are pruned
+    std::size_t level1_max_traces = 64;  //!< level-1 traces kept at most (seed order)
     double level1_spur_scale = 1.5; //!< level-1 terminal branches ending within this × the node's inscribed radius are pruned
     double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
     double smooth_sigma = 0.2;      //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
