@@ -281,9 +281,10 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
                              sec["boundary"].get<double>(), sec["graph"].get<double>(), sec["prepare"].get<double>());
     if (extra.contains("metrics")) {
         const auto& m = extra["metrics"]["mean"];
+        const auto& cd = m["cut_discrepancy"];  // null when neither side has a boundary
         std::cout << fmt::format("{:<20}1-RI {:.4f}, HD {:.4f}, GCE {:.4f}, LCE {:.4f}, CD {}\n", "vs ground truth",
                                  m["one_minus_rand_index"].get<double>(), m["hamming"].get<double>(), m["gce"].get<double>(),
-                                 m["lce"].get<double>(), m["cut_discrepancy"].dump());
+                                 m["lce"].get<double>(), cd.is_number() ? fmt::format("{:.4f}", cd.get<double>()) : "n/a");
     }
     std::cout << "outputs in " << out.string() << "\n";
     return 0;
