@@ -70,22 +70,22 @@ void expect_closed_loops(const TriMesh& mesh, const SegmentResult& r) {
     }
 }
 
-}  // namespace
-
-TEST(Segment, StarWithFiveArmsHasSixParts) {
-    const Segmented s = segment_shape("star");
-    EXPECT_EQ(s.result.parts, 6u);
+// The shape comes out in `parts` connected parts close to its own (1 − RI below 0.05), cut by
+// closed loops.
+void expect_shape_parts(const std::string& name, std::size_t parts) {
+    const Segmented s = segment_shape(name);
+    EXPECT_EQ(s.result.parts, parts);
     EXPECT_LT(one_minus_rand(s), 0.05);
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
     expect_closed_loops(s.shape.mesh, s.result);
 }
 
+}  // namespace
+
+TEST(Segment, StarWithFiveArmsHasSixParts) { expect_shape_parts("star", 6); }
+
 TEST(Segment, QuadrupedHasBodyLegsHeadAndTail) {
-    const Segmented s = segment_shape("quadruped");
-    EXPECT_EQ(s.result.parts, 7u);  // body, four legs, neck with head, tail
-    EXPECT_LT(one_minus_rand(s), 0.05);
-    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
-    expect_closed_loops(s.shape.mesh, s.result);
+    expect_shape_parts("quadruped", 7);  // body, four legs, neck with head, tail
 }
 
 TEST(Segment, DumbbellIsCutInBothNecks) {
@@ -182,18 +182,10 @@ TEST(Segment, LShapeProfileAndTheExclusionRule) {
 TEST(Segment, TShapeLosesItsStem) {
     // The core skeleton ends in an attracting node where stem and crossbar meet; both arms of
     // the crossbar are traced from it, and the stem is cut below the crossbar.
-    const Segmented s = segment_shape("T");
-    EXPECT_EQ(s.result.parts, 2u);
-    EXPECT_LT(one_minus_rand(s), 0.05);
-    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
-    expect_closed_loops(s.shape.mesh, s.result);
+    expect_shape_parts("T", 2);
 }
 
-TEST(Segment, DuoSpheresSplitIntoTheTwoSpheres) {
-    const Segmented s = segment_shape("duo-spheres");
-    EXPECT_EQ(s.result.parts, 2u);
-    EXPECT_LT(one_minus_rand(s), 0.05);
-}
+TEST(Segment, DuoSpheresSplitIntoTheTwoSpheres) { expect_shape_parts("duo-spheres", 2); }
 
 TEST(Segment, DoubleTorusCyclesAreDivided) {
     // Its skeleton is a theta graph: no branch is a ring, every branch is on a cycle. One cut
