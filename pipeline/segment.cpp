@@ -385,7 +385,7 @@ const ParamSchema& segment_schema() {
             .add_bool("zone.footprint", true,
                       "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of zone.radius_scale radii)")
             .add_double("zone.footprint_margin", 2.0, 0.0, 100.0,
-                        "voxels beyond the zone's half width that a face may project off that piece")
+                        "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off that piece")
             .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")

@@ -255,7 +255,7 @@ ParamSchema skeleton_schema() {
         .add_int("skeleton.level1_max_traces", 64, 0, 100000,
                  "keep at most this many level-1 traces (seeds in order, most negative divergence first)")
         .add_double("skeleton.level1_spur_scale", 1.5, 0.0, 100.0,
-                    "a level-1 terminal branch ending within this many inscribed radii of its branch node is pruned (0: never)")
+                    "level-1 seeds closer to the skeleton than this many of their inscribed radii are skipped, and level-1 terminal branches ending that close to their branch node pruned (0: never)")
         .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
                     "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
         .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
