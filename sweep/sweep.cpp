@@ -194,7 +194,6 @@ SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector
                                    double margin) {
     SectionFootprint f;
     f.origin = p;
-    f.normal = n.normalized();
     std::tie(f.u, f.v) = plane_steps(n);
     std::vector<std::pair<int, int>> cells;
     flood_section(mask, p, f.u, f.v, [&](int a, int b) { cells.emplace_back(a, b); });

@@ -64,7 +64,6 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
 //! it: the restricting zone's faces are those that project onto it (or near it).
 struct SectionFootprint {
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< the point the section was taken at (voxel coordinates)
-    Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
     Eigen::Vector3d u = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  //!< in-plane lattice steps
     int lo_a = 0, lo_b = 0, width = 0, height = 0;     //!< lattice box, margin included
     std::vector<float> distance;                       //!< per lattice cell: voxels to the piece (chamfer)
