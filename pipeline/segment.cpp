@@ -109,9 +109,13 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         lv.mask = std::make_shared<const InteriorMask>(vox.mask);
         lv.field = std::make_shared<const ForceField>(field);
     }
+    // The inscribed radii serve the sweep and the skeleton's level-1 spur rule: one transform.
+    t = Clock::now();
+    const SweepVolume volume = sweep_volume(vox.mask);
+    lv.seconds_sweep += since(t);
     t = Clock::now();
     const SkeletonOptions sopt = skeleton_options(config);
-    lv.skeleton = compute_skeleton(field, sopt);
+    lv.skeleton = compute_skeleton(field, sopt, &volume.distance);
     lv.seconds_skeleton = since(t);
 
     const SweepOptions swopt = sweep_options(config);
@@ -123,9 +127,6 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     const double d = bopt.zone_scale * std::max(bopt.zone_sigma * vs, bm.mean_edge);
     const bool footprint = config.get_bool("zone.footprint");
     const double footprint_margin = config.get_double("zone.footprint_margin");
-    t = Clock::now();
-    const SweepVolume volume = sweep_volume(vox.mask);
-    lv.seconds_sweep += since(t);
     const FaceLocator locator(bm.centroid, 4.0 * vs);
 
     SkeletonGraph graph = lv.skeleton.graph;

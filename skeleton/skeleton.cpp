@@ -281,7 +281,7 @@ SkeletonOptions skeleton_options(const Config& c) {
     return o;
 }
 
-SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o) {
+SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o, const std::vector<float>* distance) {
     SkeletonResult r;
     const FieldSampler s(field);
     auto t = Clock::now();
@@ -492,16 +492,18 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     // times its distance to the surface, or a level-1 terminal branch ending that close to its
     // branch node, lies in a round part the skeleton already crosses (a sphere's divergence
     // minima all trace to its centre), not in a limb it misses.
-    std::vector<float> radius;
+    std::vector<float> own_distance;
+    const std::vector<float>* radius = nullptr;
     if (o.level1_spur_scale > 0 && o.divergence_percent > 0) {
-        InteriorMask mask{field.geom, field.interior, 0};
-        for (std::uint8_t v : field.interior) mask.count += v != 0;
-        radius = interior_distance(mask);
+        if (!distance) {
+            InteriorMask mask{field.geom, field.interior, 0};
+            for (std::uint8_t v : field.interior) mask.count += v != 0;
+            own_distance = interior_distance(mask);
+            distance = &own_distance;
+        }
+        radius = distance;
     }
-    auto radius_at = [&](const Vec& p) -> double {
-        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())), k = static_cast<int>(std::lround(p.z()));
-        return field.geom.contains(i, j, k) ? radius[field.geom.index(i, j, k)] : 0.0;
-    };
+    auto radius_at = [&](const Vec& p) { return distance_at(field.geom, *radius, p); };
 
     const std::size_t core_points = g.points.size();  // later points come from level-1 traces
     if (o.divergence_percent > 0) {
@@ -523,7 +525,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             g.critical_point.push_back(-1);
             // A seed near the skeleton lies in a part the skeleton already reaches: it would only
             // add a spur.
-            const double keep_off = std::max(o.level1_min_distance, radius.empty() ? 0.0 : o.level1_spur_scale * radius_at(starts[i]));
+            const double keep_off = std::max(o.level1_min_distance, !radius ? 0.0 : o.level1_spur_scale * radius_at(starts[i]));
             if (skeleton_hash.any_within(starts[i], keep_off)) {
                 g.points.resize(before_points);
                 g.critical_point.resize(before_points);
@@ -552,7 +554,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     r.analysis = analyze_skeleton(g);
     // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
     // level-1 spurs above.
-    for (int pass = 0; pass < 3 && (o.prune_length > 0 || !radius.empty()); ++pass) {
+    for (int pass = 0; pass < 3 && (o.prune_length > 0 || radius); ++pass) {
         std::vector<std::uint8_t> remove(g.points.size(), 0);
         bool any = false;
         for (const auto& b : r.analysis.branches) {
@@ -563,7 +565,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             const bool front_is_terminal = r.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
             const int tip = front_is_terminal ? b.points.front() : b.points.back();
             const int node = front_is_terminal ? b.points.back() : b.points.front();
-            const bool spur = !radius.empty() && level1_point[static_cast<std::size_t>(tip)] &&
+            const bool spur = radius && level1_point[static_cast<std::size_t>(tip)] &&
                               (g.points[static_cast<std::size_t>(tip)] - g.points[static_cast<std::size_t>(node)]).norm() <
                                   o.level1_spur_scale * radius_at(g.points[static_cast<std::size_t>(node)]);
             if (len >= o.prune_length && !spur) continue;

@@ -120,13 +120,7 @@ const char* to_string(CutKind kind) {
 
 SweepVolume sweep_volume(const InteriorMask& mask) { return {&mask, interior_distance(mask)}; }
 
-double SweepVolume::radius(const Eigen::Vector3d& p) const {
-    const GridGeometry& g = mask->geom;
-    const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
-              k = static_cast<int>(std::lround(p.z()));
-    if (!g.contains(i, j, k)) return 0.0;
-    return distance[g.index(i, j, k)];
-}
+double SweepVolume::radius(const Eigen::Vector3d& p) const { return distance_at(mask->geom, distance, p); }
 
 namespace {
 

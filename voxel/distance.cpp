@@ -43,4 +43,10 @@ std::vector<float> interior_distance(const InteriorMask& mask) {
     return out;
 }
 
+double distance_at(const GridGeometry& geom, const std::vector<float>& distance, const Eigen::Vector3d& p) {
+    const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
+              k = static_cast<int>(std::lround(p.z()));
+    return geom.contains(i, j, k) ? distance[geom.index(i, j, k)] : 0.0;
+}
+
 }  // namespace skelseg
