@@ -149,6 +149,16 @@ BoundingBox bounding_box(const std::vector<Eigen::Vector3d>& points) {
     return box;
 }
 
+BoundingBox bounding_box(const TriMesh& mesh) {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(mesh.n_vertices());
+    for (const auto v : mesh.vertices()) {
+        const auto& p = mesh.point(v);
+        points.emplace_back(p[0], p[1], p[2]);
+    }
+    return bounding_box(points);
+}
+
 double face_area(const TriMesh& mesh, OpenMesh::FaceHandle f) {
     std::array<TriMesh::Point, 3> p;
     int i = 0;

@@ -67,6 +67,7 @@ struct BoundingBox {
     double diagonal() const { return extent().norm(); }
 };
 BoundingBox bounding_box(const std::vector<Eigen::Vector3d>& points);
+BoundingBox bounding_box(const TriMesh& mesh);
 
 //! Area of a triangle of the mesh.
 double face_area(const TriMesh& mesh, OpenMesh::FaceHandle f);

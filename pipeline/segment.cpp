@@ -306,17 +306,6 @@ SubMesh extract(const TriMesh& mesh, const Labels& labels, int label) {
     return out;
 }
 
-double longest_side(const TriMesh& mesh) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
-    for (const auto v : mesh.vertices()) {
-        const auto& p = mesh.point(v);
-        const Eigen::Vector3d q(p[0], p[1], p[2]);
-        lo = lo.cwiseMin(q);
-        hi = hi.cwiseMax(q);
-    }
-    return (hi - lo).maxCoeff();
-}
-
 void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, SegmentResult& result,
                        Labels& labels) {
     const auto t = Clock::now();
@@ -340,7 +329,7 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
             // resolution across the part): the same detail, a fraction of the voxels.
             Config sub_config = config;
             if (config.get_bool("hierarchy.same_voxel_size")) {
-                const double scale = longest_side(sub.mesh) / longest_side(mesh);
+                const double scale = bounding_box(sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
                 const auto res = static_cast<std::int64_t>(std::lround(static_cast<double>(config.get_int("voxel.resolution")) * scale));
                 sub_config.set("voxel.resolution", std::max<std::int64_t>(32, std::min(res, config.get_int("voxel.resolution"))));
             }
