@@ -16,10 +16,8 @@ def main():
     for out, tag, label in ((core, "core", "core skeleton"), (level1, "level1", "level-1 skeleton (30% divergence seeds)")):
         run = os.path.join(out, "runs", "cow_2903")
         rows = fl.summary_rows(out)["cow_2903"]
-        panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig6_{tag}_s.png"), skeleton=True, transparent=True, **view))
-        titles.append(f"{label}: {rows['cutting_points']} cutting points")
-        panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig6_{tag}_p.png"), **view))
-        titles.append(f"segmentation from the {label.split(' (')[0]}: {rows['parts']} parts")
+        fl.add_skeleton_and_parts(panels, titles, run, f"fig6_{tag}", f"{label}: {rows['cutting_points']} cutting points",
+                                  f"segmentation from the {label.split(' (')[0]}: {rows['parts']} parts", **view)
     fl.montage(panels, titles, os.path.join(fl.OUT, "fig6_cow.png"), cols=2, panel_size=4.0)
 
 

@@ -23,14 +23,12 @@ def main():
     panels, titles = [], []
     for name, faces, view in MODELS:
         stem = os.path.splitext(name)[0]
-        for run_name, label in ((stem, stem), (f"{stem}_dec{faces}", f"{stem} decimated")):
-            run = os.path.join(out, "runs", run_name)
-            if run_name == stem:
-                panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig7_{run_name}_s.png"), skeleton=True,
-                                                    transparent=True, **view))
-                titles.append(f"{stem}: skeleton, cutting points")
-            panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig7_{run_name}_p.png"), **view))
-            titles.append(f"{label} ({rows[run_name]['faces']} faces): {rows[run_name]['parts']} parts")
+        parts = lambda run_name, label: f"{label} ({rows[run_name]['faces']} faces): {rows[run_name]['parts']} parts"
+        fl.add_skeleton_and_parts(panels, titles, os.path.join(out, "runs", stem), f"fig7_{stem}",
+                                  f"{stem}: skeleton, cutting points", parts(stem, stem), **view)
+        coarse = f"{stem}_dec{faces}"
+        panels.append(fl.segmentation_panel(os.path.join(out, "runs", coarse), os.path.join(fl.WORK, f"fig7_{coarse}_p.png"), **view))
+        titles.append(parts(coarse, f"{stem} decimated"))
     fl.montage(panels, titles, os.path.join(fl.OUT, "fig7_dragon_dino.png"), cols=3)
 
 

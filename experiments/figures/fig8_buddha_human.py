@@ -16,10 +16,8 @@ def main():
     for name, view in MODELS:
         stem = os.path.splitext(name)[0]
         run = os.path.join(out, "runs", stem)
-        panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig8_{stem}_s.png"), skeleton=True, transparent=True, **view))
-        titles.append(f"{stem}: skeleton at 256³, cutting points")
-        panels.append(fl.segmentation_panel(run, os.path.join(fl.WORK, f"fig8_{stem}_p.png"), **view))
-        titles.append(f"{stem}: {rows[stem]['parts']} parts, {float(rows[stem]['seconds']):.1f} s")
+        fl.add_skeleton_and_parts(panels, titles, run, f"fig8_{stem}", f"{stem}: skeleton at 256³, cutting points",
+                                  f"{stem}: {rows[stem]['parts']} parts, {float(rows[stem]['seconds']):.1f} s", **view)
     fl.montage(panels, titles, os.path.join(fl.OUT, "fig8_buddha_human.png"), cols=4)
 
 

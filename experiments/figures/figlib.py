@@ -362,6 +362,15 @@ def segmentation_panel(run, png, view=(0, 0, 1), up=(0, 1, 0), size=(600, 600), 
     return png
 
 
+def add_skeleton_and_parts(panels, titles, run, png_stem, skeleton_title, parts_title, **view):
+    """Appends two panels of one run: its skeleton with the cutting points over the transparent
+    mesh, and its parts."""
+    panels.append(segmentation_panel(run, os.path.join(WORK, f"{png_stem}_s.png"), skeleton=True, transparent=True, **view))
+    titles.append(skeleton_title)
+    panels.append(segmentation_panel(run, os.path.join(WORK, f"{png_stem}_p.png"), **view))
+    titles.append(parts_title)
+
+
 def summary_rows(out):
     return {r["name"]: r for r in read_csv(os.path.join(out, "summary.csv"))}
 
