@@ -191,7 +191,8 @@ Config experiment_config(const Experiment& ex, const std::vector<std::string>& s
 const std::vector<std::string>& run_columns() {
     static const std::vector<std::string> cols = [] {
         std::vector<std::string> c = {"faces", "parts", "human_parts", "references", "cutting_points", "cuts_accepted",
-                                      "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "s_graph", "peak_rss_mb"};
+                                      "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "s_graph", "peak_rss_mb",
+                                      "voxel_genus", "rings", "rings_match"};
         c.insert(c.end(), kMetrics.begin(), kMetrics.end());
         return c;
     }();
@@ -217,6 +218,12 @@ RunRow collect_run(const ExperimentInput& input, const fs::path& dir) {
         v["s_boundary"] = num(s["boundary"]);
         v["s_graph"] = num(s["graph"]);
         v["peak_rss_mb"] = num(report["peak_rss_kb"]) / 1024.0;
+        if (report.contains("topology")) {
+            const auto& t = report["topology"];
+            v["voxel_genus"] = num(t["voxel_genus"]);
+            v["rings"] = num(t["rings"]);
+            v["rings_match"] = t.value("rings_match_genus", false) ? 1.0 : 0.0;
+        }
         v["human_parts"] = report.contains("human_parts") ? num(report["human_parts"]) : std::nan("");
         v["references"] = report.contains("metrics") ? num(report["metrics"]["count"]) : 0.0;
         if (report.contains("metrics")) {
@@ -379,22 +386,24 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
     };
     auto cell = [](double v, int digits = 3) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–"); };
     const std::vector<std::string> shown = {"cd", "hd", "gce_area", "lce_area", "one_minus_ri"};
-    std::string header = "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | s / model |\n"
-                         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::string header = "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | s / model |\n"
+                         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     auto line = [&](const std::string& label, const std::vector<const RunRow*>& all) {
         std::vector<const RunRow*> ok;
-        std::size_t failed = 0, one = 0;
+        std::size_t failed = 0, one = 0, match = 0;
         for (const auto* r : all) {
             if (r->status == "failed" || r->status == "missing") ++failed;
             else {
                 ok.push_back(r);
                 one += r->values.at("parts") == 1.0;
+                const auto m = r->values.find("rings_match");
+                match += m != r->values.end() && m->second == 1.0;
             }
         }
         std::string s = fmt::format("| {} | {} | {} |", label, all.size(), failed);
         for (const auto& k : shown) s += fmt::format(" {} |", cell(mean(ok, k)));
-        s += fmt::format(" {} | {} | {} | {} |\n", cell(mean(ok, "parts"), 1), cell(mean(ok, "human_parts"), 1), one,
-                         cell(mean(ok, "seconds"), 2));
+        s += fmt::format(" {} | {} | {} | {} of {} | {} |\n", cell(mean(ok, "parts"), 1), cell(mean(ok, "human_parts"), 1), one,
+                         match, ok.size(), cell(mean(ok, "seconds"), 2));
         return s;
     };
     std::vector<const RunRow*> all;
@@ -418,16 +427,31 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
             md += line(c, in);
         }
     }
-    md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | seconds |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    {
+        // The slowest three, for the cost bound.
+        std::vector<const RunRow*> timed;
+        for (const auto* r : all)
+            if (r->values.count("seconds") && std::isfinite(r->values.at("seconds"))) timed.push_back(r);
+        std::stable_sort(timed.begin(), timed.end(),
+                         [](const RunRow* a, const RunRow* b) { return a->values.at("seconds") > b->values.at("seconds"); });
+        if (!timed.empty()) {
+            md += "\nSlowest:";
+            for (std::size_t i = 0; i < std::min<std::size_t>(3, timed.size()); ++i)
+                md += fmt::format("{} {} {:.2f} s", i ? "," : "", timed[i]->name, timed[i]->values.at("seconds"));
+            md += ".\n";
+        }
+    }
+    md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | rings | seconds |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : rows) {
         auto v = [&](const std::string& k, int d = 3) {
             const auto it = r.values.find(k);
             return it == r.values.end() ? std::string("–") : cell(it->second, d);
         };
-        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
+        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
                           r.status == "failed" ? "failed: " + replace_all(r.error, "|", "/") : r.status, v("cd"), v("hd"),
-                          v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1), v("seconds", 2));
+                          v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1),
+                          v("voxel_genus", 0), v("rings", 0), v("seconds", 2));
     }
     write_text_atomically(dir / "summary.md", md);
 }

@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
+#include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
 #include "core/program_id.hpp"
 #include "voxel/field.hpp"
@@ -430,7 +431,8 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
         levels.push_back({{"level", l.level}, {"parent_label", l.parent_label},
                           {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}}, {"voxel_size", l.geom.voxel_size},
                           {"skeleton_points", l.skeleton.graph.points.size()}, {"branches", a.branches.size()},
-                          {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()}});
+                          {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()},
+                          {"topology", topology_json(l.skeleton)}});
         sv += l.seconds_voxelize;
         sf += l.seconds_field;
         ss += l.seconds_skeleton;
@@ -438,7 +440,16 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
         sb += l.seconds_boundary;
         sg += l.seconds_graph;
     }
-    return {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts},
+    // The object's topology at the first level: the voxel genus per component, the skeleton's
+    // rings beside it, and the mesh's own genus per closed component (null where undefined).
+    json topology = topology_json(r.levels.front().skeleton);
+    {
+        json mesh_genus = json::array();
+        for (const auto& c : analyze_mesh(soup_of(mesh)).components)
+            mesh_genus.push_back(c.genus ? json(*c.genus) : json(nullptr));
+        topology["mesh_genus"] = mesh_genus;
+    }
+    return {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts}, {"topology", topology},
             {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
             {"parameters", config.to_json()}, {"program", program_id()},
             {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},

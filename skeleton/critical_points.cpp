@@ -1,6 +1,7 @@
 #include "skeleton/critical_points.hpp"
 
 #include "skeleton/field_sampler.hpp"
+#include "core/union_find.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <numeric>
 #include <optional>
+#include <unordered_map>
 
 namespace skelseg {
 namespace {
@@ -41,20 +43,24 @@ std::optional<Eigen::Vector3d> newton(const FieldSampler& s, const Eigen::Vector
     return s.at(p).norm() < 1e-6 ? std::optional<Eigen::Vector3d>(p) : std::nullopt;
 }
 
-void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int depth, int max_depth,
+// Every critical point of a cell: Newton from the centre of each sub-cell that still passes the
+// sign test, subdividing where it fails. The first `min_depth` levels subdivide whether or not
+// Newton converges, so that a cell holding two critical points (a saddle beside a node, common
+// at symmetry centres) gives both rather than the one Newton finds from the cell's centre.
+void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int depth, const CriticalPointOptions& o,
             std::vector<Eigen::Vector3d>& out) {
-    if (auto p = newton(s, lo, size)) {
-        out.push_back(*p);
-        return;
-    }
-    if (depth >= max_depth) return;
+    if (depth >= o.min_depth)
+        if (auto p = newton(s, lo, size)) {
+            out.push_back(*p);
+            return;
+        }
+    if (depth >= o.max_depth) return;
     const double half = size / 2;
     for (int c = 0; c < 8; ++c) {
         const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(c & 1, c >> 1 & 1, c >> 2 & 1);
         std::array<Eigen::Vector3d, 8> corners;
         for (int q = 0; q < 8; ++q) corners[static_cast<std::size_t>(q)] = s.at(sub + half * Eigen::Vector3d(q & 1, q >> 1 & 1, q >> 2 & 1));
-        if (straddles(corners)) refine(s, sub, half, depth + 1, max_depth, out);
-        if (!out.empty()) return;  // one critical point per cell
+        if (straddles(corners)) refine(s, sub, half, depth + 1, o, out);
     }
 }
 
@@ -88,7 +94,7 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
                 }
                 if (!all_inside || !straddles(corners)) continue;
                 std::vector<Eigen::Vector3d> found;
-                refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o.max_depth, found);
+                refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o, found);
                 for (const auto& p : found) {
                     CriticalPoint cp;
                     cp.position = p;
@@ -108,14 +114,46 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
                 }
             }
     });
-    std::vector<CriticalPoint> all;
+    // Merge clusters of points of one type closer than merge_distance (single linkage, in cell
+    // order) into the cluster's first point. Two saddles a fraction of a voxel apart are one
+    // feature of the field resolved twice; kept apart, each one's trace ends on the other and
+    // makes a false ring. A saddle beside a node of another type is kept: in a limb one or two
+    // voxels thick the narrowing and the bulge it leads to are that close and both matter.
+    std::vector<CriticalPoint> found;
     for (auto& v : per_slice)
-        for (auto& cp : v) {
-            const bool duplicate = std::any_of(all.begin(), all.end(), [&](const CriticalPoint& q) {
-                return (q.position - cp.position).norm() < o.merge_distance;
-            });
-            if (!duplicate) all.push_back(cp);
+        for (auto& cp : v) found.push_back(cp);
+    UnionFind uf(found.size());
+    {
+        std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets;
+        const double cell = std::max(o.merge_distance, 1e-9);
+        auto key = [&](long x, long y, long z) {
+            return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
+                   static_cast<std::uint64_t>(z & 0x1fffff);
+        };
+        auto cell_of = [&](const Eigen::Vector3d& p) {
+            return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)), static_cast<long>(std::floor(p.y() / cell)),
+                                       static_cast<long>(std::floor(p.z() / cell))};
+        };
+        for (std::size_t i = 0; i < found.size(); ++i) {
+            const auto c = cell_of(found[i].position);
+            for (long dz = -1; dz <= 1; ++dz)
+                for (long dy = -1; dy <= 1; ++dy)
+                    for (long dx = -1; dx <= 1; ++dx) {
+                        auto it = buckets.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+                        if (it == buckets.end()) continue;
+                        for (std::size_t j : it->second)
+                            if (found[j].type == found[i].type && (found[j].position - found[i].position).norm() < o.merge_distance)
+                                uf.unite(i, j);
+                    }
+            buckets[key(c[0], c[1], c[2])].push_back(i);
         }
+    }
+    std::vector<long> chosen(found.size(), -1);  // per cluster root: its first point
+    for (std::size_t i = 0; i < found.size(); ++i)
+        if (chosen[uf.find(i)] < 0) chosen[uf.find(i)] = static_cast<long>(i);
+    std::vector<CriticalPoint> all;
+    for (std::size_t i = 0; i < found.size(); ++i)
+        if (chosen[uf.find(i)] == static_cast<long>(i)) all.push_back(found[i]);
     return all;
 }
 

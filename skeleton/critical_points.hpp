@@ -21,12 +21,13 @@ struct CriticalPoint {
 
 struct CriticalPointOptions {
     int max_depth = 20;           //!< subdivision depth
-    double merge_distance = 1e-6; //!< voxels
+    int min_depth = 1;            //!< levels subdivided whatever Newton finds (every point of a cell is kept)
+    double merge_distance = 0.5;  //!< voxels: points of one type closer than this are one (single linkage)
 };
 
 //! Candidate cells (all corners interior, every component changes sign or vanishes), refined by
 //! Newton steps with recursive 2×2×2 subdivision, classified by the Jacobian's eigenvalues, and
-//! merged. Parallel over cells; the result is in cell order whatever the thread count.
+//! merged within merge_distance. Parallel over cells; the result is in cell order whatever the thread count.
 std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& options = {});
 
 }  // namespace skelseg

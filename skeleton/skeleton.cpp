@@ -261,7 +261,17 @@ ParamSchema skeleton_schema() {
         .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
                     "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)")
         .add_double("skeleton.smooth_sigma", 0.2, 0.0, 10.0,
-                    "rubber-band smoothing: sleeve radius in voxels around each skeleton point (0: no smoothing)");
+                    "rubber-band smoothing: sleeve radius in voxels around each skeleton point (0: no smoothing)")
+        .add_double("skeleton.merge_distance", 0.5, 0.0, 2.0,
+                    "critical points of one type closer than this (voxels) are merged into one")
+        .add_int("skeleton.cell_subdivision", 1, 0, 4,
+                 "levels of each candidate cell subdivided before Newton, so a cell holding several critical points gives each (0: Newton from the cell's centre first, one point per cell)")
+        .add_bool("skeleton.break_rings", true,
+                  "break skeleton cycles that are not tunnels until each component's rings equal its voxel genus")
+        .add_double("skeleton.tunnel_fraction", 0.05, 0.0, 1.0,
+                    "a skeleton cycle whose spanning fan (triangles from its centroid) lies at least this fraction outside the object encircles a tunnel; other cycles are broken")
+        .add_bool("skeleton.keep_other_rings", false,
+                  "keep cycles that fail the tunnel test where a component has fewer tunnel cycles than its voxel genus");
     return s;
 }
 
@@ -278,6 +288,11 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.level1_max_traces = static_cast<std::size_t>(c.get_int("skeleton.level1_max_traces"));
     o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
     o.smooth_sigma = c.get_double("skeleton.smooth_sigma");
+    o.merge_distance = c.get_double("skeleton.merge_distance");
+    o.cell_subdivision = static_cast<int>(c.get_int("skeleton.cell_subdivision"));
+    o.break_rings = c.get_bool("skeleton.break_rings");
+    o.rings.tunnel_fraction = c.get_double("skeleton.tunnel_fraction");
+    o.rings.keep_others = c.get_bool("skeleton.keep_other_rings");
     return o;
 }
 
@@ -285,7 +300,10 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     SkeletonResult r;
     const FieldSampler s(field);
     auto t = Clock::now();
-    r.critical_points = find_critical_points(field);
+    CriticalPointOptions copt;
+    copt.merge_distance = o.merge_distance;
+    copt.min_depth = o.cell_subdivision;
+    r.critical_points = find_critical_points(field, copt);
     r.seconds_critical = since(t);
 
     // Graph nodes for every critical point first; traces add their points after.
@@ -494,15 +512,14 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     // minima all trace to its centre), not in a limb it misses.
     std::vector<float> own_distance;
     const std::vector<float>* radius = nullptr;
-    if (o.level1_spur_scale > 0 && o.divergence_percent > 0) {
-        if (!distance) {
-            InteriorMask mask{field.geom, field.interior, 0};
-            for (std::uint8_t v : field.interior) mask.count += v != 0;
-            own_distance = interior_distance(mask);
-            distance = &own_distance;
-        }
-        radius = distance;
+    const bool spur_rule = o.level1_spur_scale > 0 && o.divergence_percent > 0;
+    if ((spur_rule || o.break_rings) && !distance) {
+        InteriorMask mask{field.geom, field.interior, 0};
+        for (std::uint8_t v : field.interior) mask.count += v != 0;
+        own_distance = interior_distance(mask);
+        distance = &own_distance;
     }
+    if (spur_rule) radius = distance;
     auto radius_at = [&](const Vec& p) { return distance_at(field.geom, *radius, p); };
 
     const std::size_t core_points = g.points.size();  // later points come from level-1 traces
@@ -551,6 +568,18 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     t = Clock::now();
     if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
     level1_point.resize(g.points.size(), 0);
+    r.duplicate_edges = simplify_edges(g);
+    const auto tt = Clock::now();
+    const VoxelTopology topology = voxel_topology(field.geom, field.interior);
+    r.seconds_topology = since(tt);
+    for (const auto& c : topology.components) r.voxel_components.push_back(c);
+    if (o.break_rings) {
+        r.ring_breaking = break_false_rings(g, topology, field.geom, *distance, o.rings);
+        RingOptions ro = o.rings;
+        ro.step = o.step;
+        r.ring_breaking.tunnels_closed = close_missing_tunnels(g, topology, field.geom, *distance, ro);
+        level1_point.resize(g.points.size(), 0);
+    }
     r.analysis = analyze_skeleton(g);
     // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
     // level-1 spurs above.
@@ -594,7 +623,28 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
         r.analysis = analyze_skeleton(g);  // positions only changed; branch lengths did
     }
     r.seconds_smooth = since(t);
+    r.component_rings = rings_per_component(g, topology, field.geom);
     return r;
+}
+
+nlohmann::json topology_json(const SkeletonResult& s) {
+    nlohmann::json comps = nlohmann::json::array();
+    long genus = 0, rings = 0;
+    bool match = true;
+    for (std::size_t c = 0; c < s.voxel_components.size(); ++c) {
+        const auto& v = s.voxel_components[c];
+        const long k = c < s.component_rings.size() ? s.component_rings[c] : 0;
+        comps.push_back({{"voxels", v.voxels}, {"euler", v.euler}, {"cavities", v.cavities}, {"genus", v.genus}, {"rings", k}});
+        genus += v.genus;
+        rings += k;
+        match = match && k == v.genus;
+    }
+    const auto& b = s.ring_breaking;
+    return {{"voxel_components", comps}, {"voxel_genus", genus}, {"rings", rings}, {"rings_match_genus", match},
+            {"duplicate_edges_removed", s.duplicate_edges},
+            {"ring_breaking", {{"rings_before", b.rings_before}, {"rings_after", b.rings_after}, {"edges_removed", b.edges_removed},
+                               {"tunnels_kept", b.tunnels_kept}, {"others_kept", b.others_kept},
+                               {"tunnels_closed", b.tunnels_closed}}}};
 }
 
 void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, const GridGeometry& geom,
@@ -655,6 +705,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
     report["skeleton"] = {{"points", kept.size()}, {"edges", g.edges.size()}, {"terminal_nodes", by_type[1]},
                           {"common_nodes", by_type[2]}, {"branch_nodes", by_type[3]}, {"branches", a.branches.size()},
                           {"rings", a.rings}, {"components", a.components}};
+    report["topology"] = topology_json(s);
     report["bridges"] = s.bridges;
     report["terminal_extensions"] = s.extensions;
     report["pruned_spurs"] = s.pruned;
@@ -662,6 +713,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
                         {"ended_at_critical_point", s.trace_ends[0]}, {"joined_segment", s.trace_ends[1]},
                         {"reversal", s.trace_ends[2]}, {"left_object", s.trace_ends[3]}, {"step_limit", s.trace_ends[4]},
                         {"dropped", s.trace_ends[5]}};
+    report["seconds"]["topology"] = s.seconds_topology;
     report["seconds"]["critical_points"] = s.seconds_critical;
     report["seconds"]["core_skeleton"] = s.seconds_core;
     report["seconds"]["level1_skeleton"] = s.seconds_level1;

@@ -4,6 +4,7 @@
 
 #include "core/config.hpp"
 #include "skeleton/critical_points.hpp"
+#include "skeleton/rings.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "voxel/field.hpp"
 
@@ -26,6 +27,10 @@ struct SkeletonOptions {
     double level1_spur_scale = 1.5; //!< level-1 terminal branches ending within this × the node's inscribed radius are pruned
     double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
     double smooth_sigma = 0.2;      //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
+    double merge_distance = 0.5;    //!< critical points of one type closer than this (voxels) are one
+    int cell_subdivision = 1;       //!< levels of a candidate cell subdivided whatever Newton finds
+    bool break_rings = true;        //!< break cycles until each component's rings equal its voxel genus
+    RingOptions rings;
 };
 
 //! How a trace ended.
@@ -40,8 +45,12 @@ struct SkeletonResult {
     std::size_t extensions = 0;                  //!< terminals extended to their limb's end
     std::size_t pruned = 0;                      //!< spurs pruned
     std::array<std::size_t, 6> trace_ends{};     //!< count per TraceEnd
+    std::size_t duplicate_edges = 0;             //!< self-loops and repeated edges removed
+    std::vector<VoxelComponent> voxel_components;  //!< the object's topology (the field's interior)
+    std::vector<long> component_rings;           //!< per voxel component: the final skeleton's rings
+    RingBreaking ring_breaking;
     double smoothing_max_move = 0.0, smoothing_length_before = 0.0, smoothing_length_after = 0.0;  //!< voxels
-    double seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0, seconds_smooth = 0.0;
+    double seconds_topology = 0.0, seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0, seconds_smooth = 0.0;
 };
 
 //! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so
@@ -53,6 +62,11 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 //! skeleton.* keys.
 ParamSchema skeleton_schema();
 SkeletonOptions skeleton_options(const Config& config);
+
+//! The object's voxel topology beside the skeleton's rings: per voxel component its voxels, χ,
+//! cavities, genus and skeleton rings; their sums; whether every component's rings equal its
+//! genus; what the ring breaking and the edge clean-up removed.
+nlohmann::json topology_json(const SkeletonResult& s);
 
 //! Writes skeleton.obj (l lines), skeleton.cg, critical_points.csv, branches.csv and report.json
 //! (with `extra` merged in) into dir, in world coordinates.

@@ -28,7 +28,11 @@ constexpr double kPi = std::numbers::pi;
 
 // ------------------------------------------------------------------------------ primitives
 struct Primitive {
-    enum class Kind { Sphere, Capsule, Box, Torus } kind;
+    // Cup: an open-topped cylinder of outer radius big_r and height b.z() with a bottom, walls r
+    // thick, standing on a. Bowl: the lower half of a spherical shell of outer radius big_r, r
+    // thick, centred at a. Handle: the arc of a torus (ring big_r, tube r, centre a, ring in the
+    // xz-plane) outside the cylinder of radius b.x() about the vertical axis through (b.y(), b.z()).
+    enum class Kind { Sphere, Capsule, Box, Torus, Cup, Bowl, Handle } kind;
     Vec a = Vec::Zero();      // centre (sphere, box, torus) or first end (capsule)
     Vec b = Vec::Zero();      // second end (capsule) or half extents (box)
     double r = 0.0;           // radius (sphere, capsule), rounding (box), tube radius (torus)
@@ -52,8 +56,32 @@ struct Primitive {
                 const double ring = std::hypot(d.x(), d.y()) - big_r;
                 return std::hypot(ring, d.z()) - r;
             }
+            case Kind::Cup: {
+                const Vec d = p - a;
+                const double h = b.z();
+                const double outer = cylinder(std::hypot(d.x(), d.y()) - big_r, std::fabs(d.z() - h / 2) - h / 2);
+                // The cavity reaches past the rim, so the top is open.
+                const double inner = cylinder(std::hypot(d.x(), d.y()) - (big_r - r), std::fabs(d.z() - (h + 2 * r) / 2) - h / 2);
+                return std::max(outer, -inner);
+            }
+            case Kind::Bowl: {
+                const Vec d = p - a;
+                const double shell = std::fabs(d.norm() - (big_r - r / 2)) - r / 2;
+                return std::max(shell, d.z());
+            }
+            case Kind::Handle: {
+                const Vec d = p - a;
+                const double ring = std::hypot(d.x(), d.z()) - big_r;
+                const double tube = std::hypot(ring, d.y()) - r;
+                return std::max(tube, b.x() - std::hypot(p.x() - b.y(), p.y() - b.z()));
+            }
         }
         return 0.0;
+    }
+
+    // Signed distance of a capped cylinder from its radial and axial excesses.
+    static double cylinder(double radial, double axial) {
+        return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0)) + std::min(std::max(radial, axial), 0.0);
     }
 
     void bounds(Vec& lo, Vec& hi) const {
@@ -67,8 +95,19 @@ struct Primitive {
                 hi = a + e;
                 return;
             }
+            case Kind::Cup: lo = a - Vec(big_r, big_r, 0); hi = a + Vec(big_r, big_r, b.z()); return;
+            case Kind::Bowl: lo = a - Vec::Constant(big_r); hi = a + Vec(big_r, big_r, 0); return;
+            case Kind::Handle: {
+                const Vec e(big_r + r, r, big_r + r);
+                lo = a - e;
+                hi = a + e;
+                return;
+            }
         }
     }
+    //! Whether the primitive's pieces must keep their places (a perturbation of its own would
+    //! detach a cup's handle): such primitives are perturbed together, by one scale.
+    bool rigid() const { return kind == Kind::Cup || kind == Kind::Bowl || kind == Kind::Handle; }
 };
 
 Primitive sphere(Vec c, double r, int part) { return {Primitive::Kind::Sphere, c, Vec::Zero(), r, 0.0, part}; }
@@ -77,6 +116,13 @@ Primitive box(Vec lo, Vec hi, double rounding, int part) {
     return {Primitive::Kind::Box, (lo + hi) / 2, (hi - lo) / 2, rounding, 0.0, part};
 }
 Primitive torus(Vec c, double ring, double tube, int part) { return {Primitive::Kind::Torus, c, Vec::Zero(), tube, ring, part}; }
+Primitive cup(Vec base, double radius, double height, double wall, int part) {
+    return {Primitive::Kind::Cup, base, Vec(0, 0, height), wall, radius, part};
+}
+Primitive bowl(Vec centre, double radius, double wall, int part) { return {Primitive::Kind::Bowl, centre, Vec::Zero(), wall, radius, part}; }
+Primitive handle(Vec centre, double ring, double tube, double clip_radius, double axis_x, double axis_y, int part) {
+    return {Primitive::Kind::Handle, centre, Vec(clip_radius, axis_x, axis_y), tube, ring, part};
+}
 
 struct ShapeSpec {
     std::vector<Primitive> primitives;
@@ -207,6 +253,40 @@ std::vector<ShapeDef> make_registry() {
         defs.push_back(std::move(d));
     }
     {
+        ShapeDef d{"cup", "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)", {}, {}};
+        add_common(d.schema, 96);
+        d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius of the body")
+            .add_double("height", 2.0, 0.05, 1000.0, "height of the body")
+            .add_double("wall", 0.12, 0.005, 100.0, "thickness of the wall and the bottom")
+            .add_double("handle_radius", 0.5, 0.01, 1000.0, "radius of the handle's arc (its centre line)")
+            .add_double("handle_thickness", 0.12, 0.005, 100.0, "radius of the handle's tube")
+            .add_double("handle_offset", 0.25, 0.0, 1000.0, "how far outside the wall the arc's centre lies");
+        d.build = [](const Config& c) {
+            const double r = c.get_double("radius"), h = c.get_double("height"), w = c.get_double("wall");
+            const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"), off = c.get_double("handle_offset");
+            if (w >= r / 2 || 2 * w >= h) invalid("cup", "wall must be thinner than half the radius and half the height");
+            if (off + ht >= hr) invalid("cup", "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
+            if (hr + ht >= h / 2) invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
+            // The handle's arc dips into the wall and stops at its middle, so it joins the wall
+            // without entering the cup.
+            return ShapeSpec{{cup({0, 0, 0}, r, h, w, 0), handle({r + off, 0, h / 2}, hr, ht, r - w / 2, 0.0, 0.0, 1)},
+                             {"body", "handle"}, 1};
+        };
+        defs.push_back(std::move(d));
+    }
+    {
+        ShapeDef d{"bowl", "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)", {}, {}};
+        add_common(d.schema, 96);
+        d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius")
+            .add_double("wall", 0.08, 0.005, 100.0, "thickness of the shell");
+        d.build = [](const Config& c) {
+            const double r = c.get_double("radius"), w = c.get_double("wall");
+            if (w >= r / 2) invalid("bowl", "wall must be thinner than half the radius");
+            return ShapeSpec{{bowl({0, 0, 0}, r, w, 0)}, {"bowl"}, 0};
+        };
+        defs.push_back(std::move(d));
+    }
+    {
         ShapeDef d{"star", "a spherical body with k arms in a plane", {}, {}};
         add_common(d.schema, 64);
         d.schema.add_int("arms", 5, 1, 16, "number of arms")
@@ -289,7 +369,16 @@ void perturb(ShapeSpec& spec, double amount, std::uint64_t seed) {
     if (amount <= 0) return;
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-amount, amount);
+    // Rigid primitives (a cup and its handle) change together: one scale about the origin.
+    const double whole = 1.0 + u(rng);
     for (auto& p : spec.primitives) {
+        if (p.rigid()) {
+            p.a *= whole;
+            p.b *= whole;
+            p.r *= whole;
+            p.big_r *= whole;
+            continue;
+        }
         Vec lo, hi;
         p.bounds(lo, hi);
         const double size = (hi - lo).maxCoeff();

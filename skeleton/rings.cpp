@@ -1,0 +1,382 @@
+#include "skeleton/rings.hpp"
+
+#include "core/union_find.hpp"
+#include "voxel/distance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <queue>
+#include <set>
+
+namespace skelseg {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+struct Adjacency {
+    std::vector<std::vector<std::pair<int, int>>> inc;  // per point: (neighbour, edge id)
+    explicit Adjacency(const SkeletonGraph& g) : inc(g.points.size()) {
+        for (std::size_t e = 0; e < g.edges.size(); ++e) {
+            const auto [u, v] = g.edges[e];
+            inc[static_cast<std::size_t>(u)].emplace_back(v, static_cast<int>(e));
+            inc[static_cast<std::size_t>(v)].emplace_back(u, static_cast<int>(e));
+        }
+    }
+};
+
+// Per skeleton point: the object component of its skeleton component (majority of its points).
+std::vector<int> point_owner(const SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom) {
+    const std::size_t n = g.points.size();
+    UnionFind uf(n);
+    for (const auto& [u, v] : g.edges) uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
+    std::map<std::size_t, std::map<int, std::size_t>> votes;
+    for (std::size_t i = 0; i < n; ++i) {
+        const int c = topo.component_at(geom, g.points[i]);
+        if (c >= 0) ++votes[uf.find(i)][c];
+    }
+    std::vector<int> owner(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+        auto it = votes.find(uf.find(i));
+        if (it == votes.end()) continue;
+        std::size_t best = 0;
+        for (const auto& [c, k] : it->second)
+            if (k > best) best = k, owner[i] = c;  // ties: the lower component id
+    }
+    return owner;
+}
+
+struct Candidate {
+    std::vector<int> edges;
+    double length = 0.0;
+    double outside = 0.0;  // fraction of the fan's area outside the object
+    bool tunnel = false;
+};
+
+// The shortest cycle through edge e (Dijkstra from one end to the other without e), as edge ids.
+std::vector<int> shortest_cycle(const SkeletonGraph& g, const Adjacency& adj, int e, std::vector<double>& dist,
+                                std::vector<int>& via, std::vector<int>& touched, double& length) {
+    const auto [u, v] = g.edges[static_cast<std::size_t>(e)];
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    dist[static_cast<std::size_t>(u)] = 0;
+    touched.push_back(u);
+    heap.emplace(0.0, u);
+    bool reached = false;
+    while (!heap.empty()) {
+        const auto [d, x] = heap.top();
+        heap.pop();
+        if (d > dist[static_cast<std::size_t>(x)]) continue;
+        if (x == v) {
+            reached = true;
+            break;
+        }
+        for (const auto& [y, f] : adj.inc[static_cast<std::size_t>(x)]) {
+            if (f == e) continue;
+            const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
+            double& dy = dist[static_cast<std::size_t>(y)];
+            if (nd < dy) {
+                if (dy == std::numeric_limits<double>::infinity()) touched.push_back(y);
+                dy = nd;
+                via[static_cast<std::size_t>(y)] = f;
+                heap.emplace(nd, y);
+            }
+        }
+    }
+    std::vector<int> cycle;
+    if (reached) {
+        length = dist[static_cast<std::size_t>(v)] + (g.points[static_cast<std::size_t>(u)] - g.points[static_cast<std::size_t>(v)]).norm();
+        cycle.push_back(e);
+        for (int x = v; x != u;) {
+            const int f = via[static_cast<std::size_t>(x)];
+            cycle.push_back(f);
+            const auto [a, b] = g.edges[static_cast<std::size_t>(f)];
+            x = a == x ? b : a;
+        }
+    }
+    for (int x : touched) dist[static_cast<std::size_t>(x)] = std::numeric_limits<double>::infinity();
+    touched.clear();
+    return cycle;
+}
+
+// The fraction of the cycle's spanning fan (triangles from the centroid of its edge midpoints)
+// outside the object, by area: samples every half voxel along the spoke to each edge's midpoint,
+// weighted by the segment's length and the distance from the centroid.
+double outside_fraction(const SkeletonGraph& g, const std::vector<int>& cycle, const VoxelTopology& topo,
+                        const GridGeometry& geom) {
+    Vec c = Vec::Zero();
+    double total_len = 0;
+    for (int e : cycle) {
+        const auto [a, b] = g.edges[static_cast<std::size_t>(e)];
+        const double len = (g.points[static_cast<std::size_t>(a)] - g.points[static_cast<std::size_t>(b)]).norm();
+        c += len * 0.5 * (g.points[static_cast<std::size_t>(a)] + g.points[static_cast<std::size_t>(b)]);
+        total_len += len;
+    }
+    if (total_len <= 0) return 0.0;
+    c /= total_len;
+    double out = 0, all = 0;
+    for (int e : cycle) {
+        const auto [a, b] = g.edges[static_cast<std::size_t>(e)];
+        const Vec pa = g.points[static_cast<std::size_t>(a)], pb = g.points[static_cast<std::size_t>(b)];
+        const Vec m = 0.5 * (pa + pb);
+        const double len = (pa - pb).norm();
+        const int steps = std::max(1, static_cast<int>(std::ceil((m - c).norm() / 0.5)));
+        for (int s = 0; s < steps; ++s) {
+            const double t = (s + 0.5) / steps;
+            const Vec q = c + t * (m - c);
+            const double w = len * t;
+            all += w;
+            if (topo.component_at(geom, q) < 0) out += w;
+        }
+    }
+    return all > 0 ? out / all : 0.0;
+}
+
+}  // namespace
+
+std::size_t simplify_edges(SkeletonGraph& g) {
+    std::set<std::pair<int, int>> seen;
+    std::vector<std::pair<int, int>> kept;
+    kept.reserve(g.edges.size());
+    for (const auto& [u, v] : g.edges) {
+        if (u == v) continue;
+        if (seen.insert(std::minmax(u, v)).second) kept.emplace_back(u, v);
+    }
+    const std::size_t removed = g.edges.size() - kept.size();
+    g.edges = std::move(kept);
+    return removed;
+}
+
+std::vector<long> rings_per_component(const SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom) {
+    const std::vector<int> owner = point_owner(g, topo, geom);
+    std::vector<long> rings(topo.components.size(), 0);
+    std::vector<std::uint8_t> used(g.points.size(), 0);
+    UnionFind uf(g.points.size());
+    for (const auto& [u, v] : g.edges) {
+        used[static_cast<std::size_t>(u)] = used[static_cast<std::size_t>(v)] = 1;
+        // E − V + components, summed: an edge closing a cycle adds a ring.
+        if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) && owner[static_cast<std::size_t>(u)] >= 0)
+            ++rings[static_cast<std::size_t>(owner[static_cast<std::size_t>(u)])];
+    }
+    return rings;
+}
+
+RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
+                               const std::vector<float>& distance, const RingOptions& o) {
+    RingBreaking r;
+    simplify_edges(g);
+    const std::size_t n = g.points.size();
+    const std::vector<int> owner = point_owner(g, topo, geom);
+    const std::vector<long> before = rings_per_component(g, topo, geom);
+    for (long k : before) r.rings_before += k;
+    std::vector<long> budget(topo.components.size(), 0);
+    bool excess = false;
+    for (std::size_t c = 0; c < budget.size(); ++c) {
+        budget[c] = topo.components[c].genus;
+        excess = excess || before[c] > budget[c];
+    }
+    // Rings of skeleton pieces outside every component are never real tunnels.
+    std::size_t orphan_rings = 0;
+    {
+        UnionFind uf(n);
+        for (const auto& [u, v] : g.edges)
+            if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) && owner[static_cast<std::size_t>(u)] < 0) ++orphan_rings;
+    }
+    if (!excess && orphan_rings == 0) {
+        r.rings_after = r.rings_before;
+        return r;
+    }
+
+    // Candidates: the shortest cycle through each edge off a BFS forest, in components with excess.
+    const Adjacency adj(g);
+    std::vector<std::uint8_t> tree(g.edges.size(), 0), seen(n, 0);
+    for (std::size_t s = 0; s < n; ++s) {
+        if (seen[s]) continue;
+        seen[s] = 1;
+        std::queue<int> q;
+        q.push(static_cast<int>(s));
+        while (!q.empty()) {
+            const int x = q.front();
+            q.pop();
+            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)])
+                if (!seen[static_cast<std::size_t>(y)]) {
+                    seen[static_cast<std::size_t>(y)] = 1;
+                    tree[static_cast<std::size_t>(e)] = 1;
+                    q.push(y);
+                }
+        }
+    }
+    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+    std::vector<int> via(n, -1), touched;
+    std::vector<Candidate> cands;
+    for (std::size_t e = 0; e < g.edges.size(); ++e) {
+        if (tree[e]) continue;
+        const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
+        if (c < 0 || before[static_cast<std::size_t>(c)] <= budget[static_cast<std::size_t>(c)]) continue;
+        Candidate cand;
+        cand.edges = shortest_cycle(g, adj, static_cast<int>(e), dist, via, touched, cand.length);
+        if (cand.edges.empty()) continue;
+        cand.outside = outside_fraction(g, cand.edges, topo, geom);
+        cand.tunnel = cand.outside >= o.tunnel_fraction;
+        cands.push_back(std::move(cand));
+    }
+    // Tunnels first, shortest first; then the rest, most enclosing first. Deterministic ties.
+    std::vector<std::size_t> order(cands.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const auto &x = cands[a], &y = cands[b];
+        if (x.tunnel != y.tunnel) return x.tunnel;
+        if (x.tunnel) return x.length < y.length;
+        return x.outside > y.outside;
+    });
+
+    // Keep cycles that add exactly one independent cycle to those kept, up to each budget.
+    std::vector<std::uint8_t> keep_edge(g.edges.size(), 0);
+    UnionFind kept_uf(n);
+    std::vector<long> kept(budget.size(), 0);
+    for (std::size_t i : order) {
+        const auto& cand = cands[i];
+        const auto c = static_cast<std::size_t>(owner[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(cand.edges[0])].first)]);
+        if (kept[c] >= budget[c] || (!cand.tunnel && !o.keep_others)) continue;
+        UnionFind trial = kept_uf;
+        int closed = 0;
+        for (int e : cand.edges)
+            if (!keep_edge[static_cast<std::size_t>(e)] &&
+                !trial.unite(static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].first),
+                             static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].second)))
+                ++closed;
+        if (closed != 1) continue;
+        kept_uf = std::move(trial);
+        for (int e : cand.edges) keep_edge[static_cast<std::size_t>(e)] = 1;
+        ++kept[c];
+        ++(cand.tunnel ? r.tunnels_kept : r.others_kept);
+    }
+
+    // The new graph: the kept cycles' edges, then a maximum spanning forest by inscribed radius
+    // at the edge's midpoint, in components with excess; everything in the others stays.
+    std::vector<std::size_t> rest;
+    for (std::size_t e = 0; e < g.edges.size(); ++e) {
+        const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
+        const bool limited = c < 0 || before[static_cast<std::size_t>(c)] > budget[static_cast<std::size_t>(c)];
+        if (!keep_edge[e] && limited) rest.push_back(e);
+        if (!limited) keep_edge[e] = 1;
+    }
+    std::vector<double> radius(g.edges.size(), 0.0);
+    for (std::size_t e : rest) {
+        const auto [u, v] = g.edges[e];
+        radius[e] = distance_at(geom, distance, 0.5 * (g.points[static_cast<std::size_t>(u)] + g.points[static_cast<std::size_t>(v)]));
+    }
+    std::stable_sort(rest.begin(), rest.end(), [&](std::size_t a, std::size_t b) { return radius[a] > radius[b]; });
+    UnionFind forest(n);
+    for (std::size_t e = 0; e < g.edges.size(); ++e)
+        if (keep_edge[e]) forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second));
+    for (std::size_t e : rest)
+        if (forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second))) keep_edge[e] = 1;
+    std::vector<std::pair<int, int>> edges;
+    for (std::size_t e = 0; e < g.edges.size(); ++e)
+        if (keep_edge[e]) edges.push_back(g.edges[e]);
+    r.edges_removed = g.edges.size() - edges.size();
+    g.edges = std::move(edges);
+    for (long k : rings_per_component(g, topo, geom)) r.rings_after += k;
+    return r;
+}
+
+std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
+                                  const std::vector<float>& distance, const RingOptions& o) {
+    const std::vector<int> owner = point_owner(g, topo, geom);
+    const std::vector<long> rings = rings_per_component(g, topo, geom);
+    std::vector<long> deficit(topo.components.size(), 0);
+    bool any = false;
+    for (std::size_t c = 0; c < deficit.size(); ++c) {
+        deficit[c] = topo.components[c].genus - rings[c];
+        any = any || deficit[c] > 0;
+    }
+    if (!any) return 0;
+    const std::size_t n = g.points.size();
+    Adjacency adj(g);
+    auto strictly_inside = [&](const Vec& p) {
+        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
+                  k = static_cast<int>(std::lround(p.z()));
+        return geom.contains(i, j, k) && topo.label[geom.index(i, j, k)] >= 0;
+    };
+    struct Join {
+        double length;
+        int from, to;
+    };
+    std::vector<Join> joins;
+    std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+    for (std::size_t t = 0; t < n; ++t) {
+        if (adj.inc[t].size() != 1 || owner[t] < 0 || deficit[static_cast<std::size_t>(owner[t])] <= 0) continue;
+        const double reach = o.close_reach * std::max(1.0, distance_at(geom, distance, g.points[t]));
+        // Skeleton distances from t, far enough to tell near points along its own branch.
+        std::vector<int> touched{static_cast<int>(t)};
+        using Item = std::pair<double, int>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+        dist[t] = 0;
+        heap.emplace(0.0, static_cast<int>(t));
+        const double horizon = 4.0 * reach;
+        while (!heap.empty()) {
+            const auto [d, x] = heap.top();
+            heap.pop();
+            if (d > dist[static_cast<std::size_t>(x)] || d > horizon) continue;
+            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
+                const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
+                if (nd < dist[static_cast<std::size_t>(y)]) {
+                    if (dist[static_cast<std::size_t>(y)] == std::numeric_limits<double>::infinity()) touched.push_back(y);
+                    dist[static_cast<std::size_t>(y)] = nd;
+                    heap.emplace(nd, y);
+                }
+            }
+        }
+        int best = -1;
+        double best_d = reach;
+        for (std::size_t q = 0; q < n; ++q) {
+            if (q == t || adj.inc[q].empty() || owner[q] != owner[t]) continue;
+            const double d = (g.points[q] - g.points[t]).norm();
+            if (d >= best_d || dist[q] <= 4.0 * d + reach) continue;
+            bool clear = true;
+            for (double u = 0; u <= 1.0 && clear; u += 0.5 / std::max(d, 0.5)) clear = strictly_inside(g.points[t] + u * (g.points[q] - g.points[t]));
+            if (!clear) continue;
+            best_d = d;
+            best = static_cast<int>(q);
+        }
+        for (int x : touched) dist[static_cast<std::size_t>(x)] = std::numeric_limits<double>::infinity();
+        if (best >= 0) joins.push_back({best_d, static_cast<int>(t), best});
+    }
+    std::stable_sort(joins.begin(), joins.end(), [](const Join& a, const Join& b) { return a.length < b.length; });
+    std::size_t made = 0;
+    std::vector<int> via(n, -1), scratch;
+    for (const Join& j : joins) {
+        const auto c = static_cast<std::size_t>(owner[static_cast<std::size_t>(j.from)]);
+        if (deficit[c] <= 0 || adj.inc[static_cast<std::size_t>(j.from)].size() != 1) continue;
+        // The cycle the join would close: the join itself and the skeleton path back.
+        SkeletonGraph trial = g;
+        trial.edges.emplace_back(j.from, j.to);
+        const Adjacency trial_adj(trial);
+        std::vector<double> d2(trial.points.size(), std::numeric_limits<double>::infinity());
+        std::vector<int> via2(trial.points.size(), -1);
+        double length = 0;
+        const std::vector<int> cycle =
+            shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via2, scratch, length);
+        if (cycle.empty() || outside_fraction(trial, cycle, topo, geom) < o.tunnel_fraction) continue;
+        // Points every step along the join, so that later stages see an ordinary skeleton curve.
+        const Vec a = g.points[static_cast<std::size_t>(j.from)], b = g.points[static_cast<std::size_t>(j.to)];
+        const int pieces = std::max(1, static_cast<int>(std::ceil(j.length / o.step)));
+        int prev = j.from;
+        for (int k = 1; k < pieces; ++k) {
+            const int id = static_cast<int>(g.points.size());
+            g.points.push_back(a + (b - a) * (static_cast<double>(k) / pieces));
+            g.critical_point.push_back(-1);
+            g.edges.emplace_back(prev, id);
+            prev = id;
+        }
+        g.edges.emplace_back(prev, j.to);
+        adj = Adjacency(g);
+        --deficit[c];
+        ++made;
+    }
+    return made;
+}
+
+}  // namespace skelseg
