@@ -148,18 +148,20 @@ std::size_t simplify_edges(SkeletonGraph& g) {
     return removed;
 }
 
-std::vector<long> rings_per_component(const SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom) {
-    const std::vector<int> owner = point_owner(g, topo, geom);
-    std::vector<long> rings(topo.components.size(), 0);
-    std::vector<std::uint8_t> used(g.points.size(), 0);
+// E − V + components per object component, summed over its skeleton pieces: an edge closing a
+// cycle adds a ring.
+std::vector<long> rings_by_owner(const SkeletonGraph& g, const std::vector<int>& owner, std::size_t components) {
+    std::vector<long> rings(components, 0);
     UnionFind uf(g.points.size());
     for (const auto& [u, v] : g.edges) {
-        used[static_cast<std::size_t>(u)] = used[static_cast<std::size_t>(v)] = 1;
-        // E − V + components, summed: an edge closing a cycle adds a ring.
         if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) && owner[static_cast<std::size_t>(u)] >= 0)
             ++rings[static_cast<std::size_t>(owner[static_cast<std::size_t>(u)])];
     }
     return rings;
+}
+
+std::vector<long> rings_per_component(const SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom) {
+    return rings_by_owner(g, point_owner(g, topo, geom), topo.components.size());
 }
 
 RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
@@ -168,7 +170,7 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
     simplify_edges(g);
     const std::size_t n = g.points.size();
     const std::vector<int> owner = point_owner(g, topo, geom);
-    const std::vector<long> before = rings_per_component(g, topo, geom);
+    const std::vector<long> before = rings_by_owner(g, owner, topo.components.size());
     for (long k : before) r.rings_before += k;
     std::vector<long> budget(topo.components.size(), 0);
     bool excess = false;

@@ -118,7 +118,8 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
                         if (!g.contains(x, y, z)) continue;
                         const std::size_t w = g.index(x, y, z);
                         if (inside[w]) {
-                            if (std::abs(dx) + std::abs(dy) + std::abs(dz) == 1) touching.push_back(t.label[w]);
+                            // Only a cavity needs its owners: the outer background touches everything.
+                            if (!border && std::abs(dx) + std::abs(dy) + std::abs(dz) == 1) touching.push_back(t.label[w]);
                             continue;
                         }
                         if (back[w] < 0) back[w] = id, stack.push_back({x, y, z});
