@@ -137,12 +137,25 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     int next_label = 1;
     const std::size_t limit = 4 * lv.skeleton.analysis.branches.size() + 16;
 
+    // avgH per original point. ALGORITHM §5 recomputes centricity after a part is cut off; after
+    // a branch that cut nothing only the branch structure is redone (linear in the graph), with
+    // the avgH kept: the cost of a level is O(branches · points + cuts · 512 · points), where a
+    // full recomputation per branch made thin-walled models spend minutes here.
+    std::vector<double> hops_orig;
+    bool recompute = true;
     for (std::size_t iter = 0; iter < limit; ++iter) {
-        // Centricity for the priorities from hop counts to an even sample of 512 points: the loop
-        // re-analyses after every branch, and exact all-pairs hop counts made level-1 skeletons
-        // (thousands of points, hundreds of branches) spend seconds here.
         t = Clock::now();
-        const SkeletonAnalysis analysis = analyze_skeleton(graph, 512);
+        std::vector<double> hops;
+        if (recompute) {
+            hops = mean_hops(graph, 512);
+            hops_orig.assign(lv.skeleton.graph.points.size(), 0.0);
+            for (std::size_t p = 0; p < hops.size(); ++p) hops_orig[static_cast<std::size_t>(orig[p])] = hops[p];
+            recompute = false;
+        } else {
+            hops.resize(graph.points.size());
+            for (std::size_t p = 0; p < hops.size(); ++p) hops[p] = hops_orig[static_cast<std::size_t>(orig[p])];
+        }
+        const SkeletonAnalysis analysis = analyze_skeleton(graph, hops);
         lv.seconds_graph += since(t);
         // The unprocessed branch of maximal priority (ties: the first).
         std::size_t pick = SIZE_MAX;
@@ -249,6 +262,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                     rec.reason = fmt::format("weak boundary: mean normalised kappa_min {:.3f} > salience.max_boundary_strength", bd.strength);
                 } else {
                     rec.accepted = true;
+                    recompute = true;
                     rec.label = next_label++;
                     rec.loops = bd.loops;
                     for (int f : bd.part_faces) run.labels[static_cast<std::size_t>(f)] = rec.label;

@@ -11,7 +11,59 @@
 
 namespace skelseg {
 
+std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
+    const std::size_t n = g.points.size();
+    std::vector<std::vector<int>> adj(n);
+    for (const auto& [u, v] : g.edges) {
+        adj[static_cast<std::size_t>(u)].push_back(v);
+        adj[static_cast<std::size_t>(v)].push_back(u);
+    }
+    std::vector<int> used;
+    for (std::size_t i = 0; i < n; ++i)
+        if (!adj[i].empty()) used.push_back(static_cast<int>(i));
+    std::vector<double> mean(n, 0.0);
+    if (used.empty()) return mean;
+    // Exact integer sums in any order: the same result at any thread count.
+    const std::size_t stride = std::max<std::size_t>(1, (used.size() + exact_limit - 1) / exact_limit);
+    std::vector<int> targets;
+    for (std::size_t i = 0; i < used.size(); i += stride) targets.push_back(used[i]);
+    tbb::enumerable_thread_specific<std::vector<long long>> sums(std::vector<long long>(n, 0));
+    tbb::enumerable_thread_specific<std::vector<long long>> counts(std::vector<long long>(n, 0));
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
+        auto& s = sums.local();
+        auto& c = counts.local();
+        std::vector<int> hop(n, -1);
+        std::deque<int> queue{targets[t]};
+        hop[static_cast<std::size_t>(targets[t])] = 0;
+        while (!queue.empty()) {
+            const int u = queue.front();
+            queue.pop_front();
+            s[static_cast<std::size_t>(u)] += hop[static_cast<std::size_t>(u)];
+            ++c[static_cast<std::size_t>(u)];
+            for (int v : adj[static_cast<std::size_t>(u)])
+                if (hop[static_cast<std::size_t>(v)] < 0) {
+                    hop[static_cast<std::size_t>(v)] = hop[static_cast<std::size_t>(u)] + 1;
+                    queue.push_back(v);
+                }
+        }
+    });
+    std::vector<long long> total(n, 0), count(n, 0);
+    for (const auto& s : sums)
+        for (std::size_t i = 0; i < n; ++i) total[i] += s[i];
+    for (const auto& c : counts)
+        for (std::size_t i = 0; i < n; ++i) count[i] += c[i];
+    for (int i : used) {
+        const auto ui = static_cast<std::size_t>(i);
+        mean[ui] = count[ui] ? static_cast<double>(total[ui]) / static_cast<double>(count[ui]) : 0.0;
+    }
+    return mean;
+}
+
 SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limit) {
+    return analyze_skeleton(g, mean_hops(g, exact_limit));
+}
+
+SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, const std::vector<double>& hops) {
     SkeletonAnalysis a;
     const std::size_t n = g.points.size();
     std::vector<std::vector<int>> adj(n);
@@ -35,46 +87,11 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
     a.components = static_cast<std::size_t>(std::count(root.begin(), root.end(), 1));
     a.rings = static_cast<long>(g.edges.size()) - static_cast<long>(used.size()) + static_cast<long>(a.components);
 
-    // Centricity: mean hop count to the (sampled) points, exact integer sums in any order.
     a.centricity.assign(n, 0.0);
-    if (!used.empty()) {
-        const std::size_t stride = std::max<std::size_t>(1, (used.size() + exact_limit - 1) / exact_limit);
-        std::vector<int> targets;
-        for (std::size_t i = 0; i < used.size(); i += stride) targets.push_back(used[i]);
-        tbb::enumerable_thread_specific<std::vector<long long>> sums(std::vector<long long>(n, 0));
-        tbb::enumerable_thread_specific<std::vector<long long>> counts(std::vector<long long>(n, 0));
-        tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
-            auto& s = sums.local();
-            auto& c = counts.local();
-            std::vector<int> hop(n, -1);
-            std::deque<int> queue{targets[t]};
-            hop[static_cast<std::size_t>(targets[t])] = 0;
-            while (!queue.empty()) {
-                const int u = queue.front();
-                queue.pop_front();
-                s[static_cast<std::size_t>(u)] += hop[static_cast<std::size_t>(u)];
-                ++c[static_cast<std::size_t>(u)];
-                for (int v : adj[static_cast<std::size_t>(u)])
-                    if (hop[static_cast<std::size_t>(v)] < 0) {
-                        hop[static_cast<std::size_t>(v)] = hop[static_cast<std::size_t>(u)] + 1;
-                        queue.push_back(v);
-                    }
-            }
-        });
-        std::vector<long long> total(n, 0), count(n, 0);
-        for (const auto& s : sums)
-            for (std::size_t i = 0; i < n; ++i) total[i] += s[i];
-        for (const auto& c : counts)
-            for (std::size_t i = 0; i < n; ++i) count[i] += c[i];
-        double largest = 0;
-        for (int i : used) {
-            const auto ui = static_cast<std::size_t>(i);
-            a.centricity[ui] = count[ui] ? static_cast<double>(total[ui]) / static_cast<double>(count[ui]) : 0.0;
-            largest = std::max(largest, a.centricity[ui]);
-        }
-        if (largest > 0)
-            for (double& c : a.centricity) c /= largest;
-    }
+    double largest = 0;
+    for (int i : used) largest = std::max(largest, hops[static_cast<std::size_t>(i)]);
+    if (largest > 0)
+        for (int i : used) a.centricity[static_cast<std::size_t>(i)] = hops[static_cast<std::size_t>(i)] / largest;
 
     // Branches: maximal chains between feature points (degree ≠ 2), then pure rings.
     std::vector<std::uint8_t> edge_seen;

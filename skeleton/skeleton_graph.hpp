@@ -35,9 +35,18 @@ struct SkeletonAnalysis {
     long rings = 0;                  //!< independent cycles: E − V + components
 };
 
+//! avgH(t) per point: the mean hop count to every point of its component for graphs up to
+//! `exact_limit` points with edges, and to an even sample of that many beyond (deterministic);
+//! 0 for points without edges. The one costly part of the analysis: O(min(n, limit) · n).
+std::vector<double> mean_hops(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
+
 //! Analyses the graph. Centricity uses exact hop counts to every point for graphs up to
 //! `exact_limit` points, and to an even sample of that many points beyond (deterministic).
 SkeletonAnalysis analyze_skeleton(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
+
+//! The same analysis with avgH given per point (e.g. kept from before some points were removed):
+//! C(t) = avgH(t) / max avgH over the points with edges. Linear in the size of the graph.
+SkeletonAnalysis analyze_skeleton(const SkeletonGraph& graph, const std::vector<double>& hops);
 
 //! The graph without the given points (and their edges), renumbered; the sweep stage calls this
 //! after each cut and re-analyses (centricity is recomputed on what remains).

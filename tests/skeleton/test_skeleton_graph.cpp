@@ -121,3 +121,34 @@ TEST(Smoothing, TheSleeveHoldsABend) {
     const Eigen::Vector3d corner = g.points[10];
     EXPECT_GT((corner - Eigen::Vector3d(10, 0, 0)).norm(), 0.2);  // the corner was cut
 }
+
+TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormaliseAfterRemoval) {
+    // The "Y" of PriorityMatchesAHandComputation, and a long tail 4-7-8 so that removing the tail
+    // changes which point is farthest on average.
+    SkeletonGraph g;
+    for (int i = 0; i < 9; ++i) g.points.emplace_back(i, 0, 0);
+    g.critical_point.assign(9, -1);
+    g.edges = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {2, 5}, {5, 6}, {4, 7}, {7, 8}};
+    const std::vector<double> hops = mean_hops(g);
+    const SkeletonAnalysis full = analyze_skeleton(g);
+    const SkeletonAnalysis kept = analyze_skeleton(g, hops);
+    ASSERT_EQ(full.branches.size(), kept.branches.size());
+    for (std::size_t b = 0; b < full.branches.size(); ++b) {
+        EXPECT_EQ(full.branches[b].points, kept.branches[b].points);
+        EXPECT_DOUBLE_EQ(full.branches[b].priority, kept.branches[b].priority);
+    }
+    // Hop sums over the 9 points: the tail's tip 8 is the farthest (32; points 0 and 6: 28).
+    EXPECT_NEAR(hops[8], (1 + 2 + 3 + 4 + 5 + 6 + 5 + 6) / 9.0, 1e-12);
+    // Without points 7 and 8, with the old avgH kept: C is normalised by the largest left (points
+    // 0 and 6: 28 / 9), and the branch node 2 turns the tail 2-3-4 into a terminal branch.
+    std::vector<std::uint8_t> remove(9, 0);
+    remove[7] = remove[8] = 1;
+    const SkeletonGraph cut = remove_points(g, remove);
+    std::vector<double> left(hops.begin(), hops.begin() + 7);
+    const SkeletonAnalysis after = analyze_skeleton(cut, left);
+    const double largest = std::max({left[0], left[4], left[6]});
+    EXPECT_NEAR(largest, hops[6], 1e-12);
+    for (int i = 0; i < 7; ++i) EXPECT_NEAR(after.centricity[static_cast<std::size_t>(i)], left[static_cast<std::size_t>(i)] / largest, 1e-12);
+    EXPECT_EQ(after.node_type[4], NodeType::Terminal);
+    for (const auto& b : after.branches) EXPECT_EQ(b.type, 1);
+}
