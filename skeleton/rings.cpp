@@ -1,6 +1,7 @@
 #include "skeleton/rings.hpp"
 
 #include "core/union_find.hpp"
+#include "skeleton/connect.hpp"
 #include "voxel/distance.hpp"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <map>
 #include <queue>
 #include <set>
+#include <unordered_map>
 
 namespace skelseg {
 namespace {
@@ -164,6 +166,13 @@ std::vector<long> rings_per_component(const SkeletonGraph& g, const VoxelTopolog
     return rings_by_owner(g, point_owner(g, topo, geom), topo.components.size());
 }
 
+// Per object component: its voxel genus less the rings its skeleton has.
+static std::vector<long> ring_deficit(const SkeletonGraph& g, const std::vector<int>& owner, const VoxelTopology& topo) {
+    std::vector<long> deficit = rings_by_owner(g, owner, topo.components.size());
+    for (std::size_t c = 0; c < deficit.size(); ++c) deficit[c] = topo.components[c].genus - deficit[c];
+    return deficit;
+}
+
 RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                const std::vector<float>& distance, const RingOptions& o) {
     RingBreaking r;
@@ -287,14 +296,8 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
 std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                   const std::vector<float>& distance, const RingOptions& o) {
     const std::vector<int> owner = point_owner(g, topo, geom);
-    const std::vector<long> rings = rings_per_component(g, topo, geom);
-    std::vector<long> deficit(topo.components.size(), 0);
-    bool any = false;
-    for (std::size_t c = 0; c < deficit.size(); ++c) {
-        deficit[c] = topo.components[c].genus - rings[c];
-        any = any || deficit[c] > 0;
-    }
-    if (!any) return 0;
+    std::vector<long> deficit = ring_deficit(g, owner, topo);
+    if (std::none_of(deficit.begin(), deficit.end(), [](long d) { return d > 0; })) return 0;
     const std::size_t n = g.points.size();
     Adjacency adj(g);
     auto strictly_inside = [&](const Vec& p) {
@@ -374,6 +377,99 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
             prev = id;
         }
         g.edges.emplace_back(prev, j.to);
+        adj = Adjacency(g);
+        --deficit[c];
+        ++made;
+    }
+    return made;
+}
+
+std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
+                                   const std::vector<std::uint8_t>& interior, const std::vector<float>& distance,
+                                   const RingOptions& o) {
+    const std::vector<int> owner = point_owner(g, topo, geom);
+    std::vector<long> deficit = ring_deficit(g, owner, topo);
+    if (std::none_of(deficit.begin(), deficit.end(), [](long d) { return d > 0; })) return 0;
+    const MedialRegions m = medial_regions(g, geom, interior, distance);
+    // The cheapest contact per pair of skeleton points, in components short of rings.
+    struct Contact {
+        double cost;
+        std::size_t v, w;
+    };
+    std::unordered_map<std::uint64_t, Contact> best;
+    for (std::size_t v = 0; v < m.source.size(); ++v) {
+        const int p = m.source[v];
+        if (p < 0 || owner[static_cast<std::size_t>(p)] < 0 || deficit[static_cast<std::size_t>(owner[static_cast<std::size_t>(p)])] <= 0) continue;
+        const auto [i, j, k] = geom.coords(v);
+        for (int dz = 0; dz <= 1; ++dz)
+            for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
+                for (int dx = (dz || dy) ? -1 : 1; dx <= 1; ++dx) {  // the 13 later neighbours
+                    if (!geom.contains(i + dx, j + dy, k + dz)) continue;
+                    const std::size_t w = geom.index(i + dx, j + dy, k + dz);
+                    const int q = m.source[w];
+                    if (q < 0 || q == p || owner[static_cast<std::size_t>(q)] != owner[static_cast<std::size_t>(p)]) continue;
+                    const double c = m.cost[v] + m.cost[w] + medial_step(geom, distance, v, w);
+                    const auto key = (static_cast<std::uint64_t>(std::min(p, q)) << 32) | static_cast<std::uint64_t>(std::max(p, q));
+                    auto it = best.find(key);
+                    if (it == best.end() || c < it->second.cost || (c == it->second.cost && v < it->second.v)) best[key] = {c, v, w};
+                }
+    }
+    std::vector<Contact> contacts;
+    contacts.reserve(best.size());
+    for (const auto& [key, c] : best) contacts.push_back(c);
+    std::sort(contacts.begin(), contacts.end(), [](const Contact& a, const Contact& b) {
+        return a.cost != b.cost ? a.cost < b.cost : a.v != b.v ? a.v < b.v : a.w < b.w;
+    });
+    auto centre = [&](std::size_t v) {
+        const auto c = geom.coords(v);
+        return Vec(c[0], c[1], c[2]);
+    };
+    std::size_t made = 0;
+    std::vector<double> dist(g.points.size(), std::numeric_limits<double>::infinity());
+    std::vector<int> via, scratch;
+    Adjacency adj(g);
+    for (const Contact& ct : contacts) {
+        const int p = m.source[ct.v], q = m.source[ct.w];
+        const auto c = static_cast<std::size_t>(owner[static_cast<std::size_t>(p)]);
+        if (deficit[c] <= 0) continue;
+        const Vec& pp = g.points[static_cast<std::size_t>(p)];
+        const Vec& pq = g.points[static_cast<std::size_t>(q)];
+        const double path = (pp - centre(ct.v)).norm() + (centre(ct.v) - centre(ct.w)).norm() + (centre(ct.w) - pq).norm();
+        const double horizon = 2.0 * path + 2.0 * (distance_at(geom, distance, pp) + distance_at(geom, distance, pq)) + 4.0;
+        // Is q within the horizon of p along the skeleton? (Dijkstra from p, stopped there.)
+        dist.resize(g.points.size(), std::numeric_limits<double>::infinity());
+        std::vector<int> touched{p};
+        using Item = std::pair<double, int>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+        dist[static_cast<std::size_t>(p)] = 0;
+        heap.emplace(0.0, p);
+        bool near = false;
+        while (!heap.empty() && !near) {
+            const auto [d, x] = heap.top();
+            heap.pop();
+            if (d > dist[static_cast<std::size_t>(x)]) continue;
+            if (x == q) near = true;
+            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
+                const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
+                if (nd <= horizon && nd < dist[static_cast<std::size_t>(y)]) {
+                    if (dist[static_cast<std::size_t>(y)] == std::numeric_limits<double>::infinity()) touched.push_back(y);
+                    dist[static_cast<std::size_t>(y)] = nd;
+                    heap.emplace(nd, y);
+                }
+            }
+        }
+        for (int x : touched) dist[static_cast<std::size_t>(x)] = std::numeric_limits<double>::infinity();
+        if (near) continue;
+        // The cycle the path would close must encircle a tunnel.
+        SkeletonGraph trial = g;
+        add_medial_path(trial, geom, m, ct.v, ct.w);
+        const Adjacency trial_adj(trial);
+        std::vector<double> d2(trial.points.size(), std::numeric_limits<double>::infinity());
+        via.assign(trial.points.size(), -1);
+        double length = 0;
+        const std::vector<int> cycle = shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via, scratch, length);
+        if (cycle.empty() || outside_fraction(trial, cycle, topo, geom) < o.tunnel_fraction) continue;
+        g = std::move(trial);
         adj = Adjacency(g);
         --deficit[c];
         ++made;

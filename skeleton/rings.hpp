@@ -24,6 +24,7 @@ struct RingBreaking {
     std::size_t tunnels_kept = 0;   //!< kept cycles that passed the fan test
     std::size_t others_kept = 0;    //!< kept to reach the genus although the fan test failed
     std::size_t tunnels_closed = 0; //!< missing tunnels closed by joining a terminal to the skeleton
+    std::size_t tunnels_threaded = 0; //!< missing tunnels closed by a medial path through the interior
 };
 
 //! Removes self-loops and duplicate edges (either orientation); returns how many went.
@@ -50,5 +51,15 @@ RingBreaking break_false_rings(SkeletonGraph& graph, const VoxelTopology& topolo
 //! nearest joins first, until the rings reach the genus. Returns the number of joins.
 std::size_t close_missing_tunnels(SkeletonGraph& graph, const VoxelTopology& topology, const GridGeometry& geom,
                                   const std::vector<float>& distance, const RingOptions& options = {});
+
+//! Where a component still has fewer rings than its voxel genus (a tunnel through parts too thin
+//! for the field to trace: a chair's back, a vase's handle), threads medial paths through the
+//! interior: the contacts between the medial regions of two skeleton points (medial_regions),
+//! cheapest first, whose points are far apart along the skeleton (farther than twice the
+//! contact path plus both inscribed radii) and whose cycle passes the fan test, until the rings
+//! reach the genus. Returns the number of paths added.
+std::size_t thread_missing_tunnels(SkeletonGraph& graph, const VoxelTopology& topology, const GridGeometry& geom,
+                                   const std::vector<std::uint8_t>& interior, const std::vector<float>& distance,
+                                   const RingOptions& options = {});
 
 }  // namespace skelseg

@@ -1,5 +1,6 @@
 #include "skeleton/skeleton.hpp"
 #include "skeleton/smoothing.hpp"
+#include "skeleton/connect.hpp"
 
 #include "core/atomic_file.hpp"
 #include "core/progress.hpp"
@@ -266,6 +267,8 @@ ParamSchema skeleton_schema() {
                     "critical points of one type closer than this (voxels) are merged into one")
         .add_int("skeleton.cell_subdivision", 1, 0, 4,
                  "levels of each candidate cell subdivided before Newton, so a cell holding several critical points gives each (0: Newton from the cell's centre first, one point per cell)")
+        .add_bool("skeleton.connect", true,
+                  "join skeleton pieces lying in one connected piece of the interior by medial paths through it (parts thinner than the field resolves)")
         .add_bool("skeleton.break_rings", true,
                   "break skeleton cycles that are not tunnels until each component's rings equal its voxel genus")
         .add_double("skeleton.tunnel_fraction", 0.05, 0.0, 1.0,
@@ -291,6 +294,7 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.merge_distance = c.get_double("skeleton.merge_distance");
     o.cell_subdivision = static_cast<int>(c.get_int("skeleton.cell_subdivision"));
     o.break_rings = c.get_bool("skeleton.break_rings");
+    o.connect = c.get_bool("skeleton.connect");
     o.rings.tunnel_fraction = c.get_double("skeleton.tunnel_fraction");
     o.rings.keep_others = c.get_bool("skeleton.keep_other_rings");
     return o;
@@ -513,7 +517,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     std::vector<float> own_distance;
     const std::vector<float>* radius = nullptr;
     const bool spur_rule = o.level1_spur_scale > 0 && o.divergence_percent > 0;
-    if ((spur_rule || o.break_rings) && !distance) {
+    if ((spur_rule || o.break_rings || o.connect) && !distance) {
         InteriorMask mask{field.geom, field.interior, 0};
         for (std::uint8_t v : field.interior) mask.count += v != 0;
         own_distance = interior_distance(mask);
@@ -567,6 +571,11 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 
     t = Clock::now();
     if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
+    if (o.connect) {
+        const Connection c = connect_through_interior(g, field.geom, field.interior, *distance);
+        r.connections = c.joins;
+        r.connection_points = c.points_added;
+    }
     level1_point.resize(g.points.size(), 0);
     r.duplicate_edges = simplify_edges(g);
     const auto tt = Clock::now();
@@ -578,6 +587,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
         RingOptions ro = o.rings;
         ro.step = o.step;
         r.ring_breaking.tunnels_closed = close_missing_tunnels(g, topology, field.geom, *distance, ro);
+        r.ring_breaking.tunnels_threaded = thread_missing_tunnels(g, topology, field.geom, field.interior, *distance, ro);
         level1_point.resize(g.points.size(), 0);
     }
     r.analysis = analyze_skeleton(g);
@@ -644,7 +654,8 @@ nlohmann::json topology_json(const SkeletonResult& s) {
             {"duplicate_edges_removed", s.duplicate_edges},
             {"ring_breaking", {{"rings_before", b.rings_before}, {"rings_after", b.rings_after}, {"edges_removed", b.edges_removed},
                                {"tunnels_kept", b.tunnels_kept}, {"others_kept", b.others_kept},
-                               {"tunnels_closed", b.tunnels_closed}}}};
+                               {"tunnels_closed", b.tunnels_closed},
+                                {"tunnels_threaded", b.tunnels_threaded}}}};
 }
 
 void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, const GridGeometry& geom,
@@ -707,6 +718,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
                           {"rings", a.rings}, {"components", a.components}};
     report["topology"] = topology_json(s);
     report["bridges"] = s.bridges;
+    report["connections"] = {{"joins", s.connections}, {"points", s.connection_points}};
     report["terminal_extensions"] = s.extensions;
     report["pruned_spurs"] = s.pruned;
     report["traces"] = {{"core", s.core_traces}, {"level1_seeds", s.level1_seeds}, {"level1_kept", s.level1_traces},

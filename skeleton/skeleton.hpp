@@ -30,6 +30,7 @@ struct SkeletonOptions {
     double merge_distance = 0.5;    //!< critical points of one type closer than this (voxels) are one
     int cell_subdivision = 1;       //!< levels of a candidate cell subdivided whatever Newton finds
     bool break_rings = true;        //!< break cycles until each component's rings equal its voxel genus
+    bool connect = true;            //!< join skeleton pieces that one piece of the interior holds (connect_through_interior)
     RingOptions rings;
 };
 
@@ -42,6 +43,8 @@ struct SkeletonResult {
     SkeletonAnalysis analysis;
     std::size_t core_traces = 0, level1_seeds = 0, level1_traces = 0;
     std::size_t bridges = 0;                     //!< edges added to join components
+    std::size_t connections = 0;                 //!< medial paths through the interior joining the pieces left
+    std::size_t connection_points = 0;           //!< points those paths added
     std::size_t extensions = 0;                  //!< terminals extended to their limb's end
     std::size_t pruned = 0;                      //!< spurs pruned
     std::array<std::size_t, 6> trace_ends{};     //!< count per TraceEnd

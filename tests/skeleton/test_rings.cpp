@@ -187,3 +187,26 @@ TEST(Rings, SymmetricShapesGiveNoDuplicateEdgeAndNoFalseRing) {
         EXPECT_EQ(s.component_rings.at(0), 0);
     }
 }
+
+TEST(Rings, AMissingTunnelTooLongToCloseFromATerminalIsThreadedThroughTheInterior) {
+    const auto m = torus_mask();
+    const VoxelTopology t = voxel_topology(m);
+    const std::vector<float> dist = interior_distance(m);
+    SkeletonGraph g;
+    // The core circle without a fifth of it: the ends are 21 voxels apart, beyond the 3 inscribed
+    // radii a terminal may reach.
+    add_loop(g, circle({30, 30, 12}, 18, 160, 0, 2 * kPi * 0.8), false);
+    const std::size_t before = g.points.size();
+    EXPECT_EQ(close_missing_tunnels(g, t, m.geom, dist), 0u);
+    EXPECT_EQ(thread_missing_tunnels(g, t, m.geom, m.inside, dist), 1u);
+    EXPECT_EQ(rings_of(g, t, m.geom), 1);
+    // The path keeps to the middle of the tube, through the gap.
+    ASSERT_GT(g.points.size(), before + 10);
+    for (std::size_t p = before; p < g.points.size(); ++p) {
+        const Eigen::Vector3d& x = g.points[p];
+        EXPECT_LT(std::hypot(std::hypot(x.x() - 30, x.y() - 30) - 18, x.z() - 12), 2.0) << p;
+        EXPECT_LT(std::atan2(x.y() - 30, x.x() - 30), 0.0) << p;  // in the missing fifth (angles −72°..0°)
+    }
+    // Nothing more once the genus is reached.
+    EXPECT_EQ(thread_missing_tunnels(g, t, m.geom, m.inside, dist), 0u);
+}

@@ -1,5 +1,7 @@
 #include "analytic_mask.hpp"
+#include "skeleton/connect.hpp"
 #include "skeleton/skeleton.hpp"
+#include "voxel/distance.hpp"
 #include "test_support.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -255,4 +257,36 @@ TEST(Skeleton, EverySharedMeshGivesASkeletonAt96) {
     }
     // Measured: 12 of the 19 come out connected (see the note on issue 4); a regression drops it.
     EXPECT_GE(connected, 12u) << connected << " of " << meshes << " connected";
+}
+
+TEST(Skeleton, PiecesInOnePieceOfTheInteriorAreJoinedThroughIt) {
+    // Two balls of radius 8 joined by a rod of radius 1.5 (thinner than the field resolves), and a
+    // third ball apart from them. The skeleton: a segment in each ball.
+    const auto m = skelseg::test::analytic_mask({80, 24, 24}, [](double x, double y, double z) {
+        const double r = std::hypot(y - 12, z - 12);
+        return std::hypot(x - 12, r) < 8 || std::hypot(x - 44, r) < 8 || (x > 12 && x < 44 && r < 1.5) || std::hypot(x - 68, r) < 8;
+    });
+    SkeletonGraph g;
+    for (double c : {12.0, 44.0, 68.0}) {
+        const int first = static_cast<int>(g.points.size());
+        for (int i = -3; i <= 3; ++i) {
+            g.points.emplace_back(c + i, 12, 12);
+            g.critical_point.push_back(-1);
+        }
+        for (int i = 0; i < 6; ++i) g.edges.emplace_back(first + i, first + i + 1);
+    }
+    const std::size_t before = g.points.size();
+    const Connection c = connect_through_interior(g, m.geom, m.inside, interior_distance(m));
+    EXPECT_EQ(c.joins, 1u);  // the third ball is a piece of its own
+    EXPECT_EQ(c.points_added, g.points.size() - before);
+    const SkeletonAnalysis a = analyze_skeleton(g);
+    EXPECT_EQ(a.components, 2u);
+    EXPECT_EQ(a.rings, 0);
+    // The path runs along the rod's axis, from the first ball's segment to the second's.
+    ASSERT_GE(c.points_added, 20u);
+    for (std::size_t p = before; p < g.points.size(); ++p) {
+        EXPECT_LE(std::hypot(g.points[p].y() - 12, g.points[p].z() - 12), 1.0) << p;
+        EXPECT_GT(g.points[p].x(), 15.0);
+        EXPECT_LT(g.points[p].x(), 41.0);
+    }
 }

@@ -1,0 +1,176 @@
+#include "skeleton/connect.hpp"
+
+#include "core/union_find.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <queue>
+#include <set>
+#include <tuple>
+
+namespace skelseg {
+namespace {
+
+// The 26 neighbour offsets and their lengths.
+struct Neighbours {
+    std::array<std::array<int, 3>, 26> offset{};
+    std::array<double, 26> length{};
+    Neighbours() {
+        int n = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    if (!dx && !dy && !dz) continue;
+                    offset[static_cast<std::size_t>(n)] = {dx, dy, dz};
+                    length[static_cast<std::size_t>(n)] = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+                    ++n;
+                }
+    }
+};
+
+double medial_weight(float r) {
+    const double d = std::max(0.5, static_cast<double>(r));
+    return 1.0 / (d * d);
+}
+
+const Neighbours& neighbours() {
+    static const Neighbours nb;
+    return nb;
+}
+
+}  // namespace
+
+MedialRegions medial_regions(const SkeletonGraph& g, const GridGeometry& geom, const std::vector<std::uint8_t>& interior,
+                             const std::vector<float>& distance) {
+    const std::size_t n = g.points.size();
+    std::vector<int> degree(n, 0);
+    for (const auto& [u, v] : g.edges) {
+        ++degree[static_cast<std::size_t>(u)];
+        ++degree[static_cast<std::size_t>(v)];
+    }
+    const std::size_t size = geom.size();
+    MedialRegions m;
+    m.cost.assign(size, std::numeric_limits<double>::infinity());
+    m.source.assign(size, -1);
+    m.parent.assign(size, -1);
+    using Item = std::pair<double, std::size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (degree[p] == 0) continue;
+        const Eigen::Vector3d& x = g.points[p];
+        const int i = static_cast<int>(std::lround(x.x())), j = static_cast<int>(std::lround(x.y())),
+                  k = static_cast<int>(std::lround(x.z()));
+        if (!geom.contains(i, j, k)) continue;
+        const std::size_t v = geom.index(i, j, k);
+        if (!interior[v] || m.source[v] >= 0) continue;
+        m.cost[v] = 0;
+        m.source[v] = static_cast<int>(p);
+        queue.emplace(0.0, v);
+    }
+    const Neighbours& nb = neighbours();
+    while (!queue.empty()) {
+        const auto [c, v] = queue.top();
+        queue.pop();
+        if (c > m.cost[v]) continue;
+        const auto [i, j, k] = geom.coords(v);
+        for (std::size_t q = 0; q < 26; ++q) {
+            const auto& d = nb.offset[q];
+            if (!geom.contains(i + d[0], j + d[1], k + d[2])) continue;
+            const std::size_t w = geom.index(i + d[0], j + d[1], k + d[2]);
+            if (!interior[w]) continue;
+            const double next = c + nb.length[q] * 0.5 * (medial_weight(distance[v]) + medial_weight(distance[w]));
+            if (next < m.cost[w]) {  // ties: the first popped, in (cost, voxel index) order
+                m.cost[w] = next;
+                m.source[w] = m.source[v];
+                m.parent[w] = static_cast<std::int64_t>(v);
+                queue.emplace(next, w);
+            }
+        }
+    }
+    return m;
+}
+
+double medial_step(const GridGeometry& geom, const std::vector<float>& distance, std::size_t a, std::size_t b) {
+    const auto ca = geom.coords(a), cb = geom.coords(b);
+    double len2 = 0;
+    for (std::size_t q = 0; q < 3; ++q) len2 += static_cast<double>((ca[q] - cb[q]) * (ca[q] - cb[q]));
+    return std::sqrt(len2) * 0.5 * (medial_weight(distance[a]) + medial_weight(distance[b]));
+}
+
+std::size_t add_medial_path(SkeletonGraph& g, const GridGeometry& geom, const MedialRegions& m, std::size_t v, std::size_t w) {
+    std::vector<std::size_t> chain;
+    for (std::int64_t x = static_cast<std::int64_t>(v); x >= 0; x = m.parent[static_cast<std::size_t>(x)])
+        chain.push_back(static_cast<std::size_t>(x));
+    std::reverse(chain.begin(), chain.end());
+    for (std::int64_t x = static_cast<std::int64_t>(w); x >= 0; x = m.parent[static_cast<std::size_t>(x)])
+        chain.push_back(static_cast<std::size_t>(x));
+    // The seed voxels at both ends are the skeleton points themselves.
+    int prev = m.source[v];
+    std::size_t added = 0;
+    for (std::size_t q = 1; q + 1 < chain.size(); ++q) {
+        const auto [i, j, k] = geom.coords(chain[q]);
+        const int id = static_cast<int>(g.points.size());
+        g.points.emplace_back(i, j, k);
+        g.critical_point.push_back(-1);
+        g.edges.emplace_back(prev, id);
+        prev = id;
+        ++added;
+    }
+    g.edges.emplace_back(prev, m.source[w]);
+    return added;
+}
+
+Connection connect_through_interior(SkeletonGraph& g, const GridGeometry& geom, const std::vector<std::uint8_t>& interior,
+                                    const std::vector<float>& distance) {
+    Connection out;
+    const std::size_t n = g.points.size();
+    UnionFind uf(n);
+    std::vector<std::uint8_t> used(n, 0);
+    for (const auto& [u, v] : g.edges) {
+        uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
+        used[static_cast<std::size_t>(u)] = used[static_cast<std::size_t>(v)] = 1;
+    }
+    std::set<std::size_t> pieces;
+    for (std::size_t p = 0; p < n; ++p)
+        if (used[p]) pieces.insert(uf.find(p));
+    if (pieces.size() < 2) return out;
+    const MedialRegions m = medial_regions(g, geom, interior, distance);
+    const Neighbours& nb = neighbours();
+    // The cheapest contact between each pair of skeleton components' regions.
+    std::map<std::pair<std::size_t, std::size_t>, std::tuple<double, std::size_t, std::size_t>> best;
+    for (std::size_t v = 0; v < m.source.size(); ++v) {
+        if (m.source[v] < 0) continue;
+        const auto [i, j, k] = geom.coords(v);
+        const std::size_t a = uf.find(static_cast<std::size_t>(m.source[v]));
+        for (std::size_t q = 13; q < 26; ++q) {  // the later half of the offsets: each pair once
+            const auto& d = nb.offset[q];
+            if (!geom.contains(i + d[0], j + d[1], k + d[2])) continue;
+            const std::size_t w = geom.index(i + d[0], j + d[1], k + d[2]);
+            if (m.source[w] < 0) continue;
+            const std::size_t b = uf.find(static_cast<std::size_t>(m.source[w]));
+            if (a == b) continue;
+            const double c = m.cost[v] + m.cost[w] + medial_step(geom, distance, v, w);
+            const auto key = std::minmax(a, b);
+            auto it = best.find(key);
+            if (it == best.end() || c < std::get<0>(it->second)) best[key] = {c, v, w};
+        }
+    }
+    std::vector<std::tuple<double, std::size_t, std::size_t>> contacts;
+    contacts.reserve(best.size());
+    for (const auto& [key, c] : best) contacts.push_back(c);
+    std::sort(contacts.begin(), contacts.end());
+    for (const auto& [c, v, w] : contacts) {
+        const auto sv = static_cast<std::size_t>(m.source[v]), sw = static_cast<std::size_t>(m.source[w]);
+        if (uf.find(sv) == uf.find(sw)) continue;
+        uf.unite(sv, sw);
+        out.points_added += add_medial_path(g, geom, m, v, w);
+        ++out.joins;
+    }
+    return out;
+}
+
+}  // namespace skelseg
