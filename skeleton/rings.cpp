@@ -2,6 +2,8 @@
 
 #include "core/union_find.hpp"
 #include "skeleton/connect.hpp"
+
+#include <spdlog/spdlog.h>
 #include "voxel/distance.hpp"
 
 #include <algorithm>
@@ -424,7 +426,8 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         const auto c = geom.coords(v);
         return Vec(c[0], c[1], c[2]);
     };
-    std::size_t made = 0;
+    std::size_t made = 0, far = 0;
+    double best_fan = 0.0;
     std::vector<double> dist(g.points.size(), std::numeric_limits<double>::infinity());
     std::vector<int> via, scratch;
     Adjacency adj(g);
@@ -435,7 +438,7 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         const Vec& pp = g.points[static_cast<std::size_t>(p)];
         const Vec& pq = g.points[static_cast<std::size_t>(q)];
         const double path = (pp - centre(ct.v)).norm() + (centre(ct.v) - centre(ct.w)).norm() + (centre(ct.w) - pq).norm();
-        const double horizon = 2.0 * path + 2.0 * (distance_at(geom, distance, pp) + distance_at(geom, distance, pq)) + 4.0;
+        const double horizon = 1.5 * path + 4.0;
         // Is q within the horizon of p along the skeleton? (Dijkstra from p, stopped there.)
         dist.resize(g.points.size(), std::numeric_limits<double>::infinity());
         std::vector<int> touched{p};
@@ -468,12 +471,17 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         via.assign(trial.points.size(), -1);
         double length = 0;
         const std::vector<int> cycle = shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via, scratch, length);
-        if (cycle.empty() || outside_fraction(trial, cycle, topo, geom) < o.tunnel_fraction) continue;
+        ++far;
+        const double fan = cycle.empty() ? 0.0 : outside_fraction(trial, cycle, topo, geom);
+        best_fan = std::max(best_fan, fan);
+        if (fan < o.tunnel_fraction) continue;
         g = std::move(trial);
         adj = Adjacency(g);
         --deficit[c];
         ++made;
     }
+    spdlog::debug("thread_missing_tunnels: {} contacts, {} far along the skeleton, {} threaded, largest fan outside {:.3f}",
+                  contacts.size(), far, made, best_fan);
     return made;
 }
 

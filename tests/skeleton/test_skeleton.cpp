@@ -213,7 +213,8 @@ TEST(Skeleton, SameAtAnyThreadCount) {
 TEST(Skeleton, RingsGiveTheGenusOfRealMeshes) {
     SKELSEG_REQUIRE_DATA(data);
     for (const int resolution : {96, 128}) {
-        for (const auto& [name, genus, fewest] : {std::tuple{"kitten_5k.off", 1, 1L}, std::tuple{"fertility_4.5k.off", 4, 3L}}) {
+        for (const auto& [name, genus, threaded] :
+             {std::tuple{"kitten_5k.off", 1L, std::size_t{0}}, std::tuple{"fertility_4.5k.off", 4L, std::size_t{1}}}) {
             SCOPED_TRACE(std::string(name) + " at " + std::to_string(resolution));
             VoxelizeOptions vo;
             vo.resolution = resolution;
@@ -221,10 +222,10 @@ TEST(Skeleton, RingsGiveTheGenusOfRealMeshes) {
             const SkelRun r = skeleton_of(voxelize(read_soup(data / "meshes" / name), vo).mask);
             ASSERT_EQ(r.skeleton.voxel_components.size(), 1u);
             EXPECT_EQ(r.skeleton.voxel_components[0].genus, genus);
-            // Never more rings than tunnels; fertility's skeleton misses one of its four at both
-            // resolutions (its trace stops short and no terminal closes it).
-            EXPECT_LE(r.skeleton.analysis.rings, genus);
-            EXPECT_GE(r.skeleton.analysis.rings, fewest);
+            // Fertility's traces miss one of its four tunnels at both resolutions (at 128 another
+            // is closed from a terminal); the medial path threaded through the interior gives it.
+            EXPECT_EQ(r.skeleton.analysis.rings, genus);
+            EXPECT_EQ(r.skeleton.ring_breaking.tunnels_threaded, threaded);
             EXPECT_EQ(r.skeleton.analysis.components, 1u);
         }
     }
