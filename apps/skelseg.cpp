@@ -227,7 +227,9 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
     const auto t0 = std::chrono::steady_clock::now();
     const VoxelizeResult vox = voxelize_file(mesh_path, config, true);
     const ForceField field = compute_field(vox.mask, field_options(config));
-    const SkeletonResult sk = compute_skeleton(field, skeleton_options(config));
+    SkeletonOptions sopt = skeleton_options(config);
+    sopt.genus_cap = surface_genus(build_mesh(read_soup(mesh_path)).tri).value_or(-1);
+    const SkeletonResult sk = compute_skeleton(field, sopt);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& a = sk.analysis;
     std::size_t terminals = 0, branch_nodes = 0;

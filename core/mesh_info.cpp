@@ -21,6 +21,44 @@ struct HalfEdge {
 
 }  // namespace
 
+std::optional<long> surface_genus(const TriMesh& mesh) {
+    const std::size_t nv = mesh.n_vertices();
+    UnionFind uf(nv);
+    std::vector<std::uint8_t> used(nv, 0);
+    for (const auto f : mesh.faces()) {
+        int first = -1;
+        for (const auto v : mesh.fv_range(f)) {
+            used[static_cast<std::size_t>(v.idx())] = 1;
+            if (first < 0) first = v.idx();
+            else uf.unite(static_cast<std::size_t>(first), static_cast<std::size_t>(v.idx()));
+        }
+    }
+    long vertices = 0, pieces = 0;
+    for (std::size_t v = 0; v < nv; ++v)
+        if (used[v]) {
+            ++vertices;
+            pieces += uf.find(v) == v;
+        }
+    if (pieces != 1) return std::nullopt;
+    long edges = 0;
+    for (const auto e : mesh.edges()) edges += !mesh.is_boundary(mesh.halfedge_handle(e, 0)) || !mesh.is_boundary(mesh.halfedge_handle(e, 1));
+    long loops = 0;
+    std::vector<std::uint8_t> seen(mesh.n_halfedges(), 0);
+    for (const auto h : mesh.halfedges()) {
+        if (!mesh.is_boundary(h) || seen[static_cast<std::size_t>(h.idx())]) continue;
+        // A boundary half-edge whose edge has no face at all belongs to no loop.
+        if (mesh.is_boundary(mesh.opposite_halfedge_handle(h))) continue;
+        ++loops;
+        auto x = h;
+        do {
+            seen[static_cast<std::size_t>(x.idx())] = 1;
+            x = mesh.next_halfedge_handle(x);
+        } while (x != h && !seen[static_cast<std::size_t>(x.idx())]);
+    }
+    const long chi = vertices - edges + static_cast<long>(mesh.n_faces());
+    return (2 - chi - loops) / 2;
+}
+
 MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair) {
     MeshInfo info;
     info.vertices = soup.points.size();

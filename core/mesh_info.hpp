@@ -48,6 +48,10 @@ struct MeshInfo {
 //! Analyses the soup as read; `repair` is what build_mesh reported for it.
 MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair = {});
 
+//! The genus of a mesh of one connected piece, closed or bounded: (2 − χ − boundary loops) / 2
+//! over the half-edge mesh (which build_mesh keeps manifold); nullopt for several pieces or none.
+std::optional<long> surface_genus(const TriMesh& mesh);
+
 nlohmann::json to_json(const MeshInfo& info);
 std::string to_text(const MeshInfo& info);
 

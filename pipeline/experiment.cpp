@@ -192,7 +192,7 @@ const std::vector<std::string>& run_columns() {
     static const std::vector<std::string> cols = [] {
         std::vector<std::string> c = {"faces", "parts", "human_parts", "references", "cutting_points", "cuts_accepted",
                                       "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "s_graph", "peak_rss_mb",
-                                      "voxel_genus", "rings", "rings_match"};
+                                      "voxel_genus", "rings", "rings_match", "ring_target", "rings_on_target"};
         c.insert(c.end(), kMetrics.begin(), kMetrics.end());
         return c;
     }();
@@ -223,6 +223,10 @@ RunRow collect_run(const ExperimentInput& input, const fs::path& dir) {
             v["voxel_genus"] = num(t["voxel_genus"]);
             v["rings"] = num(t["rings"]);
             v["rings_match"] = t.value("rings_match_genus", false) ? 1.0 : 0.0;
+            if (t.contains("ring_target")) {
+                v["ring_target"] = num(t["ring_target"]);
+                v["rings_on_target"] = t.value("rings_match_target", false) ? 1.0 : 0.0;
+            }
         }
         v["human_parts"] = report.contains("human_parts") ? num(report["human_parts"]) : std::nan("");
         v["references"] = report.contains("metrics") ? num(report["metrics"]["count"]) : 0.0;
@@ -386,24 +390,28 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
     };
     auto cell = [](double v, int digits = 3) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–"); };
     const std::vector<std::string> shown = {"cd", "hd", "gce_area", "lce_area", "one_minus_ri"};
-    std::string header = "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | s / model |\n"
-                         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::string header = "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | rings = target | s / model |\n"
+                         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     auto line = [&](const std::string& label, const std::vector<const RunRow*>& all) {
         std::vector<const RunRow*> ok;
-        std::size_t failed = 0, one = 0, match = 0;
+        std::size_t failed = 0, one = 0, match = 0, on_target = 0;
+        auto flag = [](const RunRow* r, const char* key) {
+            const auto m = r->values.find(key);
+            return m != r->values.end() && m->second == 1.0;
+        };
         for (const auto* r : all) {
             if (r->status == "failed" || r->status == "missing") ++failed;
             else {
                 ok.push_back(r);
                 one += r->values.at("parts") == 1.0;
-                const auto m = r->values.find("rings_match");
-                match += m != r->values.end() && m->second == 1.0;
+                match += flag(r, "rings_match");
+                on_target += flag(r, "rings_on_target");
             }
         }
         std::string s = fmt::format("| {} | {} | {} |", label, all.size(), failed);
         for (const auto& k : shown) s += fmt::format(" {} |", cell(mean(ok, k)));
-        s += fmt::format(" {} | {} | {} | {} of {} | {} |\n", cell(mean(ok, "parts"), 1), cell(mean(ok, "human_parts"), 1), one,
-                         match, ok.size(), cell(mean(ok, "seconds"), 2));
+        s += fmt::format(" {} | {} | {} | {} of {} | {} of {} | {} |\n", cell(mean(ok, "parts"), 1), cell(mean(ok, "human_parts"), 1),
+                         one, match, ok.size(), on_target, ok.size(), cell(mean(ok, "seconds"), 2));
         return s;
     };
     std::vector<const RunRow*> all;
@@ -441,17 +449,34 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
             md += ".\n";
         }
     }
-    md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | rings | seconds |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    {
+        // Where the rings differ from the voxel genus, and why: at the surface's smaller genus
+        // (parts closer than a voxel join in the voxels), or short of the target.
+        std::string capped, short_of;
+        for (const auto* r : all) {
+            const auto g = r->values.find("voxel_genus"), k = r->values.find("rings"), t = r->values.find("ring_target");
+            if (g == r->values.end() || k == r->values.end() || !std::isfinite(g->second) || r->values.at("rings_match") == 1.0) continue;
+            const bool on = r->values.count("rings_on_target") && r->values.at("rings_on_target") == 1.0;
+            const double aim = t != r->values.end() && std::isfinite(t->second) ? t->second : g->second;
+            std::string& list = on ? capped : short_of;
+            list += fmt::format("{}{} ({:.0f}{})", list.empty() ? "" : ", ", r->name, g->second,
+                                on ? fmt::format(" → {:.0f}", k->second) : fmt::format(", target {:.0f}, rings {:.0f}", aim, k->second));
+        }
+        if (!capped.empty())
+            md += "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel join in the voxels): " + capped + ".\n";
+        if (!short_of.empty()) md += "\nRings short of the target: " + short_of + ".\n";
+    }
+    md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | ring target | rings | seconds |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : rows) {
         auto v = [&](const std::string& k, int d = 3) {
             const auto it = r.values.find(k);
             return it == r.values.end() ? std::string("–") : cell(it->second, d);
         };
-        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
+        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
                           r.status == "failed" ? "failed: " + replace_all(r.error, "|", "/") : r.status, v("cd"), v("hd"),
                           v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1),
-                          v("voxel_genus", 0), v("rings", 0), v("seconds", 2));
+                          v("voxel_genus", 0), v("ring_target", 0), v("rings", 0), v("seconds", 2));
     }
     write_text_atomically(dir / "summary.md", md);
 }

@@ -115,7 +115,8 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     const SweepVolume volume = sweep_volume(vox.mask);
     lv.seconds_sweep += since(t);
     t = Clock::now();
-    const SkeletonOptions sopt = skeleton_options(config);
+    SkeletonOptions sopt = skeleton_options(config);
+    sopt.genus_cap = surface_genus(mesh).value_or(-1);
     lv.skeleton = compute_skeleton(field, sopt, &volume.distance);
     lv.seconds_skeleton = since(t);
 

@@ -48,7 +48,8 @@ std::optional<Eigen::Vector3d> newton(const FieldSampler& s, const Eigen::Vector
 // Newton converges, so that a cell holding two critical points (a saddle beside a node, common
 // at symmetry centres) gives both rather than the one Newton finds from the cell's centre.
 void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int depth, const CriticalPointOptions& o,
-            std::vector<Eigen::Vector3d>& out) {
+            std::vector<Eigen::Vector3d>& out, int& budget) {
+    if (--budget < 0) return;
     if (depth >= o.min_depth)
         if (auto p = newton(s, lo, size)) {
             out.push_back(*p);
@@ -60,7 +61,7 @@ void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int d
         const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(c & 1, c >> 1 & 1, c >> 2 & 1);
         std::array<Eigen::Vector3d, 8> corners;
         for (int q = 0; q < 8; ++q) corners[static_cast<std::size_t>(q)] = s.at(sub + half * Eigen::Vector3d(q & 1, q >> 1 & 1, q >> 2 & 1));
-        if (straddles(corners)) refine(s, sub, half, depth + 1, o, out);
+        if (straddles(corners)) refine(s, sub, half, depth + 1, o, out, budget);
     }
 }
 
@@ -94,7 +95,8 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
                 }
                 if (!all_inside || !straddles(corners)) continue;
                 std::vector<Eigen::Vector3d> found;
-                refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o, found);
+                int budget = o.cell_budget;
+                refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o, found, budget);
                 for (const auto& p : found) {
                     CriticalPoint cp;
                     cp.position = p;

@@ -22,6 +22,10 @@ struct CriticalPoint {
 struct CriticalPointOptions {
     int max_depth = 20;           //!< subdivision depth
     int min_depth = 1;            //!< levels subdivided whatever Newton finds (every point of a cell is kept)
+    //! Sub-cells examined per cell at most, in the recursion's fixed order. Where the field's
+    //! zero set is a curve or a sheet (the mid-surface of a thin wall), every level of it straddles
+    //! and the subdivision doubles along it down to max_depth; the budget ends that.
+    int cell_budget = 1024;
     double merge_distance = 0.5;  //!< voxels: points of one type closer than this are one (single linkage)
 };
 

@@ -226,7 +226,8 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
     for (std::size_t e = 0; e < g.edges.size(); ++e) {
         if (tree[e]) continue;
         const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
-        if (c < 0 || before[static_cast<std::size_t>(c)] <= budget[static_cast<std::size_t>(c)]) continue;
+        // Nothing to keep in a component of genus 0 (a bowl's net): no candidates to look for.
+        if (c < 0 || before[static_cast<std::size_t>(c)] <= budget[static_cast<std::size_t>(c)] || budget[static_cast<std::size_t>(c)] == 0) continue;
         Candidate cand;
         cand.edges = shortest_cycle(g, adj, static_cast<int>(e), dist, via, touched, cand.length);
         if (cand.edges.empty()) continue;

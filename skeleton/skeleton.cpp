@@ -7,6 +7,7 @@
 #include "core/union_find.hpp"
 #include "skeleton/field_sampler.hpp"
 #include "voxel/distance.hpp"
+#include "voxel/section.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -14,6 +15,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -240,6 +242,74 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
     return added;
 }
 
+// Terminal branches that lie across a sheet. On a wall a few voxels thick (a cup, a bowl, a
+// chair's seat) the traces make a net and the ring rule leaves a tree of it, whose terminal
+// branches run a little way over the sheet rather than out of the object. The width of the
+// interior across a branch is W = AreaCS / (2 r) at its middle (the median over the samples at
+// a quarter, half and three quarters of its length; r the inscribed radius): about 1.6 r in a
+// limb, the length of the section's curve on a sheet. The section is a sheet's where it is at
+// least `min_aspect` times as long as thick (W ≥ min_aspect · 2r; a limb's is 0.8, a cube's
+// across its diagonal about 4, a bowl's at 96³ over 30). A terminal branch across a sheet
+// shorter than `scale` × W is pruned, shortest first, as long as its branch node keeps two other
+// branches, and again on what is left until none is: a sheet's tree comes down to the paths
+// through it.
+std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const std::vector<float>& distance, double scale,
+                              double min_aspect) {
+    InteriorMask mask{field.geom, field.interior, 0};
+    std::size_t pruned = 0;
+    for (int pass = 0; pass < 256; ++pass) {
+        const SkeletonAnalysis a = analyze_skeleton(g, std::vector<double>(g.points.size(), 0.0));
+        struct Spur {
+            double length;
+            std::size_t branch;
+        };
+        std::vector<Spur> spurs;
+        for (std::size_t b = 0; b < a.branches.size(); ++b) {
+            const auto& br = a.branches[b];
+            if (br.type != 1 || br.points.size() < 5) continue;
+            std::vector<double> along{0.0};
+            for (std::size_t i = 1; i < br.points.size(); ++i)
+                along.push_back(along.back() + (g.points[static_cast<std::size_t>(br.points[i])] -
+                                                g.points[static_cast<std::size_t>(br.points[i - 1])]).norm());
+            const double length = along.back();
+            std::array<double, 3> width{}, aspect{};
+            for (int q = 0; q < 3; ++q) {
+                const double at = length * (q + 1) / 4.0;
+                const std::size_t i = static_cast<std::size_t>(std::lower_bound(along.begin(), along.end(), at) - along.begin());
+                const std::size_t lo = i >= 2 ? i - 2 : 0, hi = std::min(br.points.size() - 1, i + 2);
+                const Vec p = g.points[static_cast<std::size_t>(br.points[i])];
+                Vec tangent = g.points[static_cast<std::size_t>(br.points[hi])] - g.points[static_cast<std::size_t>(br.points[lo])];
+                if (tangent.norm() < 1e-9) tangent = Vec::UnitX();
+                const double r = std::max(0.5, distance_at(field.geom, distance, p));
+                width[static_cast<std::size_t>(q)] = cross_section_area(mask, p, tangent) / (2.0 * r);
+                aspect[static_cast<std::size_t>(q)] = width[static_cast<std::size_t>(q)] / (2.0 * r);
+            }
+            std::sort(width.begin(), width.end());
+            std::sort(aspect.begin(), aspect.end());
+            if (aspect[1] >= min_aspect && length < scale * width[1]) spurs.push_back({length, b});
+        }
+        if (spurs.empty()) break;
+        std::stable_sort(spurs.begin(), spurs.end(), [](const Spur& x, const Spur& y) { return x.length < y.length; });
+        std::vector<int> degree = a.degree;
+        std::vector<std::uint8_t> remove(g.points.size(), 0);
+        std::size_t now = 0;
+        for (const Spur& s : spurs) {
+            const auto& br = a.branches[s.branch];
+            const bool front_is_terminal = a.degree[static_cast<std::size_t>(br.points.front())] == 1;
+            const int node = front_is_terminal ? br.points.back() : br.points.front();
+            if (degree[static_cast<std::size_t>(node)] <= 2) continue;
+            --degree[static_cast<std::size_t>(node)];
+            for (int p : br.points)
+                if (p != node) remove[static_cast<std::size_t>(p)] = 1;
+            ++now;
+        }
+        if (!now) break;
+        pruned += now;
+        g = remove_points(g, remove);
+    }
+    return pruned;
+}
+
 }  // namespace
 
 ParamSchema skeleton_schema() {
@@ -259,6 +329,10 @@ ParamSchema skeleton_schema() {
                     "level-1 seeds closer to the skeleton than this many of their inscribed radii are skipped, and level-1 terminal branches ending that close to their branch node pruned (0: never)")
         .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
                     "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
+        .add_double("skeleton.sheet_spur_scale", 0.5, 0.0, 100.0,
+                    "terminal branches shorter than this times the width of the interior's cross-section across them (AreaCS / inscribed diameter) are pruned, repeatedly: on a wall a few voxels thick they run across the sheet, not out of it (0: never)")
+        .add_double("skeleton.sheet_aspect", 6.0, 1.0, 1000.0,
+                    "a cross-section at least this many times as long as it is thick (AreaCS / inscribed diameter²) is a sheet's, for skeleton.sheet_spur_scale")
         .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
                     "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)")
         .add_double("skeleton.smooth_sigma", 0.2, 0.0, 10.0,
@@ -287,6 +361,8 @@ SkeletonOptions skeleton_options(const Config& c) {
     o.bridge_distance = c.get_double("skeleton.bridge_distance");
     o.extend_terminals = c.get_bool("skeleton.extend_terminals");
     o.prune_length = c.get_double("skeleton.prune_length");
+    o.sheet_spur_scale = c.get_double("skeleton.sheet_spur_scale");
+    o.sheet_aspect = c.get_double("skeleton.sheet_aspect");
     o.level1_spur_scale = c.get_double("skeleton.level1_spur_scale");
     o.level1_max_traces = static_cast<std::size_t>(c.get_int("skeleton.level1_max_traces"));
     o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
@@ -517,7 +593,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     std::vector<float> own_distance;
     const std::vector<float>* radius = nullptr;
     const bool spur_rule = o.level1_spur_scale > 0 && o.divergence_percent > 0;
-    if ((spur_rule || o.break_rings || o.connect) && !distance) {
+    if ((spur_rule || o.break_rings || o.connect || o.sheet_spur_scale > 0) && !distance) {
         InteriorMask mask{field.geom, field.interior, 0};
         for (std::uint8_t v : field.interior) mask.count += v != 0;
         own_distance = interior_distance(mask);
@@ -578,19 +654,38 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     }
     level1_point.resize(g.points.size(), 0);
     r.duplicate_edges = simplify_edges(g);
+    // Node types and branches without centricity (linear), for the stages that change the graph.
+    auto structure = [](const SkeletonGraph& graph) { return analyze_skeleton(graph, std::vector<double>(graph.points.size(), 0.0)); };
     const auto tt = Clock::now();
     const VoxelTopology topology = voxel_topology(field.geom, field.interior);
     r.seconds_topology = since(tt);
     for (const auto& c : topology.components) r.voxel_components.push_back(c);
+    // The ring target: the voxel genus, capped by the surface's; where the interior fell into
+    // several pieces, the cap goes to the largest pieces first.
+    VoxelTopology target = topology;
+    if (o.genus_cap >= 0) {
+        std::vector<std::size_t> order(target.components.size());
+        std::iota(order.begin(), order.end(), std::size_t{0});
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            return target.components[a].voxels > target.components[b].voxels;
+        });
+        long left = o.genus_cap;
+        for (std::size_t c : order) {
+            auto& genus = target.components[c].genus;
+            genus = static_cast<int>(std::min<long>(genus, left));
+            left -= genus;
+        }
+    }
+    for (const auto& c : target.components) r.ring_target.push_back(c.genus);
     if (o.break_rings) {
-        r.ring_breaking = break_false_rings(g, topology, field.geom, *distance, o.rings);
+        r.ring_breaking = break_false_rings(g, target, field.geom, *distance, o.rings);
         RingOptions ro = o.rings;
         ro.step = o.step;
-        r.ring_breaking.tunnels_closed = close_missing_tunnels(g, topology, field.geom, *distance, ro);
-        r.ring_breaking.tunnels_threaded = thread_missing_tunnels(g, topology, field.geom, field.interior, *distance, ro);
+        r.ring_breaking.tunnels_closed = close_missing_tunnels(g, target, field.geom, *distance, ro);
+        r.ring_breaking.tunnels_threaded = thread_missing_tunnels(g, target, field.geom, field.interior, *distance, ro);
         level1_point.resize(g.points.size(), 0);
     }
-    r.analysis = analyze_skeleton(g);
+    r.analysis = structure(g);
     // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
     // level-1 spurs above.
     for (int pass = 0; pass < 3 && (o.prune_length > 0 || radius); ++pass) {
@@ -621,8 +716,13 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             if (!remove[i]) still.push_back(level1_point[i]);
         level1_point = std::move(still);
         g = remove_points(g, remove);
-        r.analysis = analyze_skeleton(g);
+        r.analysis = structure(g);
     }
+    if (o.sheet_spur_scale > 0) {
+        r.sheet_spurs = prune_sheet_spurs(g, field, *distance, o.sheet_spur_scale, o.sheet_aspect);
+    }
+    // Centricity (hop counts: the graph, not the positions) once the graph is final.
+    r.analysis = analyze_skeleton(g);
     r.seconds_graph = since(t);
     t = Clock::now();
     if (o.smooth_sigma > 0) {
@@ -630,7 +730,6 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
         r.smoothing_max_move = st.max_move;
         r.smoothing_length_before = st.length_before;
         r.smoothing_length_after = st.length_after;
-        r.analysis = analyze_skeleton(g);  // positions only changed; branch lengths did
     }
     r.seconds_smooth = since(t);
     r.component_rings = rings_per_component(g, topology, field.geom);
@@ -639,18 +738,23 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 
 nlohmann::json topology_json(const SkeletonResult& s) {
     nlohmann::json comps = nlohmann::json::array();
-    long genus = 0, rings = 0;
-    bool match = true;
+    long genus = 0, rings = 0, target = 0;
+    bool match = true, on_target = true;
     for (std::size_t c = 0; c < s.voxel_components.size(); ++c) {
         const auto& v = s.voxel_components[c];
         const long k = c < s.component_rings.size() ? s.component_rings[c] : 0;
-        comps.push_back({{"voxels", v.voxels}, {"euler", v.euler}, {"cavities", v.cavities}, {"genus", v.genus}, {"rings", k}});
+        const long aim = c < s.ring_target.size() ? s.ring_target[c] : v.genus;
+        comps.push_back({{"voxels", v.voxels}, {"euler", v.euler}, {"cavities", v.cavities}, {"genus", v.genus}, {"rings", k},
+                         {"ring_target", aim}});
         genus += v.genus;
         rings += k;
+        target += aim;
         match = match && k == v.genus;
+        on_target = on_target && k == aim;
     }
     const auto& b = s.ring_breaking;
     return {{"voxel_components", comps}, {"voxel_genus", genus}, {"rings", rings}, {"rings_match_genus", match},
+            {"ring_target", target}, {"rings_match_target", on_target},
             {"duplicate_edges_removed", s.duplicate_edges},
             {"ring_breaking", {{"rings_before", b.rings_before}, {"rings_after", b.rings_after}, {"edges_removed", b.edges_removed},
                                {"tunnels_kept", b.tunnels_kept}, {"others_kept", b.others_kept},
@@ -718,6 +822,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
                           {"rings", a.rings}, {"components", a.components}};
     report["topology"] = topology_json(s);
     report["bridges"] = s.bridges;
+    report["sheet_spurs"] = s.sheet_spurs;
     report["connections"] = {{"joins", s.connections}, {"points", s.connection_points}};
     report["terminal_extensions"] = s.extensions;
     report["pruned_spurs"] = s.pruned;

@@ -89,3 +89,40 @@ TEST(MeshInfo, JsonCarriesEveryReportedNumber) {
         EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["components"][0]["genus"], 0);
 }
+
+namespace {
+// A torus grid of n × m quads (two triangles each); `drop` quads removed from the start, and with
+// `tube` the seam's ring of quads kept open (a cylinder: no wrap in the second direction).
+TriangleSoup torus_soup(int n, int m, int drop, bool tube) {
+    TriangleSoup s;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < m; ++j) {
+            const double u = 2 * 3.141592653589793 * i / n, v = 2 * 3.141592653589793 * j / m;
+            s.points.emplace_back((2 + std::cos(v)) * std::cos(u), (2 + std::cos(v)) * std::sin(u), std::sin(v));
+        }
+    auto id = [&](int i, int j) { return (i % n) * m + (j % m); };
+    int q = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < m; ++j, ++q) {
+            if (q < drop || (tube && j == m - 1)) continue;
+            s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    for (std::size_t f = 0; f < s.triangles.size(); ++f) s.source_face.push_back(f);
+    s.faces_in_file = s.triangles.size();
+    return s;
+}
+}  // namespace
+
+TEST(MeshInfo, SurfaceGenusOfClosedAndBoundedPieces) {
+    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 0, false)).tri), 1);
+    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 1, false)).tri), 1);  // a torus with a hole: one loop, still genus 1
+    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 0, true)).tri), 0);   // an open tube: two loops
+    TempDir dir;
+    skelseg::test::write_file(dir / "cube.off", skelseg::test::cube_off());
+    EXPECT_EQ(surface_genus(load_mesh(dir / "cube.off").mesh.tri), 0);
+    skelseg::test::write_file(dir / "sq.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+    EXPECT_EQ(surface_genus(load_mesh(dir / "sq.off").mesh.tri), 0);  // a disc
+    skelseg::test::write_file(dir / "two.off", "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n5 0 0\n6 0 0\n5 1 0\n3 0 1 2\n3 3 4 5\n");
+    EXPECT_FALSE(surface_genus(load_mesh(dir / "two.off").mesh.tri).has_value());
+}

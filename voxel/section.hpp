@@ -1,0 +1,31 @@
+#pragma once
+//! Plane sections of the interior: the connected piece of the section through a point (AreaCS,
+//! ALGORITHM.md §6), sampled on a lattice of half-voxel spacing in the plane.
+
+#include "voxel/grid.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace skelseg {
+
+//! Area (voxels²) of the connected piece of the section of the interior by the plane through
+//! p with normal n that contains p; 0 when p is outside.
+double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n);
+
+//! The connected piece of a plane section that AreaCS counts, as a map of in-plane distances to
+//! it: the restricting zone's faces are those that project onto it (or near it).
+struct SectionFootprint {
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< the point the section was taken at (voxel coordinates)
+    Eigen::Vector3d u = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  //!< in-plane lattice steps
+    int lo_a = 0, lo_b = 0, width = 0, height = 0;     //!< lattice box, margin included
+    std::vector<float> distance;                       //!< per lattice cell: voxels to the piece (chamfer)
+    //! In-plane distance (voxels) from the projection of q (voxel coordinates) to the piece;
+    //! huge beyond the margin it was built with, or when the section was empty.
+    double distance_to(const Eigen::Vector3d& q) const;
+};
+SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                                   double margin);
+
+}  // namespace skelseg
