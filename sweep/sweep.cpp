@@ -84,6 +84,8 @@ ParamSchema sweep_schema() {
                     "a peak's cut: at G's maximum with a restricting zone reaching on to where the swept plane's section grows most (span), at that growth, or at the maximum alone")
         .add_double("sweep.same_space_strides", 1.0, 0.0, 10.0,
                     "two candidates are in the same space within the larger inscribed radius times (1 + this * g_step_radius)")
+        .add_double("sweep.sheet_aspect", 6.0, 0.0, 1000.0,
+                    "samples whose section is at least this many times as long as thick and longer than the branch lie on a sheet (a cup's wall) and are not swept (0: sweep every sample)")
         .add_double("sweep.end_tolerance", 0.1, 0.0, 1.0,
                     "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally thick");
     return s;
@@ -100,6 +102,7 @@ SweepOptions sweep_options(const Config& c) {
     o.g_step_radius = c.get_double("sweep.g_step_radius");
     o.cap_scale = c.get_double("sweep.cap_scale");
     o.end_tolerance = c.get_double("sweep.end_tolerance");
+    o.sheet_aspect = c.get_double("sweep.sheet_aspect");
     o.swept_plane = c.get_bool("sweep.swept_plane");
     const std::string peak_at = c.get_string("sweep.peak_at");
     o.peak_at = peak_at == "growth" ? PeakAt::Growth : peak_at == "peak" ? PeakAt::Peak : PeakAt::Span;
@@ -177,6 +180,20 @@ BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& grap
             }
         } else {
             exclude_end(prof.samples.front());
+        }
+    }
+
+    // Sheets: along a path over a thin wall the section is a strip whose length the wall's
+    // whole shape sets (a ring round a cup), longer than the path itself; its changes mark where
+    // the plane meets other features, not a part narrowing. A wing's section (its chord) is a
+    // strip too, but shorter than the wing's branch, so the wing is swept.
+    if (o.sheet_aspect > 0 && n > 1) {
+        double length = 0.0;
+        for (std::size_t q = 1; q < n; ++q) length += (prof.samples[q] - prof.samples[q - 1]).norm();
+        for (std::size_t q = 0; q < n; ++q) {
+            const double thick = 2.0 * std::max(0.5, volume.radius(prof.samples[q]));
+            const double width = prof.area[q] / thick;
+            if (width >= o.sheet_aspect * thick && width > length) prof.swept[q] = 0;
         }
     }
 

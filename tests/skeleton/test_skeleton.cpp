@@ -6,6 +6,7 @@
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
+#include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
 
 #include <tbb/global_control.h>
@@ -232,14 +233,22 @@ TEST(Skeleton, RingsGiveTheGenusOfRealMeshes) {
 }
 
 TEST(Skeleton, ThinWalledCupAndBowlHaveTheirGenusInRings) {
-    // Without the ring rule the cup's wall gives a net of about 200 rings and the bowl's 2200.
-    for (const auto& [name, genus] : {std::pair{"cup", 1L}, std::pair{"bowl", 0L}}) {
+    // Without the ring rule the cup's wall gives a net of about 200 rings and the bowl's 2200;
+    // the tree the rule leaves had 107 and 189 branches before sheet spurs were pruned.
+    for (const auto& [name, genus, most] : {std::tuple{"cup", 1L, 24u}, std::tuple{"bowl", 0L, 8u}}) {
         SCOPED_TRACE(name);
         const SkelRun r = skeleton_of_shape(name);
         ASSERT_EQ(r.skeleton.voxel_components.size(), 1u);
         EXPECT_EQ(r.skeleton.voxel_components[0].genus, genus);
         EXPECT_EQ(r.skeleton.analysis.rings, genus);
         EXPECT_GT(r.skeleton.ring_breaking.rings_before, 100);
+        EXPECT_GT(r.skeleton.sheet_spurs, 40u);
+        EXPECT_LE(r.skeleton.analysis.branches.size(), most);
+    }
+    // Limbs and round parts have no sheet: nothing pruned as lying across one.
+    for (const char* name : {"quadruped", "star", "dumbbell"}) {
+        SCOPED_TRACE(name);
+        EXPECT_EQ(skeleton_of_shape(name, 64).skeleton.sheet_spurs, 0u);
     }
 }
 
@@ -251,13 +260,20 @@ TEST(Skeleton, EverySharedMeshGivesASkeletonAt96) {
         VoxelizeOptions vo;
         vo.resolution = 96;
         vo.padding = 5;
-        const SkelRun r = skeleton_of(voxelize(read_soup(entry.path()), vo).mask);
+        const TriangleSoup soup = read_soup(entry.path());
+        SkeletonOptions o;
+        o.genus_cap = surface_genus(build_mesh(soup).tri).value_or(-1);
+        const SkelRun r = skeleton_of(voxelize(soup, vo).mask, o);
         ++meshes;
         connected += r.skeleton.analysis.components == 1;
         EXPECT_FALSE(r.skeleton.critical_points.empty());
+        // One skeleton per interior piece (pieces with no skeleton point aside), and in each its
+        // ring target: the voxel genus, or the surface's where the voxels join what it keeps apart.
+        EXPECT_LE(r.skeleton.analysis.components, r.skeleton.voxel_components.size());
+        EXPECT_EQ(r.skeleton.component_rings, r.skeleton.ring_target);
     }
-    // Measured: 12 of the 19 come out connected (see the note on issue 4); a regression drops it.
-    EXPECT_GE(connected, 12u) << connected << " of " << meshes << " connected";
+    // Before the skeleton was joined through the interior, 12 of the 19 came out in one piece.
+    EXPECT_EQ(connected, meshes) << connected << " of " << meshes << " connected";
 }
 
 TEST(Skeleton, PiecesInOnePieceOfTheInteriorAreJoinedThroughIt) {
@@ -290,4 +306,27 @@ TEST(Skeleton, PiecesInOnePieceOfTheInteriorAreJoinedThroughIt) {
         EXPECT_GT(g.points[p].x(), 15.0);
         EXPECT_LT(g.points[p].x(), 41.0);
     }
+}
+
+TEST(Skeleton, TheSurfaceGenusCapsTheRingTarget) {
+    // A torus of voxels whose surface says genus 0, as a ring cut through by a slit narrower than
+    // a voxel does (its mesh is a bent cylinder; the voxels join across the slit): the cap of 0
+    // leaves no ring, the skeleton still one piece.
+    const auto m = analytic_mask({60, 60, 24}, [](double x, double y, double z) {
+        return std::hypot(std::hypot(x - 30, y - 30) - 18, z - 12) < 6;
+    });
+    const SkelRun fused = skeleton_of(m);
+    ASSERT_EQ(fused.skeleton.voxel_components.size(), 1u);
+    ASSERT_EQ(fused.skeleton.voxel_components[0].genus, 1);
+    EXPECT_EQ(fused.skeleton.analysis.rings, 1);
+    EXPECT_EQ(fused.skeleton.ring_target, std::vector<long>{1});
+    SkeletonOptions o;
+    o.genus_cap = 0;
+    const SkelRun capped = skeleton_of(m, o);
+    EXPECT_EQ(capped.skeleton.ring_target, std::vector<long>{0});
+    EXPECT_EQ(capped.skeleton.analysis.rings, 0);
+    EXPECT_EQ(capped.skeleton.analysis.components, 1u);
+    const nlohmann::json t = topology_json(capped.skeleton);
+    EXPECT_FALSE(t["rings_match_genus"].get<bool>());
+    EXPECT_TRUE(t["rings_match_target"].get<bool>());
 }

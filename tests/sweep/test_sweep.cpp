@@ -88,3 +88,36 @@ TEST(SectionFootprint, MapsTheConnectedPieceAndTheDistanceToIt) {
     EXPECT_GT(f.distance_to({24, 36, 24}), 4.0);  // the other cylinder: beyond the margin
     EXPECT_GT(section_footprint(m, {1, 1, 1}, {1, 0, 0}, 4.0).distance_to({1, 1, 1}), 1e10);  // outside: empty
 }
+
+TEST(Sweep, SamplesOnASheetAreNotSwept) {
+    // A branch of 20 voxels over a plate 60 × 60 × 4 (its sections are strips 60 long: on a
+    // sheet), and the same branch along a bar 4 × 4 thick (discs: swept).
+    for (const bool plate : {true, false}) {
+        SCOPED_TRACE(plate ? "plate" : "bar");
+        const auto m = analytic_mask({64, 64, 12}, [&](double x, double y, double z) {
+            return x >= 2 && x <= 61 && std::abs(z - 6) <= 2 && (plate ? y >= 2 && y <= 61 : std::abs(y - 32) <= 2);
+        });
+        const SweepVolume volume = sweep_volume(m);
+        SkeletonGraph g;
+        for (int i = 0; i <= 20; ++i) {
+            g.points.emplace_back(22 + i, 32, 6);
+            g.critical_point.push_back(-1);
+            if (i) g.edges.emplace_back(i - 1, i);
+        }
+        const SkeletonAnalysis a = analyze_skeleton(g);
+        const BranchProfile prof = sweep_branch(volume, g, a, 0, SweepOptions{});
+        std::size_t swept = 0;
+        for (auto s : prof.swept) swept += s;
+        if (plate) {
+            EXPECT_EQ(swept, 0u);
+            EXPECT_TRUE(prof.candidates.empty());
+        } else {
+            EXPECT_GT(swept, prof.swept.size() / 2);
+        }
+        SweepOptions all;
+        all.sheet_aspect = 0;
+        std::size_t swept_all = 0;
+        for (auto s : sweep_branch(volume, g, a, 0, all).swept) swept_all += s;
+        EXPECT_GT(swept_all, prof.swept.size() / 2);
+    }
+}
