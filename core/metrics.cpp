@@ -93,7 +93,8 @@ std::vector<double> distance_from(const TriMesh& m, const std::vector<int>& sour
     return d;
 }
 
-double mean_at(const std::vector<double>& d, const std::vector<int>& at) {
+// The sum of the finite distances at the given vertices, and how many there were.
+std::pair<double, std::size_t> sum_at(const std::vector<double>& d, const std::vector<int>& at) {
     double s = 0;
     std::size_t n = 0;
     for (int v : at)
@@ -101,7 +102,7 @@ double mean_at(const std::vector<double>& d, const std::vector<int>& at) {
             s += d[static_cast<std::size_t>(v)];
             ++n;
         }
-    return n ? s / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+    return {s, n};
 }
 
 }  // namespace
@@ -156,8 +157,11 @@ SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const
         s.hamming_rf = rf / total;
         s.hamming = (s.hamming_rm + s.hamming_rf) / 2;
     }
-    // Cut discrepancy: mean geodesic distance from the cut vertices of each to the other's cut,
-    // averaged both ways, over the area-weighted mean distance of the surface to its centroid.
+    // Cut discrepancy as the benchmark's evaluator computes it: the geodesic distances from the
+    // cut vertices of each to the other's cut, pooled over both sets (Σ_{C1} d(v, C2) +
+    // Σ_{C2} d(v, C1)) / (|C1| + |C2|), over the area-weighted mean distance of the surface to its
+    // centroid. (The mean of the two directional means weighs the shorter cut as much as the
+    // longer: it was lower than the evaluator's on 27 of 28 models checked.)
     {
         const auto c1 = cut_vertices(m, seg), c2 = cut_vertices(m, ref);
         if (c1.empty() || c2.empty()) {
@@ -166,8 +170,10 @@ SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const
             double radius = 0;
             for (std::size_t f = 0; f < n; ++f) radius += area[f] * (centre[f] - centroid).norm();
             radius /= total;
-            const double d12 = mean_at(distance_from(m, c2), c1), d21 = mean_at(distance_from(m, c1), c2);
-            s.cut_discrepancy = (d12 + d21) / 2 / radius;
+            const auto [s12, n12] = sum_at(distance_from(m, c2), c1);
+            const auto [s21, n21] = sum_at(distance_from(m, c1), c2);
+            s.cut_discrepancy = n12 + n21 ? (s12 + s21) / static_cast<double>(n12 + n21) / radius
+                                          : std::numeric_limits<double>::quiet_NaN();
         }
     }
     return s;

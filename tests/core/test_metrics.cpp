@@ -82,12 +82,9 @@ TEST(Metrics, ReproduceTheBenchmarkEvaluator) {
         EXPECT_NEAR(s.hamming_rm, rm, 1e-4);
         EXPECT_NEAR(s.hamming_rf, rf, 1e-4);
         EXPECT_NEAR(s.rand_index, ri, 1e-4);
-        // Cut discrepancy: our geodesics run along mesh edges; the evaluator's differ slightly.
-        // Measured gap: < 1e-6 on models 22 and 102, 2.1e-4 on model 1, 4.7e-3 on model 283.
-        EXPECT_NEAR(s.cut_discrepancy, cd, 0.08 * cd);
-        if (model == "22" || model == "102") {
-            EXPECT_NEAR(s.cut_discrepancy, cd, 1e-4);
-        }
+        // Cut discrepancy pooled over both cuts, as the evaluator does (the mean of the two
+        // directional means was off by 2.1e-4 on model 1 and 4.7e-3 on model 283).
+        EXPECT_NEAR(s.cut_discrepancy, cd, 1e-5);
         ++rows;
     }
     EXPECT_EQ(rows, 4u);
