@@ -353,7 +353,10 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
     };
     const auto part = flood(1), rest = flood(-1);
     for (std::size_t f = 0; f < nf; ++f)
-        if (part[f] && rest[f]) return fail("the cut does not separate the part (its boundary is not closed around it)");
+        if (part[f] && rest[f]) {
+            out.leaks = true;
+            return fail("the cut does not separate the part (its boundary is not closed around it)");
+        }
     for (std::size_t f = 0; f < nf; ++f)
         if (part[f]) {
             out.part_faces.push_back(static_cast<int>(f));

@@ -91,6 +91,7 @@ struct ZoneResult {
 struct Boundary {
     bool ok = false;
     std::string reason;                      //!< why not, when !ok
+    bool leaks = false;                      //!< !ok because part and rest stay joined (one cut of a ring)
     int region = -1;                         //!< the label of the part that was cut
     std::vector<int> part_faces;             //!< faces of the part cut off (sorted)
     std::vector<int> cut_edges;              //!< mesh edges of the boundary

@@ -144,6 +144,13 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     // full recomputation per branch made thin-walled models spend minutes here.
     std::vector<double> hops_orig;
     bool recompute = true;
+    // Cuts on a cycle that separated nothing alone, waiting for a partner on the same cycle.
+    struct LoneRingCut {
+        ZoneRequest zone;
+        Eigen::Vector3d position;
+        std::size_t profile, sample;
+    };
+    std::vector<LoneRingCut> pending;
     for (std::size_t iter = 0; iter < limit; ++iter) {
         t = Clock::now();
         std::vector<double> hops;
@@ -221,23 +228,26 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                 tries.push_back({request(*kept[k], part_direction(prof, *kept[k]))});
                 tried.push_back({kept[k]});
             }
-            for (std::size_t k = 0; k < tries.size(); ++k) {
+            // One try: the boundary of the zones, the salience tests, and the labels if it passes.
+            auto attempt = [&](const std::vector<ZoneRequest>& zones, const std::vector<Eigen::Vector3d>& at, std::size_t sample,
+                               CutKind kind, std::size_t profile, bool& leaks) {
                 // A zone limited to the section's footprint leaks where the part's own surface
                 // flares out within the slab (a dumbbell's end beyond its neck): then the ball.
-                Boundary bd = find_boundary(bm, run.labels, tries[k], bopt);
+                Boundary bd = find_boundary(bm, run.labels, zones, bopt);
                 if (!bd.ok && footprint) {
-                    std::vector<ZoneRequest> ball = tries[k];
+                    std::vector<ZoneRequest> ball = zones;
                     for (auto& z : ball) z.around_section = {};
                     Boundary retry = find_boundary(bm, run.labels, ball, bopt);
                     if (retry.ok) bd = std::move(retry);
                 }
+                leaks = !bd.ok && bd.leaks;
                 CutRecord rec;
                 rec.level = level_index;
-                rec.profile = prof_index;
-                rec.sample = tried[k][0]->sample;
-                rec.kind = tried[k][0]->kind;
-                rec.position = tries[k][0].center;
-                rec.to_part = tries[k][0].to_part;
+                rec.profile = profile;
+                rec.sample = sample;
+                rec.kind = kind;
+                rec.position = zones[0].center;
+                rec.to_part = zones[0].to_part;
                 rec.part_area = bd.part_area;
                 rec.cut_length = bd.cut_length;
                 rec.strength = bd.strength;
@@ -267,14 +277,43 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                     rec.label = next_label++;
                     rec.loops = bd.loops;
                     for (int f : bd.part_faces) run.labels[static_cast<std::size_t>(f)] = rec.label;
-                    for (const auto* c : tried[k]) lv.cut_world.push_back(geom.world(c->position));
+                    for (const auto& c : at) lv.cut_world.push_back(geom.world(c));
                     // The part's skeleton goes: points whose nearest face is now in the part.
                     for (std::size_t p = 0; p < graph.points.size(); ++p) {
                         const int f = locator.nearest(geom.world(graph.points[p]));
                         if (f >= 0 && run.labels[static_cast<std::size_t>(f)] == rec.label) remove[p] = 1;
                     }
                 }
+                return rec;
+            };
+            for (std::size_t k = 0; k < tries.size(); ++k) {
+                std::vector<Eigen::Vector3d> at;
+                for (const auto* c : tried[k]) at.push_back(c->position);
+                bool leaks = false;
+                CutRecord rec = attempt(tries[k], at, tried[k][0]->sample, tried[k][0]->kind, prof_index, leaks);
+                const bool lone_ring_cut = br.on_cycle && tries[k].size() == 1 && leaks;
                 run.cuts.push_back(std::move(rec));
+                if (!lone_ring_cut) continue;
+                // A cycle split into several branches (a spur joins it) gives each of them one
+                // cut, and one cut of a ring separates nothing: pair it with the lone cuts of
+                // the branches swept before on a cycle, latest first (ALGORITHM §6's constraint
+                // over the cycle, not the branch).
+                bool paired = false;
+                for (std::size_t q = pending.size(), tried_pairs = 0; q-- > 0 && !paired && tried_pairs < 4; ++tried_pairs) {
+                    bool pair_leaks = false;
+                    CutRecord pair = attempt({pending[q].zone, tries[k][0]}, {pending[q].position, at[0]}, tried[k][0]->sample,
+                                             tried[k][0]->kind, prof_index, pair_leaks);
+                    if (!pair.accepted) {
+                        spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}", pending[q].profile,
+                                      pending[q].sample, prof_index, tried[k][0]->sample, pair.reason);
+                        continue;
+                    }
+                    pair.paired_with = fmt::format("profile {} sample {}", pending[q].profile, pending[q].sample);
+                    run.cuts.push_back(std::move(pair));
+                    pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(q));
+                    paired = true;
+                }
+                if (!paired) pending.push_back({tries[k][0], at[0], prof_index, tried[k][0]->sample});
             }
             lv.seconds_boundary += since(t);
             lv.profiles.push_back(std::move(prof));
@@ -437,6 +476,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
                   {"part_area", c.part_area}, {"cut_length", c.cut_length}, {"strength", c.strength},
                   {"protrusion", c.protrusion}};
         if (!c.accepted) j["reason"] = c.reason;
+        if (!c.paired_with.empty()) j["paired_with"] = c.paired_with;
         cuts.push_back(j);
     }
     json levels = json::array();

@@ -36,6 +36,7 @@ struct CutRecord {
     Eigen::Vector3d to_part;       //!< unit
     bool accepted = false;
     std::string reason;            //!< why not, when rejected
+    std::string paired_with;       //!< an accepted pair of lone ring cuts: the other one ("profile P sample S")
     int label = -1;                //!< the part's label, when accepted
     double part_area = 0.0, cut_length = 0.0, strength = 0.0, protrusion = 0.0;
     std::vector<std::vector<int>> loops;  //!< the boundary's vertex loops (mesh of its level)

@@ -681,8 +681,21 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
         r.ring_breaking = break_false_rings(g, target, field.geom, *distance, o.rings);
         RingOptions ro = o.rings;
         ro.step = o.step;
-        r.ring_breaking.tunnels_closed = close_missing_tunnels(g, target, field.geom, *distance, ro);
-        r.ring_breaking.tunnels_threaded = thread_missing_tunnels(g, target, field.geom, field.interior, *distance, ro);
+        // The tunnels the traces missed compete with the cycles kept: closed and threaded up to
+        // twice the target, then broken back to it, shortest tunnels kept. A loop round a cup's
+        // rim passes the fan test (its fan spans the cup's opening) though it contracts through
+        // the bottom; the handle's loop, which the traces leave open, is shorter and wins.
+        VoxelTopology room = target;
+        for (auto& c : room.components) c.genus *= 2;
+        r.ring_breaking.tunnels_closed = close_missing_tunnels(g, room, field.geom, *distance, ro);
+        r.ring_breaking.tunnels_threaded = thread_missing_tunnels(g, room, field.geom, field.interior, *distance, ro);
+        if (r.ring_breaking.tunnels_closed + r.ring_breaking.tunnels_threaded > 0) {
+            const RingBreaking again = break_false_rings(g, target, field.geom, *distance, o.rings);
+            r.ring_breaking.edges_removed += again.edges_removed;
+            r.ring_breaking.tunnels_kept = again.tunnels_kept;
+            r.ring_breaking.others_kept = again.others_kept;
+            r.ring_breaking.rings_after = again.rings_after;
+        }
         level1_point.resize(g.points.size(), 0);
     }
     r.analysis = structure(g);

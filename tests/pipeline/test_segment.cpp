@@ -1,3 +1,4 @@
+#include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
 #include "pipeline/segment.hpp"
@@ -250,4 +251,25 @@ TEST(Segment, EverySharedMeshSegmentsAt96) {
         EXPECT_EQ(r.labels.size(), m.mesh.n_faces());
         EXPECT_GE(r.parts, 1u);
     }
+}
+
+TEST(Segment, LoneRingCutsOfOneCyclePairUp) {
+    // The dev split's chair 101: its back is a frame (genus 1) whose loop the skeleton carries in
+    // several branches, each with one cut that separates nothing alone. Paired, they cut the back
+    // off as people do (mean 1 − RI over the references 0.06; before the pairing 0.39).
+    SKELSEG_REQUIRE_DATA(data);
+    const LoadedMesh m = load_mesh(data / "psb-dev/off/101.off");
+    Config config(segment_schema());
+    const SegmentResult r = segment_mesh(m.mesh.tri, config);
+    std::size_t paired = 0;
+    for (const auto& c : r.cuts) paired += c.accepted && !c.paired_with.empty();
+    EXPECT_GE(paired, 1u);
+    double sum = 0;
+    int refs = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(data / "psb-dev/seg/101")) {
+        sum += score_segmentation(m.mesh.tri, r.labels, read_seg(entry.path(), m.mesh.n_faces())).rand_index;
+        ++refs;
+    }
+    ASSERT_GT(refs, 0);
+    EXPECT_LT(sum / refs, 0.15);
 }

@@ -244,6 +244,19 @@ TEST(Skeleton, ThinWalledCupAndBowlHaveTheirGenusInRings) {
         EXPECT_GT(r.skeleton.ring_breaking.rings_before, 100);
         EXPECT_GT(r.skeleton.sheet_spurs, 40u);
         EXPECT_LE(r.skeleton.analysis.branches.size(), most);
+        if (genus == 1) {
+            // The ring is the handle's loop (the handle sticks out along +x), not a loop round
+            // the rim, which the fan test passes too but which contracts through the bottom.
+            const auto& a = r.skeleton.analysis;
+            int far = -1;
+            for (std::size_t p = 0; p < a.degree.size(); ++p)
+                if (a.degree[p] > 0 && (far < 0 || r.skeleton.graph.points[p].x() > r.skeleton.graph.points[static_cast<std::size_t>(far)].x()))
+                    far = static_cast<int>(p);
+            bool on_ring = false;
+            for (const auto& b : a.branches)
+                if (b.on_cycle && std::find(b.points.begin(), b.points.end(), far) != b.points.end()) on_ring = true;
+            EXPECT_TRUE(on_ring);
+        }
     }
     // Limbs and round parts have no sheet: nothing pruned as lying across one.
     for (const char* name : {"quadruped", "star", "dumbbell"}) {
