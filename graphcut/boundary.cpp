@@ -120,7 +120,7 @@ BoundaryOptions boundary_options(const Config& c) {
     return o;
 }
 
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight) {
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation) {
     BoundaryMesh bm;
     bm.mesh = &mesh;
     const std::size_t nf = mesh.n_faces();
@@ -159,7 +159,7 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight) {
     bm.vertex_ring.resize(mesh.n_vertices());
     for (const auto v : mesh.vertices())
         for (const auto u : mesh.vv_range(v)) bm.vertex_ring[static_cast<std::size_t>(v.idx())].push_back(u.idx());
-    bm.kappa = normalized_min_curvature(principal_curvatures(mesh));
+    bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation));
     bm.weight = edge_weights(mesh, weight);
     return bm;
 }

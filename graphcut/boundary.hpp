@@ -67,7 +67,8 @@ struct BoundaryMesh {
     double mean_edge = 0.0;
     double total_area = 0.0;
 };
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight);
+//! `orientation`: as principal_curvatures takes it (0: from this mesh; a part passes its mesh's).
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation = 0.0);
 
 //! One restricting zone.
 struct ZoneRequest {

@@ -11,26 +11,35 @@ namespace {
 
 Eigen::Vector3d vec(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
 
-// Orientation sign: +1 for outward faces (positive enclosed volume), −1 for inward.
-double orientation(const TriMesh& mesh) {
-    double v = 0.0;
+}  // namespace
+
+double surface_orientation(const TriMesh& mesh) {
+    Eigen::Vector3d o = Eigen::Vector3d::Zero();
+    double area = 0.0;
     for (const auto f : mesh.faces()) {
         auto it = mesh.cfv_iter(f);
         const Eigen::Vector3d a = vec(mesh.point(*it)), b = vec(mesh.point(*++it)), c = vec(mesh.point(*++it));
+        const double w = 0.5 * (b - a).cross(c - a).norm();
+        o += w * (a + b + c) / 3.0;
+        area += w;
+    }
+    if (area > 0.0) o /= area;
+    double v = 0.0;
+    for (const auto f : mesh.faces()) {
+        auto it = mesh.cfv_iter(f);
+        const Eigen::Vector3d a = vec(mesh.point(*it)) - o, b = vec(mesh.point(*++it)) - o, c = vec(mesh.point(*++it)) - o;
         v += a.dot(b.cross(c));
     }
     return v < 0.0 ? -1.0 : 1.0;
 }
 
-}  // namespace
-
-PrincipalCurvatures principal_curvatures(const TriMesh& mesh) {
+PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation) {
     const std::size_t n = mesh.n_vertices();
     PrincipalCurvatures k;
     k.kmin.assign(n, 0.0);
     k.kmax.assign(n, 0.0);
     std::vector<std::uint8_t> fitted(n, 0);
-    const double sign = orientation(mesh);
+    const double sign = orientation != 0.0 ? (orientation < 0.0 ? -1.0 : 1.0) : surface_orientation(mesh);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<int> ring;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {

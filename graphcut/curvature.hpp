@@ -8,7 +8,7 @@
 //! origin. Signs: positive on convex regions of an outward-oriented surface (a sphere of radius r
 //! has κ_min = κ_max = 1/r), negative in concave creases. A mesh whose signed volume is negative
 //! is treated as inward-oriented and its signs are flipped, so both orientations give the same
-//! answer.
+//! answer; a part cut from a larger mesh takes that mesh's orientation (see surface_orientation).
 
 #include "core/mesh.hpp"
 
@@ -22,9 +22,16 @@ struct PrincipalCurvatures {
     double mean_abs = 0.0;  //!< mean of (|κ_min| + |κ_max|) / 2 over the vertices with a fit
 };
 
+//! +1 when the faces face outwards, −1 inwards: the sign of the volume enclosed, summed as cones
+//! from the area centroid. For a closed mesh that is its signed volume; for an open one it does
+//! not depend on where the mesh sits (about the world origin, a convex half-cylinder moved away
+//! from it read as inward-facing and concave everywhere).
+double surface_orientation(const TriMesh& mesh);
+
 //! Curvatures of every vertex; a vertex with fewer than 5 distinct 2-ring neighbours (or a
-//! degenerate fit) gets 0.
-PrincipalCurvatures principal_curvatures(const TriMesh& mesh);
+//! degenerate fit) gets 0. `orientation`: ±1 as surface_orientation gives it (a part cut from a
+//! mesh passes the mesh's), or 0 to compute it from this mesh.
+PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation = 0.0);
 
 //! κ_min divided by the mesh's mean absolute curvature (mean of (|κ_min| + |κ_max|) / 2): scale-free,
 //! and stable where most of the surface is cylindrical (κ_min ≈ 0 there, so a mean of |κ_min|

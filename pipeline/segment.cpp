@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_info.hpp"
+#include "graphcut/curvature.hpp"
 #include "core/mesh_io.hpp"
 #include "core/program_id.hpp"
 #include "voxel/field.hpp"
@@ -361,10 +362,12 @@ SubMesh extract(const TriMesh& mesh, const Labels& labels, int label) {
     return out;
 }
 
-void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, SegmentResult& result,
-                       Labels& labels) {
+// `orientation`: the whole mesh's (surface_orientation), kept by its parts: an open part's own
+// faces say little about which way they face.
+void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, double orientation,
+                       SegmentResult& result, Labels& labels) {
     const auto t = Clock::now();
-    const BoundaryMesh bm = prepare_boundary_mesh(mesh, edge_weight_from_string(config.get_string("boundary.weight")));
+    const BoundaryMesh bm = prepare_boundary_mesh(mesh, edge_weight_from_string(config.get_string("boundary.weight")), orientation);
     result.seconds_prepare += since(t);
     LevelRun run = segment_level(mesh, bm, config, level);
     run.level.parent_label = parent;
@@ -388,7 +391,7 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
                 const auto res = static_cast<std::int64_t>(std::lround(static_cast<double>(config.get_int("voxel.resolution")) * scale));
                 sub_config.set("voxel.resolution", std::max<std::int64_t>(32, std::min(res, config.get_int("voxel.resolution"))));
             }
-            segment_recursive(sub.mesh, sub_config, level + 1, label, result, sub_labels);
+            segment_recursive(sub.mesh, sub_config, level + 1, label, orientation, result, sub_labels);
         } catch (const InputError& e) {
             spdlog::warn("level {} part {}: not refined: {}", level + 1, label, e.what());
             continue;
@@ -444,7 +447,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
     const auto t = Clock::now();
     SegmentResult result;
-    segment_recursive(mesh, config, 0, -1, result, result.labels);
+    segment_recursive(mesh, config, 0, -1, surface_orientation(mesh), result, result.labels);
     result.labels = compact_labels(result.labels);
     result.parts = count_labels(result.labels);
     result.seconds_total = since(t);

@@ -115,3 +115,19 @@ TEST(Curvature, TorusIsConcaveOnItsInnerEquator) {
         EXPECT_LT(normalized_min_curvature(k)[inner], 0.0);
     }
 }
+
+TEST(Curvature, AnOpenPieceFarFromTheOriginKeepsItsSigns) {
+    // The convex half-cylinder of CylinderHasZeroAndOneOverRadius, 100 units below the origin:
+    // its cone volumes about the origin are negative, about its own centroid positive.
+    const double r = 1.5;
+    TriMesh m = height_field(41, 1.0, [&](double, double y) { return std::sqrt(r * r - y * y); });
+    for (const auto v : m.vertices()) m.set_point(v, m.point(v) + OpenMesh::Vec3d(0, 0, -100));
+    EXPECT_EQ(surface_orientation(m), 1.0);
+    const auto k = principal_curvatures(m);
+    const auto centre = static_cast<std::size_t>(20 * 41 + 20);
+    EXPECT_NEAR(k.kmin[centre], 0.0, 0.01);
+    EXPECT_NEAR(k.kmax[centre], 1.0 / r, 0.02 / r);
+    // A part passes its mesh's orientation: told the faces face inwards, the signs flip.
+    const auto inward = principal_curvatures(m, -1.0);
+    EXPECT_NEAR(inward.kmin[centre], -1.0 / r, 0.02 / r);
+}
