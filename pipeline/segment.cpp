@@ -221,7 +221,18 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             std::vector<std::vector<const CuttingPoint*>> tried;
             std::size_t first = 0;
             if (br.on_cycle && kept.size() >= 2) {
-                tries.push_back({request(*kept[0], kept[0]->normal), request(*kept[1], -kept[1]->normal)});
+                // The part is the thinner side of the two cuts: the samples between them, or the
+                // rest of the branch (a handle's loop that runs back over the cup's wall has the
+                // wall between its cuts; taken as the part, the wall spreads past every zone).
+                double between = 0, outside = 0;
+                std::size_t nb = 0, no = 0;
+                for (std::size_t q = 0; q < prof.area.size(); ++q) {
+                    const bool in = q > kept[0]->sample && q < kept[1]->sample;
+                    (in ? between : outside) += prof.area[q];
+                    ++(in ? nb : no);
+                }
+                const double side = nb && no && between / static_cast<double>(nb) > outside / static_cast<double>(no) ? -1.0 : 1.0;
+                tries.push_back({request(*kept[0], side * kept[0]->normal), request(*kept[1], -side * kept[1]->normal)});
                 tried.push_back({kept[0], kept[1]});
                 first = 2;
             }

@@ -273,3 +273,10 @@ TEST(Segment, LoneRingCutsOfOneCyclePairUp) {
     ASSERT_GT(refs, 0);
     EXPECT_LT(sum / refs, 0.15);
 }
+
+TEST(Segment, CupIsBodyAndHandleAndTheBowlOnePart) {
+    // The handle's loop runs back over the cup's thin wall: its two cuts make the handle the part
+    // (the thinner side), not the wall between them, which spreads past both zones.
+    expect_shape_parts("cup", 2);
+    expect_shape_parts("bowl", 1);
+}
