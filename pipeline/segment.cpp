@@ -6,6 +6,8 @@
 #include "graphcut/curvature.hpp"
 #include "core/mesh_io.hpp"
 #include "core/program_id.hpp"
+#include "core/union_find.hpp"
+#include "voxel/topology.hpp"
 #include "voxel/field.hpp"
 #include "voxel/voxelize.hpp"
 
@@ -84,6 +86,54 @@ private:
     double cell_;
     std::unordered_map<std::int64_t, std::vector<int>> buckets_;
 };
+
+// Pieces of the mesh that lie apart in the volume are parts of their own: no cut joins or
+// separates them, so without this a mesh of two separate spheres came out as one part. Each
+// connected piece of the surface goes with the interior component most of its face centroids
+// fall in (or next to); pieces that overlap into one volume share it and are segmented as that
+// volume. Labels are split by volume component, the first component met keeping the label.
+void split_volume_pieces(const TriMesh& mesh, const BoundaryMesh& bm, const ForceField& field, Labels& labels, int& next_label,
+                         std::size_t& volume_pieces) {
+    const VoxelTopology topo = voxel_topology(field.geom, field.interior);
+    volume_pieces = std::max<std::size_t>(1, topo.components.size());
+    if (topo.components.size() < 2) return;
+    UnionFind uf(mesh.n_vertices());
+    for (const auto& fv : bm.face_vertices) {
+        uf.unite(static_cast<std::size_t>(fv[0]), static_cast<std::size_t>(fv[1]));
+        uf.unite(static_cast<std::size_t>(fv[0]), static_cast<std::size_t>(fv[2]));
+    }
+    std::map<std::size_t, std::map<int, std::size_t>> votes;
+    for (std::size_t f = 0; f < bm.face_vertices.size(); ++f) {
+        const int c = topo.component_at(field.geom, field.geom.to_index(bm.centroid[f]));
+        if (c >= 0) ++votes[uf.find(static_cast<std::size_t>(bm.face_vertices[f][0]))][c];
+    }
+    std::map<std::size_t, int> piece_volume;
+    std::set<int> volumes;
+    for (const auto& [piece, v] : votes) {
+        int best = -1;
+        std::size_t most = 0;
+        for (const auto& [c, k] : v)
+            if (k > most) most = k, best = c;  // ties: the lower component
+        piece_volume[piece] = best;
+        volumes.insert(best);
+    }
+    volume_pieces = volumes.size();
+    if (volumes.size() < 2) return;
+    std::map<std::pair<int, int>, int> relabel;  // (label, volume) -> label
+    std::map<int, int> first_volume;
+    for (std::size_t f = 0; f < labels.size(); ++f) {
+        const auto it = piece_volume.find(uf.find(static_cast<std::size_t>(bm.face_vertices[f][0])));
+        if (it == piece_volume.end()) continue;
+        const int label = labels[f], volume = it->second;
+        const auto key = std::make_pair(label, volume);
+        auto r = relabel.find(key);
+        if (r == relabel.end()) {
+            const bool first = first_volume.emplace(label, volume).second;
+            r = relabel.emplace(key, first ? label : next_label++).first;
+        }
+        labels[f] = r->second;
+    }
+}
 
 // One level of the segmentation on one mesh: everything except the hierarchy.
 struct LevelRun {
@@ -339,6 +389,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         orig = std::move(kept_orig);
         if (graph.points.empty()) break;
     }
+    split_volume_pieces(mesh, bm, field, run.labels, next_label, lv.volume_pieces);
     return run;
 }
 
@@ -501,6 +552,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
                           {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}}, {"voxel_size", l.geom.voxel_size},
                           {"skeleton_points", l.skeleton.graph.points.size()}, {"branches", a.branches.size()},
                           {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()},
+                          {"volume_pieces", l.volume_pieces},
                           {"topology", topology_json(l.skeleton)}});
         sv += l.seconds_voxelize;
         sf += l.seconds_field;

@@ -10,6 +10,9 @@
 
 #include <filesystem>
 #include <set>
+#include <sstream>
+
+#include <fmt/format.h>
 
 using namespace skelseg;
 
@@ -279,4 +282,41 @@ TEST(Segment, CupIsBodyAndHandleAndTheBowlOnePart) {
     // (the thinner side), not the wall between them, which spreads past both zones.
     expect_shape_parts("cup", 2);
     expect_shape_parts("bowl", 1);
+}
+
+namespace {
+// Two unit cubes as one OFF mesh, the second moved by dx along x.
+std::string two_cubes_off(double dx) {
+    std::string off = "OFF\n16 24 0\n";
+    for (int c = 0; c < 2; ++c)
+        for (const auto& p : {"0 0 0", "1 0 0", "1 1 0", "0 1 0", "0 0 1", "1 0 1", "1 1 1", "0 1 1"}) {
+            std::istringstream in(p);
+            double x, y, z;
+            in >> x >> y >> z;
+            off += fmt::format("{} {} {}\n", x + c * dx, y, z);
+        }
+    const int faces[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                              {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+    for (int c = 0; c < 2; ++c)
+        for (const auto& f : faces) off += fmt::format("3 {} {} {}\n", f[0] + 8 * c, f[1] + 8 * c, f[2] + 8 * c);
+    return off;
+}
+}  // namespace
+
+TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
+    skelseg::test::TempDir dir;
+    Config config(segment_schema());
+    for (const auto& [dx, pieces] : {std::pair{3.0, 2u}, std::pair{0.5, 1u}}) {
+        SCOPED_TRACE(dx);
+        skelseg::test::write_file(dir / "cubes.off", two_cubes_off(dx));
+        const LoadedMesh m = load_mesh(dir / "cubes.off");
+        const SegmentResult r = segment_mesh(m.mesh.tri, config);
+        EXPECT_EQ(r.levels.front().volume_pieces, pieces);
+        if (pieces == 2) {
+            EXPECT_GE(r.parts, 2u);
+            // No label spans both cubes.
+            for (std::size_t f = 0; f < 12; ++f)
+                for (std::size_t g = 12; g < 24; ++g) EXPECT_NE(r.labels[f], r.labels[g]);
+        }
+    }
 }
