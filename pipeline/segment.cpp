@@ -92,9 +92,8 @@ private:
 // connected piece of the surface goes with the interior component most of its face centroids
 // fall in (or next to); pieces that overlap into one volume share it and are segmented as that
 // volume. Labels are split by volume component, the first component met keeping the label.
-void split_volume_pieces(const TriMesh& mesh, const BoundaryMesh& bm, const ForceField& field, Labels& labels, int& next_label,
-                         std::size_t& volume_pieces) {
-    const VoxelTopology topo = voxel_topology(field.geom, field.interior);
+void split_volume_pieces(const TriMesh& mesh, const BoundaryMesh& bm, const ForceField& field, const VoxelTopology& topo,
+                         Labels& labels, int& next_label, std::size_t& volume_pieces) {
     volume_pieces = std::max<std::size_t>(1, topo.components.size());
     if (topo.components.size() < 2) return;
     UnionFind uf(mesh.n_vertices());
@@ -168,7 +167,11 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     t = Clock::now();
     SkeletonOptions sopt = skeleton_options(config);
     sopt.genus_cap = surface_genus(mesh).value_or(-1);
-    lv.skeleton = compute_skeleton(field, sopt, &volume.distance);
+    const auto tt = Clock::now();
+    const VoxelTopology topology = voxel_topology(field.geom, field.interior);
+    const double seconds_topology = since(tt);
+    lv.skeleton = compute_skeleton(field, sopt, &volume.distance, &topology);
+    lv.skeleton.seconds_topology = seconds_topology;
     lv.seconds_skeleton = since(t);
 
     const SweepOptions swopt = sweep_options(config);
@@ -389,7 +392,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         orig = std::move(kept_orig);
         if (graph.points.empty()) break;
     }
-    split_volume_pieces(mesh, bm, field, run.labels, next_label, lv.volume_pieces);
+    split_volume_pieces(mesh, bm, field, topology, run.labels, next_label, lv.volume_pieces);
     return run;
 }
 

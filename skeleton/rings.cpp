@@ -104,6 +104,34 @@ std::vector<int> shortest_cycle(const SkeletonGraph& g, const Adjacency& adj, in
     return cycle;
 }
 
+// Skeleton distances from `from` along the edges (Dijkstra), settled up to `horizon`: every
+// point within it gets its distance, their neighbours an upper bound, and `touched` every point
+// given one (for the caller to reset `dist`, which starts and ends all infinite). Stops once
+// `stop` is settled within the horizon; returns whether it was.
+bool distances_within(const SkeletonGraph& g, const Adjacency& adj, int from, double horizon, std::vector<double>& dist,
+                      std::vector<int>& touched, int stop = -1) {
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    dist[static_cast<std::size_t>(from)] = 0;
+    touched.push_back(from);
+    heap.emplace(0.0, from);
+    while (!heap.empty()) {
+        const auto [d, x] = heap.top();
+        heap.pop();
+        if (d > dist[static_cast<std::size_t>(x)] || d > horizon) continue;
+        if (x == stop) return true;
+        for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
+            const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
+            if (nd < dist[static_cast<std::size_t>(y)]) {
+                if (dist[static_cast<std::size_t>(y)] == std::numeric_limits<double>::infinity()) touched.push_back(y);
+                dist[static_cast<std::size_t>(y)] = nd;
+                heap.emplace(nd, y);
+            }
+        }
+    }
+    return false;
+}
+
 // The fraction of the cycle's spanning fan (triangles from the centroid of its edge midpoints)
 // outside the object, by area: samples every half voxel along the spoke to each edge's midpoint,
 // weighted by the segment's length and the distance from the centroid.
@@ -318,25 +346,8 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
         if (adj.inc[t].size() != 1 || owner[t] < 0 || deficit[static_cast<std::size_t>(owner[t])] <= 0) continue;
         const double reach = o.close_reach * std::max(1.0, distance_at(geom, distance, g.points[t]));
         // Skeleton distances from t, far enough to tell near points along its own branch.
-        std::vector<int> touched{static_cast<int>(t)};
-        using Item = std::pair<double, int>;
-        std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-        dist[t] = 0;
-        heap.emplace(0.0, static_cast<int>(t));
-        const double horizon = 4.0 * reach;
-        while (!heap.empty()) {
-            const auto [d, x] = heap.top();
-            heap.pop();
-            if (d > dist[static_cast<std::size_t>(x)] || d > horizon) continue;
-            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
-                const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
-                if (nd < dist[static_cast<std::size_t>(y)]) {
-                    if (dist[static_cast<std::size_t>(y)] == std::numeric_limits<double>::infinity()) touched.push_back(y);
-                    dist[static_cast<std::size_t>(y)] = nd;
-                    heap.emplace(nd, y);
-                }
-            }
-        }
+        std::vector<int> touched;
+        distances_within(g, adj, static_cast<int>(t), 4.0 * reach, dist, touched);
         int best = -1;
         double best_d = reach;
         for (std::size_t q = 0; q < n; ++q) {
@@ -440,28 +451,10 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         const Vec& pq = g.points[static_cast<std::size_t>(q)];
         const double path = (pp - centre(ct.v)).norm() + (centre(ct.v) - centre(ct.w)).norm() + (centre(ct.w) - pq).norm();
         const double horizon = 1.5 * path + 4.0;
-        // Is q within the horizon of p along the skeleton? (Dijkstra from p, stopped there.)
+        // Is q within the horizon of p along the skeleton?
         dist.resize(g.points.size(), std::numeric_limits<double>::infinity());
-        std::vector<int> touched{p};
-        using Item = std::pair<double, int>;
-        std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-        dist[static_cast<std::size_t>(p)] = 0;
-        heap.emplace(0.0, p);
-        bool near = false;
-        while (!heap.empty() && !near) {
-            const auto [d, x] = heap.top();
-            heap.pop();
-            if (d > dist[static_cast<std::size_t>(x)]) continue;
-            if (x == q) near = true;
-            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
-                const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
-                if (nd <= horizon && nd < dist[static_cast<std::size_t>(y)]) {
-                    if (dist[static_cast<std::size_t>(y)] == std::numeric_limits<double>::infinity()) touched.push_back(y);
-                    dist[static_cast<std::size_t>(y)] = nd;
-                    heap.emplace(nd, y);
-                }
-            }
-        }
+        std::vector<int> touched;
+        const bool near = distances_within(g, adj, p, horizon, dist, touched, q);
         for (int x : touched) dist[static_cast<std::size_t>(x)] = std::numeric_limits<double>::infinity();
         if (near) continue;
         // The cycle the path would close must encircle a tunnel.

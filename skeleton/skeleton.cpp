@@ -242,6 +242,9 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
     return added;
 }
 
+// Node types and branches without centricity (linear), for the stages that change the graph.
+SkeletonAnalysis branch_structure(const SkeletonGraph& g) { return analyze_skeleton(g, std::vector<double>(g.points.size(), 0.0)); }
+
 // Terminal branches that lie across a sheet. On a wall a few voxels thick (a cup, a bowl, a
 // chair's seat) the traces make a net and the ring rule leaves a tree of it, whose terminal
 // branches run a little way over the sheet rather than out of the object. The width of the
@@ -258,7 +261,7 @@ std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const s
     InteriorMask mask{field.geom, field.interior, 0};
     std::size_t pruned = 0;
     for (int pass = 0; pass < 256; ++pass) {
-        const SkeletonAnalysis a = analyze_skeleton(g, std::vector<double>(g.points.size(), 0.0));
+        const SkeletonAnalysis a = branch_structure(g);
         struct Spur {
             double length;
             std::size_t branch;
@@ -280,9 +283,9 @@ std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const s
                 const Vec p = g.points[static_cast<std::size_t>(br.points[i])];
                 Vec tangent = g.points[static_cast<std::size_t>(br.points[hi])] - g.points[static_cast<std::size_t>(br.points[lo])];
                 if (tangent.norm() < 1e-9) tangent = Vec::UnitX();
-                const double r = std::max(0.5, distance_at(field.geom, distance, p));
-                width[static_cast<std::size_t>(q)] = cross_section_area(mask, p, tangent) / (2.0 * r);
-                aspect[static_cast<std::size_t>(q)] = width[static_cast<std::size_t>(q)] / (2.0 * r);
+                const SectionExtent e = section_extent(cross_section_area(mask, p, tangent), distance_at(field.geom, distance, p));
+                width[static_cast<std::size_t>(q)] = e.width;
+                aspect[static_cast<std::size_t>(q)] = e.aspect;
             }
             std::sort(width.begin(), width.end());
             std::sort(aspect.begin(), aspect.end());
@@ -376,7 +379,8 @@ SkeletonOptions skeleton_options(const Config& c) {
     return o;
 }
 
-SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o, const std::vector<float>* distance) {
+SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o, const std::vector<float>* distance,
+                                const VoxelTopology* given_topology) {
     SkeletonResult r;
     const FieldSampler s(field);
     auto t = Clock::now();
@@ -654,11 +658,13 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     }
     level1_point.resize(g.points.size(), 0);
     r.duplicate_edges = simplify_edges(g);
-    // Node types and branches without centricity (linear), for the stages that change the graph.
-    auto structure = [](const SkeletonGraph& graph) { return analyze_skeleton(graph, std::vector<double>(graph.points.size(), 0.0)); };
-    const auto tt = Clock::now();
-    const VoxelTopology topology = voxel_topology(field.geom, field.interior);
-    r.seconds_topology = since(tt);
+    VoxelTopology own_topology;
+    if (!given_topology) {
+        const auto tt = Clock::now();
+        own_topology = voxel_topology(field.geom, field.interior);
+        r.seconds_topology = since(tt);
+    }
+    const VoxelTopology& topology = given_topology ? *given_topology : own_topology;
     for (const auto& c : topology.components) r.voxel_components.push_back(c);
     // The ring target: the voxel genus, capped by the surface's; where the interior fell into
     // several pieces, the cap goes to the largest pieces first.
@@ -698,7 +704,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
         }
         level1_point.resize(g.points.size(), 0);
     }
-    r.analysis = structure(g);
+    r.analysis = branch_structure(g);
     // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
     // level-1 spurs above.
     for (int pass = 0; pass < 3 && (o.prune_length > 0 || radius); ++pass) {
@@ -729,7 +735,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
             if (!remove[i]) still.push_back(level1_point[i]);
         level1_point = std::move(still);
         g = remove_points(g, remove);
-        r.analysis = structure(g);
+        r.analysis = branch_structure(g);
     }
     if (o.sheet_spur_scale > 0) {
         r.sheet_spurs = prune_sheet_spurs(g, field, *distance, o.sheet_spur_scale, o.sheet_aspect);

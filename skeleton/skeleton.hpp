@@ -66,10 +66,10 @@ struct SkeletonResult {
 };
 
 //! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so
-//! the result is the same at any thread count. `distance`: interior_distance of the field's mask
-//! when the caller has it (the level-1 spur rule needs it; computed here otherwise).
+//! the result is the same at any thread count. `distance`: interior_distance of the field's mask,
+//! and `topology`: voxel_topology of it, when the caller has them (computed here otherwise).
 SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& options = {},
-                                const std::vector<float>* distance = nullptr);
+                                const std::vector<float>* distance = nullptr, const VoxelTopology* topology = nullptr);
 
 //! skeleton.* keys.
 ParamSchema skeleton_schema();

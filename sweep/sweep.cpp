@@ -191,9 +191,8 @@ BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& grap
         double length = 0.0;
         for (std::size_t q = 1; q < n; ++q) length += (prof.samples[q] - prof.samples[q - 1]).norm();
         for (std::size_t q = 0; q < n; ++q) {
-            const double thick = 2.0 * std::max(0.5, volume.radius(prof.samples[q]));
-            const double width = prof.area[q] / thick;
-            if (width >= o.sheet_aspect * thick && width > length) prof.swept[q] = 0;
+            const SectionExtent e = section_extent(prof.area[q], volume.radius(prof.samples[q]));
+            if (e.aspect >= o.sheet_aspect && e.width > length) prof.swept[q] = 0;
         }
     }
 

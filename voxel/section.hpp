@@ -28,4 +28,17 @@ struct SectionFootprint {
 SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                    double margin);
 
+//! How a section spreads: its width across, AreaCS / 2r (r the inscribed radius at its point, at
+//! least half a voxel), and how many times as long as thick it is, width / 2r. A limb's section
+//! is about 0.8 times as long as thick, a cube's across its diagonal about 4, a thin wall's tens.
+struct SectionExtent {
+    double width = 0.0;   //!< voxels
+    double aspect = 0.0;
+};
+inline SectionExtent section_extent(double area, double radius) {
+    const double thick = 2.0 * (radius > 0.5 ? radius : 0.5);
+    const double width = area / thick;
+    return {width, width / thick};
+}
+
 }  // namespace skelseg
