@@ -112,6 +112,15 @@ VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bo
     std::cout << fmt::format("{:<24}{} (voxels: {})\n", "interior components", parts.size(),
                              fmt::join(parts.begin(), parts.begin() + static_cast<long>(std::min<std::size_t>(parts.size(), 8)), ", "));
     if (vox.specks_removed) std::cout << fmt::format("{:<24}{}\n", "specks removed", vox.specks_removed);
+    if (vox.gaps.added + vox.gaps.removed)
+        std::cout << fmt::format("{:<24}{} in, {} out (the level set's sign against the surface's crossings)\n",
+                                 "centres corrected", vox.gaps.added, vox.gaps.removed);
+    if (vox.gaps.voxels)
+        std::cout << fmt::format("{:<24}{} voxels ({} face-neighbour pairs across the surface)\n", "gaps opened",
+                                 vox.gaps.voxels, vox.gaps.edges);
+    if (vox.perforations.voxels)
+        std::cout << fmt::format("{:<24}{} voxels (voxel genus {} -> {})\n", "perforations filled",
+                                 vox.perforations.voxels, vox.perforations.genus_before, vox.perforations.genus_after);
     if (vox.holes_filled) std::cout << fmt::format("{:<24}{}\n", "holes filled", vox.holes_filled);
     if (vox.method == VoxelizeMethod::Shell) std::cout << fmt::format("{:<24}{}\n", "shell voxels", vox.shell_voxels);
     std::cout << fmt::format("{:<24}{:.3f}\n", "voxelize seconds", vox.seconds);

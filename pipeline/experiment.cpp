@@ -463,7 +463,7 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
                                 on ? fmt::format(" → {:.0f}", k->second) : fmt::format(", target {:.0f}, rings {:.0f}", aim, k->second));
         }
         if (!capped.empty())
-            md += "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel join in the voxels): " + capped + ".\n";
+            md += "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel, or passing through each other, join in the voxels; `voxel.carve_gaps` and `voxel.correct_sign` open such joins): " + capped + ".\n";
         if (!short_of.empty()) md += "\nRings short of the target: " + short_of + ".\n";
     }
     md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | ring target | rings | seconds |\n"

@@ -168,7 +168,16 @@ ParamSchema voxel_schema() {
                     "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
         .add_int("voxel.min_component", 8, 1, 1000000,
                  "interior components with fewer voxels than this are removed as specks (1: keep all)")
-        .add_bool("voxel.fill_holes", true, "close each boundary loop with a fan around its centroid before voxelizing");
+        .add_bool("voxel.fill_holes", true, "close each boundary loop with a fan around its centroid before voxelizing")
+        .add_bool("voxel.correct_sign", false,
+                  "level-set method: where the level set's sign and the surface's crossings with the grid lines disagree "
+                  "on a voxel centre (near walls a few voxels thin), the crossings decide")
+        .add_bool("voxel.carve_gaps", false,
+                  "level-set method: where the surface leaves and re-enters between two interior voxel centres (parts "
+                  "closer than a voxel), remove the centre nearer the surface, so the parts do not join in the voxels")
+        .add_bool("voxel.fill_perforations", true,
+                  "level-set method on a closed surface: while the voxel genus exceeds the surface's, fill the background "
+                  "voxels that close a tunnel sampling made in a part thinner than a voxel, nearest the surface first");
     return s;
 }
 
@@ -177,6 +186,9 @@ VoxelizeOptions voxelize_options(const Config& c, int charge_layers) {
     o.resolution = static_cast<int>(c.get_int("voxel.resolution"));
     o.shell = c.get_double("voxel.shell");
     o.fill_holes = c.get_bool("voxel.fill_holes");
+    o.correct_sign = c.get_bool("voxel.correct_sign");
+    o.carve_gaps = c.get_bool("voxel.carve_gaps");
+    o.fill_perforations = c.get_bool("voxel.fill_perforations");
     o.min_component = static_cast<int>(c.get_int("voxel.min_component"));
     const std::string& m = c.get_string("voxel.method");
     o.method = m == "level-set" ? VoxelizeMethod::LevelSet : m == "shell" ? VoxelizeMethod::Shell : VoxelizeMethod::Auto;
@@ -213,6 +225,19 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, vm.points, vm.triangles, 3.0f);
         progress.advance(2);
         mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
+        if (o.correct_sign || o.carve_gaps) result.gaps = correct_by_crossings(soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
+        if (o.fill_perforations) {
+            const MeshInfo info = analyze_mesh(soup);
+            if (info.closed && info.non_manifold_edges == 0 && info.non_manifold_vertices == 0) {
+                long genus = 0;
+                for (const auto& c : info.components) genus += c.genus.value_or(0);
+                auto acc = ls->getConstAccessor();
+                result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), [&](std::size_t v) {
+                    const auto [i, j, k] = g.coords(v);
+                    return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
+                });
+            }
+        }
     } else {
         // The shell (udf < shell) seals gaps narrower than itself; the exterior is what the grid
         // border reaches around it. T = not exterior is the object thickened by the shell; its

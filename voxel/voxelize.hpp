@@ -3,6 +3,7 @@
 
 #include "core/config.hpp"
 #include "core/mesh.hpp"
+#include "voxel/crossings.hpp"
 #include "voxel/grid.hpp"
 
 #include <filesystem>
@@ -22,6 +23,9 @@ struct VoxelizeOptions {
     double shell = 1.0;    //!< Shell: half thickness of the shell around the surface, in voxels
     bool fill_holes = true;  //!< close boundary loops (centroid fans) before voxelizing
     int min_component = 8;   //!< interior components smaller than this many voxels are removed
+    bool correct_sign = false;  //!< LevelSet: the surface's crossings decide where the sign test errs
+    bool carve_gaps = false;  //!< LevelSet: keep gaps thinner than a voxel open (voxel/crossings.hpp)
+    bool fill_perforations = true;  //!< LevelSet, closed surface: fill holes sampling made in thin parts
     VoxelizeMethod method = VoxelizeMethod::Auto;
 };
 
@@ -31,6 +35,8 @@ struct VoxelizeResult {
     std::size_t shell_voxels = 0;                      //!< Shell: voxels within the shell
     std::size_t holes_filled = 0;                      //!< boundary loops closed before voxelizing
     std::size_t specks_removed = 0;                    //!< components below min_component removed
+    CrossingCorrection gaps;                                   //!< LevelSet: gaps thinner than a voxel opened
+    PerforationFill perforations;                      //!< LevelSet: holes of thin parts filled
     double seconds = 0.0;
 };
 

@@ -1,0 +1,248 @@
+#include "voxel/crossings.hpp"
+
+#include "voxel/topology.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tuple>
+
+namespace skelseg {
+namespace {
+
+// A crossing of grid line `lower` (the lines along `axis` numbered by their other two
+// coordinates) at index coordinate t along the axis; `sign` is +1 where the line enters the
+// object travelling in +axis, −1 where it leaves it.
+struct Crossing {
+    std::size_t lower;
+    int axis;
+    double t;
+    int sign;
+};
+
+// A point on an edge of the projected triangle belongs to it only when the edge is a "top-left"
+// one (the tie rule of rasterizers): of two triangles sharing the edge from opposite sides,
+// exactly one counts a line through it.
+bool owns_edge(double db, double dc) { return dc > 0.0 || (dc == 0.0 && db < 0.0); }
+
+// The change of χ of the voxel complex when background voxel (i, j, k) joins the interior: the
+// voxel, its edges to interior face neighbours, the squares and cubes it completes.
+int euler_change(const GridGeometry& g, const std::vector<std::uint8_t>& inside, int i, int j, int k) {
+    auto in = [&](int a, int b, int c) { return g.contains(i + a, j + b, k + c) && inside[g.index(i + a, j + b, k + c)] != 0; };
+    int edges = 0, squares = 0, cubes = 0;
+    for (const auto& d : kFaceNeighbours) edges += in(d[0], d[1], d[2]);
+    for (int s1 = -1; s1 <= 1; s1 += 2)
+        for (int s2 = -1; s2 <= 1; s2 += 2) {
+            squares += in(s1, 0, 0) && in(0, s2, 0) && in(s1, s2, 0);
+            squares += in(s1, 0, 0) && in(0, 0, s2) && in(s1, 0, s2);
+            squares += in(0, s1, 0) && in(0, 0, s2) && in(0, s1, s2);
+        }
+    for (int a = -1; a <= 1; a += 2)
+        for (int b = -1; b <= 1; b += 2)
+            for (int c = -1; c <= 1; c += 2)
+                cubes += in(a, 0, 0) && in(0, b, 0) && in(0, 0, c) && in(a, b, 0) && in(a, 0, c) && in(0, b, c) && in(a, b, c);
+    return 1 - edges + squares - cubes;
+}
+
+// Whether every interior face neighbour of (i, j, k) is of one component (a voxel added there
+// joins no two components); `label` is the topology's, −1 for voxels added since.
+bool one_component_around(const GridGeometry& g, const std::vector<int>& label, int i, int j, int k) {
+    int seen = -1;
+    for (const auto& d : kFaceNeighbours) {
+        const int a = i + d[0], b = j + d[1], c = k + d[2];
+        if (!g.contains(a, b, c)) continue;
+        const int l = label[g.index(a, b, c)];
+        if (l < 0) continue;
+        if (seen >= 0 && l != seen) return false;
+        seen = l;
+    }
+    return seen >= 0;
+}
+
+int total_genus(const VoxelTopology& t) {
+    int s = 0;
+    for (const auto& c : t.components) s += c.genus;
+    return s;
+}
+
+}  // namespace
+
+PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_t>& inside, int surface_genus,
+                                  const std::function<double(std::size_t)>& outside_distance) {
+    PerforationFill out;
+    const VoxelTopology before = voxel_topology(g, inside);
+    out.genus_before = out.genus_after = total_genus(before);
+    if (out.genus_before <= surface_genus) return out;
+
+    std::vector<std::pair<double, std::size_t>> candidates;
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i) {
+                const std::size_t v = g.index(i, j, k);
+                if (inside[v] || !one_component_around(g, before.label, i, j, k)) continue;
+                if (euler_change(g, inside, i, j, k) == 1) candidates.emplace_back(outside_distance(v), v);
+            }
+    std::sort(candidates.begin(), candidates.end());
+    std::vector<std::size_t> added;
+    const auto wanted = static_cast<std::size_t>(out.genus_before - surface_genus);
+    for (const auto& [d, v] : candidates) {
+        if (added.size() == wanted) break;
+        const auto [i, j, k] = g.coords(v);
+        // Earlier additions change the neighbourhood: test again.
+        if (euler_change(g, inside, i, j, k) != 1 || !one_component_around(g, before.label, i, j, k)) continue;
+        inside[v] = 1;
+        added.push_back(v);
+    }
+    if (added.empty()) return out;
+    const VoxelTopology after = voxel_topology(g, inside);
+    auto cavities = [](const VoxelTopology& t) {
+        int n = 0;
+        for (const auto& c : t.components) n += c.cavities;
+        return n;
+    };
+    const bool same = after.components.size() == before.components.size() && cavities(after) == cavities(before);
+    if (!same || total_genus(after) != out.genus_before - static_cast<int>(added.size())) {
+        for (const std::size_t v : added) inside[v] = 0;
+        return out;
+    }
+    out.voxels = added.size();
+    out.genus_after = total_genus(after);
+    return out;
+}
+
+CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& g, std::vector<std::uint8_t>& inside,
+                                        const CrossingOptions& options) {
+    double volume6 = 0.0;
+    for (const auto& tri : soup.triangles)
+        volume6 += soup.points[static_cast<std::size_t>(tri[0])].dot(
+            soup.points[static_cast<std::size_t>(tri[1])].cross(soup.points[static_cast<std::size_t>(tri[2])]));
+    const double outward = volume6 < 0.0 ? -1.0 : 1.0;
+
+    // Every crossing of every grid line through voxel centres, along each axis.
+    std::array<std::vector<Crossing>, 3> crossings;
+    for (const auto& tri : soup.triangles) {
+        std::array<Eigen::Vector3d, 3> q;
+        for (std::size_t i = 0; i < 3; ++i) q[i] = g.to_index(soup.points[static_cast<std::size_t>(tri[i])]);
+        for (int a = 0; a < 3; ++a) {
+            const int b = (a + 1) % 3, c = (a + 2) % 3;
+            // Twice the signed area of the projection onto (b, c): the a-component of the normal.
+            const double area = (q[1][b] - q[0][b]) * (q[2][c] - q[0][c]) - (q[1][c] - q[0][c]) * (q[2][b] - q[0][b]);
+            if (area == 0.0 || !std::isfinite(area)) continue;
+            const double s = area > 0.0 ? 1.0 : -1.0;
+            const int sign = outward * area > 0.0 ? -1 : 1;
+            const double lo_b = std::min({q[0][b], q[1][b], q[2][b]}), hi_b = std::max({q[0][b], q[1][b], q[2][b]});
+            const double lo_c = std::min({q[0][c], q[1][c], q[2][c]}), hi_c = std::max({q[0][c], q[1][c], q[2][c]});
+            const int jb0 = std::max(0, static_cast<int>(std::ceil(lo_b)));
+            const int jb1 = std::min(g.dims[static_cast<std::size_t>(b)] - 1, static_cast<int>(std::floor(hi_b)));
+            const int jc0 = std::max(0, static_cast<int>(std::ceil(lo_c)));
+            const int jc1 = std::min(g.dims[static_cast<std::size_t>(c)] - 1, static_cast<int>(std::floor(hi_c)));
+            for (int jc = jc0; jc <= jc1; ++jc)
+                for (int jb = jb0; jb <= jb1; ++jb) {
+                    std::array<double, 3> e{};
+                    bool in = true;
+                    for (std::size_t i = 0; i < 3 && in; ++i) {
+                        const auto& p0 = q[i];
+                        const auto& p1 = q[(i + 1) % 3];
+                        const double db = s * (p1[b] - p0[b]), dc = s * (p1[c] - p0[c]);
+                        const double v = db * (jc - p0[c]) - dc * (jb - p0[b]);
+                        e[i] = v;
+                        in = v > 0.0 || (v == 0.0 && owns_edge(db, dc));
+                    }
+                    if (!in) continue;
+                    const double sum = e[0] + e[1] + e[2];
+                    if (!(sum > 0.0)) continue;
+                    // The weight of a vertex is the edge function of the edge opposite it.
+                    const double t = (e[1] * q[0][a] + e[2] * q[1][a] + e[0] * q[2][a]) / sum;
+                    const auto line = static_cast<std::size_t>(jc) * static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]) +
+                                      static_cast<std::size_t>(jb);
+                    crossings[static_cast<std::size_t>(a)].push_back({line, a, t, sign});
+                }
+        }
+    }
+
+    // Along each line the crossings give the winding number at every centre exactly, where the
+    // level set's sign test errs near thin walls. A line whose crossings do not close (one lost
+    // to rounding at a triangle edge) is not used.
+    for (auto& xs : crossings)
+        // Entering before leaving at the same place: a touching pair of sheets is not a gap.
+        std::sort(xs.begin(), xs.end(), [](const Crossing& x, const Crossing& y) {
+            return std::tie(x.lower, x.t, y.sign) < std::tie(y.lower, y.t, x.sign);
+        });
+    // Calls visit(axis, voxel(x), first, last) for each closed line, [first, last) its crossings.
+    auto each_line = [&](auto&& visit) {
+        for (int a = 0; a < 3; ++a) {
+            const auto& xs = crossings[static_cast<std::size_t>(a)];
+            const int b = (a + 1) % 3, c = (a + 2) % 3;
+            const auto nb = static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]);
+            for (std::size_t i = 0; i < xs.size();) {
+                std::size_t j = i;
+                int total = 0, low = 0;
+                for (; j < xs.size() && xs[j].lower == xs[i].lower; ++j) low = std::min(low, total += xs[j].sign);
+                if (total == 0 && low == 0) {
+                    std::array<int, 3> ijk{};
+                    ijk[static_cast<std::size_t>(b)] = static_cast<int>(xs[i].lower % nb);
+                    ijk[static_cast<std::size_t>(c)] = static_cast<int>(xs[i].lower / nb);
+                    auto voxel = [&g, ijk, a](int x) mutable {
+                        ijk[static_cast<std::size_t>(a)] = x;
+                        return g.index(ijk[0], ijk[1], ijk[2]);
+                    };
+                    visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i), xs.begin() + static_cast<std::ptrdiff_t>(j));
+                }
+                i = j;
+            }
+        }
+    };
+
+    // The interior by the crossings: where at least two closed lines through a centre agree.
+    std::vector<std::uint8_t> votes_in(g.size(), 0), votes(g.size(), 0);
+    each_line([&](int a, auto voxel, auto first, auto last) {
+        int depth = 0;
+        auto k = first;
+        for (int x = 0; x < g.dims[static_cast<std::size_t>(a)]; ++x) {
+            while (k != last && k->t < x) depth += (k++)->sign;
+            const std::size_t v = voxel(x);
+            ++votes[v];
+            votes_in[v] += depth > 0;
+        }
+    });
+    CrossingCorrection out;
+    for (std::size_t v = 0; v < g.size() && options.correct_sign; ++v) {
+        const int n = votes[v], in = votes_in[v];
+        const bool by_crossings = 2 * in > n;
+        if (n < 2 || (n == 2 && in == 1) || by_crossings == (inside[v] != 0)) continue;
+        (by_crossings ? out.added : out.removed) += 1;
+        inside[v] = by_crossings ? 1 : 0;
+    }
+
+    // Gaps: consecutive interior centres of a line between which it leaves and enters again.
+    std::vector<std::size_t> removed;
+    if (options.open_gaps) each_line([&](int a, auto voxel, auto first, auto last) {
+        const int n = g.dims[static_cast<std::size_t>(a)];
+        int depth = 0;
+        auto k = first;
+        for (int x = 0; x + 1 < n; ++x) {
+            while (k != last && k->t < x) depth += (k++)->sign;
+            if (depth == 0 || !inside[voxel(x)] || !inside[voxel(x + 1)]) continue;
+            int d = depth;
+            double t_leave = -1.0, t_enter = -1.0;
+            for (auto m = k; m != last && m->t < x + 1; ++m) {
+                d += m->sign;
+                if (d == 0 && t_leave < 0.0) t_leave = m->t - x;
+                if (d > 0 && t_leave >= 0.0 && t_enter < 0.0) t_enter = m->t - x;
+            }
+            if (t_leave < 0.0 || t_enter < 0.0) continue;
+            ++out.edges;
+            // The centre nearer its own crossing lies nearer the surface: it goes.
+            removed.push_back(t_leave <= 1.0 - t_enter ? voxel(x) : voxel(x + 1));
+        }
+    });
+    std::sort(removed.begin(), removed.end());
+    removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
+    for (const std::size_t v : removed) inside[v] = 0;
+    out.voxels = removed.size();
+    return out;
+}
+
+}  // namespace skelseg
