@@ -87,13 +87,52 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     std::sort(candidates.begin(), candidates.end());
     std::vector<std::size_t> added;
     const auto wanted = static_cast<std::size_t>(out.genus_before - surface_genus);
+    std::size_t closed = 0;
     for (const auto& [d, v] : candidates) {
-        if (added.size() == wanted) break;
+        if (closed == wanted) break;
         const auto [i, j, k] = g.coords(v);
         // Earlier additions change the neighbourhood: test again.
         if (euler_change(g, inside, i, j, k) != 1 || !one_component_around(g, before.label, i, j, k)) continue;
         inside[v] = 1;
         added.push_back(v);
+        ++closed;
+    }
+    // A hole two voxels wide: a voxel that changes nothing alone and a face neighbour that then
+    // closes the tunnel.
+    if (closed < wanted) {
+        std::vector<std::pair<double, std::size_t>> pairs;
+        for (int k = 0; k < g.dims[2]; ++k)
+            for (int j = 0; j < g.dims[1]; ++j)
+                for (int i = 0; i < g.dims[0]; ++i) {
+                    const std::size_t v = g.index(i, j, k);
+                    if (inside[v] || !one_component_around(g, before.label, i, j, k)) continue;
+                    if (euler_change(g, inside, i, j, k) == 0) pairs.emplace_back(outside_distance(v), v);
+                }
+        std::sort(pairs.begin(), pairs.end());
+        for (const auto& [d, v] : pairs) {
+            if (closed == wanted) break;
+            const auto [i, j, k] = g.coords(v);
+            if (inside[v] || euler_change(g, inside, i, j, k) != 0 || !one_component_around(g, before.label, i, j, k)) continue;
+            inside[v] = 1;
+            std::size_t best = g.size();
+            double best_d = 0.0;
+            for (const auto& n : kFaceNeighbours) {
+                const int a = i + n[0], b = j + n[1], c = k + n[2];
+                if (!g.contains(a, b, c)) continue;
+                const std::size_t u = g.index(a, b, c);
+                if (inside[u] || euler_change(g, inside, a, b, c) != 1) continue;
+                const double du = outside_distance(u);
+                if (best == g.size() || du < best_d) best = u, best_d = du;
+            }
+            if (best == g.size()) {
+                inside[v] = 0;
+                continue;
+            }
+            inside[best] = 1;
+            added.push_back(v);
+            added.push_back(best);
+            ++closed;
+        }
     }
     if (added.empty()) return out;
     const VoxelTopology after = voxel_topology(g, inside);
@@ -103,7 +142,7 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
         return n;
     };
     const bool same = after.components.size() == before.components.size() && cavities(after) == cavities(before);
-    if (!same || total_genus(after) != out.genus_before - static_cast<int>(added.size())) {
+    if (!same || total_genus(after) != out.genus_before - static_cast<int>(closed)) {
         for (const std::size_t v : added) inside[v] = 0;
         return out;
     }

@@ -120,3 +120,20 @@ TEST(Crossings, CorrectedCentresAgreeWithRayCasting) {
     EXPECT_GT(changed, 0u);
     EXPECT_EQ(agree, changed);
 }
+
+// A plate one voxel thick with a hole two voxels long: no one voxel closes it (the first changes
+// χ by 0), the two together do.
+TEST(Crossings, AHoleTwoVoxelsWideIsFilledByAPair) {
+    GridGeometry g;
+    g.dims = {8, 7, 5};
+    std::vector<std::uint8_t> inside(g.size(), 0);
+    for (int j = 1; j < 6; ++j)
+        for (int i = 1; i < 7; ++i) inside[g.index(i, j, 2)] = 1;
+    inside[g.index(3, 3, 2)] = inside[g.index(4, 3, 2)] = 0;
+    ASSERT_EQ(total_genus(voxel_topology(g, inside)), 1);
+    const PerforationFill fill = fill_perforations(g, inside, 0, [](std::size_t) { return 0.0; });
+    EXPECT_EQ(fill.voxels, 2u);
+    EXPECT_EQ(fill.genus_after, 0);
+    EXPECT_EQ(inside[g.index(3, 3, 2)], 1);
+    EXPECT_EQ(inside[g.index(4, 3, 2)], 1);
+}
