@@ -23,6 +23,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <numeric>
 #include <set>
@@ -124,8 +125,14 @@ Experiment load_experiment(const fs::path& file) {
     const auto* head = t["experiment"].as_table();
     if (!head) throw ConfigError(fmt::format("{}: no [experiment] table (name, output)", file.string()));
     for (const auto& [k, v] : *head)
-        if (k.str() != "name" && k.str() != "output")
-            throw ConfigError(fmt::format("{}: unknown key experiment.{} (known: name, output)", file.string(), k.str()));
+        if (k.str() != "name" && k.str() != "output" && k.str() != "parts")
+            throw ConfigError(fmt::format("{}: unknown key experiment.{} (known: name, output, parts)", file.string(), k.str()));
+    if (const auto* parts = head->get("parts")) {
+        const auto* p = parts->as_string();
+        if (!p || (p->get() != "auto" && p->get() != "human"))
+            throw ConfigError(fmt::format("{}: experiment.parts must be \"auto\" or \"human\"", file.string()));
+        ex.parts_from_references = p->get() == "human";
+    }
     ex.name = head->get_as<std::string>("name") ? head->get_as<std::string>("name")->get() : file.stem().string();
     ex.output = resolve_against(head->get_as<std::string>("output") ? fs::path(head->get_as<std::string>("output")->get())
                                                                    : fs::path("results") / ex.name,
@@ -300,7 +307,27 @@ bool same_parameters(const fs::path& dir, const Config& config) {
 
 // One job: a finished run with the same parameters and program is kept ("cached") unless forced; otherwise
 // it runs, and a failure is written to error.json and comes back as a "failed" row.
-RunRow run_or_resume(const ExperimentInput& in, const Config& config, const fs::path& dir, bool force) {
+// The part count the references give most often (the smaller on a tie).
+std::int64_t reference_part_count(const ExperimentInput& in) {
+    std::map<std::size_t, int> votes;
+    if (!in.shape.empty()) ++votes[count_labels(make_shape(in.shape).labels)];
+    for (const auto& g : in.ground_truth) ++votes[count_labels(read_seg(g))];
+    std::size_t best = 0;
+    int most = 0;
+    for (const auto& [parts, n] : votes)
+        if (n > most) best = parts, most = n;
+    return static_cast<std::int64_t>(best);
+}
+
+RunRow run_or_resume(const ExperimentInput& in, const Config& base, const fs::path& dir, bool force, bool parts_from_references) {
+    Config config = base;
+    if (parts_from_references) {
+        try {
+            config.set("segment.parts", reference_part_count(in));
+        } catch (const std::exception&) {
+            // An unreadable reference fails the run below, with its own message.
+        }
+    }
     RunRow row = collect_run(in, dir);
     if (!force && row.status == "ok" && same_parameters(dir, config)) {
         row.status = "cached";
@@ -352,7 +379,7 @@ std::vector<RunRow> run_experiment(const Experiment& ex, const Config& config, c
     write_config(output / "config.toml", config, "skelseg run " + ex.file.string());
     std::vector<RunRow> rows(todo.size());
     run_jobs(todo.size(), o.jobs, o.quiet_progress, [&](std::size_t i) {
-        rows[i] = run_or_resume(*todo[i], config, output / "runs" / todo[i]->name, o.force);
+        rows[i] = run_or_resume(*todo[i], config, output / "runs" / todo[i]->name, o.force, ex.parts_from_references);
         return std::pair<std::string, RunRow>{todo[i]->name, rows[i]};
     });
     write_summary(output, ex, rows);
@@ -585,7 +612,7 @@ void run_sweep(const Sweep& sw, const std::vector<std::string>& extra, const Swe
     run_jobs(jobs.size(), o.jobs, false, [&](std::size_t j) {
         const Job& job = jobs[j];
         const RunRow row = run_or_resume(*job.input, configs[job.setting], setting_dir(sw, job.setting) / "runs" / job.input->name,
-                                         o.force);
+                                         o.force, sw.base.parts_from_references);
         return std::pair<std::string, RunRow>{fmt::format("s{:03} {}", job.setting, job.input->name), row};
     });
     collect_sweep(sw);

@@ -35,6 +35,10 @@ struct Experiment {
     std::filesystem::path file;    //!< the experiment's TOML file
     std::filesystem::path output;  //!< resolved against the file's folder
     std::vector<ExperimentInput> inputs;
+    //! `parts = "human"`: each model segmented into as many parts as its references have most
+    //! often (the benchmark's "by model" protocol: segment.parts set per model); "auto" (default):
+    //! as the config says.
+    bool parts_from_references = false;
 };
 
 //! Reads an experiment file and expands its inputs. Throws ConfigError for a malformed file, a

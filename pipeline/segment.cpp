@@ -15,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -500,6 +501,9 @@ const ParamSchema& segment_schema() {
             .add_double("zone.footprint_margin", 2.0, 0.0, 100.0,
                         "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off that piece")
             .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
+            .add_int("segment.parts", 0, 0, 100000,
+                     "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
+                     "too many, the adjacent parts with the least concave shared boundary are merged")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)");
@@ -508,13 +512,81 @@ const ParamSchema& segment_schema() {
     return schema;
 }
 
+namespace {
+
+SegmentResult segment_once(const TriMesh& mesh, const Config& config, double orientation) {
+    SegmentResult result;
+    segment_recursive(mesh, config, 0, -1, orientation, result, result.labels);
+    result.labels = compact_labels(result.labels);
+    result.parts = count_labels(result.labels);
+    return result;
+}
+
+// Merges adjacent parts until `k` are left (or no two parts touch): each time the pair whose
+// shared boundary is the least concave (largest length-weighted mean normalised κ_min), the
+// least salient cut by the salience rule's own measure. Returns the merges made.
+std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k) {
+    std::size_t parts = count_labels(labels), merges = 0;
+    while (parts > k) {
+        std::map<std::pair<int, int>, std::pair<double, double>> shared;  // (a < b) → (Σ κ·len, Σ len)
+        for (std::size_t f = 0; f < bm.face_across.size(); ++f)
+            for (int i = 0; i < 3; ++i) {
+                const int g = bm.face_across[f][static_cast<std::size_t>(i)];
+                if (g < 0 || static_cast<std::size_t>(g) < f) continue;
+                const int a = labels[f], b = labels[static_cast<std::size_t>(g)];
+                if (a == b) continue;
+                const auto e = static_cast<std::size_t>(bm.face_edges[f][static_cast<std::size_t>(i)]);
+                const auto& ev = bm.edge_vertices[e];
+                const double kappa = 0.5 * (bm.kappa[static_cast<std::size_t>(ev[0])] + bm.kappa[static_cast<std::size_t>(ev[1])]);
+                auto& acc = shared[{std::min(a, b), std::max(a, b)}];
+                acc.first += kappa * bm.edge_length[e];
+                acc.second += bm.edge_length[e];
+            }
+        if (shared.empty()) break;
+        auto best = shared.begin();
+        for (auto it = shared.begin(); it != shared.end(); ++it)
+            if (it->second.first / it->second.second > best->second.first / best->second.second) best = it;
+        const auto [keep, gone] = best->first;
+        for (auto& l : labels)
+            if (l == gone) l = keep;
+        labels = compact_labels(labels);
+        --parts;
+        ++merges;
+    }
+    return merges;
+}
+
+}  // namespace
+
 SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
     const auto t = Clock::now();
-    SegmentResult result;
-    segment_recursive(mesh, config, 0, -1, surface_orientation(mesh), result, result.labels);
-    result.labels = compact_labels(result.labels);
-    result.parts = count_labels(result.labels);
+    const double orientation = surface_orientation(mesh);
+    SegmentResult result = segment_once(mesh, config, orientation);
+    const auto k = static_cast<std::size_t>(config.get_int("segment.parts"));
+    if (k > 0) {
+        result.parts_requested = k;
+        // Too few: the salience tests relaxed step by step (weaker boundaries, smaller and
+        // flatter parts) until the hierarchy gives at least k; then the least salient merged.
+        static constexpr std::array<std::array<double, 3>, 3> kRelaxed = {
+            {{-0.15, 0.05, 0.005}, {-0.05, 0.025, 0.0025}, {100.0, 0.0, 0.001}}};
+        for (std::size_t step = 0; step < kRelaxed.size() && result.parts < k; ++step) {
+            Config relaxed = config;
+            relaxed.set("salience.max_boundary_strength", kRelaxed[step][0]);
+            relaxed.set("salience.min_protrusion", std::min(kRelaxed[step][1], config.get_double("salience.min_protrusion")));
+            relaxed.set("salience.min_area", std::min(kRelaxed[step][2], config.get_double("salience.min_area")));
+            SegmentResult more = segment_once(mesh, relaxed, orientation);
+            if (more.parts <= result.parts) continue;
+            more.parts_requested = k;
+            more.salience_relaxed = static_cast<int>(step) + 1;
+            result = std::move(more);
+        }
+        if (result.parts > k) {
+            const BoundaryMesh bm = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
+            result.parts_merged = merge_to(result.labels, bm, k);
+            result.parts = count_labels(result.labels);
+        }
+    }
     result.seconds_total = since(t);
     result.peak_rss_kb = peak_rss_kb();
     return result;
@@ -573,12 +645,15 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
             mesh_genus.push_back(c.genus ? json(*c.genus) : json(nullptr));
         topology["mesh_genus"] = mesh_genus;
     }
-    return {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts}, {"topology", topology},
+    json out = {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts}, {"topology", topology},
             {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
             {"parameters", config.to_json()}, {"program", program_id()},
             {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},
                          {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
             {"peak_rss_kb", r.peak_rss_kb}};
+    if (r.parts_requested > 0)
+        out["part_count"] = {{"requested", r.parts_requested}, {"salience_relaxed", r.salience_relaxed}, {"merged", r.parts_merged}};
+    return out;
 }
 
 void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r, const Config& config,

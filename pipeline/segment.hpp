@@ -62,6 +62,9 @@ struct SegmentResult {
     std::size_t parts = 0;
     std::vector<CutRecord> cuts;
     std::vector<SegmentLevel> levels;  //!< level 0 first, then refinements
+    std::size_t parts_requested = 0;   //!< segment.parts (0: automatic)
+    int salience_relaxed = 0;          //!< relaxation steps taken to reach segment.parts (0–3)
+    std::size_t parts_merged = 0;      //!< merges made to come down to segment.parts
     double seconds_prepare = 0.0;      //!< curvature and weights
     double seconds_total = 0.0;
     long peak_rss_kb = 0;

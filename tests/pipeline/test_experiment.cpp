@@ -1,4 +1,7 @@
 #include "core/errors.hpp"
+#include "core/labels.hpp"
+#include "core/mesh_io.hpp"
+#include "voxel/shapes.hpp"
 #include "pipeline/experiment.hpp"
 #include "test_support.hpp"
 
@@ -80,6 +83,32 @@ TEST(Experiment, RunsRecordsFailuresAndResumes) {
     const auto forced = run_experiment(ex, config, ex.output, o);
     ASSERT_EQ(forced.size(), 1u);
     EXPECT_EQ(forced[0].status, "ok");
+}
+
+// parts = "human": the dumbbell (three parts of its own) against references of which two have
+// two parts (an end cut off) and one three: it comes out in two, and the run is reused after.
+TEST(Experiment, ThePartCountOfTheReferencesByModel) {
+    TempDir dir;
+    const ShapeResult shape = make_shape("dumbbell");
+    write_mesh(dir / "db.off", shape.mesh);
+    Labels two = shape.labels;
+    for (auto& l : two) l = l == 0 ? 0 : 1;
+    write_seg(dir / "db_0.seg", two);
+    write_seg(dir / "db_1.seg", two);
+    write_seg(dir / "db_2.seg", shape.labels);
+    write_file(dir / "k.toml", "[experiment]\nname = \"k\"\noutput = \"out\"\nparts = \"human\"\n\n[[inputs]]\n"
+                               "files = \"db.off\"\nground_truth = \"db_*.seg\"\n\n[voxel]\nresolution = 48\n");
+    const Experiment ex = load_experiment(dir / "k.toml");
+    EXPECT_TRUE(ex.parts_from_references);
+    RunOptions o;
+    o.quiet_progress = true;
+    const auto rows = run_experiment(ex, experiment_config(ex, {}), ex.output, o);
+    ASSERT_EQ(rows.size(), 1u);
+    ASSERT_EQ(rows[0].status, "ok") << rows[0].error;
+    EXPECT_EQ(rows[0].values.at("parts"), 2.0);
+    EXPECT_EQ(run_experiment(ex, experiment_config(ex, {}), ex.output, o)[0].status, "cached");
+    write_file(dir / "bad.toml", "[experiment]\nname = \"b\"\nparts = \"many\"\n[[inputs]]\nshape = \"star\"\n");
+    EXPECT_THROW(load_experiment(dir / "bad.toml"), ConfigError);
 }
 
 TEST(Experiment, RejectsBadFiles) {

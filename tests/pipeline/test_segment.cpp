@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -317,6 +318,37 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
             // No label spans both cubes.
             for (std::size_t f = 0; f < 12; ++f)
                 for (std::size_t g = 12; g < 24; ++g) EXPECT_NE(r.labels[f], r.labels[g]);
+        }
+    }
+}
+
+// segment.parts = k on the quadruped (7 parts of its own): k parts for k = 2…7, each connected,
+// and each of the shape's parts lies (≥ 95% of its faces) in one of them: fewer parts are unions
+// of the shape's, by merging. At k = 8 the relaxed salience tests add a cut.
+TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
+    const ShapeResult shape = make_shape("quadruped");
+    for (int k = 2; k <= 8; ++k) {
+        SCOPED_TRACE("k = " + std::to_string(k));
+        Config config(segment_schema());
+        config.set("segment.parts", std::int64_t{k});
+        const SegmentResult r = segment_mesh(shape.mesh, config);
+        EXPECT_EQ(r.parts, static_cast<std::size_t>(k));
+        EXPECT_EQ(r.parts_requested, static_cast<std::size_t>(k));
+        EXPECT_EQ(r.parts_merged, static_cast<std::size_t>(std::max(0, 7 - k)));
+        EXPECT_EQ(r.salience_relaxed > 0, k > 7);
+        expect_connected_parts(shape.mesh, r.labels, r.parts);
+        if (k > 7) continue;
+        std::map<std::pair<int, int>, std::size_t> overlap;
+        std::map<int, std::size_t> size;
+        for (std::size_t f = 0; f < r.labels.size(); ++f) {
+            ++overlap[{shape.labels[f], r.labels[f]}];
+            ++size[shape.labels[f]];
+        }
+        for (const auto& [part, faces] : size) {
+            std::size_t best = 0;
+            for (const auto& [key, n] : overlap)
+                if (key.first == part) best = std::max(best, n);
+            EXPECT_GE(static_cast<double>(best), 0.95 * static_cast<double>(faces)) << "shape part " << part;
         }
     }
 }

@@ -286,9 +286,10 @@ TEST(Skeleton, EverySharedMeshGivesASkeletonAt96) {
         EXPECT_EQ(r.skeleton.component_rings, r.skeleton.ring_target);
         // And the ring target is the voxel genus itself once perforations are filled, but on the
         // cow: a non-manifold vertex sends it through the shell, whose closing joins its parts.
-        if (entry.path().stem() != "cow_2903")
+        if (entry.path().stem() != "cow_2903") {
             for (std::size_t c = 0; c < r.skeleton.voxel_components.size(); ++c)
                 EXPECT_EQ(r.skeleton.ring_target[c], r.skeleton.voxel_components[c].genus) << "component " << c;
+        }
     }
     // Before the skeleton was joined through the interior, 12 of the 19 came out in one piece.
     EXPECT_EQ(connected, meshes) << connected << " of " << meshes << " connected";
