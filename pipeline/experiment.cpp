@@ -199,7 +199,7 @@ const std::vector<std::string>& run_columns() {
     static const std::vector<std::string> cols = [] {
         std::vector<std::string> c = {"faces", "parts", "human_parts", "references", "cutting_points", "cuts_accepted",
                                       "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "s_graph", "peak_rss_mb",
-                                      "voxel_genus", "rings", "rings_match", "ring_target", "rings_on_target"};
+                                      "voxel_genus", "rings", "rings_match", "ring_target", "rings_on_target", "part_failures"};
         c.insert(c.end(), kMetrics.begin(), kMetrics.end());
         return c;
     }();
@@ -225,6 +225,7 @@ RunRow collect_run(const ExperimentInput& input, const fs::path& dir) {
         v["s_boundary"] = num(s["boundary"]);
         v["s_graph"] = num(s["graph"]);
         v["peak_rss_mb"] = num(report["peak_rss_kb"]) / 1024.0;
+        v["part_failures"] = report.contains("part_failures") ? static_cast<double>(report["part_failures"].size()) : 0.0;
         if (report.contains("topology")) {
             const auto& t = report["topology"];
             v["voxel_genus"] = num(t["voxel_genus"]);

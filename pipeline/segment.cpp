@@ -448,6 +448,7 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
         const SubMesh sub = extract(mesh, labels, label);
         if (sub.mesh.n_faces() < 64) continue;
         Labels sub_labels;
+        const std::size_t levels_before = result.levels.size(), cuts_before = result.cuts.size();
         try {
             // The part is re-voxelized at the level above's voxel size (not at the full
             // resolution across the part): the same detail, a fraction of the voxels.
@@ -458,8 +459,13 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
                 sub_config.set("voxel.resolution", std::max<std::int64_t>(32, std::min(res, config.get_int("voxel.resolution"))));
             }
             segment_recursive(sub.mesh, sub_config, level + 1, label, orientation, result, sub_labels);
-        } catch (const InputError& e) {
+        } catch (const std::exception& e) {
+            // Any failure of a sub-part (bad input or not) leaves that part unsplit and is
+            // recorded; what the failed attempt had recorded goes.
             spdlog::warn("level {} part {}: not refined: {}", level + 1, label, e.what());
+            result.levels.resize(levels_before);
+            result.cuts.resize(cuts_before);
+            result.part_failures.push_back({level + 1, label, e.what()});
             continue;
         }
         for (std::size_t f = 0; f < sub_labels.size(); ++f)
@@ -651,6 +657,12 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
             {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},
                          {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
             {"peak_rss_kb", r.peak_rss_kb}};
+    if (!r.part_failures.empty()) {
+        json failures = json::array();
+        for (const auto& f : r.part_failures)
+            failures.push_back({{"level", f.level}, {"parent_label", f.parent_label}, {"error", f.error}});
+        out["part_failures"] = failures;
+    }
     if (r.parts_requested > 0)
         out["part_count"] = {{"requested", r.parts_requested}, {"salience_relaxed", r.salience_relaxed}, {"merged", r.parts_merged}};
     return out;

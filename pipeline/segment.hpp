@@ -57,11 +57,19 @@ struct SegmentLevel {
            seconds_graph = 0;  //!< graph: re-analysing the skeleton between branches
 };
 
+//! A part of the hierarchy that could not be refined (it stays one part).
+struct PartFailure {
+    int level = 0;         //!< the level its refinement would have been
+    int parent_label = -1; //!< the part's label at the level above
+    std::string error;
+};
+
 struct SegmentResult {
     Labels labels;                   //!< one per face, 0..parts-1
     std::size_t parts = 0;
     std::vector<CutRecord> cuts;
     std::vector<SegmentLevel> levels;  //!< level 0 first, then refinements
+    std::vector<PartFailure> part_failures;  //!< refinements that failed, in the order tried
     std::size_t parts_requested = 0;   //!< segment.parts (0: automatic)
     int salience_relaxed = 0;          //!< relaxation steps taken to reach segment.parts (0–3)
     std::size_t parts_merged = 0;      //!< merges made to come down to segment.parts

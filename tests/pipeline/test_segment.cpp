@@ -352,3 +352,22 @@ TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
         }
     }
 }
+
+// A part whose refinement fails (here: forced through the level set without closing its cut-open
+// boundary, so its interior is empty) stays one part; the failure is recorded, with what the
+// failed attempt had recorded removed, and the run goes on.
+TEST(Segment, APartThatFailsToRefineIsRecordedAndLeftWhole) {
+    const Segmented plain = segment_shape("quadruped", {"hierarchy.max_level=1"});
+    const Segmented s = segment_shape("quadruped", {"voxel.fill_holes=false", "voxel.method=level-set", "hierarchy.max_level=2"});
+    EXPECT_EQ(s.result.labels, plain.result.labels);
+    EXPECT_EQ(s.result.levels.size(), 1u);
+    EXPECT_EQ(s.result.cuts.size(), plain.result.cuts.size());
+    ASSERT_EQ(s.result.part_failures.size(), 7u);
+    for (const auto& f : s.result.part_failures) {
+        EXPECT_EQ(f.level, 1);
+        EXPECT_FALSE(f.error.empty());
+    }
+    const auto report = segmentation_report(s.shape.mesh, s.result, Config(segment_schema()));
+    ASSERT_TRUE(report.contains("part_failures"));
+    EXPECT_EQ(report["part_failures"].size(), 7u);
+}
