@@ -16,6 +16,7 @@
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
+#include "voxel/topology.hpp"
 #include "voxel/voxelize.hpp"
 
 #include <CLI/CLI.hpp>
@@ -26,10 +27,12 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <climits>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <new>
 
@@ -57,15 +60,47 @@ std::string shapes_footer() {
     return s;
 }
 
+// For a mesh of several pieces: which of them overlap into one volume (segmented as that volume)
+// and which lie apart (parts of their own), voxelized as `segment` does by default. Per volume,
+// the face counts of its pieces, largest first; the last entry holds pieces no interior reaches.
+std::vector<std::vector<std::size_t>> volumes_of_pieces(const TriangleSoup& soup) {
+    const VoxelizeResult vox = voxelize(soup, VoxelizeOptions{});
+    const VoxelTopology topo = voxel_topology(vox.mask);
+    std::vector<Eigen::Vector3d> centroids;
+    centroids.reserve(soup.triangles.size());
+    for (const auto& t : soup.triangles)
+        centroids.push_back((soup.points[static_cast<std::size_t>(t[0])] + soup.points[static_cast<std::size_t>(t[1])] +
+                             soup.points[static_cast<std::size_t>(t[2])]) / 3.0);
+    const SurfacePieces pieces = surface_pieces(soup.triangles, soup.points.size(), centroids, vox.mask.geom, topo);
+    std::map<int, std::vector<std::size_t>> by_volume;
+    for (std::size_t p = 0; p < pieces.volume.size(); ++p) by_volume[pieces.volume[p] < 0 ? INT_MAX : pieces.volume[p]].push_back(pieces.triangles[p]);
+    std::vector<std::vector<std::size_t>> out;
+    for (auto& [v, faces] : by_volume) {
+        std::sort(faces.rbegin(), faces.rend());
+        out.push_back(faces);
+    }
+    return out;
+}
+
 int run_info(const fs::path& mesh_path, bool json) {
     const LoadedMesh loaded = load_mesh(mesh_path);
     const MeshInfo info = analyze_mesh(loaded.soup, loaded.mesh.repair);
+    std::vector<std::vector<std::size_t>> volumes;
+    if (info.components.size() > 1) volumes = volumes_of_pieces(loaded.soup);
     if (json) {
         auto j = to_json(info);
         j["file"] = mesh_path.string();
+        if (!volumes.empty()) j["volumes"] = volumes;
         std::cout << j.dump(2) << '\n';
     } else {
         std::cout << fmt::format("{:<24}{}\n", "file", mesh_path.string()) << to_text(info);
+        if (!volumes.empty()) {
+            std::cout << fmt::format("{:<24}{} (at {}³: pieces apart are parts of their own, pieces that overlap are one volume)\n",
+                                     "volumes", volumes.size(), VoxelizeOptions{}.resolution);
+            for (std::size_t v = 0; v < volumes.size(); ++v)
+                std::cout << fmt::format("  volume {:<15}{} piece{} ({} faces)\n", v, volumes[v].size(),
+                                         volumes[v].size() == 1 ? "" : "s", fmt::join(volumes[v], ", "));
+        }
     }
     return 0;
 }

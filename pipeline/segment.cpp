@@ -93,38 +93,19 @@ private:
 // connected piece of the surface goes with the interior component most of its face centroids
 // fall in (or next to); pieces that overlap into one volume share it and are segmented as that
 // volume. Labels are split by volume component, the first component met keeping the label.
-void split_volume_pieces(const TriMesh& mesh, const BoundaryMesh& bm, const ForceField& field, const VoxelTopology& topo,
-                         Labels& labels, int& next_label, std::size_t& volume_pieces) {
+void split_volume_pieces(const BoundaryMesh& bm, const ForceField& field, const VoxelTopology& topo, Labels& labels,
+                         int& next_label, std::size_t& volume_pieces) {
     volume_pieces = std::max<std::size_t>(1, topo.components.size());
     if (topo.components.size() < 2) return;
-    UnionFind uf(mesh.n_vertices());
-    for (const auto& fv : bm.face_vertices) {
-        uf.unite(static_cast<std::size_t>(fv[0]), static_cast<std::size_t>(fv[1]));
-        uf.unite(static_cast<std::size_t>(fv[0]), static_cast<std::size_t>(fv[2]));
-    }
-    std::map<std::size_t, std::map<int, std::size_t>> votes;
-    for (std::size_t f = 0; f < bm.face_vertices.size(); ++f) {
-        const int c = topo.component_at(field.geom, field.geom.to_index(bm.centroid[f]));
-        if (c >= 0) ++votes[uf.find(static_cast<std::size_t>(bm.face_vertices[f][0]))][c];
-    }
-    std::map<std::size_t, int> piece_volume;
-    std::set<int> volumes;
-    for (const auto& [piece, v] : votes) {
-        int best = -1;
-        std::size_t most = 0;
-        for (const auto& [c, k] : v)
-            if (k > most) most = k, best = c;  // ties: the lower component
-        piece_volume[piece] = best;
-        volumes.insert(best);
-    }
-    volume_pieces = volumes.size();
-    if (volumes.size() < 2) return;
+    const SurfacePieces pieces = surface_pieces(bm.face_vertices, bm.mesh->n_vertices(), bm.centroid, field.geom, topo);
+    volume_pieces = pieces.volumes;
+    if (pieces.volumes < 2) return;
     std::map<std::pair<int, int>, int> relabel;  // (label, volume) -> label
     std::map<int, int> first_volume;
     for (std::size_t f = 0; f < labels.size(); ++f) {
-        const auto it = piece_volume.find(uf.find(static_cast<std::size_t>(bm.face_vertices[f][0])));
-        if (it == piece_volume.end()) continue;
-        const int label = labels[f], volume = it->second;
+        const int volume = pieces.volume[static_cast<std::size_t>(pieces.piece[f])];
+        if (volume < 0) continue;
+        const int label = labels[f];
         const auto key = std::make_pair(label, volume);
         auto r = relabel.find(key);
         if (r == relabel.end()) {
@@ -393,7 +374,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         orig = std::move(kept_orig);
         if (graph.points.empty()) break;
     }
-    split_volume_pieces(mesh, bm, field, topology, run.labels, next_label, lv.volume_pieces);
+    split_volume_pieces(bm, field, topology, run.labels, next_label, lv.volume_pieces);
     return run;
 }
 

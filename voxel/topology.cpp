@@ -143,4 +143,40 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
     return t;
 }
 
+SurfacePieces surface_pieces(const std::vector<std::array<int, 3>>& triangles, std::size_t vertex_count,
+                             const std::vector<Eigen::Vector3d>& centroids, const GridGeometry& geom,
+                             const VoxelTopology& topology) {
+    UnionFind uf(vertex_count);
+    for (const auto& t : triangles) {
+        uf.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]));
+        uf.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[2]));
+    }
+    SurfacePieces out;
+    out.piece.assign(triangles.size(), -1);
+    std::vector<int> id(vertex_count, -1);
+    std::vector<std::vector<std::size_t>> votes;  // per piece, per component
+    for (std::size_t f = 0; f < triangles.size(); ++f) {
+        int& p = id[uf.find(static_cast<std::size_t>(triangles[f][0]))];
+        if (p < 0) {
+            p = static_cast<int>(out.triangles.size());
+            out.triangles.push_back(0);
+            votes.emplace_back(topology.components.size(), 0);
+        }
+        out.piece[f] = p;
+        ++out.triangles[static_cast<std::size_t>(p)];
+        const int c = topology.component_at(geom, geom.to_index(centroids[f]));
+        if (c >= 0) ++votes[static_cast<std::size_t>(p)][static_cast<std::size_t>(c)];
+    }
+    std::vector<std::uint8_t> used(topology.components.size(), 0);
+    for (const auto& v : votes) {
+        int best = -1;
+        std::size_t most = 0;
+        for (std::size_t c = 0; c < v.size(); ++c)
+            if (v[c] > most) most = v[c], best = static_cast<int>(c);
+        out.volume.push_back(best);
+        if (best >= 0 && !used[static_cast<std::size_t>(best)]) used[static_cast<std::size_t>(best)] = 1, ++out.volumes;
+    }
+    return out;
+}
+
 }  // namespace skelseg

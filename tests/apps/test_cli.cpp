@@ -4,6 +4,7 @@
 #include "core/mesh_io.hpp"
 #include "test_support.hpp"
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
@@ -69,6 +70,31 @@ TEST(Cli, InfoReportsTopologyAsJson) {
     EXPECT_EQ(j["closed"], true);
     const CliRun text = run(dir, "info " + (dir / "t.ply").string());
     EXPECT_NE(text.out.find("closed, genus 2"), std::string::npos) << text.out;
+}
+
+// Three boxes, two overlapping and one apart: `info` says which pieces share a volume.
+TEST(Cli, InfoSaysWhichPiecesOverlapIntoOneVolume) {
+    TempDir dir;
+    std::string off = "OFF\n24 36 0\n";
+    const double boxes[3][6] = {{0, 0, 0, 4, 2, 2}, {3, 0.5, 0.5, 6, 1.5, 1.5}, {8, 0, 0, 10, 2, 2}};
+    for (const auto& b : boxes)
+        for (int c = 0; c < 8; ++c)
+            off += fmt::format("{} {} {}\n", c & 1 ? b[3] : b[0], c & 2 ? b[4] : b[1], c & 4 ? b[5] : b[2]);
+    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    for (int k = 0; k < 3; ++k)
+        for (const auto& q : quads)
+            off += fmt::format("3 {} {} {}\n3 {} {} {}\n", 8 * k + q[0], 8 * k + q[1], 8 * k + q[2], 8 * k + q[0],
+                               8 * k + q[2], 8 * k + q[3]);
+    write_file(dir / "boxes.off", off);
+    const CliRun r = run(dir, "info --json " + (dir / "boxes.off").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.contains("volumes"));
+    ASSERT_EQ(j["volumes"].size(), 2u);
+    EXPECT_EQ(j["volumes"][0], nlohmann::json::array({12, 12}));
+    EXPECT_EQ(j["volumes"][1], nlohmann::json::array({12}));
+    const CliRun text = run(dir, "info " + (dir / "boxes.off").string());
+    EXPECT_NE(text.out.find("2 pieces (12, 12 faces)"), std::string::npos) << text.out;
 }
 
 TEST(Cli, SameOutputAtAnyThreadCount) {
