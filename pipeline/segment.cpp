@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_info.hpp"
+#include "graphcut/crease.hpp"
 #include "graphcut/curvature.hpp"
 #include "core/mesh_io.hpp"
 #include "core/program_id.hpp"
@@ -488,6 +489,10 @@ const ParamSchema& segment_schema() {
             .add_double("zone.footprint_margin", 2.0, 0.0, 100.0,
                         "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off that piece")
             .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
+            .add_bool("crease.enable", true,
+                      "where the segmentation finds no cut (one part), cut along concave creases: faces below contour.threshold "
+                      "divide the surface, regions below salience.min_area and boundaries weaker than "
+                      "salience.max_boundary_strength are merged")
             .add_int("segment.parts", 0, 0, 100000,
                      "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
                      "too many, the adjacent parts with the least concave shared boundary are merged")
@@ -515,20 +520,7 @@ SegmentResult segment_once(const TriMesh& mesh, const Config& config, double ori
 std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k) {
     std::size_t parts = count_labels(labels), merges = 0;
     while (parts > k) {
-        std::map<std::pair<int, int>, std::pair<double, double>> shared;  // (a < b) → (Σ κ·len, Σ len)
-        for (std::size_t f = 0; f < bm.face_across.size(); ++f)
-            for (int i = 0; i < 3; ++i) {
-                const int g = bm.face_across[f][static_cast<std::size_t>(i)];
-                if (g < 0 || static_cast<std::size_t>(g) < f) continue;
-                const int a = labels[f], b = labels[static_cast<std::size_t>(g)];
-                if (a == b) continue;
-                const auto e = static_cast<std::size_t>(bm.face_edges[f][static_cast<std::size_t>(i)]);
-                const auto& ev = bm.edge_vertices[e];
-                const double kappa = 0.5 * (bm.kappa[static_cast<std::size_t>(ev[0])] + bm.kappa[static_cast<std::size_t>(ev[1])]);
-                auto& acc = shared[{std::min(a, b), std::max(a, b)}];
-                acc.first += kappa * bm.edge_length[e];
-                acc.second += bm.edge_length[e];
-            }
+        const auto shared = label_boundaries(bm, labels);
         if (shared.empty()) break;
         auto best = shared.begin();
         for (auto it = shared.begin(); it != shared.end(); ++it)
@@ -550,6 +542,18 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     const auto t = Clock::now();
     const double orientation = surface_orientation(mesh);
     SegmentResult result = segment_once(mesh, config, orientation);
+    // No narrowing anywhere (one part): the concave creases decide (graphcut/crease).
+    if (result.parts == 1 && config.get_bool("crease.enable")) {
+        const BoundaryMesh bm = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
+        const CreaseResult c = crease_parts(bm, {config.get_double("contour.threshold"), config.get_double("salience.min_area"),
+                                                 config.get_double("salience.max_boundary_strength")});
+        result.crease_regions = c.regions;
+        if (c.parts > 1) {
+            result.labels = c.labels;
+            result.parts = c.parts;
+            result.crease_parts = c.parts;
+        }
+    }
     const auto k = static_cast<std::size_t>(config.get_int("segment.parts"));
     if (k > 0) {
         result.parts_requested = k;
@@ -644,6 +648,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
             failures.push_back({{"level", f.level}, {"parent_label", f.parent_label}, {"error", f.error}});
         out["part_failures"] = failures;
     }
+    if (r.crease_regions > 0) out["crease"] = {{"regions", r.crease_regions}, {"parts", r.crease_parts}};
     if (r.parts_requested > 0)
         out["part_count"] = {{"requested", r.parts_requested}, {"salience_relaxed", r.salience_relaxed}, {"merged", r.parts_merged}};
     return out;

@@ -70,6 +70,8 @@ struct SegmentResult {
     std::vector<CutRecord> cuts;
     std::vector<SegmentLevel> levels;  //!< level 0 first, then refinements
     std::vector<PartFailure> part_failures;  //!< refinements that failed, in the order tried
+    std::size_t crease_regions = 0;    //!< crease.enable on a one-part answer: regions between the creases
+    std::size_t crease_parts = 0;      //!< and the parts they gave (0: the answer stayed one part)
     std::size_t parts_requested = 0;   //!< segment.parts (0: automatic)
     int salience_relaxed = 0;          //!< relaxation steps taken to reach segment.parts (0–3)
     std::size_t parts_merged = 0;      //!< merges made to come down to segment.parts
