@@ -86,7 +86,13 @@ int run_info(const fs::path& mesh_path, bool json) {
     const LoadedMesh loaded = load_mesh(mesh_path);
     const MeshInfo info = analyze_mesh(loaded.soup, loaded.mesh.repair);
     std::vector<std::vector<std::size_t>> volumes;
-    if (info.components.size() > 1) volumes = volumes_of_pieces(loaded.soup);
+    if (info.components.size() > 1) {
+        try {
+            volumes = volumes_of_pieces(loaded.soup);
+        } catch (const InputError&) {
+            // A mesh with no volume (flat, out of range) has no volumes to tell.
+        }
+    }
     if (json) {
         auto j = to_json(info);
         j["file"] = mesh_path.string();
@@ -567,6 +573,35 @@ int main(int argc, char** argv) {
         Progress::set_mode(quiet ? ProgressMode::Never : progress ? ProgressMode::Always : ProgressMode::Auto);
         const int n_threads = threads > 0 ? threads : tbb::info::default_concurrency();
         tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n_threads));
+
+        // Output paths are checked before any work: a folder where a folder goes, a file where a
+        // file goes, and a parent that can be made.
+        auto folder_out = [](const fs::path& p) {
+            std::error_code ec;
+            if (fs::exists(p, ec) && !fs::is_directory(p, ec))
+                throw InputError(fmt::format("-o {}: a file is there; the output is a folder", p.string()));
+            fs::create_directories(p, ec);
+            if (ec) throw InputError(fmt::format("-o {}: cannot create the output folder: {}", p.string(), ec.message()));
+        };
+        auto file_out = [](const fs::path& p) {
+            std::error_code ec;
+            if (fs::is_directory(p, ec)) throw InputError(fmt::format("-o {}: a folder is there; the output is a file", p.string()));
+            const fs::path parent = fs::absolute(p).parent_path();
+            if (fs::exists(parent, ec) && !fs::is_directory(parent, ec))
+                throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), parent.string()));
+            fs::create_directories(parent, ec);
+            if (ec) throw InputError(fmt::format("-o {}: cannot create {}: {}", p.string(), parent.string(), ec.message()));
+        };
+        if (*skel) folder_out(skel_out);
+        if (*segment) folder_out(seg_out);
+        if (*cut) folder_out(cut_out);
+        if (*study) folder_out(study_out);
+        if (*demo) folder_out(demo_out);
+        if (*run && run_out) folder_out(*run_out);
+        if (*shape) file_out(shape_out);
+        if (*vox) file_out(vox_out);
+        if (*field) file_out(field_out);
+        if (*dec) file_out(dec_out);
 
         if (*info) return run_info(info_mesh, info_json);
         if (*shape) return run_shape(shape_name, shape_cfg, shape_out, shape_labels);

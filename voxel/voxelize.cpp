@@ -42,8 +42,20 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
     const BoundingBox box = bounding_box(soup.points);
     const double longest = box.extent().maxCoeff();
     if (!(longest > 0)) throw InputError("cannot voxelize a mesh whose bounding box is a point");
+    const Eigen::Vector3d extent = box.extent();
+    const char* axis = "xyz";
+    for (int a = 0; a < 3; ++a)
+        if (!(extent[a] > 1e-9 * longest))
+            throw InputError(fmt::format("the mesh is flat (no extent along {}): it encloses no volume to voxelize",
+                                         axis[a]));
     GridGeometry g;
     g.voxel_size = longest / o.resolution;
+    // The voxel transform needs a normal, non-tiny scale, and every index must fit an int.
+    const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
+    if (!std::isnormal(g.voxel_size) || g.voxel_size < 1e-20 || reach / g.voxel_size > 1e8)
+        throw InputError(fmt::format("the mesh's coordinates (extent {:.3g}, up to {:.3g} from the origin) are out of "
+                                     "the range a voxel grid can hold: scale or centre the mesh",
+                                     longest, reach));
     for (int a = 0; a < 3; ++a) {
         const int lo = static_cast<int>(std::floor(box.min[a] / g.voxel_size)) - o.padding;
         const int hi = static_cast<int>(std::ceil(box.max[a] / g.voxel_size)) + o.padding;

@@ -97,6 +97,25 @@ TEST(Cli, InfoSaysWhichPiecesOverlapIntoOneVolume) {
     EXPECT_NE(text.out.find("2 pieces (12, 12 faces)"), std::string::npos) << text.out;
 }
 
+// Inputs that cannot make a volume, and outputs that cannot be written, fail before any work with
+// one line and exit 1 (issue "Reliability": they were `ok` with one part, or internal errors).
+TEST(Cli, NoVolumeAndBadOutputPathsAreOneLineErrors) {
+    TempDir dir;
+    write_file(dir / "flat.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
+    expect_one_line_error(run(dir, "segment " + (dir / "flat.off").string() + " -o " + (dir / "f").string()),
+                          "the mesh is flat (no extent along z)");
+    write_file(dir / "tiny.off", "OFF\n4 4 0\n0 0 0\n1e-30 0 0\n0 1e-30 0\n0 0 1e-30\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+    expect_one_line_error(run(dir, "segment " + (dir / "tiny.off").string() + " -o " + (dir / "t").string()),
+                          "out of the range a voxel grid can hold");
+    ASSERT_EQ(run(dir, "shape star --set resolution=32 -o " + (dir / "star.off").string()).code, 0);
+    write_file(dir / "taken", "a file\n");
+    expect_one_line_error(run(dir, "segment " + (dir / "star.off").string() + " -o " + (dir / "taken").string()),
+                          "a file is there; the output is a folder");
+    EXPECT_EQ(read_file(dir / "taken"), "a file\n");
+    expect_one_line_error(run(dir, "voxelize " + (dir / "star.off").string() + " -o " + dir.path().string()),
+                          "a folder is there; the output is a file");
+}
+
 TEST(Cli, SameOutputAtAnyThreadCount) {
     TempDir dir;
     ASSERT_EQ(run(dir, "--threads 1 shape quadruped --set perturb=0.05 -o " + (dir / "a.ply").string() + " --labels " +
