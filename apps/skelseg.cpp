@@ -561,7 +561,7 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);
-        std::fprintf(stderr, "skelseg: error: %s (see --help)\n", e.what());
+        std::fprintf(stderr, "skelseg: error: %s (see --help)\n", one_line(e.what()).c_str());
         return 2;
     }
 
@@ -620,13 +620,13 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, sweep, cut, duo-spheres-study, eval, decimate or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
-        std::fprintf(stderr, "skelseg: error: %s\n", e.what());
+        std::fprintf(stderr, "skelseg: error: %s\n", one_line(e.what()).c_str());
         return 1;
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "skelseg: error: out of memory\n");
         return 3;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "skelseg: internal error: %s\n", e.what());
+        std::fprintf(stderr, "skelseg: internal error: %s\n", one_line(e.what()).c_str());
         return 3;
     } catch (...) {
         std::fprintf(stderr, "skelseg: internal error: unknown exception\n");

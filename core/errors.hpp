@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace skelseg {
 
@@ -33,6 +34,10 @@ class ConfigError : public InputError {
 public:
     using InputError::InputError;
 };
+
+//! A message fit for one terminal line: control bytes, DEL and bytes that are not part of valid
+//! UTF-8 written as \xNN (a newline as \n, a tab as \t), everything else kept.
+std::string one_line(std::string_view message);
 
 namespace detail {
 [[noreturn]] void assert_fail(const char* expr, const char* file, int line, const char* msg);

@@ -116,6 +116,15 @@ TEST(Cli, NoVolumeAndBadOutputPathsAreOneLineErrors) {
                           "a folder is there; the output is a file");
 }
 
+// A control character in a malformed file does not reach the terminal raw.
+TEST(Cli, ErrorsEscapeWhatTheFileHeld) {
+    TempDir dir;
+    write_file(dir / "c.off", "OFF\n3 1 0\n0 0 0\n1 0 \x1b[2J\n0 1 0\n3 0 1 2\n");
+    const CliRun r = run(dir, "info " + (dir / "c.off").string());
+    expect_one_line_error(r, "\\x1b");
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
+}
+
 TEST(Cli, SameOutputAtAnyThreadCount) {
     TempDir dir;
     ASSERT_EQ(run(dir, "--threads 1 shape quadruped --set perturb=0.05 -o " + (dir / "a.ply").string() + " --labels " +
