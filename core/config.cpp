@@ -83,6 +83,13 @@ const ParamSpec* ParamSchema::find(const std::string& key) const {
     return it == params_.end() ? nullptr : &*it;
 }
 
+void ParamSchema::check(const std::string& key, double value) const {
+    const ParamSpec* spec = find(key);
+    SKELSEG_ASSERT(spec != nullptr, "options checked against an unknown key");
+    if (!std::isfinite(value) || (spec->min && value < *spec->min) || (spec->max && value > *spec->max))
+        throw ConfigError(fmt::format("{} = {}: must be {}", key, value, spec->allowed()));
+}
+
 std::string ParamSchema::describe() const {
     std::size_t width = 0;
     for (const auto& p : params_) width = std::max(width, p.key.size());

@@ -43,6 +43,10 @@ public:
     ParamSchema& merge(const ParamSchema& other);
 
     const ParamSpec* find(const std::string& key) const;
+    //! Throws ConfigError naming the key and its range where `value` (an options struct's field
+    //! for that key) is not finite or out of the key's range: the options' validate() uses the
+    //! ranges the config uses. An unknown key is a programming error.
+    void check(const std::string& key, double value) const;
     const std::vector<ParamSpec>& params() const { return params_; }
     //! One line per key: key, default, allowed values, help.
     std::string describe() const;

@@ -110,6 +110,20 @@ SweepOptions sweep_options(const Config& c) {
     return o;
 }
 
+void SweepOptions::validate() const {
+    static const ParamSchema schema = sweep_schema();
+    schema.check("sweep.trough", trough);
+    schema.check("sweep.peak", peak);
+    schema.check("sweep.spacing", spacing);
+    schema.check("sweep.tangent_window", tangent_window);
+    schema.check("sweep.end_sphere_scale", end_sphere_scale);
+    schema.check("sweep.g_step_radius", g_step_radius);
+    schema.check("sweep.cap_scale", cap_scale);
+    schema.check("sweep.end_tolerance", end_tolerance);
+    schema.check("sweep.sheet_aspect", sheet_aspect);
+    schema.check("sweep.same_space_strides", same_space_strides);
+}
+
 const char* to_string(CutKind kind) {
     switch (kind) {
         case CutKind::Trough: return "trough";
@@ -294,6 +308,7 @@ double start_section(const BranchProfile& prof) {
 
 BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
                            std::size_t branch, const SweepOptions& o) {
+    o.validate();
     const SkeletonBranch& b = analysis.branches.at(branch);
     SKELSEG_ASSERT(b.points.size() >= 2, "a branch has two ends");
     std::vector<int> ids = b.points;

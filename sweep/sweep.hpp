@@ -45,6 +45,9 @@ struct SweepOptions {
     bool swept_plane = true;      //!< G from the plane swept on with p's normal (false: each sample's own plane)
     PeakAt peak_at = PeakAt::Span;  //!< where a peak's cut goes (sweep.peak_at)
     double same_space_strides = 1.0;  //!< same-space reach: larger radius × (1 + this × g_step_radius)
+
+    //! Throws ConfigError for a field outside its sweep.* key's range (sweep_branch calls it).
+    void validate() const;
 };
 
 //! sweep.* keys.

@@ -208,7 +208,16 @@ VoxelizeOptions voxelize_options(const Config& c, int charge_layers) {
     return o;
 }
 
+void VoxelizeOptions::validate() const {
+    static const ParamSchema schema = voxel_schema();
+    schema.check("voxel.resolution", resolution);
+    schema.check("voxel.shell", shell);
+    schema.check("voxel.min_component", min_component);
+    if (padding < 0 || padding > 1000) throw ConfigError(fmt::format("voxelize: padding {} must be in [0, 1000]", padding));
+}
+
 VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
+    o.validate();
     const auto t0 = std::chrono::steady_clock::now();
     init_openvdb();
     VoxelizeResult result;

@@ -27,6 +27,10 @@ struct VoxelizeOptions {
     bool carve_gaps = false;  //!< LevelSet: keep gaps thinner than a voxel open (voxel/crossings.hpp)
     bool fill_perforations = true;  //!< LevelSet, closed surface: fill holes sampling made in thin parts
     VoxelizeMethod method = VoxelizeMethod::Auto;
+
+    //! Throws ConfigError for a field outside its voxel.* key's range, or a negative padding
+    //! (voxelize calls it).
+    void validate() const;
 };
 
 struct VoxelizeResult {

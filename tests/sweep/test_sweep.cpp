@@ -1,4 +1,5 @@
 #include "analytic_mask.hpp"
+#include "core/errors.hpp"
 #include "sweep/sweep.hpp"
 #include "voxel/distance.hpp"
 
@@ -120,4 +121,14 @@ TEST(Sweep, SamplesOnASheetAreNotSwept) {
         for (auto s : sweep_branch(volume, g, a, 0, all).swept) swept_all += s;
         EXPECT_GT(swept_all, prof.swept.size() / 2);
     }
+}
+
+// A spacing of 0 resampled a branch forever; options from the library are checked against the
+// config's ranges (sweep_branch calls validate).
+TEST(SweepOptions, OutOfRangeFieldsAreConfigErrors) {
+    EXPECT_NO_THROW(SweepOptions{}.validate());
+    EXPECT_THROW(SweepOptions{.spacing = 0}.validate(), skelseg::ConfigError);
+    EXPECT_THROW(SweepOptions{.trough = 0.5}.validate(), skelseg::ConfigError);
+    EXPECT_THROW(SweepOptions{.tangent_window = 0}.validate(), skelseg::ConfigError);
+    EXPECT_THROW(SweepOptions{.cap_scale = INFINITY}.validate(), skelseg::ConfigError);
 }

@@ -130,3 +130,13 @@ TEST(Voxelize, LeakingHolesFailNamingTheShellOption) {
     EXPECT_EQ(filled.holes_filled, 1u);
     EXPECT_NEAR(filled.mask.volume(), 1.0, 0.05);
 }
+
+// Options reached from the library (not the config) are checked against the config's ranges.
+TEST(Voxelize, OptionsOutOfRangeAreConfigErrors) {
+    const ShapeResult s = make_shape("dumbbell");
+    for (const auto& bad : {VoxelizeOptions{.resolution = 0}, VoxelizeOptions{.resolution = 100000},
+                            VoxelizeOptions{.shell = std::nan("")}, VoxelizeOptions{.padding = -1}}) {
+        EXPECT_THROW(voxelize(soup_of(s.mesh), bad), ConfigError);
+    }
+    EXPECT_NO_THROW(VoxelizeOptions{}.validate());
+}
