@@ -22,6 +22,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -197,7 +198,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             for (std::size_t p = 0; p < hops.size(); ++p) hops_orig[static_cast<std::size_t>(orig[p])] = hops[p];
             recompute = false;
         } else {
-            hops.resize(graph.points.size());
+            hops.assign(graph.points.size(), 0.0);
             for (std::size_t p = 0; p < hops.size(); ++p) hops[p] = hops_orig[static_cast<std::size_t>(orig[p])];
         }
         const SkeletonAnalysis analysis = analyze_skeleton(graph, hops);
@@ -542,10 +543,15 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     const auto t = Clock::now();
     const double orientation = surface_orientation(mesh);
     SegmentResult result = segment_once(mesh, config, orientation);
+    // The whole mesh's curvature and edges, for the creases and the merges: prepared once, when needed.
+    std::optional<BoundaryMesh> whole;
+    auto whole_mesh = [&]() -> const BoundaryMesh& {
+        if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
+        return *whole;
+    };
     // No narrowing anywhere (one part): the concave creases decide (graphcut/crease).
     if (result.parts == 1 && config.get_bool("crease.enable")) {
-        const BoundaryMesh bm = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
-        const CreaseResult c = crease_parts(bm, {config.get_double("contour.threshold"), config.get_double("salience.min_area"),
+        const CreaseResult c = crease_parts(whole_mesh(), {config.get_double("contour.threshold"), config.get_double("salience.min_area"),
                                                  config.get_double("salience.max_boundary_strength")});
         result.crease_regions = c.regions;
         if (c.parts > 1) {
@@ -573,8 +579,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
             result = std::move(more);
         }
         if (result.parts > k) {
-            const BoundaryMesh bm = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
-            result.parts_merged = merge_to(result.labels, bm, k);
+            result.parts_merged = merge_to(result.labels, whole_mesh(), k);
             result.parts = count_labels(result.labels);
         }
     }

@@ -76,15 +76,21 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     out.genus_before = out.genus_after = total_genus(before);
     if (out.genus_before <= surface_genus) return out;
 
-    std::vector<std::pair<double, std::size_t>> candidates;
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) {
-                const std::size_t v = g.index(i, j, k);
-                if (inside[v] || !one_component_around(g, before.label, i, j, k)) continue;
-                if (euler_change(g, inside, i, j, k) == 1) candidates.emplace_back(outside_distance(v), v);
-            }
-    std::sort(candidates.begin(), candidates.end());
+    // Background voxels joining no two components whose addition changes χ by `change`, nearest
+    // the surface first.
+    auto candidates_changing = [&](int change) {
+        std::vector<std::pair<double, std::size_t>> found;
+        for (int k = 0; k < g.dims[2]; ++k)
+            for (int j = 0; j < g.dims[1]; ++j)
+                for (int i = 0; i < g.dims[0]; ++i) {
+                    const std::size_t v = g.index(i, j, k);
+                    if (inside[v] || !one_component_around(g, before.label, i, j, k)) continue;
+                    if (euler_change(g, inside, i, j, k) == change) found.emplace_back(outside_distance(v), v);
+                }
+        std::sort(found.begin(), found.end());
+        return found;
+    };
+    const auto candidates = candidates_changing(1);
     std::vector<std::size_t> added;
     const auto wanted = static_cast<std::size_t>(out.genus_before - surface_genus);
     std::size_t closed = 0;
@@ -100,16 +106,7 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     // A hole two voxels wide: a voxel that changes nothing alone and a face neighbour that then
     // closes the tunnel.
     if (closed < wanted) {
-        std::vector<std::pair<double, std::size_t>> pairs;
-        for (int k = 0; k < g.dims[2]; ++k)
-            for (int j = 0; j < g.dims[1]; ++j)
-                for (int i = 0; i < g.dims[0]; ++i) {
-                    const std::size_t v = g.index(i, j, k);
-                    if (inside[v] || !one_component_around(g, before.label, i, j, k)) continue;
-                    if (euler_change(g, inside, i, j, k) == 0) pairs.emplace_back(outside_distance(v), v);
-                }
-        std::sort(pairs.begin(), pairs.end());
-        for (const auto& [d, v] : pairs) {
+        for (const auto& [d, v] : candidates_changing(0)) {
             if (closed == wanted) break;
             const auto [i, j, k] = g.coords(v);
             if (inside[v] || euler_change(g, inside, i, j, k) != 0 || !one_component_around(g, before.label, i, j, k)) continue;

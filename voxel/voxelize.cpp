@@ -16,6 +16,7 @@
 #include <cmath>
 #include <algorithm>
 #include <functional>
+#include <optional>
 
 namespace skelseg {
 namespace {
@@ -230,12 +231,17 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         result.holes_filled = filled.holes_filled;
     }
     const TriangleSoup& soup = o.fill_holes ? filled.soup : input;
-    if (o.method == VoxelizeMethod::Auto) {
-        const MeshInfo info = analyze_mesh(soup);
-        const bool clean = info.closed && info.non_manifold_edges == 0 && info.non_manifold_vertices == 0 &&
-                           info.components.size() == 1;
-        result.method = clean ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
-    }
+    // The method and the perforation fill both read the surface's analysis: made once, when needed.
+    std::optional<MeshInfo> analysis;
+    auto info = [&]() -> const MeshInfo& {
+        if (!analysis) analysis = analyze_mesh(soup);
+        return *analysis;
+    };
+    auto closed_manifold = [&] {
+        return info().closed && info().non_manifold_edges == 0 && info().non_manifold_vertices == 0;
+    };
+    if (o.method == VoxelizeMethod::Auto)
+        result.method = closed_manifold() && info().components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
     const auto xform = openvdb::math::Transform::createLinearTransform(g.voxel_size);
     const VdbMesh vm = to_vdb(soup);
     Progress progress("voxelize", 3);
@@ -247,17 +253,14 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         progress.advance(2);
         mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
         if (o.correct_sign || o.carve_gaps) result.gaps = correct_by_crossings(soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
-        if (o.fill_perforations) {
-            const MeshInfo info = analyze_mesh(soup);
-            if (info.closed && info.non_manifold_edges == 0 && info.non_manifold_vertices == 0) {
-                long genus = 0;
-                for (const auto& c : info.components) genus += c.genus.value_or(0);
-                auto acc = ls->getConstAccessor();
-                result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), [&](std::size_t v) {
-                    const auto [i, j, k] = g.coords(v);
-                    return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
-                });
-            }
+        if (o.fill_perforations && closed_manifold()) {
+            long genus = 0;
+            for (const auto& c : info().components) genus += c.genus.value_or(0);
+            auto acc = ls->getConstAccessor();
+            result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), [&](std::size_t v) {
+                const auto [i, j, k] = g.coords(v);
+                return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
+            });
         }
     } else {
         // The shell (udf < shell) seals gaps narrower than itself; the exterior is what the grid
