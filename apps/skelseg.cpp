@@ -3,6 +3,7 @@
 #include "core/config.hpp"
 #include "core/decimate.hpp"
 #include "core/errors.hpp"
+#include "core/interrupt.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
@@ -557,6 +558,7 @@ int main(int argc, char** argv) {
     add_config_options(demo, demo_cfg, "set a parameter, e.g. --set demo.resolution=48 (repeatable)");
     demo->footer("\nParameters:\n" + demo_schema().describe());
 
+    install_interrupt_handler();
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,5 +1,5 @@
 add_library(skelseg_core STATIC
-  atomic_file.cpp config.cpp data_path.cpp decimate.cpp errors.cpp fill_holes.cpp metrics.cpp labels.cpp mesh.cpp mesh_info.cpp mesh_io.cpp
+  atomic_file.cpp config.cpp data_path.cpp decimate.cpp errors.cpp fill_holes.cpp interrupt.cpp metrics.cpp labels.cpp mesh.cpp mesh_info.cpp mesh_io.cpp
   program_id.cpp progress.cpp)
 add_library(skelseg::core ALIAS skelseg_core)
 skelseg_target(skelseg_core)

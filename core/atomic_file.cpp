@@ -1,6 +1,7 @@
 #include "core/atomic_file.hpp"
 
 #include "core/errors.hpp"
+#include "core/interrupt.hpp"
 
 #include <fmt/format.h>
 
@@ -21,6 +22,7 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
 
     const fs::path tmp = parent / fmt::format(".{}.tmp{}-{}{}", path.stem().string(), ::getpid(),
                                               counter++, path.extension().string());
+    const InterruptCleanup cleanup(tmp);  // an interruption removes it
     try {
         write(tmp);
     } catch (...) {

@@ -309,6 +309,16 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                             const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(bm.face_edges[static_cast<std::size_t>(f)][static_cast<std::size_t>(e)])];
                             rec.zone_outline.push_back({a, b});
                         }
+                rec.zone_half_width = zones[0].half_width;
+                for (const auto& z : bd.zones) {
+                    rec.zone_faces.insert(rec.zone_faces.end(), z.faces.begin(), z.faces.end());
+                    for (std::size_t c = 0; c < z.contours.size(); ++c) {
+                        rec.contours.push_back(z.contours[c]);
+                        rec.contour_state.push_back(static_cast<int>(c) == z.used_contour ? 2 : z.contour_kept[c]);
+                    }
+                }
+                std::sort(rec.zone_faces.begin(), rec.zone_faces.end());
+                rec.zone_faces.erase(std::unique(rec.zone_faces.begin(), rec.zone_faces.end()), rec.zone_faces.end());
                 const bool ring_cut = rec.kind == CutKind::Ring;
                 if (!bd.ok) {
                     rec.reason = bd.reason;
@@ -499,7 +509,9 @@ const ParamSchema& segment_schema() {
                      "too many, the adjacent parts with the least concave shared boundary are merged")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
-            .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)");
+            .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
+            .add_bool("output.zones", false,
+                      "also write zones.json: each level-0 cut's zone faces, half width and feature contours (used, kept, dropped)");
         return s;
     }();
     return schema;
@@ -691,6 +703,23 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
     write_text_atomically(dir / "cutting_points.csv", cp.str());
     write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries (closed loops)");
     write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut (level 0)");
+    if (config.get_bool("output.zones")) {
+        static const char* const state_name[] = {"dropped", "kept", "used"};
+        nlohmann::json cuts = nlohmann::json::array();
+        for (std::size_t i = 0; i < r.cuts.size(); ++i) {
+            const CutRecord& c = r.cuts[i];
+            if (c.level != 0) continue;
+            nlohmann::json contours = nlohmann::json::array();
+            for (std::size_t k = 0; k < c.contours.size(); ++k)
+                contours.push_back({{"state", state_name[c.contour_state[k]]}, {"vertices", c.contours[k]}});
+            cuts.push_back({{"row", i}, {"accepted", c.accepted}, {"half_width", c.zone_half_width}, {"zone_faces", c.zone_faces},
+                            {"contours", std::move(contours)}});
+        }
+        nlohmann::json z = {{"about", "level-0 cuts: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
+                                      "(world), feature contours (vertex sets) used by the boundary, kept by the angle test or dropped"},
+                            {"cuts", std::move(cuts)}};
+        write_text_atomically(dir / "zones.json", z.dump() + "\n");
+    }
 
     std::ostringstream pr;
     pr << "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept\n";

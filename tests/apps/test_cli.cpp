@@ -7,8 +7,13 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 using skelseg::test::TempDir;
 using skelseg::test::read_file;
@@ -335,4 +340,66 @@ TEST(Cli, SegmentRejectsBadInputWithOneLine) {
                                        " -o " + (dir / "o").string()),
                           "short.seg");
     expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --set sweep.trough=0.5"), "sweep.trough");
+}
+
+// SIGINT in the middle of `run`: a prompt exit 130 with one line, no temporary file anywhere in
+// the output, and the next `run` keeps the runs that finished and does the rest.
+TEST(Cli, AnInterruptedRunLeavesNoPartialFileAndResumes) {
+    TempDir dir;
+    write_file(dir / "exp.toml", "[experiment]\nname = \"int\"\noutput = \"" + (dir / "out").string() +
+                                     "\"\n\n[[inputs]]\nshape = \"dumbbell\"\n\n[[inputs]]\nshape = \"star\"\n\n"
+                                     "[[inputs]]\nshape = \"quadruped\"\n\n[[inputs]]\nshape = \"torus\"\n\n[voxel]\nresolution = 64\n");
+    const auto err = dir / "stderr.txt";
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        if (!std::freopen(err.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout)) ::_exit(99);
+        ::execl(SKELSEG_BIN, SKELSEG_BIN, "--quiet", "run", (dir / "exp.toml").c_str(), "--jobs", "1", static_cast<char*>(nullptr));
+        ::_exit(98);
+    }
+    // Interrupt once the first run has finished and the next has started.
+    const auto first = dir / "out" / "runs" / "shape-dumbbell" / "report.json";
+    int status = 0;
+    bool exited = false;
+    for (int i = 0; i < 1200 && !std::filesystem::exists(first); ++i) {
+        if (::waitpid(child, &status, WNOHANG) == child) {
+            exited = true;
+            break;
+        }
+        ::usleep(50'000);
+    }
+    ASSERT_FALSE(exited) << "the run ended before it was interrupted: " << read_file(err);
+    ASSERT_TRUE(std::filesystem::exists(first));
+    ::usleep(200'000);
+    ASSERT_EQ(::kill(child, SIGINT), 0);
+    const auto sent = std::chrono::steady_clock::now();
+    while (::waitpid(child, &status, WNOHANG) != child) {
+        ASSERT_LT(std::chrono::steady_clock::now() - sent, std::chrono::seconds(5)) << "no prompt exit after SIGINT";
+        ::usleep(10'000);
+    }
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    EXPECT_LT(waited, 2.0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    const std::string message = read_file(err);
+    EXPECT_EQ(lines(message), 1u) << message;
+    EXPECT_NE(message.find("interrupted by SIGINT"), std::string::npos) << message;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(dir / "out"))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_FALSE(std::filesystem::exists(dir / "out" / "runs" / "shape-torus" / "report.json"));
+
+    const CliRun again = run(dir, "--quiet run " + (dir / "exp.toml").string() + " --jobs 1");
+    ASSERT_EQ(again.code, 0) << again.err;
+    const std::string summary = read_file(dir / "out" / "summary.csv");
+    EXPECT_NE(summary.find("shape-dumbbell"), std::string::npos);
+    std::istringstream rows(summary);
+    std::string header, row;
+    std::getline(rows, header);
+    std::size_t cached = 0, ok = 0;
+    while (std::getline(rows, row)) {
+        cached += row.find(",cached,") != std::string::npos;
+        ok += row.find(",ok,") != std::string::npos;
+    }
+    EXPECT_GE(cached, 1u) << summary;
+    EXPECT_EQ(cached + ok, 4u) << summary;
 }

@@ -1,0 +1,29 @@
+#pragma once
+//! Interruption: SIGINT and SIGTERM end the program at once, with one line on stderr and no
+//! partial output. Files are written atomically (core/atomic_file); the temporary files in
+//! flight are registered here and removed by the handler, so only finished files remain, and
+//! `run` and `sweep`, which keep finished runs, resume where they stopped.
+
+#include <filesystem>
+
+namespace skelseg {
+
+//! Installs the SIGINT/SIGTERM handler: it removes every registered temporary file, writes
+//! "skelseg: interrupted by SIG…" to stderr and exits with 128 + the signal number.
+void install_interrupt_handler();
+
+//! A temporary file the handler removes if the program is interrupted while it exists.
+//! Registration is lock-free; with every slot taken (more than 256 files in flight at once) the
+//! file is not registered and an interruption may leave it behind.
+class InterruptCleanup {
+public:
+    explicit InterruptCleanup(const std::filesystem::path& path);
+    ~InterruptCleanup();
+    InterruptCleanup(const InterruptCleanup&) = delete;
+    InterruptCleanup& operator=(const InterruptCleanup&) = delete;
+
+private:
+    int slot_ = -1;
+};
+
+}  // namespace skelseg
