@@ -390,10 +390,11 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     return run;
 }
 
-// The sub-mesh of the faces with one label, and the map back.
+// The sub-mesh of the faces with one label, and the maps back.
 struct SubMesh {
     TriMesh mesh;
-    std::vector<int> face_of;  // sub face -> mesh face
+    std::vector<int> face_of;    // sub face -> mesh face
+    std::vector<int> vertex_of;  // sub vertex -> mesh vertex
 };
 SubMesh extract(const TriMesh& mesh, const Labels& labels, int label) {
     TriangleSoup soup;
@@ -418,7 +419,29 @@ SubMesh extract(const TriMesh& mesh, const Labels& labels, int label) {
     }
     soup.faces_in_file = soup.triangles.size();
     out.mesh = build_mesh(soup).tri;
+    // The sub-mesh may have split a vertex (two fans of the part meeting there): each sub vertex
+    // is the corner of its face's original at the same point.
+    out.vertex_of.assign(out.mesh.n_vertices(), -1);
+    for (const auto f : out.mesh.faces()) {
+        const auto g = mesh.face_handle(out.face_of[static_cast<std::size_t>(f.idx())]);
+        for (const auto v : out.mesh.fv_range(f))
+            for (const auto w : mesh.fv_range(g))
+                if (mesh.point(w) == out.mesh.point(v)) out.vertex_of[static_cast<std::size_t>(v.idx())] = w.idx();
+    }
     return out;
+}
+
+// A sub-part's cuts index its own mesh: carried over to the mesh it was cut from.
+void cuts_to_parent(std::vector<CutRecord>& cuts, std::size_t first, const SubMesh& sub) {
+    auto vertex = [&](int& v) { v = sub.vertex_of[static_cast<std::size_t>(v)]; };
+    for (std::size_t i = first; i < cuts.size(); ++i) {
+        CutRecord& c = cuts[i];
+        for (auto& l : c.loops) std::for_each(l.begin(), l.end(), vertex);
+        for (auto& e : c.zone_outline) std::for_each(e.begin(), e.end(), vertex);
+        for (auto& k : c.contours) std::for_each(k.begin(), k.end(), vertex);
+        for (int& f : c.zone_faces) f = sub.face_of[static_cast<std::size_t>(f)];
+        std::sort(c.zone_faces.begin(), c.zone_faces.end());
+    }
 }
 
 // `orientation`: the whole mesh's (surface_orientation), kept by its parts: an open part's own
@@ -461,6 +484,7 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
             result.part_failures.push_back({level + 1, label, e.what()});
             continue;
         }
+        cuts_to_parent(result.cuts, cuts_before, sub);
         for (std::size_t f = 0; f < sub_labels.size(); ++f)
             if (sub_labels[f] > 0) labels[static_cast<std::size_t>(sub.face_of[f])] = next + sub_labels[f] - 1;
         next += *std::max_element(sub_labels.begin(), sub_labels.end());
@@ -693,7 +717,6 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
                           c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
                           c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
                           c.strength, c.reason);
-        if (c.level != 0) continue;  // loops and zones index the level-0 mesh
         for (const auto& l : c.loops) {
             loops.emplace_back();
             for (int v : l) loops.back().push_back(vpos(v));
@@ -701,22 +724,21 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
         for (const auto& e : c.zone_outline) zones.push_back({vpos(e[0]), vpos(e[1])});
     }
     write_text_atomically(dir / "cutting_points.csv", cp.str());
-    write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries (closed loops)");
-    write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut (level 0)");
+    write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries of every level (closed loops)");
+    write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut, every level");
     if (config.get_bool("output.zones")) {
         static const char* const state_name[] = {"dropped", "kept", "used"};
         nlohmann::json cuts = nlohmann::json::array();
         for (std::size_t i = 0; i < r.cuts.size(); ++i) {
             const CutRecord& c = r.cuts[i];
-            if (c.level != 0) continue;
             nlohmann::json contours = nlohmann::json::array();
             for (std::size_t k = 0; k < c.contours.size(); ++k)
                 contours.push_back({{"state", state_name[c.contour_state[k]]}, {"vertices", c.contours[k]}});
-            cuts.push_back({{"row", i}, {"accepted", c.accepted}, {"half_width", c.zone_half_width}, {"zone_faces", c.zone_faces},
+            cuts.push_back({{"row", i}, {"level", c.level}, {"accepted", c.accepted}, {"half_width", c.zone_half_width}, {"zone_faces", c.zone_faces}, {"loops", c.loops},
                             {"contours", std::move(contours)}});
         }
-        nlohmann::json z = {{"about", "level-0 cuts: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
-                                      "(world), feature contours (vertex sets) used by the boundary, kept by the angle test or dropped"},
+        nlohmann::json z = {{"about", "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
+                                      "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) used by the boundary, kept by the angle test or dropped"},
                             {"cuts", std::move(cuts)}};
         write_text_atomically(dir / "zones.json", z.dump() + "\n");
     }

@@ -39,10 +39,11 @@ struct CutRecord {
     std::string paired_with;       //!< an accepted pair of lone ring cuts: the other one ("profile P sample S")
     int label = -1;                //!< the part's label, when accepted
     double part_area = 0.0, cut_length = 0.0, strength = 0.0, protrusion = 0.0;
-    std::vector<std::vector<int>> loops;  //!< the boundary's vertex loops (mesh of its level)
+    //! Indices below are of the input mesh's vertices and faces, at every level.
+    std::vector<std::vector<int>> loops;  //!< the boundary's vertex loops
     std::vector<std::vector<int>> zone_outline;  //!< zone outline edges as vertex pairs
     double zone_half_width = 0.0;  //!< d of the zones, world
-    std::vector<int> zone_faces;   //!< faces of the zones (sorted; mesh of its level)
+    std::vector<int> zone_faces;   //!< faces of the zones (sorted)
     //! The zones' concave feature contours (thinned vertex sets) and what became of each: 0
     //! dropped by the angle test, 1 kept, 2 the one the boundary followed.
     std::vector<std::vector<int>> contours;
@@ -94,7 +95,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config);
 //! Writes labels.seg, segmented.ply, skeleton/ (level 0), cutting_points.csv, profiles.csv,
 //! boundaries.obj, zones.obj and report.json (with `extra` merged in) into dir; with
 //! output.grids, also interior.vdb and field.vdb of level 0; with output.zones, zones.json (each
-//! level-0 cut's zone faces, half width and feature contours, by cutting_points.csv row).
+//! cut's zone faces, half width and feature contours, by cutting_points.csv row).
 void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& result,
                         const Config& config, const nlohmann::json& extra);
 

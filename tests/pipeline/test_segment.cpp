@@ -58,10 +58,10 @@ void expect_connected_parts(const TriMesh& mesh, const Labels& labels, std::size
     EXPECT_EQ(started.size(), parts);
 }
 
-// Every accepted boundary is a closed loop of mesh edges.
+// Every accepted boundary, at every level, is a closed loop of the input mesh's edges.
 void expect_closed_loops(const TriMesh& mesh, const SegmentResult& r) {
     for (const auto& c : r.cuts) {
-        if (!c.accepted || c.level != 0) continue;
+        if (!c.accepted) continue;
         ASSERT_FALSE(c.loops.empty());
         for (const auto& loop : c.loops) {
             ASSERT_GE(loop.size(), 3u);
@@ -248,13 +248,25 @@ TEST(Segment, HierarchyRefinesParts) {
 TEST(Segment, EverySharedMeshSegmentsAt96) {
     SKELSEG_REQUIRE_DATA(data);
     Config config(segment_schema());
+    std::size_t refined = 0;
     for (const auto& entry : std::filesystem::directory_iterator(data / "meshes")) {
         SCOPED_TRACE(entry.path().filename().string());
         const LoadedMesh m = load_mesh(entry.path());
         const SegmentResult r = segment_mesh(m.mesh.tri, config);
         EXPECT_EQ(r.labels.size(), m.mesh.n_faces());
         EXPECT_GE(r.parts, 1u);
+        // The refinements' boundaries and zones are carried over to the input mesh.
+        expect_closed_loops(m.mesh.tri, r);
+        for (const auto& c : r.cuts) {
+            refined += c.accepted && c.level > 0;
+            for (int f : c.zone_faces) ASSERT_LT(static_cast<std::size_t>(f), m.mesh.n_faces());
+            for (const auto& e : c.zone_outline)
+                EXPECT_TRUE(m.mesh.tri.find_halfedge(m.mesh.tri.vertex_handle(static_cast<unsigned>(e[0])),
+                                                     m.mesh.tri.vertex_handle(static_cast<unsigned>(e[1])))
+                                .is_valid());
+        }
     }
+    EXPECT_GT(refined, 0u) << "no refinement accepted a cut: the carry-over is untested";
 }
 
 TEST(Segment, LoneRingCutsOfOneCyclePairUp) {
