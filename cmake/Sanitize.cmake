@@ -7,3 +7,13 @@ set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRING 
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined" CACHE STRING "" FORCE)
 mark_as_advanced(CMAKE_CXX_FLAGS_SANITIZE CMAKE_EXE_LINKER_FLAGS_SANITIZE
                  CMAKE_SHARED_LINKER_FLAGS_SANITIZE)
+
+# Build type "Fuzz" (clang only): the libFuzzer target tests/fuzz/fuzz_readers with
+# AddressSanitizer and UndefinedBehaviorSanitizer; the libraries get coverage instrumentation.
+# `scripts/fuzz` configures build/fuzz with it.
+set(CMAKE_CXX_FLAGS_FUZZ
+    "-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
+    CACHE STRING "Flags for the Fuzz build type" FORCE)
+set(CMAKE_EXE_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined" CACHE STRING "" FORCE)
+set(CMAKE_SHARED_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined" CACHE STRING "" FORCE)
+mark_as_advanced(CMAKE_CXX_FLAGS_FUZZ CMAKE_EXE_LINKER_FLAGS_FUZZ CMAKE_SHARED_LINKER_FLAGS_FUZZ)

@@ -224,7 +224,9 @@ namespace {
 
 void apply_table(Config& config, const toml::table& table, const std::string& prefix,
                  const std::filesystem::path& file) {
-    for (const auto& [k, node] : table) {
+    for (const auto& entry : table) {
+        const auto& k = entry.first;
+        const toml::node& node = entry.second;  // named, not a structured binding: lambdas capture it
         const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
         auto where = [&]() {
             const auto& src = node.source();

@@ -16,6 +16,7 @@ add_subdirectory(sweep)
 add_subdirectory(pipeline)
 add_subdirectory(graphcut)
 add_subdirectory(apps)
+add_subdirectory(fuzz)
 
 # The figure pipeline (experiments/figures, system Python with VTK and matplotlib from
 # scripts/setup): one small render, checked for size and part colours.
