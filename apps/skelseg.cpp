@@ -31,7 +31,10 @@
 #include <climits>
 #include <cmath>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <unistd.h>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -576,23 +579,27 @@ int main(int argc, char** argv) {
         const int n_threads = threads > 0 ? threads : tbb::info::default_concurrency();
         tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n_threads));
 
-        // Output paths are checked before any work: a folder where a folder goes, a file where a
-        // file goes, and a parent that can be made.
-        auto folder_out = [](const fs::path& p) {
+        // Output paths are checked before any work, without writing anything: a folder where a
+        // folder goes, a file where a file goes, and a nearest existing ancestor that is a folder
+        // we may write in (the outputs are made when there is something to write).
+        auto creatable = [](const fs::path& p, const fs::path& missing) {
+            std::error_code ec;
+            fs::path up = fs::absolute(missing).parent_path();
+            while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+            if (!fs::is_directory(up, ec)) throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), up.string()));
+            if (::access(up.c_str(), W_OK | X_OK) != 0)
+                throw InputError(fmt::format("-o {}: cannot create it in {}: {}", p.string(), up.string(), std::strerror(errno)));
+        };
+        auto folder_out = [&](const fs::path& p) {
             std::error_code ec;
             if (fs::exists(p, ec) && !fs::is_directory(p, ec))
                 throw InputError(fmt::format("-o {}: a file is there; the output is a folder", p.string()));
-            fs::create_directories(p, ec);
-            if (ec) throw InputError(fmt::format("-o {}: cannot create the output folder: {}", p.string(), ec.message()));
+            if (!fs::exists(p, ec)) creatable(p, p);
         };
-        auto file_out = [](const fs::path& p) {
+        auto file_out = [&](const fs::path& p) {
             std::error_code ec;
             if (fs::is_directory(p, ec)) throw InputError(fmt::format("-o {}: a folder is there; the output is a file", p.string()));
-            const fs::path parent = fs::absolute(p).parent_path();
-            if (fs::exists(parent, ec) && !fs::is_directory(parent, ec))
-                throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), parent.string()));
-            fs::create_directories(parent, ec);
-            if (ec) throw InputError(fmt::format("-o {}: cannot create {}: {}", p.string(), parent.string(), ec.message()));
+            creatable(p, p);
         };
         if (*skel) folder_out(skel_out);
         if (*segment) folder_out(seg_out);

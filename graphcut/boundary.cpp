@@ -105,6 +105,16 @@ ParamSchema boundary_schema() {
     return s;
 }
 
+void BoundaryOptions::validate() const {
+    static const ParamSchema schema = boundary_schema();
+    schema.check("zone.scale", zone_scale);
+    schema.check("zone.sigma", zone_sigma);
+    schema.check("zone.radius_scale", zone_radius_scale);
+    schema.check("contour.threshold", contour_threshold);
+    schema.check("contour.angle", contour_angle);
+    schema.check("boundary.contour_bias", contour_bias);
+}
+
 BoundaryOptions boundary_options(const Config& c) {
     BoundaryOptions o;
     o.zone_scale = c.get_double("zone.scale");
@@ -166,6 +176,7 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
 
 Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
                        const BoundaryOptions& o) {
+    o.validate();
     Boundary out;
     const std::size_t nf = bm.centroid.size();
     SKELSEG_ASSERT(labels.size() == nf && !zones.empty(), "one label per face and at least one zone");

@@ -45,6 +45,9 @@ struct BoundaryOptions {
     double contour_bias = 0.1;       //!< capacity factor of the contour's edges
     bool contour_required = false;   //!< with a contour method, a zone without a surviving contour gives no cut
     EdgeWeight weight = EdgeWeight::RM;
+
+    //! Throws ConfigError for a field outside its key's range (find_boundary calls it).
+    void validate() const;
 };
 
 //! zone.* , contour.* and boundary.* keys.

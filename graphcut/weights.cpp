@@ -89,6 +89,14 @@ ParamSchema weight_schema() {
     return s;
 }
 
+void WeightOptions::validate() const {
+    static const ParamSchema schema = weight_schema();
+    schema.check("weights.epsilon", epsilon);
+    schema.check("weights.lambda", lambda);
+    if (melax_symmetry != "min" && melax_symmetry != "max" && melax_symmetry != "mean")
+        throw ConfigError(fmt::format("weights.melax_symmetry = '{}': must be min, max or mean", melax_symmetry));
+}
+
 WeightOptions weight_options(const Config& c) {
     WeightOptions o;
     o.melax_symmetry = c.get_string("weights.melax_symmetry");
@@ -208,6 +216,7 @@ double lindstrom_turk_cost(const TriMesh& m, OpenMesh::EdgeHandle e, double lamb
 }
 
 std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const WeightOptions& o) {
+    o.validate();
     const TriMesh m = normalised(mesh);
     std::vector<double> w(m.n_edges(), 0.0);
     switch (which) {

@@ -29,6 +29,9 @@ struct WeightOptions {
     double epsilon = 1e-12;
     //! Lindström–Turk: λ·f_V + (1 − λ)·L²·f_B.
     double lambda = 0.5;
+
+    //! Throws ConfigError for a field outside its key's range (edge_weights calls it).
+    void validate() const;
 };
 
 //! weights.* keys.

@@ -355,6 +355,25 @@ ParamSchema skeleton_schema() {
     return s;
 }
 
+void SkeletonOptions::validate() const {
+    static const ParamSchema schema = skeleton_schema();
+    schema.check("skeleton.step", step);
+    schema.check("skeleton.max_steps", max_steps);
+    schema.check("skeleton.divergence_percent", divergence_percent);
+    schema.check("skeleton.min_segment_points", min_segment_points);
+    schema.check("skeleton.level1_min_distance", level1_min_distance);
+    schema.check("skeleton.level1_max_traces", static_cast<double>(level1_max_traces));
+    schema.check("skeleton.level1_spur_scale", level1_spur_scale);
+    schema.check("skeleton.prune_length", prune_length);
+    schema.check("skeleton.sheet_spur_scale", sheet_spur_scale);
+    schema.check("skeleton.sheet_aspect", sheet_aspect);
+    schema.check("skeleton.bridge_distance", bridge_distance);
+    schema.check("skeleton.smooth_sigma", smooth_sigma);
+    schema.check("skeleton.merge_distance", merge_distance);
+    schema.check("skeleton.cell_subdivision", cell_subdivision);
+    schema.check("skeleton.tunnel_fraction", rings.tunnel_fraction);
+}
+
 SkeletonOptions skeleton_options(const Config& c) {
     SkeletonOptions o;
     o.step = c.get_double("skeleton.step");
@@ -381,6 +400,7 @@ SkeletonOptions skeleton_options(const Config& c) {
 
 SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o, const std::vector<float>* distance,
                                 const VoxelTopology* given_topology) {
+    o.validate();
     SkeletonResult r;
     const FieldSampler s(field);
     auto t = Clock::now();

@@ -39,6 +39,9 @@ struct SkeletonOptions {
     //! tunnels the object does not have, and a re-voxelized open part is full of such.
     long genus_cap = -1;
     RingOptions rings;
+
+    //! Throws ConfigError for a field outside its key's range (compute_skeleton calls it).
+    void validate() const;
 };
 
 //! How a trace ended.

@@ -302,6 +302,7 @@ void check_field_memory(const GridGeometry& g, std::size_t interior_voxels, cons
 }
 
 ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
+    o.validate();
     if (mask.count == 0) throw InputError("cannot compute a field on an empty interior");
     if (o.order < 1 || o.order > 12) throw ConfigError(fmt::format("config key 'field.order' = {} is out of range: must be integer in [1, 12]", o.order));
     const GridGeometry& g = mask.geom;
@@ -403,6 +404,13 @@ ParamSchema field_schema() {
                     "fft: exact full sum as an FFT convolution; direct: the O(interior x charges) reference sum")
         .add_double("field.max_memory_gb", 8.0, 0.01, 4096.0, "refuse a grid whose estimated peak memory exceeds this");
     return s;
+}
+
+void FieldOptions::validate() const {
+    static const ParamSchema schema = field_schema();
+    schema.check("field.order", order);
+    schema.check("charges.layers", charge_layers);
+    schema.check("field.max_memory_gb", max_memory_gb);
 }
 
 FieldOptions field_options(const Config& c) {

@@ -26,6 +26,9 @@ struct FieldOptions {
     int charge_layers = 1;           //!< layers the object grows by before charges are placed
     FieldMethod method = FieldMethod::Fft;
     double max_memory_gb = 8.0;      //!< refuse an Fft grid whose estimated peak exceeds this
+
+    //! Throws ConfigError for a field outside its key's range (compute_field calls it).
+    void validate() const;
 };
 
 struct ForceField {

@@ -242,6 +242,22 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     };
     if (o.method == VoxelizeMethod::Auto)
         result.method = closed_manifold() && info().components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
+    // A closed surface that bounds no volume (a sheet doubled back on itself, a surface folded
+    // flat) would still get voxels from the band round it: refused before any work.
+    if (closed_manifold()) {
+        double volume = 0.0;
+        const Eigen::Vector3d o0 = soup.points.front();  // about a point of the mesh: no cancellation far from the origin
+        for (const auto& t : soup.triangles) {
+            const Eigen::Vector3d a = soup.points[static_cast<std::size_t>(t[0])] - o0, b = soup.points[static_cast<std::size_t>(t[1])] - o0,
+                                  c = soup.points[static_cast<std::size_t>(t[2])] - o0;
+            volume += a.dot(b.cross(c)) / 6.0;
+        }
+        const double voxel = g.voxel_size * g.voxel_size * g.voxel_size;
+        if (std::abs(volume) < 0.5 * voxel)
+            throw InputError(fmt::format("the mesh encloses no volume: its closed surface bounds {:.3g}, less than half a voxel "
+                                         "({:.3g}) at voxel.resolution {} (a sheet doubled back on itself?)",
+                                         std::abs(volume), voxel, o.resolution));
+    }
     const auto xform = openvdb::math::Transform::createLinearTransform(g.voxel_size);
     const VdbMesh vm = to_vdb(soup);
     Progress progress("voxelize", 3);

@@ -112,6 +112,16 @@ TEST(Cli, NoVolumeAndBadOutputPathsAreOneLineErrors) {
     write_file(dir / "tiny.off", "OFF\n4 4 0\n0 0 0\n1e-30 0 0\n0 1e-30 0\n0 0 1e-30\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
     expect_one_line_error(run(dir, "segment " + (dir / "tiny.off").string() + " -o " + (dir / "t").string()),
                           "out of the range a voxel grid can hold");
+    // A closed surface round no volume: one triangle and its reverse, a vertex off its plane
+    // (so the mesh is not flat).
+    write_file(dir / "doubled.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 1\n");
+    expect_one_line_error(run(dir, "segment " + (dir / "doubled.off").string() + " -o " + (dir / "d/e").string()),
+                          "the mesh encloses no volume");
+    // Nothing was written for the refused inputs, not even their output folders.
+    for (const char* out : {"f", "t", "d"}) EXPECT_FALSE(std::filesystem::exists(dir / out)) << out;
+    write_file(dir / "parent-file", "x\n");
+    expect_one_line_error(run(dir, "segment " + (dir / "doubled.off").string() + " -o " + (dir / "parent-file/out").string()),
+                          "is a file, not a folder");
     ASSERT_EQ(run(dir, "shape star --set resolution=32 -o " + (dir / "star.off").string()).code, 0);
     write_file(dir / "taken", "a file\n");
     expect_one_line_error(run(dir, "segment " + (dir / "star.off").string() + " -o " + (dir / "taken").string()),

@@ -1,9 +1,13 @@
 #include "core/config.hpp"
 #include "core/metrics.hpp"
+#include "core/errors.hpp"
+#include "graphcut/boundary.hpp"
 #include "graphcut/crease.hpp"
 #include "voxel/shapes.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 using namespace skelseg;
 
@@ -43,4 +47,11 @@ TEST(Crease, ABumpBelowTheSalienceAreaIsNoPart) {
     CreaseOptions keep_all;
     keep_all.min_area = 0.0;
     EXPECT_EQ(crease_parts(prepare_boundary_mesh(s.mesh, EdgeWeight::RM), keep_all).parts, 2u);
+}
+
+TEST(Boundary, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(skelseg::BoundaryOptions{}.validate());
+    for (const auto& bad : {skelseg::BoundaryOptions{.zone_scale = 0.0}, skelseg::BoundaryOptions{.contour_threshold = 1.0},
+                            skelseg::BoundaryOptions{.contour_angle = 120.0}, skelseg::BoundaryOptions{.contour_bias = std::nan("")}})
+        EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }

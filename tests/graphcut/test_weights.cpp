@@ -203,3 +203,10 @@ TEST(Weights, NamesRoundTripAndUnknownIsAnError) {
     for (EdgeWeight w : all_edge_weights()) EXPECT_EQ(edge_weight_from_string(to_string(w)), w);
     EXPECT_THROW(edge_weight_from_string("XY"), InputError);
 }
+
+TEST(Weights, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(skelseg::WeightOptions{}.validate());
+    for (const auto& bad : {skelseg::WeightOptions{.epsilon = -1.0}, skelseg::WeightOptions{.lambda = 2.0},
+                            skelseg::WeightOptions{.melax_symmetry = "median"}})
+        EXPECT_THROW(bad.validate(), skelseg::ConfigError);
+}

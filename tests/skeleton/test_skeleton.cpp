@@ -1,4 +1,5 @@
 #include "analytic_mask.hpp"
+#include "core/errors.hpp"
 #include "skeleton/connect.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/distance.hpp"
@@ -348,4 +349,17 @@ TEST(Skeleton, TheSurfaceGenusCapsTheRingTarget) {
     const nlohmann::json t = topology_json(capped.skeleton);
     EXPECT_FALSE(t["rings_match_genus"].get<bool>());
     EXPECT_TRUE(t["rings_match_target"].get<bool>());
+}
+
+// A step of 0 would trace forever, a negative prune length prune nothing sensible: refused.
+TEST(Skeleton, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(SkeletonOptions{}.validate());
+    auto with = [](auto set) {
+        SkeletonOptions o;
+        set(o);
+        return o;
+    };
+    for (const auto& bad : {with([](auto& o) { o.step = 0.0; }), with([](auto& o) { o.max_steps = 0; }),
+                            with([](auto& o) { o.prune_length = -1.0; }), with([](auto& o) { o.merge_distance = std::nan(""); })})
+        EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }

@@ -178,3 +178,11 @@ TEST(Field, MemoryEstimateGrowsWithTheGrid) {
     g.dims = {200, 100, 160};
     EXPECT_GT(field_memory_estimate(g, 1000, FieldMethod::Fft), 7 * small);
 }
+
+// A library caller's options are checked against the config's ranges before any work.
+TEST(Field, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(FieldOptions{}.validate());
+    for (const auto& bad : {FieldOptions{.order = 0}, FieldOptions{.charge_layers = -1}, FieldOptions{.max_memory_gb = 0.0},
+                            FieldOptions{.max_memory_gb = std::nan("")}})
+        EXPECT_THROW(bad.validate(), skelseg::ConfigError);
+}
