@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <deque>
 #include <map>
+#include <set>
 #include <utility>
 
 namespace skelseg {
@@ -33,8 +34,10 @@ std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const 
     return shared;
 }
 
-CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o) {
+CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within) {
     const std::size_t n = bm.face_vertices.size();
+    // Two faces may share a region only inside one part of `within`.
+    auto same_part = [&](std::size_t f, std::size_t g) { return !within || (*within)[f] == (*within)[g]; };
     CreaseResult out;
     out.labels.assign(n, 0);
     if (n == 0) return out;
@@ -59,39 +62,73 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o) {
             q.pop_front();
             queue.push_back(f);
             for (const int g : bm.face_across[f])
-                if (g >= 0 && !crease[static_cast<std::size_t>(g)] && labels[static_cast<std::size_t>(g)] < 0)
+                if (g >= 0 && !crease[static_cast<std::size_t>(g)] && labels[static_cast<std::size_t>(g)] < 0 &&
+                    same_part(f, static_cast<std::size_t>(g)))
                     labels[static_cast<std::size_t>(g)] = regions, q.push_back(static_cast<std::size_t>(g));
         }
         ++regions;
     }
     out.regions = static_cast<std::size_t>(regions);
+    if (within) {  // nothing divides a part: the parts as they were
+        out.labels = compact_labels(*within);
+        out.parts = count_labels(out.labels);
+    }
     if (regions < 2) return out;
     while (!queue.empty()) {
         const std::size_t f = queue.front();
         queue.pop_front();
         for (const int g : bm.face_across[f])
-            if (g >= 0 && labels[static_cast<std::size_t>(g)] < 0)
+            if (g >= 0 && labels[static_cast<std::size_t>(g)] < 0 && same_part(f, static_cast<std::size_t>(g)))
                 labels[static_cast<std::size_t>(g)] = labels[f], queue.push_back(static_cast<std::size_t>(g));
     }
-    for (auto& l : labels) l = std::max(l, 0);  // a crease-only piece of the surface
+    // A crease-only piece of the surface: region 0; of a part (within): a region of its own.
+    for (std::size_t s = 0; s < n; ++s) {
+        if (labels[s] >= 0) continue;
+        if (!within) {
+            labels[s] = 0;
+            continue;
+        }
+        labels[s] = regions;
+        std::deque<std::size_t> q{s};
+        while (!q.empty()) {
+            const std::size_t f = q.front();
+            q.pop_front();
+            for (const int g : bm.face_across[f])
+                if (g >= 0 && labels[static_cast<std::size_t>(g)] < 0 && same_part(f, static_cast<std::size_t>(g)))
+                    labels[static_cast<std::size_t>(g)] = regions, q.push_back(static_cast<std::size_t>(g));
+        }
+        ++regions;
+    }
+    // Each region's part of `within` (regions never span two).
+    std::vector<int> part_of(static_cast<std::size_t>(regions), 0);
+    if (within)
+        for (std::size_t f = 0; f < n; ++f) part_of[static_cast<std::size_t>(labels[f])] = (*within)[f];
+    auto mergeable = [&](const std::pair<int, int>& pair) {
+        return part_of[static_cast<std::size_t>(pair.first)] == part_of[static_cast<std::size_t>(pair.second)];
+    };
 
     // Small regions into the neighbour they share most boundary with, the smallest first.
     const double min_area = o.min_area * bm.total_area;
+    std::set<int> stuck;
     for (;;) {
         std::map<int, double> area;
         for (std::size_t f = 0; f < n; ++f) area[labels[f]] += bm.face_area[f];
         if (area.size() < 2) break;
         int smallest = -1;
         for (const auto& [l, a] : area)
-            if (a < min_area && (smallest < 0 || a < area[smallest])) smallest = l;
+            if (a < min_area && !stuck.count(l) && (smallest < 0 || a < area[smallest])) smallest = l;
         if (smallest < 0) break;
         int into = -1;
         double longest = 0.0;
         for (const auto& [pair, acc] : label_boundaries(bm, labels)) {
-            if (pair.first != smallest && pair.second != smallest) continue;
+            if ((pair.first != smallest && pair.second != smallest) || !mergeable(pair)) continue;
             if (acc.second > longest) longest = acc.second, into = pair.first == smallest ? pair.second : pair.first;
         }
-        if (into < 0) break;  // a small piece touching nothing: left as it is
+        if (into < 0) {  // a small piece touching nothing (of its part): left as it is
+            if (!within) break;
+            stuck.insert(smallest);
+            continue;
+        }
         relabel(labels, smallest, into);
     }
     // Weak boundaries merged, the weakest first.
@@ -99,7 +136,7 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o) {
         const auto shared = label_boundaries(bm, labels);
         auto weakest = shared.end();
         for (auto it = shared.begin(); it != shared.end(); ++it)
-            if (it->second.first / it->second.second > o.max_strength &&
+            if (mergeable(it->first) && it->second.first / it->second.second > o.max_strength &&
                 (weakest == shared.end() || it->second.first / it->second.second > weakest->second.first / weakest->second.second))
                 weakest = it;
         if (weakest == shared.end()) break;

@@ -30,7 +30,10 @@ struct CreaseResult {
     std::size_t regions = 0;     //!< regions between the creases before merging
 };
 
-CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& options = {});
+//! `within` (optional, one label per face): the regions are found inside each of its parts and
+//! merged only with regions of the same part, so every part is divided by its own creases (the
+//! areas stay fractions of the whole mesh).
+CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& options = {}, const Labels* within = nullptr);
 
 //! The boundaries between labelled regions: per pair of adjacent labels (a < b), the sum over
 //! their shared edges of normalised κ_min (mean of the edge's ends) times length, and of length.

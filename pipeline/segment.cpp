@@ -528,6 +528,9 @@ const ParamSchema& segment_schema() {
                       "where the segmentation finds no cut (one part), cut along concave creases: faces below contour.threshold "
                       "divide the surface, regions below salience.min_area and boundaries weaker than "
                       "salience.max_boundary_strength are merged")
+            .add_bool("crease.every_part", true,
+                      "with crease.enable, also divide each part of a segmentation of several parts by its own concave creases "
+                      "(the same thresholds; regions merge only within their part)")
             .add_int("segment.parts", 0, 0, 100000,
                      "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
                      "too many, the adjacent parts with the least concave shared boundary are merged")
@@ -586,14 +589,24 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
         return *whole;
     };
     // No narrowing anywhere (one part): the concave creases decide (graphcut/crease).
+    const CreaseOptions crease{config.get_double("contour.threshold"), config.get_double("salience.min_area"),
+                               config.get_double("salience.max_boundary_strength")};
     if (result.parts == 1 && config.get_bool("crease.enable")) {
-        const CreaseResult c = crease_parts(whole_mesh(), {config.get_double("contour.threshold"), config.get_double("salience.min_area"),
-                                                 config.get_double("salience.max_boundary_strength")});
+        const CreaseResult c = crease_parts(whole_mesh(), crease);
         result.crease_regions = c.regions;
         if (c.parts > 1) {
             result.labels = c.labels;
             result.parts = c.parts;
             result.crease_parts = c.parts;
+        }
+    } else if (result.parts > 1 && config.get_bool("crease.enable") && config.get_bool("crease.every_part")) {
+        // Parts the skeleton left whole that concave creases still divide (a thin limb the voxels lost).
+        const CreaseResult c = crease_parts(whole_mesh(), crease, &result.labels);
+        result.crease_regions = c.regions;
+        if (c.parts > result.parts) {
+            result.crease_parts = c.parts;
+            result.labels = c.labels;
+            result.parts = c.parts;
         }
     }
     const auto k = static_cast<std::size_t>(config.get_int("segment.parts"));

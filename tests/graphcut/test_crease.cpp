@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
 using namespace skelseg;
 
@@ -54,4 +57,45 @@ TEST(Boundary, OptionsOutOfRangeAreConfigErrors) {
     for (const auto& bad : {skelseg::BoundaryOptions{.zone_scale = 0.0}, skelseg::BoundaryOptions{.contour_threshold = 1.0},
                             skelseg::BoundaryOptions{.contour_angle = 120.0}, skelseg::BoundaryOptions{.contour_bias = std::nan("")}})
         EXPECT_THROW(bad.validate(), skelseg::ConfigError);
+}
+
+// Inside given parts: the big sphere halved by a plane far from the crease (two given parts);
+// the crease still divides the half that holds the small sphere, and no part comes to span the
+// plane: three parts, the small sphere one of them.
+TEST(Crease, TheCreasesDivideEachGivenPartOnItsOwn) {
+    const ShapeResult s = duo(0.5, 0.4, 0.0);
+    const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
+    // The small sphere's label is the rarer one; the plane halves the big sphere at its centre
+    // along the axis joining them, the small sphere on the side of label 0.
+    const int small = std::count(s.labels.begin(), s.labels.end(), 1) < std::count(s.labels.begin(), s.labels.end(), 0) ? 1 : 0;
+    Eigen::Vector3d big_c = Eigen::Vector3d::Zero(), small_c = Eigen::Vector3d::Zero();
+    double nb = 0, ns = 0;
+    for (std::size_t f = 0; f < bm.centroid.size(); ++f)
+        (s.labels[f] == small ? (ns += 1, small_c) : (nb += 1, big_c)) += bm.centroid[f];
+    big_c /= nb;
+    small_c /= ns;
+    const Eigen::Vector3d axis = (small_c - big_c).normalized();
+    Labels given(bm.centroid.size(), 0);
+    for (std::size_t f = 0; f < given.size(); ++f) given[f] = (bm.centroid[f] - big_c).dot(axis) < 0.0 ? 1 : 0;
+    const CreaseResult c = crease_parts(bm, {}, &given);
+    EXPECT_EQ(c.parts, 3u);
+    std::set<int> small_labels, spans;
+    std::map<int, int> given_of;
+    for (std::size_t f = 0; f < given.size(); ++f) {
+        if (s.labels[f] == small) small_labels.insert(c.labels[f]);
+        const auto [it, fresh] = given_of.emplace(c.labels[f], given[f]);
+        if (!fresh && it->second != given[f]) spans.insert(c.labels[f]);
+    }
+    EXPECT_TRUE(spans.empty()) << "a part spans the given parts";
+    // The small sphere's faces are one part (a few crease faces at the seam may go either way).
+    std::map<int, double> area;
+    for (std::size_t f = 0; f < given.size(); ++f)
+        if (s.labels[f] == small) area[c.labels[f]] += bm.face_area[f];
+    double total = 0, most = 0;
+    for (const auto& [l, a] : area) total += a, most = std::max(most, a);
+    EXPECT_GT(most / total, 0.95);
+    // Nothing divides a part without creases: the given parts come back.
+    CreaseOptions none;
+    none.threshold = -100.0;
+    EXPECT_EQ(crease_parts(bm, none, &given).parts, 2u);
 }

@@ -383,3 +383,17 @@ TEST(Segment, APartThatFailsToRefineIsRecordedAndLeftWhole) {
     ASSERT_TRUE(report.contains("part_failures"));
     EXPECT_EQ(report["part_failures"].size(), 7u);
 }
+
+// A star whose arms are 3.4 voxels across at the default grid: the field has no critical point in
+// them and the skeleton reaches one arm pair only; the concave creases where the arms join divide
+// the part the skeleton left whole (crease.every_part). Off, it came out in 3 parts (1 − RI 0.28).
+TEST(Segment, AStarWithThinArmsHasSixPartsAtTheDefaultGrid) {
+    Config shape(shape_schema("star"));
+    shape.set("arm_radius", 0.1);
+    shape.set("resolution", std::int64_t{160});
+    const ShapeResult s = make_shape("star", shape);
+    const SegmentResult r = segment_mesh(s.mesh, Config(segment_schema()));
+    EXPECT_EQ(r.parts, 6u);
+    EXPECT_LT(score_segmentation(s.mesh, r.labels, s.labels).rand_index, 0.05);
+    expect_connected_parts(s.mesh, r.labels, r.parts);
+}
