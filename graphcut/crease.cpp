@@ -1,6 +1,7 @@
 #include "graphcut/crease.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <map>
 #include <set>
@@ -130,6 +131,50 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const 
             continue;
         }
         relabel(labels, smallest, into);
+    }
+    // Inside given parts, regions that do not protrude go into the neighbour of their part they
+    // share most boundary with, the flattest first. A region's protrusion is measured by its
+    // normals, not by its boundary (a crease region's boundary zigzags along mesh edges, up to
+    // half as long again as the crease): with c = |Σ area·normal| / Σ area, 1 / (4π c) is
+    // area / boundary length² exactly for a spherical cap (c = (1 + cos θ) / 2) and gives the
+    // isoperimetric bound 1/(4π) for a flat region (c = 1); a limb's tube has c near 0.
+    if (within && o.min_protrusion > 0.0) {
+        std::vector<Eigen::Vector3d> normal(n);
+        for (std::size_t f = 0; f < n; ++f) {
+            const auto& fv = bm.face_vertices[f];
+            auto point = [&](int v) {
+                const auto& q = bm.mesh->point(bm.mesh->vertex_handle(static_cast<unsigned>(v)));
+                return Eigen::Vector3d(q[0], q[1], q[2]);
+            };
+            normal[f] = 0.5 * (point(fv[1]) - point(fv[0])).cross(point(fv[2]) - point(fv[0]));  // area-weighted
+        }
+        for (;;) {
+            std::map<int, Eigen::Vector3d> sum;
+            std::map<int, double> area;
+            for (std::size_t f = 0; f < n; ++f) {
+                auto [it, fresh] = sum.emplace(labels[f], Eigen::Vector3d::Zero());
+                it->second += normal[f];
+                area[labels[f]] += bm.face_area[f];
+            }
+            const auto shared = label_boundaries(bm, labels);
+            std::set<int> divided;  // regions with a neighbour in their own part
+            for (const auto& [pair, acc] : shared)
+                if (mergeable(pair)) divided.insert(pair.first), divided.insert(pair.second);
+            int flattest = -1;
+            double lowest = o.min_protrusion;
+            for (const int l : divided) {
+                const double c = area[l] > 0.0 ? sum[l].norm() / area[l] : 0.0;
+                const double p = c > 0.0 ? 1.0 / (4.0 * M_PI * c) : 1e300;
+                if (p < lowest) lowest = p, flattest = l;
+            }
+            if (flattest < 0) break;
+            int into = -1;
+            double longest = 0.0;
+            for (const auto& [pair, acc] : shared)
+                if ((pair.first == flattest || pair.second == flattest) && mergeable(pair) && acc.second > longest)
+                    longest = acc.second, into = pair.first == flattest ? pair.second : pair.first;
+            relabel(labels, flattest, into);
+        }
     }
     // Weak boundaries merged, the weakest first.
     for (;;) {

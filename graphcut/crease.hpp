@@ -21,6 +21,11 @@ struct CreaseOptions {
     double threshold = -1.0;      //!< crease faces: mean normalised κ_min of the corners below this
     double min_area = 0.01;       //!< a part's area at least this fraction of the mesh's
     double max_strength = -0.25;  //!< a boundary's length-weighted mean normalised κ_min at most this
+    //! With given parts only: a region must protrude at least this much (0: no test), measured
+    //! as 1 / (4π c), c the length of its area-weighted mean normal — area / boundary length²
+    //! exactly for a spherical cap. A flat region (c = 1) cannot pass 0.1: the isoperimetric
+    //! bound 1/(4π) ≈ 0.08 — a cup's floor, a table's top face.
+    double min_protrusion = 0.0;
 };
 
 struct CreaseResult {

@@ -533,7 +533,10 @@ const ParamSchema& segment_schema() {
                       "(the same thresholds; regions merge only within their part)")
             .add_int("segment.parts", 0, 0, 100000,
                      "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
-                     "too many, the adjacent parts with the least concave shared boundary are merged")
+                     "too many, parts are merged as segment.merge says")
+            .add_string("segment.merge", "concavity", {"concavity", "smallest"},
+                        "with segment.parts: concavity merges the two adjacent parts whose shared boundary is the least concave; "
+                        "smallest merges the smallest part into the neighbour it shares most boundary with")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
@@ -557,14 +560,28 @@ SegmentResult segment_once(const TriMesh& mesh, const Config& config, double ori
 // Merges adjacent parts until `k` are left (or no two parts touch): each time the pair whose
 // shared boundary is the least concave (largest length-weighted mean normalised κ_min), the
 // least salient cut by the salience rule's own measure. Returns the merges made.
-std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k) {
+std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, bool smallest_first) {
     std::size_t parts = count_labels(labels), merges = 0;
     while (parts > k) {
         const auto shared = label_boundaries(bm, labels);
         if (shared.empty()) break;
         auto best = shared.begin();
-        for (auto it = shared.begin(); it != shared.end(); ++it)
-            if (it->second.first / it->second.second > best->second.first / best->second.second) best = it;
+        if (smallest_first) {
+            // The smallest part that touches another, into the neighbour it shares most boundary with.
+            std::map<int, double> area;
+            for (std::size_t f = 0; f < labels.size(); ++f) area[labels[f]] += bm.face_area[f];
+            int small = -1;
+            for (const auto& [pair, acc] : shared)
+                for (const int l : {pair.first, pair.second})
+                    if (small < 0 || area[l] < area[small] || (area[l] == area[small] && l < small)) small = l;
+            for (auto it = shared.begin(); it != shared.end(); ++it)
+                if ((it->first.first == small || it->first.second == small) &&
+                    ((best->first.first != small && best->first.second != small) || it->second.second > best->second.second))
+                    best = it;
+        } else {
+            for (auto it = shared.begin(); it != shared.end(); ++it)
+                if (it->second.first / it->second.second > best->second.first / best->second.second) best = it;
+        }
         const auto [keep, gone] = best->first;
         for (auto& l : labels)
             if (l == gone) l = keep;
@@ -589,8 +606,8 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
         return *whole;
     };
     // No narrowing anywhere (one part): the concave creases decide (graphcut/crease).
-    const CreaseOptions crease{config.get_double("contour.threshold"), config.get_double("salience.min_area"),
-                               config.get_double("salience.max_boundary_strength")};
+    CreaseOptions crease{config.get_double("contour.threshold"), config.get_double("salience.min_area"),
+                         config.get_double("salience.max_boundary_strength")};
     if (result.parts == 1 && config.get_bool("crease.enable")) {
         const CreaseResult c = crease_parts(whole_mesh(), crease);
         result.crease_regions = c.regions;
@@ -600,7 +617,9 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
             result.crease_parts = c.parts;
         }
     } else if (result.parts > 1 && config.get_bool("crease.enable") && config.get_bool("crease.every_part")) {
-        // Parts the skeleton left whole that concave creases still divide (a thin limb the voxels lost).
+        // Parts the skeleton left whole that concave creases still divide (a thin limb the voxels
+        // lost); a crease region must protrude as a skeleton cut's part must.
+        crease.min_protrusion = config.get_double("salience.min_protrusion");
         const CreaseResult c = crease_parts(whole_mesh(), crease, &result.labels);
         result.crease_regions = c.regions;
         if (c.parts > result.parts) {
@@ -628,7 +647,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
             result = std::move(more);
         }
         if (result.parts > k) {
-            result.parts_merged = merge_to(result.labels, whole_mesh(), k);
+            result.parts_merged = merge_to(result.labels, whole_mesh(), k, config.get_string("segment.merge") == "smallest");
             result.parts = count_labels(result.labels);
         }
     }

@@ -99,3 +99,18 @@ TEST(Crease, TheCreasesDivideEachGivenPartOnItsOwn) {
     none.threshold = -100.0;
     EXPECT_EQ(crease_parts(bm, none, &given).parts, 2u);
 }
+
+// Inside given parts a region must protrude: the sunk sphere's cap does (1 / (4π c) ≈ 0.15 for
+// its mean normal's length c), so it stays a part at the salience test's 0.1; at 100 nothing
+// does. (A flat region, c = 1, gives 1/(4π) < 0.1: the cup's floor in
+// Segment.CupIsBodyAndHandleAndTheBowlOnePart.)
+TEST(Crease, InsideGivenPartsARegionMustProtrude) {
+    const ShapeResult s = duo(0.5, 0.4, 0.0);
+    const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
+    const Labels one(bm.centroid.size(), 0);
+    CreaseOptions o;
+    o.min_protrusion = 0.1;
+    EXPECT_EQ(crease_parts(bm, o, &one).parts, 2u);  // the sunk sphere's cap protrudes
+    o.min_protrusion = 100.0;                         // nothing protrudes that much
+    EXPECT_EQ(crease_parts(bm, o, &one).parts, 1u);
+}

@@ -114,8 +114,9 @@ TEST(Segment, DumbbellIsCutInBothNecks) {
 }
 
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
-    // Two parts instead of three: only troughs (the first neck) make cuts, one level.
-    const Segmented s = segment_shape("dumbbell", {"sweep.peak=100", "hierarchy.max_level=1"});
+    // Two parts instead of three: only troughs (the first neck) make cuts, one level (and the
+    // creases inside the parts, which would find the second neck, are off).
+    const Segmented s = segment_shape("dumbbell", {"sweep.peak=100", "hierarchy.max_level=1", "crease.every_part=false"});
     EXPECT_EQ(s.result.parts, 2u);
 }
 
