@@ -100,7 +100,7 @@ TEST(Crease, TheCreasesDivideEachGivenPartOnItsOwn) {
     EXPECT_EQ(crease_parts(bm, none, &given).parts, 2u);
 }
 
-// Inside given parts a region must protrude: the sunk sphere's cap does (1 / (4π c) ≈ 0.15 for
+// Inside given parts a region must protrude: the sunk sphere's cap does (1 / (4π c) above 0.1 for
 // its mean normal's length c), so it stays a part at the salience test's 0.1; at 100 nothing
 // does. (A flat region, c = 1, gives 1/(4π) < 0.1: the cup's floor in
 // Segment.CupIsBodyAndHandleAndTheBowlOnePart.)
