@@ -340,10 +340,12 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
 // of the shape's, by merging. At k = 8 the relaxed salience tests add a cut.
 TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
-    for (int k = 2; k <= 8; ++k) {
-        SCOPED_TRACE("k = " + std::to_string(k));
+    for (const std::string merge : {"concavity", "smallest"})
+    for (int k = 2; k <= 8; k += merge == "concavity" ? 1 : 2) {  // the other merge at every second k
+        SCOPED_TRACE(fmt::format("k = {}, segment.merge = {}", k, merge));
         Config config(segment_schema());
         config.set("segment.parts", std::int64_t{k});
+        config.set("segment.merge", merge);
         const SegmentResult r = segment_mesh(shape.mesh, config);
         EXPECT_EQ(r.parts, static_cast<std::size_t>(k));
         EXPECT_EQ(r.parts_requested, static_cast<std::size_t>(k));
