@@ -534,9 +534,10 @@ const ParamSchema& segment_schema() {
             .add_int("segment.parts", 0, 0, 100000,
                      "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
                      "too many, parts are merged as segment.merge says")
-            .add_string("segment.merge", "concavity", {"concavity", "smallest"},
+            .add_string("segment.merge", "concavity", {"concavity", "smallest", "salience"},
                         "with segment.parts: concavity merges the two adjacent parts whose shared boundary is the least concave; "
-                        "smallest merges the smallest part into the neighbour it shares most boundary with")
+                        "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
+                        "whose boundary's concavity times the smaller part's area is least")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
@@ -560,7 +561,7 @@ SegmentResult segment_once(const TriMesh& mesh, const Config& config, double ori
 // Merges adjacent parts until `k` are left (or no two parts touch): each time the pair whose
 // shared boundary is the least concave (largest length-weighted mean normalised κ_min), the
 // least salient cut by the salience rule's own measure. Returns the merges made.
-std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, bool smallest_first) {
+std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, bool smallest_first, bool by_salience) {
     std::size_t parts = count_labels(labels), merges = 0;
     while (parts > k) {
         const auto shared = label_boundaries(bm, labels);
@@ -578,6 +579,16 @@ std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, bool
                 if ((it->first.first == small || it->first.second == small) &&
                     ((best->first.first != small && best->first.second != small) || it->second.second > best->second.second))
                     best = it;
+        } else if (by_salience) {
+            // The least salient cut: its concavity (−strength, 0 when convex) times the smaller
+            // side's area, so weak boundaries go first and, among concave ones, small parts.
+            std::map<int, double> area;
+            for (std::size_t f = 0; f < labels.size(); ++f) area[labels[f]] += bm.face_area[f];
+            auto cost = [&](const auto& it) {
+                return std::max(0.0, -it->second.first / it->second.second) * std::min(area[it->first.first], area[it->first.second]);
+            };
+            for (auto it = shared.begin(); it != shared.end(); ++it)
+                if (cost(it) < cost(best)) best = it;
         } else {
             for (auto it = shared.begin(); it != shared.end(); ++it)
                 if (it->second.first / it->second.second > best->second.first / best->second.second) best = it;
@@ -647,7 +658,8 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
             result = std::move(more);
         }
         if (result.parts > k) {
-            result.parts_merged = merge_to(result.labels, whole_mesh(), k, config.get_string("segment.merge") == "smallest");
+            const std::string& merge = config.get_string("segment.merge");
+            result.parts_merged = merge_to(result.labels, whole_mesh(), k, merge == "smallest", merge == "salience");
             result.parts = count_labels(result.labels);
         }
     }
