@@ -340,8 +340,8 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
 // of the shape's, by merging. At k = 8 the relaxed salience tests add a cut.
 TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
-    for (const std::string merge : {"concavity", "smallest"})
-    for (int k = 2; k <= 8; k += merge == "concavity" ? 1 : 2) {  // the other merge at every second k
+    for (const std::string merge : {"concavity", "smallest", "salience"})
+    for (int k = merge == "salience" ? 3 : 2; k <= 8; k += merge == "concavity" ? 1 : 2) {  // the others at every second k
         SCOPED_TRACE(fmt::format("k = {}, segment.merge = {}", k, merge));
         Config config(segment_schema());
         config.set("segment.parts", std::int64_t{k});
