@@ -18,8 +18,11 @@ set(CMAKE_EXE_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined" CACHE STRING "" F
 set(CMAKE_SHARED_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined" CACHE STRING "" FORCE)
 mark_as_advanced(CMAKE_CXX_FLAGS_FUZZ CMAKE_EXE_LINKER_FLAGS_FUZZ CMAKE_SHARED_LINKER_FLAGS_FUZZ)
 
-# Build type "Tsan": ThreadSanitizer (`scripts/test --tsan`, build/tsan). Debian's TBB is not
-# instrumented, so the suppressions in tests/tsan.supp name its scheduler.
+# Build type "Tsan": ThreadSanitizer (-DCMAKE_BUILD_TYPE=Tsan). Not yet usable: Debian's oneTBB
+# is not instrumented, so the synchronisation inside libtbb is invisible and TSan reports races in
+# TBB's own inline partitioner (check_being_stolen against the split constructor) on every
+# parallel_for; suppressing them would hide races in our loop bodies too. It needs a oneTBB built
+# with -fsanitize=thread.
 set(CMAKE_CXX_FLAGS_TSAN "-O1 -g -fno-omit-frame-pointer -fsanitize=thread" CACHE STRING "Flags for the Tsan build type" FORCE)
 set(CMAKE_EXE_LINKER_FLAGS_TSAN "-fsanitize=thread" CACHE STRING "" FORCE)
 set(CMAKE_SHARED_LINKER_FLAGS_TSAN "-fsanitize=thread" CACHE STRING "" FORCE)

@@ -41,7 +41,15 @@ template <int M>
 
 }  // namespace
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void direct_force(int m, const double* cx, const double* cy,
+// One version per instruction set, chosen at load time by an ifunc resolver; under
+// ThreadSanitizer that resolver is instrumented and runs before the sanitizer's runtime exists
+// (every program of the Tsan build crashed at load), so that build has the default version only.
+#if defined(__SANITIZE_THREAD__)
+#define SKELSEG_DIRECT_CLONES
+#else
+#define SKELSEG_DIRECT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+SKELSEG_DIRECT_CLONES void direct_force(int m, const double* cx, const double* cy,
                                                                      const double* cz, std::size_t n, double rx,
                                                                      double ry, double rz, double out[3]) {
     switch (m) {
