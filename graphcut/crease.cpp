@@ -54,21 +54,26 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const 
     Labels labels(n, -1);
     int regions = 0;
     std::deque<std::size_t> queue;
-    for (std::size_t s = 0; s < n; ++s) {
-        if (crease[s] || labels[s] >= 0) continue;
+    // One region from face s: the unlabelled faces it reaches across edges, within its part,
+    // through non-crease faces only (or through any, for a crease-only piece); each face reached
+    // goes into `reached` when given.
+    auto flood = [&](std::size_t s, bool through_creases, std::deque<std::size_t>* reached) {
         labels[s] = regions;
         std::deque<std::size_t> q{s};
         while (!q.empty()) {
             const std::size_t f = q.front();
             q.pop_front();
-            queue.push_back(f);
-            for (const int g : bm.face_across[f])
-                if (g >= 0 && !crease[static_cast<std::size_t>(g)] && labels[static_cast<std::size_t>(g)] < 0 &&
-                    same_part(f, static_cast<std::size_t>(g)))
-                    labels[static_cast<std::size_t>(g)] = regions, q.push_back(static_cast<std::size_t>(g));
+            if (reached) reached->push_back(f);
+            for (const int g : bm.face_across[f]) {
+                if (g < 0) continue;
+                const auto h = static_cast<std::size_t>(g);
+                if (labels[h] < 0 && (through_creases || !crease[h]) && same_part(f, h)) labels[h] = regions, q.push_back(h);
+            }
         }
         ++regions;
-    }
+    };
+    for (std::size_t s = 0; s < n; ++s)
+        if (!crease[s] && labels[s] < 0) flood(s, false, &queue);
     out.regions = static_cast<std::size_t>(regions);
     if (within) {  // nothing divides a part: the parts as they were
         out.labels = compact_labels(*within);
@@ -83,23 +88,13 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const 
                 labels[static_cast<std::size_t>(g)] = labels[f], queue.push_back(static_cast<std::size_t>(g));
     }
     // A crease-only piece of the surface: region 0; of a part (within): a region of its own.
-    for (std::size_t s = 0; s < n; ++s) {
-        if (labels[s] >= 0) continue;
-        if (!within) {
-            labels[s] = 0;
-            continue;
+    for (std::size_t s = 0; s < n; ++s)
+        if (labels[s] < 0) {
+            if (within)
+                flood(s, true, nullptr);
+            else
+                labels[s] = 0;
         }
-        labels[s] = regions;
-        std::deque<std::size_t> q{s};
-        while (!q.empty()) {
-            const std::size_t f = q.front();
-            q.pop_front();
-            for (const int g : bm.face_across[f])
-                if (g >= 0 && labels[static_cast<std::size_t>(g)] < 0 && same_part(f, static_cast<std::size_t>(g)))
-                    labels[static_cast<std::size_t>(g)] = regions, q.push_back(static_cast<std::size_t>(g));
-        }
-        ++regions;
-    }
     // Each region's part of `within` (regions never span two).
     std::vector<int> part_of(static_cast<std::size_t>(regions), 0);
     if (within)

@@ -542,7 +542,7 @@ const ParamSchema& segment_schema() {
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
             .add_bool("output.zones", false,
-                      "also write zones.json: each level-0 cut's zone faces, half width and feature contours (used, kept, dropped)");
+                      "also write zones.json: every cut's zone faces, half width, boundary loops and feature contours (used, kept, dropped)");
         return s;
     }();
     return schema;
@@ -558,19 +558,25 @@ SegmentResult segment_once(const TriMesh& mesh, const Config& config, double ori
     return result;
 }
 
-// Merges adjacent parts until `k` are left (or no two parts touch): each time the pair whose
-// shared boundary is the least concave (largest length-weighted mean normalised κ_min), the
-// least salient cut by the salience rule's own measure. Returns the merges made.
-std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, bool smallest_first, bool by_salience) {
+// segment.merge.
+enum class MergeRule { Concavity, Smallest, Salience };
+
+// Merges adjacent parts until `k` are left (or no two parts touch): each time, by `rule`, the pair
+// whose shared boundary is the least concave (largest length-weighted mean normalised κ_min, the
+// least salient cut by the salience rule's own measure), the smallest part into its longest
+// neighbour, or the pair of least concavity times smaller area. Returns the merges made.
+
+std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {
     std::size_t parts = count_labels(labels), merges = 0;
     while (parts > k) {
         const auto shared = label_boundaries(bm, labels);
         if (shared.empty()) break;
         auto best = shared.begin();
-        if (smallest_first) {
-            // The smallest part that touches another, into the neighbour it shares most boundary with.
-            std::map<int, double> area;
+        std::map<int, double> area;
+        if (rule != MergeRule::Concavity)
             for (std::size_t f = 0; f < labels.size(); ++f) area[labels[f]] += bm.face_area[f];
+        if (rule == MergeRule::Smallest) {
+            // The smallest part that touches another, into the neighbour it shares most boundary with.
             int small = -1;
             for (const auto& [pair, acc] : shared)
                 for (const int l : {pair.first, pair.second})
@@ -579,11 +585,9 @@ std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, bool
                 if ((it->first.first == small || it->first.second == small) &&
                     ((best->first.first != small && best->first.second != small) || it->second.second > best->second.second))
                     best = it;
-        } else if (by_salience) {
+        } else if (rule == MergeRule::Salience) {
             // The least salient cut: its concavity (−strength, 0 when convex) times the smaller
             // side's area, so weak boundaries go first and, among concave ones, small parts.
-            std::map<int, double> area;
-            for (std::size_t f = 0; f < labels.size(); ++f) area[labels[f]] += bm.face_area[f];
             auto cost = [&](const auto& it) {
                 return std::max(0.0, -it->second.first / it->second.second) * std::min(area[it->first.first], area[it->first.second]);
             };
@@ -659,7 +663,8 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
         }
         if (result.parts > k) {
             const std::string& merge = config.get_string("segment.merge");
-            result.parts_merged = merge_to(result.labels, whole_mesh(), k, merge == "smallest", merge == "salience");
+            const MergeRule rule = merge == "smallest" ? MergeRule::Smallest : merge == "salience" ? MergeRule::Salience : MergeRule::Concavity;
+            result.parts_merged = merge_to(result.labels, whole_mesh(), k, rule);
             result.parts = count_labels(result.labels);
         }
     }
