@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -446,8 +447,9 @@ void cuts_to_parent(std::vector<CutRecord>& cuts, std::size_t first, const SubMe
 
 // `orientation`: the whole mesh's (surface_orientation), kept by its parts: an open part's own
 // faces say little about which way they face.
+// `paths`: per label of `labels`, its hierarchy path from this level down (SegmentResult::paths).
 void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, double orientation,
-                       SegmentResult& result, Labels& labels) {
+                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths) {
     const auto t = Clock::now();
     const BoundaryMesh bm = prepare_boundary_mesh(mesh, edge_weight_from_string(config.get_string("boundary.weight")), orientation);
     result.seconds_prepare += since(t);
@@ -456,14 +458,17 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
     labels = run.labels;
     for (auto& c : run.cuts) result.cuts.push_back(std::move(c));
     result.levels.push_back(std::move(run.level));
-    if (level + 1 >= config.get_int("hierarchy.max_level")) return;
     const int parts = *std::max_element(labels.begin(), labels.end()) + 1;
+    paths.assign(static_cast<std::size_t>(parts), {});
+    for (int label = 0; label < parts; ++label) paths[static_cast<std::size_t>(label)] = {label};
+    if (level + 1 >= config.get_int("hierarchy.max_level")) return;
     if (parts < 2) return;  // no cutting point: nothing to refine
     int next = parts;
     for (int label = 0; label < parts; ++label) {
         const SubMesh sub = extract(mesh, labels, label);
         if (sub.mesh.n_faces() < 64) continue;
         Labels sub_labels;
+        std::vector<std::vector<int>> sub_paths;
         const std::size_t levels_before = result.levels.size(), cuts_before = result.cuts.size();
         try {
             // The part is re-voxelized at the level above's voxel size (not at the full
@@ -474,7 +479,7 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
                 const auto res = static_cast<std::int64_t>(std::lround(static_cast<double>(config.get_int("voxel.resolution")) * scale));
                 sub_config.set("voxel.resolution", std::max<std::int64_t>(32, std::min(res, config.get_int("voxel.resolution"))));
             }
-            segment_recursive(sub.mesh, sub_config, level + 1, label, orientation, result, sub_labels);
+            segment_recursive(sub.mesh, sub_config, level + 1, label, orientation, result, sub_labels, sub_paths);
         } catch (const std::exception& e) {
             // Any failure of a sub-part (bad input or not) leaves that part unsplit and is
             // recorded; what the failed attempt had recorded goes.
@@ -487,6 +492,13 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
         cuts_to_parent(result.cuts, cuts_before, sub);
         for (std::size_t f = 0; f < sub_labels.size(); ++f)
             if (sub_labels[f] > 0) labels[static_cast<std::size_t>(sub.face_of[f])] = next + sub_labels[f] - 1;
+        // The sub-part's label 0 keeps this part's label; its others are numbered on from `next`.
+        paths.resize(static_cast<std::size_t>(next + static_cast<int>(sub_paths.size()) - 1));
+        for (std::size_t s = 0; s < sub_paths.size(); ++s) {
+            auto& path = paths[s == 0 ? static_cast<std::size_t>(label) : static_cast<std::size_t>(next) + s - 1];
+            path = {label};
+            path.insert(path.end(), sub_paths[s].begin(), sub_paths[s].end());
+        }
         next += *std::max_element(sub_labels.begin(), sub_labels.end());
     }
 }
@@ -534,8 +546,10 @@ const ParamSchema& segment_schema() {
             .add_int("segment.parts", 0, 0, 100000,
                      "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
                      "too many, parts are merged as segment.merge says")
-            .add_string("segment.merge", "concavity", {"concavity", "smallest", "salience"},
-                        "with segment.parts: concavity merges the two adjacent parts whose shared boundary is the least concave; "
+            .add_string("segment.merge", "concavity", {"hierarchy", "concavity", "smallest", "salience"},
+                        "with segment.parts: hierarchy undoes the cuts the hierarchy made last first (the finest level's, "
+                        "crease regions inside parts before them; among those the least salient, as salience says); "
+                        "concavity merges the two adjacent parts whose shared boundary is the least concave; "
                         "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
                         "whose boundary's concavity times the smaller part's area is least")
             .add_bool("hierarchy.same_voxel_size", true,
@@ -550,31 +564,79 @@ const ParamSchema& segment_schema() {
 
 namespace {
 
+// Relabels to 0..n−1 (compact_labels' order) and carries the paths along.
+void relabel(SegmentResult& result, const Labels& labels, const std::vector<std::vector<int>>& paths) {
+    result.labels = compact_labels(labels);
+    result.parts = count_labels(result.labels);
+    result.paths.assign(result.parts, {});
+    for (std::size_t f = 0; f < labels.size(); ++f)
+        result.paths[static_cast<std::size_t>(result.labels[f])] = paths[static_cast<std::size_t>(labels[f])];
+}
+
 SegmentResult segment_once(const TriMesh& mesh, const Config& config, double orientation) {
     SegmentResult result;
-    segment_recursive(mesh, config, 0, -1, orientation, result, result.labels);
-    result.labels = compact_labels(result.labels);
-    result.parts = count_labels(result.labels);
+    Labels labels;
+    std::vector<std::vector<int>> paths;
+    segment_recursive(mesh, config, 0, -1, orientation, result, labels, paths);
+    relabel(result, labels, paths);
     return result;
 }
 
+// The crease regions `c` of the parts of `result` (each region inside one part) become its parts,
+// one level below their part in the hierarchy.
+void take_crease_parts(SegmentResult& result, const CreaseResult& c) {
+    std::vector<std::vector<int>> paths(c.parts);
+    for (std::size_t f = 0; f < c.labels.size(); ++f) {
+        auto& path = paths[static_cast<std::size_t>(c.labels[f])];
+        if (!path.empty()) continue;
+        path = result.paths[static_cast<std::size_t>(result.labels[f])];
+        path.push_back(c.labels[f]);
+    }
+    relabel(result, c.labels, paths);
+    result.crease_parts = c.parts;
+}
+
 // segment.merge.
-enum class MergeRule { Concavity, Smallest, Salience };
+enum class MergeRule { Hierarchy, Concavity, Smallest, Salience };
 
-// Merges adjacent parts until `k` are left (or no two parts touch): each time, by `rule`, the pair
-// whose shared boundary is the least concave (largest length-weighted mean normalised κ_min, the
-// least salient cut by the salience rule's own measure), the smallest part into its longest
-// neighbour, or the pair of least concavity times smaller area. Returns the merges made.
+MergeRule merge_rule(const std::string& name) {
+    if (name == "concavity") return MergeRule::Concavity;
+    if (name == "smallest") return MergeRule::Smallest;
+    if (name == "salience") return MergeRule::Salience;
+    return MergeRule::Hierarchy;
+}
 
-std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {
-    std::size_t parts = count_labels(labels), merges = 0;
-    while (parts > k) {
-        const auto shared = label_boundaries(bm, labels);
+// The depth at which the hierarchy separated two parts: where their paths first differ.
+std::size_t separation_depth(const std::vector<int>& a, const std::vector<int>& b) {
+    std::size_t d = 0;
+    while (d < a.size() && d < b.size() && a[d] == b[d]) ++d;
+    return d;
+}
+
+// Merges adjacent parts of `result` until `k` are left (or no two parts touch): each time, by
+// `rule`, the pair the hierarchy separated last (deepest separation; among those, the least
+// salient cut as below), the pair whose shared boundary is the least concave (largest
+// length-weighted mean normalised κ_min), the smallest part into its longest neighbour, or the pair
+// of least concavity times smaller area. A merged part's path is the two paths' common start.
+// Returns the merges made.
+std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {
+    std::size_t merges = 0;
+    while (result.parts > k) {
+        const auto shared = label_boundaries(bm, result.labels);
         if (shared.empty()) break;
         auto best = shared.begin();
         std::map<int, double> area;
         if (rule != MergeRule::Concavity)
-            for (std::size_t f = 0; f < labels.size(); ++f) area[labels[f]] += bm.face_area[f];
+            for (std::size_t f = 0; f < result.labels.size(); ++f) area[result.labels[f]] += bm.face_area[f];
+        // The salience rule's cost: the cut's concavity (−strength, 0 when convex) times the
+        // smaller side's area, so weak boundaries go first and, among concave ones, small parts.
+        auto cost = [&](const auto& it) {
+            return std::max(0.0, -it->second.first / it->second.second) * std::min(area[it->first.first], area[it->first.second]);
+        };
+        auto depth = [&](const auto& it) {
+            return separation_depth(result.paths[static_cast<std::size_t>(it->first.first)],
+                                    result.paths[static_cast<std::size_t>(it->first.second)]);
+        };
         if (rule == MergeRule::Smallest) {
             // The smallest part that touches another, into the neighbour it shares most boundary with.
             int small = -1;
@@ -586,22 +648,22 @@ std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, Merg
                     ((best->first.first != small && best->first.second != small) || it->second.second > best->second.second))
                     best = it;
         } else if (rule == MergeRule::Salience) {
-            // The least salient cut: its concavity (−strength, 0 when convex) times the smaller
-            // side's area, so weak boundaries go first and, among concave ones, small parts.
-            auto cost = [&](const auto& it) {
-                return std::max(0.0, -it->second.first / it->second.second) * std::min(area[it->first.first], area[it->first.second]);
-            };
             for (auto it = shared.begin(); it != shared.end(); ++it)
                 if (cost(it) < cost(best)) best = it;
+        } else if (rule == MergeRule::Hierarchy) {
+            for (auto it = shared.begin(); it != shared.end(); ++it)
+                if (depth(it) > depth(best) || (depth(it) == depth(best) && cost(it) < cost(best))) best = it;
         } else {
             for (auto it = shared.begin(); it != shared.end(); ++it)
                 if (it->second.first / it->second.second > best->second.first / best->second.second) best = it;
         }
         const auto [keep, gone] = best->first;
+        auto paths = result.paths;
+        paths[static_cast<std::size_t>(keep)].resize(depth(best));
+        Labels labels = result.labels;
         for (auto& l : labels)
             if (l == gone) l = keep;
-        labels = compact_labels(labels);
-        --parts;
+        relabel(result, labels, paths);
         ++merges;
     }
     return merges;
@@ -609,40 +671,40 @@ std::size_t merge_to(Labels& labels, const BoundaryMesh& bm, std::size_t k, Merg
 
 }  // namespace
 
-SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
-    if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
-    const auto t = Clock::now();
-    const double orientation = surface_orientation(mesh);
+// The skeleton's hierarchy, then the concave creases: on a one-part answer they decide; with
+// crease.every_part they also divide each part of a several-part answer.
+SegmentResult segment_and_crease(const TriMesh& mesh, const Config& config, double orientation,
+                                 const std::function<const BoundaryMesh&()>& whole_mesh) {
     SegmentResult result = segment_once(mesh, config, orientation);
-    // The whole mesh's curvature and edges, for the creases and the merges: prepared once, when needed.
-    std::optional<BoundaryMesh> whole;
-    auto whole_mesh = [&]() -> const BoundaryMesh& {
-        if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
-        return *whole;
-    };
-    // No narrowing anywhere (one part): the concave creases decide (graphcut/crease).
+    if (!config.get_bool("crease.enable")) return result;
     CreaseOptions crease{config.get_double("contour.threshold"), config.get_double("salience.min_area"),
                          config.get_double("salience.max_boundary_strength")};
-    if (result.parts == 1 && config.get_bool("crease.enable")) {
+    if (result.parts == 1) {
         const CreaseResult c = crease_parts(whole_mesh(), crease);
         result.crease_regions = c.regions;
-        if (c.parts > 1) {
-            result.labels = c.labels;
-            result.parts = c.parts;
-            result.crease_parts = c.parts;
-        }
-    } else if (result.parts > 1 && config.get_bool("crease.enable") && config.get_bool("crease.every_part")) {
+        if (c.parts > 1) take_crease_parts(result, c);
+    } else if (config.get_bool("crease.every_part")) {
         // Parts the skeleton left whole that concave creases still divide (a thin limb the voxels
         // lost); a crease region must protrude as a skeleton cut's part must.
         crease.min_protrusion = config.get_double("salience.min_protrusion");
         const CreaseResult c = crease_parts(whole_mesh(), crease, &result.labels);
         result.crease_regions = c.regions;
-        if (c.parts > result.parts) {
-            result.crease_parts = c.parts;
-            result.labels = c.labels;
-            result.parts = c.parts;
-        }
+        if (c.parts > result.parts) take_crease_parts(result, c);
     }
+    return result;
+}
+
+SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
+    if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
+    const auto t = Clock::now();
+    const double orientation = surface_orientation(mesh);
+    // The whole mesh's curvature and edges, for the creases and the merges: prepared once, when needed.
+    std::optional<BoundaryMesh> whole;
+    const std::function<const BoundaryMesh&()> whole_mesh = [&]() -> const BoundaryMesh& {
+        if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
+        return *whole;
+    };
+    SegmentResult result = segment_and_crease(mesh, config, orientation, whole_mesh);
     const auto k = static_cast<std::size_t>(config.get_int("segment.parts"));
     if (k > 0) {
         result.parts_requested = k;
@@ -662,10 +724,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
             result = std::move(more);
         }
         if (result.parts > k) {
-            const std::string& merge = config.get_string("segment.merge");
-            const MergeRule rule = merge == "smallest" ? MergeRule::Smallest : merge == "salience" ? MergeRule::Salience : MergeRule::Concavity;
-            result.parts_merged = merge_to(result.labels, whole_mesh(), k, rule);
-            result.parts = count_labels(result.labels);
+            result.parts_merged = merge_to(result, whole_mesh(), k, merge_rule(config.get_string("segment.merge")));
         }
     }
     result.seconds_total = since(t);
@@ -686,7 +745,10 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
             area[l] += 0.5 * OpenMesh::cross(b - a, c - a).norm();
             ++faces[l];
         }
-        for (std::size_t l = 0; l < r.parts; ++l) parts.push_back({{"label", l}, {"faces", faces[l]}, {"area", area[l]}});
+        for (std::size_t l = 0; l < r.parts; ++l) {
+            parts.push_back({{"label", l}, {"faces", faces[l]}, {"area", area[l]}});
+            if (l < r.paths.size()) parts.back()["path"] = r.paths[l];
+        }
     }
     json cuts = json::array();
     std::size_t accepted = 0;

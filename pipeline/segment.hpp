@@ -74,6 +74,10 @@ struct PartFailure {
 struct SegmentResult {
     Labels labels;                   //!< one per face, 0..parts-1
     std::size_t parts = 0;
+    //! Per part, its place in the hierarchy: its ancestor's label at each depth, coarsest first
+    //! (level 0's part, then the part of it that level 1 cut, ...; the crease regions of a part
+    //! one deeper). Two parts were separated at the first depth where their paths differ.
+    std::vector<std::vector<int>> paths;
     std::vector<CutRecord> cuts;
     std::vector<SegmentLevel> levels;  //!< level 0 first, then refinements
     std::vector<PartFailure> part_failures;  //!< refinements that failed, in the order tried

@@ -340,8 +340,8 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
 // of the shape's, by merging. At k = 8 the relaxed salience tests add a cut.
 TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
-    for (const std::string merge : {"concavity", "smallest", "salience"})
-    for (int k = merge == "salience" ? 3 : 2; k <= 8; k += merge == "concavity" ? 1 : 2) {  // the others at every second k
+    for (const std::string merge : {"concavity", "smallest", "salience", "hierarchy"})
+    for (int k = merge == "salience" || merge == "hierarchy" ? 3 : 2; k <= 8; k += merge == "concavity" ? 1 : 2) {  // the others at every second k
         SCOPED_TRACE(fmt::format("k = {}, segment.merge = {}", k, merge));
         Config config(segment_schema());
         config.set("segment.parts", std::int64_t{k});
@@ -366,6 +366,39 @@ TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
             EXPECT_GE(static_cast<double>(best), 0.95 * static_cast<double>(faces)) << "shape part " << part;
         }
     }
+}
+
+// Each part's hierarchy path starts with its level-0 part, and segment.merge = hierarchy undoes the
+// finest cuts first: on the double torus (level 0 cuts it in two, level 1 cuts one ring again) a
+// request for as many parts as level 0 made gives back exactly level 0's parts.
+TEST(Segment, TheHierarchyMergeUndoesTheFinestCutsFirst) {
+    const ShapeResult shape = make_shape("double-torus");
+    const SegmentResult all = segment_mesh(shape.mesh, Config(segment_schema()));
+    ASSERT_EQ(all.paths.size(), all.parts);
+    std::set<int> level0;
+    std::size_t deepest = 0;
+    for (const auto& path : all.paths) {
+        ASSERT_FALSE(path.empty());
+        level0.insert(path.front());
+        deepest = std::max(deepest, path.size());
+    }
+    ASSERT_GE(level0.size(), 2u);
+    ASSERT_GT(all.parts, level0.size()) << "the shape no longer has a level-1 cut to undo";
+    ASSERT_GE(deepest, 3u);
+    Config config(segment_schema());
+    config.set("segment.parts", static_cast<std::int64_t>(level0.size()));
+    config.set("segment.merge", std::string("hierarchy"));
+    const SegmentResult merged = segment_mesh(shape.mesh, config);
+    EXPECT_EQ(merged.parts, level0.size());
+    EXPECT_EQ(merged.parts_merged, all.parts - level0.size());
+    // Merged part ↔ level-0 part, one to one.
+    std::set<std::pair<int, int>> pairs;
+    for (std::size_t f = 0; f < merged.labels.size(); ++f)
+        pairs.insert({merged.labels[f], all.paths[static_cast<std::size_t>(all.labels[f])].front()});
+    EXPECT_EQ(pairs.size(), level0.size());
+    for (std::size_t f = 0; f < merged.labels.size(); ++f)
+        ASSERT_EQ(merged.paths[static_cast<std::size_t>(merged.labels[f])].front(),
+                  all.paths[static_cast<std::size_t>(all.labels[f])].front());
 }
 
 // A part whose refinement fails (here: forced through the level set without closing its cut-open
