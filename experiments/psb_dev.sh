@@ -26,7 +26,8 @@ dirty=$(git status --porcelain -- . ':!experiments/results' 2>/dev/null | head -
 
 "by model": `experiments/psb_dev_k.toml` (`parts = "human"`): each model asked for the part count
 its human segmentations have most often (`segment.parts`; the salience tests relaxed in up to three
-steps where the hierarchy gives fewer, the least concave boundaries merged where it gives more), as
+steps where the hierarchy gives fewer; where it gives more, merged by `segment.merge = salience`:
+the pair of least boundary concavity times area product first), as
 most methods published with the benchmark were run; its rows per model are in `psb_dev_k.csv`.
 KROW
   cat <<'REF'

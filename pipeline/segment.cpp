@@ -546,12 +546,13 @@ const ParamSchema& segment_schema() {
             .add_int("segment.parts", 0, 0, 100000,
                      "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
                      "too many, parts are merged as segment.merge says")
-            .add_string("segment.merge", "concavity", {"hierarchy", "concavity", "smallest", "salience"},
+            .add_string("segment.merge", "salience", {"hierarchy", "concavity", "smallest", "salience"},
                         "with segment.parts: hierarchy undoes the cuts the hierarchy made last first (the finest level's, "
                         "crease regions inside parts before them; among those the least salient, as salience says); "
                         "concavity merges the two adjacent parts whose shared boundary is the least concave; "
                         "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
-                        "whose boundary's concavity times the smaller part's area is least")
+                        "whose boundary's concavity times the product of the two parts' areas is least "
+                        "(what a wrong merge costs in the Rand index's pairs)")
             .add_bool("hierarchy.same_voxel_size", true,
                       "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
             .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
@@ -617,7 +618,7 @@ std::size_t separation_depth(const std::vector<int>& a, const std::vector<int>& 
 // `rule`, the pair the hierarchy separated last (deepest separation; among those, the least
 // salient cut as below), the pair whose shared boundary is the least concave (largest
 // length-weighted mean normalised κ_min), the smallest part into its longest neighbour, or the pair
-// of least concavity times smaller area. A merged part's path is the two paths' common start.
+// of least concavity times area product. A merged part's path is the two paths' common start.
 // Returns the merges made.
 std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {
     std::size_t merges = 0;
@@ -628,10 +629,13 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
         std::map<int, double> area;
         if (rule != MergeRule::Concavity)
             for (std::size_t f = 0; f < result.labels.size(); ++f) area[result.labels[f]] += bm.face_area[f];
-        // The salience rule's cost: the cut's concavity (−strength, 0 when convex) times the
-        // smaller side's area, so weak boundaries go first and, among concave ones, small parts.
+        // The salience rule's cost: the cut's concavity (−strength, 0 when convex) times the product
+        // of the two parts' areas. The Rand index counts pairs of surface points: merging two
+        // parts that people keep apart, or keeping apart two they join, puts their area product
+        // of pairs on the wrong side; weak boundaries go first and, among concave ones, the pairs
+        // where a wrong merge costs least.
         auto cost = [&](const auto& it) {
-            return std::max(0.0, -it->second.first / it->second.second) * std::min(area[it->first.first], area[it->first.second]);
+            return std::max(0.0, -it->second.first / it->second.second) * area[it->first.first] * area[it->first.second];
         };
         auto depth = [&](const auto& it) {
             return separation_depth(result.paths[static_cast<std::size_t>(it->first.first)],
