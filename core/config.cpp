@@ -90,6 +90,11 @@ void ParamSchema::check(const std::string& key, double value) const {
         throw ConfigError(fmt::format("{} = {}: must be {}", key, value, spec->allowed()));
 }
 
+void check_range(const std::string& name, double value, double min, double max) {
+    if (!std::isfinite(value) || value < min || value > max)
+        throw ConfigError(fmt::format("{} = {}: must be a number in [{}, {}]", name, value, min, max));
+}
+
 std::string ParamSchema::describe() const {
     std::size_t width = 0;
     for (const auto& p : params_) width = std::max(width, p.key.size());

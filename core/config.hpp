@@ -56,6 +56,10 @@ private:
     std::vector<ParamSpec> params_;
 };
 
+//! Throws ConfigError "`name` = value: must be a number in [min, max]" where `value` (an options
+//! field that no config key sets) is not finite or out of that range.
+void check_range(const std::string& name, double value, double min, double max);
+
 //! A complete set of values for a schema (it keeps its own copy of the schema).
 class Config {
 public:

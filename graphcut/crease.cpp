@@ -1,5 +1,7 @@
 #include "graphcut/crease.hpp"
 
+#include "core/config.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -35,7 +37,15 @@ std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const 
     return shared;
 }
 
+void CreaseOptions::validate() const {
+    check_range("crease threshold", threshold, -100.0, 100.0);
+    check_range("crease min_area", min_area, 0.0, 0.5);
+    check_range("crease max_strength", max_strength, -100.0, 100.0);
+    check_range("crease min_protrusion", min_protrusion, 0.0, 100.0);
+}
+
 CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within) {
+    o.validate();
     const std::size_t n = bm.face_vertices.size();
     // Two faces may share a region only inside one part of `within`.
     auto same_part = [&](std::size_t f, std::size_t g) { return !within || (*within)[f] == (*within)[g]; };

@@ -26,6 +26,9 @@ struct CreaseOptions {
     //! exactly for a spherical cap. A flat region (c = 1) cannot pass 0.1: the isoperimetric
     //! bound 1/(4π) ≈ 0.08 — a cup's floor, a table's top face.
     double min_protrusion = 0.0;
+
+    //! Throws ConfigError for a field out of its range (crease_parts calls it).
+    void validate() const;
 };
 
 struct CreaseResult {

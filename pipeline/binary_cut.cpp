@@ -72,6 +72,7 @@ int parse_vertex(const TriMesh& mesh, const std::string& spec) {
 
 BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
                      const BinaryCutOptions& o) {
+    o.validate();
     BinaryCut out;
     auto t = Clock::now();
     out.edge_weight = edge_weights(mesh, o.weight, o.weights);

@@ -20,6 +20,9 @@ struct BinaryCutOptions {
     EdgeWeight weight = EdgeWeight::RM;
     CutGraphKind graph = CutGraphKind::Vertices;
     WeightOptions weights;
+
+    //! Throws ConfigError where the weights' options are out of range (binary_cut calls it).
+    void validate() const { weights.validate(); }
 };
 
 struct BinaryCut {

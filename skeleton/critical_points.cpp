@@ -1,7 +1,8 @@
 #include "skeleton/critical_points.hpp"
 
-#include "skeleton/field_sampler.hpp"
+#include "core/config.hpp"
 #include "core/union_find.hpp"
+#include "skeleton/field_sampler.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -77,7 +78,15 @@ const char* to_string(CriticalType t) {
     return "?";
 }
 
+void CriticalPointOptions::validate() const {
+    check_range("critical points max_depth", max_depth, 0, 40);
+    check_range("critical points min_depth", min_depth, 0, std::min(4, max_depth));
+    check_range("critical points cell_budget", cell_budget, 1, 1 << 24);
+    check_range("critical points merge_distance", merge_distance, 0.0, 2.0);
+}
+
 std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& o) {
+    o.validate();
     const GridGeometry& g = field.geom;
     const FieldSampler s(field);
     const int nx = g.dims[0] - 1, ny = g.dims[1] - 1, nz = g.dims[2] - 1;

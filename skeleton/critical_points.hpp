@@ -27,6 +27,11 @@ struct CriticalPointOptions {
     //! and the subdivision doubles along it down to max_depth; the budget ends that.
     int cell_budget = 1024;
     double merge_distance = 0.5;  //!< voxels: points of one type closer than this are one (single linkage)
+
+    //! Throws ConfigError for a field out of its range (find_critical_points calls it): min_depth
+    //! at most 4 (8^depth sub-cells per cell whatever Newton finds), max_depth at most 40,
+    //! cell_budget at least 1, merge_distance that of skeleton.merge_distance.
+    void validate() const;
 };
 
 //! Candidate cells (all corners interior, every component changes sign or vanishes), refined by

@@ -1,5 +1,6 @@
 #include "skeleton/rings.hpp"
 
+#include "core/config.hpp"
 #include "core/union_find.hpp"
 #include "skeleton/connect.hpp"
 
@@ -203,8 +204,15 @@ static std::vector<long> ring_deficit(const SkeletonGraph& g, const std::vector<
     return deficit;
 }
 
+void RingOptions::validate() const {
+    check_range("rings tunnel_fraction", tunnel_fraction, 0.0, 1.0);
+    check_range("rings close_reach", close_reach, 0.0, 1000.0);
+    check_range("rings step", step, 0.01, 10.0);
+}
+
 RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                const std::vector<float>& distance, const RingOptions& o) {
+    o.validate();
     RingBreaking r;
     simplify_edges(g);
     const std::size_t n = g.points.size();
@@ -326,6 +334,7 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
 
 std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                   const std::vector<float>& distance, const RingOptions& o) {
+    o.validate();
     const std::vector<int> owner = point_owner(g, topo, geom);
     std::vector<long> deficit = ring_deficit(g, owner, topo);
     if (std::none_of(deficit.begin(), deficit.end(), [](long d) { return d > 0; })) return 0;
@@ -401,6 +410,7 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
 std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance,
                                    const RingOptions& o) {
+    o.validate();
     const std::vector<int> owner = point_owner(g, topo, geom);
     std::vector<long> deficit = ring_deficit(g, owner, topo);
     if (std::none_of(deficit.begin(), deficit.end(), [](long d) { return d > 0; })) return 0;

@@ -16,6 +16,10 @@ struct RingOptions {
     bool keep_others = false;      //!< fill each component's genus with cycles that fail the fan test too
     double close_reach = 3.0;      //!< a terminal may close a missing tunnel to a point this many inscribed radii away
     double step = 0.2;             //!< spacing (voxels) of the points put on a closing edge
+
+    //! Throws ConfigError for a field out of its range (the three ring functions call it):
+    //! tunnel_fraction in [0, 1], close_reach in [0, 1000], step in [0.01, 10].
+    void validate() const;
 };
 
 struct RingBreaking {

@@ -372,6 +372,7 @@ void SkeletonOptions::validate() const {
     schema.check("skeleton.merge_distance", merge_distance);
     schema.check("skeleton.cell_subdivision", cell_subdivision);
     schema.check("skeleton.tunnel_fraction", rings.tunnel_fraction);
+    rings.validate();
 }
 
 SkeletonOptions skeleton_options(const Config& c) {

@@ -59,6 +59,17 @@ TEST(Boundary, OptionsOutOfRangeAreConfigErrors) {
         EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }
 
+// A negative area fraction or a NaN threshold would divide the surface at random: refused by
+// crease_parts before any work.
+TEST(Crease, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(CreaseOptions{}.validate());
+    const ShapeResult s = duo(0.5, 0.3, 0.0);
+    const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
+    for (const auto& bad : {CreaseOptions{.threshold = std::nan("")}, CreaseOptions{.min_area = -0.1},
+                            CreaseOptions{.max_strength = INFINITY}, CreaseOptions{.min_protrusion = -1.0}})
+        EXPECT_THROW(crease_parts(bm, bad), ConfigError);
+}
+
 // Inside given parts: the big sphere halved by a plane far from the crease (two given parts);
 // the crease still divides the half that holds the small sphere, and no part comes to span the
 // plane: three parts, the small sphere one of them.

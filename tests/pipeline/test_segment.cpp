@@ -1,6 +1,8 @@
+#include "core/errors.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
+#include "pipeline/binary_cut.hpp"
 #include "pipeline/segment.hpp"
 #include "test_support.hpp"
 #include "voxel/shapes.hpp"
@@ -432,4 +434,16 @@ TEST(Segment, AStarWithThinArmsHasSixPartsAtTheDefaultGrid) {
     EXPECT_EQ(r.parts, 6u);
     EXPECT_LT(score_segmentation(s.mesh, r.labels, s.labels).rand_index, 0.05);
     expect_connected_parts(s.mesh, r.labels, r.parts);
+}
+
+// The binary cut's weight options are checked before any work (a negative epsilon would make the
+// reciprocal weights negative and the min cut meaningless).
+TEST(BinaryCut, OptionsOutOfRangeAreConfigErrors) {
+    const ShapeResult shape = make_shape("duo-spheres");
+    BinaryCutOptions bad;
+    bad.weights.epsilon = -1.0;
+    EXPECT_THROW(binary_cut(shape.mesh, {0}, {1}, bad), ConfigError);
+    bad = {};
+    bad.weights.melax_symmetry = "median";
+    EXPECT_THROW(binary_cut(shape.mesh, {0}, {1}, bad), ConfigError);
 }

@@ -1,4 +1,6 @@
 #include "analytic_mask.hpp"
+#include "core/errors.hpp"
+#include "skeleton/critical_points.hpp"
 #include "skeleton/rings.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/distance.hpp"
@@ -13,6 +15,31 @@
 
 using namespace skelseg;
 using skelseg::test::analytic_mask;
+
+// A closing step of 0 would put infinitely many points on an edge, a subdivision forced 10
+// levels deep 8^10 sub-cells into every cell: each refused by the function it would hang.
+TEST(Rings, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(RingOptions{}.validate());
+    SkeletonGraph graph;
+    const VoxelTopology topology;
+    const GridGeometry geom;
+    for (const auto& bad : {RingOptions{.tunnel_fraction = 2.0}, RingOptions{.close_reach = -1.0}, RingOptions{.step = 0.0}}) {
+        EXPECT_THROW(break_false_rings(graph, topology, geom, {}, bad), ConfigError);
+        EXPECT_THROW(close_missing_tunnels(graph, topology, geom, {}, bad), ConfigError);
+        EXPECT_THROW(thread_missing_tunnels(graph, topology, geom, {}, {}, bad), ConfigError);
+    }
+    SkeletonOptions skeleton;
+    skeleton.rings.step = 0.0;
+    EXPECT_THROW(skeleton.validate(), ConfigError);
+}
+
+TEST(CriticalPoints, OptionsOutOfRangeAreConfigErrors) {
+    EXPECT_NO_THROW(CriticalPointOptions{}.validate());
+    const ForceField field;
+    for (const auto& bad : {CriticalPointOptions{.min_depth = 10}, CriticalPointOptions{.max_depth = -1},
+                            CriticalPointOptions{.cell_budget = 0}, CriticalPointOptions{.merge_distance = std::nan("")}})
+        EXPECT_THROW(find_critical_points(field, bad), ConfigError);
+}
 
 namespace {
 
