@@ -108,6 +108,8 @@ Config::Config(const ParamSchema& schema) : schema_(std::make_shared<const Param
     for (const auto& p : schema.params()) values_.emplace(p.key, p.default_value);
 }
 
+std::string Config::get_text(const std::string& key) const { return show(get(key)); }
+
 const ParamValue& Config::get(const std::string& key) const {
     auto it = values_.find(key);
     SKELSEG_ASSERT(it != values_.end(), "config key not in schema");

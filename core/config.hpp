@@ -69,6 +69,8 @@ public:
     std::int64_t get_int(const std::string& key) const;
     double get_double(const std::string& key) const;
     const std::string& get_string(const std::string& key) const;
+    //! The value as TOML writes it (numbers in their shortest exact form, strings quoted).
+    std::string get_text(const std::string& key) const;
 
     //! Sets a value, checking type and range against the schema (throws ConfigError).
     void set(const std::string& key, const ParamValue& value);

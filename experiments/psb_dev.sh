@@ -11,9 +11,10 @@ bin=build/release/skelseg
 out=build/experiments/psb_dev
 force=--force
 [[ "${RESUME:-0}" == 1 ]] && force=""   # RESUME=1: keep finished runs (same parameters)
-"$bin" --quiet run experiments/psb_dev.toml -o "$out" --jobs "$jobs" $force
+# No stage cache: the seconds per model are those of computing every stage.
+"$bin" --quiet run experiments/psb_dev.toml -o "$out" --jobs "$jobs" $force --set cache.enable=false
 out_k=build/experiments/psb_dev_k
-"$bin" --quiet run experiments/psb_dev_k.toml -o "$out_k" --jobs "$jobs" $force
+"$bin" --quiet run experiments/psb_dev_k.toml -o "$out_k" --jobs "$jobs" $force --set cache.enable=false
 by_model=$(grep -m1 '^| all |' "$out_k/summary.md" | sed 's/^| all |/| by model: the humans'"'"' part count |/')
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 dirty=$(git status --porcelain -- . ':!experiments/results' 2>/dev/null | head -1)

@@ -7,6 +7,7 @@
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
 #include "core/program_id.hpp"
+#include "pipeline/level_cache.hpp"
 #include "pipeline/segment.hpp"
 #include "voxel/shapes.hpp"
 
@@ -300,10 +301,24 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
 }
 
 // A finished run is reused only if the same parameters and the same build of the program made it.
+// The parameters that decide a run's results: all but where the stage cache lives and its size.
+nlohmann::json deciding_parameters(nlohmann::json parameters) {
+    static const ParamSchema cache = cache_schema();
+    for (const auto& p : cache.params()) parameters.erase(p.key);
+    return parameters;
+}
+
 bool same_parameters(const fs::path& dir, const Config& config) {
     const auto report = read_json(dir / "report.json");
-    return report.is_object() && report.contains("parameters") && report["parameters"] == config.to_json() &&
+    return report.is_object() && report.contains("parameters") && report["parameters"].is_object() &&
+           deciding_parameters(report["parameters"]) == deciding_parameters(config.to_json()) &&
            report.value("program", std::string()) == program_id();
+}
+
+// An experiment or sweep keeps its stage cache beside its output unless the config names one.
+Config with_cache(Config config, const fs::path& output) {
+    if (config.get_string("cache.dir").empty()) config.set("cache.dir", (output / "cache").string());
+    return config;
 }
 
 // One job: a finished run with the same parameters and program is kept ("cached") unless forced; otherwise
@@ -371,7 +386,8 @@ void run_jobs(std::size_t count, int parallel, bool quiet, Job&& job) {
 
 }  // namespace
 
-std::vector<RunRow> run_experiment(const Experiment& ex, const Config& config, const fs::path& output, const RunOptions& o) {
+std::vector<RunRow> run_experiment(const Experiment& ex, const Config& given, const fs::path& output, const RunOptions& o) {
+    const Config config = with_cache(given, output);
     std::vector<const ExperimentInput*> todo;
     for (const auto& in : ex.inputs)
         if (!o.only || in.name == *o.only) todo.push_back(&in);
@@ -605,7 +621,7 @@ void run_sweep(const Sweep& sw, const std::vector<std::string>& extra, const Swe
     std::vector<Job> jobs;
     std::vector<Config> configs;
     for (std::size_t s = 0; s < sw.settings.size(); ++s) {
-        configs.push_back(experiment_config(sw.base, joined(setting_sets(sw, s), extra)));
+        configs.push_back(with_cache(experiment_config(sw.base, joined(setting_sets(sw, s), extra)), sw.output));
         fs::create_directories(setting_dir(sw, s));
         write_config(setting_dir(sw, s) / "config.toml", configs.back(), "skelseg sweep " + sw.file.string());
         for (const auto& in : sw.base.inputs) jobs.push_back({s, &in});
@@ -688,6 +704,9 @@ void emit_sweep(const Sweep& sw, const std::string& what, const std::string& pro
             jobs << quote(program) << " --threads 1 run " << quote(fs::absolute(sw.base.file).string()) << " -o "
                  << quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << quote(in.name);
             for (const auto& x : joined(setting_sets(sw, s), extra)) jobs << " --set " << quote(x);
+            // One stage cache for every setting, unless `extra` names one.
+            if (std::none_of(extra.begin(), extra.end(), [](const std::string& x) { return x.rfind("cache.dir=", 0) == 0; }))
+                jobs << " --set " << quote("cache.dir=" + fs::absolute(sw.output / "cache").string());
             jobs << '\n';
             ++n;
         }

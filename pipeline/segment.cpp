@@ -5,6 +5,7 @@
 #include "core/mesh_info.hpp"
 #include "graphcut/crease.hpp"
 #include "graphcut/curvature.hpp"
+#include "pipeline/level_cache.hpp"
 #include "core/mesh_io.hpp"
 #include "core/program_id.hpp"
 #include "core/union_find.hpp"
@@ -96,11 +97,11 @@ private:
 // connected piece of the surface goes with the interior component most of its face centroids
 // fall in (or next to); pieces that overlap into one volume share it and are segmented as that
 // volume. Labels are split by volume component, the first component met keeping the label.
-void split_volume_pieces(const BoundaryMesh& bm, const ForceField& field, const VoxelTopology& topo, Labels& labels,
+void split_volume_pieces(const BoundaryMesh& bm, const GridGeometry& geom, const VoxelTopology& topo, Labels& labels,
                          int& next_label, std::size_t& volume_pieces) {
     volume_pieces = std::max<std::size_t>(1, topo.components.size());
     if (topo.components.size() < 2) return;
-    const SurfacePieces pieces = surface_pieces(bm.face_vertices, bm.mesh->n_vertices(), bm.centroid, field.geom, topo);
+    const SurfacePieces pieces = surface_pieces(bm.face_vertices, bm.mesh->n_vertices(), bm.centroid, geom, topo);
     volume_pieces = pieces.volumes;
     if (pieces.volumes < 2) return;
     std::map<std::pair<int, int>, int> relabel;  // (label, volume) -> label
@@ -132,32 +133,65 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     lv.level = level_index;
     run.labels.assign(mesh.n_faces(), 0);
 
+    // Voxelize, field and skeleton, or what the stage cache (cache.dir) holds of them for this
+    // mesh and these upstream parameters; output.grids needs the field itself.
     auto t = Clock::now();
-    const VoxelizeOptions vopt = voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
     const TriangleSoup soup = soup_of(mesh);
-    const VoxelizeResult vox = voxelize(soup, vopt);
-    lv.seconds_voxelize = since(t);
-    lv.geom = vox.mask.geom;
-    t = Clock::now();
-    const ForceField field = compute_field(vox.mask, field_options(config));
-    lv.seconds_field = since(t);
-    if (level_index == 0 && config.get_bool("output.grids")) {
-        lv.mask = std::make_shared<const InteriorMask>(vox.mask);
-        lv.field = std::make_shared<const ForceField>(field);
+    const long genus_cap = surface_genus(mesh).value_or(-1);
+    const bool keep_grids = level_index == 0 && config.get_bool("output.grids");
+    std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(config);
+    const std::optional<CacheKey> upstream = cache ? std::optional(upstream_key(soup, config, genus_cap)) : std::nullopt;
+    UpstreamLevel up;
+    if (cache) {
+        if (const auto bytes = cache->get("level", *upstream)) {
+            try {
+                up = decode_upstream(*bytes);
+                lv.upstream_cached = true;
+            } catch (const CacheFormatError& e) {
+                spdlog::warn("stage cache: an entry of {} did not decode ({}), recomputed", cache->dir().string(), e.what());
+            }
+        }
+    }
+    if (lv.upstream_cached) {
+        lv.seconds_voxelize = since(t);  // reading the entry
+    } else {
+        up.vox = voxelize(soup, voxelize_options(config, static_cast<int>(config.get_int("charges.layers"))));
+        lv.seconds_voxelize = since(t);
+    }
+    const InteriorMask& mask = up.vox.mask;
+    lv.geom = mask.geom;
+    std::optional<ForceField> field;
+    if (!lv.upstream_cached) {
+        t = Clock::now();
+        field = compute_field(mask, field_options(config));
+        lv.seconds_field = since(t);
+    }
+    if (keep_grids) {
+        lv.mask = std::make_shared<const InteriorMask>(mask);
+        lv.field = std::make_shared<const ForceField>(*field);
     }
     // The inscribed radii serve the sweep and the skeleton's level-1 spur rule: one transform.
     t = Clock::now();
-    const SweepVolume volume = sweep_volume(vox.mask);
+    const SweepVolume volume = sweep_volume(mask);
     lv.seconds_sweep += since(t);
     t = Clock::now();
-    SkeletonOptions sopt = skeleton_options(config);
-    sopt.genus_cap = surface_genus(mesh).value_or(-1);
-    const auto tt = Clock::now();
-    const VoxelTopology topology = voxel_topology(field.geom, field.interior);
-    const double seconds_topology = since(tt);
-    lv.skeleton = compute_skeleton(field, sopt, &volume.distance, &topology);
-    lv.skeleton.seconds_topology = seconds_topology;
-    lv.seconds_skeleton = since(t);
+    const VoxelTopology topology = voxel_topology(mask.geom, mask.inside);
+    const double seconds_topology = since(t);
+    if (lv.upstream_cached) {
+        lv.skeleton = std::move(up.skeleton);
+        lv.seconds_skeleton = seconds_topology;
+    } else {
+        SkeletonOptions sopt = skeleton_options(config);
+        sopt.genus_cap = genus_cap;
+        lv.skeleton = compute_skeleton(*field, sopt, &volume.distance, &topology);
+        lv.skeleton.seconds_topology = seconds_topology;
+        lv.seconds_skeleton = since(t);
+        if (cache) {
+            up.skeleton = lv.skeleton;
+            cache->put("level", *upstream, encode_upstream(up));
+        }
+    }
+    field.reset();
 
     const SweepOptions swopt = sweep_options(config);
     const BoundaryOptions bopt = boundary_options(config);
@@ -248,7 +282,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                               volume.radius(c.position) * vs, c.kind != CutKind::Ring, {}};
                 if (footprint) {
                     const double grow = d / vs + footprint_margin;
-                    auto fp = std::make_shared<const SectionFootprint>(section_footprint(vox.mask, c.position, c.normal, grow));
+                    auto fp = std::make_shared<const SectionFootprint>(section_footprint(mask, c.position, c.normal, grow));
                     z.around_section = [fp, grow, &geom](const Eigen::Vector3d& w) { return fp->distance_to(geom.to_index(w)) <= grow; };
                 }
                 return z;
@@ -387,7 +421,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         orig = std::move(kept_orig);
         if (graph.points.empty()) break;
     }
-    split_volume_pieces(bm, field, topology, run.labels, next_label, lv.volume_pieces);
+    split_volume_pieces(bm, mask.geom, topology, run.labels, next_label, lv.volume_pieces);
     return run;
 }
 
@@ -526,7 +560,7 @@ void write_obj_lines(const std::filesystem::path& path, const std::vector<std::v
 const ParamSchema& segment_schema() {
     static const ParamSchema schema = [] {
         ParamSchema s = voxel_schema();
-        s.merge(field_schema()).merge(skeleton_schema()).merge(sweep_schema()).merge(boundary_schema());
+        s.merge(field_schema()).merge(skeleton_schema()).merge(sweep_schema()).merge(boundary_schema()).merge(cache_schema());
         s.add_double("salience.min_area", 0.01, 0.0, 0.5, "reject a part whose area is below this fraction of the mesh")
             .add_double("salience.min_protrusion", 0.1, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
             .add_double("salience.max_boundary_strength", -0.25, -100.0, 100.0,
@@ -774,7 +808,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
                           {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}}, {"voxel_size", l.geom.voxel_size},
                           {"skeleton_points", l.skeleton.graph.points.size()}, {"branches", a.branches.size()},
                           {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()},
-                          {"volume_pieces", l.volume_pieces},
+                          {"volume_pieces", l.volume_pieces}, {"upstream_cached", l.upstream_cached},
                           {"topology", topology_json(l.skeleton)}});
         sv += l.seconds_voxelize;
         sf += l.seconds_field;

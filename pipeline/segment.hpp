@@ -58,6 +58,7 @@ struct SegmentLevel {
     std::vector<BranchProfile> profiles;   //!< every swept branch, in processing order
     std::vector<Eigen::Vector3d> cut_world;  //!< accepted cutting points, world
     std::size_t volume_pieces = 1;         //!< pieces of the mesh apart in the volume (each a part of its own)
+    bool upstream_cached = false;          //!< voxelize, field and skeleton read from the stage cache (cache.dir)
     std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
     std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
     double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0,

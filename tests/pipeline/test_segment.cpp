@@ -447,3 +447,48 @@ TEST(BinaryCut, OptionsOutOfRangeAreConfigErrors) {
     bad.weights.melax_symmetry = "median";
     EXPECT_THROW(binary_cut(shape.mesh, {0}, {1}, bad), ConfigError);
 }
+
+// With cache.dir, a second segmentation reads every level's voxelize, field and skeleton from the
+// cache and gives the same labels, cuts and skeletons; entries damaged on disk are recomputed,
+// with the same answer again.
+TEST(Segment, TheStageCacheGivesTheSameSegmentation) {
+    skelseg::test::TempDir dir;
+    const ShapeResult shape = make_shape("double-torus");
+    const SegmentResult plain = segment_mesh(shape.mesh, Config(segment_schema()));
+    Config config(segment_schema());
+    config.set("cache.dir", (dir / "cache").string());
+    auto same = [&](const SegmentResult& r) {
+        EXPECT_EQ(r.labels, plain.labels);
+        ASSERT_EQ(r.levels.size(), plain.levels.size());
+        for (std::size_t l = 0; l < r.levels.size(); ++l) {
+            EXPECT_EQ(r.levels[l].skeleton.graph.points, plain.levels[l].skeleton.graph.points);
+            EXPECT_EQ(r.levels[l].skeleton.graph.edges, plain.levels[l].skeleton.graph.edges);
+            EXPECT_EQ(r.levels[l].skeleton.analysis.branches.size(), plain.levels[l].skeleton.analysis.branches.size());
+            EXPECT_EQ(r.levels[l].skeleton.critical_points.size(), plain.levels[l].skeleton.critical_points.size());
+            EXPECT_EQ(r.levels[l].geom.dims, plain.levels[l].geom.dims);
+        }
+        ASSERT_EQ(r.cuts.size(), plain.cuts.size());
+        for (std::size_t c = 0; c < r.cuts.size(); ++c) EXPECT_EQ(r.cuts[c].loops, plain.cuts[c].loops);
+    };
+    const SegmentResult first = segment_mesh(shape.mesh, config);
+    same(first);
+    for (const auto& l : first.levels) EXPECT_FALSE(l.upstream_cached);
+    const SegmentResult second = segment_mesh(shape.mesh, config);
+    same(second);
+    for (const auto& l : second.levels) EXPECT_TRUE(l.upstream_cached);
+    std::size_t damaged = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir / "cache")) {
+        std::string bytes = skelseg::test::read_file(e.path());
+        bytes[bytes.size() / 3] ^= 0x01;
+        skelseg::test::write_file(e.path(), bytes);
+        ++damaged;
+    }
+    EXPECT_EQ(damaged, plain.levels.size());
+    const SegmentResult third = segment_mesh(shape.mesh, config);
+    same(third);
+    for (const auto& l : third.levels) EXPECT_FALSE(l.upstream_cached);
+    // An upstream key changes the entry: a new one is computed beside the old.
+    config.set("skeleton.prune_length", 9.0);
+    const SegmentResult other = segment_mesh(shape.mesh, config);
+    EXPECT_FALSE(other.levels.front().upstream_cached);
+}
