@@ -18,11 +18,12 @@ set(CMAKE_EXE_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined" CACHE STRING "" F
 set(CMAKE_SHARED_LINKER_FLAGS_FUZZ "-fsanitize=address,undefined" CACHE STRING "" FORCE)
 mark_as_advanced(CMAKE_CXX_FLAGS_FUZZ CMAKE_EXE_LINKER_FLAGS_FUZZ CMAKE_SHARED_LINKER_FLAGS_FUZZ)
 
-# Build type "Tsan": ThreadSanitizer (-DCMAKE_BUILD_TYPE=Tsan). Not yet usable: Debian's oneTBB
-# is not instrumented, so the synchronisation inside libtbb is invisible and TSan reports races in
-# TBB's own inline partitioner (check_being_stolen against the split constructor) on every
-# parallel_for; suppressing them would hide races in our loop bodies too. It needs a oneTBB built
-# with -fsanitize=thread.
+# Build type "Tsan": ThreadSanitizer (-DCMAKE_BUILD_TYPE=Tsan), run by `scripts/test --tsan`.
+# Debian's oneTBB is not instrumented, so the synchronisation inside libtbb is invisible and TSan
+# reports races in TBB's own inline partitioner on every parallel_for: scripts/test loads a
+# oneTBB built with -fsanitize=thread from Debian's source of the same release (scripts/tsan-tbb)
+# in its place, and suppresses only reports with a frame in Debian's uninstrumented libopenvdb
+# (tests/tsan.supp).
 set(CMAKE_CXX_FLAGS_TSAN "-O1 -g -fno-omit-frame-pointer -fsanitize=thread" CACHE STRING "Flags for the Tsan build type" FORCE)
 set(CMAKE_EXE_LINKER_FLAGS_TSAN "-fsanitize=thread" CACHE STRING "" FORCE)
 set(CMAKE_SHARED_LINKER_FLAGS_TSAN "-fsanitize=thread" CACHE STRING "" FORCE)
