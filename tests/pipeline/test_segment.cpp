@@ -342,8 +342,9 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
 // of the shape's, by merging. At k = 8 the relaxed salience tests add a cut.
 TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
-    for (const std::string merge : {"concavity", "smallest", "salience", "hierarchy"})
-    for (int k = merge == "salience" || merge == "hierarchy" ? 3 : 2; k <= 8; k += merge == "concavity" ? 1 : 2) {  // the others at every second k
+    // The default rule (salience) at every k, the others at every second k.
+    for (const std::string merge : {"salience", "concavity", "smallest", "hierarchy"})
+    for (int k = merge == "hierarchy" ? 3 : 2; k <= 8; k += merge == "salience" ? 1 : 2) {
         SCOPED_TRACE(fmt::format("k = {}, segment.merge = {}", k, merge));
         Config config(segment_schema());
         config.set("segment.parts", std::int64_t{k});
