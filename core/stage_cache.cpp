@@ -86,24 +86,21 @@ std::optional<std::string> StageCache::get(std::string_view stage, const CacheKe
         ByteReader r(std::string_view(bytes).substr(0, body));
         std::uint64_t magic = 0;
         std::uint32_t format = 0;
-        std::vector<char> name;
         CacheKey stored;
-        std::string payload;
         r.value(magic);
         r.value(format);
-        r.vector(name);
+        if (magic != kMagic || format != kFormat) throw CacheFormatError("another format");
+        const std::string_view name = r.text();
         r.value(stored.high);
         r.value(stored.low);
-        if (magic != kMagic || format != kFormat) throw CacheFormatError("another format");
-        if (std::string_view(name.data(), name.size()) != stage || !(stored == key)) throw CacheFormatError("another key");
-        std::vector<char> data;
-        r.vector(data);
+        if (name != stage || !(stored == key)) throw CacheFormatError("another key");
+        const std::string_view payload = r.text();
         if (!r.done()) throw CacheFormatError("bytes after the payload");
         // Used: its time moves forward, so trimming removes the least recently used first.
         std::error_code ec;
         fs::last_write_time(path, fs::file_time_type::clock::now(), ec);
         ++counters_->hits;
-        return std::string(data.begin(), data.end());
+        return std::string(payload);
     } catch (const CacheFormatError& e) {
         spdlog::warn("stage cache: {} rejected ({}), recomputed", path.string(), e.what());
         std::error_code ec;
@@ -118,11 +115,11 @@ void StageCache::put(std::string_view stage, const CacheKey& key, std::string_vi
     ByteWriter w;
     w.value(kMagic);
     w.value(kFormat);
-    w.vector(std::vector<char>(stage.begin(), stage.end()));
+    w.text(stage);
     w.value(key.high);
     w.value(key.low);
-    w.vector(std::vector<char>(payload.begin(), payload.end()));
-    std::string bytes = w.bytes();
+    w.text(payload);
+    std::string bytes = w.release();
     const std::uint64_t sum = XXH3_64bits(bytes.data(), bytes.size());
     bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
     if (bytes.size() > max_bytes_) return;  // would not fit at all

@@ -49,8 +49,9 @@ private:
     void* state_;
 };
 
-//! Appends values to a byte string: trivially copyable values as their bytes, vectors with their
-//! length. The reader reads them back in the same order and throws CacheFormatError past the end.
+//! Appends values to a byte string: trivially copyable values as their bytes, vectors and strings
+//! with their length. The reader reads them back in the same order and throws CacheFormatError
+//! past the end.
 class ByteWriter {
 public:
     template <class T>
@@ -59,13 +60,22 @@ public:
         const auto* p = reinterpret_cast<const char*>(&v);
         bytes_.append(p, sizeof v);
     }
+    //! An element count (what ByteReader::count reads).
+    void count(std::size_t n) { value(static_cast<std::uint64_t>(n)); }
     template <class T>
     void vector(const std::vector<T>& v) {
-        value(static_cast<std::uint64_t>(v.size()));
-        if (!v.empty()) bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+        static_assert(std::is_trivially_copyable_v<T>);
+        count(v.size());
+        append(v.data(), v.size() * sizeof(T));
+    }
+    void text(std::string_view s) {
+        count(s.size());
+        append(s.data(), s.size());
     }
     void append(const void* data, std::size_t size) { bytes_.append(static_cast<const char*>(data), size); }
     const std::string& bytes() const { return bytes_; }
+    //! The bytes, moved out (the writer is empty afterwards).
+    std::string release() { return std::move(bytes_); }
 
 private:
     std::string bytes_;
@@ -83,16 +93,28 @@ public:
         static_assert(std::is_trivially_copyable_v<T>);
         take(&v, sizeof v);
     }
-    template <class T>
-    void vector(std::vector<T>& v) {
+    //! An element count, refused where `element_bytes` per element would run past the end.
+    std::size_t count(std::size_t element_bytes) {
         std::uint64_t n = 0;
         value(n);
-        if (n > (bytes_.size() - at_) / std::max<std::size_t>(1, sizeof(T))) throw CacheFormatError("a vector runs past the entry's end");
-        v.resize(static_cast<std::size_t>(n));
-        if (n > 0) take(v.data(), v.size() * sizeof(T));
+        if (n > (bytes_.size() - at_) / std::max<std::size_t>(1, element_bytes))
+            throw CacheFormatError("a count runs past the entry's end");
+        return static_cast<std::size_t>(n);
+    }
+    template <class T>
+    void vector(std::vector<T>& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        v.resize(count(sizeof(T)));
+        take(v.data(), v.size() * sizeof(T));
+    }
+    //! A string's bytes, viewed in place.
+    std::string_view text() {
+        const std::size_t n = count(1);
+        const std::string_view s = bytes_.substr(at_, n);
+        at_ += n;
+        return s;
     }
     bool done() const { return at_ == bytes_.size(); }
-    std::size_t left() const { return bytes_.size() - at_; }
     //! Copies the next `n` bytes out.
     void take(void* out, std::size_t n) {
         if (n > bytes_.size() - at_) throw CacheFormatError("the entry ends early");

@@ -300,14 +300,15 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
 }
 
-// A finished run is reused only if the same parameters and the same build of the program made it.
-// The parameters that decide a run's results: all but where the stage cache lives and its size.
+// The parameters that decide a run's results: all but the stage cache's (cache.*: it changes
+// how long a run takes, not what it finds).
 nlohmann::json deciding_parameters(nlohmann::json parameters) {
     static const ParamSchema cache = cache_schema();
     for (const auto& p : cache.params()) parameters.erase(p.key);
     return parameters;
 }
 
+// A finished run is reused only if the same parameters and the same build of the program made it.
 bool same_parameters(const fs::path& dir, const Config& config) {
     const auto report = read_json(dir / "report.json");
     return report.is_object() && report.contains("parameters") && report["parameters"].is_object() &&
@@ -699,17 +700,18 @@ void emit_sweep(const Sweep& sw, const std::string& what, const std::string& pro
     auto quote = [](const std::string& s) { return fmt::format("'{}'", replace_all(s, "'", "'\\''")); };
     std::ostringstream jobs;
     std::size_t n = 0;
-    for (std::size_t s = 0; s < sw.settings.size(); ++s)
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
+        const std::vector<std::string> sets = joined(setting_sets(sw, s), extra);
+        // The stage cache the local run would use (one for every setting, unless the config names one).
+        const std::string cache = with_cache(experiment_config(sw.base, sets), fs::absolute(sw.output)).get_string("cache.dir");
         for (const auto& in : sw.base.inputs) {
             jobs << quote(program) << " --threads 1 run " << quote(fs::absolute(sw.base.file).string()) << " -o "
                  << quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << quote(in.name);
-            for (const auto& x : joined(setting_sets(sw, s), extra)) jobs << " --set " << quote(x);
-            // One stage cache for every setting, unless `extra` names one.
-            if (std::none_of(extra.begin(), extra.end(), [](const std::string& x) { return x.rfind("cache.dir=", 0) == 0; }))
-                jobs << " --set " << quote("cache.dir=" + fs::absolute(sw.output / "cache").string());
-            jobs << '\n';
+            for (const auto& x : sets) jobs << " --set " << quote(x);
+            jobs << " --set " << quote("cache.dir=" + cache) << '\n';
             ++n;
         }
+    }
     write_text_atomically(sw.output / "jobs.txt", jobs.str());
     if (what == "slurm") {
         const std::string script = fmt::format(

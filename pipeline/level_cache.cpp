@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <type_traits>
 
 namespace skelseg {
@@ -20,7 +21,7 @@ struct Out {
     void bulk(const void* data, std::size_t bytes) { w.append(data, bytes); }
     template <class T>
     std::size_t size(const std::vector<T>& v) {
-        w.value(static_cast<std::uint64_t>(v.size()));
+        w.count(v.size());
         return v.size();
     }
 };
@@ -32,11 +33,7 @@ struct In {
     void bulk(void* data, std::size_t bytes) { r.take(data, bytes); }
     template <class T>
     std::size_t size(std::vector<T>& v) {
-        std::uint64_t n = 0;
-        r.value(n);
-        // Every element takes at least one byte: a count beyond the bytes left is corruption.
-        if (n > r.left()) throw CacheFormatError("a count beyond the entry's end");
-        v.resize(static_cast<std::size_t>(n));
+        v.resize(r.count(1));  // every element takes at least a byte
         return v.size();
     }
 };
@@ -178,7 +175,8 @@ CacheKey upstream_key(const TriangleSoup& soup, const Config& config, long genus
     for (const auto& p : soup.points) b.value(p.x()).value(p.y()).value(p.z());
     b.value(static_cast<std::uint64_t>(soup.triangles.size()));
     for (const auto& t : soup.triangles) b.value(t);
-    for (const ParamSchema& schema : {voxel_schema(), field_schema(), skeleton_schema()})
+    static const std::array<ParamSchema, 3> upstream = {voxel_schema(), field_schema(), skeleton_schema()};
+    for (const ParamSchema& schema : upstream)
         for (const auto& p : schema.params()) b.text(p.key).text(config.get_text(p.key));
     b.value(genus_cap);
     return b.key();
@@ -187,7 +185,7 @@ CacheKey upstream_key(const TriangleSoup& soup, const Config& config, long genus
 std::string encode_upstream(const UpstreamLevel& level) {
     Out out;
     io(out, const_cast<UpstreamLevel&>(level));
-    return out.w.bytes();
+    return out.w.release();
 }
 
 UpstreamLevel decode_upstream(std::string_view bytes) {

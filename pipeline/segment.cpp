@@ -152,12 +152,8 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             }
         }
     }
-    if (lv.upstream_cached) {
-        lv.seconds_voxelize = since(t);  // reading the entry
-    } else {
-        up.vox = voxelize(soup, voxelize_options(config, static_cast<int>(config.get_int("charges.layers"))));
-        lv.seconds_voxelize = since(t);
-    }
+    if (!lv.upstream_cached) up.vox = voxelize(soup, voxelize_options(config, static_cast<int>(config.get_int("charges.layers"))));
+    lv.seconds_voxelize = since(t);  // from the cache: reading the entry
     const InteriorMask& mask = up.vox.mask;
     lv.geom = mask.geom;
     std::optional<ForceField> field;
@@ -638,6 +634,7 @@ MergeRule merge_rule(const std::string& name) {
     if (name == "concavity") return MergeRule::Concavity;
     if (name == "smallest") return MergeRule::Smallest;
     if (name == "salience") return MergeRule::Salience;
+    SKELSEG_ASSERT(name == "hierarchy", "segment.merge: a value the schema does not allow");
     return MergeRule::Hierarchy;
 }
 
@@ -707,8 +704,6 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
     return merges;
 }
 
-}  // namespace
-
 // The skeleton's hierarchy, then the concave creases: on a one-part answer they decide; with
 // crease.every_part they also divide each part of a several-part answer.
 SegmentResult segment_and_crease(const TriMesh& mesh, const Config& config, double orientation,
@@ -731,6 +726,8 @@ SegmentResult segment_and_crease(const TriMesh& mesh, const Config& config, doub
     }
     return result;
 }
+
+}  // namespace
 
 SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
