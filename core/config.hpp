@@ -39,6 +39,8 @@ public:
     ParamSchema& add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help);
     ParamSchema& add_double(std::string key, double def, double min, double max, std::string help);
     ParamSchema& add_string(std::string key, std::string def, std::vector<std::string> choices, std::string help);
+    //! Adds a key (a duplicate key is a programming error).
+    ParamSchema& add(ParamSpec spec);
     //! Adds every key of another schema (duplicates are a programming error).
     ParamSchema& merge(const ParamSchema& other);
 
@@ -52,7 +54,6 @@ public:
     std::string describe() const;
 
 private:
-    ParamSchema& add(ParamSpec spec);
     std::vector<ParamSpec> params_;
 };
 

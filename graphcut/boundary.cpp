@@ -89,48 +89,42 @@ const char* to_string(BoundaryMethod m) {
     return "?";
 }
 
-ParamSchema boundary_schema() {
-    ParamSchema s;
-    s.add_double("zone.scale", 3.0, 0.1, 100.0, "zone half width d = scale * max(sigma * voxel size, mean edge length)")
-        .add_double("zone.sigma", 1.0, 0.0, 100.0, "sigma of the zone width formula, voxels")
-        .add_double("zone.radius_scale", 2.0, 0.5, 100.0, "zone faces lie within this many inscribed radii of the cutting point (plus d)")
-        .add_double("contour.threshold", -1.0, -100.0, 0.0, "concave feature vertices: kappa_min / mean |kappa_min| below this")
-        .add_double("contour.angle", 45.0, 0.0, 90.0, "degrees: a contour's plane normal must be within this of the sweep direction")
-        .add_string("boundary.method", "contour+graphcut", {"contour", "graphcut", "contour+graphcut"},
+const OptionKeys<BoundaryOptions>& boundary_keys() {
+    using O = BoundaryOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .number("zone.scale", &O::zone_scale, 0.1, 100.0, "zone half width d = scale * max(sigma * voxel size, mean edge length)")
+            .number("zone.sigma", &O::zone_sigma, 0.0, 100.0, "sigma of the zone width formula, voxels")
+            .number("zone.radius_scale", &O::zone_radius_scale, 0.5, 100.0,
+                    "zone faces lie within this many inscribed radii of the cutting point (plus d)")
+            .number("contour.threshold", &O::contour_threshold, -100.0, 0.0,
+                    "concave feature vertices: kappa_min / mean |kappa_min| below this")
+            .number("contour.angle", &O::contour_angle, 0.0, 90.0,
+                    "degrees: a contour's plane normal must be within this of the sweep direction")
+            .choice("boundary.method", &O::method,
+                    {{"contour", BoundaryMethod::Contour}, {"graphcut", BoundaryMethod::GraphCut},
+                     {"contour+graphcut", BoundaryMethod::ContourGraphCut}},
                     "how a zone's boundary is closed (see README)")
-        .add_double("boundary.contour_bias", 0.1, 0.0, 1.0, "capacity factor of the feature contour's edges")
-        .add_bool("contour.required", false,
+            .number("boundary.contour_bias", &O::contour_bias, 0.0, 1.0, "capacity factor of the feature contour's edges")
+            .flag("contour.required", &O::contour_required,
                   "with a contour method, drop a cutting point whose zone has no surviving contour (false: cut without one)")
-        .add_string("boundary.weight", "RM", {"M", "RM", "KL", "RKL", "LT", "RLT"}, "edge weight of the graph cut");
-    return s;
+            .choice("boundary.weight", &O::weight, edge_weight_names(), "edge weight of the graph cut")
+            .flag("zone.footprint", &O::zone_footprint,
+                  "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of zone.radius_scale radii)")
+            .number("zone.footprint_margin", &O::footprint_margin, 0.0, 100.0,
+                    "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off that piece");
+    return keys;
 }
 
-void BoundaryOptions::validate() const {
-    static const ParamSchema schema = boundary_schema();
-    schema.check("zone.scale", zone_scale);
-    schema.check("zone.sigma", zone_sigma);
-    schema.check("zone.radius_scale", zone_radius_scale);
-    schema.check("contour.threshold", contour_threshold);
-    schema.check("contour.angle", contour_angle);
-    schema.check("boundary.contour_bias", contour_bias);
-}
+ParamSchema boundary_schema() { return boundary_keys().schema(); }
 
-BoundaryOptions boundary_options(const Config& c) {
-    BoundaryOptions o;
-    o.zone_scale = c.get_double("zone.scale");
-    o.zone_radius_scale = c.get_double("zone.radius_scale");
-    o.zone_sigma = c.get_double("zone.sigma");
-    o.contour_threshold = c.get_double("contour.threshold");
-    o.contour_angle = c.get_double("contour.angle");
-    o.contour_bias = c.get_double("boundary.contour_bias");
-    o.contour_required = c.get_bool("contour.required");
-    const std::string& m = c.get_string("boundary.method");
-    o.method = m == "contour" ? BoundaryMethod::Contour : m == "graphcut" ? BoundaryMethod::GraphCut : BoundaryMethod::ContourGraphCut;
-    o.weight = edge_weight_from_string(c.get_string("boundary.weight"));
-    return o;
+double zone_half_width(const BoundaryOptions& o, double voxel_size, double mean_edge) {
+    return o.zone_scale * std::max(o.zone_sigma * voxel_size, mean_edge);
 }
+void BoundaryOptions::validate() const { boundary_keys().validate(*this); }
+BoundaryOptions boundary_options(const Config& c) { return boundary_keys().read(c); }
 
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation) {
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation, const WeightOptions& weights) {
     BoundaryMesh bm;
     bm.mesh = &mesh;
     const std::size_t nf = mesh.n_faces();
@@ -170,13 +164,14 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
     for (const auto v : mesh.vertices())
         for (const auto u : mesh.vv_range(v)) bm.vertex_ring[static_cast<std::size_t>(v.idx())].push_back(u.idx());
     bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation));
-    bm.weight = edge_weights(mesh, weight);
+    bm.weight = edge_weights(mesh, weight, weights);
     return bm;
 }
 
-Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
-                       const BoundaryOptions& o) {
-    o.validate();
+namespace {
+
+Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
+                           const BoundaryOptions& o) {
     Boundary out;
     const std::size_t nf = bm.centroid.size();
     SKELSEG_ASSERT(labels.size() == nf && !zones.empty(), "one label per face and at least one zone");
@@ -455,6 +450,32 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
                     " were cut");
     out.ok = true;
     return out;
+}
+
+}  // namespace
+
+Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
+                       const BoundaryOptions& o) {
+    o.validate();
+    Boundary bd = boundary_of_zones(bm, labels, zones, o);
+    const bool limited = std::any_of(zones.begin(), zones.end(), [](const ZoneRequest& z) { return bool(z.around_section); });
+    if (bd.ok || !limited) return bd;
+    std::vector<ZoneRequest> balls = zones;
+    for (auto& z : balls) z.around_section = {};
+    Boundary retry = boundary_of_zones(bm, labels, balls, o);
+    return retry.ok ? retry : bd;
+}
+
+std::vector<std::array<int, 2>> zone_outline(const BoundaryMesh& bm, const std::vector<ZoneResult>& zones) {
+    std::vector<std::array<int, 2>> outline;
+    for (const auto& z : zones)
+        for (int f : z.faces)
+            for (std::size_t e = 0; e < 3; ++e) {
+                const int g = bm.face_across[static_cast<std::size_t>(f)][e];
+                if (g >= 0 && std::binary_search(z.faces.begin(), z.faces.end(), g)) continue;
+                outline.push_back(bm.edge_vertices[static_cast<std::size_t>(bm.face_edges[static_cast<std::size_t>(f)][e])]);
+            }
+    return outline;
 }
 
 }  // namespace skelseg

@@ -45,12 +45,20 @@ struct BoundaryOptions {
     double contour_bias = 0.1;       //!< capacity factor of the contour's edges
     bool contour_required = false;   //!< with a contour method, a zone without a surviving contour gives no cut
     EdgeWeight weight = EdgeWeight::RM;
+    //! Zones limited to the surface around the cross-section's connected piece (ZoneRequest::
+    //! around_section, which the caller builds with this margin); false: balls of zone_radius_scale radii.
+    bool zone_footprint = true;
+    double footprint_margin = 2.0;   //!< voxels beyond d that a face may project off that piece
 
     //! Throws ConfigError for a field outside its key's range (find_boundary calls it).
     void validate() const;
 };
 
-//! zone.* , contour.* and boundary.* keys.
+//! d, the zones' half width (world): zone_scale · max(zone_sigma voxels, the mesh's mean edge).
+double zone_half_width(const BoundaryOptions& options, double voxel_size, double mean_edge);
+
+//! zone.* , contour.* and boundary.* keys: each key's field, default, range and help.
+const OptionKeys<BoundaryOptions>& boundary_keys();
 ParamSchema boundary_schema();
 BoundaryOptions boundary_options(const Config& config);
 
@@ -71,7 +79,8 @@ struct BoundaryMesh {
     double total_area = 0.0;
 };
 //! `orientation`: as principal_curvatures takes it (0: from this mesh; a part passes its mesh's).
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation = 0.0);
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation = 0.0,
+                                   const WeightOptions& weights = {});
 
 //! One restricting zone.
 struct ZoneRequest {
@@ -110,8 +119,14 @@ struct Boundary {
 //! Cuts the part of `labels` that holds the zones into two pieces: the part beyond the zones'
 //! part-side planes and the rest. Several zones are cut together (the two cuts of a ring).
 //! Never throws for geometry: a zone that cannot give a closed, separating boundary returns
-//! !ok with the reason.
+//! !ok with the reason. Where zones limited to their section's surface (around_section) give
+//! none, balls are tried: such a zone leaks where the part's own surface flares out within the
+//! slab (a dumbbell's end beyond its neck).
 Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
                        const BoundaryOptions& options);
+
+//! The outline of each zone of a boundary: the edges of its faces that border a face outside it
+//! (or the mesh's border), as vertex pairs.
+std::vector<std::array<int, 2>> zone_outline(const BoundaryMesh& bm, const std::vector<ZoneResult>& zones);
 
 }  // namespace skelseg

@@ -80,30 +80,26 @@ EdgeWeight edge_weight_from_string(const std::string& name) {
     throw InputError(fmt::format("unknown edge weight '{}' (known: M, RM, KL, RKL, LT, RLT)", name));
 }
 
-ParamSchema weight_schema() {
-    ParamSchema s;
-    s.add_string("weights.melax_symmetry", "min", {"min", "max", "mean"},
-                 "Melax's directed cost to an edge weight: min (the paper's), max or mean of both directions")
-        .add_double("weights.epsilon", 1e-12, 0.0, 1.0, "reciprocals are 1/(w + epsilon * mean(w))")
-        .add_double("weights.lambda", 0.5, 0.0, 1.0, "Lindstrom-Turk: lambda * f_V + (1 - lambda) * L^2 * f_B");
-    return s;
+std::vector<std::pair<std::string, EdgeWeight>> edge_weight_names() {
+    std::vector<std::pair<std::string, EdgeWeight>> names;
+    for (EdgeWeight w : all_edge_weights()) names.emplace_back(to_string(w), w);
+    return names;
 }
 
-void WeightOptions::validate() const {
-    static const ParamSchema schema = weight_schema();
-    schema.check("weights.epsilon", epsilon);
-    schema.check("weights.lambda", lambda);
-    if (melax_symmetry != "min" && melax_symmetry != "max" && melax_symmetry != "mean")
-        throw ConfigError(fmt::format("weights.melax_symmetry = '{}': must be min, max or mean", melax_symmetry));
+const OptionKeys<WeightOptions>& weight_keys() {
+    using O = WeightOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .text("weights.melax_symmetry", &O::melax_symmetry, {"min", "max", "mean"},
+                  "Melax's directed cost to an edge weight: min (the paper's), max or mean of both directions")
+            .number("weights.epsilon", &O::epsilon, 0.0, 1.0, "reciprocals are 1/(w + epsilon * mean(w))")
+            .number("weights.lambda", &O::lambda, 0.0, 1.0, "Lindstrom-Turk: lambda * f_V + (1 - lambda) * L^2 * f_B");
+    return keys;
 }
 
-WeightOptions weight_options(const Config& c) {
-    WeightOptions o;
-    o.melax_symmetry = c.get_string("weights.melax_symmetry");
-    o.epsilon = c.get_double("weights.epsilon");
-    o.lambda = c.get_double("weights.lambda");
-    return o;
-}
+ParamSchema weight_schema() { return weight_keys().schema(); }
+void WeightOptions::validate() const { weight_keys().validate(*this); }
+WeightOptions weight_options(const Config& c) { return weight_keys().read(c); }
 
 double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv) {
     const auto u = m.from_vertex_handle(uv);

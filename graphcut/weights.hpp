@@ -7,9 +7,11 @@
 //! no weight is NaN or infinite.
 
 #include "core/config.hpp"
+#include "core/options.hpp"
 #include "core/mesh.hpp"
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace skelseg {
@@ -34,7 +36,11 @@ struct WeightOptions {
     void validate() const;
 };
 
-//! weights.* keys.
+//! The six weights by name ("M", "RM", ...), for configs.
+std::vector<std::pair<std::string, EdgeWeight>> edge_weight_names();
+
+//! weights.* keys: each key's field, default, range and help.
+const OptionKeys<WeightOptions>& weight_keys();
 ParamSchema weight_schema();
 WeightOptions weight_options(const Config& config);
 

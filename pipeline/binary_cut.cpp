@@ -19,21 +19,18 @@ using Clock = std::chrono::steady_clock;
 
 }  // namespace
 
-ParamSchema cut_schema() {
-    ParamSchema s;
-    s.add_string("cut.weight", "RM", {"M", "RM", "KL", "RKL", "LT", "RLT"}, "edge weight of the cut graph")
-        .add_string("cut.graph", "vertices", {"vertices", "faces"}, "cut the vertex graph or the dual (face) graph");
-    s.merge(weight_schema());
-    return s;
+const OptionKeys<BinaryCutOptions>& cut_keys() {
+    using O = BinaryCutOptions;
+    static const auto keys = OptionKeys<O>()
+                                 .choice("cut.weight", &O::weight, edge_weight_names(), "edge weight of the cut graph")
+                                 .choice("cut.graph", &O::graph, {{"vertices", CutGraphKind::Vertices}, {"faces", CutGraphKind::Faces}},
+                                         "cut the vertex graph or the dual (face) graph")
+                                 .nest(&O::weights, weight_keys());
+    return keys;
 }
 
-BinaryCutOptions cut_options(const Config& c) {
-    BinaryCutOptions o;
-    o.weight = edge_weight_from_string(c.get_string("cut.weight"));
-    o.graph = c.get_string("cut.graph") == "faces" ? CutGraphKind::Faces : CutGraphKind::Vertices;
-    o.weights = weight_options(c);
-    return o;
-}
+ParamSchema cut_schema() { return cut_keys().schema(); }
+BinaryCutOptions cut_options(const Config& c) { return cut_keys().read(c); }
 
 int parse_vertex(const TriMesh& mesh, const std::string& spec) {
     auto bad = [&]() {

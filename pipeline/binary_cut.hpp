@@ -44,7 +44,8 @@ BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const
 //! "12" is vertex 12; "0.5,1,-2" is the vertex nearest that point. Throws InputError otherwise.
 int parse_vertex(const TriMesh& mesh, const std::string& spec);
 
-//! cut.* and weights.* keys.
+//! cut.* and weights.* keys: each key's field, default, range and help.
+const OptionKeys<BinaryCutOptions>& cut_keys();
 ParamSchema cut_schema();
 BinaryCutOptions cut_options(const Config& config);
 

@@ -158,26 +158,36 @@ void io(A& a, T& v) {
 
 }  // namespace
 
-ParamSchema cache_schema() {
-    ParamSchema s;
-    s.add_bool("cache.enable", true, "reuse voxelize, field and skeleton results from cache.dir (false: compute every time)")
-        .add_string("cache.dir", "", {},
-                    "a folder for the voxelize, field and skeleton results of every part, reused by runs with the same mesh, "
-                    "upstream parameters and program (empty: none for segment; run and sweep keep one beside their output)")
-        .add_int("cache.max_mb", 4096, 1, 1 << 24, "the cache folder's size limit in MiB (least recently used entries go first)");
-    return s;
+const OptionKeys<CacheOptions>& cache_keys() {
+    using O = CacheOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .flag("cache.enable", &O::enable, "reuse voxelize, field and skeleton results from cache.dir (false: compute every time)")
+            .text("cache.dir", &O::dir, {},
+                  "a folder for the voxelize, field and skeleton results of every part, reused by runs with the same mesh, "
+                  "upstream parameters and program (empty: none for segment; run and sweep keep one beside their output)")
+            .number("cache.max_mb", &O::max_mb, 1, 1 << 24,
+                    "the cache folder's size limit in MiB (least recently used entries go first)");
+    return keys;
 }
 
-CacheKey upstream_key(const TriangleSoup& soup, const Config& config, long genus_cap) {
+ParamSchema cache_schema() { return cache_keys().schema(); }
+
+CacheKey upstream_key(const TriangleSoup& soup, const VoxelizeOptions& voxel, const FieldOptions& field,
+                      const SkeletonOptions& skeleton, long genus_cap) {
     CacheKeyBuilder b;
     b.text("upstream-level").text(program_id());
     b.value(static_cast<std::uint64_t>(soup.points.size()));
     for (const auto& p : soup.points) b.value(p.x()).value(p.y()).value(p.z());
     b.value(static_cast<std::uint64_t>(soup.triangles.size()));
     for (const auto& t : soup.triangles) b.value(t);
-    static const std::array<ParamSchema, 3> upstream = {voxel_schema(), field_schema(), skeleton_schema()};
-    for (const ParamSchema& schema : upstream)
-        for (const auto& p : schema.params()) b.text(p.key).text(config.get_text(p.key));
+    // Each key with its value as a config writes it.
+    static const ParamSchema schema = voxel_schema().merge(field_schema()).merge(skeleton_schema());
+    Config values(schema);
+    voxel_keys().write(voxel, values);
+    field_keys().write(field, values);
+    skeleton_keys().write(skeleton, values);
+    for (const auto& p : schema.params()) b.text(p.key).text(values.get_text(p.key));
     b.value(genus_cap);
     return b.key();
 }
@@ -196,10 +206,9 @@ UpstreamLevel decode_upstream(std::string_view bytes) {
     return level;
 }
 
-std::optional<StageCache> stage_cache(const Config& config) {
-    const std::string& dir = config.get_string("cache.dir");
-    if (!config.get_bool("cache.enable") || dir.empty()) return std::nullopt;
-    return StageCache(dir, static_cast<std::uint64_t>(config.get_int("cache.max_mb")) << 20);
+std::optional<StageCache> stage_cache(const CacheOptions& o) {
+    if (!o.enable || o.dir.empty()) return std::nullopt;
+    return StageCache(o.dir, static_cast<std::uint64_t>(o.max_mb) << 20);
 }
 
 }  // namespace skelseg

@@ -5,11 +5,13 @@
 //! skeleton once.
 
 #include "core/config.hpp"
+#include "core/options.hpp"
 #include "core/mesh.hpp"
 #include "core/stage_cache.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/voxelize.hpp"
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -21,18 +23,26 @@ struct UpstreamLevel {
     SkeletonResult skeleton;
 };
 
-//! The key of a level's upstream stages: the soup's points and triangles, every voxel_schema(),
-//! field_schema() and skeleton_schema() key's value, the genus cap and the program's fingerprint.
-CacheKey upstream_key(const TriangleSoup& soup, const Config& config, long genus_cap);
+//! The key of a level's upstream stages: the soup's points and triangles, the value of every
+//! voxel.*, charges.*, field.* and skeleton.* key, the genus cap and the program's fingerprint.
+CacheKey upstream_key(const TriangleSoup& soup, const VoxelizeOptions& voxel, const FieldOptions& field,
+                      const SkeletonOptions& skeleton, long genus_cap);
 
 std::string encode_upstream(const UpstreamLevel& level);
 //! Throws CacheFormatError where the bytes are not a whole encoding.
 UpstreamLevel decode_upstream(std::string_view bytes);
 
-//! The cache a config names (cache.dir; none when empty or cache.enable is false), sized by cache.max_mb.
-std::optional<StageCache> stage_cache(const Config& config);
+struct CacheOptions {
+    bool enable = true;
+    std::string dir;                 //!< empty: no cache
+    std::int64_t max_mb = 4096;      //!< the folder's size limit, MiB
+};
 
-//! The cache.* keys.
+//! The cache the options name (none where dir is empty or enable is false).
+std::optional<StageCache> stage_cache(const CacheOptions& options);
+
+//! The cache.* keys: each key's field, default, range and help.
+const OptionKeys<CacheOptions>& cache_keys();
 ParamSchema cache_schema();
 
 }  // namespace skelseg

@@ -43,11 +43,6 @@ long peak_rss_kb() {
     return 0;
 }
 
-// salience.* (the defaults live in segment_schema only).
-struct SalienceOptions {
-    double min_area, min_protrusion, max_strength;
-};
-
 // Nearest face centroid of a point, over a uniform bucket grid.
 class FaceLocator {
 public:
@@ -127,7 +122,7 @@ struct LevelRun {
     SegmentLevel level;
 };
 
-LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config& config, int level_index) {
+LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const SegmentOptions& o, int level_index) {
     LevelRun run;
     SegmentLevel& lv = run.level;
     lv.level = level_index;
@@ -138,9 +133,10 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     auto t = Clock::now();
     const TriangleSoup soup = soup_of(mesh);
     const long genus_cap = surface_genus(mesh).value_or(-1);
-    const bool keep_grids = level_index == 0 && config.get_bool("output.grids");
-    std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(config);
-    const std::optional<CacheKey> upstream = cache ? std::optional(upstream_key(soup, config, genus_cap)) : std::nullopt;
+    const bool keep_grids = level_index == 0 && o.output.grids;
+    std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(o.cache);
+    const std::optional<CacheKey> upstream =
+        cache ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap)) : std::nullopt;
     UpstreamLevel up;
     if (cache) {
         if (const auto bytes = cache->get("level", *upstream)) {
@@ -152,14 +148,18 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             }
         }
     }
-    if (!lv.upstream_cached) up.vox = voxelize(soup, voxelize_options(config, static_cast<int>(config.get_int("charges.layers"))));
+    if (!lv.upstream_cached) {
+        VoxelizeOptions vopt = o.voxel;
+        vopt.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
+        up.vox = voxelize(soup, vopt);
+    }
     lv.seconds_voxelize = since(t);  // from the cache: reading the entry
     const InteriorMask& mask = up.vox.mask;
     lv.geom = mask.geom;
     std::optional<ForceField> field;
     if (!lv.upstream_cached) {
         t = Clock::now();
-        field = compute_field(mask, field_options(config));
+        field = compute_field(mask, o.field);
         lv.seconds_field = since(t);
     }
     if (keep_grids) {
@@ -177,7 +177,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
         lv.skeleton = std::move(up.skeleton);
         lv.seconds_skeleton = seconds_topology;
     } else {
-        SkeletonOptions sopt = skeleton_options(config);
+        SkeletonOptions sopt = o.skeleton;
         sopt.genus_cap = genus_cap;
         lv.skeleton = compute_skeleton(*field, sopt, &volume.distance, &topology);
         lv.skeleton.seconds_topology = seconds_topology;
@@ -189,15 +189,10 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
     }
     field.reset();
 
-    const SweepOptions swopt = sweep_options(config);
-    const BoundaryOptions bopt = boundary_options(config);
-    const SalienceOptions sal{config.get_double("salience.min_area"), config.get_double("salience.min_protrusion"),
-                              config.get_double("salience.max_boundary_strength")};
+    const BoundaryOptions& bopt = o.boundary;
     const GridGeometry& geom = lv.geom;
     const double vs = geom.voxel_size;
-    const double d = bopt.zone_scale * std::max(bopt.zone_sigma * vs, bm.mean_edge);
-    const bool footprint = config.get_bool("zone.footprint");
-    const double footprint_margin = config.get_double("zone.footprint_margin");
+    const double d = zone_half_width(bopt, vs, bm.mean_edge);
     const FaceLocator locator(bm.centroid, 4.0 * vs);
 
     SkeletonGraph graph = lv.skeleton.graph;
@@ -259,7 +254,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             remove_branch();
         } else {
             t = Clock::now();
-            BranchProfile prof = sweep_branch(volume, graph, analysis, pick, swopt);
+            BranchProfile prof = sweep_branch(volume, graph, analysis, pick, o.sweep);
             if (br.on_cycle) ring_constraint(prof, br.ring);
             for (int& gp : prof.graph_point) gp = orig[static_cast<std::size_t>(gp)];
             lv.seconds_sweep += since(t);
@@ -276,8 +271,8 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                 const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
                 ZoneRequest z{geom.world(centre), to_part.normalized(), d + 0.5 * c.span * vs,
                               volume.radius(c.position) * vs, c.kind != CutKind::Ring, {}};
-                if (footprint) {
-                    const double grow = d / vs + footprint_margin;
+                if (bopt.zone_footprint) {
+                    const double grow = d / vs + bopt.footprint_margin;
                     auto fp = std::make_shared<const SectionFootprint>(section_footprint(mask, c.position, c.normal, grow));
                     z.around_section = [fp, grow, &geom](const Eigen::Vector3d& w) { return fp->distance_to(geom.to_index(w)) <= grow; };
                 }
@@ -311,15 +306,7 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
             // One try: the boundary of the zones, the salience tests, and the labels if it passes.
             auto attempt = [&](const std::vector<ZoneRequest>& zones, const std::vector<Eigen::Vector3d>& at, std::size_t sample,
                                CutKind kind, std::size_t profile, bool& leaks) {
-                // A zone limited to the section's footprint leaks where the part's own surface
-                // flares out within the slab (a dumbbell's end beyond its neck): then the ball.
-                Boundary bd = find_boundary(bm, run.labels, zones, bopt);
-                if (!bd.ok && footprint) {
-                    std::vector<ZoneRequest> ball = zones;
-                    for (auto& z : ball) z.around_section = {};
-                    Boundary retry = find_boundary(bm, run.labels, ball, bopt);
-                    if (retry.ok) bd = std::move(retry);
-                }
+                const Boundary bd = find_boundary(bm, run.labels, zones, bopt);
                 leaks = !bd.ok && bd.leaks;
                 CutRecord rec;
                 rec.level = level_index;
@@ -331,15 +318,8 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                 rec.part_area = bd.part_area;
                 rec.cut_length = bd.cut_length;
                 rec.strength = bd.strength;
-                rec.protrusion = bd.cut_length > 0 ? bd.part_area / (bd.cut_length * bd.cut_length) : 0.0;
-                for (const auto& z : bd.zones)
-                    for (int f : z.faces)
-                        for (int e = 0; e < 3; ++e) {
-                            const int g = bm.face_across[static_cast<std::size_t>(f)][static_cast<std::size_t>(e)];
-                            if (g >= 0 && std::binary_search(z.faces.begin(), z.faces.end(), g)) continue;
-                            const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(bm.face_edges[static_cast<std::size_t>(f)][static_cast<std::size_t>(e)])];
-                            rec.zone_outline.push_back({a, b});
-                        }
+                rec.protrusion = protrusion(bd);
+                rec.zone_outline = zone_outline(bm, bd.zones);
                 rec.zone_half_width = zones[0].half_width;
                 for (const auto& z : bd.zones) {
                     rec.zone_faces.insert(rec.zone_faces.end(), z.faces.begin(), z.faces.end());
@@ -350,18 +330,8 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Config
                 }
                 std::sort(rec.zone_faces.begin(), rec.zone_faces.end());
                 rec.zone_faces.erase(std::unique(rec.zone_faces.begin(), rec.zone_faces.end()), rec.zone_faces.end());
-                const bool ring_cut = rec.kind == CutKind::Ring;
-                if (!bd.ok) {
-                    rec.reason = bd.reason;
-                } else if (bd.part_area < sal.min_area * bm.total_area) {
-                    rec.reason = fmt::format("part too small: area fraction {:.4f} < salience.min_area", bd.part_area / bm.total_area);
-                } else if (bd.part_area > (1.0 - sal.min_area) * bm.total_area) {
-                    rec.reason = "rest too small";
-                } else if (!ring_cut && rec.protrusion < sal.min_protrusion) {
-                    rec.reason = fmt::format("part does not protrude: area / cut length^2 = {:.3f} < salience.min_protrusion", rec.protrusion);
-                } else if (!ring_cut && bd.strength > sal.max_strength) {
-                    rec.reason = fmt::format("weak boundary: mean normalised kappa_min {:.3f} > salience.max_boundary_strength", bd.strength);
-                } else {
+                rec.reason = bd.ok ? salience_failure(bd, bm.total_area, rec.kind == CutKind::Ring, o.salience) : bd.reason;
+                if (rec.reason.empty()) {
                     rec.accepted = true;
                     recompute = true;
                     rec.label = next_label++;
@@ -478,12 +448,12 @@ void cuts_to_parent(std::vector<CutRecord>& cuts, std::size_t first, const SubMe
 // `orientation`: the whole mesh's (surface_orientation), kept by its parts: an open part's own
 // faces say little about which way they face.
 // `paths`: per label of `labels`, its hierarchy path from this level down (SegmentResult::paths).
-void segment_recursive(const TriMesh& mesh, const Config& config, int level, int parent, double orientation,
+void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths) {
     const auto t = Clock::now();
-    const BoundaryMesh bm = prepare_boundary_mesh(mesh, edge_weight_from_string(config.get_string("boundary.weight")), orientation);
+    const BoundaryMesh bm = prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights);
     result.seconds_prepare += since(t);
-    LevelRun run = segment_level(mesh, bm, config, level);
+    LevelRun run = segment_level(mesh, bm, o, level);
     run.level.parent_label = parent;
     labels = run.labels;
     for (auto& c : run.cuts) result.cuts.push_back(std::move(c));
@@ -491,7 +461,7 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
     const int parts = *std::max_element(labels.begin(), labels.end()) + 1;
     paths.assign(static_cast<std::size_t>(parts), {});
     for (int label = 0; label < parts; ++label) paths[static_cast<std::size_t>(label)] = {label};
-    if (level + 1 >= config.get_int("hierarchy.max_level")) return;
+    if (level + 1 >= o.hierarchy.max_level) return;
     if (parts < 2) return;  // no cutting point: nothing to refine
     int next = parts;
     for (int label = 0; label < parts; ++label) {
@@ -503,13 +473,13 @@ void segment_recursive(const TriMesh& mesh, const Config& config, int level, int
         try {
             // The part is re-voxelized at the level above's voxel size (not at the full
             // resolution across the part): the same detail, a fraction of the voxels.
-            Config sub_config = config;
-            if (config.get_bool("hierarchy.same_voxel_size")) {
+            SegmentOptions sub_options = o;
+            if (o.hierarchy.same_voxel_size) {
                 const double scale = bounding_box(sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
-                const auto res = static_cast<std::int64_t>(std::lround(static_cast<double>(config.get_int("voxel.resolution")) * scale));
-                sub_config.set("voxel.resolution", std::max<std::int64_t>(32, std::min(res, config.get_int("voxel.resolution"))));
+                const auto res = static_cast<int>(std::lround(static_cast<double>(o.voxel.resolution) * scale));
+                sub_options.voxel.resolution = std::max(32, std::min(res, o.voxel.resolution));
             }
-            segment_recursive(sub.mesh, sub_config, level + 1, label, orientation, result, sub_labels, sub_paths);
+            segment_recursive(sub.mesh, sub_options, level + 1, label, orientation, result, sub_labels, sub_paths);
         } catch (const std::exception& e) {
             // Any failure of a sub-part (bad input or not) leaves that part unsplit and is
             // recorded; what the failed attempt had recorded goes.
@@ -553,45 +523,56 @@ void write_obj_lines(const std::filesystem::path& path, const std::vector<std::v
 
 }  // namespace
 
-const ParamSchema& segment_schema() {
-    static const ParamSchema schema = [] {
-        ParamSchema s = voxel_schema();
-        s.merge(field_schema()).merge(skeleton_schema()).merge(sweep_schema()).merge(boundary_schema()).merge(cache_schema());
-        s.add_double("salience.min_area", 0.01, 0.0, 0.5, "reject a part whose area is below this fraction of the mesh")
-            .add_double("salience.min_protrusion", 0.1, 0.0, 100.0, "reject a part whose area / cut length^2 is below this")
-            .add_double("salience.max_boundary_strength", -0.25, -100.0, 100.0,
-                        "reject a cut whose mean normalised kappa_min along the boundary is above this")
-            .add_bool("zone.footprint", true,
-                      "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of zone.radius_scale radii)")
-            .add_double("zone.footprint_margin", 2.0, 0.0, 100.0,
-                        "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off that piece")
-            .add_int("hierarchy.max_level", 3, 1, 4, "levels of segmentation (1: no refinement of the parts)")
-            .add_bool("crease.enable", true,
-                      "where the segmentation finds no cut (one part), cut along concave creases: faces below contour.threshold "
-                      "divide the surface, regions below salience.min_area and boundaries weaker than "
-                      "salience.max_boundary_strength are merged")
-            .add_bool("crease.every_part", true,
-                      "with crease.enable, also divide each part of a segmentation of several parts by its own concave creases "
-                      "(the same thresholds; regions merge only within their part)")
-            .add_int("segment.parts", 0, 0, 100000,
-                     "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
-                     "too many, parts are merged as segment.merge says")
-            .add_string("segment.merge", "salience", {"hierarchy", "concavity", "smallest", "salience"},
-                        "with segment.parts: hierarchy undoes the cuts the hierarchy made last first (the finest level's, "
-                        "crease regions inside parts before them; among those the least salient, as salience says); "
-                        "concavity merges the two adjacent parts whose shared boundary is the least concave; "
-                        "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
-                        "whose boundary's concavity times the product of the two parts' areas is least "
-                        "(what a wrong merge costs in the Rand index's pairs)")
-            .add_bool("hierarchy.same_voxel_size", true,
-                      "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
-            .add_bool("output.grids", false, "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
-            .add_bool("output.zones", false,
-                      "also write zones.json: every cut's zone faces, half width, boundary loops and feature contours (used, kept, dropped)");
-        return s;
+const OptionKeys<SegmentOptions>& segment_keys() {
+    using O = SegmentOptions;
+    static const auto keys = [] {
+        OptionKeys<O> k;
+        k.nest(&O::voxel, voxel_keys())
+            .nest(&O::field, field_keys())
+            .nest(&O::skeleton, skeleton_keys())
+            .nest(&O::sweep, sweep_keys())
+            .nest(&O::boundary, boundary_keys())
+            .nest(&O::weights, weight_keys())
+            .nest(&O::cache, cache_keys())
+            .nest(&O::salience, salience_keys());
+        k.number("hierarchy.max_level", [](auto& o) -> auto& { return o.hierarchy.max_level; }, 1, 4,
+                 "levels of segmentation (1: no refinement of the parts)")
+            .flag("hierarchy.same_voxel_size", [](auto& o) -> auto& { return o.hierarchy.same_voxel_size; },
+                  "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
+            .flag("crease.enable", [](auto& o) -> auto& { return o.crease.enable; },
+                  "where the segmentation finds no cut (one part), cut along concave creases: faces below contour.threshold "
+                  "divide the surface, regions below salience.min_area and boundaries weaker than "
+                  "salience.max_boundary_strength are merged")
+            .flag("crease.every_part", [](auto& o) -> auto& { return o.crease.every_part; },
+                  "with crease.enable, also divide each part of a segmentation of several parts by its own concave creases "
+                  "(the same thresholds; regions merge only within their part)")
+            .number("segment.parts", [](auto& o) -> auto& { return o.segment.parts; }, 0, 100000,
+                    "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
+                    "too many, parts are merged as segment.merge says")
+            .choice("segment.merge", [](auto& o) -> auto& { return o.segment.merge; },
+                    {{"hierarchy", MergeRule::Hierarchy}, {"concavity", MergeRule::Concavity},
+                     {"smallest", MergeRule::Smallest}, {"salience", MergeRule::Salience}},
+                    "with segment.parts: hierarchy undoes the cuts the hierarchy made last first (the finest level's, "
+                    "crease regions inside parts before them; among those the least salient, as salience says); "
+                    "concavity merges the two adjacent parts whose shared boundary is the least concave; "
+                    "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
+                    "whose boundary's concavity times the product of the two parts' areas is least "
+                    "(what a wrong merge costs in the Rand index's pairs)")
+            .flag("output.grids", [](auto& o) -> auto& { return o.output.grids; },
+                  "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
+            .flag("output.zones", [](auto& o) -> auto& { return o.output.zones; },
+                  "also write zones.json: every cut's zone faces, half width, boundary loops and feature contours (used, kept, dropped)");
+        return k;
     }();
+    return keys;
+}
+
+const ParamSchema& segment_schema() {
+    static const ParamSchema schema = segment_keys().schema();
     return schema;
 }
+
+SegmentOptions segment_options(const Config& config) { return segment_keys().read(config); }
 
 namespace {
 
@@ -604,11 +585,11 @@ void relabel(SegmentResult& result, const Labels& labels, const std::vector<std:
         result.paths[static_cast<std::size_t>(result.labels[f])] = paths[static_cast<std::size_t>(labels[f])];
 }
 
-SegmentResult segment_once(const TriMesh& mesh, const Config& config, double orientation) {
+SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double orientation) {
     SegmentResult result;
     Labels labels;
     std::vector<std::vector<int>> paths;
-    segment_recursive(mesh, config, 0, -1, orientation, result, labels, paths);
+    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths);
     relabel(result, labels, paths);
     return result;
 }
@@ -625,17 +606,6 @@ void take_crease_parts(SegmentResult& result, const CreaseResult& c) {
     }
     relabel(result, c.labels, paths);
     result.crease_parts = c.parts;
-}
-
-// segment.merge.
-enum class MergeRule { Hierarchy, Concavity, Smallest, Salience };
-
-MergeRule merge_rule(const std::string& name) {
-    if (name == "concavity") return MergeRule::Concavity;
-    if (name == "smallest") return MergeRule::Smallest;
-    if (name == "salience") return MergeRule::Salience;
-    SKELSEG_ASSERT(name == "hierarchy", "segment.merge: a value the schema does not allow");
-    return MergeRule::Hierarchy;
 }
 
 // The depth at which the hierarchy separated two parts: where their paths first differ.
@@ -706,20 +676,19 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
 
 // The skeleton's hierarchy, then the concave creases: on a one-part answer they decide; with
 // crease.every_part they also divide each part of a several-part answer.
-SegmentResult segment_and_crease(const TriMesh& mesh, const Config& config, double orientation,
+SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, double orientation,
                                  const std::function<const BoundaryMesh&()>& whole_mesh) {
-    SegmentResult result = segment_once(mesh, config, orientation);
-    if (!config.get_bool("crease.enable")) return result;
-    CreaseOptions crease{config.get_double("contour.threshold"), config.get_double("salience.min_area"),
-                         config.get_double("salience.max_boundary_strength")};
+    SegmentResult result = segment_once(mesh, o, orientation);
+    if (!o.crease.enable) return result;
+    CreaseOptions crease{o.boundary.contour_threshold, o.salience.min_area, o.salience.max_strength};
     if (result.parts == 1) {
         const CreaseResult c = crease_parts(whole_mesh(), crease);
         result.crease_regions = c.regions;
         if (c.parts > 1) take_crease_parts(result, c);
-    } else if (config.get_bool("crease.every_part")) {
+    } else if (o.crease.every_part) {
         // Parts the skeleton left whole that concave creases still divide (a thin limb the voxels
         // lost); a crease region must protrude as a skeleton cut's part must.
-        crease.min_protrusion = config.get_double("salience.min_protrusion");
+        crease.min_protrusion = o.salience.min_protrusion;
         const CreaseResult c = crease_parts(whole_mesh(), crease, &result.labels);
         result.crease_regions = c.regions;
         if (c.parts > result.parts) take_crease_parts(result, c);
@@ -729,8 +698,11 @@ SegmentResult segment_and_crease(const TriMesh& mesh, const Config& config, doub
 
 }  // namespace
 
-SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
+SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) { return segment_mesh(mesh, segment_options(config)); }
+
+SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
+    segment_keys().validate(o);
     const auto t = Clock::now();
     const double orientation = surface_orientation(mesh);
     // The whole mesh's curvature and edges, for the creases and the merges: prepared once, when needed.
@@ -739,8 +711,8 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
         if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
         return *whole;
     };
-    SegmentResult result = segment_and_crease(mesh, config, orientation, whole_mesh);
-    const auto k = static_cast<std::size_t>(config.get_int("segment.parts"));
+    SegmentResult result = segment_and_crease(mesh, o, orientation, whole_mesh);
+    const auto k = static_cast<std::size_t>(o.segment.parts);
     if (k > 0) {
         result.parts_requested = k;
         // Too few: the salience tests relaxed step by step (weaker boundaries, smaller and
@@ -748,10 +720,10 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
         static constexpr std::array<std::array<double, 3>, 3> kRelaxed = {
             {{-0.15, 0.05, 0.005}, {-0.05, 0.025, 0.0025}, {100.0, 0.0, 0.001}}};
         for (std::size_t step = 0; step < kRelaxed.size() && result.parts < k; ++step) {
-            Config relaxed = config;
-            relaxed.set("salience.max_boundary_strength", kRelaxed[step][0]);
-            relaxed.set("salience.min_protrusion", std::min(kRelaxed[step][1], config.get_double("salience.min_protrusion")));
-            relaxed.set("salience.min_area", std::min(kRelaxed[step][2], config.get_double("salience.min_area")));
+            SegmentOptions relaxed = o;
+            relaxed.salience.max_strength = kRelaxed[step][0];
+            relaxed.salience.min_protrusion = std::min(kRelaxed[step][1], o.salience.min_protrusion);
+            relaxed.salience.min_area = std::min(kRelaxed[step][2], o.salience.min_area);
             SegmentResult more = segment_once(mesh, relaxed, orientation);
             if (more.parts <= result.parts) continue;
             more.parts_requested = k;
@@ -759,7 +731,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
             result = std::move(more);
         }
         if (result.parts > k) {
-            result.parts_merged = merge_to(result, whole_mesh(), k, merge_rule(config.get_string("segment.merge")));
+            result.parts_merged = merge_to(result, whole_mesh(), k, o.segment.merge);
         }
     }
     result.seconds_total = since(t);
@@ -872,7 +844,7 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
     write_text_atomically(dir / "cutting_points.csv", cp.str());
     write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries of every level (closed loops)");
     write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut, every level");
-    if (config.get_bool("output.zones")) {
+    if (segment_options(config).output.zones) {
         static const char* const state_name[] = {"dropped", "kept", "used"};
         nlohmann::json cuts = nlohmann::json::array();
         for (std::size_t i = 0; i < r.cuts.size(); ++i) {

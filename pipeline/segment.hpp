@@ -10,8 +10,11 @@
 #include "core/labels.hpp"
 #include "core/mesh.hpp"
 #include "graphcut/boundary.hpp"
+#include "graphcut/salience.hpp"
+#include "pipeline/level_cache.hpp"
 #include "skeleton/skeleton.hpp"
 #include "sweep/sweep.hpp"
+#include "voxel/voxelize.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -22,9 +25,56 @@
 
 namespace skelseg {
 
-//! Every key segment uses: voxel.*, charges.*, field.*, skeleton.*, sweep.*, zone.*, contour.*,
-//! boundary.*, salience.*, hierarchy.*, output.*.
+//! segment.merge: which two adjacent parts are merged first to come down to segment.parts.
+enum class MergeRule { Hierarchy, Concavity, Smallest, Salience };
+
+//! The hierarchy of levels: how deep, and the voxels of a part's own level.
+struct HierarchyOptions {
+    int max_level = 3;             //!< levels of segmentation (1: no refinement)
+    bool same_voxel_size = true;   //!< a part re-voxelized at its parent's voxel size
+};
+
+//! The concave creases where the skeleton finds no cut (graphcut/crease.hpp).
+struct CreaseSwitches {
+    bool enable = true;            //!< on a one-part answer
+    bool every_part = true;        //!< also within each part of a several-part answer
+};
+
+//! A part count asked for.
+struct PartCount {
+    std::int64_t parts = 0;        //!< 0: as the salience tests decide
+    MergeRule merge = MergeRule::Salience;
+};
+
+//! What write_segmentation writes beside the always-written outputs.
+struct SegmentOutputs {
+    bool grids = false;            //!< interior.vdb and field.vdb of level 0
+    bool zones = false;            //!< zones.json
+};
+
+//! Every setting of a segmentation, each stage's options as a value: one key per field (see
+//! segment_keys()). The hierarchy derives a part's options from its parent's as values.
+struct SegmentOptions {
+    VoxelizeOptions voxel;         //!< its padding is not read: each level pads for field.charge_layers and voxel.shell
+    FieldOptions field;
+    SkeletonOptions skeleton;
+    SweepOptions sweep;
+    BoundaryOptions boundary;
+    WeightOptions weights;         //!< the edge weights of the boundary's graph cut
+    CacheOptions cache;
+    SalienceOptions salience;
+    HierarchyOptions hierarchy;
+    CreaseSwitches crease;
+    PartCount segment;
+    SegmentOutputs output;
+};
+
+//! Every key of a segmentation: voxel.*, charges.*, field.*, skeleton.*, sweep.*, zone.*,
+//! contour.*, boundary.*, weights.*, cache.*, salience.*, hierarchy.*, crease.*, segment.*, output.*.
+const OptionKeys<SegmentOptions>& segment_keys();
 const ParamSchema& segment_schema();
+//! The options of a resolved config holding segment_schema() keys.
+SegmentOptions segment_options(const Config& config);
 
 //! One cutting point and what became of it.
 struct CutRecord {
@@ -41,7 +91,7 @@ struct CutRecord {
     double part_area = 0.0, cut_length = 0.0, strength = 0.0, protrusion = 0.0;
     //! Indices below are of the input mesh's vertices and faces, at every level.
     std::vector<std::vector<int>> loops;  //!< the boundary's vertex loops
-    std::vector<std::vector<int>> zone_outline;  //!< zone outline edges as vertex pairs
+    std::vector<std::array<int, 2>> zone_outline;  //!< zone outline edges as vertex pairs
     double zone_half_width = 0.0;  //!< d of the zones, world
     std::vector<int> zone_faces;   //!< faces of the zones (sorted)
     //! The zones' concave feature contours (thinned vertex sets) and what became of each: 0
@@ -92,9 +142,11 @@ struct SegmentResult {
     long peak_rss_kb = 0;
 };
 
-//! Segments a mesh with a resolved config (segment_schema keys). Throws InputError when the
-//! mesh cannot be voxelized or has no faces; a mesh whose skeleton has no cutting point comes
-//! back as one part.
+//! Segments a mesh. Throws InputError when the mesh cannot be voxelized or has no faces, and
+//! ConfigError for options out of range; a mesh whose skeleton has no cutting point comes back as
+//! one part.
+SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options);
+//! The same with a resolved config (segment_schema keys).
 SegmentResult segment_mesh(const TriMesh& mesh, const Config& config);
 
 //! Writes labels.seg, segmented.ply, skeleton/ (level 0), cutting_points.csv, profiles.csv,

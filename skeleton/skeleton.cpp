@@ -315,89 +315,56 @@ std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const s
 
 }  // namespace
 
-ParamSchema skeleton_schema() {
-    ParamSchema s;
-    s.add_double("skeleton.step", 0.2, 0.01, 2.0, "force-following step sigma, in voxels")
-        .add_int("skeleton.max_steps", 6000, 10, 1000000, "step limit of one trace")
-        .add_double("skeleton.divergence_percent", 10.0, 0.0, 100.0,
+const OptionKeys<SkeletonOptions>& skeleton_keys() {
+    using O = SkeletonOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .number("skeleton.step", &O::step, 0.01, 2.0, "force-following step sigma, in voxels")
+            .number("skeleton.max_steps", &O::max_steps, 10, 1000000, "step limit of one trace")
+            .number("skeleton.divergence_percent", &O::divergence_percent, 0.0, 100.0,
                     "level-1 skeleton: trace from this percentage of the divergence minima (0: core skeleton only)")
-        .add_int("skeleton.min_segment_points", 5, 1, 1000, "level-1 segments with fewer points are dropped")
-        .add_double("skeleton.level1_min_distance", 4.0, 0.0, 100.0,
+            .number("skeleton.min_segment_points", &O::min_segment_points, 1, 1000, "level-1 segments with fewer points are dropped")
+            .number("skeleton.level1_min_distance", &O::level1_min_distance, 0.0, 100.0,
                     "level-1 seeds closer than this (voxels) to the skeleton so far are skipped (they only make spurs)")
-        .add_bool("skeleton.extend_terminals", true,
+            .flag("skeleton.extend_terminals", &O::extend_terminals,
                   "extend terminal attracting nodes against the flow along the limb's axis to its end")
-        .add_int("skeleton.level1_max_traces", 64, 0, 100000,
-                 "keep at most this many level-1 traces (seeds in order, most negative divergence first)")
-        .add_double("skeleton.level1_spur_scale", 1.5, 0.0, 100.0,
+            .number("skeleton.level1_max_traces", &O::level1_max_traces, 0, 100000,
+                    "keep at most this many level-1 traces (seeds in order, most negative divergence first)")
+            .number("skeleton.level1_spur_scale", &O::level1_spur_scale, 0.0, 100.0,
                     "level-1 seeds closer to the skeleton than this many of their inscribed radii are skipped, and level-1 terminal branches ending that close to their branch node pruned (0: never)")
-        .add_double("skeleton.prune_length", 8.0, 0.0, 1000.0,
+            .number("skeleton.prune_length", &O::prune_length, 0.0, 1000.0,
                     "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
-        .add_double("skeleton.sheet_spur_scale", 0.5, 0.0, 100.0,
+            .number("skeleton.sheet_spur_scale", &O::sheet_spur_scale, 0.0, 100.0,
                     "terminal branches shorter than this times the width of the interior's cross-section across them (AreaCS / inscribed diameter) are pruned, repeatedly: on a wall a few voxels thick they run across the sheet, not out of it (0: never)")
-        .add_double("skeleton.sheet_aspect", 6.0, 1.0, 1000.0,
+            .number("skeleton.sheet_aspect", &O::sheet_aspect, 1.0, 1000.0,
                     "a cross-section at least this many times as long as it is thick (AreaCS / inscribed diameter²) is a sheet's, for skeleton.sheet_spur_scale")
-        .add_double("skeleton.bridge_distance", 6.0, 0.0, 100.0,
+            .number("skeleton.bridge_distance", &O::bridge_distance, 0.0, 100.0,
                     "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)")
-        .add_double("skeleton.smooth_sigma", 0.2, 0.0, 10.0,
+            .number("skeleton.smooth_sigma", &O::smooth_sigma, 0.0, 10.0,
                     "rubber-band smoothing: sleeve radius in voxels around each skeleton point (0: no smoothing)")
-        .add_double("skeleton.merge_distance", 0.5, 0.0, 2.0,
+            .number("skeleton.merge_distance", &O::merge_distance, 0.0, 2.0,
                     "critical points of one type closer than this (voxels) are merged into one")
-        .add_int("skeleton.cell_subdivision", 1, 0, 4,
-                 "levels of each candidate cell subdivided before Newton, so a cell holding several critical points gives each (0: Newton from the cell's centre first, one point per cell)")
-        .add_bool("skeleton.connect", true,
+            .number("skeleton.cell_subdivision", &O::cell_subdivision, 0, 4,
+                    "levels of each candidate cell subdivided before Newton, so a cell holding several critical points gives each (0: Newton from the cell's centre first, one point per cell)")
+            .flag("skeleton.connect", &O::connect,
                   "join skeleton pieces lying in one connected piece of the interior by medial paths through it (parts thinner than the field resolves)")
-        .add_bool("skeleton.break_rings", true,
+            .flag("skeleton.break_rings", &O::break_rings,
                   "break skeleton cycles that are not tunnels until each component's rings equal its voxel genus")
-        .add_double("skeleton.tunnel_fraction", 0.05, 0.0, 1.0,
+            .number("skeleton.tunnel_fraction", [](auto& o) -> auto& { return o.rings.tunnel_fraction; }, 0.0, 1.0,
                     "a skeleton cycle whose spanning fan (triangles from its centroid) lies at least this fraction outside the object encircles a tunnel; other cycles are broken")
-        .add_bool("skeleton.keep_other_rings", false,
+            .flag("skeleton.keep_other_rings", [](auto& o) -> auto& { return o.rings.keep_others; },
                   "keep cycles that fail the tunnel test where a component has fewer tunnel cycles than its voxel genus");
-    return s;
+    return keys;
 }
 
+ParamSchema skeleton_schema() { return skeleton_keys().schema(); }
+
 void SkeletonOptions::validate() const {
-    static const ParamSchema schema = skeleton_schema();
-    schema.check("skeleton.step", step);
-    schema.check("skeleton.max_steps", max_steps);
-    schema.check("skeleton.divergence_percent", divergence_percent);
-    schema.check("skeleton.min_segment_points", min_segment_points);
-    schema.check("skeleton.level1_min_distance", level1_min_distance);
-    schema.check("skeleton.level1_max_traces", static_cast<double>(level1_max_traces));
-    schema.check("skeleton.level1_spur_scale", level1_spur_scale);
-    schema.check("skeleton.prune_length", prune_length);
-    schema.check("skeleton.sheet_spur_scale", sheet_spur_scale);
-    schema.check("skeleton.sheet_aspect", sheet_aspect);
-    schema.check("skeleton.bridge_distance", bridge_distance);
-    schema.check("skeleton.smooth_sigma", smooth_sigma);
-    schema.check("skeleton.merge_distance", merge_distance);
-    schema.check("skeleton.cell_subdivision", cell_subdivision);
-    schema.check("skeleton.tunnel_fraction", rings.tunnel_fraction);
+    skeleton_keys().validate(*this);
     rings.validate();
 }
 
-SkeletonOptions skeleton_options(const Config& c) {
-    SkeletonOptions o;
-    o.step = c.get_double("skeleton.step");
-    o.max_steps = static_cast<int>(c.get_int("skeleton.max_steps"));
-    o.divergence_percent = c.get_double("skeleton.divergence_percent");
-    o.min_segment_points = static_cast<int>(c.get_int("skeleton.min_segment_points"));
-    o.bridge_distance = c.get_double("skeleton.bridge_distance");
-    o.extend_terminals = c.get_bool("skeleton.extend_terminals");
-    o.prune_length = c.get_double("skeleton.prune_length");
-    o.sheet_spur_scale = c.get_double("skeleton.sheet_spur_scale");
-    o.sheet_aspect = c.get_double("skeleton.sheet_aspect");
-    o.level1_spur_scale = c.get_double("skeleton.level1_spur_scale");
-    o.level1_max_traces = static_cast<std::size_t>(c.get_int("skeleton.level1_max_traces"));
-    o.level1_min_distance = c.get_double("skeleton.level1_min_distance");
-    o.smooth_sigma = c.get_double("skeleton.smooth_sigma");
-    o.merge_distance = c.get_double("skeleton.merge_distance");
-    o.cell_subdivision = static_cast<int>(c.get_int("skeleton.cell_subdivision"));
-    o.break_rings = c.get_bool("skeleton.break_rings");
-    o.connect = c.get_bool("skeleton.connect");
-    o.rings.tunnel_fraction = c.get_double("skeleton.tunnel_fraction");
-    o.rings.keep_others = c.get_bool("skeleton.keep_other_rings");
-    return o;
-}
+SkeletonOptions skeleton_options(const Config& c) { return skeleton_keys().read(c); }
 
 SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o, const std::vector<float>* distance,
                                 const VoxelTopology* given_topology) {

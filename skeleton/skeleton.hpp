@@ -3,6 +3,7 @@
 //! divergence minima, and the skeleton graph.
 
 #include "core/config.hpp"
+#include "core/options.hpp"
 #include "skeleton/critical_points.hpp"
 #include "skeleton/rings.hpp"
 #include "skeleton/skeleton_graph.hpp"
@@ -74,7 +75,8 @@ struct SkeletonResult {
 SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& options = {},
                                 const std::vector<float>* distance = nullptr, const VoxelTopology* topology = nullptr);
 
-//! skeleton.* keys.
+//! skeleton.* keys: each key's field, default, range and help.
+const OptionKeys<SkeletonOptions>& skeleton_keys();
 ParamSchema skeleton_schema();
 SkeletonOptions skeleton_options(const Config& config);
 

@@ -65,64 +65,37 @@ std::vector<Eigen::Vector3d> tangents_of(const std::vector<Eigen::Vector3d>& s, 
 
 }  // namespace
 
-ParamSchema sweep_schema() {
-    ParamSchema s;
-    s.add_double("sweep.trough", -0.1, -10.0, 0.0, "G(p) trough a negative pulse must reach below to mark a cutting point")
-        .add_double("sweep.peak", 0.3, 0.0, 100.0, "G(p) peak a positive pulse must exceed to mark a cutting point")
-        .add_double("sweep.spacing", 1.0, 0.1, 10.0, "distance between swept samples along a branch, voxels")
-        .add_int("sweep.tangent_window", 3, 1, 50, "samples on either side used for the sweep plane's normal")
-        .add_double("sweep.end_sphere_scale", 0.5, 0.0, 2.0,
+const OptionKeys<SweepOptions>& sweep_keys() {
+    using O = SweepOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .number("sweep.trough", &O::trough, -10.0, 0.0, "G(p) trough a negative pulse must reach below to mark a cutting point")
+            .number("sweep.peak", &O::peak, 0.0, 100.0, "G(p) peak a positive pulse must exceed to mark a cutting point")
+            .number("sweep.spacing", &O::spacing, 0.1, 10.0, "distance between swept samples along a branch, voxels")
+            .number("sweep.tangent_window", &O::tangent_window, 1, 50, "samples on either side used for the sweep plane's normal")
+            .number("sweep.end_sphere_scale", &O::end_sphere_scale, 0.0, 2.0,
                     "exclusion sphere at P_end: this times the distance from P_end to the surface")
-        .add_bool("sweep.exclusion", true, "collapse candidates in the same space (the L-shape rule)")
-        .add_double("sweep.g_step_radius", 1.0, 0.0, 10.0,
+            .flag("sweep.exclusion", &O::exclusion, "collapse candidates in the same space (the L-shape rule)")
+            .number("sweep.g_step_radius", &O::g_step_radius, 0.0, 10.0,
                     "G(p) compares the section at p with the one this many local radii further (0: the next sample)")
-        .add_double("sweep.cap_scale", 1.5, 0.0, 10.0,
+            .number("sweep.cap_scale", &O::cap_scale, 0.0, 10.0,
                     "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far are not swept")
-        .add_bool("sweep.swept_plane", true,
+            .flag("sweep.swept_plane", &O::swept_plane,
                   "G(p) compares p's section with the plane swept on with p's normal (false: the plane normal to the tangent there)")
-        .add_string("sweep.peak_at", "span", {"span", "growth", "peak"},
+            .choice("sweep.peak_at", &O::peak_at, {{"span", PeakAt::Span}, {"growth", PeakAt::Growth}, {"peak", PeakAt::Peak}},
                     "a peak's cut: at G's maximum with a restricting zone reaching on to where the swept plane's section grows most (span), at that growth, or at the maximum alone")
-        .add_double("sweep.same_space_strides", 1.0, 0.0, 10.0,
+            .number("sweep.same_space_strides", &O::same_space_strides, 0.0, 10.0,
                     "two candidates are in the same space within the larger inscribed radius times (1 + this * g_step_radius)")
-        .add_double("sweep.sheet_aspect", 6.0, 0.0, 1000.0,
+            .number("sweep.sheet_aspect", &O::sheet_aspect, 0.0, 1000.0,
                     "samples whose section is at least this many times as long as thick and longer than the branch lie on a sheet (a cup's wall) and are not swept (0: sweep every sample)")
-        .add_double("sweep.end_tolerance", 0.1, 0.0, 1.0,
+            .number("sweep.end_tolerance", &O::end_tolerance, 0.0, 1.0,
                     "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally thick");
-    return s;
+    return keys;
 }
 
-SweepOptions sweep_options(const Config& c) {
-    SweepOptions o;
-    o.trough = c.get_double("sweep.trough");
-    o.peak = c.get_double("sweep.peak");
-    o.spacing = c.get_double("sweep.spacing");
-    o.tangent_window = static_cast<int>(c.get_int("sweep.tangent_window"));
-    o.end_sphere_scale = c.get_double("sweep.end_sphere_scale");
-    o.exclusion = c.get_bool("sweep.exclusion");
-    o.g_step_radius = c.get_double("sweep.g_step_radius");
-    o.cap_scale = c.get_double("sweep.cap_scale");
-    o.end_tolerance = c.get_double("sweep.end_tolerance");
-    o.sheet_aspect = c.get_double("sweep.sheet_aspect");
-    o.swept_plane = c.get_bool("sweep.swept_plane");
-    const std::string peak_at = c.get_string("sweep.peak_at");
-    o.peak_at = peak_at == "growth" ? PeakAt::Growth : peak_at == "peak" ? PeakAt::Peak : PeakAt::Span;
-    o.same_space_strides = c.get_double("sweep.same_space_strides");
-    return o;
-}
-
-void SweepOptions::validate() const {
-    static const ParamSchema schema = sweep_schema();
-    schema.check("sweep.trough", trough);
-    schema.check("sweep.peak", peak);
-    schema.check("sweep.spacing", spacing);
-    schema.check("sweep.tangent_window", tangent_window);
-    schema.check("sweep.end_sphere_scale", end_sphere_scale);
-    schema.check("sweep.g_step_radius", g_step_radius);
-    schema.check("sweep.cap_scale", cap_scale);
-    schema.check("sweep.end_tolerance", end_tolerance);
-    schema.check("sweep.sheet_aspect", sheet_aspect);
-    schema.check("sweep.same_space_strides", same_space_strides);
-}
+ParamSchema sweep_schema() { return sweep_keys().schema(); }
+SweepOptions sweep_options(const Config& c) { return sweep_keys().read(c); }
+void SweepOptions::validate() const { sweep_keys().validate(*this); }
 
 const char* to_string(CutKind kind) {
     switch (kind) {

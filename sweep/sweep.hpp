@@ -14,6 +14,7 @@
 //! (at the L's corner it never meets the whole upright).
 
 #include "core/config.hpp"
+#include "core/options.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "voxel/grid.hpp"
 #include "voxel/section.hpp"
@@ -50,7 +51,8 @@ struct SweepOptions {
     void validate() const;
 };
 
-//! sweep.* keys.
+//! sweep.* keys: each key's field, default, range and help.
+const OptionKeys<SweepOptions>& sweep_keys();
 ParamSchema sweep_schema();
 SweepOptions sweep_options(const Config& config);
 

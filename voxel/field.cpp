@@ -396,31 +396,23 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     return field;
 }
 
-ParamSchema field_schema() {
-    ParamSchema s;
-    s.add_int("charges.layers", 1, 0, 8, "voxel layers the object grows by before the charges are placed on its boundary")
-        .add_int("field.order", 6, 1, 12, "m: each charge contributes magnitude 1/r^m (useful range 4-9)")
-        .add_string("field.method", "fft", {"fft", "direct"},
+const OptionKeys<FieldOptions>& field_keys() {
+    using O = FieldOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .number("charges.layers", &O::charge_layers, 0, 8,
+                    "voxel layers the object grows by before the charges are placed on its boundary")
+            .number("field.order", &O::order, 1, 12, "m: each charge contributes magnitude 1/r^m (useful range 4-9)")
+            .choice("field.method", &O::method, {{"fft", FieldMethod::Fft}, {"direct", FieldMethod::Direct}},
                     "fft: exact full sum as an FFT convolution; direct: the O(interior x charges) reference sum")
-        .add_double("field.max_memory_gb", 8.0, 0.01, 4096.0, "refuse a grid whose estimated peak memory exceeds this");
-    return s;
+            .number("field.max_memory_gb", &O::max_memory_gb, 0.01, 4096.0,
+                    "refuse a grid whose estimated peak memory exceeds this");
+    return keys;
 }
 
-void FieldOptions::validate() const {
-    static const ParamSchema schema = field_schema();
-    schema.check("field.order", order);
-    schema.check("charges.layers", charge_layers);
-    schema.check("field.max_memory_gb", max_memory_gb);
-}
-
-FieldOptions field_options(const Config& c) {
-    FieldOptions o;
-    o.charge_layers = static_cast<int>(c.get_int("charges.layers"));
-    o.order = static_cast<int>(c.get_int("field.order"));
-    o.method = c.get_string("field.method") == "direct" ? FieldMethod::Direct : FieldMethod::Fft;
-    o.max_memory_gb = c.get_double("field.max_memory_gb");
-    return o;
-}
+ParamSchema field_schema() { return field_keys().schema(); }
+void FieldOptions::validate() const { field_keys().validate(*this); }
+FieldOptions field_options(const Config& c) { return field_keys().read(c); }
 
 const char* to_string(FieldMethod method) { return method == FieldMethod::Direct ? "direct" : "fft"; }
 

@@ -8,6 +8,7 @@
 //! `Fft` (an exact circular convolution on a zero-padded grid, O(G log G)).
 
 #include "core/config.hpp"
+#include "core/options.hpp"
 #include "voxel/grid.hpp"
 
 #include <Eigen/Core>
@@ -67,7 +68,9 @@ void check_field_memory(const GridGeometry& geom, std::size_t interior_voxels, c
 //! Computes the field. Throws ConfigError when Fft's estimate exceeds max_memory_gb.
 ForceField compute_field(const InteriorMask& mask, const FieldOptions& options = {});
 
-//! charges.layers, field.order, field.method, field.max_memory_gb.
+//! charges.layers, field.order, field.method, field.max_memory_gb: each key's field, default,
+//! range and help.
+const OptionKeys<FieldOptions>& field_keys();
 ParamSchema field_schema();
 FieldOptions field_options(const Config& config);
 const char* to_string(FieldMethod method);

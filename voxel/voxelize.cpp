@@ -172,48 +172,43 @@ const char* to_string(VoxelizeMethod method) {
     return "?";
 }
 
-ParamSchema voxel_schema() {
-    ParamSchema s;
-    s.add_int("voxel.resolution", 96, 8, 1024, "voxels along the longest side of the bounding box")
-        .add_string("voxel.method", "auto", {"auto", "level-set", "shell"},
+const OptionKeys<VoxelizeOptions>& voxel_keys() {
+    using O = VoxelizeOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .number("voxel.resolution", &O::resolution, 8, 1024, "voxels along the longest side of the bounding box")
+            .choice("voxel.method", &O::method,
+                    {{"auto", VoxelizeMethod::Auto}, {"level-set", VoxelizeMethod::LevelSet}, {"shell", VoxelizeMethod::Shell}},
                     "auto: level-set for closed, manifold, one-component meshes, shell otherwise")
-        .add_double("voxel.shell", 1.0, 0.5, 16.0,
+            .number("voxel.shell", &O::shell, 0.5, 16.0,
                     "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
-        .add_int("voxel.min_component", 8, 1, 1000000,
-                 "interior components with fewer voxels than this are removed as specks (1: keep all)")
-        .add_bool("voxel.fill_holes", true, "close each boundary loop with a fan around its centroid before voxelizing")
-        .add_bool("voxel.correct_sign", false,
+            .number("voxel.min_component", &O::min_component, 1, 1000000,
+                    "interior components with fewer voxels than this are removed as specks (1: keep all)")
+            .flag("voxel.fill_holes", &O::fill_holes, "close each boundary loop with a fan around its centroid before voxelizing")
+            .flag("voxel.correct_sign", &O::correct_sign,
                   "level-set method: where the level set's sign and the surface's crossings with the grid lines disagree "
                   "on a voxel centre (near walls a few voxels thin), the crossings decide")
-        .add_bool("voxel.carve_gaps", false,
+            .flag("voxel.carve_gaps", &O::carve_gaps,
                   "level-set method: where the surface leaves and re-enters between two interior voxel centres (parts "
                   "closer than a voxel), remove the centre nearer the surface, so the parts do not join in the voxels")
-        .add_bool("voxel.fill_perforations", true,
+            .flag("voxel.fill_perforations", &O::fill_perforations,
                   "level-set method on a closed surface: while the voxel genus exceeds the surface's, fill the background "
                   "voxels that close a tunnel sampling made in a part thinner than a voxel, nearest the surface first");
-    return s;
+    return keys;
 }
 
+ParamSchema voxel_schema() { return voxel_keys().schema(); }
+
+int voxel_padding(int charge_layers, double shell) { return charge_layers + 2 + static_cast<int>(std::ceil(shell)); }
+
 VoxelizeOptions voxelize_options(const Config& c, int charge_layers) {
-    VoxelizeOptions o;
-    o.resolution = static_cast<int>(c.get_int("voxel.resolution"));
-    o.shell = c.get_double("voxel.shell");
-    o.fill_holes = c.get_bool("voxel.fill_holes");
-    o.correct_sign = c.get_bool("voxel.correct_sign");
-    o.carve_gaps = c.get_bool("voxel.carve_gaps");
-    o.fill_perforations = c.get_bool("voxel.fill_perforations");
-    o.min_component = static_cast<int>(c.get_int("voxel.min_component"));
-    const std::string& m = c.get_string("voxel.method");
-    o.method = m == "level-set" ? VoxelizeMethod::LevelSet : m == "shell" ? VoxelizeMethod::Shell : VoxelizeMethod::Auto;
-    o.padding = charge_layers + 2 + static_cast<int>(std::ceil(o.shell));
+    VoxelizeOptions o = voxel_keys().read(c);
+    o.padding = voxel_padding(charge_layers, o.shell);
     return o;
 }
 
 void VoxelizeOptions::validate() const {
-    static const ParamSchema schema = voxel_schema();
-    schema.check("voxel.resolution", resolution);
-    schema.check("voxel.shell", shell);
-    schema.check("voxel.min_component", min_component);
+    voxel_keys().validate(*this);
     if (padding < 0 || padding > 1000) throw ConfigError(fmt::format("voxelize: padding {} must be in [0, 1000]", padding));
 }
 

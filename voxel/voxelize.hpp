@@ -2,6 +2,7 @@
 //! Voxelization of a mesh into an interior mask (ALGORITHM.md §1).
 
 #include "core/config.hpp"
+#include "core/options.hpp"
 #include "core/mesh.hpp"
 #include "voxel/crossings.hpp"
 #include "voxel/grid.hpp"
@@ -52,8 +53,11 @@ VoxelizeResult voxelize(const TriangleSoup& soup, const VoxelizeOptions& options
 //! The grid voxelize() will use for this soup and these options.
 GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& options);
 
-//! voxel.* keys (resolution, method, shell).
+//! voxel.* keys: each key's field, default, range and help.
+const OptionKeys<VoxelizeOptions>& voxel_keys();
 ParamSchema voxel_schema();
+//! The padding voxelize needs around the bounding box for the field's charge layers and the shell.
+int voxel_padding(int charge_layers, double shell);
 //! Options from a resolved config holding voxel_schema() keys; padding from `charge_layers`.
 VoxelizeOptions voxelize_options(const Config& config, int charge_layers);
 

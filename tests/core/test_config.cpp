@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 using namespace skelseg;
+using skelseg::test::config_error;
 using skelseg::test::TempDir;
 using skelseg::test::write_file;
 
@@ -18,15 +19,6 @@ ParamSchema schema() {
         .add_string("field.method", "fft", {"direct", "fft"}, "method")
         .add_int("seed", 0, 0, 100, "seed");
     return s;
-}
-
-std::string config_error(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const ConfigError& e) {
-        return e.what();
-    }
-    return "(no error)";
 }
 
 }  // namespace

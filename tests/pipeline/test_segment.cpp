@@ -493,3 +493,40 @@ TEST(Segment, TheStageCacheGivesTheSameSegmentation) {
     const SegmentResult other = segment_mesh(shape.mesh, config);
     EXPECT_FALSE(other.levels.front().upstream_cached);
 }
+
+// The typed options tree: its defaults are the schema's (the same segmentation from
+// SegmentOptions{} as from a default config), a config's keys land in their stage's field
+// (weights.* included), and a field set out of its key's range in code is the key's ConfigError
+// before any work.
+TEST(Segment, TheOptionsTreeIsTheConfigsTypedForm) {
+    const ShapeResult shape = make_shape("dumbbell");
+    const SegmentResult from_config = segment_mesh(shape.mesh, Config(segment_schema()));
+    const SegmentResult from_struct = segment_mesh(shape.mesh, SegmentOptions{});
+    EXPECT_EQ(from_struct.labels, from_config.labels);
+    EXPECT_EQ(from_struct.cuts.size(), from_config.cuts.size());
+
+    Config config(segment_schema());
+    config.set("weights.lambda", 0.25);
+    config.set("sweep.trough", -0.2);
+    config.set("salience.max_boundary_strength", -0.5);
+    config.set("hierarchy.max_level", std::int64_t{2});
+    config.set("segment.merge", std::string("smallest"));
+    const SegmentOptions o = segment_options(config);
+    EXPECT_EQ(o.weights.lambda, 0.25);
+    EXPECT_EQ(o.sweep.trough, -0.2);
+    EXPECT_EQ(o.salience.max_strength, -0.5);
+    EXPECT_EQ(o.hierarchy.max_level, 2);
+    EXPECT_EQ(o.segment.merge, MergeRule::Smallest);
+    Config back(segment_schema());
+    segment_keys().write(o, back);
+    EXPECT_EQ(back.to_toml(), config.to_toml());
+
+    SegmentOptions bad;
+    bad.salience.min_area = 0.9;
+    try {
+        segment_mesh(shape.mesh, bad);
+        ADD_FAILURE() << "no ConfigError";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("salience.min_area"), std::string::npos) << e.what();
+    }
+}

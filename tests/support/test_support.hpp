@@ -2,11 +2,13 @@
 // Helpers shared by the test programs.
 
 #include "core/data_path.hpp"
+#include "core/errors.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -43,6 +45,16 @@ public:
 private:
     std::filesystem::path path_;
 };
+
+//! The message of the ConfigError `f` throws, or "(no error)".
+inline std::string config_error(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const ConfigError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
 
 inline void write_file(const std::filesystem::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
