@@ -24,6 +24,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -122,39 +123,40 @@ struct LevelRun {
     SegmentLevel level;
 };
 
-LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const SegmentOptions& o, int level_index) {
-    LevelRun run;
-    SegmentLevel& lv = run.level;
-    lv.level = level_index;
-    run.labels.assign(mesh.n_faces(), 0);
+// A cache entry decoded, or nothing (absent or damaged: recomputed).
+std::optional<UpstreamLevel> read_upstream(StageCache& cache, const CacheKey& key) {
+    const auto bytes = cache.get("level", key);
+    if (!bytes) return std::nullopt;
+    try {
+        return decode_upstream(*bytes);
+    } catch (const CacheFormatError& e) {
+        spdlog::warn("stage cache: an entry of {} did not decode ({}), recomputed", cache.dir().string(), e.what());
+        return std::nullopt;
+    }
+}
 
-    // Voxelize, field and skeleton, or what the stage cache (cache.dir) holds of them for this
-    // mesh and these upstream parameters; output.grids needs the field itself.
+// Voxelize, field and skeleton of a level, or what the stage cache (cache.dir) holds of them for
+// this mesh and these upstream parameters (not with output.grids, which needs the field itself).
+// Sets the level's grid, skeleton, timings and kept grids; returns the interior volume, which the
+// skeleton and the sweep share.
+InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, SegmentLevel& lv) {
     auto t = Clock::now();
     const TriangleSoup soup = soup_of(mesh);
     const long genus_cap = surface_genus(mesh).value_or(-1);
-    const bool keep_grids = level_index == 0 && o.output.grids;
+    const bool keep_grids = lv.level == 0 && o.output.grids;
     std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(o.cache);
-    const std::optional<CacheKey> upstream =
+    const std::optional<CacheKey> key =
         cache ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap)) : std::nullopt;
-    UpstreamLevel up;
-    if (cache) {
-        if (const auto bytes = cache->get("level", *upstream)) {
-            try {
-                up = decode_upstream(*bytes);
-                lv.upstream_cached = true;
-            } catch (const CacheFormatError& e) {
-                spdlog::warn("stage cache: an entry of {} did not decode ({}), recomputed", cache->dir().string(), e.what());
-            }
-        }
-    }
-    if (!lv.upstream_cached) {
+    std::optional<UpstreamLevel> up = cache ? read_upstream(*cache, *key) : std::nullopt;
+    lv.upstream_cached = up.has_value();
+    if (!up) {
         VoxelizeOptions vopt = o.voxel;
         vopt.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
-        up.vox = voxelize(soup, vopt);
+        up.emplace();
+        up->vox = voxelize(soup, vopt);
     }
     lv.seconds_voxelize = since(t);  // from the cache: reading the entry
-    const InteriorMask& mask = up.vox.mask;
+    const InteriorMask& mask = up->vox.mask;
     lv.geom = mask.geom;
     std::optional<ForceField> field;
     if (!lv.upstream_cached) {
@@ -166,228 +168,294 @@ LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const Segmen
         lv.mask = std::make_shared<const InteriorMask>(mask);
         lv.field = std::make_shared<const ForceField>(*field);
     }
-    // The inscribed radii serve the sweep and the skeleton's level-1 spur rule: one transform.
-    t = Clock::now();
-    const SweepVolume volume = sweep_volume(mask);
-    lv.seconds_sweep += since(t);
-    t = Clock::now();
-    const VoxelTopology topology = voxel_topology(mask.geom, mask.inside);
-    const double seconds_topology = since(t);
+    InteriorVolume volume = interior_volume(mask);
+    lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
     if (lv.upstream_cached) {
-        lv.skeleton = std::move(up.skeleton);
-        lv.seconds_skeleton = seconds_topology;
-    } else {
-        SkeletonOptions sopt = o.skeleton;
-        sopt.genus_cap = genus_cap;
-        lv.skeleton = compute_skeleton(*field, sopt, &volume.distance, &topology);
-        lv.skeleton.seconds_topology = seconds_topology;
-        lv.seconds_skeleton = since(t);
-        if (cache) {
-            up.skeleton = lv.skeleton;
-            cache->put("level", *upstream, encode_upstream(up));
-        }
+        lv.skeleton = std::move(up->skeleton);
+        lv.seconds_skeleton = volume.seconds_topology;
+        return volume;
     }
-    field.reset();
+    t = Clock::now();
+    SkeletonOptions sopt = o.skeleton;
+    sopt.genus_cap = genus_cap;
+    lv.skeleton = compute_skeleton(*field, volume, sopt);
+    lv.seconds_skeleton = volume.seconds_topology + since(t);
+    if (cache) {
+        up->skeleton = lv.skeleton;
+        cache->put("level", *key, encode_upstream(*up));
+    }
+    return volume;
+}
 
-    const BoundaryOptions& bopt = o.boundary;
-    const GridGeometry& geom = lv.geom;
-    const double vs = geom.voxel_size;
-    const double d = zone_half_width(bopt, vs, bm.mean_edge);
-    const FaceLocator locator(bm.centroid, 4.0 * vs);
+// The cuts of one level (ALGORITHM §5–7): the branch of maximal priority is swept, its cutting
+// points are tried as cuts (zones, boundary, salience), an accepted cut labels its part and removes
+// the part's skeleton, and the branch goes; until no branch is left.
+class LevelCutter {
+public:
+    LevelCutter(const BoundaryMesh& bm, const InteriorVolume& volume, const SegmentOptions& o, LevelRun& run)
+        : bm_(bm), volume_(volume), o_(o), run_(run), lv_(run.level), geom_(run.level.geom),
+          d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)), locator_(bm.centroid, 4.0 * geom_.voxel_size),
+          graph_(run.level.skeleton.graph), orig_(identity(graph_.points.size())) {}
 
-    SkeletonGraph graph = lv.skeleton.graph;
-    std::vector<int> orig(graph.points.size());
-    for (std::size_t i = 0; i < orig.size(); ++i) orig[i] = static_cast<int>(i);
-    std::set<std::array<int, 3>> processed;
-    int next_label = 1;
-    const std::size_t limit = 4 * lv.skeleton.analysis.branches.size() + 16;
+    // Every branch in turn; returns the next free label.
+    int run() {
+        const std::size_t limit = 4 * lv_.skeleton.analysis.branches.size() + 16;
+        for (std::size_t iter = 0; iter < limit && !graph_.points.empty(); ++iter) {
+            const SkeletonAnalysis analysis = analyse();
+            const std::optional<std::size_t> pick = pick_branch(analysis);
+            if (!pick) break;
+            remove_.assign(graph_.points.size(), 0);
+            const SkeletonBranch& br = analysis.branches[*pick];
+            if (br.points.size() >= 3) cut_branch(analysis, *pick);
+            for (int p : br.points)
+                if (analysis.degree[static_cast<std::size_t>(p)] < 3) remove_[static_cast<std::size_t>(p)] = 1;
+            drop_removed_points();
+        }
+        return next_label_;
+    }
 
-    // avgH per original point. ALGORITHM §5 recomputes centricity after a part is cut off; after
-    // a branch that cut nothing only the branch structure is redone (linear in the graph), with
-    // the avgH kept: the cost of a level is O(branches · points + cuts · 512 · points), where a
-    // full recomputation per branch made thin-walled models spend minutes here.
-    std::vector<double> hops_orig;
-    bool recompute = true;
+private:
     // Cuts on a cycle that separated nothing alone, waiting for a partner on the same cycle.
     struct LoneRingCut {
         ZoneRequest zone;
         Eigen::Vector3d position;
         std::size_t profile, sample;
     };
-    std::vector<LoneRingCut> pending;
-    for (std::size_t iter = 0; iter < limit; ++iter) {
-        t = Clock::now();
+    // One cut to try: its zones and the cutting points they came from.
+    struct CutTry {
+        std::vector<ZoneRequest> zones;
+        std::vector<const CuttingPoint*> points;
+    };
+
+    // The skeleton's branches and priorities. ALGORITHM §5 recomputes centricity (avgH) after a
+    // part is cut off; after a branch that cut nothing only the branch structure is redone
+    // (linear in the graph), with the avgH kept: the cost of a level is O(branches · points +
+    // cuts · 512 · points), where a full recomputation per branch made thin-walled models spend
+    // minutes here.
+    SkeletonAnalysis analyse() {
+        const auto t = Clock::now();
         std::vector<double> hops;
-        if (recompute) {
-            hops = mean_hops(graph, 512);
-            hops_orig.assign(lv.skeleton.graph.points.size(), 0.0);
-            for (std::size_t p = 0; p < hops.size(); ++p) hops_orig[static_cast<std::size_t>(orig[p])] = hops[p];
-            recompute = false;
+        if (recompute_) {
+            hops = mean_hops(graph_, 512);
+            hops_orig_.assign(lv_.skeleton.graph.points.size(), 0.0);
+            for (std::size_t p = 0; p < hops.size(); ++p) hops_orig_[static_cast<std::size_t>(orig_[p])] = hops[p];
+            recompute_ = false;
         } else {
-            hops.assign(graph.points.size(), 0.0);
-            for (std::size_t p = 0; p < hops.size(); ++p) hops[p] = hops_orig[static_cast<std::size_t>(orig[p])];
+            hops.assign(graph_.points.size(), 0.0);
+            for (std::size_t p = 0; p < hops.size(); ++p) hops[p] = hops_orig_[static_cast<std::size_t>(orig_[p])];
         }
-        const SkeletonAnalysis analysis = analyze_skeleton(graph, hops);
-        lv.seconds_graph += since(t);
-        // The unprocessed branch of maximal priority (ties: the first).
-        std::size_t pick = SIZE_MAX;
+        SkeletonAnalysis analysis = analyze_skeleton(graph_, hops);
+        lv_.seconds_graph += since(t);
+        return analysis;
+    }
+
+    // The unprocessed branch of maximal priority (ties: the first), marked processed.
+    std::optional<std::size_t> pick_branch(const SkeletonAnalysis& analysis) {
+        std::optional<std::size_t> pick;
         std::array<int, 3> pick_key{};
         for (std::size_t b = 0; b < analysis.branches.size(); ++b) {
             const auto& br = analysis.branches[b];
-            const int a0 = orig[static_cast<std::size_t>(br.points.front())], a1 = orig[static_cast<std::size_t>(br.points.back())];
+            const int a0 = orig_[static_cast<std::size_t>(br.points.front())];
+            const int a1 = orig_[static_cast<std::size_t>(br.points.back())];
             const std::array<int, 3> key{std::min(a0, a1), std::max(a0, a1), static_cast<int>(br.points.size())};
-            if (processed.count(key)) continue;
-            if (pick == SIZE_MAX || br.priority > analysis.branches[pick].priority) {
+            if (processed_.count(key)) continue;
+            if (!pick || br.priority > analysis.branches[*pick].priority) {
                 pick = b;
                 pick_key = key;
             }
         }
-        if (pick == SIZE_MAX) break;
-        processed.insert(pick_key);
-        const SkeletonBranch& br = analysis.branches[pick];
-        std::vector<std::uint8_t> remove(graph.points.size(), 0);
-        auto remove_branch = [&] {
-            for (int p : br.points)
-                if (analysis.degree[static_cast<std::size_t>(p)] < 3) remove[static_cast<std::size_t>(p)] = 1;
-        };
-        if (br.points.size() < 3) {
-            remove_branch();
-        } else {
-            t = Clock::now();
-            BranchProfile prof = sweep_branch(volume, graph, analysis, pick, o.sweep);
-            if (br.on_cycle) ring_constraint(prof, br.ring);
-            for (int& gp : prof.graph_point) gp = orig[static_cast<std::size_t>(gp)];
-            lv.seconds_sweep += since(t);
-            const std::size_t prof_index = lv.profiles.size();
-
-            t = Clock::now();
-            std::vector<const CuttingPoint*> kept;
-            for (const auto& c : prof.candidates)
-                if (c.kept) kept.push_back(&c);
-            // The slab covers [−d, span + d] along the sweep direction from the cutting point.
-            // The surface around the section: faces projecting within d (plus
-            // zone.footprint_margin voxels) of the section's connected piece at the cutting point.
-            auto request = [&](const CuttingPoint& c, const Eigen::Vector3d& to_part) {
-                const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
-                ZoneRequest z{geom.world(centre), to_part.normalized(), d + 0.5 * c.span * vs,
-                              volume.radius(c.position) * vs, c.kind != CutKind::Ring, {}};
-                if (bopt.zone_footprint) {
-                    const double grow = d / vs + bopt.footprint_margin;
-                    auto fp = std::make_shared<const SectionFootprint>(section_footprint(mask, c.position, c.normal, grow));
-                    z.around_section = [fp, grow, &geom](const Eigen::Vector3d& w) { return fp->distance_to(geom.to_index(w)) <= grow; };
-                }
-                return z;
-            };
-            // The cuts to try: the first two cutting points of a branch on a cycle together (one
-            // cut alone does not separate anything), then the rest one by one.
-            std::vector<std::vector<ZoneRequest>> tries;
-            std::vector<std::vector<const CuttingPoint*>> tried;
-            std::size_t first = 0;
-            if (br.on_cycle && kept.size() >= 2) {
-                // The part is the thinner side of the two cuts: the samples between them, or the
-                // rest of the branch (a handle's loop that runs back over the cup's wall has the
-                // wall between its cuts; taken as the part, the wall spreads past every zone).
-                double between = 0, outside = 0;
-                std::size_t nb = 0, no = 0;
-                for (std::size_t q = 0; q < prof.area.size(); ++q) {
-                    const bool in = q > kept[0]->sample && q < kept[1]->sample;
-                    (in ? between : outside) += prof.area[q];
-                    ++(in ? nb : no);
-                }
-                const double side = nb && no && between / static_cast<double>(nb) > outside / static_cast<double>(no) ? -1.0 : 1.0;
-                tries.push_back({request(*kept[0], side * kept[0]->normal), request(*kept[1], -side * kept[1]->normal)});
-                tried.push_back({kept[0], kept[1]});
-                first = 2;
-            }
-            for (std::size_t k = first; k < kept.size(); ++k) {
-                tries.push_back({request(*kept[k], part_direction(prof, *kept[k]))});
-                tried.push_back({kept[k]});
-            }
-            // One try: the boundary of the zones, the salience tests, and the labels if it passes.
-            auto attempt = [&](const std::vector<ZoneRequest>& zones, const std::vector<Eigen::Vector3d>& at, std::size_t sample,
-                               CutKind kind, std::size_t profile, bool& leaks) {
-                const Boundary bd = find_boundary(bm, run.labels, zones, bopt);
-                leaks = !bd.ok && bd.leaks;
-                CutRecord rec;
-                rec.level = level_index;
-                rec.profile = profile;
-                rec.sample = sample;
-                rec.kind = kind;
-                rec.position = zones[0].center;
-                rec.to_part = zones[0].to_part;
-                rec.part_area = bd.part_area;
-                rec.cut_length = bd.cut_length;
-                rec.strength = bd.strength;
-                rec.protrusion = protrusion(bd);
-                rec.zone_outline = zone_outline(bm, bd.zones);
-                rec.zone_half_width = zones[0].half_width;
-                for (const auto& z : bd.zones) {
-                    rec.zone_faces.insert(rec.zone_faces.end(), z.faces.begin(), z.faces.end());
-                    for (std::size_t c = 0; c < z.contours.size(); ++c) {
-                        rec.contours.push_back(z.contours[c]);
-                        rec.contour_state.push_back(static_cast<int>(c) == z.used_contour ? 2 : z.contour_kept[c]);
-                    }
-                }
-                std::sort(rec.zone_faces.begin(), rec.zone_faces.end());
-                rec.zone_faces.erase(std::unique(rec.zone_faces.begin(), rec.zone_faces.end()), rec.zone_faces.end());
-                rec.reason = bd.ok ? salience_failure(bd, bm.total_area, rec.kind == CutKind::Ring, o.salience) : bd.reason;
-                if (rec.reason.empty()) {
-                    rec.accepted = true;
-                    recompute = true;
-                    rec.label = next_label++;
-                    rec.loops = bd.loops;
-                    for (int f : bd.part_faces) run.labels[static_cast<std::size_t>(f)] = rec.label;
-                    for (const auto& c : at) lv.cut_world.push_back(geom.world(c));
-                    // The part's skeleton goes: points whose nearest face is now in the part.
-                    for (std::size_t p = 0; p < graph.points.size(); ++p) {
-                        const int f = locator.nearest(geom.world(graph.points[p]));
-                        if (f >= 0 && run.labels[static_cast<std::size_t>(f)] == rec.label) remove[p] = 1;
-                    }
-                }
-                return rec;
-            };
-            for (std::size_t k = 0; k < tries.size(); ++k) {
-                std::vector<Eigen::Vector3d> at;
-                for (const auto* c : tried[k]) at.push_back(c->position);
-                bool leaks = false;
-                CutRecord rec = attempt(tries[k], at, tried[k][0]->sample, tried[k][0]->kind, prof_index, leaks);
-                const bool lone_ring_cut = br.on_cycle && tries[k].size() == 1 && leaks;
-                run.cuts.push_back(std::move(rec));
-                if (!lone_ring_cut) continue;
-                // A cycle split into several branches (a spur joins it) gives each of them one
-                // cut, and one cut of a ring separates nothing: pair it with the lone cuts of
-                // the branches swept before on a cycle, latest first (ALGORITHM §6's constraint
-                // over the cycle, not the branch).
-                bool paired = false;
-                for (std::size_t q = pending.size(), tried_pairs = 0; q-- > 0 && !paired && tried_pairs < 4; ++tried_pairs) {
-                    bool pair_leaks = false;
-                    CutRecord pair = attempt({pending[q].zone, tries[k][0]}, {pending[q].position, at[0]}, tried[k][0]->sample,
-                                             tried[k][0]->kind, prof_index, pair_leaks);
-                    if (!pair.accepted) {
-                        spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}", pending[q].profile,
-                                      pending[q].sample, prof_index, tried[k][0]->sample, pair.reason);
-                        continue;
-                    }
-                    pair.paired_with = fmt::format("profile {} sample {}", pending[q].profile, pending[q].sample);
-                    run.cuts.push_back(std::move(pair));
-                    pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(q));
-                    paired = true;
-                }
-                if (!paired) pending.push_back({tries[k][0], at[0], prof_index, tried[k][0]->sample});
-            }
-            lv.seconds_boundary += since(t);
-            lv.profiles.push_back(std::move(prof));
-            remove_branch();
-        }
-        // Keep the original ids of what remains, then drop the points.
-        std::vector<int> kept_orig;
-        for (std::size_t p = 0; p < graph.points.size(); ++p)
-            if (!remove[p]) kept_orig.push_back(orig[p]);
-        graph = remove_points(graph, remove);
-        orig = std::move(kept_orig);
-        if (graph.points.empty()) break;
+        if (pick) processed_.insert(pick_key);
+        return pick;
     }
-    split_volume_pieces(bm, mask.geom, topology, run.labels, next_label, lv.volume_pieces);
+
+    // Sweeps a branch and tries its cutting points as cuts.
+    void cut_branch(const SkeletonAnalysis& analysis, std::size_t branch) {
+        const SkeletonBranch& br = analysis.branches[branch];
+        auto t = Clock::now();
+        BranchProfile prof = sweep_branch(volume_, graph_, analysis, branch, o_.sweep);
+        if (br.on_cycle) ring_constraint(prof, br.ring);
+        for (int& gp : prof.graph_point) gp = orig_[static_cast<std::size_t>(gp)];
+        lv_.seconds_sweep += since(t);
+        const std::size_t prof_index = lv_.profiles.size();
+        t = Clock::now();
+        for (const CutTry& cut : cut_tries(prof, br.on_cycle)) {
+            std::vector<Eigen::Vector3d> at;
+            for (const auto* c : cut.points) at.push_back(c->position);
+            bool leaks = false;
+            CutRecord rec = attempt(cut.zones, at, cut.points[0]->sample, cut.points[0]->kind, prof_index, leaks);
+            run_.cuts.push_back(std::move(rec));
+            if (br.on_cycle && cut.zones.size() == 1 && leaks) pair_lone_ring_cut(cut, at[0], prof_index);
+        }
+        lv_.seconds_boundary += since(t);
+        lv_.profiles.push_back(std::move(prof));
+    }
+
+    // The zone of a cutting point. The slab covers [−d, span + d] along the sweep direction from
+    // the point; with zone.footprint, the surface around the section: faces projecting within d
+    // (plus zone.footprint_margin voxels) of the section's connected piece at the point.
+    ZoneRequest zone_request(const CuttingPoint& c, const Eigen::Vector3d& to_part) const {
+        const double vs = geom_.voxel_size;
+        const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
+        ZoneRequest z{geom_.world(centre), to_part.normalized(), d_ + 0.5 * c.span * vs, volume_.radius(c.position) * vs,
+                      c.kind != CutKind::Ring, {}};
+        if (o_.boundary.zone_footprint) {
+            const double grow = d_ / vs + o_.boundary.footprint_margin;
+            auto fp = std::make_shared<const SectionFootprint>(section_footprint(volume_.mask, c.position, c.normal, grow));
+            z.around_section = [fp, grow, geom = geom_](const Eigen::Vector3d& w) {
+                return fp->distance_to(geom.to_index(w)) <= grow;
+            };
+        }
+        return z;
+    }
+
+    // The cuts to try: the first two kept cutting points of a branch on a cycle together (one cut
+    // alone does not separate anything), then the rest one by one.
+    std::vector<CutTry> cut_tries(const BranchProfile& prof, bool on_cycle) const {
+        std::vector<const CuttingPoint*> kept;
+        for (const auto& c : prof.candidates)
+            if (c.kept) kept.push_back(&c);
+        std::vector<CutTry> tries;
+        std::size_t first = 0;
+        if (on_cycle && kept.size() >= 2) {
+            // The part is the thinner side of the two cuts: the samples between them, or the rest
+            // of the branch (a handle's loop that runs back over the cup's wall has the wall
+            // between its cuts; taken as the part, the wall spreads past every zone).
+            double between = 0, outside = 0;
+            std::size_t nb = 0, no = 0;
+            for (std::size_t q = 0; q < prof.area.size(); ++q) {
+                const bool in = q > kept[0]->sample && q < kept[1]->sample;
+                (in ? between : outside) += prof.area[q];
+                ++(in ? nb : no);
+            }
+            const bool between_thicker =
+                nb && no && between / static_cast<double>(nb) > outside / static_cast<double>(no);
+            const double side = between_thicker ? -1.0 : 1.0;
+            tries.push_back({{zone_request(*kept[0], side * kept[0]->normal), zone_request(*kept[1], -side * kept[1]->normal)},
+                             {kept[0], kept[1]}});
+            first = 2;
+        }
+        for (std::size_t k = first; k < kept.size(); ++k)
+            tries.push_back({{zone_request(*kept[k], part_direction(prof, *kept[k]))}, {kept[k]}});
+        return tries;
+    }
+
+    // One try: the boundary of the zones, the salience tests, and the labels if it passes.
+    // `leaks`: the boundary failed because part and rest stay joined (one cut of a ring).
+    CutRecord attempt(const std::vector<ZoneRequest>& zones, const std::vector<Eigen::Vector3d>& at, std::size_t sample,
+                      CutKind kind, std::size_t profile, bool& leaks) {
+        const Boundary bd = find_boundary(bm_, run_.labels, zones, o_.boundary);
+        leaks = !bd.ok && bd.leaks;
+        CutRecord rec = record_of(bd, zones, sample, kind, profile);
+        rec.reason = bd.ok ? salience_failure(bd, bm_.total_area, rec.kind == CutKind::Ring, o_.salience) : bd.reason;
+        if (rec.reason.empty()) accept(rec, bd, at);
+        return rec;
+    }
+
+    CutRecord record_of(const Boundary& bd, const std::vector<ZoneRequest>& zones, std::size_t sample, CutKind kind,
+                        std::size_t profile) const {
+        CutRecord rec;
+        rec.level = lv_.level;
+        rec.profile = profile;
+        rec.sample = sample;
+        rec.kind = kind;
+        rec.position = zones[0].center;
+        rec.to_part = zones[0].to_part;
+        rec.part_area = bd.part_area;
+        rec.cut_length = bd.cut_length;
+        rec.strength = bd.strength;
+        rec.protrusion = protrusion(bd);
+        rec.zone_outline = zone_outline(bm_, bd.zones);
+        rec.zone_half_width = zones[0].half_width;
+        for (const auto& z : bd.zones) {
+            rec.zone_faces.insert(rec.zone_faces.end(), z.faces.begin(), z.faces.end());
+            for (std::size_t c = 0; c < z.contours.size(); ++c) {
+                rec.contours.push_back(z.contours[c]);
+                rec.contour_state.push_back(static_cast<int>(c) == z.used_contour ? 2 : z.contour_kept[c]);
+            }
+        }
+        std::sort(rec.zone_faces.begin(), rec.zone_faces.end());
+        rec.zone_faces.erase(std::unique(rec.zone_faces.begin(), rec.zone_faces.end()), rec.zone_faces.end());
+        return rec;
+    }
+
+    // An accepted cut: its part gets a label of its own, and the part's skeleton goes (points
+    // whose nearest face is now in the part).
+    void accept(CutRecord& rec, const Boundary& bd, const std::vector<Eigen::Vector3d>& at) {
+        rec.accepted = true;
+        recompute_ = true;
+        rec.label = next_label_++;
+        rec.loops = bd.loops;
+        for (int f : bd.part_faces) run_.labels[static_cast<std::size_t>(f)] = rec.label;
+        for (const auto& c : at) lv_.cut_world.push_back(geom_.world(c));
+        for (std::size_t p = 0; p < graph_.points.size(); ++p) {
+            const int f = locator_.nearest(geom_.world(graph_.points[p]));
+            if (f >= 0 && run_.labels[static_cast<std::size_t>(f)] == rec.label) remove_[p] = 1;
+        }
+    }
+
+    // A cycle split into several branches (a spur joins it) gives each of them one cut, and one
+    // cut of a ring separates nothing: a lone cut that leaked is paired with the lone cuts of the
+    // branches swept before on a cycle, latest first (ALGORITHM §6's constraint over the cycle, not
+    // the branch), or waits for a later one.
+    void pair_lone_ring_cut(const CutTry& cut, const Eigen::Vector3d& at, std::size_t prof_index) {
+        const std::size_t sample = cut.points[0]->sample;
+        for (std::size_t q = pending_.size(), tried = 0; q-- > 0 && tried < 4; ++tried) {
+            bool pair_leaks = false;
+            CutRecord pair = attempt({pending_[q].zone, cut.zones[0]}, {pending_[q].position, at}, sample, cut.points[0]->kind,
+                                     prof_index, pair_leaks);
+            if (!pair.accepted) {
+                spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}", pending_[q].profile,
+                              pending_[q].sample, prof_index, sample, pair.reason);
+                continue;
+            }
+            pair.paired_with = fmt::format("profile {} sample {}", pending_[q].profile, pending_[q].sample);
+            run_.cuts.push_back(std::move(pair));
+            pending_.erase(pending_.begin() + static_cast<std::ptrdiff_t>(q));
+            return;
+        }
+        pending_.push_back({cut.zones[0], at, prof_index, sample});
+    }
+
+    static std::vector<int> identity(std::size_t n) {
+        std::vector<int> ids(n);
+        std::iota(ids.begin(), ids.end(), 0);
+        return ids;
+    }
+
+    // Drops the points marked for removal, keeping the original ids of the rest.
+    void drop_removed_points() {
+        std::vector<int> kept_orig;
+        for (std::size_t p = 0; p < graph_.points.size(); ++p)
+            if (!remove_[p]) kept_orig.push_back(orig_[p]);
+        graph_ = remove_points(graph_, remove_);
+        orig_ = std::move(kept_orig);
+    }
+
+    const BoundaryMesh& bm_;
+    const InteriorVolume& volume_;
+    const SegmentOptions& o_;
+    LevelRun& run_;
+    SegmentLevel& lv_;
+    const GridGeometry& geom_;
+    const double d_;  // the zones' half width, world
+    const FaceLocator locator_;
+    SkeletonGraph graph_;                     // what is left of the skeleton
+    std::vector<int> orig_;                   // per point of graph_, its index in the level's skeleton
+    std::vector<std::uint8_t> remove_;        // per point of graph_: goes after this branch
+    std::set<std::array<int, 3>> processed_;  // branches swept: (end, end, points) in original ids
+    std::vector<double> hops_orig_;           // avgH per original point
+    bool recompute_ = true;                   // a cut was accepted: avgH again
+    std::vector<LoneRingCut> pending_;
+    int next_label_ = 1;
+};
+
+LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const SegmentOptions& o, int level_index) {
+    LevelRun run;
+    run.level.level = level_index;
+    run.labels.assign(mesh.n_faces(), 0);
+    const InteriorVolume volume = upstream_stages(mesh, o, run.level);
+    int next_label = LevelCutter(bm, volume, o, run).run();
+    split_volume_pieces(bm, volume.mask.geom, volume.topology, run.labels, next_label, run.level.volume_pieces);
     return run;
 }
 

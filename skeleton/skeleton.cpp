@@ -366,8 +366,15 @@ void SkeletonOptions::validate() const {
 
 SkeletonOptions skeleton_options(const Config& c) { return skeleton_keys().read(c); }
 
-SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o, const std::vector<float>* distance,
-                                const VoxelTopology* given_topology) {
+SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o) {
+    InteriorMask mask{field.geom, field.interior, 0};
+    for (std::uint8_t v : field.interior) mask.count += v != 0;
+    return compute_skeleton(field, interior_volume(mask), o);
+}
+
+SkeletonResult compute_skeleton(const ForceField& field, const InteriorVolume& volume, const SkeletonOptions& o) {
+    SKELSEG_ASSERT(volume.mask.geom.dims == field.geom.dims && volume.distance.size() == field.interior.size(),
+                   "the volume of the field's own grid");
     o.validate();
     SkeletonResult r;
     const FieldSampler s(field);
@@ -582,15 +589,9 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     // times its distance to the surface, or a level-1 terminal branch ending that close to its
     // branch node, lies in a round part the skeleton already crosses (a sphere's divergence
     // minima all trace to its centre), not in a limb it misses.
-    std::vector<float> own_distance;
+    const std::vector<float>* distance = &volume.distance;
     const std::vector<float>* radius = nullptr;
     const bool spur_rule = o.level1_spur_scale > 0 && o.divergence_percent > 0;
-    if ((spur_rule || o.break_rings || o.connect || o.sheet_spur_scale > 0) && !distance) {
-        InteriorMask mask{field.geom, field.interior, 0};
-        for (std::uint8_t v : field.interior) mask.count += v != 0;
-        own_distance = interior_distance(mask);
-        distance = &own_distance;
-    }
     if (spur_rule) radius = distance;
     auto radius_at = [&](const Vec& p) { return distance_at(field.geom, *radius, p); };
 
@@ -646,13 +647,8 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     }
     level1_point.resize(g.points.size(), 0);
     r.duplicate_edges = simplify_edges(g);
-    VoxelTopology own_topology;
-    if (!given_topology) {
-        const auto tt = Clock::now();
-        own_topology = voxel_topology(field.geom, field.interior);
-        r.seconds_topology = since(tt);
-    }
-    const VoxelTopology& topology = given_topology ? *given_topology : own_topology;
+    r.seconds_topology = volume.seconds_topology;
+    const VoxelTopology& topology = volume.topology;
     for (const auto& c : topology.components) r.voxel_components.push_back(c);
     // The ring target: the voxel genus, capped by the surface's; where the interior fell into
     // several pieces, the cap goes to the largest pieces first.

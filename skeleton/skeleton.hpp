@@ -8,6 +8,7 @@
 #include "skeleton/rings.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "voxel/field.hpp"
+#include "voxel/volume.hpp"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -70,10 +71,11 @@ struct SkeletonResult {
 };
 
 //! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so
-//! the result is the same at any thread count. `distance`: interior_distance of the field's mask,
-//! and `topology`: voxel_topology of it, when the caller has them (computed here otherwise).
-SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& options = {},
-                                const std::vector<float>* distance = nullptr, const VoxelTopology* topology = nullptr);
+//! the result is the same at any thread count. `volume`: the field's mask with its distances and
+//! topology (interior_volume), made once and shared with the sweep.
+SkeletonResult compute_skeleton(const ForceField& field, const InteriorVolume& volume, const SkeletonOptions& options = {});
+//! The same, with the volume made from the field's own mask.
+SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& options = {});
 
 //! skeleton.* keys: each key's field, default, range and help.
 const OptionKeys<SkeletonOptions>& skeleton_keys();

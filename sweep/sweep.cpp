@@ -106,17 +106,15 @@ const char* to_string(CutKind kind) {
     return "?";
 }
 
-SweepVolume sweep_volume(const InteriorMask& mask) { return {&mask, interior_distance(mask)}; }
 
-double SweepVolume::radius(const Eigen::Vector3d& p) const { return distance_at(mask->geom, distance, p); }
 
 namespace {
 
 // The profile of a branch swept along `ids` (P_start first).
-BranchProfile profile_along(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+BranchProfile profile_along(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
                             std::size_t branch, const std::vector<int>& ids, bool reversed, const SweepOptions& o) {
     const SkeletonBranch& b = analysis.branches.at(branch);
-    const InteriorMask& mask = *volume.mask;
+    const InteriorMask& mask = volume.mask;
     auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
     BranchProfile prof;
     prof.branch = branch;
@@ -279,7 +277,7 @@ double start_section(const BranchProfile& prof) {
 
 }  // namespace
 
-BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+BranchProfile sweep_branch(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
                            std::size_t branch, const SweepOptions& o) {
     o.validate();
     const SkeletonBranch& b = analysis.branches.at(branch);

@@ -15,6 +15,7 @@
 
 #include "core/config.hpp"
 #include "core/options.hpp"
+#include "voxel/volume.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "voxel/grid.hpp"
 #include "voxel/section.hpp"
@@ -56,15 +57,6 @@ const OptionKeys<SweepOptions>& sweep_keys();
 ParamSchema sweep_schema();
 SweepOptions sweep_options(const Config& config);
 
-//! The interior of a mask and the distance of each interior voxel to the surface.
-struct SweepVolume {
-    const InteriorMask* mask = nullptr;
-    std::vector<float> distance;  //!< voxels, see interior_distance
-    //! Inscribed radius at a point (trilinear distance of the nearest voxel, voxels).
-    double radius(const Eigen::Vector3d& p) const;
-};
-SweepVolume sweep_volume(const InteriorMask& mask);
-
 enum class CutKind { Trough, Peak, Ring };
 const char* to_string(CutKind kind);
 
@@ -96,7 +88,7 @@ struct BranchProfile {
 //! Sweeps one branch: direction (terminal → branch node; otherwise from the end with the
 //! smaller cross-section, and between equally thick ends the one whose first cutting point
 //! comes sooner), profile, candidates and the exclusion rule.
-BranchProfile sweep_branch(const SweepVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+BranchProfile sweep_branch(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
                            std::size_t branch, const SweepOptions& options);
 
 //! Unit direction from a cutting point into the part it cuts off: towards the nearer terminal

@@ -98,7 +98,7 @@ TEST(Sweep, SamplesOnASheetAreNotSwept) {
         const auto m = analytic_mask({64, 64, 12}, [&](double x, double y, double z) {
             return x >= 2 && x <= 61 && std::abs(z - 6) <= 2 && (plate ? y >= 2 && y <= 61 : std::abs(y - 32) <= 2);
         });
-        const SweepVolume volume = sweep_volume(m);
+        const InteriorVolume volume = interior_volume(m);
         SkeletonGraph g;
         for (int i = 0; i <= 20; ++i) {
             g.points.emplace_back(22 + i, 32, 6);
