@@ -25,6 +25,7 @@ add_subdirectory(skeleton)
 add_subdirectory(sweep)
 add_subdirectory(graphcut)
 add_subdirectory(pipeline)
+add_subdirectory(runners)
 add_subdirectory(apps)
 
 # The optional CGAL peer for the comparison figures (libcgal-dev; scripts/setup installs it).

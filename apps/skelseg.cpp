@@ -9,10 +9,11 @@
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
 #include "core/progress.hpp"
-#include "pipeline/binary_cut.hpp"
-#include "pipeline/demo.hpp"
-#include "pipeline/duo_spheres_study.hpp"
-#include "pipeline/experiment.hpp"
+#include "graphcut/binary_cut.hpp"
+#include "runners/demo.hpp"
+#include "runners/duo_spheres_study.hpp"
+#include "runners/experiment.hpp"
+#include "runners/parameter_sweep.hpp"
 #include "pipeline/segment.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
@@ -367,22 +368,22 @@ int run_run(const fs::path& file, const std::vector<std::string>& sets, const st
     return failed ? 1 : 0;
 }
 
-int run_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, int jobs, bool force, const std::string& emit,
+int run_parameter_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, int jobs, bool force, const std::string& emit,
                   bool collect, const std::string& program) {
-    const Sweep sw = load_sweep(file);
+    const ParameterSweep sw = load_parameter_sweep(file);
     if (!emit.empty()) {
-        emit_sweep(sw, emit, program, sets);
+        emit_parameter_sweep(sw, emit, program, sets);
         std::cout << fmt::format("{} jobs written to {}{}\n", sw.settings.size() * sw.base.inputs.size(),
                                  (sw.output / "jobs.txt").string(), emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
         return 0;
     }
     if (!collect) {
-        SweepRunOptions o;
+        ParameterSweepOptions o;
         o.jobs = jobs;
         o.force = force;
-        run_sweep(sw, sets, o);
+        run_parameter_sweep(sw, sets, o);
     }
-    const std::size_t finished = collect_sweep(sw);
+    const std::size_t finished = collect_parameter_sweep(sw);
     std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n", sw.settings.size(),
                              sw.base.inputs.size(), finished, sw.output.string());
     return finished == sw.settings.size() * sw.base.inputs.size() ? 0 : 1;
@@ -622,7 +623,7 @@ int main(int argc, char** argv) {
         if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
         if (*segment) return run_segment(seg_mesh, seg_cfg, seg_out, seg_truth);
         if (*run) return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only);
-        if (*sweep) return run_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
+        if (*sweep) return run_parameter_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
                                          fs::absolute(fs::path(argv[0])).string());
         if (*dec) return run_decimate(dec_mesh, dec_faces, dec_out);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);

@@ -1,1 +1,1 @@
-skelseg_test(test_segment test_segment.cpp test_experiment.cpp LIBS skelseg::pipeline TBB::tbb)
+skelseg_test(test_segment test_segment.cpp LIBS skelseg::pipeline TBB::tbb)

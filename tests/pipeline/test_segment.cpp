@@ -2,7 +2,7 @@
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
-#include "pipeline/binary_cut.hpp"
+#include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
 #include "test_support.hpp"
 #include "voxel/shapes.hpp"

@@ -1,11 +1,11 @@
-#include "pipeline/duo_spheres_study.hpp"
+#include "runners/duo_spheres_study.hpp"
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_info.hpp"
 #include "core/progress.hpp"
 #include "graphcut/weights.hpp"
-#include "pipeline/binary_cut.hpp"
+#include "graphcut/binary_cut.hpp"
 #include "voxel/shapes.hpp"
 
 #include <fmt/format.h>

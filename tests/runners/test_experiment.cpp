@@ -2,7 +2,8 @@
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "voxel/shapes.hpp"
-#include "pipeline/experiment.hpp"
+#include "runners/experiment.hpp"
+#include "runners/parameter_sweep.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -124,17 +125,17 @@ TEST(Experiment, RejectsBadFiles) {
     EXPECT_THROW(load_experiment(dir / "missing.toml"), FileError);
 }
 
-TEST(Sweep, GridRunsEveryJobAndAggregates) {
+TEST(ParameterSweep, GridRunsEveryJobAndAggregates) {
     TempDir dir;
     tiny_experiment(dir);
     write_file(dir / "sw.toml", "[sweep]\nbase = \"tiny.toml\"\noutput = \"sw\"\n[sweep.grid]\n\"sweep.peak\" = [0.4, 0.6]\n"
                                 "\"salience.min_area\" = [0.01, 0.45]\n");
-    const Sweep sw = load_sweep(dir / "sw.toml");
+    const ParameterSweep sw = load_parameter_sweep(dir / "sw.toml");
     ASSERT_EQ(sw.settings.size(), 4u);
     // Keys in sorted order (TOML tables are unordered), the last key varying fastest.
     EXPECT_EQ(sw.keys, (std::vector<std::string>{"salience.min_area", "sweep.peak"}));
     EXPECT_EQ(setting_sets(sw, 1), (std::vector<std::string>{"salience.min_area=0.01", "sweep.peak=0.6"}));
-    run_sweep(sw, {}, {2, false});
+    run_parameter_sweep(sw, {}, {2, false});
     const std::string all = read_file(sw.output / "sweep.csv");
     EXPECT_EQ(count_lines(all), 1u + 4u * 3u);
     const std::string means = read_file(sw.output / "sweep_means.csv");
@@ -153,18 +154,18 @@ TEST(Sweep, GridRunsEveryJobAndAggregates) {
     EXPECT_EQ(rows[1][0], "s000");
     EXPECT_EQ((std::vector<std::string>{rows[1][3], rows[1][4], rows[1][5]}), (std::vector<std::string>{"3", "2", "1"}));
     EXPECT_LT(std::stod(rows[3][col]), std::stod(rows[1][col])) << means;
-    EXPECT_EQ(collect_sweep(sw), 8u);
+    EXPECT_EQ(collect_parameter_sweep(sw), 8u);
 
-    emit_sweep(sw, "slurm", "/usr/bin/skelseg", {});
+    emit_parameter_sweep(sw, "slurm", "/usr/bin/skelseg", {});
     EXPECT_EQ(count_lines(read_file(sw.output / "jobs.txt")), 12u);
     EXPECT_NE(read_file(sw.output / "sweep.slurm").find("--array=1-12"), std::string::npos);
 }
 
-TEST(Sweep, RejectsUnknownKeys) {
+TEST(ParameterSweep, RejectsUnknownKeys) {
     TempDir dir;
     tiny_experiment(dir);
     write_file(dir / "sw.toml", "[sweep]\nbase = \"tiny.toml\"\n[sweep.grid]\n\"sweep.speed\" = [1, 2]\n");
-    EXPECT_THROW(load_sweep(dir / "sw.toml"), ConfigError);
+    EXPECT_THROW(load_parameter_sweep(dir / "sw.toml"), ConfigError);
     write_file(dir / "sw2.toml", "[sweep]\nbase = \"tiny.toml\"\n[sweep.grid]\n\"sweep.peak\" = [-1.0]\n");
-    EXPECT_THROW(load_sweep(dir / "sw2.toml"), ConfigError);
+    EXPECT_THROW(load_parameter_sweep(dir / "sw2.toml"), ConfigError);
 }

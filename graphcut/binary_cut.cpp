@@ -1,4 +1,4 @@
-#include "pipeline/binary_cut.hpp"
+#include "graphcut/binary_cut.hpp"
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"

@@ -1,4 +1,4 @@
-#include "pipeline/demo.hpp"
+#include "runners/demo.hpp"
 
 #include "core/atomic_file.hpp"
 #include "core/errors.hpp"

@@ -1,5 +1,6 @@
 #pragma once
-//! Experiments (`skelseg run`) and parameter sweeps (`skelseg sweep`).
+//! Experiments (`skelseg run`): a segment config run over many inputs (runners/parameter_sweep.hpp
+//! runs one over many settings).
 //!
 //! An experiment file is a segment config (the same `[voxel]`, `[sweep]`, ... tables) plus an
 //! `[experiment]` table (name, output folder) and `[[inputs]]` entries: `files` (a path or glob,
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -79,40 +81,20 @@ RunRow collect_run(const ExperimentInput& input, const std::filesystem::path& ru
 //! means) into dir.
 void write_summary(const std::filesystem::path& dir, const Experiment& experiment, const std::vector<RunRow>& rows);
 
-//! A sweep file: `[sweep]` with `base` (an experiment file, relative to the sweep file),
-//! `output`, and either `[sweep.grid]` (dotted key = list of values; every combination) or
-//! `[[sweep.list]]` (one table of key = value per setting). Grid settings vary the last key
-//! fastest.
-struct Sweep {
-    std::filesystem::path file;
-    Experiment base;
-    std::filesystem::path output;
-    std::vector<std::string> keys;                    //!< swept keys, sorted (TOML tables are unordered)
-    std::vector<std::vector<std::string>> settings;   //!< per setting, one value per key (TOML text)
-};
-Sweep load_sweep(const std::filesystem::path& file);
+//! An experiment's config with its stage cache beside the output (OUTPUT/cache) unless it names one.
+Config with_cache(Config config, const std::filesystem::path& output);
 
-//! `--set` overrides of one setting.
-std::vector<std::string> setting_sets(const Sweep& sweep, std::size_t setting);
-//! The folder of one setting: OUTPUT/sNNN.
-std::filesystem::path setting_dir(const Sweep& sweep, std::size_t setting);
+//! One input's run into `dir`: a finished run with the same parameters and program is kept
+//! ("cached") unless `force`; otherwise it runs, and a failure is written to error.json and comes
+//! back as a "failed" row. With `parts_from_references`, segment.parts is the part count the
+//! references give most often.
+RunRow run_or_resume(const ExperimentInput& input, const Config& config, const std::filesystem::path& dir, bool force,
+                     bool parts_from_references);
 
-struct SweepRunOptions {
-    int jobs = 1;
-    bool force = false;
-};
-
-//! Runs every (setting, input) job, `jobs` at a time, with a progress line, then collects.
-void run_sweep(const Sweep& sweep, const std::vector<std::string>& extra_sets, const SweepRunOptions& options);
-
-//! Aggregates whatever finished into OUTPUT/sweep.csv (one row per job, a column per swept key)
-//! and OUTPUT/sweep_means.csv (per setting: runs ok and failed, mean of every metric). Returns
-//! the number of finished jobs.
-std::size_t collect_sweep(const Sweep& sweep);
-
-//! Writes OUTPUT/jobs.txt (one `skelseg run` command per job) and, for slurm, OUTPUT/sweep.slurm
-//! (an array job over those lines). `program` is the skelseg executable to call.
-void emit_sweep(const Sweep& sweep, const std::string& what, const std::string& program,
-                const std::vector<std::string>& extra_sets);
+//! Runs `count` jobs, `parallel` at a time, and logs one progress line per finished job (unless
+//! `quiet`): done/total, the job's label and status, failures so far, elapsed time and ETA.
+//! `job(i)` returns the job's label and row.
+void run_jobs(std::size_t count, int parallel, bool quiet,
+              const std::function<std::pair<std::string, RunRow>(std::size_t)>& job);
 
 }  // namespace skelseg

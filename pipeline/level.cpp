@@ -1,0 +1,440 @@
+#include "pipeline/level.hpp"
+
+#include "core/mesh_info.hpp"
+#include "pipeline/level_cache.hpp"
+#include "voxel/field.hpp"
+#include "voxel/topology.hpp"
+#include "voxel/volume.hpp"
+#include "voxel/voxelize.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <unordered_map>
+
+namespace skelseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Nearest face centroid of a point, over a uniform bucket grid.
+class FaceLocator {
+public:
+    FaceLocator(const std::vector<Eigen::Vector3d>& centroids, double cell) : c_(centroids), cell_(cell) {
+        for (std::size_t f = 0; f < c_.size(); ++f) buckets_[key(cell_of(c_[f]))].push_back(static_cast<int>(f));
+    }
+    int nearest(const Eigen::Vector3d& p) const {
+        const auto c = cell_of(p);
+        int best = -1;
+        double bd = 0.0;
+        for (int r = 0; r < 4096; ++r) {
+            for (int dz = -r; dz <= r; ++dz)
+                for (int dy = -r; dy <= r; ++dy)
+                    for (int dx = -r; dx <= r; ++dx) {
+                        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
+                        const auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                        if (it == buckets_.end()) continue;
+                        for (int f : it->second) {
+                            const double d = (c_[static_cast<std::size_t>(f)] - p).squaredNorm();
+                            if (best < 0 || d < bd || (d == bd && f < best)) {
+                                best = f;
+                                bd = d;
+                            }
+                        }
+                    }
+            if (best >= 0 && std::sqrt(bd) < r * cell_) break;
+        }
+        return best;
+    }
+
+private:
+    std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
+        return {static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
+                static_cast<int>(std::floor(p.z() / cell_))};
+    }
+    static std::int64_t key(const std::array<int, 3>& c) {
+        return (static_cast<std::int64_t>(c[0]) * 73856093) ^ (static_cast<std::int64_t>(c[1]) * 19349663) ^
+               (static_cast<std::int64_t>(c[2]) * 83492791);
+    }
+    const std::vector<Eigen::Vector3d>& c_;
+    double cell_;
+    std::unordered_map<std::int64_t, std::vector<int>> buckets_;
+};
+
+// Pieces of the mesh that lie apart in the volume are parts of their own: no cut joins or
+// separates them, so without this a mesh of two separate spheres came out as one part. Each
+// connected piece of the surface goes with the interior component most of its face centroids
+// fall in (or next to); pieces that overlap into one volume share it and are segmented as that
+// volume. Labels are split by volume component, the first component met keeping the label.
+void split_volume_pieces(const BoundaryMesh& bm, const GridGeometry& geom, const VoxelTopology& topo, Labels& labels,
+                         int& next_label, std::size_t& volume_pieces) {
+    volume_pieces = std::max<std::size_t>(1, topo.components.size());
+    if (topo.components.size() < 2) return;
+    const SurfacePieces pieces = surface_pieces(bm.face_vertices, bm.mesh->n_vertices(), bm.centroid, geom, topo);
+    volume_pieces = pieces.volumes;
+    if (pieces.volumes < 2) return;
+    std::map<std::pair<int, int>, int> relabel;  // (label, volume) -> label
+    std::map<int, int> first_volume;
+    for (std::size_t f = 0; f < labels.size(); ++f) {
+        const int volume = pieces.volume[static_cast<std::size_t>(pieces.piece[f])];
+        if (volume < 0) continue;
+        const int label = labels[f];
+        const auto key = std::make_pair(label, volume);
+        auto r = relabel.find(key);
+        if (r == relabel.end()) {
+            const bool first = first_volume.emplace(label, volume).second;
+            r = relabel.emplace(key, first ? label : next_label++).first;
+        }
+        labels[f] = r->second;
+    }
+}
+
+// A cache entry decoded, or nothing (absent or damaged: recomputed).
+std::optional<UpstreamLevel> read_upstream(StageCache& cache, const CacheKey& key) {
+    const auto bytes = cache.get("level", key);
+    if (!bytes) return std::nullopt;
+    try {
+        return decode_upstream(*bytes);
+    } catch (const CacheFormatError& e) {
+        spdlog::warn("stage cache: an entry of {} did not decode ({}), recomputed", cache.dir().string(), e.what());
+        return std::nullopt;
+    }
+}
+
+// Voxelize, field and skeleton of a level, or what the stage cache (cache.dir) holds of them for
+// this mesh and these upstream parameters (not with output.grids, which needs the field itself).
+// Sets the level's grid, skeleton, timings and kept grids; returns the interior volume, which the
+// skeleton and the sweep share.
+InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, SegmentLevel& lv) {
+    auto t = Clock::now();
+    const TriangleSoup soup = soup_of(mesh);
+    const long genus_cap = surface_genus(mesh).value_or(-1);
+    const bool keep_grids = lv.level == 0 && o.output.grids;
+    std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(o.cache);
+    const std::optional<CacheKey> key =
+        cache ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap)) : std::nullopt;
+    std::optional<UpstreamLevel> up = cache ? read_upstream(*cache, *key) : std::nullopt;
+    lv.upstream_cached = up.has_value();
+    if (!up) {
+        VoxelizeOptions vopt = o.voxel;
+        vopt.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
+        up.emplace();
+        up->vox = voxelize(soup, vopt);
+    }
+    lv.seconds_voxelize = since(t);  // from the cache: reading the entry
+    const InteriorMask& mask = up->vox.mask;
+    lv.geom = mask.geom;
+    std::optional<ForceField> field;
+    if (!lv.upstream_cached) {
+        t = Clock::now();
+        field = compute_field(mask, o.field);
+        lv.seconds_field = since(t);
+    }
+    if (keep_grids) {
+        lv.mask = std::make_shared<const InteriorMask>(mask);
+        lv.field = std::make_shared<const ForceField>(*field);
+    }
+    InteriorVolume volume = interior_volume(mask);
+    lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
+    if (lv.upstream_cached) {
+        lv.skeleton = std::move(up->skeleton);
+        lv.seconds_skeleton = volume.seconds_topology;
+        return volume;
+    }
+    t = Clock::now();
+    SkeletonOptions sopt = o.skeleton;
+    sopt.genus_cap = genus_cap;
+    lv.skeleton = compute_skeleton(*field, volume, sopt);
+    lv.seconds_skeleton = volume.seconds_topology + since(t);
+    if (cache) {
+        up->skeleton = lv.skeleton;
+        cache->put("level", *key, encode_upstream(*up));
+    }
+    return volume;
+}
+
+// The cuts of one level (ALGORITHM §5–7): the branch of maximal priority is swept, its cutting
+// points are tried as cuts (zones, boundary, salience), an accepted cut labels its part and removes
+// the part's skeleton, and the branch goes; until no branch is left.
+class LevelCutter {
+public:
+    LevelCutter(const BoundaryMesh& bm, const InteriorVolume& volume, const SegmentOptions& o, LevelRun& run)
+        : bm_(bm), volume_(volume), o_(o), run_(run), lv_(run.level), geom_(run.level.geom),
+          d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)), locator_(bm.centroid, 4.0 * geom_.voxel_size),
+          graph_(run.level.skeleton.graph), orig_(identity(graph_.points.size())) {}
+
+    // Every branch in turn; returns the next free label.
+    int run() {
+        const std::size_t limit = 4 * lv_.skeleton.analysis.branches.size() + 16;
+        for (std::size_t iter = 0; iter < limit && !graph_.points.empty(); ++iter) {
+            const SkeletonAnalysis analysis = analyse();
+            const std::optional<std::size_t> pick = pick_branch(analysis);
+            if (!pick) break;
+            remove_.assign(graph_.points.size(), 0);
+            const SkeletonBranch& br = analysis.branches[*pick];
+            if (br.points.size() >= 3) cut_branch(analysis, *pick);
+            for (int p : br.points)
+                if (analysis.degree[static_cast<std::size_t>(p)] < 3) remove_[static_cast<std::size_t>(p)] = 1;
+            drop_removed_points();
+        }
+        return next_label_;
+    }
+
+private:
+    // Cuts on a cycle that separated nothing alone, waiting for a partner on the same cycle.
+    struct LoneRingCut {
+        ZoneRequest zone;
+        Eigen::Vector3d position;
+        std::size_t profile, sample;
+    };
+    // One cut to try: its zones and the cutting points they came from.
+    struct CutTry {
+        std::vector<ZoneRequest> zones;
+        std::vector<const CuttingPoint*> points;
+    };
+
+    // The skeleton's branches and priorities. ALGORITHM §5 recomputes centricity (avgH) after a
+    // part is cut off; after a branch that cut nothing only the branch structure is redone
+    // (linear in the graph), with the avgH kept: the cost of a level is O(branches · points +
+    // cuts · 512 · points), where a full recomputation per branch made thin-walled models spend
+    // minutes here.
+    SkeletonAnalysis analyse() {
+        const auto t = Clock::now();
+        std::vector<double> hops;
+        if (recompute_) {
+            hops = mean_hops(graph_, 512);
+            hops_orig_.assign(lv_.skeleton.graph.points.size(), 0.0);
+            for (std::size_t p = 0; p < hops.size(); ++p) hops_orig_[static_cast<std::size_t>(orig_[p])] = hops[p];
+            recompute_ = false;
+        } else {
+            hops.assign(graph_.points.size(), 0.0);
+            for (std::size_t p = 0; p < hops.size(); ++p) hops[p] = hops_orig_[static_cast<std::size_t>(orig_[p])];
+        }
+        SkeletonAnalysis analysis = analyze_skeleton(graph_, hops);
+        lv_.seconds_graph += since(t);
+        return analysis;
+    }
+
+    // The unprocessed branch of maximal priority (ties: the first), marked processed.
+    std::optional<std::size_t> pick_branch(const SkeletonAnalysis& analysis) {
+        std::optional<std::size_t> pick;
+        std::array<int, 3> pick_key{};
+        for (std::size_t b = 0; b < analysis.branches.size(); ++b) {
+            const auto& br = analysis.branches[b];
+            const int a0 = orig_[static_cast<std::size_t>(br.points.front())];
+            const int a1 = orig_[static_cast<std::size_t>(br.points.back())];
+            const std::array<int, 3> key{std::min(a0, a1), std::max(a0, a1), static_cast<int>(br.points.size())};
+            if (processed_.count(key)) continue;
+            if (!pick || br.priority > analysis.branches[*pick].priority) {
+                pick = b;
+                pick_key = key;
+            }
+        }
+        if (pick) processed_.insert(pick_key);
+        return pick;
+    }
+
+    // Sweeps a branch and tries its cutting points as cuts.
+    void cut_branch(const SkeletonAnalysis& analysis, std::size_t branch) {
+        const SkeletonBranch& br = analysis.branches[branch];
+        auto t = Clock::now();
+        BranchProfile prof = sweep_branch(volume_, graph_, analysis, branch, o_.sweep);
+        if (br.on_cycle) ring_constraint(prof, br.ring);
+        for (int& gp : prof.graph_point) gp = orig_[static_cast<std::size_t>(gp)];
+        lv_.seconds_sweep += since(t);
+        const std::size_t prof_index = lv_.profiles.size();
+        t = Clock::now();
+        for (const CutTry& cut : cut_tries(prof, br.on_cycle)) {
+            std::vector<Eigen::Vector3d> at;
+            for (const auto* c : cut.points) at.push_back(c->position);
+            bool leaks = false;
+            CutRecord rec = attempt(cut.zones, at, cut.points[0]->sample, cut.points[0]->kind, prof_index, leaks);
+            run_.cuts.push_back(std::move(rec));
+            if (br.on_cycle && cut.zones.size() == 1 && leaks) pair_lone_ring_cut(cut, at[0], prof_index);
+        }
+        lv_.seconds_boundary += since(t);
+        lv_.profiles.push_back(std::move(prof));
+    }
+
+    // The zone of a cutting point. The slab covers [−d, span + d] along the sweep direction from
+    // the point; with zone.footprint, the surface around the section: faces projecting within d
+    // (plus zone.footprint_margin voxels) of the section's connected piece at the point.
+    ZoneRequest zone_request(const CuttingPoint& c, const Eigen::Vector3d& to_part) const {
+        const double vs = geom_.voxel_size;
+        const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
+        ZoneRequest z{geom_.world(centre), to_part.normalized(), d_ + 0.5 * c.span * vs, volume_.radius(c.position) * vs,
+                      c.kind != CutKind::Ring, {}};
+        if (o_.boundary.zone_footprint) {
+            const double grow = d_ / vs + o_.boundary.footprint_margin;
+            auto fp = std::make_shared<const SectionFootprint>(section_footprint(volume_.mask, c.position, c.normal, grow));
+            z.around_section = [fp, grow, geom = geom_](const Eigen::Vector3d& w) {
+                return fp->distance_to(geom.to_index(w)) <= grow;
+            };
+        }
+        return z;
+    }
+
+    // The cuts to try: the first two kept cutting points of a branch on a cycle together (one cut
+    // alone does not separate anything), then the rest one by one.
+    std::vector<CutTry> cut_tries(const BranchProfile& prof, bool on_cycle) const {
+        std::vector<const CuttingPoint*> kept;
+        for (const auto& c : prof.candidates)
+            if (c.kept) kept.push_back(&c);
+        std::vector<CutTry> tries;
+        std::size_t first = 0;
+        if (on_cycle && kept.size() >= 2) {
+            // The part is the thinner side of the two cuts: the samples between them, or the rest
+            // of the branch (a handle's loop that runs back over the cup's wall has the wall
+            // between its cuts; taken as the part, the wall spreads past every zone).
+            double between = 0, outside = 0;
+            std::size_t nb = 0, no = 0;
+            for (std::size_t q = 0; q < prof.area.size(); ++q) {
+                const bool in = q > kept[0]->sample && q < kept[1]->sample;
+                (in ? between : outside) += prof.area[q];
+                ++(in ? nb : no);
+            }
+            const bool between_thicker =
+                nb && no && between / static_cast<double>(nb) > outside / static_cast<double>(no);
+            const double side = between_thicker ? -1.0 : 1.0;
+            tries.push_back({{zone_request(*kept[0], side * kept[0]->normal), zone_request(*kept[1], -side * kept[1]->normal)},
+                             {kept[0], kept[1]}});
+            first = 2;
+        }
+        for (std::size_t k = first; k < kept.size(); ++k)
+            tries.push_back({{zone_request(*kept[k], part_direction(prof, *kept[k]))}, {kept[k]}});
+        return tries;
+    }
+
+    // One try: the boundary of the zones, the salience tests, and the labels if it passes.
+    // `leaks`: the boundary failed because part and rest stay joined (one cut of a ring).
+    CutRecord attempt(const std::vector<ZoneRequest>& zones, const std::vector<Eigen::Vector3d>& at, std::size_t sample,
+                      CutKind kind, std::size_t profile, bool& leaks) {
+        const Boundary bd = find_boundary(bm_, run_.labels, zones, o_.boundary);
+        leaks = !bd.ok && bd.leaks;
+        CutRecord rec = record_of(bd, zones, sample, kind, profile);
+        rec.reason = bd.ok ? salience_failure(bd, bm_.total_area, rec.kind == CutKind::Ring, o_.salience) : bd.reason;
+        if (rec.reason.empty()) accept(rec, bd, at);
+        return rec;
+    }
+
+    CutRecord record_of(const Boundary& bd, const std::vector<ZoneRequest>& zones, std::size_t sample, CutKind kind,
+                        std::size_t profile) const {
+        CutRecord rec;
+        rec.level = lv_.level;
+        rec.profile = profile;
+        rec.sample = sample;
+        rec.kind = kind;
+        rec.position = zones[0].center;
+        rec.to_part = zones[0].to_part;
+        rec.part_area = bd.part_area;
+        rec.cut_length = bd.cut_length;
+        rec.strength = bd.strength;
+        rec.protrusion = protrusion(bd);
+        rec.zone_outline = zone_outline(bm_, bd.zones);
+        rec.zone_half_width = zones[0].half_width;
+        for (const auto& z : bd.zones) {
+            rec.zone_faces.insert(rec.zone_faces.end(), z.faces.begin(), z.faces.end());
+            for (std::size_t c = 0; c < z.contours.size(); ++c) {
+                rec.contours.push_back(z.contours[c]);
+                rec.contour_state.push_back(static_cast<int>(c) == z.used_contour ? 2 : z.contour_kept[c]);
+            }
+        }
+        std::sort(rec.zone_faces.begin(), rec.zone_faces.end());
+        rec.zone_faces.erase(std::unique(rec.zone_faces.begin(), rec.zone_faces.end()), rec.zone_faces.end());
+        return rec;
+    }
+
+    // An accepted cut: its part gets a label of its own, and the part's skeleton goes (points
+    // whose nearest face is now in the part).
+    void accept(CutRecord& rec, const Boundary& bd, const std::vector<Eigen::Vector3d>& at) {
+        rec.accepted = true;
+        recompute_ = true;
+        rec.label = next_label_++;
+        rec.loops = bd.loops;
+        for (int f : bd.part_faces) run_.labels[static_cast<std::size_t>(f)] = rec.label;
+        for (const auto& c : at) lv_.cut_world.push_back(geom_.world(c));
+        for (std::size_t p = 0; p < graph_.points.size(); ++p) {
+            const int f = locator_.nearest(geom_.world(graph_.points[p]));
+            if (f >= 0 && run_.labels[static_cast<std::size_t>(f)] == rec.label) remove_[p] = 1;
+        }
+    }
+
+    // A cycle split into several branches (a spur joins it) gives each of them one cut, and one
+    // cut of a ring separates nothing: a lone cut that leaked is paired with the lone cuts of the
+    // branches swept before on a cycle, latest first (ALGORITHM §6's constraint over the cycle, not
+    // the branch), or waits for a later one.
+    void pair_lone_ring_cut(const CutTry& cut, const Eigen::Vector3d& at, std::size_t prof_index) {
+        const std::size_t sample = cut.points[0]->sample;
+        for (std::size_t q = pending_.size(), tried = 0; q-- > 0 && tried < 4; ++tried) {
+            bool pair_leaks = false;
+            CutRecord pair = attempt({pending_[q].zone, cut.zones[0]}, {pending_[q].position, at}, sample, cut.points[0]->kind,
+                                     prof_index, pair_leaks);
+            if (!pair.accepted) {
+                spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}", pending_[q].profile,
+                              pending_[q].sample, prof_index, sample, pair.reason);
+                continue;
+            }
+            pair.paired_with = fmt::format("profile {} sample {}", pending_[q].profile, pending_[q].sample);
+            run_.cuts.push_back(std::move(pair));
+            pending_.erase(pending_.begin() + static_cast<std::ptrdiff_t>(q));
+            return;
+        }
+        pending_.push_back({cut.zones[0], at, prof_index, sample});
+    }
+
+    static std::vector<int> identity(std::size_t n) {
+        std::vector<int> ids(n);
+        std::iota(ids.begin(), ids.end(), 0);
+        return ids;
+    }
+
+    // Drops the points marked for removal, keeping the original ids of the rest.
+    void drop_removed_points() {
+        std::vector<int> kept_orig;
+        for (std::size_t p = 0; p < graph_.points.size(); ++p)
+            if (!remove_[p]) kept_orig.push_back(orig_[p]);
+        graph_ = remove_points(graph_, remove_);
+        orig_ = std::move(kept_orig);
+    }
+
+    const BoundaryMesh& bm_;
+    const InteriorVolume& volume_;
+    const SegmentOptions& o_;
+    LevelRun& run_;
+    SegmentLevel& lv_;
+    const GridGeometry& geom_;
+    const double d_;  // the zones' half width, world
+    const FaceLocator locator_;
+    SkeletonGraph graph_;                     // what is left of the skeleton
+    std::vector<int> orig_;                   // per point of graph_, its index in the level's skeleton
+    std::vector<std::uint8_t> remove_;        // per point of graph_: goes after this branch
+    std::set<std::array<int, 3>> processed_;  // branches swept: (end, end, points) in original ids
+    std::vector<double> hops_orig_;           // avgH per original point
+    bool recompute_ = true;                   // a cut was accepted: avgH again
+    std::vector<LoneRingCut> pending_;
+    int next_label_ = 1;
+};
+
+}  // namespace
+
+LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const SegmentOptions& o, int level_index) {
+    LevelRun run;
+    run.level.level = level_index;
+    run.labels.assign(mesh.n_faces(), 0);
+    const InteriorVolume volume = upstream_stages(mesh, o, run.level);
+    int next_label = LevelCutter(bm, volume, o, run).run();
+    split_volume_pieces(bm, volume.mask.geom, volume.topology, run.labels, next_label, run.level.volume_pieces);
+    return run;
+}
+
+}  // namespace skelseg

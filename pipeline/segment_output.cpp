@@ -1,0 +1,185 @@
+// The outputs of a segmentation: report.json and the files write_segmentation writes.
+#include "pipeline/segment.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/mesh_info.hpp"
+#include "core/mesh_io.hpp"
+#include "core/program_id.hpp"
+#include "voxel/field.hpp"
+#include "voxel/voxelize.hpp"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <sstream>
+
+namespace skelseg {
+namespace {
+
+void write_obj_lines(const std::filesystem::path& path, const std::vector<std::vector<Eigen::Vector3d>>& lines, bool closed,
+                     const std::string& header) {
+    std::ostringstream o;
+    o << "# " << header << "\n";
+    std::size_t base = 1;
+    for (const auto& l : lines) {
+        for (const auto& p : l) o << fmt::format("v {:.9g} {:.9g} {:.9g}\n", p.x(), p.y(), p.z());
+        if (l.size() >= 2) {
+            o << "l";
+            for (std::size_t i = 0; i < l.size(); ++i) o << ' ' << base + i;
+            if (closed) o << ' ' << base;
+            o << "\n";
+        }
+        base += l.size();
+    }
+    write_text_atomically(path, o.str());
+}
+
+}  // namespace
+
+nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, const Config& config) {
+    using nlohmann::json;
+    json parts = json::array();
+    {
+        std::vector<double> area(r.parts, 0.0);
+        std::vector<std::size_t> faces(r.parts, 0);
+        for (const auto f : mesh.faces()) {
+            auto it = mesh.cfv_iter(f);
+            const auto a = mesh.point(*it), b = mesh.point(*++it), c = mesh.point(*++it);
+            const auto l = static_cast<std::size_t>(r.labels[static_cast<std::size_t>(f.idx())]);
+            area[l] += 0.5 * OpenMesh::cross(b - a, c - a).norm();
+            ++faces[l];
+        }
+        for (std::size_t l = 0; l < r.parts; ++l) {
+            parts.push_back({{"label", l}, {"faces", faces[l]}, {"area", area[l]}});
+            if (l < r.paths.size()) parts.back()["path"] = r.paths[l];
+        }
+    }
+    json cuts = json::array();
+    std::size_t accepted = 0;
+    for (const auto& c : r.cuts) {
+        accepted += c.accepted;
+        json j = {{"level", c.level}, {"profile", c.profile}, {"sample", c.sample}, {"kind", to_string(c.kind)},
+                  {"position", {c.position.x(), c.position.y(), c.position.z()}}, {"accepted", c.accepted},
+                  {"part_area", c.part_area}, {"cut_length", c.cut_length}, {"strength", c.strength},
+                  {"protrusion", c.protrusion}};
+        if (!c.accepted) j["reason"] = c.reason;
+        if (!c.paired_with.empty()) j["paired_with"] = c.paired_with;
+        cuts.push_back(j);
+    }
+    json levels = json::array();
+    double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0, sg = 0;
+    for (const auto& l : r.levels) {
+        const auto& a = l.skeleton.analysis;
+        levels.push_back({{"level", l.level}, {"parent_label", l.parent_label},
+                          {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}}, {"voxel_size", l.geom.voxel_size},
+                          {"skeleton_points", l.skeleton.graph.points.size()}, {"branches", a.branches.size()},
+                          {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()},
+                          {"volume_pieces", l.volume_pieces}, {"upstream_cached", l.upstream_cached},
+                          {"topology", topology_json(l.skeleton)}});
+        sv += l.seconds_voxelize;
+        sf += l.seconds_field;
+        ss += l.seconds_skeleton;
+        sw += l.seconds_sweep;
+        sb += l.seconds_boundary;
+        sg += l.seconds_graph;
+    }
+    // The object's topology at the first level: the voxel genus per component, the skeleton's
+    // rings beside it, and the mesh's own genus per closed component (null where undefined).
+    json topology = topology_json(r.levels.front().skeleton);
+    {
+        json mesh_genus = json::array();
+        for (const auto& c : analyze_mesh(soup_of(mesh)).components)
+            mesh_genus.push_back(c.genus ? json(*c.genus) : json(nullptr));
+        topology["mesh_genus"] = mesh_genus;
+    }
+    json out = {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts}, {"topology", topology},
+            {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
+            {"parameters", config.to_json()}, {"program", program_id()},
+            {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},
+                         {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
+            {"peak_rss_kb", r.peak_rss_kb}};
+    if (!r.part_failures.empty()) {
+        json failures = json::array();
+        for (const auto& f : r.part_failures)
+            failures.push_back({{"level", f.level}, {"parent_label", f.parent_label}, {"error", f.error}});
+        out["part_failures"] = failures;
+    }
+    if (r.crease_regions > 0) out["crease"] = {{"regions", r.crease_regions}, {"parts", r.crease_parts}};
+    if (r.parts_requested > 0)
+        out["part_count"] = {{"requested", r.parts_requested}, {"salience_relaxed", r.salience_relaxed}, {"merged", r.parts_merged}};
+    return out;
+}
+
+void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r, const Config& config,
+                        const nlohmann::json& extra) {
+    std::filesystem::create_directories(dir);
+    write_seg(dir / "labels.seg", r.labels);
+    write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
+    const SegmentLevel& top = r.levels.front();
+    write_skeleton(dir / "skeleton", top.skeleton, top.geom, {{"level", 0}});
+    if (top.mask) write_mask_vdb(dir / "interior.vdb", *top.mask);
+    if (top.field) write_field_vdb(dir / "field.vdb", *top.field);
+
+    auto vpos = [&](int v) {
+        const auto& p = mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)));
+        return Eigen::Vector3d(p[0], p[1], p[2]);
+    };
+    std::ostringstream cp;
+    cp << "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason\n";
+    std::vector<std::vector<Eigen::Vector3d>> loops, zones;
+    for (const auto& c : r.cuts) {
+        cp << fmt::format("{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\"\n", c.level,
+                          c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
+                          c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
+                          c.strength, c.reason);
+        for (const auto& l : c.loops) {
+            loops.emplace_back();
+            for (int v : l) loops.back().push_back(vpos(v));
+        }
+        for (const auto& e : c.zone_outline) zones.push_back({vpos(e[0]), vpos(e[1])});
+    }
+    write_text_atomically(dir / "cutting_points.csv", cp.str());
+    write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries of every level (closed loops)");
+    write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut, every level");
+    if (segment_options(config).output.zones) {
+        static const char* const state_name[] = {"dropped", "kept", "used"};
+        nlohmann::json cuts = nlohmann::json::array();
+        for (std::size_t i = 0; i < r.cuts.size(); ++i) {
+            const CutRecord& c = r.cuts[i];
+            nlohmann::json contours = nlohmann::json::array();
+            for (std::size_t k = 0; k < c.contours.size(); ++k)
+                contours.push_back({{"state", state_name[c.contour_state[k]]}, {"vertices", c.contours[k]}});
+            cuts.push_back({{"row", i}, {"level", c.level}, {"accepted", c.accepted}, {"half_width", c.zone_half_width}, {"zone_faces", c.zone_faces}, {"loops", c.loops},
+                            {"contours", std::move(contours)}});
+        }
+        nlohmann::json z = {{"about", "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
+                                      "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) used by the boundary, kept by the angle test or dropped"},
+                            {"cuts", std::move(cuts)}};
+        write_text_atomically(dir / "zones.json", z.dump() + "\n");
+    }
+
+    std::ostringstream pr;
+    pr << "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept\n";
+    for (const auto& l : r.levels)
+        for (std::size_t p = 0; p < l.profiles.size(); ++p) {
+            const auto& prof = l.profiles[p];
+            std::map<std::size_t, const CuttingPoint*> cand;
+            for (const auto& c : prof.candidates) cand[c.sample] = &c;
+            for (std::size_t s = 0; s < prof.samples.size(); ++s) {
+                const Eigen::Vector3d w = l.geom.world(prof.samples[s]);
+                const auto it = cand.find(s);
+                const Eigen::Vector3d& t = prof.tangents[s];
+                pr << fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{}\n", l.level, p,
+                                  prof.branch, s, prof.graph_point[s], w.x(), w.y(), w.z(), t.x(), t.y(), t.z(), prof.area[s],
+                                  prof.ahead[s], prof.g[s], prof.stride[s], int(prof.swept[s]),
+                                  it == cand.end() ? "" : to_string(it->second->kind),
+                                  it == cand.end() ? "" : (it->second->kept ? "1" : "0"));
+            }
+        }
+    write_text_atomically(dir / "profiles.csv", pr.str());
+    nlohmann::json report = segmentation_report(mesh, r, config);
+    report.update(extra);
+    write_text_atomically(dir / "report.json", report.dump(2) + "\n");
+}
+
+}  // namespace skelseg

@@ -1,0 +1,219 @@
+#include "runners/parameter_sweep.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/errors.hpp"
+#include "pipeline/segment.hpp"
+#include "runners/run_support.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace skelseg {
+namespace fs = std::filesystem;
+
+ParameterSweep load_parameter_sweep(const fs::path& file) {
+    const toml::table t = parse_toml(file, "sweep");
+    const auto* s = t["sweep"].as_table();
+    if (!s) throw ConfigError(fmt::format("{}: no [sweep] table (base, output, grid or list)", file.string()));
+    ParameterSweep sw;
+    sw.file = file;
+    const auto* base = s->get_as<std::string>("base");
+    if (!base) throw ConfigError(fmt::format("{}: sweep.base (the experiment file) is missing", file.string()));
+    sw.base = load_experiment(resolve_against(base->get(), file));
+    sw.output = resolve_against(s->get_as<std::string>("output") ? s->get_as<std::string>("output")->get()
+                                                                 : "results/" + file.stem().string(),
+                                file);
+    const Config probe(segment_schema());
+    auto text = [&](const toml::node& n, const std::string& key) {
+        std::ostringstream o;
+        if (const auto* str = n.as_string()) o << str->get();
+        else if (const auto* i = n.as_integer()) o << i->get();
+        else if (const auto* d = n.as_floating_point()) o << fmt::format("{}", d->get());
+        else if (const auto* b = n.as_boolean()) o << (b->get() ? "true" : "false");
+        else throw ConfigError(fmt::format("{}: sweep value of '{}' must be a number, boolean or string", file.string(), key));
+        return o.str();
+    };
+    auto check_key = [&](const std::string& key) {
+        if (!segment_schema().find(key)) throw ConfigError(fmt::format("{}: sweep key '{}' is not a parameter", file.string(), key));
+    };
+    if (const auto* grid = s->get_as<toml::table>("grid")) {
+        std::vector<std::vector<std::string>> values;
+        for (const auto& [k, v] : *grid) {
+            const std::string key(k.str());
+            check_key(key);
+            const auto* arr = v.as_array();
+            if (!arr || arr->empty()) throw ConfigError(fmt::format("{}: sweep.grid.\"{}\" must be a non-empty list", file.string(), key));
+            sw.keys.push_back(key);
+            values.emplace_back();
+            for (const auto& x : *arr) values.back().push_back(text(x, key));
+        }
+        std::vector<std::size_t> idx(values.size(), 0);
+        while (!values.empty()) {
+            std::vector<std::string> setting;
+            for (std::size_t i = 0; i < values.size(); ++i) setting.push_back(values[i][idx[i]]);
+            sw.settings.push_back(setting);
+            std::size_t i = values.size();
+            while (i > 0 && ++idx[i - 1] == values[i - 1].size()) idx[--i] = 0;
+            if (i == 0) break;
+        }
+    } else if (const auto* list = s->get_as<toml::array>("list")) {
+        for (const auto& item : *list) {
+            const auto* tab = item.as_table();
+            if (!tab) throw ConfigError(fmt::format("{}: every [[sweep.list]] entry must be a table", file.string()));
+            for (const auto& [k, v] : *tab) {
+                const std::string key(k.str());
+                check_key(key);
+                if (std::find(sw.keys.begin(), sw.keys.end(), key) == sw.keys.end()) sw.keys.push_back(key);
+            }
+        }
+        for (const auto& item : *list) {
+            const auto* tab = item.as_table();
+            std::vector<std::string> setting;
+            for (const auto& key : sw.keys) {
+                const auto* n = tab->get(key);
+                setting.push_back(n ? text(*n, key) : std::string());
+            }
+            sw.settings.push_back(setting);
+        }
+    } else {
+        throw ConfigError(fmt::format("{}: the sweep needs [sweep.grid] or [[sweep.list]]", file.string()));
+    }
+    // Every setting must be valid before anything runs.
+    for (std::size_t i = 0; i < sw.settings.size(); ++i) experiment_config(sw.base, setting_sets(sw, i));
+    return sw;
+}
+
+std::vector<std::string> setting_sets(const ParameterSweep& sw, std::size_t setting) {
+    std::vector<std::string> sets;
+    for (std::size_t k = 0; k < sw.keys.size(); ++k)
+        if (!sw.settings[setting][k].empty()) sets.push_back(sw.keys[k] + "=" + sw.settings[setting][k]);
+    return sets;
+}
+
+fs::path setting_dir(const ParameterSweep& sw, std::size_t setting) { return sw.output / fmt::format("s{:03}", setting); }
+
+namespace {
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+}  // namespace
+
+void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string>& extra, const ParameterSweepOptions& o) {
+    struct Job {
+        std::size_t setting;
+        const ExperimentInput* input;
+    };
+    std::vector<Job> jobs;
+    std::vector<Config> configs;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
+        configs.push_back(with_cache(experiment_config(sw.base, joined(setting_sets(sw, s), extra)), sw.output));
+        fs::create_directories(setting_dir(sw, s));
+        write_config(setting_dir(sw, s) / "config.toml", configs.back(), "skelseg sweep " + sw.file.string());
+        for (const auto& in : sw.base.inputs) jobs.push_back({s, &in});
+    }
+    run_jobs(jobs.size(), o.jobs, false, [&](std::size_t j) {
+        const Job& job = jobs[j];
+        const RunRow row = run_or_resume(*job.input, configs[job.setting], setting_dir(sw, job.setting) / "runs" / job.input->name,
+                                         o.force, sw.base.parts_from_references);
+        return std::pair<std::string, RunRow>{fmt::format("s{:03} {}", job.setting, job.input->name), row};
+    });
+    collect_parameter_sweep(sw);
+}
+
+std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
+    std::ostringstream all, means;
+    all << "setting";
+    means << "setting";
+    for (const auto& k : sw.keys) {
+        all << ',' << csv_field(k);
+        means << ',' << csv_field(k);
+    }
+    all << ",name,status,error";
+    for (const auto& c : run_columns()) all << ',' << c;
+    all << '\n';
+    means << ",runs,ok,failed";
+    const std::vector<std::string> averaged = joined(metric_names(), {"parts", "human_parts", "seconds"});
+    for (const auto& c : averaged) means << ",mean_" << c;
+    means << '\n';
+    std::size_t finished = 0;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
+        std::vector<RunRow> rows;
+        for (const auto& in : sw.base.inputs) rows.push_back(collect_run(in, setting_dir(sw, s) / "runs" / in.name));
+        std::size_t ok = 0, bad = 0;
+        std::map<std::string, std::pair<double, std::size_t>> sums;
+        for (const auto& r : rows) {
+            all << fmt::format("s{:03}", s);
+            for (const auto& v : sw.settings[s]) all << ',' << csv_field(v);
+            all << ',' << csv_field(r.name) << ',' << r.status << ',' << csv_field(r.error);
+            for (const auto& c : run_columns()) {
+                const auto it = r.values.find(c);
+                all << ',' << (it == r.values.end() ? "" : fmt_value(it->second));
+            }
+            all << '\n';
+            if (r.status == "ok") {
+                ++ok;
+                for (const auto& c : averaged) {
+                    const auto it = r.values.find(c);
+                    if (it != r.values.end() && std::isfinite(it->second)) {
+                        sums[c].first += it->second;
+                        ++sums[c].second;
+                    }
+                }
+            } else if (r.status == "failed") {
+                ++bad;
+            }
+        }
+        finished += ok;
+        means << fmt::format("s{:03}", s);
+        for (const auto& v : sw.settings[s]) means << ',' << csv_field(v);
+        means << ',' << rows.size() << ',' << ok << ',' << bad;
+        for (const auto& c : averaged) {
+            const auto it = sums.find(c);
+            means << ',' << (it == sums.end() || !it->second.second ? "" : fmt_value(it->second.first / static_cast<double>(it->second.second)));
+        }
+        means << '\n';
+    }
+    fs::create_directories(sw.output);
+    write_text_atomically(sw.output / "sweep.csv", all.str());
+    write_text_atomically(sw.output / "sweep_means.csv", means.str());
+    return finished;
+}
+
+void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, const std::string& program, const std::vector<std::string>& extra) {
+    fs::create_directories(sw.output);
+    auto quote = [](const std::string& s) { return fmt::format("'{}'", replace_all(s, "'", "'\\''")); };
+    std::ostringstream jobs;
+    std::size_t n = 0;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
+        const std::vector<std::string> sets = joined(setting_sets(sw, s), extra);
+        // The stage cache the local run would use (one for every setting, unless the config names one).
+        const std::string cache = with_cache(experiment_config(sw.base, sets), fs::absolute(sw.output)).get_string("cache.dir");
+        for (const auto& in : sw.base.inputs) {
+            jobs << quote(program) << " --threads 1 run " << quote(fs::absolute(sw.base.file).string()) << " -o "
+                 << quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << quote(in.name);
+            for (const auto& x : sets) jobs << " --set " << quote(x);
+            jobs << " --set " << quote("cache.dir=" + cache) << '\n';
+            ++n;
+        }
+    }
+    write_text_atomically(sw.output / "jobs.txt", jobs.str());
+    if (what == "slurm") {
+        const std::string script = fmt::format(
+            "#!/bin/bash\n"
+            "# skelseg sweep {}: {} jobs, one per line of jobs.txt. Submit with: sbatch {}\n"
+            "# then aggregate what finished with: skelseg sweep {} --collect\n"
+            "#SBATCH --job-name=skelseg-sweep\n#SBATCH --array=1-{}\n#SBATCH --cpus-per-task=1\n#SBATCH --output={}/slurm-%A_%a.out\n"
+            "set -euo pipefail\n"
+            "eval \"$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {})\"\n",
+            sw.file.string(), n, (sw.output / "sweep.slurm").string(), sw.file.string(), n, fs::absolute(sw.output).string(),
+            quote(fs::absolute(sw.output / "jobs.txt").string()));
+        write_text_atomically(sw.output / "sweep.slurm", script);
+    }
+}
+
+}  // namespace skelseg

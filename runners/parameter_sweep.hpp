@@ -1,0 +1,54 @@
+#pragma once
+//! Parameter sweeps (`skelseg sweep`): one experiment run at every setting of some config keys.
+//! ("Sweep" alone is the sweep stage, sweep/: planes swept along skeleton branches.)
+//!
+//! A sweep file: `[sweep]` with `base` (an experiment file, relative to the sweep file),
+//! `output`, and either `[sweep.grid]` (dotted key = list of values; every combination) or
+//! `[[sweep.list]]` (one table of key = value per setting). Grid settings vary the last key
+//! fastest. Each setting's runs go into OUTPUT/sNNN/runs/NAME, as an experiment's do.
+
+#include "runners/experiment.hpp"
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace skelseg {
+
+struct ParameterSweep {
+    std::filesystem::path file;
+    Experiment base;
+    std::filesystem::path output;
+    std::vector<std::string> keys;                    //!< swept keys, sorted (TOML tables are unordered)
+    std::vector<std::vector<std::string>> settings;   //!< per setting, one value per key (TOML text)
+};
+//! Reads a sweep file and its base experiment. Throws ConfigError for a malformed file, a key
+//! that is not a parameter or a setting whose values are out of range (before anything runs).
+ParameterSweep load_parameter_sweep(const std::filesystem::path& file);
+
+//! `--set` overrides of one setting.
+std::vector<std::string> setting_sets(const ParameterSweep& sweep, std::size_t setting);
+//! The folder of one setting: OUTPUT/sNNN.
+std::filesystem::path setting_dir(const ParameterSweep& sweep, std::size_t setting);
+
+struct ParameterSweepOptions {
+    int jobs = 1;
+    bool force = false;
+};
+
+//! Runs every (setting, input) job, `jobs` at a time, with a progress line, then collects.
+void run_parameter_sweep(const ParameterSweep& sweep, const std::vector<std::string>& extra_sets,
+                         const ParameterSweepOptions& options);
+
+//! Aggregates whatever finished into OUTPUT/sweep.csv (one row per job, a column per swept key)
+//! and OUTPUT/sweep_means.csv (per setting: runs ok and failed, mean of every metric). Returns
+//! the number of finished jobs.
+std::size_t collect_parameter_sweep(const ParameterSweep& sweep);
+
+//! Writes OUTPUT/jobs.txt (one `skelseg run` command per job) and, for slurm, OUTPUT/sweep.slurm
+//! (an array job over those lines). `program` is the skelseg executable to call.
+void emit_parameter_sweep(const ParameterSweep& sweep, const std::string& what, const std::string& program,
+                          const std::vector<std::string>& extra_sets);
+
+}  // namespace skelseg
