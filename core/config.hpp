@@ -74,7 +74,7 @@ public:
     std::string get_text(const std::string& key) const;
 
     //! Sets a value, checking type and range against the schema (throws ConfigError).
-    void set(const std::string& key, const ParamValue& value);
+    void set(const std::string& key, const ParamValue& given);
     //! Parses `text` as the type of `key` and sets it.
     void set_from_string(const std::string& key, const std::string& text);
 

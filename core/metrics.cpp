@@ -24,8 +24,8 @@ Table contingency(const Labels& s1, const Labels& s2, const std::vector<double>&
     Table t;
     t.a = compact_labels(s1);
     t.b = compact_labels(s2);
-    t.na.assign(static_cast<std::size_t>(*std::max_element(t.a.begin(), t.a.end()) + 1), 0.0);
-    t.nb.assign(static_cast<std::size_t>(*std::max_element(t.b.begin(), t.b.end()) + 1), 0.0);
+    t.na.assign(static_cast<std::size_t>(*std::max_element(t.a.begin(), t.a.end())) + 1, 0.0);
+    t.nb.assign(static_cast<std::size_t>(*std::max_element(t.b.begin(), t.b.end())) + 1, 0.0);
     for (std::size_t f = 0; f < w.size(); ++f) {
         t.na[static_cast<std::size_t>(t.a[f])] += w[f];
         t.nb[static_cast<std::size_t>(t.b[f])] += w[f];

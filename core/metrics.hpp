@@ -27,7 +27,7 @@ SegmentationScores score_segmentation(const TriMesh& mesh, const Labels& segment
 
 //! The benchmark's protocol: the mean over references (cut discrepancy over those where it is
 //! defined).
-SegmentationScores mean_scores(const std::vector<SegmentationScores>& scores);
+SegmentationScores mean_scores(const std::vector<SegmentationScores>& all);
 
 nlohmann::json to_json(const SegmentationScores& s);
 

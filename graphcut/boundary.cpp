@@ -170,261 +170,234 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
 
 namespace {
 
-Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
-                           const BoundaryOptions& o) {
-    Boundary out;
-    const std::size_t nf = bm.centroid.size();
-    SKELSEG_ASSERT(labels.size() == nf && !zones.empty(), "one label per face and at least one zone");
-    auto fail = [&](std::string why) {
-        out.ok = false;
-        out.reason = std::move(why);
-        return out;
-    };
+using Flags = std::vector<std::uint8_t>;
+
+// The graph of one cut: the zones' faces (free) and their neighbours beyond the zones' planes
+// (tied to the part or the rest).
+struct ZoneGraph {
+    std::vector<int> node;  // per mesh face: −1 not in the graph; otherwise its index
+    std::vector<int> faces; // graph faces in node order
+    std::vector<int> tie;   // per node: +1 source (the part), −1 sink (the rest), 0 free
+    Flags contour_vertex;   // per vertex: on a feature contour the boundary should follow
+};
+
+// The face across the zone's plane nearest its centre, or −1.
+int seed_face(const BoundaryMesh& bm, const ZoneRequest& z, const Eigen::Vector3d& n) {
     const TriMesh& mesh = *bm.mesh;
-    auto vpos = [&](int v) { return vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)))); };
-    const bool use_contour = o.method != BoundaryMethod::GraphCut;
-
-    // node: −1 not in the graph; otherwise its index. tie: +1 source, −1 sink, 0 free.
-    std::vector<int> node(nf, -1);
-    std::vector<int> faces;  // graph faces in node order
-    std::vector<int> tie;
-    std::vector<std::uint8_t> contour_vertex(bm.kappa.size(), 0);
-    for (const ZoneRequest& z : zones) {
-        ZoneResult zr;
-        const Eigen::Vector3d n = z.to_part.normalized();
-        auto s = [&](std::size_t f) { return (bm.centroid[f] - z.center).dot(n); };
-        // The seed: the face across the plane nearest the centre.
-        int seed = -1;
-        double best = 0.0;
-        for (std::size_t f = 0; f < nf; ++f) {
-            double lo = 1e300, hi = -1e300;
-            for (int v : bm.face_vertices[f]) {
-                const double sv = (vpos(v) - z.center).dot(n);
-                lo = std::min(lo, sv);
-                hi = std::max(hi, sv);
-            }
-            if (lo > 0.0 || hi < 0.0) continue;
-            const double dist = (bm.centroid[f] - z.center).squaredNorm();
-            if (seed < 0 || dist < best) {
-                seed = static_cast<int>(f);
-                best = dist;
-            }
+    int seed = -1;
+    double best = 0.0;
+    for (std::size_t f = 0; f < bm.centroid.size(); ++f) {
+        double lo = 1e300, hi = -1e300;
+        for (int v : bm.face_vertices[f]) {
+            const double sv = (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)))) - z.center).dot(n);
+            lo = std::min(lo, sv);
+            hi = std::max(hi, sv);
         }
-        if (seed < 0) return fail("the cutting plane misses the mesh");
-        const int region = labels[static_cast<std::size_t>(seed)];
-        if (out.region >= 0 && region != out.region) return fail("the zones of one cut lie in different parts");
-        out.region = region;
-        const double reach = o.zone_radius_scale * z.radius + z.half_width;
-        auto in_ball = [&](std::size_t f) {
-            return z.around_section ? z.around_section(bm.centroid[f]) : (bm.centroid[f] - z.center).norm() <= reach;
-        };
-        // The zone: flood within the slab, the ball and the region.
-        std::vector<int> zone{seed};
-        std::vector<std::uint8_t> in_zone(nf, 0);
-        in_zone[static_cast<std::size_t>(seed)] = 1;
-        for (std::size_t q = 0; q < zone.size(); ++q)
-            for (int g : bm.face_across[static_cast<std::size_t>(zone[q])]) {
-                if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region) continue;
-                const auto gi = static_cast<std::size_t>(g);
-                if (std::abs(s(gi)) > z.half_width || !in_ball(gi)) continue;
-                in_zone[gi] = 1;
-                zone.push_back(g);
-            }
-        std::sort(zone.begin(), zone.end());
-        bool any_source = false, any_sink = false;
-        for (int f : zone) {
-            const auto fi = static_cast<std::size_t>(f);
-            if (node[fi] >= 0) return fail("two zones of one cut overlap");
-            node[fi] = static_cast<int>(faces.size());
-            faces.push_back(f);
-            tie.push_back(0);
+        if (lo > 0.0 || hi < 0.0) continue;
+        const double dist = (bm.centroid[f] - z.center).squaredNorm();
+        if (seed < 0 || dist < best) {
+            seed = static_cast<int>(f);
+            best = dist;
         }
-        for (int f : zone)
-            for (int g : bm.face_across[static_cast<std::size_t>(f)]) {
-                if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region) continue;
-                const auto gi = static_cast<std::size_t>(g);
-                const double sg = s(gi);
-                // Beyond the part-side plane: the part. Beyond the other plane, or in the slab but
-                // beyond the ball (the surface the section spreads into, away from the part): the rest.
-                const int t = sg > z.half_width ? 1 : -1;
-                if (node[gi] >= 0) {
-                    if (tie[static_cast<std::size_t>(node[gi])] != t) return fail("two zones of one cut overlap");
-                    continue;
-                }
-                node[gi] = static_cast<int>(faces.size());
-                faces.push_back(g);
-                tie.push_back(t);
-                any_source |= t > 0;
-                any_sink |= t < 0;
-            }
-        if (!any_source || !any_sink) return fail("the zone does not span the part (no faces beyond one of its planes)");
-
-        // Feature contours: concave vertices of the zone, connected pieces, thinned.
-        if (use_contour) {
-            std::vector<int> concave;
-            std::vector<std::uint8_t> is_concave(bm.kappa.size(), 0);
-            for (int f : zone)
-                for (int v : bm.face_vertices[static_cast<std::size_t>(f)])
-                    if (bm.kappa[static_cast<std::size_t>(v)] < o.contour_threshold && !is_concave[static_cast<std::size_t>(v)]) {
-                        is_concave[static_cast<std::size_t>(v)] = 1;
-                        concave.push_back(v);
-                    }
-            std::sort(concave.begin(), concave.end());
-            std::vector<std::uint8_t> seen(bm.kappa.size(), 0);
-            for (int v0 : concave) {
-                if (seen[static_cast<std::size_t>(v0)]) continue;
-                std::vector<int> piece{v0};
-                seen[static_cast<std::size_t>(v0)] = 1;
-                for (std::size_t q = 0; q < piece.size(); ++q)
-                    for (int u : bm.vertex_ring[static_cast<std::size_t>(piece[q])])
-                        if (is_concave[static_cast<std::size_t>(u)] && !seen[static_cast<std::size_t>(u)]) {
-                            seen[static_cast<std::size_t>(u)] = 1;
-                            piece.push_back(u);
-                        }
-                std::vector<int> curve = thin(bm, piece);
-                bool keep = false;
-                double c = 0.0;
-                if (curve.size() >= 3) {
-                    c = contour_alignment(bm, curve, n);
-                    keep = c >= std::cos(o.contour_angle * M_PI / 180.0);
-                }
-                spdlog::debug("zone at ({:.3g} {:.3g} {:.3g}): concave piece of {} vertices, thinned to {}, |cos| {:.3f}",
-                              z.center.x(), z.center.y(), z.center.z(), piece.size(), curve.size(), c);
-                zr.contours.push_back(std::move(curve));
-                zr.contour_kept.push_back(keep ? 1 : 0);
-            }
-            for (std::size_t c = 0; c < zr.contours.size(); ++c)
-                if (zr.contour_kept[c] &&
-                    (zr.used_contour < 0 || zr.contours[c].size() > zr.contours[static_cast<std::size_t>(zr.used_contour)].size()))
-                    zr.used_contour = static_cast<int>(c);
-            if (zr.used_contour >= 0)
-                for (int v : zr.contours[static_cast<std::size_t>(zr.used_contour)]) contour_vertex[static_cast<std::size_t>(v)] = 1;
-            else if (z.require_contour && o.contour_required) {
-                out.zones.push_back(std::move(zr));
-                return fail("no feature contour in the zone survives the angle test");
-            }
-        }
-        zr.faces = std::move(zone);
-        out.zones.push_back(std::move(zr));
     }
+    return seed;
+}
 
-    // The min cut over the graph faces.
+// The zone: faces flooded from the seed within the slab (|s| ≤ d), the ball (or the section's
+// surface) and the region; sorted. `in_zone` marks them.
+std::vector<int> flood_zone(const BoundaryMesh& bm, const Labels& labels, const ZoneRequest& z, const Eigen::Vector3d& n,
+                            int seed, const BoundaryOptions& o, Flags& in_zone) {
+    const int region = labels[static_cast<std::size_t>(seed)];
+    const double reach = o.zone_radius_scale * z.radius + z.half_width;
+    auto inside = [&](std::size_t f) {
+        if (std::abs((bm.centroid[f] - z.center).dot(n)) > z.half_width) return false;
+        return z.around_section ? z.around_section(bm.centroid[f]) : (bm.centroid[f] - z.center).norm() <= reach;
+    };
+    in_zone.assign(bm.centroid.size(), 0);
+    std::vector<int> zone{seed};
+    in_zone[static_cast<std::size_t>(seed)] = 1;
+    for (std::size_t q = 0; q < zone.size(); ++q)
+        for (int g : bm.face_across[static_cast<std::size_t>(zone[q])]) {
+            if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region) continue;
+            if (!inside(static_cast<std::size_t>(g))) continue;
+            in_zone[static_cast<std::size_t>(g)] = 1;
+            zone.push_back(g);
+        }
+    std::sort(zone.begin(), zone.end());
+    return zone;
+}
+
+// Adds a zone's faces (free) and their neighbours in the region (tied: beyond the part-side
+// plane, the part; beyond the other plane, or in the slab but beyond the ball — the surface the
+// section spreads into, away from the part —, the rest). Returns why not, or empty.
+std::string add_zone(const BoundaryMesh& bm, const Labels& labels, int region, const ZoneRequest& z, const Eigen::Vector3d& n,
+                     const std::vector<int>& zone, const Flags& in_zone, ZoneGraph& graph) {
+    for (int f : zone) {
+        const auto fi = static_cast<std::size_t>(f);
+        if (graph.node[fi] >= 0) return "two zones of one cut overlap";
+        graph.node[fi] = static_cast<int>(graph.faces.size());
+        graph.faces.push_back(f);
+        graph.tie.push_back(0);
+    }
+    bool any_source = false, any_sink = false;
+    for (int f : zone)
+        for (int g : bm.face_across[static_cast<std::size_t>(f)]) {
+            if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region) continue;
+            const auto gi = static_cast<std::size_t>(g);
+            const int t = (bm.centroid[gi] - z.center).dot(n) > z.half_width ? 1 : -1;
+            if (graph.node[gi] >= 0) {
+                if (graph.tie[static_cast<std::size_t>(graph.node[gi])] != t) return "two zones of one cut overlap";
+                continue;
+            }
+            graph.node[gi] = static_cast<int>(graph.faces.size());
+            graph.faces.push_back(g);
+            graph.tie.push_back(t);
+            any_source |= t > 0;
+            any_sink |= t < 0;
+        }
+    if (!any_source || !any_sink) return "the zone does not span the part (no faces beyond one of its planes)";
+    return {};
+}
+
+// The zone's concave vertices (normalised κ_min below the threshold) in edge-connected pieces.
+std::vector<std::vector<int>> concave_pieces(const BoundaryMesh& bm, const std::vector<int>& zone, double threshold) {
+    std::vector<int> concave;
+    Flags is_concave(bm.kappa.size(), 0);
+    for (int f : zone)
+        for (int v : bm.face_vertices[static_cast<std::size_t>(f)])
+            if (bm.kappa[static_cast<std::size_t>(v)] < threshold && !is_concave[static_cast<std::size_t>(v)]) {
+                is_concave[static_cast<std::size_t>(v)] = 1;
+                concave.push_back(v);
+            }
+    std::sort(concave.begin(), concave.end());
+    std::vector<std::vector<int>> pieces;
+    Flags seen(bm.kappa.size(), 0);
+    for (int v0 : concave) {
+        if (seen[static_cast<std::size_t>(v0)]) continue;
+        std::vector<int> piece{v0};
+        seen[static_cast<std::size_t>(v0)] = 1;
+        for (std::size_t q = 0; q < piece.size(); ++q)
+            for (int u : bm.vertex_ring[static_cast<std::size_t>(piece[q])])
+                if (is_concave[static_cast<std::size_t>(u)] && !seen[static_cast<std::size_t>(u)]) {
+                    seen[static_cast<std::size_t>(u)] = 1;
+                    piece.push_back(u);
+                }
+        pieces.push_back(std::move(piece));
+    }
+    return pieces;
+}
+
+// Feature contours of a zone: its concave pieces thinned to curves, kept where the curve's plane
+// is within contour_angle of the zone's normal; the longest kept one is used.
+void feature_contours(const BoundaryMesh& bm, const std::vector<int>& zone, const ZoneRequest& z, const Eigen::Vector3d& n,
+                      const BoundaryOptions& o, ZoneResult& zr) {
+    for (const std::vector<int>& piece : concave_pieces(bm, zone, o.contour_threshold)) {
+        std::vector<int> curve = thin(bm, piece);
+        bool keep = false;
+        double c = 0.0;
+        if (curve.size() >= 3) {
+            c = contour_alignment(bm, curve, n);
+            keep = c >= std::cos(o.contour_angle * M_PI / 180.0);
+        }
+        spdlog::debug("zone at ({:.3g} {:.3g} {:.3g}): concave piece of {} vertices, thinned to {}, |cos| {:.3f}", z.center.x(),
+                      z.center.y(), z.center.z(), piece.size(), curve.size(), c);
+        zr.contours.push_back(std::move(curve));
+        zr.contour_kept.push_back(keep ? 1 : 0);
+    }
+    for (std::size_t c = 0; c < zr.contours.size(); ++c)
+        if (zr.contour_kept[c] &&
+            (zr.used_contour < 0 || zr.contours[c].size() > zr.contours[static_cast<std::size_t>(zr.used_contour)].size()))
+            zr.used_contour = static_cast<int>(c);
+}
+
+// The min-cut graph over the graph faces: an edge per shared mesh edge, its capacity the edge
+// weight (or, for the contour method, length / (1 + concavity)), cheaper on the contours used.
+CutGraph cut_graph(const BoundaryMesh& bm, const ZoneGraph& zg, const BoundaryOptions& o) {
     CutGraph g;
-    g.nodes = faces.size();
-    for (std::size_t a = 0; a < faces.size(); ++a) {
-        const auto f = static_cast<std::size_t>(faces[a]);
-        if (tie[a] > 0) g.sources.push_back(static_cast<int>(a));
-        if (tie[a] < 0) g.sinks.push_back(static_cast<int>(a));
-        for (int k = 0; k < 3; ++k) {
-            const int h = bm.face_across[f][static_cast<std::size_t>(k)];
-            if (h < 0 || node[static_cast<std::size_t>(h)] < 0 || h < faces[a]) continue;
-            const int e = bm.face_edges[f][static_cast<std::size_t>(k)];
-            const auto ei = static_cast<std::size_t>(e);
+    g.nodes = zg.faces.size();
+    for (std::size_t a = 0; a < zg.faces.size(); ++a) {
+        const auto f = static_cast<std::size_t>(zg.faces[a]);
+        if (zg.tie[a] > 0) g.sources.push_back(static_cast<int>(a));
+        if (zg.tie[a] < 0) g.sinks.push_back(static_cast<int>(a));
+        for (std::size_t k = 0; k < 3; ++k) {
+            const int h = bm.face_across[f][k];
+            if (h < 0 || zg.node[static_cast<std::size_t>(h)] < 0 || h < zg.faces[a]) continue;
+            const auto ei = static_cast<std::size_t>(bm.face_edges[f][k]);
             const auto [va, vb] = bm.edge_vertices[ei];
-            double cap;
+            double cap = bm.weight[ei];
             if (o.method == BoundaryMethod::Contour) {
                 const double kap = 0.5 * (bm.kappa[static_cast<std::size_t>(va)] + bm.kappa[static_cast<std::size_t>(vb)]);
                 cap = bm.edge_length[ei] / (1.0 + std::max(0.0, -kap));
-            } else {
-                cap = bm.weight[ei];
             }
-            if (contour_vertex[static_cast<std::size_t>(va)] && contour_vertex[static_cast<std::size_t>(vb)]) cap *= o.contour_bias;
-            g.edges.emplace_back(static_cast<int>(a), node[static_cast<std::size_t>(h)]);
+            if (zg.contour_vertex[static_cast<std::size_t>(va)] && zg.contour_vertex[static_cast<std::size_t>(vb)]) cap *= o.contour_bias;
+            g.edges.emplace_back(static_cast<int>(a), zg.node[static_cast<std::size_t>(h)]);
             g.capacity.push_back(cap);
         }
     }
-    const CutResult cut = min_cut(g);
-    out.cut_value = cut.value;
+    return g;
+}
 
-    // The part: flood from the source side over the region, never entering a sink-side face;
-    // the rest: flood from the sink side likewise. A face both reach means the zones leak.
-    std::vector<int> side(nf, 0);  // +1 / −1 for graph faces
-    for (std::size_t a = 0; a < faces.size(); ++a) side[static_cast<std::size_t>(faces[a])] = cut.source_side[a] ? 1 : -1;
-    auto flood = [&](int want) {
-        std::vector<std::uint8_t> reached(nf, 0);
-        std::vector<int> queue;
-        for (int f : faces)
-            if (side[static_cast<std::size_t>(f)] == want) {
-                reached[static_cast<std::size_t>(f)] = 1;
-                queue.push_back(f);
-            }
-        for (std::size_t q = 0; q < queue.size(); ++q)
-            for (int h : bm.face_across[static_cast<std::size_t>(queue[q])]) {
-                if (h < 0 || reached[static_cast<std::size_t>(h)] || labels[static_cast<std::size_t>(h)] != out.region) continue;
-                if (side[static_cast<std::size_t>(h)] == -want) continue;
-                reached[static_cast<std::size_t>(h)] = 1;
+// The faces of the region reached from the graph faces on side `want` (+1 / −1 of `side`),
+// never entering a face on the other side.
+Flags flood_side(const BoundaryMesh& bm, const Labels& labels, int region, const std::vector<int>& faces,
+                 const std::vector<int>& side, int want) {
+    Flags reached(bm.centroid.size(), 0);
+    std::vector<int> queue;
+    for (int f : faces)
+        if (side[static_cast<std::size_t>(f)] == want) {
+            reached[static_cast<std::size_t>(f)] = 1;
+            queue.push_back(f);
+        }
+    for (std::size_t q = 0; q < queue.size(); ++q)
+        for (int h : bm.face_across[static_cast<std::size_t>(queue[q])]) {
+            if (h < 0 || reached[static_cast<std::size_t>(h)] || labels[static_cast<std::size_t>(h)] != region) continue;
+            if (side[static_cast<std::size_t>(h)] == -want) continue;
+            reached[static_cast<std::size_t>(h)] = 1;
+            queue.push_back(h);
+        }
+    return reached;
+}
+
+// Whether the marked faces are one non-empty edge-connected piece.
+bool connected(const BoundaryMesh& bm, const Flags& in) {
+    const std::size_t total = static_cast<std::size_t>(std::count(in.begin(), in.end(), std::uint8_t{1}));
+    const auto first = std::find(in.begin(), in.end(), std::uint8_t{1});
+    if (first == in.end()) return false;
+    const int start = static_cast<int>(first - in.begin());
+    Flags seen(in.size(), 0);
+    std::vector<int> queue{start};
+    seen[static_cast<std::size_t>(start)] = 1;
+    for (std::size_t q = 0; q < queue.size(); ++q)
+        for (int h : bm.face_across[static_cast<std::size_t>(queue[q])])
+            if (h >= 0 && in[static_cast<std::size_t>(h)] && !seen[static_cast<std::size_t>(h)]) {
+                seen[static_cast<std::size_t>(h)] = 1;
                 queue.push_back(h);
             }
-        return reached;
-    };
-    const auto part = flood(1), rest = flood(-1);
-    for (std::size_t f = 0; f < nf; ++f)
-        if (part[f] && rest[f]) {
-            out.leaks = true;
-            return fail("the cut does not separate the part (its boundary is not closed around it)");
-        }
-    for (std::size_t f = 0; f < nf; ++f)
-        if (part[f]) {
-            out.part_faces.push_back(static_cast<int>(f));
-            out.part_area += bm.face_area[f];
-        }
-    // Each piece must be one connected piece of surface.
-    auto connected = [&](const std::vector<std::uint8_t>& in) {
-        int start = -1;
-        std::size_t total = 0;
-        for (std::size_t f = 0; f < nf; ++f)
-            if (in[f]) {
-                ++total;
-                if (start < 0) start = static_cast<int>(f);
-            }
-        if (start < 0) return false;
-        std::vector<std::uint8_t> seen(nf, 0);
-        std::vector<int> queue{start};
-        seen[static_cast<std::size_t>(start)] = 1;
-        for (std::size_t q = 0; q < queue.size(); ++q)
-            for (int h : bm.face_across[static_cast<std::size_t>(queue[q])])
-                if (h >= 0 && in[static_cast<std::size_t>(h)] && !seen[static_cast<std::size_t>(h)]) {
-                    seen[static_cast<std::size_t>(h)] = 1;
-                    queue.push_back(h);
-                }
-        return queue.size() == total;
-    };
-    std::vector<std::uint8_t> rest_all(nf, 0);
-    for (std::size_t f = 0; f < nf; ++f) rest_all[f] = labels[f] == out.region && !part[f];
-    if (!connected(part) || !connected(rest_all)) return fail("the cut leaves a piece in more than one connected part");
+    return queue.size() == total;
+}
 
-    // The boundary: edges between the two pieces, as closed loops.
-    std::vector<std::vector<int>> incident(bm.kappa.size());
-    for (std::size_t f = 0; f < nf; ++f) {
+// The mesh edges between the part and the rest, sorted.
+std::vector<int> edges_between(const BoundaryMesh& bm, const Flags& part, const Flags& rest) {
+    std::vector<int> edges;
+    for (std::size_t f = 0; f < part.size(); ++f) {
         if (!part[f]) continue;
-        for (int k = 0; k < 3; ++k) {
-            const int h = bm.face_across[f][static_cast<std::size_t>(k)];
-            if (h < 0 || !rest_all[static_cast<std::size_t>(h)]) continue;
-            const int e = bm.face_edges[f][static_cast<std::size_t>(k)];
-            out.cut_edges.push_back(e);
+        for (std::size_t k = 0; k < 3; ++k) {
+            const int h = bm.face_across[f][k];
+            if (h >= 0 && rest[static_cast<std::size_t>(h)]) edges.push_back(bm.face_edges[f][k]);
         }
     }
-    std::sort(out.cut_edges.begin(), out.cut_edges.end());
-    out.cut_edges.erase(std::unique(out.cut_edges.begin(), out.cut_edges.end()), out.cut_edges.end());
-    if (out.cut_edges.empty()) return fail("the cut is empty");
-    double strength = 0.0;
-    std::size_t strength_n = 0;
-    for (int e : out.cut_edges) {
-        const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(e)];
-        incident[static_cast<std::size_t>(a)].push_back(e);
-        incident[static_cast<std::size_t>(b)].push_back(e);
-        out.cut_length += bm.edge_length[static_cast<std::size_t>(e)];
-    }
-    for (std::size_t v = 0; v < incident.size(); ++v) {
-        if (incident[v].empty()) continue;
-        if (incident[v].size() % 2) return fail("the boundary is not a closed loop");
-        strength += bm.kappa[v];
-        ++strength_n;
-    }
-    out.strength = strength / static_cast<double>(strength_n);
-    // Walk the loops (a vertex of even degree > 2 is passed through once per pair).
-    std::vector<std::uint8_t> used(bm.edge_length.size(), 0);
-    for (int e0 : out.cut_edges) {
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    return edges;
+}
+
+// The cut edges as closed vertex loops (a vertex of even degree > 2 is passed through once per
+// pair); `incident` lists each vertex's cut edges.
+std::vector<std::vector<int>> walk_loops(const BoundaryMesh& bm, const std::vector<int>& cut_edges,
+                                         const std::vector<std::vector<int>>& incident) {
+    std::vector<std::vector<int>> loops;
+    Flags used(bm.edge_length.size(), 0);
+    for (int e0 : cut_edges) {
         if (used[static_cast<std::size_t>(e0)]) continue;
         std::vector<int> loop;
         int v = bm.edge_vertices[static_cast<std::size_t>(e0)][0];
@@ -443,8 +416,95 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
                     break;
                 }
         }
-        out.loops.push_back(std::move(loop));
+        loops.push_back(std::move(loop));
     }
+    return loops;
+}
+
+// The boundary between the part and the rest: its edges, length, strength (mean normalised
+// κ_min of its vertices) and loops. Returns why not, or empty.
+std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flags& rest, Boundary& out) {
+    out.cut_edges = edges_between(bm, part, rest);
+    if (out.cut_edges.empty()) return "the cut is empty";
+    std::vector<std::vector<int>> incident(bm.kappa.size());
+    for (int e : out.cut_edges) {
+        const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(e)];
+        incident[static_cast<std::size_t>(a)].push_back(e);
+        incident[static_cast<std::size_t>(b)].push_back(e);
+        out.cut_length += bm.edge_length[static_cast<std::size_t>(e)];
+    }
+    double strength = 0.0;
+    std::size_t strength_n = 0;
+    for (std::size_t v = 0; v < incident.size(); ++v) {
+        if (incident[v].empty()) continue;
+        if (incident[v].size() % 2) return "the boundary is not a closed loop";
+        strength += bm.kappa[v];
+        ++strength_n;
+    }
+    out.strength = strength / static_cast<double>(strength_n);
+    out.loops = walk_loops(bm, out.cut_edges, incident);
+    return {};
+}
+
+Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
+                           const BoundaryOptions& o) {
+    Boundary out;
+    const std::size_t nf = bm.centroid.size();
+    SKELSEG_ASSERT(labels.size() == nf && !zones.empty(), "one label per face and at least one zone");
+    auto fail = [&](std::string why) {
+        out.ok = false;
+        out.reason = std::move(why);
+        return out;
+    };
+    ZoneGraph graph{std::vector<int>(nf, -1), {}, {}, Flags(bm.kappa.size(), 0)};
+    Flags in_zone;
+    for (const ZoneRequest& z : zones) {
+        const Eigen::Vector3d n = z.to_part.normalized();
+        const int seed = seed_face(bm, z, n);
+        if (seed < 0) return fail("the cutting plane misses the mesh");
+        const int region = labels[static_cast<std::size_t>(seed)];
+        if (out.region >= 0 && region != out.region) return fail("the zones of one cut lie in different parts");
+        out.region = region;
+        std::vector<int> zone = flood_zone(bm, labels, z, n, seed, o, in_zone);
+        if (std::string why = add_zone(bm, labels, region, z, n, zone, in_zone, graph); !why.empty()) return fail(why);
+        ZoneResult zr;
+        if (o.method != BoundaryMethod::GraphCut) {
+            feature_contours(bm, zone, z, n, o, zr);
+            if (zr.used_contour >= 0) {
+                for (int v : zr.contours[static_cast<std::size_t>(zr.used_contour)]) graph.contour_vertex[static_cast<std::size_t>(v)] = 1;
+            } else if (z.require_contour && o.contour_required) {
+                out.zones.push_back(std::move(zr));
+                return fail("no feature contour in the zone survives the angle test");
+            }
+        }
+        zr.faces = std::move(zone);
+        out.zones.push_back(std::move(zr));
+    }
+
+    const CutResult cut = min_cut(cut_graph(bm, graph, o));
+    out.cut_value = cut.value;
+
+    // The part: flood from the source side over the region, never entering a sink-side face;
+    // the rest: flood from the sink side likewise. A face both reach means the zones leak.
+    std::vector<int> side(nf, 0);  // +1 / −1 for graph faces
+    for (std::size_t a = 0; a < graph.faces.size(); ++a) side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
+    const Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
+    const Flags rest = flood_side(bm, labels, out.region, graph.faces, side, -1);
+    for (std::size_t f = 0; f < nf; ++f)
+        if (part[f] && rest[f]) {
+            out.leaks = true;
+            return fail("the cut does not separate the part (its boundary is not closed around it)");
+        }
+    for (std::size_t f = 0; f < nf; ++f)
+        if (part[f]) {
+            out.part_faces.push_back(static_cast<int>(f));
+            out.part_area += bm.face_area[f];
+        }
+    // Each piece must be one connected piece of surface.
+    Flags rest_all(nf, 0);
+    for (std::size_t f = 0; f < nf; ++f) rest_all[f] = labels[f] == out.region && !part[f];
+    if (!connected(bm, part) || !connected(bm, rest_all)) return fail("the cut leaves a piece in more than one connected part");
+    if (std::string why = trace_boundary(bm, part, rest_all, out); !why.empty()) return fail(why);
     if (out.loops.size() != zones.size())
         return fail("the boundary has " + std::to_string(out.loops.size()) + " loops where " + std::to_string(zones.size()) +
                     " were cut");

@@ -41,13 +41,12 @@ struct MeshCutGraph {
     std::vector<int> vertex_of;
     std::vector<int> edge_of;
 };
-MeshCutGraph vertex_cut_graph(const TriMesh& mesh, const std::vector<double>& edge_weight,
-                              const std::vector<int>& source_vertices, const std::vector<int>& sink_vertices,
-                              const std::vector<std::uint8_t>& active = {});
+MeshCutGraph vertex_cut_graph(const TriMesh& mesh, const std::vector<double>& w, const std::vector<int>& sources,
+                              const std::vector<int>& sinks, const std::vector<std::uint8_t>& active = {});
 
 //! The dual graph: a node per face, an edge per interior mesh edge with that edge's weight.
-MeshCutGraph face_cut_graph(const TriMesh& mesh, const std::vector<double>& edge_weight,
-                            const std::vector<int>& source_faces, const std::vector<int>& sink_faces);
+MeshCutGraph face_cut_graph(const TriMesh& mesh, const std::vector<double>& w, const std::vector<int>& sources,
+                            const std::vector<int>& sinks);
 
 //! Per-face side of a vertex cut: the side of the majority of the face's three vertices (a
 //! triangle always has a strict majority). 1 = source side.

@@ -226,6 +226,7 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
                 }
     }
     std::vector<std::tuple<double, int, int>> candidates;
+    candidates.reserve(best.size());
     for (const auto& [k, v] : best) candidates.push_back(v);
     std::sort(candidates.begin(), candidates.end());
     std::size_t added = 0;
@@ -372,371 +373,435 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
     return compute_skeleton(field, interior_volume(mask), o);
 }
 
-SkeletonResult compute_skeleton(const ForceField& field, const InteriorVolume& volume, const SkeletonOptions& o) {
-    SKELSEG_ASSERT(volume.mask.geom.dims == field.geom.dims && volume.distance.size() == field.interior.size(),
-                   "the volume of the field's own grid");
-    o.validate();
-    SkeletonResult r;
-    const FieldSampler s(field);
-    auto t = Clock::now();
-    CriticalPointOptions copt;
-    copt.merge_distance = o.merge_distance;
-    copt.min_depth = o.cell_subdivision;
-    r.critical_points = find_critical_points(field, copt);
-    r.seconds_critical = since(t);
+namespace {
+
+// The skeleton of one field, step by step (ALGORITHM.md §4): graph nodes at the critical points,
+// the core traces from the saddles, the terminals extended to their limbs' ends, the level-1
+// traces from divergence minima, the pieces joined, the rings fixed to the object's genus, the
+// spurs pruned, then analysis and smoothing.
+class SkeletonBuilder {
+public:
+    SkeletonBuilder(const ForceField& field, const InteriorVolume& volume, const SkeletonOptions& o)
+        : field_(field), volume_(volume), o_(o), s_(field), g_(r_.graph) {}
+
+    SkeletonResult build() {
+        auto t = Clock::now();
+        critical_nodes();
+        r_.seconds_critical = since(t);
+        t = Clock::now();
+        core_traces();
+        r_.seconds_core = since(t);
+        if (o_.extend_terminals) extend_terminals(false);
+        t = Clock::now();
+        const std::size_t core_points = g_.points.size();  // later points come from level-1 traces
+        if (o_.divergence_percent > 0) level1_traces();
+        level1_point_.assign(g_.points.size(), 0);
+        for (std::size_t i = core_points; i < g_.points.size(); ++i) level1_point_[i] = 1;
+        if (o_.extend_terminals && core_points < g_.points.size()) extend_terminals(true);
+        r_.seconds_level1 = since(t);
+        t = Clock::now();
+        join_pieces();
+        r_.seconds_topology = volume_.seconds_topology;
+        for (const auto& c : volume_.topology.components) r_.voxel_components.push_back(c);
+        const VoxelTopology target = ring_target();
+        for (const auto& c : target.components) r_.ring_target.push_back(c.genus);
+        if (o_.break_rings) fix_rings(target);
+        prune_spurs();
+        if (o_.sheet_spur_scale > 0)
+            r_.sheet_spurs = prune_sheet_spurs(g_, field_, volume_.distance, o_.sheet_spur_scale, o_.sheet_aspect);
+        // Centricity (hop counts: the graph, not the positions) once the graph is final.
+        r_.analysis = analyze_skeleton(g_);
+        r_.seconds_graph = since(t);
+        t = Clock::now();
+        if (o_.smooth_sigma > 0) {
+            const SmoothingStats st = smooth_skeleton(g_, r_.analysis, o_.smooth_sigma);
+            r_.smoothing_max_move = st.max_move;
+            r_.smoothing_length_before = st.length_before;
+            r_.smoothing_length_after = st.length_after;
+        }
+        r_.seconds_smooth = since(t);
+        r_.component_rings = rings_per_component(g_, volume_.topology, field_.geom);
+        return std::move(r_);
+    }
+
+private:
+    // A terminal to extend against the flow: its node and the directions to try.
+    struct End {
+        int node;
+        std::vector<Vec> dirs;
+    };
+
+    // Inscribed radius (voxels) at a point.
+    double radius_at(const Vec& p) const { return distance_at(field_.geom, volume_.distance, p); }
+    // The level-1 spur rule: a seed closer to the skeleton than level1_spur_scale times its
+    // distance to the surface, or a level-1 terminal branch ending that close to its branch node,
+    // lies in a round part the skeleton already crosses (a sphere's divergence minima all trace
+    // to its centre), not in a limb it misses.
+    bool spur_rule() const { return o_.level1_spur_scale > 0 && o_.divergence_percent > 0; }
 
     // Graph nodes for every critical point first; traces add their points after.
-    SkeletonGraph& g = r.graph;
-    PointHash critical_hash, skeleton_hash, reversal_hash;  // critical_hash ids are node ids
-    for (std::size_t c = 0; c < r.critical_points.size(); ++c) {
-        g.points.push_back(r.critical_points[c].position);
-        g.critical_point.push_back(static_cast<int>(c));
-        critical_hash.add(r.critical_points[c].position, static_cast<int>(c));
+    void critical_nodes() {
+        CriticalPointOptions copt;
+        copt.merge_distance = o_.merge_distance;
+        copt.min_depth = o_.cell_subdivision;
+        r_.critical_points = find_critical_points(field_, copt);
+        for (std::size_t c = 0; c < r_.critical_points.size(); ++c) {
+            g_.points.push_back(r_.critical_points[c].position);
+            g_.critical_point.push_back(static_cast<int>(c));
+            critical_hash_.add(r_.critical_points[c].position, static_cast<int>(c));
+        }
+    }
+
+    int add_point(const Vec& p) {
+        const int id = static_cast<int>(g_.points.size());
+        g_.points.push_back(p);
+        g_.critical_point.push_back(-1);
+        return id;
+    }
+    void count_end(TraceEnd end) { ++r_.trace_ends[static_cast<std::size_t>(end)]; }
+
+    // The node a trace that reversed ends at: a known critical point in the surrounding cell, else
+    // the reversal point becomes one (and later traces reversing nearby join it).
+    int reversal_node(const Vec& at, std::vector<int>& ids) {
+        int node = critical_hash_.near(at, 1.0);
+        if (node < 0) node = reversal_hash_.near(at, 1.0);
+        if (node >= 0) return node;
+        CriticalPoint cp;
+        cp.position = at;
+        cp.type = CriticalType::Reversal;
+        cp.eigenvalues.setZero();
+        cp.eigenvectors.setZero();
+        r_.critical_points.push_back(cp);
+        node = static_cast<int>(g_.points.size());
+        g_.points.push_back(at);
+        g_.critical_point.push_back(static_cast<int>(r_.critical_points.size()) - 1);
+        reversal_hash_.add(at, node);
+        ids.push_back(node);
+        return node;
     }
 
     // Appends a trace from node `from`, joining existing skeleton points it comes within σ of.
-    auto accept = [&](int from, const Trace& tr, bool require_join) {
-        std::vector<int> ids;
+    // `require_join`: a trace that joins nothing, or joins within min_segment_points, is dropped.
+    void accept(int from, const Trace& tr, bool require_join) {
         int join = -1;
         std::size_t n = 0;
         for (; n < tr.points.size(); ++n) {
-            if (n >= 1) {
-                const int q = skeleton_hash.near(tr.points[n], o.step);
-                if (q >= 0 && q != from) {
-                    join = q;
-                    break;
-                }
+            const int q = n >= 1 ? skeleton_hash_.near(tr.points[n], o_.step) : -1;
+            if (q >= 0 && q != from) {
+                join = q;
+                break;
             }
         }
         const bool joined = join >= 0 || tr.end == TraceEnd::CriticalPoint;
-        if (require_join && (!joined || static_cast<int>(n) < o.min_segment_points)) {
-            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
+        if (require_join && (!joined || static_cast<int>(n) < o_.min_segment_points)) {
+            count_end(TraceEnd::Dropped);
             return;
         }
+        std::vector<int> ids;
         int prev = from;
         for (std::size_t i = 0; i < n; ++i) {
-            const int id = static_cast<int>(g.points.size());
-            g.points.push_back(tr.points[i]);
-            g.critical_point.push_back(-1);
-            g.edges.emplace_back(prev, id);
+            const int id = add_point(tr.points[i]);
+            g_.edges.emplace_back(prev, id);
             ids.push_back(id);
             prev = id;
         }
         if (join >= 0) {
-            g.edges.emplace_back(prev, join);
-            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Segment)];
+            g_.edges.emplace_back(prev, join);
+            count_end(TraceEnd::Segment);
         } else if (tr.end == TraceEnd::CriticalPoint) {
-            g.edges.emplace_back(prev, tr.joined_critical);  // critical point c is node c
-            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::CriticalPoint)];
+            g_.edges.emplace_back(prev, tr.joined_critical);  // critical point c is node c
+            count_end(TraceEnd::CriticalPoint);
         } else if (tr.end == TraceEnd::Reversal) {
-            // An undetected critical point: take a known one in the surrounding cell, else the
-            // reversal point becomes one (and later traces reversing nearby join it).
-            int node = critical_hash.near(tr.reversal, 1.0);
-            if (node < 0) node = reversal_hash.near(tr.reversal, 1.0);
-            if (node < 0) {
-                CriticalPoint cp;
-                cp.position = tr.reversal;
-                cp.type = CriticalType::Reversal;
-                cp.eigenvalues.setZero();
-                cp.eigenvectors.setZero();
-                r.critical_points.push_back(cp);
-                node = static_cast<int>(g.points.size());
-                g.points.push_back(tr.reversal);
-                g.critical_point.push_back(static_cast<int>(r.critical_points.size()) - 1);
-                reversal_hash.add(tr.reversal, node);
-                ids.push_back(node);
-            }
-            g.edges.emplace_back(prev, node);
-            ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Reversal)];
+            g_.edges.emplace_back(prev, reversal_node(tr.reversal, ids));
+            count_end(TraceEnd::Reversal);
         } else {
-            ++r.trace_ends[static_cast<std::size_t>(tr.end)];
+            count_end(tr.end);
         }
-        for (int id : ids) skeleton_hash.add(g.points[static_cast<std::size_t>(id)], id);
-        skeleton_hash.add(g.points[static_cast<std::size_t>(from)], from);
-    };
-
-    // Core skeleton: from each saddle along ± every outflow eigenvector.
-    t = Clock::now();
-    struct Seed {
-        int critical;
-        Vec dir;
-    };
-    std::vector<Seed> seeds;
-    for (std::size_t c = 0; c < r.critical_points.size(); ++c) {
-        const auto& cp = r.critical_points[c];
-        if (cp.type != CriticalType::Saddle) continue;
-        for (int q = 0; q < 3; ++q)
-            if (cp.eigenvalues[q] > 0)
-                for (double sign : {1.0, -1.0}) seeds.push_back({static_cast<int>(c), sign * cp.eigenvectors.col(q)});
+        for (int id : ids) skeleton_hash_.add(g_.points[static_cast<std::size_t>(id)], id);
+        skeleton_hash_.add(g_.points[static_cast<std::size_t>(from)], from);
     }
-    std::vector<Trace> traces(seeds.size());
-    {
-        Progress progress("skeleton (core)", seeds.size());
-        tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t i) {
-            const auto& seed = seeds[i];
-            traces[i] = follow(s, r.critical_points[static_cast<std::size_t>(seed.critical)].position, seed.dir, seed.critical,
-                               critical_hash, o);
-            progress.advance();
-        });
-    }
-    for (std::size_t i = 0; i < seeds.size(); ++i) accept(seeds[i].critical, traces[i], false);
-    r.core_traces = seeds.size();
-    r.seconds_core = since(t);
 
-    // Limbs end in an attracting node short of their tip (the field flows in along the limb's
-    // axis); extend each such terminal against the flow, on the axis, to the limb's end.
-    std::vector<std::uint8_t> level1_point;  // per point: added by a level-1 trace (or its extension)
-    // Called for the attracting nodes before the level-1 traces (which may then join the
-    // extensions) and for the level-1 seeds after them.
-    auto extend = [&](bool from_seeds) {
-        std::vector<std::vector<int>> adjacent(g.points.size());
-        for (const auto& [u, v] : g.edges) {
+    // Core skeleton: from each saddle along ± every outflow eigenvector, traced in parallel and
+    // accepted in seed order.
+    void core_traces() {
+        struct Seed {
+            int critical;
+            Vec dir;
+        };
+        std::vector<Seed> seeds;
+        for (std::size_t c = 0; c < r_.critical_points.size(); ++c) {
+            const auto& cp = r_.critical_points[c];
+            if (cp.type != CriticalType::Saddle) continue;
+            for (int q = 0; q < 3; ++q)
+                if (cp.eigenvalues[q] > 0)
+                    for (double sign : {1.0, -1.0}) seeds.push_back({static_cast<int>(c), sign * cp.eigenvectors.col(q)});
+        }
+        std::vector<Trace> traces(seeds.size());
+        {
+            Progress progress("skeleton (core)", seeds.size());
+            tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t i) {
+                const auto& seed = seeds[i];
+                traces[i] = follow(s_, r_.critical_points[static_cast<std::size_t>(seed.critical)].position, seed.dir,
+                                   seed.critical, critical_hash_, o_);
+                progress.advance();
+            });
+        }
+        for (std::size_t i = 0; i < seeds.size(); ++i) accept(seeds[i].critical, traces[i], false);
+        r_.core_traces = seeds.size();
+    }
+
+    std::vector<std::vector<int>> adjacency() const {
+        std::vector<std::vector<int>> adjacent(g_.points.size());
+        for (const auto& [u, v] : g_.edges) {
             adjacent[static_cast<std::size_t>(u)].push_back(v);
             adjacent[static_cast<std::size_t>(v)].push_back(u);
         }
-        // The branch's direction at a terminal: from the point a few steps along it (a level-1
-        // trace's first point lies on its seed).
-        auto outward = [&](std::size_t i) {
-            std::size_t prev = i, cur = static_cast<std::size_t>(adjacent[i][0]);
-            for (int k = 1; k < 5 && adjacent[cur].size() == 2; ++k) {
-                const auto next = static_cast<std::size_t>(adjacent[cur][0]) == prev ? adjacent[cur][1] : adjacent[cur][0];
-                prev = cur;
-                cur = static_cast<std::size_t>(next);
-            }
-            return Vec(g.points[i] - g.points[cur]);
-        };
-        // The limb need not continue the branch: at an L's corner the branch comes down the
-        // upright and the foot leaves sideways; at a T's top both arms of the crossbar do. Every
-        // direction that does not turn back into the branch (the branch's own, ± each
-        // eigenvector of the node) is traced against the flow. The one reaching farthest is a
-        // limb; so is any other reaching at least half as far and twice as far as the nearest
-        // wall (the shortest trace), ending away from the limbs already taken.
-        struct End {
-            int node;
-            std::vector<Vec> dirs;
-        };
+        return adjacent;
+    }
+
+    // The branch's direction at terminal i: from the point a few steps along it (a level-1
+    // trace's first point lies on its seed).
+    Vec outward(const std::vector<std::vector<int>>& adjacent, std::size_t i) const {
+        std::size_t prev = i, cur = static_cast<std::size_t>(adjacent[i][0]);
+        for (int k = 1; k < 5 && adjacent[cur].size() == 2; ++k) {
+            const auto next = static_cast<std::size_t>(adjacent[cur][0]) == prev ? adjacent[cur][1] : adjacent[cur][0];
+            prev = cur;
+            cur = static_cast<std::size_t>(next);
+        }
+        return Vec(g_.points[i] - g_.points[cur]);
+    }
+
+    // The terminals to extend: attracting nodes, or (from_seeds) the seeds of level-1 traces (a
+    // divergence minimum lies inside a limb, short of its end; it has no eigenvectors: its
+    // branch's direction only). The limb need not continue the branch: at an L's corner the
+    // branch comes down the upright and the foot leaves sideways; at a T's top both arms of the
+    // crossbar do. So every direction that does not turn back into the branch (the branch's own,
+    // ± each eigenvector of the node) is tried.
+    std::vector<End> terminal_ends(bool from_seeds) const {
+        const auto adjacent = adjacency();
         std::vector<End> ends;
-        for (std::size_t i = 0; i < g.points.size(); ++i) {
-            // Attracting nodes, and the seeds of level-1 traces (a divergence minimum lies
-            // inside a limb, short of its end; it has no eigenvectors: its branch's direction only).
-            const int c = g.critical_point[i];
+        for (std::size_t i = 0; i < g_.points.size(); ++i) {
+            const int c = g_.critical_point[i];
             if (adjacent[i].size() != 1) continue;
-            if (from_seeds ? (c >= 0 || !level1_point[i]) : (c < 0 || r.critical_points[static_cast<std::size_t>(c)].type != CriticalType::Attracting))
-                continue;
-            const Vec out = outward(i);
+            const bool attracting = c >= 0 && r_.critical_points[static_cast<std::size_t>(c)].type == CriticalType::Attracting;
+            if (from_seeds ? (c >= 0 || !level1_point_[i]) : !attracting) continue;
+            const Vec out = outward(adjacent, i);
             if (out.norm() == 0) continue;
             End e{static_cast<int>(i), {out.normalized()}};
-            if (c < 0) {
-                ends.push_back(std::move(e));
-                continue;
+            if (c >= 0) {
+                const auto& cp = r_.critical_points[static_cast<std::size_t>(c)];
+                for (int q = 0; q < 3; ++q)
+                    for (double sign : {1.0, -1.0}) {
+                        const Vec d = sign * cp.eigenvectors.col(q);
+                        if (d.norm() > 0 && d.normalized().dot(e.dirs.front()) > -0.5) e.dirs.push_back(d.normalized());
+                    }
             }
-            const auto& cp = r.critical_points[static_cast<std::size_t>(c)];
-            for (int q = 0; q < 3; ++q)
-                for (double sign : {1.0, -1.0}) {
-                    const Vec d = sign * cp.eigenvectors.col(q);
-                    if (d.norm() > 0 && d.normalized().dot(e.dirs.front()) > -0.5) e.dirs.push_back(d.normalized());
-                }
             ends.push_back(std::move(e));
         }
+        return ends;
+    }
+
+    // The traces against the flow from one terminal that are limbs: the one reaching farthest,
+    // and any other reaching at least half as far and twice as far as the nearest wall (the
+    // shortest trace), ending away from the limbs already taken.
+    std::vector<Trace> limb_traces(const End& end) const {
+        static const PointHash none;
+        const Vec& from = g_.points[static_cast<std::size_t>(end.node)];
+        std::vector<std::pair<double, Trace>> tried;
+        for (const Vec& d : end.dirs) {
+            Trace tr = follow(s_, from, d, -1, none, o_, -1.0);
+            const double reach = tr.points.empty() ? 0.0 : (tr.points.back() - from).norm();
+            tried.emplace_back(reach, std::move(tr));
+        }
+        std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+        std::vector<Trace> limbs;
+        if (tried.empty() || tried.front().first <= 0.0) return limbs;
+        const double best = tried.front().first, wall = tried.back().first;
+        for (auto& [reach, tr] : tried) {
+            if (!limbs.empty()) {
+                if (reach < 0.5 * best || reach < 2.0 * wall) break;
+                bool apart = true;
+                for (const Trace& taken : limbs) apart &= (taken.points.back() - tr.points.back()).norm() > best;
+                if (!apart) continue;
+            }
+            limbs.push_back(std::move(tr));
+        }
+        return limbs;
+    }
+
+    // Limbs end in an attracting node short of their tip (the field flows in along the limb's
+    // axis); each such terminal is extended against the flow, on the axis, to the limb's end.
+    // Called for the attracting nodes before the level-1 traces (which may then join the
+    // extensions) and for the level-1 seeds after them.
+    void extend_terminals(bool from_seeds) {
+        const std::vector<End> ends = terminal_ends(from_seeds);
         std::vector<std::vector<Trace>> ext(ends.size());
-        const PointHash none;
-        tbb::parallel_for(std::size_t{0}, ends.size(), [&](std::size_t i) {
-            const Vec& from = g.points[static_cast<std::size_t>(ends[i].node)];
-            std::vector<std::pair<double, Trace>> tried;
-            for (const Vec& d : ends[i].dirs) {
-                Trace tr = follow(s, from, d, -1, none, o, -1.0);
-                const double reach = tr.points.empty() ? 0.0 : (tr.points.back() - from).norm();
-                tried.emplace_back(reach, std::move(tr));
-            }
-            std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-            if (tried.empty() || tried.front().first <= 0.0) return;
-            const double best = tried.front().first, wall = tried.back().first;
-            for (auto& [reach, tr] : tried) {
-                if (!ext[i].empty()) {
-                    if (reach < 0.5 * best || reach < 2.0 * wall) break;
-                    bool apart = true;
-                    for (const Trace& taken : ext[i]) apart &= (taken.points.back() - tr.points.back()).norm() > best;
-                    if (!apart) continue;
-                }
-                ext[i].push_back(std::move(tr));
-            }
-        });
-        level1_point.resize(g.points.size(), 0);
+        tbb::parallel_for(std::size_t{0}, ends.size(), [&](std::size_t i) { ext[i] = limb_traces(ends[i]); });
+        level1_point_.resize(g_.points.size(), 0);
+        const std::uint8_t born = from_seeds ? 1 : 0;
         for (std::size_t i = 0; i < ends.size(); ++i)
             for (const Trace& tr : ext[i]) {
                 int prev = ends[i].node;
-                const std::uint8_t born = from_seeds ? 1 : 0;
-                const std::size_t first = g.points.size();
+                const std::size_t first = g_.points.size();
                 for (const Vec& p : tr.points) {
-                    if (skeleton_hash.near(p, o.step) >= 0 && prev != ends[i].node) break;
-                    const int id = static_cast<int>(g.points.size());
-                    g.points.push_back(p);
-                    g.critical_point.push_back(-1);
-                    g.edges.emplace_back(prev, id);
-                    level1_point.push_back(born);
+                    if (skeleton_hash_.near(p, o_.step) >= 0 && prev != ends[i].node) break;
+                    const int id = add_point(p);
+                    g_.edges.emplace_back(prev, id);
+                    level1_point_.push_back(born);
                     prev = id;
                 }
-                for (std::size_t q = first; q < g.points.size(); ++q) skeleton_hash.add(g.points[q], static_cast<int>(q));
-                ++r.extensions;
+                for (std::size_t q = first; q < g_.points.size(); ++q) skeleton_hash_.add(g_.points[q], static_cast<int>(q));
+                ++r_.extensions;
             }
-    };
+    }
 
-    if (o.extend_terminals) extend(false);
-
-    // Level-1: from divergence minima until they meet the skeleton.
-    t = Clock::now();
-    // Inscribed radii, for level-1 spurs: a seed closer to the skeleton than level1_spur_scale
-    // times its distance to the surface, or a level-1 terminal branch ending that close to its
-    // branch node, lies in a round part the skeleton already crosses (a sphere's divergence
-    // minima all trace to its centre), not in a limb it misses.
-    const std::vector<float>* distance = &volume.distance;
-    const std::vector<float>* radius = nullptr;
-    const bool spur_rule = o.level1_spur_scale > 0 && o.divergence_percent > 0;
-    if (spur_rule) radius = distance;
-    auto radius_at = [&](const Vec& p) { return distance_at(field.geom, *radius, p); };
-
-    const std::size_t core_points = g.points.size();  // later points come from level-1 traces
-    if (o.divergence_percent > 0) {
-        const auto starts = divergence_seeds(field, o.divergence_percent);
-        r.level1_seeds = starts.size();
+    // Level-1: from divergence minima until they meet the skeleton; at most level1_max_traces.
+    void level1_traces() {
+        const auto starts = divergence_seeds(field_, o_.divergence_percent);
+        r_.level1_seeds = starts.size();
         std::vector<Trace> l1(starts.size());
         Progress progress("skeleton (level 1)", starts.size());
         tbb::parallel_for(std::size_t{0}, starts.size(), [&](std::size_t i) {
-            Vec dir = s.at(starts[i]);
+            Vec dir = s_.at(starts[i]);
             if (dir.norm() > 0) dir.normalize();
-            l1[i] = follow(s, starts[i] - o.step * dir, dir, -1, critical_hash, o);
+            l1[i] = follow(s_, starts[i] - o_.step * dir, dir, -1, critical_hash_, o_);
             progress.advance();
         });
-        for (std::size_t i = 0; i < starts.size() && r.level1_traces < o.level1_max_traces; ++i) {
-            // The seed point becomes the trace's first node.
-            const int id = static_cast<int>(g.points.size());
-            const std::size_t before_points = g.points.size(), before_edges = g.edges.size();
-            g.points.push_back(starts[i]);
-            g.critical_point.push_back(-1);
+        for (std::size_t i = 0; i < starts.size() && r_.level1_traces < o_.level1_max_traces; ++i) {
+            const std::size_t before_points = g_.points.size(), before_edges = g_.edges.size();
             // A seed near the skeleton lies in a part the skeleton already reaches: it would only
             // add a spur.
-            const double keep_off = std::max(o.level1_min_distance, !radius ? 0.0 : o.level1_spur_scale * radius_at(starts[i]));
-            if (skeleton_hash.any_within(starts[i], keep_off)) {
-                g.points.resize(before_points);
-                g.critical_point.resize(before_points);
-                ++r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
+            const double keep_off = std::max(o_.level1_min_distance, spur_rule() ? o_.level1_spur_scale * radius_at(starts[i]) : 0.0);
+            if (skeleton_hash_.any_within(starts[i], keep_off)) {
+                count_end(TraceEnd::Dropped);
                 continue;
             }
-            const std::size_t dropped = r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
+            const int id = add_point(starts[i]);  // the seed point becomes the trace's first node
+            const std::size_t dropped = r_.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)];
             accept(id, l1[i], true);
-            if (r.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)] != dropped) {
-                g.points.resize(before_points);
-                g.critical_point.resize(before_points);
-                g.edges.resize(before_edges);
+            if (r_.trace_ends[static_cast<std::size_t>(TraceEnd::Dropped)] != dropped) {
+                g_.points.resize(before_points);
+                g_.critical_point.resize(before_points);
+                g_.edges.resize(before_edges);
             } else {
-                ++r.level1_traces;
+                ++r_.level1_traces;
             }
         }
     }
-    level1_point.assign(g.points.size(), 0);
-    for (std::size_t i = core_points; i < g.points.size(); ++i) level1_point[i] = 1;
-    if (o.extend_terminals && core_points < g.points.size()) extend(true);
-    r.seconds_level1 = since(t);
 
-    t = Clock::now();
-    if (o.bridge_distance > 0) r.bridges = bridge_components(s, g, o.bridge_distance);
-    if (o.connect) {
-        const Connection c = connect_through_interior(g, field.geom, field.interior, *distance);
-        r.connections = c.joins;
-        r.connection_points = c.points_added;
+    // Components close together joined, pieces in one piece of the interior joined through it,
+    // repeated edges removed.
+    void join_pieces() {
+        if (o_.bridge_distance > 0) r_.bridges = bridge_components(s_, g_, o_.bridge_distance);
+        if (o_.connect) {
+            const Connection c = connect_through_interior(g_, field_.geom, field_.interior, volume_.distance);
+            r_.connections = c.joins;
+            r_.connection_points = c.points_added;
+        }
+        level1_point_.resize(g_.points.size(), 0);
+        r_.duplicate_edges = simplify_edges(g_);
     }
-    level1_point.resize(g.points.size(), 0);
-    r.duplicate_edges = simplify_edges(g);
-    r.seconds_topology = volume.seconds_topology;
-    const VoxelTopology& topology = volume.topology;
-    for (const auto& c : topology.components) r.voxel_components.push_back(c);
+
     // The ring target: the voxel genus, capped by the surface's; where the interior fell into
     // several pieces, the cap goes to the largest pieces first.
-    VoxelTopology target = topology;
-    if (o.genus_cap >= 0) {
+    VoxelTopology ring_target() const {
+        VoxelTopology target = volume_.topology;
+        if (o_.genus_cap < 0) return target;
         std::vector<std::size_t> order(target.components.size());
         std::iota(order.begin(), order.end(), std::size_t{0});
         std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
             return target.components[a].voxels > target.components[b].voxels;
         });
-        long left = o.genus_cap;
+        long left = o_.genus_cap;
         for (std::size_t c : order) {
             auto& genus = target.components[c].genus;
             genus = static_cast<int>(std::min<long>(genus, left));
             left -= genus;
         }
+        return target;
     }
-    for (const auto& c : target.components) r.ring_target.push_back(c.genus);
-    if (o.break_rings) {
-        r.ring_breaking = break_false_rings(g, target, field.geom, *distance, o.rings);
-        RingOptions ro = o.rings;
-        ro.step = o.step;
-        // The tunnels the traces missed compete with the cycles kept: closed and threaded up to
-        // twice the target, then broken back to it, shortest tunnels kept. A loop round a cup's
-        // rim passes the fan test (its fan spans the cup's opening) though it contracts through
-        // the bottom; the handle's loop, which the traces leave open, is shorter and wins.
+
+    // Cycles that are not tunnels broken; the tunnels the traces missed compete with the cycles
+    // kept: closed and threaded up to twice the target, then broken back to it, shortest tunnels
+    // kept. A loop round a cup's rim passes the fan test (its fan spans the cup's opening) though
+    // it contracts through the bottom; the handle's loop, which the traces leave open, is shorter
+    // and wins.
+    void fix_rings(const VoxelTopology& target) {
+        const auto& distance = volume_.distance;
+        r_.ring_breaking = break_false_rings(g_, target, field_.geom, distance, o_.rings);
+        RingOptions ro = o_.rings;
+        ro.step = o_.step;
         VoxelTopology room = target;
         for (auto& c : room.components) c.genus *= 2;
-        r.ring_breaking.tunnels_closed = close_missing_tunnels(g, room, field.geom, *distance, ro);
-        r.ring_breaking.tunnels_threaded = thread_missing_tunnels(g, room, field.geom, field.interior, *distance, ro);
-        if (r.ring_breaking.tunnels_closed + r.ring_breaking.tunnels_threaded > 0) {
-            const RingBreaking again = break_false_rings(g, target, field.geom, *distance, o.rings);
-            r.ring_breaking.edges_removed += again.edges_removed;
-            r.ring_breaking.tunnels_kept = again.tunnels_kept;
-            r.ring_breaking.others_kept = again.others_kept;
-            r.ring_breaking.rings_after = again.rings_after;
+        r_.ring_breaking.tunnels_closed = close_missing_tunnels(g_, room, field_.geom, distance, ro);
+        r_.ring_breaking.tunnels_threaded = thread_missing_tunnels(g_, room, field_.geom, field_.interior, distance, ro);
+        if (r_.ring_breaking.tunnels_closed + r_.ring_breaking.tunnels_threaded > 0) {
+            const RingBreaking again = break_false_rings(g_, target, field_.geom, distance, o_.rings);
+            r_.ring_breaking.edges_removed += again.edges_removed;
+            r_.ring_breaking.tunnels_kept = again.tunnels_kept;
+            r_.ring_breaking.others_kept = again.others_kept;
+            r_.ring_breaking.rings_after = again.rings_after;
         }
-        level1_point.resize(g.points.size(), 0);
+        level1_point_.resize(g_.points.size(), 0);
     }
-    r.analysis = branch_structure(g);
-    // Prune spurs: terminal branches (terminal to branch node) shorter than prune_length, and the
-    // level-1 spurs above.
-    for (int pass = 0; pass < 3 && (o.prune_length > 0 || radius); ++pass) {
-        std::vector<std::uint8_t> remove(g.points.size(), 0);
-        bool any = false;
-        for (const auto& b : r.analysis.branches) {
-            if (b.type != 1) continue;
-            double len = 0;
-            for (std::size_t i = 1; i < b.points.size(); ++i)
-                len += (g.points[static_cast<std::size_t>(b.points[i])] - g.points[static_cast<std::size_t>(b.points[i - 1])]).norm();
-            const bool front_is_terminal = r.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
-            const int tip = front_is_terminal ? b.points.front() : b.points.back();
-            const int node = front_is_terminal ? b.points.back() : b.points.front();
-            const bool spur = radius && level1_point[static_cast<std::size_t>(tip)] &&
-                              (g.points[static_cast<std::size_t>(tip)] - g.points[static_cast<std::size_t>(node)]).norm() <
-                                  o.level1_spur_scale * radius_at(g.points[static_cast<std::size_t>(node)]);
-            if (len >= o.prune_length && !spur) continue;
-            for (std::size_t i = 0; i < b.points.size(); ++i) {
-                const bool branch_end = front_is_terminal ? i + 1 == b.points.size() : i == 0;
-                if (!branch_end) remove[static_cast<std::size_t>(b.points[i])] = 1;
+
+    // Whether a terminal branch is a spur: shorter than prune_length, or (the level-1 spur rule)
+    // a level-1 tip ending within level1_spur_scale inscribed radii of its branch node.
+    bool is_spur(const SkeletonBranch& b) const {
+        double len = 0;
+        for (std::size_t i = 1; i < b.points.size(); ++i)
+            len += (g_.points[static_cast<std::size_t>(b.points[i])] - g_.points[static_cast<std::size_t>(b.points[i - 1])]).norm();
+        const bool front_is_terminal = r_.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
+        const auto tip = static_cast<std::size_t>(front_is_terminal ? b.points.front() : b.points.back());
+        const auto node = static_cast<std::size_t>(front_is_terminal ? b.points.back() : b.points.front());
+        const bool level1_spur = spur_rule() && level1_point_[tip] &&
+                                 (g_.points[tip] - g_.points[node]).norm() < o_.level1_spur_scale * radius_at(g_.points[node]);
+        return len < o_.prune_length || level1_spur;
+    }
+
+    // Prunes spurs (terminal branch to branch node), up to three passes.
+    void prune_spurs() {
+        r_.analysis = branch_structure(g_);
+        for (int pass = 0; pass < 3 && (o_.prune_length > 0 || spur_rule()); ++pass) {
+            std::vector<std::uint8_t> remove(g_.points.size(), 0);
+            bool any = false;
+            for (const auto& b : r_.analysis.branches) {
+                if (b.type != 1 || !is_spur(b)) continue;
+                const bool front_is_terminal = r_.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
+                for (std::size_t i = 0; i < b.points.size(); ++i) {
+                    const bool branch_end = front_is_terminal ? i + 1 == b.points.size() : i == 0;
+                    if (!branch_end) remove[static_cast<std::size_t>(b.points[i])] = 1;
+                }
+                any = true;
+                ++r_.pruned;
             }
-            any = true;
-            ++r.pruned;
+            if (!any) break;
+            std::vector<std::uint8_t> still;
+            for (std::size_t i = 0; i < g_.points.size(); ++i)
+                if (!remove[i]) still.push_back(level1_point_[i]);
+            level1_point_ = std::move(still);
+            g_ = remove_points(g_, remove);
+            r_.analysis = branch_structure(g_);
         }
-        if (!any) break;
-        std::vector<std::uint8_t> still;
-        for (std::size_t i = 0; i < g.points.size(); ++i)
-            if (!remove[i]) still.push_back(level1_point[i]);
-        level1_point = std::move(still);
-        g = remove_points(g, remove);
-        r.analysis = branch_structure(g);
     }
-    if (o.sheet_spur_scale > 0) {
-        r.sheet_spurs = prune_sheet_spurs(g, field, *distance, o.sheet_spur_scale, o.sheet_aspect);
-    }
-    // Centricity (hop counts: the graph, not the positions) once the graph is final.
-    r.analysis = analyze_skeleton(g);
-    r.seconds_graph = since(t);
-    t = Clock::now();
-    if (o.smooth_sigma > 0) {
-        const SmoothingStats st = smooth_skeleton(g, r.analysis, o.smooth_sigma);
-        r.smoothing_max_move = st.max_move;
-        r.smoothing_length_before = st.length_before;
-        r.smoothing_length_after = st.length_after;
-    }
-    r.seconds_smooth = since(t);
-    r.component_rings = rings_per_component(g, topology, field.geom);
-    return r;
+
+    const ForceField& field_;
+    const InteriorVolume& volume_;
+    const SkeletonOptions& o_;
+    const FieldSampler s_;
+    SkeletonResult r_;
+    SkeletonGraph& g_;
+    PointHash critical_hash_, skeleton_hash_, reversal_hash_;  // critical_hash_ ids are node ids
+    std::vector<std::uint8_t> level1_point_;  // per point: added by a level-1 trace (or its extension)
+};
+
+}  // namespace
+
+SkeletonResult compute_skeleton(const ForceField& field, const InteriorVolume& volume, const SkeletonOptions& o) {
+    SKELSEG_ASSERT(volume.mask.geom.dims == field.geom.dims && volume.distance.size() == field.interior.size(),
+                   "the volume of the field's own grid");
+    o.validate();
+    return SkeletonBuilder(field, volume, o).build();
 }
 
 nlohmann::json topology_json(const SkeletonResult& s) {

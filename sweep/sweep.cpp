@@ -110,29 +110,14 @@ const char* to_string(CutKind kind) {
 
 namespace {
 
-// The profile of a branch swept along `ids` (P_start first).
-BranchProfile profile_along(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
-                            std::size_t branch, const std::vector<int>& ids, bool reversed, const SweepOptions& o) {
-    const SkeletonBranch& b = analysis.branches.at(branch);
+// AreaCS per sample, and G(p): the section at p compared with the plane swept on, keeping p's
+// normal, to the skeleton point a local radius further (see README): a sweeping plane meets the
+// next part while the skeleton is still turning into it, as at the L's corner.
+void sections_and_g(const InteriorVolume& volume, BranchProfile& prof, const SweepOptions& o) {
     const InteriorMask& mask = volume.mask;
-    auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
-    BranchProfile prof;
-    prof.branch = branch;
-    prof.reversed = reversed;
-    if (!b.ring) {
-        prof.start_terminal = terminal(ids.front());
-        prof.end_terminal = terminal(ids.back());
-    }
-    const Resampled r = resample(graph, ids, o.spacing);
-    prof.samples = r.points;
-    prof.graph_point = r.graph_point;
-    prof.tangents = tangents_of(prof.samples, o.tangent_window, b.ring);
     const std::size_t n = prof.samples.size();
     prof.area.assign(n, 0.0);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { prof.area[i] = cross_section_area(mask, prof.samples[i], prof.tangents[i]); });
-    // G(p) compares the section at p with the plane swept on, keeping p's normal, to the
-    // skeleton point a local radius further (see README): a sweeping plane meets the next part
-    // while the skeleton is still turning into it, as at the L's corner.
     prof.g.assign(n, 0.0);
     prof.ahead.assign(n, 0.0);
     prof.stride.assign(n, 1);
@@ -145,54 +130,90 @@ BranchProfile profile_along(const InteriorVolume& volume, const SkeletonGraph& g
         prof.ahead[i] = cross_section_area(mask, prof.samples[j], prof.tangents[o.swept_plane ? i : j]);
         prof.g[i] = prof.area[i] > 0.0 ? (prof.ahead[i] - prof.area[i]) / prof.area[i] : 0.0;
     });
+}
 
-    // Exclusion spheres: around a branch-node end (scaled distance to the surface), and the cap
-    // of a terminal start (samples still inside the inscribed ball of an earlier sample).
-    prof.swept.assign(n, 1);
-    if (!b.ring) {
-        auto exclude_end = [&](const Eigen::Vector3d& end) {
-            const double radius = o.end_sphere_scale * volume.radius(end);
-            for (std::size_t i = 0; i < n; ++i)
-                if ((prof.samples[i] - end).norm() < radius) prof.swept[i] = 0;
-        };
-        exclude_end(prof.samples.back());
-        if (prof.start_terminal) {
-            double reach = 0.0;
-            for (std::size_t i = 0; i < n; ++i) {
-                reach = std::max(reach, volume.radius(prof.samples[i]) + 1.0);  // voxel-centre distances fall short of the surface
-                if ((prof.samples[i] - prof.samples.front()).norm() >= o.cap_scale * reach) break;
-                prof.swept[i] = 0;
-            }
-        } else {
-            exclude_end(prof.samples.front());
-        }
+// Exclusion spheres: around a branch-node end (scaled distance to the surface), and the cap of a
+// terminal start (samples still inside the inscribed ball of an earlier sample). Not on a ring.
+void exclusion_spheres(const InteriorVolume& volume, BranchProfile& prof, const SweepOptions& o) {
+    const std::size_t n = prof.samples.size();
+    auto exclude_end = [&](const Eigen::Vector3d& end) {
+        const double radius = o.end_sphere_scale * volume.radius(end);
+        for (std::size_t i = 0; i < n; ++i)
+            if ((prof.samples[i] - end).norm() < radius) prof.swept[i] = 0;
+    };
+    exclude_end(prof.samples.back());
+    if (!prof.start_terminal) {
+        exclude_end(prof.samples.front());
+        return;
     }
-
-    // Sheets: along a path over a thin wall the section is a strip whose length the wall's
-    // whole shape sets (a ring round a cup), longer than the path itself; its changes mark where
-    // the plane meets other features, not a part narrowing. A wing's section (its chord) is a
-    // strip too, but shorter than the wing's branch, so the wing is swept.
-    if (o.sheet_aspect > 0 && n > 1) {
-        double length = 0.0;
-        for (std::size_t q = 1; q < n; ++q) length += (prof.samples[q] - prof.samples[q - 1]).norm();
-        for (std::size_t q = 0; q < n; ++q) {
-            const SectionExtent e = section_extent(prof.area[q], volume.radius(prof.samples[q]));
-            if (e.aspect >= o.sheet_aspect && e.width > length) prof.swept[q] = 0;
-        }
+    double reach = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        reach = std::max(reach, volume.radius(prof.samples[i]) + 1.0);  // voxel-centre distances fall short of the surface
+        if ((prof.samples[i] - prof.samples.front()).norm() >= o.cap_scale * reach) break;
+        prof.swept[i] = 0;
     }
+}
 
-    // Candidates: negative pulses below the trough that rise back through zero (at the
-    // crossing), positive pulses above the peak (where the swept plane enters the larger section).
+// Sheets: along a path over a thin wall the section is a strip whose length the wall's whole
+// shape sets (a ring round a cup), longer than the path itself; its changes mark where the plane
+// meets other features, not a part narrowing. A wing's section (its chord) is a strip too, but
+// shorter than the wing's branch, so the wing is swept.
+void exclude_sheets(const InteriorVolume& volume, BranchProfile& prof, double sheet_aspect) {
+    const std::size_t n = prof.samples.size();
+    double length = 0.0;
+    for (std::size_t q = 1; q < n; ++q) length += (prof.samples[q] - prof.samples[q - 1]).norm();
+    for (std::size_t q = 0; q < n; ++q) {
+        const SectionExtent e = section_extent(prof.area[q], volume.radius(prof.samples[q]));
+        if (e.aspect >= sheet_aspect && e.width > length) prof.swept[q] = 0;
+    }
+}
+
+// A trough's cutting point: its windows span [i, j − 1 + stride], and its cut goes where the
+// section is smallest inside that span (the crossing, located to a sample).
+CuttingPoint trough_cut(const BranchProfile& prof, std::size_t i, std::size_t j, double extreme) {
+    const std::size_t n = prof.samples.size();
+    const std::size_t span_end = std::min(n - 1, j - 1 + static_cast<std::size_t>(prof.stride[j - 1]));
+    std::size_t cut = j;
+    for (std::size_t q = i; q <= span_end; ++q)
+        if (prof.swept[q] && prof.area[q] < prof.area[cut]) cut = q;
+    return {cut, prof.samples[cut], prof.tangents[cut], CutKind::Trough, extreme, true};
+}
+
+// A peak's cutting point: its G measures the plane swept from `at` over one stride, and the part
+// ends just before that plane's section grows most in one sample (the growth); sweep.peak_at says
+// whether the cut goes there, at the maximum, or at the maximum with its zone reaching on to it.
+CuttingPoint peak_cut(const InteriorMask& mask, const BranchProfile& prof, std::size_t at, double extreme, const SweepOptions& o) {
+    const std::size_t last = o.peak_at == PeakAt::Peak ? at : at + static_cast<std::size_t>(prof.stride[at]);
+    std::size_t growth = at;
+    double before = prof.area[at], steepest = -1e300;
+    for (std::size_t q = at + 1; q <= last; ++q) {
+        const double a = q == last ? prof.ahead[at] : cross_section_area(mask, prof.samples[q], prof.tangents[o.swept_plane ? at : q]);
+        if (a - before > steepest && prof.swept[q - 1]) {
+            steepest = a - before;
+            growth = q - 1;
+        }
+        before = a;
+    }
+    const std::size_t cut = o.peak_at == PeakAt::Growth ? growth : at;
+    CuttingPoint c{cut, prof.samples[cut], prof.tangents[o.swept_plane ? at : cut], CutKind::Peak, extreme, true};
+    if (o.peak_at == PeakAt::Span) c.span = std::max(0.0, (prof.samples[growth] - prof.samples[at]).dot(c.normal));
+    return c;
+}
+
+// Candidates: negative pulses below the trough that rise back through zero (at the crossing),
+// positive pulses above the peak (where the swept plane enters the larger section).
+void find_candidates(const InteriorVolume& volume, BranchProfile& prof, const SweepOptions& o) {
+    const std::size_t n = prof.samples.size();
     std::size_t i = 0;
     while (i + 1 < n) {
         if (!prof.swept[i]) {
             ++i;
             continue;
         }
+        // The pulse from i: the samples of G's sign (positive: above zero), and its extreme.
         const bool negative = prof.g[i] < 0.0;
-        std::size_t j = i;
+        std::size_t j = i, at = i;
         double extreme = 0.0;
-        std::size_t at = i;
         while (j + 1 < n && prof.swept[j] && ((prof.g[j] < 0.0) == negative) && (negative || prof.g[j] > 0.0)) {
             if (std::abs(prof.g[j]) > extreme) {
                 extreme = std::abs(prof.g[j]);
@@ -204,60 +225,59 @@ BranchProfile profile_along(const InteriorVolume& volume, const SkeletonGraph& g
             ++i;
             continue;
         }
-        if (negative && -extreme < o.trough && j + 1 < n && prof.swept[j] && prof.g[j] >= 0.0) {
-            // A trough's windows span [i, j − 1 + stride]: its cut goes where the section is
-            // smallest inside that span (the crossing, located to a sample).
-            const std::size_t span_end = std::min(n - 1, j - 1 + static_cast<std::size_t>(prof.stride[j - 1]));
-            std::size_t cut = j;
-            for (std::size_t q = i; q <= span_end; ++q)
-                if (prof.swept[q] && prof.area[q] < prof.area[cut]) cut = q;
-            prof.candidates.push_back({cut, prof.samples[cut], prof.tangents[cut], CutKind::Trough, extreme, true});
-        } else if (!negative && extreme > o.peak) {
-            // A peak's G measures the plane swept from `at` over one stride: the part ends just
-            // before that plane's section grows most in one sample (the growth).
-            const std::size_t last = o.peak_at == PeakAt::Peak ? at : at + static_cast<std::size_t>(prof.stride[at]);
-            std::size_t growth = at;
-            double before = prof.area[at], steepest = -1e300;
-            for (std::size_t q = at + 1; q <= last; ++q) {
-                const double a = q == last ? prof.ahead[at] : cross_section_area(mask, prof.samples[q], prof.tangents[o.swept_plane ? at : q]);
-                if (a - before > steepest && prof.swept[q - 1]) {
-                    steepest = a - before;
-                    growth = q - 1;
-                }
-                before = a;
-            }
-            const std::size_t cut = o.peak_at == PeakAt::Growth ? growth : at;
-            CuttingPoint c{cut, prof.samples[cut], prof.tangents[o.swept_plane ? at : cut], CutKind::Peak, extreme, true};
-            if (o.peak_at == PeakAt::Span) c.span = std::max(0.0, (prof.samples[growth] - prof.samples[at]).dot(c.normal));
-            prof.candidates.push_back(c);
-        }
+        if (negative && -extreme < o.trough && j + 1 < n && prof.swept[j] && prof.g[j] >= 0.0)
+            prof.candidates.push_back(trough_cut(prof, i, j, extreme));
+        else if (!negative && extreme > o.peak)
+            prof.candidates.push_back(peak_cut(volume.mask, prof, at, extreme, o));
         i = j;
     }
+}
 
-    // Exclusion: candidates in the same space collapse to one: of two peaks the larger survives,
-    // otherwise the first. A candidate stands for a change anywhere within its stride, so the
-    // space of two candidates reaches the larger inscribed radius plus that many radii.
-    if (o.exclusion) {
-        std::size_t last = SIZE_MAX;
-        for (std::size_t c = 0; c < prof.candidates.size(); ++c) {
-            auto& cur = prof.candidates[c];
-            if (last != SIZE_MAX) {
-                auto& prev = prof.candidates[last];
-                const double reach = (1.0 + o.same_space_strides * o.g_step_radius) *
-                                     std::max(volume.radius(prev.position), volume.radius(cur.position));
-                if ((cur.position - prev.position).norm() < reach) {
-                    if (prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength) {
-                        prev.kept = false;
-                        last = c;
-                    } else {
-                        cur.kept = false;
-                    }
-                    continue;
-                }
+// Exclusion: candidates in the same space collapse to one: of two peaks the larger survives,
+// otherwise the first. A candidate stands for a change anywhere within its stride, so the space
+// of two candidates reaches the larger inscribed radius plus that many radii.
+void exclusion_rule(const InteriorVolume& volume, BranchProfile& prof, const SweepOptions& o) {
+    std::size_t last = SIZE_MAX;
+    for (std::size_t c = 0; c < prof.candidates.size(); ++c) {
+        auto& cur = prof.candidates[c];
+        if (last != SIZE_MAX) {
+            auto& prev = prof.candidates[last];
+            const double reach = (1.0 + o.same_space_strides * o.g_step_radius) *
+                                 std::max(volume.radius(prev.position), volume.radius(cur.position));
+            if ((cur.position - prev.position).norm() < reach) {
+                const bool larger_peak = prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength;
+                (larger_peak ? prev : cur).kept = false;
+                if (larger_peak) last = c;
+                continue;
             }
-            last = c;
         }
+        last = c;
     }
+}
+
+// The profile of a branch swept along `ids` (P_start first): samples and tangents, sections and
+// G, the samples not swept, the candidates and the exclusion rule.
+BranchProfile profile_along(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+                            std::size_t branch, const std::vector<int>& ids, bool reversed, const SweepOptions& o) {
+    const SkeletonBranch& b = analysis.branches.at(branch);
+    auto terminal = [&](int id) { return analysis.node_type[static_cast<std::size_t>(id)] == NodeType::Terminal; };
+    BranchProfile prof;
+    prof.branch = branch;
+    prof.reversed = reversed;
+    if (!b.ring) {
+        prof.start_terminal = terminal(ids.front());
+        prof.end_terminal = terminal(ids.back());
+    }
+    const Resampled r = resample(graph, ids, o.spacing);
+    prof.samples = r.points;
+    prof.graph_point = r.graph_point;
+    prof.tangents = tangents_of(prof.samples, o.tangent_window, b.ring);
+    sections_and_g(volume, prof, o);
+    prof.swept.assign(prof.samples.size(), 1);
+    if (!b.ring) exclusion_spheres(volume, prof, o);
+    if (o.sheet_aspect > 0 && prof.samples.size() > 1) exclude_sheets(volume, prof, o.sheet_aspect);
+    find_candidates(volume, prof, o);
+    if (o.exclusion) exclusion_rule(volume, prof, o);
     return prof;
 }
 

@@ -110,17 +110,17 @@ struct Primitive {
     bool rigid() const { return kind == Kind::Cup || kind == Kind::Bowl || kind == Kind::Handle; }
 };
 
-Primitive sphere(Vec c, double r, int part) { return {Primitive::Kind::Sphere, c, Vec::Zero(), r, 0.0, part}; }
-Primitive capsule(Vec a, Vec b, double r, int part) { return {Primitive::Kind::Capsule, a, b, r, 0.0, part}; }
-Primitive box(Vec lo, Vec hi, double rounding, int part) {
+Primitive sphere(const Vec& c, double r, int part) { return {Primitive::Kind::Sphere, c, Vec::Zero(), r, 0.0, part}; }
+Primitive capsule(const Vec& a, const Vec& b, double r, int part) { return {Primitive::Kind::Capsule, a, b, r, 0.0, part}; }
+Primitive box(const Vec& lo, const Vec& hi, double rounding, int part) {
     return {Primitive::Kind::Box, (lo + hi) / 2, (hi - lo) / 2, rounding, 0.0, part};
 }
-Primitive torus(Vec c, double ring, double tube, int part) { return {Primitive::Kind::Torus, c, Vec::Zero(), tube, ring, part}; }
-Primitive cup(Vec base, double radius, double height, double wall, int part) {
+Primitive torus(const Vec& c, double ring, double tube, int part) { return {Primitive::Kind::Torus, c, Vec::Zero(), tube, ring, part}; }
+Primitive cup(const Vec& base, double radius, double height, double wall, int part) {
     return {Primitive::Kind::Cup, base, Vec(0, 0, height), wall, radius, part};
 }
-Primitive bowl(Vec centre, double radius, double wall, int part) { return {Primitive::Kind::Bowl, centre, Vec::Zero(), wall, radius, part}; }
-Primitive handle(Vec centre, double ring, double tube, double clip_radius, double axis_x, double axis_y, int part) {
+Primitive bowl(const Vec& centre, double radius, double wall, int part) { return {Primitive::Kind::Bowl, centre, Vec::Zero(), wall, radius, part}; }
+Primitive handle(const Vec& centre, double ring, double tube, double clip_radius, double axis_x, double axis_y, int part) {
     return {Primitive::Kind::Handle, centre, Vec(clip_radius, axis_x, axis_y), tube, ring, part};
 }
 
