@@ -171,8 +171,11 @@ TEST(Sweep, ABarOfOneThicknessHasNoCuttingPoint) {
     const SkeletonGraph g = straight_branch(6, 57, 11.5);
     const BranchProfile prof = sweep_branch(volume, g, analyze_skeleton(g), 0, SweepOptions{});
     EXPECT_TRUE(prof.candidates.empty());
-    for (std::size_t i = 0; i < prof.g.size(); ++i)
-        if (prof.swept[i]) EXPECT_LT(std::abs(prof.g[i]), 0.1) << "sample " << i;
+    for (std::size_t i = 0; i < prof.g.size(); ++i) {
+        if (prof.swept[i]) {
+            EXPECT_LT(std::abs(prof.g[i]), 0.1) << "sample " << i;
+        }
+    }
 }
 
 // Thin (r 2.5) to thick (r 8) at x = 24, thick to medium (r 3.5) at x = 44. The sweep starts at
