@@ -10,32 +10,32 @@
 #include "core/metrics.hpp"
 #include "core/progress.hpp"
 #include "graphcut/binary_cut.hpp"
+#include "pipeline/segment.hpp"
 #include "runners/demo.hpp"
 #include "runners/duo_spheres_study.hpp"
 #include "runners/experiment.hpp"
 #include "runners/parameter_sweep.hpp"
-#include "pipeline/segment.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/topology.hpp"
 #include "voxel/voxelize.hpp"
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <CLI/CLI.hpp>
 
+#include <unistd.h>
+#include <cerrno>
+#include <chrono>
 #include <climits>
 #include <cmath>
-#include <chrono>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <unistd.h>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -75,10 +75,12 @@ std::vector<std::vector<std::size_t>> volumes_of_pieces(const TriangleSoup& soup
     centroids.reserve(soup.triangles.size());
     for (const auto& t : soup.triangles)
         centroids.push_back((soup.points[static_cast<std::size_t>(t[0])] + soup.points[static_cast<std::size_t>(t[1])] +
-                             soup.points[static_cast<std::size_t>(t[2])]) / 3.0);
+                             soup.points[static_cast<std::size_t>(t[2])]) /
+                            3.0);
     const SurfacePieces pieces = surface_pieces(soup.triangles, soup.points.size(), centroids, vox.mask.geom, topo);
     std::map<int, std::vector<std::size_t>> by_volume;
-    for (std::size_t p = 0; p < pieces.volume.size(); ++p) by_volume[pieces.volume[p] < 0 ? INT_MAX : pieces.volume[p]].push_back(pieces.triangles[p]);
+    for (std::size_t p = 0; p < pieces.volume.size(); ++p)
+        by_volume[pieces.volume[p] < 0 ? INT_MAX : pieces.volume[p]].push_back(pieces.triangles[p]);
     std::vector<std::vector<std::size_t>> out;
     for (auto& [v, faces] : by_volume) {
         std::sort(faces.rbegin(), faces.rend());
@@ -106,8 +108,9 @@ int run_info(const fs::path& mesh_path, bool json) {
     } else {
         std::cout << fmt::format("{:<24}{}\n", "file", mesh_path.string()) << to_text(info);
         if (!volumes.empty()) {
-            std::cout << fmt::format("{:<24}{} (at {}³: pieces apart are parts of their own, pieces that overlap are one volume)\n",
-                                     "volumes", volumes.size(), VoxelizeOptions{}.resolution);
+            std::cout << fmt::format(
+                "{:<24}{} (at {}³: pieces apart are parts of their own, pieces that overlap are one volume)\n",
+                "volumes", volumes.size(), VoxelizeOptions{}.resolution);
             for (std::size_t v = 0; v < volumes.size(); ++v)
                 std::cout << fmt::format("  volume {:<15}{} piece{} ({} faces)\n", v, volumes[v].size(),
                                          volumes[v].size() == 1 ? "" : "s", fmt::join(volumes[v], ", "));
@@ -116,7 +119,8 @@ int run_info(const fs::path& mesh_path, bool json) {
     return 0;
 }
 
-int run_shape(const std::string& name, const ConfigArgs& cfg, const fs::path& out, const std::optional<fs::path>& labels_out) {
+int run_shape(const std::string& name, const ConfigArgs& cfg, const fs::path& out,
+              const std::optional<fs::path>& labels_out) {
     mesh_format_of(out);  // reject an unknown output format before the work
     const ParamSchema& schema = shape_schema(name);
     const Config params = resolve_config(schema, cfg.file, cfg.sets);
@@ -140,7 +144,9 @@ const ParamSchema& volume_schema() {
     return schema;
 }
 
-fs::path config_beside(fs::path out) { return out.replace_extension(".config.toml"); }
+fs::path config_beside(fs::path out) {
+    return out.replace_extension(".config.toml");
+}
 
 VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bool for_field) {
     const TriangleSoup soup = read_soup(mesh_path);
@@ -149,14 +155,16 @@ VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bo
         const GridGeometry grid = voxel_grid(soup, options);
         check_field_memory(grid, grid.size(), field_options(config));
     }
-    const VoxelizeResult vox = voxelize(soup, options);
+    VoxelizeResult vox = voxelize(soup, options);
     const auto& g = vox.mask.geom;
-    std::cout << fmt::format("{:<24}{}\n{:<24}{} x {} x {} ({} voxels), voxel size {:.6g}\n{:<24}{}\n{:<24}{} ({:.6g} cubic units)\n",
-                             "mesh", mesh_path.string(), "grid", g.dims[0], g.dims[1], g.dims[2], g.size(), g.voxel_size,
-                             "method", to_string(vox.method), "interior voxels", vox.mask.count, vox.mask.volume());
+    std::cout << fmt::format(
+        "{:<24}{}\n{:<24}{} x {} x {} ({} voxels), voxel size {:.6g}\n{:<24}{}\n{:<24}{} ({:.6g} cubic units)\n",
+        "mesh", mesh_path.string(), "grid", g.dims[0], g.dims[1], g.dims[2], g.size(), g.voxel_size, "method",
+        to_string(vox.method), "interior voxels", vox.mask.count, vox.mask.volume());
     const auto parts = interior_components(vox.mask);
-    std::cout << fmt::format("{:<24}{} (voxels: {})\n", "interior components", parts.size(),
-                             fmt::join(parts.begin(), parts.begin() + static_cast<long>(std::min<std::size_t>(parts.size(), 8)), ", "));
+    std::cout << fmt::format(
+        "{:<24}{} (voxels: {})\n", "interior components", parts.size(),
+        fmt::join(parts.begin(), parts.begin() + static_cast<long>(std::min<std::size_t>(parts.size(), 8)), ", "));
     if (vox.specks_removed) std::cout << fmt::format("{:<24}{}\n", "specks removed", vox.specks_removed);
     if (vox.gaps.added + vox.gaps.removed)
         std::cout << fmt::format("{:<24}{} in, {} out (the level set's sign against the surface's crossings)\n",
@@ -185,12 +193,12 @@ int run_field(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& 
     const Config config = resolve_config(volume_schema(), cfg.file, cfg.sets);
     const VoxelizeResult vox = voxelize_file(mesh_path, config, true);
     const ForceField field = compute_field(vox.mask, field_options(config));
-    std::cout << fmt::format("{:<24}{}\n{:<24}{}\n{:<24}{:.3f} (charges {:.3f}, sum {:.3f}, normalise+divergence {:.3f})\n"
-                             "{:<24}{:.1f} MB\n",
-                             "charge voxels", field.charge_voxels, "field method", to_string(field.method), "field seconds",
-                             field.seconds_charges + field.seconds_sum + field.seconds_post, field.seconds_charges,
-                             field.seconds_sum, field.seconds_post, "sum working memory",
-                             static_cast<double>(field.working_bytes) / 1e6);
+    std::cout << fmt::format(
+        "{:<24}{}\n{:<24}{}\n{:<24}{:.3f} (charges {:.3f}, sum {:.3f}, normalise+divergence {:.3f})\n"
+        "{:<24}{:.1f} MB\n",
+        "charge voxels", field.charge_voxels, "field method", to_string(field.method), "field seconds",
+        field.seconds_charges + field.seconds_sum + field.seconds_post, field.seconds_charges, field.seconds_sum,
+        field.seconds_post, "sum working memory", static_cast<double>(field.working_bytes) / 1e6);
     write_field_vdb(out, field);
     write_config(config_beside(out), config, "skelseg field " + mesh_path.string());
     return 0;
@@ -211,27 +219,32 @@ int run_cut(const fs::path& mesh_path, const std::vector<std::string>& source_sp
     const BinaryCutOptions options = cut_options(config);
     const BinaryCut cut = binary_cut(mesh, sources, sinks, options);
     write_binary_cut(out, mesh, cut,
-                     {{"mesh", mesh_path.string()}, {"weight", to_string(options.weight)},
-                      {"graph", config.get_string("cut.graph")}, {"sources", sources}, {"sinks", sinks},
+                     {{"mesh", mesh_path.string()},
+                      {"weight", to_string(options.weight)},
+                      {"graph", config.get_string("cut.graph")},
+                      {"sources", sources},
+                      {"sinks", sinks},
                       {"parameters", config.to_json()}});
     write_config(out / "config.toml", config, "skelseg cut " + mesh_path.string());
-    std::cout << fmt::format("{:<16}{}\n{:<16}{} ({} graph)\n{:<16}{:.6g}\n{:<16}{}\n{:<16}{} faces, area {:.6g}\n"
-                             "{:<16}{} faces, area {:.6g}\n{:<16}{:.3f} (weights {:.3f}, cut {:.3f})\n",
-                             "mesh", mesh_path.string(), "weight", to_string(options.weight), config.get_string("cut.graph"),
-                             "cut value", cut.value, "cut edges", cut.cut_edges.size(), "source side", cut.faces[0],
-                             cut.area[0], "sink side", cut.faces[1], cut.area[1], "seconds",
-                             cut.seconds_weights + cut.seconds_cut, cut.seconds_weights, cut.seconds_cut);
+    std::cout << fmt::format(
+        "{:<16}{}\n{:<16}{} ({} graph)\n{:<16}{:.6g}\n{:<16}{}\n{:<16}{} faces, area {:.6g}\n"
+        "{:<16}{} faces, area {:.6g}\n{:<16}{:.3f} (weights {:.3f}, cut {:.3f})\n",
+        "mesh", mesh_path.string(), "weight", to_string(options.weight), config.get_string("cut.graph"), "cut value",
+        cut.value, "cut edges", cut.cut_edges.size(), "source side", cut.faces[0], cut.area[0], "sink side",
+        cut.faces[1], cut.area[1], "seconds", cut.seconds_weights + cut.seconds_cut, cut.seconds_weights,
+        cut.seconds_cut);
     return 0;
 }
 
 int run_study(const ConfigArgs& cfg, const fs::path& out) {
     const Config config = resolve_config(duo_spheres_study_schema(), cfg.file, cfg.sets);
     const StudyResult result = run_duo_spheres_study(config, out);
-    std::cout << fmt::format("{:<14}{:<7}{:>8}{:>8}{:>8}{:>10}{:>9}  {}\n", "variant", "weight", "IoU 1", "IoU 2", "seam",
-                             "random", "mark", "");
+    std::cout << fmt::format("{:<14}{:<7}{:>8}{:>8}{:>8}{:>10}{:>9}  {}\n", "variant", "weight", "IoU 1", "IoU 2",
+                             "seam", "random", "mark", "");
     for (const auto& r : result.rows)
-        std::cout << fmt::format("{:<14}{:<7}{:>8.3f}{:>8.3f}{:>8.2f}{:>6}/{:<3}{:>6}\n", r.variant, r.weight, r.iou_sphere1,
-                                 r.iou_sphere2, r.seam_distance, r.random_successes, r.random_trials, r.mark);
+        std::cout << fmt::format("{:<14}{:<7}{:>8.3f}{:>8.3f}{:>8.2f}{:>6}/{:<3}{:>6}\n", r.variant, r.weight,
+                                 r.iou_sphere1, r.iou_sphere2, r.seam_distance, r.random_successes, r.random_trials,
+                                 r.mark);
     std::cout << "table2.md and table2.csv in " << out.string() << "\n";
     return 0;
 }
@@ -250,19 +263,23 @@ int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vec
     }
     const SegmentationScores mean = mean_scores(scores);
     if (json) {
-        std::cout << nlohmann::json{{"mesh", mesh_path.string()}, {"segmentation", seg_path.string()},
-                                    {"segments", count_labels(seg)}, {"references", per}, {"mean", to_json(mean)}}
+        std::cout << nlohmann::json{{"mesh", mesh_path.string()},
+                                    {"segmentation", seg_path.string()},
+                                    {"segments", count_labels(seg)},
+                                    {"references", per},
+                                    {"mean", to_json(mean)}}
                          .dump(2)
                   << '\n';
         return 0;
     }
     auto row = [](const std::string& name, const SegmentationScores& x) {
         const std::string cd = std::isfinite(x.cut_discrepancy) ? fmt::format("{:.6f}", x.cut_discrepancy) : "-";
-        return fmt::format("{:<28}{:>10}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}\n", name, cd,
-                           x.hamming, x.hamming_rm, x.hamming_rf, x.rand_index, x.gce, x.lce, x.gce_area, x.lce_area);
+        return fmt::format("{:<28}{:>10}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}{:>10.6f}\n",
+                           name, cd, x.hamming, x.hamming_rm, x.hamming_rf, x.rand_index, x.gce, x.lce, x.gce_area,
+                           x.lce_area);
     };
-    std::cout << fmt::format("{:<28}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "reference", "CD", "HD", "Rm",
-                             "Rf", "1-RI", "GCE", "LCE", "GCE_area", "LCE_area");
+    std::cout << fmt::format("{:<28}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "reference", "CD", "HD",
+                             "Rm", "Rf", "1-RI", "GCE", "LCE", "GCE_area", "LCE_area");
     for (std::size_t i = 0; i < refs.size(); ++i) std::cout << row(refs[i].filename().string(), scores[i]);
     if (refs.size() > 1) std::cout << row("mean", mean);
     return 0;
@@ -292,24 +309,29 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
         terminals += a.degree[i] == 1;
         branch_nodes += a.degree[i] >= 3;
     }
-    std::cout << fmt::format("{:<24}{}\n{:<24}{} ({} branch nodes, {} terminals), {} branches, {} rings, {} components\n"
-                             "{:<24}{:.3f} (field {:.3f}, critical points {:.3f}, core {:.3f}, level 1 {:.3f}, graph {:.3f}, smoothing {:.3f})\n",
-                             "critical points", sk.critical_points.size(), "skeleton points", sk.graph.points.size(),
-                             branch_nodes, terminals, a.branches.size(), a.rings, a.components, "seconds", total,
-                             field.seconds_charges + field.seconds_sum + field.seconds_post, sk.seconds_critical,
-                             sk.seconds_core, sk.seconds_level1, sk.seconds_graph, sk.seconds_smooth);
+    std::cout << fmt::format(
+        "{:<24}{}\n{:<24}{} ({} branch nodes, {} terminals), {} branches, {} rings, {} components\n"
+        "{:<24}{:.3f} (field {:.3f}, critical points {:.3f}, core {:.3f}, level 1 {:.3f}, graph {:.3f}, smoothing "
+        "{:.3f})\n",
+        "critical points", sk.critical_points.size(), "skeleton points", sk.graph.points.size(), branch_nodes,
+        terminals, a.branches.size(), a.rings, a.components, "seconds", total,
+        field.seconds_charges + field.seconds_sum + field.seconds_post, sk.seconds_critical, sk.seconds_core,
+        sk.seconds_level1, sk.seconds_graph, sk.seconds_smooth);
     nlohmann::json extra = {{"mesh", mesh_path.string()}, {"parameters", config.to_json()}};
-    extra["seconds"] = {{"voxelize", vox.seconds}, {"field", field.seconds_charges + field.seconds_sum + field.seconds_post},
+    extra["seconds"] = {{"voxelize", vox.seconds},
+                        {"field", field.seconds_charges + field.seconds_sum + field.seconds_post},
                         {"total", total}};
     write_skeleton(out, sk, field.geom, extra);
     write_config(out / "config.toml", config, "skelseg skeleton " + mesh_path.string());
     return 0;
 }
 
-int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out, const std::vector<fs::path>& truth) {
+int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out,
+                const std::vector<fs::path>& truth) {
     const Config config = resolve_config(segment_schema(), cfg.file, cfg.sets);
     const LoadedMesh loaded = load_mesh(mesh_path);
     std::vector<Labels> refs;
+    refs.reserve(truth.size());
     for (const auto& t : truth) refs.push_back(read_seg(t, loaded.mesh.n_faces()));
     const SegmentResult r = segment_mesh(loaded.mesh.tri, config);
     nlohmann::json extra = {{"mesh", mesh_path.string()}};
@@ -330,25 +352,28 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     for (const auto& c : r.cuts) accepted += c.accepted;
     const auto report = segmentation_report(loaded.mesh.tri, r, config);
     const auto& sec = report["seconds"];
-    std::cout << fmt::format("{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"
-                             "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, graph {:.3f}, prepare {:.3f})\n",
-                             "mesh", mesh_path.string(), "faces", loaded.mesh.n_faces(), "parts", r.parts, r.cuts.size(),
-                             accepted, "seconds", sec["total"].get<double>(), sec["voxelize"].get<double>(),
-                             sec["field"].get<double>(), sec["skeleton"].get<double>(), sec["sweep"].get<double>(),
-                             sec["boundary"].get<double>(), sec["graph"].get<double>(), sec["prepare"].get<double>());
+    std::cout << fmt::format(
+        "{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"
+        "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, graph {:.3f}, "
+        "prepare {:.3f})\n",
+        "mesh", mesh_path.string(), "faces", loaded.mesh.n_faces(), "parts", r.parts, r.cuts.size(), accepted,
+        "seconds", sec["total"].get<double>(), sec["voxelize"].get<double>(), sec["field"].get<double>(),
+        sec["skeleton"].get<double>(), sec["sweep"].get<double>(), sec["boundary"].get<double>(),
+        sec["graph"].get<double>(), sec["prepare"].get<double>());
     if (extra.contains("metrics")) {
         const auto& m = extra["metrics"]["mean"];
         const auto& cd = m["cut_discrepancy"];  // null when neither side has a boundary
         std::cout << fmt::format("{:<20}1-RI {:.4f}, HD {:.4f}, GCE {:.4f}, LCE {:.4f}, CD {}\n", "vs ground truth",
-                                 m["one_minus_rand_index"].get<double>(), m["hamming"].get<double>(), m["gce"].get<double>(),
-                                 m["lce"].get<double>(), cd.is_number() ? fmt::format("{:.4f}", cd.get<double>()) : "n/a");
+                                 m["one_minus_rand_index"].get<double>(), m["hamming"].get<double>(),
+                                 m["gce"].get<double>(), m["lce"].get<double>(),
+                                 cd.is_number() ? fmt::format("{:.4f}", cd.get<double>()) : "n/a");
     }
     std::cout << "outputs in " << out.string() << "\n";
     return 0;
 }
 
-int run_run(const fs::path& file, const std::vector<std::string>& sets, const std::optional<fs::path>& out, bool force, int jobs,
-            const std::optional<std::string>& only) {
+int run_run(const fs::path& file, const std::vector<std::string>& sets, const std::optional<fs::path>& out, bool force,
+            int jobs, const std::optional<std::string>& only) {
     const Experiment ex = load_experiment(file);
     const Config config = experiment_config(ex, sets);
     const fs::path output = out ? *out : ex.output;
@@ -363,18 +388,20 @@ int run_run(const fs::path& file, const std::vector<std::string>& sets, const st
         cached += r.status == "cached";
         failed += r.status == "failed";
     }
-    std::cout << fmt::format("{}: {} inputs, {} run, {} finished earlier, {} failed\nsummary.csv and summary.md in {}\n", ex.name,
-                             rows.size(), ok, cached, failed, output.string());
+    std::cout << fmt::format(
+        "{}: {} inputs, {} run, {} finished earlier, {} failed\nsummary.csv and summary.md in {}\n", ex.name,
+        rows.size(), ok, cached, failed, output.string());
     return failed ? 1 : 0;
 }
 
-int run_parameter_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, int jobs, bool force, const std::string& emit,
-                  bool collect, const std::string& program) {
+int run_parameter_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, int jobs, bool force,
+                            const std::string& emit, bool collect, const std::string& program) {
     const ParameterSweep sw = load_parameter_sweep(file);
     if (!emit.empty()) {
         emit_parameter_sweep(sw, emit, program, sets);
         std::cout << fmt::format("{} jobs written to {}{}\n", sw.settings.size() * sw.base.inputs.size(),
-                                 (sw.output / "jobs.txt").string(), emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
+                                 (sw.output / "jobs.txt").string(),
+                                 emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
         return 0;
     }
     if (!collect) {
@@ -384,8 +411,8 @@ int run_parameter_sweep_cmd(const fs::path& file, const std::vector<std::string>
         run_parameter_sweep(sw, sets, o);
     }
     const std::size_t finished = collect_parameter_sweep(sw);
-    std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n", sw.settings.size(),
-                             sw.base.inputs.size(), finished, sw.output.string());
+    std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n",
+                             sw.settings.size(), sw.base.inputs.size(), finished, sw.output.string());
     return finished == sw.settings.size() * sw.base.inputs.size() ? 0 : 1;
 }
 
@@ -394,28 +421,29 @@ int run_decimate(const fs::path& mesh_path, std::size_t faces, const fs::path& o
     if (faces < 4) throw InputError("decimate: --faces must be at least 4");
     const TriMesh coarse = decimate(loaded.mesh.tri, faces);
     write_mesh(out, coarse);
-    std::cout << fmt::format("{}: {} faces -> {} faces, {}\n", mesh_path.string(), loaded.mesh.n_faces(), coarse.n_faces(),
-                             out.string());
+    std::cout << fmt::format("{}: {} faces -> {} faces, {}\n", mesh_path.string(), loaded.mesh.n_faces(),
+                             coarse.n_faces(), out.string());
     return 0;
 }
 
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
     const DemoResult result = run_demo(out, config);
-    std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8}{:>7}{:>7}{:>7}{:>8}{:>8}  {}\n", "shape",
-                             "vertices", "faces", "parts", "found", "genus", "want", "interior", "charges", "field s",
-                             "ends", "rings", "seg", "1-RI", "total s", "status");
+    std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8}{:>7}{:>7}{:>7}{:>8}{:>8}  {}\n",
+                             "shape", "vertices", "faces", "parts", "found", "genus", "want", "interior", "charges",
+                             "field s", "ends", "rings", "seg", "1-RI", "total s", "status");
     for (const auto& s : result.shapes) {
         if (!s.ok) {
             std::cout << fmt::format("{:<14}{:>117}  FAILED: {}\n", s.shape, "", s.error);
             continue;
         }
-        const bool good = s.closed && s.components == 1 && s.genus == s.genus_expected && s.parts_labelled == s.parts_expected;
-        std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8.2f}{:>7}{:>7}{:>7}{:>8.4f}{:>8.2f}  {}\n",
-                                 s.shape, s.vertices, s.faces, s.parts_expected, s.parts_labelled, s.genus,
-                                 s.genus_expected, s.interior_voxels, s.charge_voxels, s.field_seconds,
-                                 s.skeleton_terminals, s.skeleton_rings, s.parts_segmented, s.one_minus_rand, s.seconds,
-                                 good ? "ok" : "MISMATCH");
+        const bool good =
+            s.closed && s.components == 1 && s.genus == s.genus_expected && s.parts_labelled == s.parts_expected;
+        std::cout << fmt::format(
+            "{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8.2f}{:>7}{:>7}{:>7}{:>8.4f}{:>8.2f}  {}\n", s.shape,
+            s.vertices, s.faces, s.parts_expected, s.parts_labelled, s.genus, s.genus_expected, s.interior_voxels,
+            s.charge_voxels, s.field_seconds, s.skeleton_terminals, s.skeleton_rings, s.parts_segmented,
+            s.one_minus_rand, s.seconds, good ? "ok" : "MISMATCH");
     }
     std::cout << "outputs in " << out.string() << "\n";
     if (!result.all_ok()) throw InputError("demo: some shapes failed (see summary.json)");
@@ -424,6 +452,7 @@ int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
 
 }  // namespace
 
+// NOLINTNEXTLINE(bugprone-exception-escape,readability-function-cognitive-complexity)
 int main(int argc, char** argv) {
     CLI::App app{"skelseg: skeleton-driven segmentation of 3-D meshes"};
     app.require_subcommand(0, 1);
@@ -464,7 +493,8 @@ int main(int argc, char** argv) {
 
     fs::path field_mesh, field_out;
     ConfigArgs field_cfg;
-    auto* field = app.add_subcommand("field", "the repulsive force field and its divergence (.vdb: force, divergence, interior)");
+    auto* field =
+        app.add_subcommand("field", "the repulsive force field and its divergence (.vdb: force, divergence, interior)");
     field->add_option("MESH", field_mesh, "mesh file")->required();
     field->add_option("-o,--output", field_out, "output .vdb")->required();
     add_config_options(field, field_cfg, "set a parameter, e.g. --set field.method=direct (repeatable)");
@@ -474,12 +504,15 @@ int main(int argc, char** argv) {
     std::vector<std::string> cut_sources, cut_sinks;
     std::optional<std::string> cut_weight, cut_graph;
     ConfigArgs cut_cfg;
-    auto* cut = app.add_subcommand("cut", "interactive binary segmentation: a min cut between source and sink vertices");
+    auto* cut =
+        app.add_subcommand("cut", "interactive binary segmentation: a min cut between source and sink vertices");
     cut->add_option("MESH", cut_mesh, "mesh file")->required();
     cut->add_option("--source", cut_sources, "source vertex: an index or a point x,y,z (nearest vertex); repeatable")
-        ->required()->allow_extra_args(false);
+        ->required()
+        ->allow_extra_args(false);
     cut->add_option("--sink", cut_sinks, "sink vertex: an index or a point x,y,z (nearest vertex); repeatable")
-        ->required()->allow_extra_args(false);
+        ->required()
+        ->allow_extra_args(false);
     cut->add_option("--weight", cut_weight, "edge weight: M, RM (default), KL, RKL, LT, RLT");
     cut->add_option("--graph", cut_graph, "vertices (default) or faces");
     cut->add_option("-o,--output", cut_out, "output folder")->required();
@@ -488,7 +521,8 @@ int main(int argc, char** argv) {
 
     fs::path study_out;
     ConfigArgs study_cfg;
-    auto* study = app.add_subcommand("duo-spheres-study", "the duo-spheres paper's Table 2, measured (every weight, every variant)");
+    auto* study = app.add_subcommand("duo-spheres-study",
+                                     "the duo-spheres paper's Table 2, measured (every weight, every variant)");
     study->add_option("-o,--output", study_out, "output folder")->required();
     add_config_options(study, study_cfg, "set a parameter, e.g. --set study.random_pairs=50 (repeatable)");
     study->footer("\nParameters:\n" + duo_spheres_study_schema().describe());
@@ -504,7 +538,8 @@ int main(int argc, char** argv) {
 
     fs::path skel_mesh, skel_out = "skeleton-out";
     ConfigArgs skel_cfg;
-    auto* skel = app.add_subcommand("skeleton", "the core and level-1 skeleton by force following (OBJ lines, .cg, CSV, report)");
+    auto* skel = app.add_subcommand("skeleton",
+                                    "the core and level-1 skeleton by force following (OBJ lines, .cg, CSV, report)");
     skel->add_option("MESH", skel_mesh, "mesh file")->required();
     skel->add_option("-o,--output", skel_out, "output folder")->capture_default_str();
     add_config_options(skel, skel_cfg, "set a parameter, e.g. --set skeleton.divergence_percent=0 (repeatable)");
@@ -513,7 +548,8 @@ int main(int argc, char** argv) {
     fs::path seg_mesh, seg_out = "segment-out";
     std::vector<fs::path> seg_truth;
     ConfigArgs seg_cfg;
-    auto* segment = app.add_subcommand("segment", "the short-cut-rule segmentation (labels.seg, segmented.ply, skeleton, profiles, report)");
+    auto* segment = app.add_subcommand(
+        "segment", "the short-cut-rule segmentation (labels.seg, segmented.ply, skeleton, profiles, report)");
     segment->add_option("MESH", seg_mesh, "mesh file")->required();
     segment->add_option("-o,--output", seg_out, "output folder")->capture_default_str();
     segment->add_option("--ground-truth", seg_truth, "reference segmentations (.seg) to score against (repeatable)");
@@ -526,7 +562,8 @@ int main(int argc, char** argv) {
     bool run_force = false;
     int run_jobs = 1;
     std::optional<std::string> run_only;
-    auto* run = app.add_subcommand("run", "run an experiment file: every input segmented, resumable, summary.csv and summary.md");
+    auto* run = app.add_subcommand(
+        "run", "run an experiment file: every input segmented, resumable, summary.csv and summary.md");
     run->add_option("EXPERIMENT", run_file, "experiment file (.toml)")->required();
     run->add_option("--set", run_sets, "override a parameter, e.g. --set voxel.resolution=64 (repeatable)");
     run->add_option("-o,--output", run_out, "output folder (default: the experiment's experiment.output)");
@@ -544,7 +581,9 @@ int main(int argc, char** argv) {
     sweep->add_option("--set", sweep_sets, "a parameter for every setting (repeatable)");
     sweep->add_option("--jobs", sweep_jobs, "jobs run in parallel")->check(CLI::Range(1, 256))->capture_default_str();
     sweep->add_flag("--force", sweep_force, "rerun jobs that finished earlier");
-    sweep->add_option("--emit", sweep_emit, "write the job list instead of running: list (jobs.txt) or slurm (jobs.txt + sweep.slurm)")
+    sweep
+        ->add_option("--emit", sweep_emit,
+                     "write the job list instead of running: list (jobs.txt) or slurm (jobs.txt + sweep.slurm)")
         ->check(CLI::IsMember({"list", "slurm"}));
     sweep->add_flag("--collect", sweep_collect, "only aggregate the jobs that finished");
 
@@ -578,7 +617,8 @@ int main(int argc, char** argv) {
         spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::from_str(log_level));
         Progress::set_mode(quiet ? ProgressMode::Never : progress ? ProgressMode::Always : ProgressMode::Auto);
         const int n_threads = threads > 0 ? threads : tbb::info::default_concurrency();
-        tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(n_threads));
+        tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
+                                        static_cast<std::size_t>(n_threads));
 
         // Output paths are checked before any work, without writing anything: a folder where a
         // folder goes, a file where a file goes, and a nearest existing ancestor that is a folder
@@ -587,9 +627,11 @@ int main(int argc, char** argv) {
             std::error_code ec;
             fs::path up = fs::absolute(missing).parent_path();
             while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
-            if (!fs::is_directory(up, ec)) throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), up.string()));
+            if (!fs::is_directory(up, ec))
+                throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), up.string()));
             if (::access(up.c_str(), W_OK | X_OK) != 0)
-                throw InputError(fmt::format("-o {}: cannot create it in {}: {}", p.string(), up.string(), std::strerror(errno)));
+                throw InputError(
+                    fmt::format("-o {}: cannot create it in {}: {}", p.string(), up.string(), std::strerror(errno)));
         };
         auto folder_out = [&](const fs::path& p) {
             std::error_code ec;
@@ -599,7 +641,8 @@ int main(int argc, char** argv) {
         };
         auto file_out = [&](const fs::path& p) {
             std::error_code ec;
-            if (fs::is_directory(p, ec)) throw InputError(fmt::format("-o {}: a folder is there; the output is a file", p.string()));
+            if (fs::is_directory(p, ec))
+                throw InputError(fmt::format("-o {}: a folder is there; the output is a file", p.string()));
             creatable(p, p);
         };
         if (*skel) folder_out(skel_out);
@@ -623,11 +666,14 @@ int main(int argc, char** argv) {
         if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
         if (*segment) return run_segment(seg_mesh, seg_cfg, seg_out, seg_truth);
         if (*run) return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only);
-        if (*sweep) return run_parameter_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
-                                         fs::absolute(fs::path(argv[0])).string());
+        if (*sweep)
+            return run_parameter_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
+                                           fs::absolute(fs::path(argv[0])).string());
         if (*dec) return run_decimate(dec_mesh, dec_faces, dec_out);
         if (*demo) return run_demo_cmd(demo_out, demo_cfg);
-        std::fprintf(stderr, "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, sweep, cut, duo-spheres-study, eval, decimate or demo (see --help)\n");
+        std::fprintf(stderr,
+                     "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, "
+                     "sweep, cut, duo-spheres-study, eval, decimate or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", one_line(e.what()).c_str());

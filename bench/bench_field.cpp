@@ -63,8 +63,10 @@ int main(int argc, char** argv) {
     std::vector<int> resolutions = {64, 96, 128, 192, 256};
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
-        if (a == "--reps") reps = std::stoi(argv[i + 1]);
-        else if (a == "--direct-max") direct_max = std::stoi(argv[i + 1]);
+        if (a == "--reps")
+            reps = std::stoi(argv[i + 1]);
+        else if (a == "--direct-max")
+            direct_max = std::stoi(argv[i + 1]);
         else if (a == "--resolutions") {
             resolutions.clear();
             std::stringstream ss(argv[i + 1]);
@@ -73,11 +75,14 @@ int main(int argc, char** argv) {
     }
     std::vector<std::pair<std::string, TriangleSoup>> inputs;
     inputs.emplace_back("quadruped", soup_of(make_shape("quadruped").mesh));
-    if (auto dir = data_dir()) inputs.emplace_back("armadillo_15k", read_soup(*dir / "meshes/armadillo_15k.obj"));
-    else std::fprintf(stderr, "shared data not found: armadillo_15k skipped\n");
+    if (auto dir = data_dir())
+        inputs.emplace_back("armadillo_15k", read_soup(*dir / "meshes/armadillo_15k.obj"));
+    else
+        std::fprintf(stderr, "shared data not found: armadillo_15k skipped\n");
 
     std::printf("threads: %d, repetitions: %d (medians)\n\n", tbb::info::default_concurrency(), reps);
-    std::printf("| mesh | res | grid | interior | charges | fft s | fft peak MB | direct s | direct peak MB | direct/fft |\n");
+    std::printf(
+        "| mesh | res | grid | interior | charges | fft s | fft peak MB | direct s | direct peak MB | direct/fft |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& [name, soup] : inputs) {
         for (int res : resolutions) {
@@ -95,8 +100,8 @@ int main(int argc, char** argv) {
                 direct_peak = fmt::format("{:.0f}", d.peak);
                 ratio = fmt::format("{:.2f}", d.median / fft.median);
             }
-            std::printf("| %s | %d | %dx%dx%d | %zu | %zu | %.3f | %.0f | %s | %s | %s |\n", name.c_str(), res, g.dims[0],
-                        g.dims[1], g.dims[2], vox.mask.count, charges, fft.median, fft.peak, direct.c_str(),
+            std::printf("| %s | %d | %dx%dx%d | %zu | %zu | %.3f | %.0f | %s | %s | %s |\n", name.c_str(), res,
+                        g.dims[0], g.dims[1], g.dims[2], vox.mask.count, charges, fft.median, fft.peak, direct.c_str(),
                         direct_peak.c_str(), ratio.c_str());
             std::fflush(stdout);
         }

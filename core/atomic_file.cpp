@@ -5,10 +5,10 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <fstream>
 #include <system_error>
-#include <unistd.h>
 
 namespace skelseg {
 namespace fs = std::filesystem;
@@ -20,8 +20,8 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
     fs::create_directories(parent, ec);
     if (ec) throw FileError(fmt::format("cannot create folder '{}': {}", parent.string(), ec.message()));
 
-    const fs::path tmp = parent / fmt::format(".{}.tmp{}-{}{}", path.stem().string(), ::getpid(),
-                                              counter++, path.extension().string());
+    const fs::path tmp =
+        parent / fmt::format(".{}.tmp{}-{}{}", path.stem().string(), ::getpid(), counter++, path.extension().string());
     const InterruptCleanup cleanup(tmp);  // an interruption removes it
     try {
         write(tmp);

@@ -4,8 +4,8 @@
 #include "core/errors.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -17,10 +17,14 @@ namespace {
 
 const char* type_name(const ParamValue& v) {
     switch (v.index()) {
-        case 0: return "boolean";
-        case 1: return "integer";
-        case 2: return "number";
-        default: return "string";
+        case 0:
+            return "boolean";
+        case 1:
+            return "integer";
+        case 2:
+            return "number";
+        default:
+            return "string";
     }
 }
 
@@ -28,9 +32,12 @@ std::string show(const ParamValue& v) {
     return std::visit(
         [](const auto& x) -> std::string {
             using T = std::decay_t<decltype(x)>;
-            if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
-            else if constexpr (std::is_same_v<T, std::string>) return fmt::format("\"{}\"", x);
-            else return fmt::format("{}", x);
+            if constexpr (std::is_same_v<T, bool>)
+                return x ? "true" : "false";
+            else if constexpr (std::is_same_v<T, std::string>)
+                return fmt::format("\"{}\"", x);
+            else
+                return fmt::format("{}", x);
         },
         v);
 }
@@ -46,8 +53,10 @@ std::string known_keys(const ParamSchema& schema) {
 std::string ParamSpec::allowed() const {
     std::string s = type_name(default_value);
     if (min && max) {
-        if (default_value.index() == 1) s += fmt::format(" in [{}, {}]", static_cast<long long>(*min), static_cast<long long>(*max));
-        else s += fmt::format(" in [{}, {}]", *min, *max);
+        if (default_value.index() == 1)
+            s += fmt::format(" in [{}, {}]", static_cast<long long>(*min), static_cast<long long>(*max));
+        else
+            s += fmt::format(" in [{}, {}]", *min, *max);
     }
     if (!choices.empty()) {
         s = "one of ";
@@ -64,13 +73,15 @@ ParamSchema& ParamSchema::add(ParamSpec spec) {
 ParamSchema& ParamSchema::add_bool(std::string key, bool def, std::string help) {
     return add({std::move(key), def, std::nullopt, std::nullopt, {}, std::move(help)});
 }
-ParamSchema& ParamSchema::add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help) {
+ParamSchema& ParamSchema::add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max,
+                                  std::string help) {
     return add({std::move(key), def, static_cast<double>(min), static_cast<double>(max), {}, std::move(help)});
 }
 ParamSchema& ParamSchema::add_double(std::string key, double def, double min, double max, std::string help) {
     return add({std::move(key), def, min, max, {}, std::move(help)});
 }
-ParamSchema& ParamSchema::add_string(std::string key, std::string def, std::vector<std::string> choices, std::string help) {
+ParamSchema& ParamSchema::add_string(std::string key, std::string def, std::vector<std::string> choices,
+                                     std::string help) {
     return add({std::move(key), std::move(def), std::nullopt, std::nullopt, std::move(choices), std::move(help)});
 }
 ParamSchema& ParamSchema::merge(const ParamSchema& other) {
@@ -108,17 +119,27 @@ Config::Config(const ParamSchema& schema) : schema_(std::make_shared<const Param
     for (const auto& p : schema.params()) values_.emplace(p.key, p.default_value);
 }
 
-std::string Config::get_text(const std::string& key) const { return show(get(key)); }
+std::string Config::get_text(const std::string& key) const {
+    return show(get(key));
+}
 
 const ParamValue& Config::get(const std::string& key) const {
     auto it = values_.find(key);
     SKELSEG_ASSERT(it != values_.end(), "config key not in schema");
     return it->second;
 }
-bool Config::get_bool(const std::string& key) const { return std::get<bool>(get(key)); }
-std::int64_t Config::get_int(const std::string& key) const { return std::get<std::int64_t>(get(key)); }
-double Config::get_double(const std::string& key) const { return std::get<double>(get(key)); }
-const std::string& Config::get_string(const std::string& key) const { return std::get<std::string>(get(key)); }
+bool Config::get_bool(const std::string& key) const {
+    return std::get<bool>(get(key));
+}
+std::int64_t Config::get_int(const std::string& key) const {
+    return std::get<std::int64_t>(get(key));
+}
+double Config::get_double(const std::string& key) const {
+    return std::get<double>(get(key));
+}
+const std::string& Config::get_string(const std::string& key) const {
+    return std::get<std::string>(get(key));
+}
 
 void Config::set(const std::string& key, const ParamValue& given) {
     const ParamSpec* spec = schema_->find(key);
@@ -131,13 +152,16 @@ void Config::set(const std::string& key, const ParamValue& given) {
         throw ConfigError(fmt::format("config key '{}' must be {}, not the {} {}", key, spec->allowed(),
                                       type_name(value), show(value)));
     if (spec->min && spec->max) {
-        const double x = value.index() == 1 ? static_cast<double>(std::get<std::int64_t>(value)) : std::get<double>(value);
+        const double x =
+            value.index() == 1 ? static_cast<double>(std::get<std::int64_t>(value)) : std::get<double>(value);
         if (!std::isfinite(x) || x < *spec->min || x > *spec->max)
-            throw ConfigError(fmt::format("config key '{}' = {} is out of range: must be {}", key, show(value), spec->allowed()));
+            throw ConfigError(
+                fmt::format("config key '{}' = {} is out of range: must be {}", key, show(value), spec->allowed()));
     }
     if (!spec->choices.empty() &&
         std::find(spec->choices.begin(), spec->choices.end(), std::get<std::string>(value)) == spec->choices.end())
-        throw ConfigError(fmt::format("config key '{}' = {} is not allowed: must be {}", key, show(value), spec->allowed()));
+        throw ConfigError(
+            fmt::format("config key '{}' = {} is not allowed: must be {}", key, show(value), spec->allowed()));
     values_[key] = std::move(value);
 }
 
@@ -149,9 +173,12 @@ void Config::set_from_string(const std::string& key, const std::string& text) {
     };
     switch (spec->default_value.index()) {
         case 0: {
-            if (text == "true" || text == "1" || text == "yes" || text == "on") set(key, true);
-            else if (text == "false" || text == "0" || text == "no" || text == "off") set(key, false);
-            else throw bad();
+            if (text == "true" || text == "1" || text == "yes" || text == "on")
+                set(key, true);
+            else if (text == "false" || text == "0" || text == "no" || text == "off")
+                set(key, false);
+            else
+                throw bad();
             return;
         }
         case 1: {
@@ -168,7 +195,9 @@ void Config::set_from_string(const std::string& key, const std::string& text) {
             set(key, v);
             return;
         }
-        default: set(key, text); return;
+        default:
+            set(key, text);
+            return;
     }
 }
 
@@ -251,7 +280,8 @@ void apply_table(Config& config, const toml::table& table, const std::string& pr
             } else if (auto s = node.value_exact<std::string>()) {
                 config.set(key, *s);
             } else {
-                throw ConfigError(fmt::format("config key '{}' has a value of an unsupported kind (arrays and dates are not parameters)", key));
+                throw ConfigError(fmt::format(
+                    "config key '{}' has a value of an unsupported kind (arrays and dates are not parameters)", key));
             }
         } catch (const ConfigError& e) {
             throw ConfigError(fmt::format("{}: {}", where(), e.what()));
@@ -270,7 +300,8 @@ void apply_config_file(Config& config, const std::filesystem::path& file, const 
         for (const auto& name : skip) table.erase(name);
         apply_table(config, table, "", file);
     } catch (const toml::parse_error& e) {
-        throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
+        throw ConfigError(
+            fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
     }
 }
 

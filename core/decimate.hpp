@@ -8,6 +8,6 @@ namespace skelseg {
 
 //! Collapses edges by increasing quadric error until at most `target_faces` faces remain (or
 //! no legal collapse is left). The input is not changed; the result is garbage-collected.
-TriMesh decimate(const TriMesh& mesh, std::size_t target_faces);
+TriMesh decimate(const TriMesh& input, std::size_t target_faces);
 
 }  // namespace skelseg

@@ -12,6 +12,7 @@ void assert_fail(const char* expr, const char* file, int line, const char* msg) 
 
 namespace skelseg {
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::string one_line(std::string_view m) {
     std::string out;
     out.reserve(m.size());

@@ -47,5 +47,5 @@ namespace detail {
 
 //! Internal invariant; never used to check user input. Active in every build type: a broken
 //! invariant in a research run must not silently produce a wrong answer.
-#define SKELSEG_ASSERT(expr, msg)                                                            \
+#define SKELSEG_ASSERT(expr, msg) \
     ((expr) ? static_cast<void>(0) : ::skelseg::detail::assert_fail(#expr, __FILE__, __LINE__, msg))

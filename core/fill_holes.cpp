@@ -7,13 +7,15 @@
 
 namespace skelseg {
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 FilledSoup fill_holes(const TriangleSoup& soup) {
     FilledSoup out;
     out.soup = soup;
     // Directed edges of all faces; an edge used once (in either direction) is a boundary edge.
     std::unordered_map<std::uint64_t, int> uses;
     auto key = [](int a, int b) {
-        return (std::uint64_t{static_cast<std::uint32_t>(std::min(a, b))} << 32) | static_cast<std::uint32_t>(std::max(a, b));
+        return (std::uint64_t{static_cast<std::uint32_t>(std::min(a, b))} << 32) |
+               static_cast<std::uint32_t>(std::max(a, b));
     };
     for (const auto& t : soup.triangles)
         for (int k = 0; k < 3; ++k) {

@@ -6,8 +6,8 @@
 namespace skelseg {
 
 struct FilledSoup {
-    TriangleSoup soup;            //!< the input triangles first, in order, then the fill
-    std::size_t holes_filled = 0; //!< boundary loops closed
+    TriangleSoup soup;             //!< the input triangles first, in order, then the fill
+    std::size_t holes_filled = 0;  //!< boundary loops closed
     std::size_t faces_added = 0;
 };
 

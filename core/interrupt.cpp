@@ -1,10 +1,10 @@
 #include "core/interrupt.hpp"
 
+#include <unistd.h>
 #include <array>
 #include <atomic>
 #include <csignal>
 #include <cstring>
-#include <unistd.h>
 
 namespace skelseg {
 namespace {
@@ -14,7 +14,7 @@ namespace {
 constexpr std::size_t kSlots = 256, kPathBytes = 4096;
 struct Slot {
     std::atomic<int> state{0};
-    char path[kPathBytes];
+    char path[kPathBytes] = {};
 };
 std::array<Slot, kSlots> slots;
 static_assert(std::atomic<int>::is_always_lock_free);

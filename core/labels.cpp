@@ -46,8 +46,8 @@ Labels read_seg(const fs::path& path, std::optional<std::size_t> expected_faces)
         labels.push_back(value);
     }
     if (expected_faces && labels.size() != *expected_faces)
-        throw InputError(fmt::format("{} has {} labels but the mesh has {} faces", path.string(), labels.size(),
-                                     *expected_faces));
+        throw InputError(
+            fmt::format("{} has {} labels but the mesh has {} faces", path.string(), labels.size(), *expected_faces));
     return labels;
 }
 
@@ -59,14 +59,25 @@ Labels compact_labels(const Labels& labels) {
     return out;
 }
 
-std::size_t count_labels(const Labels& labels) { return std::set<int>(labels.begin(), labels.end()).size(); }
+std::size_t count_labels(const Labels& labels) {
+    return std::set<int>(labels.begin(), labels.end()).size();
+}
 
 std::array<unsigned char, 3> label_colour(int label) {
     // The first twelve are a qualitative palette (ColorBrewer "Paired"-like, reordered so that
     // neighbours differ); beyond it, hues step by the golden angle.
-    static constexpr std::array<std::array<unsigned char, 3>, 12> palette = {{
-        {31, 120, 180}, {227, 26, 28}, {51, 160, 44}, {255, 127, 0}, {106, 61, 154}, {177, 89, 40},
-        {166, 206, 227}, {251, 154, 153}, {178, 223, 138}, {253, 191, 111}, {202, 178, 214}, {255, 255, 153}}};
+    static constexpr std::array<std::array<unsigned char, 3>, 12> palette = {{{31, 120, 180},
+                                                                              {227, 26, 28},
+                                                                              {51, 160, 44},
+                                                                              {255, 127, 0},
+                                                                              {106, 61, 154},
+                                                                              {177, 89, 40},
+                                                                              {166, 206, 227},
+                                                                              {251, 154, 153},
+                                                                              {178, 223, 138},
+                                                                              {253, 191, 111},
+                                                                              {202, 178, 214},
+                                                                              {255, 255, 153}}};
     if (label >= 0 && label < static_cast<int>(palette.size())) return palette[static_cast<std::size_t>(label)];
     if (label < 0) return {128, 128, 128};
     const double h = std::fmod(static_cast<double>(label) * 137.50776405, 360.0) / 60.0;
@@ -74,12 +85,30 @@ std::array<unsigned char, 3> label_colour(int label) {
     const double c = v * s, x = c * (1 - std::fabs(std::fmod(h, 2.0) - 1)), m = v - c;
     double r = 0, g = 0, b = 0;
     switch (static_cast<int>(h)) {
-        case 0: r = c; g = x; break;
-        case 1: r = x; g = c; break;
-        case 2: g = c; b = x; break;
-        case 3: g = x; b = c; break;
-        case 4: r = x; b = c; break;
-        default: r = c; b = x; break;
+        case 0:
+            r = c;
+            g = x;
+            break;
+        case 1:
+            r = x;
+            g = c;
+            break;
+        case 2:
+            g = c;
+            b = x;
+            break;
+        case 3:
+            g = x;
+            b = c;
+            break;
+        case 4:
+            r = x;
+            b = c;
+            break;
+        default:
+            r = c;
+            b = x;
+            break;
     }
     auto byte = [&](double u) { return static_cast<unsigned char>(std::lround((u + m) * 255.0)); };
     return {byte(r), byte(g), byte(b)};

@@ -75,6 +75,7 @@ struct Builder {
 
 }  // namespace
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 Mesh build_mesh(const TriangleSoup& soup) {
     silence_openmesh();
     const int n_points = static_cast<int>(soup.points.size());

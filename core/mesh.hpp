@@ -23,24 +23,24 @@ using TriMesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
 
 //! Triangles exactly as a file gave them, before any half-edge structure is imposed.
 struct TriangleSoup {
-    std::vector<Eigen::Vector3d> points;           //!< one entry per vertex, file order
-    std::vector<std::array<int, 3>> triangles;     //!< one entry per triangle, file order
+    std::vector<Eigen::Vector3d> points;        //!< one entry per vertex, file order
+    std::vector<std::array<int, 3>> triangles;  //!< one entry per triangle, file order
     //! For each triangle, the index of the file face it came from (polygons are fanned into
     //! consecutive triangles, so this is non-decreasing).
     std::vector<std::size_t> source_face;
-    std::size_t faces_in_file = 0;                 //!< faces (polygons) the file declares
-    std::size_t polygons_triangulated = 0;         //!< file faces with more than 3 corners
+    std::size_t faces_in_file = 0;          //!< faces (polygons) the file declares
+    std::size_t polygons_triangulated = 0;  //!< file faces with more than 3 corners
 };
 
 //! What building the half-edge mesh had to change so that no face was lost.
 struct MeshRepair {
-    std::size_t faces_repaired = 0;   //!< faces that needed duplicated corner vertices
-    std::size_t vertices_added = 0;   //!< duplicated vertices (copies of soup vertices)
+    std::size_t faces_repaired = 0;  //!< faces that needed duplicated corner vertices
+    std::size_t vertices_added = 0;  //!< duplicated vertices (copies of soup vertices)
 };
 
 //! A soup turned into a half-edge mesh that keeps every triangle.
 struct Mesh {
-    TriMesh tri;                      //!< face i is soup triangle i
+    TriMesh tri;  //!< face i is soup triangle i
     //! For each mesh vertex, the soup vertex it stands for (identity on the first
     //! soup.points.size() vertices; repair copies come after).
     std::vector<int> source_vertex;

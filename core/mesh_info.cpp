@@ -29,8 +29,10 @@ std::optional<long> surface_genus(const TriMesh& mesh) {
         int first = -1;
         for (const auto v : mesh.fv_range(f)) {
             used[static_cast<std::size_t>(v.idx())] = 1;
-            if (first < 0) first = v.idx();
-            else uf.unite(static_cast<std::size_t>(first), static_cast<std::size_t>(v.idx()));
+            if (first < 0)
+                first = v.idx();
+            else
+                uf.unite(static_cast<std::size_t>(first), static_cast<std::size_t>(v.idx()));
         }
     }
     long vertices = 0, pieces = 0;
@@ -41,7 +43,8 @@ std::optional<long> surface_genus(const TriMesh& mesh) {
         }
     if (pieces != 1) return std::nullopt;
     long edges = 0;
-    for (const auto e : mesh.edges()) edges += !mesh.is_boundary(mesh.halfedge_handle(e, 0)) || !mesh.is_boundary(mesh.halfedge_handle(e, 1));
+    for (const auto e : mesh.edges())
+        edges += !mesh.is_boundary(mesh.halfedge_handle(e, 0)) || !mesh.is_boundary(mesh.halfedge_handle(e, 1));
     long loops = 0;
     std::vector<std::uint8_t> seen(mesh.n_halfedges(), 0);
     for (const auto h : mesh.halfedges()) {
@@ -59,6 +62,7 @@ std::optional<long> surface_genus(const TriMesh& mesh) {
     return (2 - chi - loops) / 2;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair) {
     MeshInfo info;
     info.vertices = soup.points.size();
@@ -89,9 +93,8 @@ MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair) {
         }
     }
     info.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
-    std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
-        return x.key != y.key ? x.key < y.key : x.face < y.face;
-    });
+    std::sort(half.begin(), half.end(),
+              [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
 
     // Faces around each vertex are joined through its manifold edges; more than one such fan
     // makes the vertex non-manifold. Corners (3 per face) are the elements joined.
@@ -175,8 +178,14 @@ MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair) {
         const auto [key, n] = edge_faces[i];
         auto& c = comp_index(static_cast<int>(key >> 32));
         ++c.edges;
-        if (n == 1) { ++c.boundary_edges; c.closed = false; }
-        if (n > 2) { c.manifold = false; c.closed = false; }
+        if (n == 1) {
+            ++c.boundary_edges;
+            c.closed = false;
+        }
+        if (n > 2) {
+            c.manifold = false;
+            c.closed = false;
+        }
         if (n == 2 && half[h].forward == half[h + 1].forward) c.oriented = false;
         h += n;
     }
@@ -204,36 +213,39 @@ nlohmann::json to_json(const MeshInfo& info) {
                          {"genus", c.genus ? nlohmann::json(*c.genus) : nlohmann::json(nullptr)}});
     }
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-    return {{"vertices", info.vertices},
-            {"unreferenced_vertices", info.unreferenced_vertices},
-            {"faces", info.faces},
-            {"faces_in_file", info.faces_in_file},
-            {"faces_kept", info.faces_kept},
-            {"polygons_triangulated", info.polygons_triangulated},
-            {"bounding_box", {{"min", vec(info.bbox.min)}, {"max", vec(info.bbox.max)}, {"extent", vec(info.bbox.extent())}}},
-            {"edges", info.edges},
-            {"mean_edge_length", info.mean_edge_length},
-            {"boundary_edges", info.boundary_edges},
-            {"non_manifold_edges", info.non_manifold_edges},
-            {"non_manifold_vertices", info.non_manifold_vertices},
-            {"misoriented_edges", info.misoriented_edges},
-            {"degenerate_faces", info.degenerate_faces},
-            {"connected_components", info.components.size()},
-            {"components", comps},
-            {"closed", info.closed},
-            {"repair", {{"faces_repaired", info.repair.faces_repaired}, {"vertices_added", info.repair.vertices_added}}}};
+    return {
+        {"vertices", info.vertices},
+        {"unreferenced_vertices", info.unreferenced_vertices},
+        {"faces", info.faces},
+        {"faces_in_file", info.faces_in_file},
+        {"faces_kept", info.faces_kept},
+        {"polygons_triangulated", info.polygons_triangulated},
+        {"bounding_box",
+         {{"min", vec(info.bbox.min)}, {"max", vec(info.bbox.max)}, {"extent", vec(info.bbox.extent())}}},
+        {"edges", info.edges},
+        {"mean_edge_length", info.mean_edge_length},
+        {"boundary_edges", info.boundary_edges},
+        {"non_manifold_edges", info.non_manifold_edges},
+        {"non_manifold_vertices", info.non_manifold_vertices},
+        {"misoriented_edges", info.misoriented_edges},
+        {"degenerate_faces", info.degenerate_faces},
+        {"connected_components", info.components.size()},
+        {"components", comps},
+        {"closed", info.closed},
+        {"repair", {{"faces_repaired", info.repair.faces_repaired}, {"vertices_added", info.repair.vertices_added}}}};
 }
 
 std::string to_text(const MeshInfo& info) {
     std::string s;
     auto line = [&](std::string_view key, const std::string& value) { s += fmt::format("{:<24}{}\n", key, value); };
-    line("vertices", fmt::format("{}{}", info.vertices,
-                                 info.unreferenced_vertices ? fmt::format(" ({} unreferenced)", info.unreferenced_vertices) : ""));
+    line("vertices",
+         fmt::format("{}{}", info.vertices,
+                     info.unreferenced_vertices ? fmt::format(" ({} unreferenced)", info.unreferenced_vertices) : ""));
     line("faces", fmt::format("{} triangles from {} file faces ({} polygons fanned), {} kept", info.faces,
                               info.faces_in_file, info.polygons_triangulated, info.faces_kept));
-    line("bounding box", fmt::format("[{:.6g}, {:.6g}, {:.6g}] .. [{:.6g}, {:.6g}, {:.6g}]", info.bbox.min.x(),
-                                     info.bbox.min.y(), info.bbox.min.z(), info.bbox.max.x(), info.bbox.max.y(),
-                                     info.bbox.max.z()));
+    line("bounding box",
+         fmt::format("[{:.6g}, {:.6g}, {:.6g}] .. [{:.6g}, {:.6g}, {:.6g}]", info.bbox.min.x(), info.bbox.min.y(),
+                     info.bbox.min.z(), info.bbox.max.x(), info.bbox.max.y(), info.bbox.max.z()));
     line("extent", fmt::format("{:.6g} x {:.6g} x {:.6g}", info.bbox.extent().x(), info.bbox.extent().y(),
                                info.bbox.extent().z()));
     line("edges", fmt::format("{} (mean length {:.6g})", info.edges, info.mean_edge_length));
@@ -246,11 +258,13 @@ std::string to_text(const MeshInfo& info) {
     line("components", fmt::format("{}", info.components.size()));
     for (std::size_t i = 0; i < info.components.size(); ++i) {
         const auto& c = info.components[i];
-        std::string topo = c.genus ? fmt::format("closed, genus {}", *c.genus)
-                                   : fmt::format("{}{}{}", c.closed                ? std::string("closed")
-                                                 : c.boundary_edges ? fmt::format("open ({} boundary edges)", c.boundary_edges)
-                                                                    : std::string("not closed (non-manifold edges)"),
-                                                 c.manifold ? "" : ", non-manifold", c.oriented ? "" : ", not oriented");
+        std::string topo =
+            c.genus ? fmt::format("closed, genus {}", *c.genus)
+                    : fmt::format("{}{}{}",
+                                  c.closed           ? std::string("closed")
+                                  : c.boundary_edges ? fmt::format("open ({} boundary edges)", c.boundary_edges)
+                                                     : std::string("not closed (non-manifold edges)"),
+                                  c.manifold ? "" : ", non-manifold", c.oriented ? "" : ", not oriented");
         line(fmt::format("  component {}", i), fmt::format("{} faces, {} vertices, {}", c.faces, c.vertices, topo));
     }
     if (info.repair.faces_repaired)

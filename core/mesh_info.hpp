@@ -17,10 +17,10 @@ struct ComponentInfo {
     std::size_t vertices = 0;
     std::size_t edges = 0;
     std::size_t boundary_edges = 0;
-    bool closed = false;      //!< every edge has exactly two faces
-    bool manifold = false;    //!< no non-manifold edge or vertex
-    bool oriented = false;    //!< every interior edge is used once in each direction
-    long euler = 0;           //!< V − E + F
+    bool closed = false;    //!< every edge has exactly two faces
+    bool manifold = false;  //!< no non-manifold edge or vertex
+    bool oriented = false;  //!< every interior edge is used once in each direction
+    long euler = 0;         //!< V − E + F
     //! (2 − χ)/2, defined for closed, manifold, oriented components only.
     std::optional<long> genus;
 };

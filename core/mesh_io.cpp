@@ -113,8 +113,8 @@ void add_polygon(TriangleSoup& soup, const std::vector<int>& corners) {
     }
 }
 
-void check_face(const Context& ctx, const std::vector<int>& corners, std::size_t n_points,
-                std::size_t face, std::optional<std::size_t> line) {
+void check_face(const Context& ctx, const std::vector<int>& corners, std::size_t n_points, std::size_t face,
+                std::optional<std::size_t> line) {
     auto fail = [&](const std::string& msg) {
         if (line) ctx.fail_at(*line, msg);
         ctx.fail(msg);
@@ -126,6 +126,7 @@ void check_face(const Context& ctx, const std::vector<int>& corners, std::size_t
 }
 
 // ---------------------------------------------------------------------------------------- OFF
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 TriangleSoup read_off(const Context& ctx, std::string_view text) {
     Lines lines(text);
     auto first = lines.next();
@@ -180,8 +181,8 @@ TriangleSoup read_off(const Context& ctx, std::string_view text) {
             if (!v) ctx.fail_at(lines.number(), fmt::format("face {}: '{}' is not a vertex index", f, t[k + 1]));
             corners.push_back(*v < 0 || *v > INT32_MAX ? -1 : static_cast<int>(*v));
             if (corners.back() < 0)
-                ctx.fail_at(lines.number(), fmt::format("face {} refers to vertex {}, but there are {} vertices",
-                                                        f, *v, soup.points.size()));
+                ctx.fail_at(lines.number(), fmt::format("face {} refers to vertex {}, but there are {} vertices", f, *v,
+                                                        soup.points.size()));
         }
         check_face(ctx, corners, soup.points.size(), f, lines.number());
         add_polygon(soup, corners);
@@ -190,6 +191,7 @@ TriangleSoup read_off(const Context& ctx, std::string_view text) {
 }
 
 // ---------------------------------------------------------------------------------------- OBJ
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 TriangleSoup read_obj(const Context& ctx, std::string_view text) {
     TriangleSoup soup;
     struct PendingFace {
@@ -228,8 +230,8 @@ TriangleSoup read_obj(const Context& ctx, std::string_view text) {
         corners.clear();
         for (long long v : faces[f].corners) {
             if (v < 0 || static_cast<std::size_t>(v) >= soup.points.size())
-                ctx.fail_at(faces[f].line, fmt::format("face {} refers to vertex {}, but there are {} vertices",
-                                                       f, v + 1, soup.points.size()));
+                ctx.fail_at(faces[f].line, fmt::format("face {} refers to vertex {}, but there are {} vertices", f,
+                                                       v + 1, soup.points.size()));
             corners.push_back(static_cast<int>(v));
         }
         check_face(ctx, corners, soup.points.size(), f, faces[f].line);
@@ -243,12 +245,10 @@ enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
 
 std::optional<PlyType> ply_type(std::string_view s) {
     static const std::map<std::string_view, PlyType> names = {
-        {"char", PlyType::I8},    {"int8", PlyType::I8},     {"uchar", PlyType::U8},
-        {"uint8", PlyType::U8},   {"short", PlyType::I16},   {"int16", PlyType::I16},
-        {"ushort", PlyType::U16}, {"uint16", PlyType::U16},  {"int", PlyType::I32},
-        {"int32", PlyType::I32},  {"uint", PlyType::U32},    {"uint32", PlyType::U32},
-        {"float", PlyType::F32},  {"float32", PlyType::F32}, {"double", PlyType::F64},
-        {"float64", PlyType::F64}};
+        {"char", PlyType::I8},   {"int8", PlyType::I8},     {"uchar", PlyType::U8},   {"uint8", PlyType::U8},
+        {"short", PlyType::I16}, {"int16", PlyType::I16},   {"ushort", PlyType::U16}, {"uint16", PlyType::U16},
+        {"int", PlyType::I32},   {"int32", PlyType::I32},   {"uint", PlyType::U32},   {"uint32", PlyType::U32},
+        {"float", PlyType::F32}, {"float32", PlyType::F32}, {"double", PlyType::F64}, {"float64", PlyType::F64}};
     auto it = names.find(s);
     if (it == names.end()) return std::nullopt;
     return it->second;
@@ -256,10 +256,18 @@ std::optional<PlyType> ply_type(std::string_view s) {
 
 std::size_t ply_size(PlyType t) {
     switch (t) {
-        case PlyType::I8: case PlyType::U8: return 1;
-        case PlyType::I16: case PlyType::U16: return 2;
-        case PlyType::I32: case PlyType::U32: case PlyType::F32: return 4;
-        case PlyType::F64: return 8;
+        case PlyType::I8:
+        case PlyType::U8:
+            return 1;
+        case PlyType::I16:
+        case PlyType::U16:
+            return 2;
+        case PlyType::I32:
+        case PlyType::U32:
+        case PlyType::F32:
+            return 4;
+        case PlyType::F64:
+            return 8;
     }
     return 0;
 }
@@ -298,14 +306,46 @@ public:
         const bool native_le = std::endian::native == std::endian::little;
         if ((format_ == 1) != native_le) std::reverse(b, b + n);
         switch (t) {
-            case PlyType::I8: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
-            case PlyType::U8: { std::uint8_t v; std::memcpy(&v, b, 1); return v; }
-            case PlyType::I16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-            case PlyType::U16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-            case PlyType::I32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-            case PlyType::U32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-            case PlyType::F32: { float v; std::memcpy(&v, b, 4); return v; }
-            case PlyType::F64: { double v; std::memcpy(&v, b, 8); return v; }
+            case PlyType::I8: {
+                std::int8_t v;
+                std::memcpy(&v, b, 1);
+                return v;
+            }
+            case PlyType::U8: {
+                std::uint8_t v;
+                std::memcpy(&v, b, 1);
+                return v;
+            }
+            case PlyType::I16: {
+                std::int16_t v;
+                std::memcpy(&v, b, 2);
+                return v;
+            }
+            case PlyType::U16: {
+                std::uint16_t v;
+                std::memcpy(&v, b, 2);
+                return v;
+            }
+            case PlyType::I32: {
+                std::int32_t v;
+                std::memcpy(&v, b, 4);
+                return v;
+            }
+            case PlyType::U32: {
+                std::uint32_t v;
+                std::memcpy(&v, b, 4);
+                return v;
+            }
+            case PlyType::F32: {
+                float v;
+                std::memcpy(&v, b, 4);
+                return v;
+            }
+            case PlyType::F64: {
+                double v;
+                std::memcpy(&v, b, 8);
+                return v;
+            }
         }
         return 0.0;
     }
@@ -327,6 +367,7 @@ private:
     std::size_t pos_ = 0;
 };
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 TriangleSoup read_ply(const Context& ctx, std::string_view text) {
     Lines lines(text);
     // Header lines contain no '#', so Lines' comment stripping is harmless here; "comment" lines
@@ -338,14 +379,21 @@ TriangleSoup read_ply(const Context& ctx, std::string_view text) {
     bool ended = false;
     while (auto line = lines.next()) {
         auto t = split(*line);
-        if (t[0] == "end_header") { ended = true; break; }
+        if (t[0] == "end_header") {
+            ended = true;
+            break;
+        }
         if (t[0] == "comment" || t[0] == "obj_info") continue;
         if (t[0] == "format") {
             if (t.size() < 2) ctx.fail_at(lines.number(), "PLY format line without a format");
-            if (t[1] == "ascii") format = 0;
-            else if (t[1] == "binary_little_endian") format = 1;
-            else if (t[1] == "binary_big_endian") format = 2;
-            else ctx.fail_at(lines.number(), fmt::format("unknown PLY format '{}'", t[1]));
+            if (t[1] == "ascii")
+                format = 0;
+            else if (t[1] == "binary_little_endian")
+                format = 1;
+            else if (t[1] == "binary_big_endian")
+                format = 2;
+            else
+                ctx.fail_at(lines.number(), fmt::format("unknown PLY format '{}'", t[1]));
         } else if (t[0] == "element") {
             if (t.size() < 3) ctx.fail_at(lines.number(), "PLY element line needs a name and a count");
             auto n = parse_number<std::size_t>(t[2]);
@@ -406,7 +454,8 @@ TriangleSoup read_ply(const Context& ctx, std::string_view text) {
                     for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
                         const double v = src.read(p.type);
                         if (static_cast<int>(k) == ifaces)
-                            corners.push_back(v >= 0 && v <= INT32_MAX && v == std::floor(v) ? static_cast<int>(v) : -1);
+                            corners.push_back(v >= 0 && v <= INT32_MAX && v == std::floor(v) ? static_cast<int>(v)
+                                                                                             : -1);
                     }
                 } else {
                     const double v = src.read(p.type);
@@ -458,6 +507,7 @@ private:
     std::unordered_map<PointKey, int, PointKeyHash> index_;
 };
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 TriangleSoup read_stl(const Context& ctx, std::string_view text) {
     TriangleSoup soup;
     StlWelder weld(soup);
@@ -495,7 +545,7 @@ TriangleSoup read_stl(const Context& ctx, std::string_view text) {
         std::vector<int> corners;
         for (int k = 0; k < 3; ++k) {
             float c[3];
-            std::memcpy(c, rec + 12 + 12 * k, 12);
+            std::memcpy(c, rec + 12 + static_cast<std::ptrdiff_t>(12 * k), 12);
             corners.push_back(weld.vertex(ctx, c[0], c[1], c[2]));
         }
         add_polygon(soup, corners);
@@ -526,10 +576,18 @@ TriangleSoup read_soup(const fs::path& path) {
     const Context ctx{path};
     TriangleSoup soup;
     switch (format) {
-        case MeshFormat::Off: soup = read_off(ctx, text); break;
-        case MeshFormat::Obj: soup = read_obj(ctx, text); break;
-        case MeshFormat::Ply: soup = read_ply(ctx, text); break;
-        case MeshFormat::Stl: soup = read_stl(ctx, text); break;
+        case MeshFormat::Off:
+            soup = read_off(ctx, text);
+            break;
+        case MeshFormat::Obj:
+            soup = read_obj(ctx, text);
+            break;
+        case MeshFormat::Ply:
+            soup = read_ply(ctx, text);
+            break;
+        case MeshFormat::Stl:
+            soup = read_stl(ctx, text);
+            break;
     }
     if (soup.triangles.empty()) ctx.fail(fmt::format("empty mesh: {} vertices and no faces", soup.points.size()));
     return soup;
@@ -575,9 +633,7 @@ void write_ply(std::ostream& out, const TriMesh& mesh, const std::vector<std::ar
         << "element face " << mesh.n_faces() << "\nproperty list uchar int vertex_indices\n";
     if (colours) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     out << "end_header\n";
-    auto put = [&](auto value) {
-        out.write(reinterpret_cast<const char*>(&value), sizeof value);
-    };
+    auto put = [&](auto value) { out.write(reinterpret_cast<const char*>(&value), sizeof value); };
     for (auto v : mesh.vertices()) {
         const auto& p = mesh.point(v);
         for (int k = 0; k < 3; ++k) put(std::bit_cast<std::uint64_t>(p[k]));
@@ -627,10 +683,18 @@ void write_mesh(const fs::path& path, const TriMesh& mesh) {
     write_atomically(path, [&](const fs::path& tmp) {
         write_stream(path, tmp, [&](std::ostream& out) {
             switch (format) {
-                case MeshFormat::Off: write_off(out, mesh); break;
-                case MeshFormat::Obj: write_obj(out, mesh); break;
-                case MeshFormat::Ply: write_ply(out, mesh, nullptr); break;
-                case MeshFormat::Stl: write_stl(out, mesh); break;
+                case MeshFormat::Off:
+                    write_off(out, mesh);
+                    break;
+                case MeshFormat::Obj:
+                    write_obj(out, mesh);
+                    break;
+                case MeshFormat::Ply:
+                    write_ply(out, mesh, nullptr);
+                    break;
+                case MeshFormat::Stl:
+                    write_stl(out, mesh);
+                    break;
             }
         });
     });

@@ -15,8 +15,8 @@ namespace skelseg {
 namespace {
 
 struct Table {
-    std::vector<int> a, b;           // compact region ids per face
-    std::vector<double> na, nb;      // region sizes (weighted)
+    std::vector<int> a, b;       // compact region ids per face
+    std::vector<double> na, nb;  // region sizes (weighted)
     std::map<std::pair<int, int>, double> joint;
 };
 
@@ -110,7 +110,8 @@ std::pair<double, std::size_t> sum_at(const std::vector<double>& d, const std::v
 SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const Labels& ref) {
     const std::size_t n = m.n_faces();
     if (seg.size() != n || ref.size() != n)
-        throw InputError(fmt::format("segmentations have {} and {} labels but the mesh has {} faces", seg.size(), ref.size(), n));
+        throw InputError(
+            fmt::format("segmentations have {} and {} labels but the mesh has {} faces", seg.size(), ref.size(), n));
     if (n < 2) throw InputError("scoring needs a mesh with at least two faces");
     SegmentationScores s;
     std::vector<double> area(n), ones(n, 1.0);
@@ -213,9 +214,15 @@ SegmentationScores mean_scores(const std::vector<SegmentationScores>& all) {
 
 nlohmann::json to_json(const SegmentationScores& s) {
     auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-    return {{"cut_discrepancy", num(s.cut_discrepancy)}, {"hamming", s.hamming}, {"hamming_rm", s.hamming_rm},
-            {"hamming_rf", s.hamming_rf}, {"one_minus_rand_index", s.rand_index}, {"gce", s.gce}, {"lce", s.lce},
-            {"gce_area", s.gce_area}, {"lce_area", s.lce_area}};
+    return {{"cut_discrepancy", num(s.cut_discrepancy)},
+            {"hamming", s.hamming},
+            {"hamming_rm", s.hamming_rm},
+            {"hamming_rf", s.hamming_rf},
+            {"one_minus_rand_index", s.rand_index},
+            {"gce", s.gce},
+            {"lce", s.lce},
+            {"gce_area", s.gce_area},
+            {"lce_area", s.lce_area}};
 }
 
 }  // namespace skelseg

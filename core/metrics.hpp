@@ -13,11 +13,11 @@
 namespace skelseg {
 
 struct SegmentationScores {
-    double cut_discrepancy = 0.0;  //!< NaN when either segmentation has no cut
-    double hamming = 0.0;          //!< (Rm + Rf) / 2, faces weighted by area
-    double hamming_rm = 0.0;       //!< missing rate: reference regions against their best match
-    double hamming_rf = 0.0;       //!< false-alarm rate: segmentation regions against their best match
-    double rand_index = 0.0;       //!< 1 − RI, face pairs
+    double cut_discrepancy = 0.0;           //!< NaN when either segmentation has no cut
+    double hamming = 0.0;                   //!< (Rm + Rf) / 2, faces weighted by area
+    double hamming_rm = 0.0;                //!< missing rate: reference regions against their best match
+    double hamming_rf = 0.0;                //!< false-alarm rate: segmentation regions against their best match
+    double rand_index = 0.0;                //!< 1 − RI, face pairs
     double gce = 0.0, lce = 0.0;            //!< consistency errors, faces counted
     double gce_area = 0.0, lce_area = 0.0;  //!< region sizes by area
 };

@@ -50,14 +50,20 @@ public:
         Key k;
         if constexpr (std::is_integral_v<T>) {
             k.spec = {key, ParamValue(static_cast<std::int64_t>(def)), min, max, {}, std::move(help)};
-            k.read = [field, key](Options& o, const Config& c) { std::invoke(field, o) = static_cast<T>(c.get_int(key)); };
+            k.read = [field, key](Options& o, const Config& c) {
+                std::invoke(field, o) = static_cast<T>(c.get_int(key));
+            };
             k.write = [field, key](const Options& o, Config& c) {
                 c.set(key, ParamValue(static_cast<std::int64_t>(std::invoke(field, o))));
             };
         } else {
             k.spec = {key, ParamValue(static_cast<double>(def)), min, max, {}, std::move(help)};
-            k.read = [field, key](Options& o, const Config& c) { std::invoke(field, o) = static_cast<T>(c.get_double(key)); };
-            k.write = [field, key](const Options& o, Config& c) { c.set(key, ParamValue(static_cast<double>(std::invoke(field, o)))); };
+            k.read = [field, key](Options& o, const Config& c) {
+                std::invoke(field, o) = static_cast<T>(c.get_double(key));
+            };
+            k.write = [field, key](const Options& o, Config& c) {
+                c.set(key, ParamValue(static_cast<double>(std::invoke(field, o))));
+            };
         }
         k.check = [field, key, min, max](const Options& o) {
             const auto value = static_cast<double>(std::invoke(field, o));
@@ -83,7 +89,8 @@ public:
     OptionKeys& text(std::string key, Field field, std::vector<std::string> choices, std::string help) {
         static_assert(std::is_same_v<FieldType<Field>, std::string>, "text(): a std::string field");
         Key k;
-        k.spec = {key, ParamValue(std::invoke(field, defaults())), std::nullopt, std::nullopt, choices, std::move(help)};
+        k.spec = {
+            key, ParamValue(std::invoke(field, defaults())), std::nullopt, std::nullopt, choices, std::move(help)};
         k.read = [field, key](Options& o, const Config& c) { std::invoke(field, o) = c.get_string(key); };
         k.write = [field, key](const Options& o, Config& c) { c.set(key, ParamValue(std::invoke(field, o))); };
         if (!choices.empty())
@@ -97,7 +104,8 @@ public:
 
     //! An enum field, written in configs by the names given (every value of the field has one).
     template <class Field, class Enum = FieldType<Field>>
-    OptionKeys& choice(std::string key, Field field, std::vector<std::pair<std::string, Enum>> names, std::string help) {
+    OptionKeys& choice(std::string key, Field field, std::vector<std::pair<std::string, Enum>> names,
+                       std::string help) {
         static_assert(std::is_enum_v<Enum>, "choice(): an enum field");
         auto name_of = [names, key](Enum e) -> const std::string& {
             for (const auto& [n, v] : names)
@@ -105,15 +113,20 @@ public:
             throw ConfigError(fmt::format("{}: a value without a name", key));
         };
         std::vector<std::string> choices;
+        choices.reserve(names.size());
         for (const auto& n : names) choices.push_back(n.first);
         Key k;
-        k.spec = {key, ParamValue(name_of(std::invoke(field, defaults()))), std::nullopt, std::nullopt, choices, std::move(help)};
+        k.spec = {key,          ParamValue(name_of(std::invoke(field, defaults()))),
+                  std::nullopt, std::nullopt,
+                  choices,      std::move(help)};
         k.read = [field, key, names](Options& o, const Config& c) {
             const std::string& s = c.get_string(key);
             for (const auto& [n, v] : names)
                 if (n == s) std::invoke(field, o) = v;
         };
-        k.write = [field, key, name_of](const Options& o, Config& c) { c.set(key, ParamValue(name_of(std::invoke(field, o)))); };
+        k.write = [field, key, name_of](const Options& o, Config& c) {
+            c.set(key, ParamValue(name_of(std::invoke(field, o))));
+        };
         return add(std::move(k));
     }
 

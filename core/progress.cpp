@@ -2,21 +2,26 @@
 
 #include <fmt/format.h>
 
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 namespace skelseg {
 namespace {
 std::atomic<ProgressMode> g_mode{ProgressMode::Auto};
 }
 
-void Progress::set_mode(ProgressMode mode) { g_mode = mode; }
+void Progress::set_mode(ProgressMode mode) {
+    g_mode = mode;
+}
 
 bool Progress::enabled() {
     switch (g_mode.load()) {
-        case ProgressMode::Always: return true;
-        case ProgressMode::Never: return false;
-        case ProgressMode::Auto: return ::isatty(STDERR_FILENO) == 1;
+        case ProgressMode::Always:
+            return true;
+        case ProgressMode::Never:
+            return false;
+        case ProgressMode::Auto:
+            return ::isatty(STDERR_FILENO) == 1;
     }
     return false;
 }
@@ -31,7 +36,8 @@ Progress::~Progress() {
 void Progress::advance(std::size_t n) {
     const std::size_t done = done_ += n;
     if (!active_) return;
-    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start_).count();
+    const auto ms =
+        std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - start_).count();
     // Quiet for the first half second (fast stages print nothing), then ten updates a second.
     if (ms < 500 || ms - last_draw_ms_.load() < 100) return;
     std::unique_lock lock(mutex_, std::try_to_lock);
@@ -49,8 +55,9 @@ void Progress::draw(bool final) {
     const int filled = static_cast<int>(frac * width);
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(width, '.');
-    std::fputs(fmt::format("\r{:<18} [{}] {:5.1f}%  {:.1f}s{}", stage_, bar, 100.0 * frac, secs, final ? "\n" : "").c_str(),
-               stderr);
+    std::fputs(
+        fmt::format("\r{:<18} [{}] {:5.1f}%  {:.1f}s{}", stage_, bar, 100.0 * frac, secs, final ? "\n" : "").c_str(),
+        stderr);
     std::fflush(stderr);
     drawn_ = true;
 }

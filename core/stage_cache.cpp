@@ -22,18 +22,24 @@ namespace {
 constexpr std::uint64_t kMagic = 0x31454843534c4553ULL;  // "SESLCHE1"
 constexpr std::uint32_t kFormat = 1;
 
-XXH3_state_t* state(void* p) { return static_cast<XXH3_state_t*>(p); }
+XXH3_state_t* state(void* p) {
+    return static_cast<XXH3_state_t*>(p);
+}
 
 }  // namespace
 
-std::string CacheKey::hex() const { return fmt::format("{:016x}{:016x}", high, low); }
+std::string CacheKey::hex() const {
+    return fmt::format("{:016x}{:016x}", high, low);
+}
 
 CacheKeyBuilder::CacheKeyBuilder() : state_(XXH3_createState()) {
     if (state_ == nullptr) throw std::bad_alloc();
     XXH3_128bits_reset(state(state_));
 }
 
-CacheKeyBuilder::~CacheKeyBuilder() { XXH3_freeState(state(state_)); }
+CacheKeyBuilder::~CacheKeyBuilder() {
+    XXH3_freeState(state(state_));
+}
 
 CacheKeyBuilder& CacheKeyBuilder::bytes(const void* data, std::size_t size) {
     XXH3_128bits_update(state(state_), data, size);
@@ -75,7 +81,8 @@ std::optional<std::string> StageCache::get(std::string_view stage, const CacheKe
         }
         bytes.resize(static_cast<std::size_t>(size));
         in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-        if (in.gcount() != static_cast<std::streamsize>(bytes.size())) bytes.clear();  // shorter than listed: rejected below
+        if (in.gcount() != static_cast<std::streamsize>(bytes.size()))
+            bytes.clear();  // shorter than listed: rejected below
     }
     try {
         if (bytes.size() < sizeof(std::uint64_t)) throw CacheFormatError("shorter than its checksum");
@@ -152,9 +159,8 @@ void StageCache::trim() {
         total += size;
     }
     if (total <= max_bytes_) return;
-    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-        return a.time != b.time ? a.time < b.time : a.path < b.path;
-    });
+    std::sort(entries.begin(), entries.end(),
+              [](const Entry& a, const Entry& b) { return a.time != b.time ? a.time < b.time : a.path < b.path; });
     for (const auto& e : entries) {
         if (total <= max_bytes_) break;
         if (fs::remove(e.path, ec)) {

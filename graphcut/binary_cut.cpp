@@ -21,21 +21,24 @@ using Clock = std::chrono::steady_clock;
 
 const OptionKeys<BinaryCutOptions>& cut_keys() {
     using O = BinaryCutOptions;
-    static const auto keys = OptionKeys<O>()
-                                 .choice("cut.weight", &O::weight, edge_weight_names(), "edge weight of the cut graph")
-                                 .choice("cut.graph", &O::graph, {{"vertices", CutGraphKind::Vertices}, {"faces", CutGraphKind::Faces}},
-                                         "cut the vertex graph or the dual (face) graph")
-                                 .nest(&O::weights, weight_keys());
+    static const auto keys =
+        OptionKeys<O>()
+            .choice("cut.weight", &O::weight, edge_weight_names(), "edge weight of the cut graph")
+            .choice("cut.graph", &O::graph, {{"vertices", CutGraphKind::Vertices}, {"faces", CutGraphKind::Faces}},
+                    "cut the vertex graph or the dual (face) graph")
+            .nest(&O::weights, weight_keys());
     return keys;
 }
 
-ParamSchema cut_schema() { return cut_keys().schema(); }
-BinaryCutOptions cut_options(const Config& c) { return cut_keys().read(c); }
+ParamSchema cut_schema() {
+    return cut_keys().schema();
+}
+BinaryCutOptions cut_options(const Config& c) {
+    return cut_keys().read(c);
+}
 
 int parse_vertex(const TriMesh& mesh, const std::string& spec) {
-    auto bad = [&]() {
-        return InputError(fmt::format("vertex '{}' is neither an index nor a point x,y,z", spec));
-    };
+    auto bad = [&]() { return InputError(fmt::format("vertex '{}' is neither an index nor a point x,y,z", spec)); };
     if (spec.find(',') == std::string::npos) {
         long long v = 0;
         auto [p, ec] = std::from_chars(spec.data(), spec.data() + spec.size(), v);
@@ -50,7 +53,8 @@ int parse_vertex(const TriMesh& mesh, const std::string& spec) {
     for (int k = 0; k < 3; ++k) {
         if (!std::getline(ss, item, ',')) throw bad();
         auto [p, ec] = std::from_chars(item.data(), item.data() + item.size(), c[static_cast<std::size_t>(k)]);
-        if (ec != std::errc() || p != item.data() + item.size() || !std::isfinite(c[static_cast<std::size_t>(k)])) throw bad();
+        if (ec != std::errc() || p != item.data() + item.size() || !std::isfinite(c[static_cast<std::size_t>(k)]))
+            throw bad();
     }
     if (std::getline(ss, item, ',')) throw bad();
     int best = -1;
@@ -67,6 +71,7 @@ int parse_vertex(const TriMesh& mesh, const std::string& spec) {
     return best;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
                      const BinaryCutOptions& o) {
     o.validate();
@@ -90,7 +95,8 @@ BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const
             std::vector<int> fs;
             for (int v : vs) {
                 if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
-                    throw InputError(fmt::format("vertex {} is out of range (the mesh has {} vertices)", v, mesh.n_vertices()));
+                    throw InputError(
+                        fmt::format("vertex {} is out of range (the mesh has {} vertices)", v, mesh.n_vertices()));
                 for (auto f : mesh.vf_range(OpenMesh::VertexHandle(v))) fs.push_back(f.idx());
             }
             return fs;

@@ -4,8 +4,8 @@
 #include "graphcut/curvature.hpp"
 #include "graphcut/min_cut.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <spdlog/spdlog.h>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,9 @@
 namespace skelseg {
 namespace {
 
-Eigen::Vector3d vec(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
+Eigen::Vector3d vec(const OpenMesh::Vec3d& p) {
+    return {p[0], p[1], p[2]};
+}
 
 // Thins a vertex set to curves: border vertices whose in-set neighbours form one contiguous
 // run of at least two are removed (topology kept, end points kept), least concave first, until
@@ -70,7 +72,7 @@ double contour_alignment(const BoundaryMesh& bm, const std::vector<int>& vs, con
         cov += d * d.transpose();
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    const Eigen::Vector3d lambda = eig.eigenvalues();
+    const Eigen::Vector3d& lambda = eig.eigenvalues();
     if (lambda(1) < 0.01 * lambda(2)) {
         const double c = std::abs(eig.eigenvectors().col(2).dot(n));
         return std::sqrt(std::max(0.0, 1.0 - c * c));
@@ -82,9 +84,12 @@ double contour_alignment(const BoundaryMesh& bm, const std::vector<int>& vs, con
 
 const char* to_string(BoundaryMethod m) {
     switch (m) {
-        case BoundaryMethod::Contour: return "contour";
-        case BoundaryMethod::GraphCut: return "graphcut";
-        case BoundaryMethod::ContourGraphCut: return "contour+graphcut";
+        case BoundaryMethod::Contour:
+            return "contour";
+        case BoundaryMethod::GraphCut:
+            return "graphcut";
+        case BoundaryMethod::ContourGraphCut:
+            return "contour+graphcut";
     }
     return "?";
 }
@@ -93,7 +98,8 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
     using O = BoundaryOptions;
     static const auto keys =
         OptionKeys<O>()
-            .number("zone.scale", &O::zone_scale, 0.1, 100.0, "zone half width d = scale * max(sigma * voxel size, mean edge length)")
+            .number("zone.scale", &O::zone_scale, 0.1, 100.0,
+                    "zone half width d = scale * max(sigma * voxel size, mean edge length)")
             .number("zone.sigma", &O::zone_sigma, 0.0, 100.0, "sigma of the zone width formula, voxels")
             .number("zone.radius_scale", &O::zone_radius_scale, 0.5, 100.0,
                     "zone faces lie within this many inscribed radii of the cutting point (plus d)")
@@ -102,29 +108,41 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
             .number("contour.angle", &O::contour_angle, 0.0, 90.0,
                     "degrees: a contour's plane normal must be within this of the sweep direction")
             .choice("boundary.method", &O::method,
-                    {{"contour", BoundaryMethod::Contour}, {"graphcut", BoundaryMethod::GraphCut},
+                    {{"contour", BoundaryMethod::Contour},
+                     {"graphcut", BoundaryMethod::GraphCut},
                      {"contour+graphcut", BoundaryMethod::ContourGraphCut}},
                     "how a zone's boundary is closed (see README)")
-            .number("boundary.contour_bias", &O::contour_bias, 0.0, 1.0, "capacity factor of the feature contour's edges")
+            .number("boundary.contour_bias", &O::contour_bias, 0.0, 1.0,
+                    "capacity factor of the feature contour's edges")
             .flag("contour.required", &O::contour_required,
-                  "with a contour method, drop a cutting point whose zone has no surviving contour (false: cut without one)")
+                  "with a contour method, drop a cutting point whose zone has no surviving contour (false: cut without "
+                  "one)")
             .choice("boundary.weight", &O::weight, edge_weight_names(), "edge weight of the graph cut")
             .flag("zone.footprint", &O::zone_footprint,
-                  "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of zone.radius_scale radii)")
+                  "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of "
+                  "zone.radius_scale radii)")
             .number("zone.footprint_margin", &O::footprint_margin, 0.0, 100.0,
-                    "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off that piece");
+                    "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off "
+                    "that piece");
     return keys;
 }
 
-ParamSchema boundary_schema() { return boundary_keys().schema(); }
+ParamSchema boundary_schema() {
+    return boundary_keys().schema();
+}
 
 double zone_half_width(const BoundaryOptions& o, double voxel_size, double mean_edge) {
     return o.zone_scale * std::max(o.zone_sigma * voxel_size, mean_edge);
 }
-void BoundaryOptions::validate() const { boundary_keys().validate(*this); }
-BoundaryOptions boundary_options(const Config& c) { return boundary_keys().read(c); }
+void BoundaryOptions::validate() const {
+    boundary_keys().validate(*this);
+}
+BoundaryOptions boundary_options(const Config& c) {
+    return boundary_keys().read(c);
+}
 
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation, const WeightOptions& weights) {
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation,
+                                   const WeightOptions& weights) {
     BoundaryMesh bm;
     bm.mesh = &mesh;
     const std::size_t nf = mesh.n_faces();
@@ -159,7 +177,8 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
         bm.edge_length[static_cast<std::size_t>(e.idx())] = (vec(mesh.point(a)) - vec(mesh.point(b))).norm();
     }
     if (!bm.edge_length.empty())
-        bm.mean_edge = std::accumulate(bm.edge_length.begin(), bm.edge_length.end(), 0.0) / static_cast<double>(bm.edge_length.size());
+        bm.mean_edge = std::accumulate(bm.edge_length.begin(), bm.edge_length.end(), 0.0) /
+                       static_cast<double>(bm.edge_length.size());
     bm.vertex_ring.resize(mesh.n_vertices());
     for (const auto v : mesh.vertices())
         for (const auto u : mesh.vv_range(v)) bm.vertex_ring[static_cast<std::size_t>(v.idx())].push_back(u.idx());
@@ -175,10 +194,10 @@ using Flags = std::vector<std::uint8_t>;
 // The graph of one cut: the zones' faces (free) and their neighbours beyond the zones' planes
 // (tied to the part or the rest).
 struct ZoneGraph {
-    std::vector<int> node;  // per mesh face: −1 not in the graph; otherwise its index
-    std::vector<int> faces; // graph faces in node order
-    std::vector<int> tie;   // per node: +1 source (the part), −1 sink (the rest), 0 free
-    Flags contour_vertex;   // per vertex: on a feature contour the boundary should follow
+    std::vector<int> node;   // per mesh face: −1 not in the graph; otherwise its index
+    std::vector<int> faces;  // graph faces in node order
+    std::vector<int> tie;    // per node: +1 source (the part), −1 sink (the rest), 0 free
+    Flags contour_vertex;    // per vertex: on a feature contour the boundary should follow
 };
 
 // The face across the zone's plane nearest its centre, or −1.
@@ -205,8 +224,8 @@ int seed_face(const BoundaryMesh& bm, const ZoneRequest& z, const Eigen::Vector3
 
 // The zone: faces flooded from the seed within the slab (|s| ≤ d), the ball (or the section's
 // surface) and the region; sorted. `in_zone` marks them.
-std::vector<int> flood_zone(const BoundaryMesh& bm, const Labels& labels, const ZoneRequest& z, const Eigen::Vector3d& n,
-                            int seed, const BoundaryOptions& o, Flags& in_zone) {
+std::vector<int> flood_zone(const BoundaryMesh& bm, const Labels& labels, const ZoneRequest& z,
+                            const Eigen::Vector3d& n, int seed, const BoundaryOptions& o, Flags& in_zone) {
     const int region = labels[static_cast<std::size_t>(seed)];
     const double reach = o.zone_radius_scale * z.radius + z.half_width;
     auto inside = [&](std::size_t f) {
@@ -218,7 +237,8 @@ std::vector<int> flood_zone(const BoundaryMesh& bm, const Labels& labels, const 
     in_zone[static_cast<std::size_t>(seed)] = 1;
     for (std::size_t q = 0; q < zone.size(); ++q)
         for (int g : bm.face_across[static_cast<std::size_t>(zone[q])]) {
-            if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region) continue;
+            if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region)
+                continue;
             if (!inside(static_cast<std::size_t>(g))) continue;
             in_zone[static_cast<std::size_t>(g)] = 1;
             zone.push_back(g);
@@ -230,8 +250,8 @@ std::vector<int> flood_zone(const BoundaryMesh& bm, const Labels& labels, const 
 // Adds a zone's faces (free) and their neighbours in the region (tied: beyond the part-side
 // plane, the part; beyond the other plane, or in the slab but beyond the ball — the surface the
 // section spreads into, away from the part —, the rest). Returns why not, or empty.
-std::string add_zone(const BoundaryMesh& bm, const Labels& labels, int region, const ZoneRequest& z, const Eigen::Vector3d& n,
-                     const std::vector<int>& zone, const Flags& in_zone, ZoneGraph& graph) {
+std::string add_zone(const BoundaryMesh& bm, const Labels& labels, int region, const ZoneRequest& z,
+                     const Eigen::Vector3d& n, const std::vector<int>& zone, const Flags& in_zone, ZoneGraph& graph) {
     for (int f : zone) {
         const auto fi = static_cast<std::size_t>(f);
         if (graph.node[fi] >= 0) return "two zones of one cut overlap";
@@ -242,7 +262,8 @@ std::string add_zone(const BoundaryMesh& bm, const Labels& labels, int region, c
     bool any_source = false, any_sink = false;
     for (int f : zone)
         for (int g : bm.face_across[static_cast<std::size_t>(f)]) {
-            if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region) continue;
+            if (g < 0 || in_zone[static_cast<std::size_t>(g)] || labels[static_cast<std::size_t>(g)] != region)
+                continue;
             const auto gi = static_cast<std::size_t>(g);
             const int t = (bm.centroid[gi] - z.center).dot(n) > z.half_width ? 1 : -1;
             if (graph.node[gi] >= 0) {
@@ -289,8 +310,8 @@ std::vector<std::vector<int>> concave_pieces(const BoundaryMesh& bm, const std::
 
 // Feature contours of a zone: its concave pieces thinned to curves, kept where the curve's plane
 // is within contour_angle of the zone's normal; the longest kept one is used.
-void feature_contours(const BoundaryMesh& bm, const std::vector<int>& zone, const ZoneRequest& z, const Eigen::Vector3d& n,
-                      const BoundaryOptions& o, ZoneResult& zr) {
+void feature_contours(const BoundaryMesh& bm, const std::vector<int>& zone, const ZoneRequest& z,
+                      const Eigen::Vector3d& n, const BoundaryOptions& o, ZoneResult& zr) {
     for (const std::vector<int>& piece : concave_pieces(bm, zone, o.contour_threshold)) {
         std::vector<int> curve = thin(bm, piece);
         bool keep = false;
@@ -299,14 +320,15 @@ void feature_contours(const BoundaryMesh& bm, const std::vector<int>& zone, cons
             c = contour_alignment(bm, curve, n);
             keep = c >= std::cos(o.contour_angle * M_PI / 180.0);
         }
-        spdlog::debug("zone at ({:.3g} {:.3g} {:.3g}): concave piece of {} vertices, thinned to {}, |cos| {:.3f}", z.center.x(),
-                      z.center.y(), z.center.z(), piece.size(), curve.size(), c);
+        spdlog::debug("zone at ({:.3g} {:.3g} {:.3g}): concave piece of {} vertices, thinned to {}, |cos| {:.3f}",
+                      z.center.x(), z.center.y(), z.center.z(), piece.size(), curve.size(), c);
         zr.contours.push_back(std::move(curve));
         zr.contour_kept.push_back(keep ? 1 : 0);
     }
     for (std::size_t c = 0; c < zr.contours.size(); ++c)
         if (zr.contour_kept[c] &&
-            (zr.used_contour < 0 || zr.contours[c].size() > zr.contours[static_cast<std::size_t>(zr.used_contour)].size()))
+            (zr.used_contour < 0 ||
+             zr.contours[c].size() > zr.contours[static_cast<std::size_t>(zr.used_contour)].size()))
             zr.used_contour = static_cast<int>(c);
 }
 
@@ -326,10 +348,12 @@ CutGraph cut_graph(const BoundaryMesh& bm, const ZoneGraph& zg, const BoundaryOp
             const auto [va, vb] = bm.edge_vertices[ei];
             double cap = bm.weight[ei];
             if (o.method == BoundaryMethod::Contour) {
-                const double kap = 0.5 * (bm.kappa[static_cast<std::size_t>(va)] + bm.kappa[static_cast<std::size_t>(vb)]);
+                const double kap =
+                    0.5 * (bm.kappa[static_cast<std::size_t>(va)] + bm.kappa[static_cast<std::size_t>(vb)]);
                 cap = bm.edge_length[ei] / (1.0 + std::max(0.0, -kap));
             }
-            if (zg.contour_vertex[static_cast<std::size_t>(va)] && zg.contour_vertex[static_cast<std::size_t>(vb)]) cap *= o.contour_bias;
+            if (zg.contour_vertex[static_cast<std::size_t>(va)] && zg.contour_vertex[static_cast<std::size_t>(vb)])
+                cap *= o.contour_bias;
             g.edges.emplace_back(static_cast<int>(a), zg.node[static_cast<std::size_t>(h)]);
             g.capacity.push_back(cap);
         }
@@ -350,7 +374,8 @@ Flags flood_side(const BoundaryMesh& bm, const Labels& labels, int region, const
         }
     for (std::size_t q = 0; q < queue.size(); ++q)
         for (int h : bm.face_across[static_cast<std::size_t>(queue[q])]) {
-            if (h < 0 || reached[static_cast<std::size_t>(h)] || labels[static_cast<std::size_t>(h)] != region) continue;
+            if (h < 0 || reached[static_cast<std::size_t>(h)] || labels[static_cast<std::size_t>(h)] != region)
+                continue;
             if (side[static_cast<std::size_t>(h)] == -want) continue;
             reached[static_cast<std::size_t>(h)] = 1;
             queue.push_back(h);
@@ -446,6 +471,35 @@ std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flag
     return {};
 }
 
+// One zone of a cut: its seed, faces and ties in the graph, and its feature contours (the one
+// used marked in the graph); recorded in out.zones and out.region. Returns why not, or empty.
+std::string build_zone(const BoundaryMesh& bm, const Labels& labels, const ZoneRequest& z, const BoundaryOptions& o,
+                       ZoneGraph& graph, Boundary& out) {
+    const Eigen::Vector3d n = z.to_part.normalized();
+    const int seed = seed_face(bm, z, n);
+    if (seed < 0) return "the cutting plane misses the mesh";
+    const int region = labels[static_cast<std::size_t>(seed)];
+    if (out.region >= 0 && region != out.region) return "the zones of one cut lie in different parts";
+    out.region = region;
+    Flags in_zone;
+    std::vector<int> zone = flood_zone(bm, labels, z, n, seed, o, in_zone);
+    if (std::string why = add_zone(bm, labels, region, z, n, zone, in_zone, graph); !why.empty()) return why;
+    ZoneResult zr;
+    if (o.method != BoundaryMethod::GraphCut) {
+        feature_contours(bm, zone, z, n, o, zr);
+        if (zr.used_contour >= 0) {
+            for (int v : zr.contours[static_cast<std::size_t>(zr.used_contour)])
+                graph.contour_vertex[static_cast<std::size_t>(v)] = 1;
+        } else if (z.require_contour && o.contour_required) {
+            out.zones.push_back(std::move(zr));
+            return "no feature contour in the zone survives the angle test";
+        }
+    }
+    zr.faces = std::move(zone);
+    out.zones.push_back(std::move(zr));
+    return {};
+}
+
 Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
                            const BoundaryOptions& o) {
     Boundary out;
@@ -457,29 +511,8 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
         return out;
     };
     ZoneGraph graph{std::vector<int>(nf, -1), {}, {}, Flags(bm.kappa.size(), 0)};
-    Flags in_zone;
-    for (const ZoneRequest& z : zones) {
-        const Eigen::Vector3d n = z.to_part.normalized();
-        const int seed = seed_face(bm, z, n);
-        if (seed < 0) return fail("the cutting plane misses the mesh");
-        const int region = labels[static_cast<std::size_t>(seed)];
-        if (out.region >= 0 && region != out.region) return fail("the zones of one cut lie in different parts");
-        out.region = region;
-        std::vector<int> zone = flood_zone(bm, labels, z, n, seed, o, in_zone);
-        if (std::string why = add_zone(bm, labels, region, z, n, zone, in_zone, graph); !why.empty()) return fail(why);
-        ZoneResult zr;
-        if (o.method != BoundaryMethod::GraphCut) {
-            feature_contours(bm, zone, z, n, o, zr);
-            if (zr.used_contour >= 0) {
-                for (int v : zr.contours[static_cast<std::size_t>(zr.used_contour)]) graph.contour_vertex[static_cast<std::size_t>(v)] = 1;
-            } else if (z.require_contour && o.contour_required) {
-                out.zones.push_back(std::move(zr));
-                return fail("no feature contour in the zone survives the angle test");
-            }
-        }
-        zr.faces = std::move(zone);
-        out.zones.push_back(std::move(zr));
-    }
+    for (const ZoneRequest& z : zones)
+        if (std::string why = build_zone(bm, labels, z, o, graph, out); !why.empty()) return fail(why);
 
     const CutResult cut = min_cut(cut_graph(bm, graph, o));
     out.cut_value = cut.value;
@@ -487,7 +520,8 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
     // The part: flood from the source side over the region, never entering a sink-side face;
     // the rest: flood from the sink side likewise. A face both reach means the zones leak.
     std::vector<int> side(nf, 0);  // +1 / −1 for graph faces
-    for (std::size_t a = 0; a < graph.faces.size(); ++a) side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
+    for (std::size_t a = 0; a < graph.faces.size(); ++a)
+        side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
     const Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
     const Flags rest = flood_side(bm, labels, out.region, graph.faces, side, -1);
     for (std::size_t f = 0; f < nf; ++f)
@@ -503,11 +537,12 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
     // Each piece must be one connected piece of surface.
     Flags rest_all(nf, 0);
     for (std::size_t f = 0; f < nf; ++f) rest_all[f] = labels[f] == out.region && !part[f];
-    if (!connected(bm, part) || !connected(bm, rest_all)) return fail("the cut leaves a piece in more than one connected part");
+    if (!connected(bm, part) || !connected(bm, rest_all))
+        return fail("the cut leaves a piece in more than one connected part");
     if (std::string why = trace_boundary(bm, part, rest_all, out); !why.empty()) return fail(why);
     if (out.loops.size() != zones.size())
-        return fail("the boundary has " + std::to_string(out.loops.size()) + " loops where " + std::to_string(zones.size()) +
-                    " were cut");
+        return fail("the boundary has " + std::to_string(out.loops.size()) + " loops where " +
+                    std::to_string(zones.size()) + " were cut");
     out.ok = true;
     return out;
 }
@@ -518,7 +553,8 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
                        const BoundaryOptions& o) {
     o.validate();
     Boundary bd = boundary_of_zones(bm, labels, zones, o);
-    const bool limited = std::any_of(zones.begin(), zones.end(), [](const ZoneRequest& z) { return bool(z.around_section); });
+    const bool limited =
+        std::any_of(zones.begin(), zones.end(), [](const ZoneRequest& z) { return bool(z.around_section); });
     if (bd.ok || !limited) return bd;
     std::vector<ZoneRequest> balls = zones;
     for (auto& z : balls) z.around_section = {};
@@ -533,7 +569,8 @@ std::vector<std::array<int, 2>> zone_outline(const BoundaryMesh& bm, const std::
             for (std::size_t e = 0; e < 3; ++e) {
                 const int g = bm.face_across[static_cast<std::size_t>(f)][e];
                 if (g >= 0 && std::binary_search(z.faces.begin(), z.faces.end(), g)) continue;
-                outline.push_back(bm.edge_vertices[static_cast<std::size_t>(bm.face_edges[static_cast<std::size_t>(f)][e])]);
+                outline.push_back(
+                    bm.edge_vertices[static_cast<std::size_t>(bm.face_edges[static_cast<std::size_t>(f)][e])]);
             }
     return outline;
 }

@@ -37,18 +37,18 @@ const char* to_string(BoundaryMethod m);
 
 struct BoundaryOptions {
     BoundaryMethod method = BoundaryMethod::ContourGraphCut;
-    double zone_scale = 3.0;         //!< d = zone_scale · max(σ · voxel size, mean edge length)
-    double zone_sigma = 1.0;         //!< σ of that formula, voxels (see README: not skeleton.step)
-    double zone_radius_scale = 2.0;  //!< zone faces lie within this many inscribed radii of c (plus d)
-    double contour_threshold = -1.0; //!< concave feature vertices: normalised κ_min below this
-    double contour_angle = 45.0;     //!< degrees: a contour's plane normal must be this close to n
-    double contour_bias = 0.1;       //!< capacity factor of the contour's edges
-    bool contour_required = false;   //!< with a contour method, a zone without a surviving contour gives no cut
+    double zone_scale = 3.0;          //!< d = zone_scale · max(σ · voxel size, mean edge length)
+    double zone_sigma = 1.0;          //!< σ of that formula, voxels (see README: not skeleton.step)
+    double zone_radius_scale = 2.0;   //!< zone faces lie within this many inscribed radii of c (plus d)
+    double contour_threshold = -1.0;  //!< concave feature vertices: normalised κ_min below this
+    double contour_angle = 45.0;      //!< degrees: a contour's plane normal must be this close to n
+    double contour_bias = 0.1;        //!< capacity factor of the contour's edges
+    bool contour_required = false;    //!< with a contour method, a zone without a surviving contour gives no cut
     EdgeWeight weight = EdgeWeight::RM;
     //! Zones limited to the surface around the cross-section's connected piece (ZoneRequest::
     //! around_section, which the caller builds with this margin); false: balls of zone_radius_scale radii.
     bool zone_footprint = true;
-    double footprint_margin = 2.0;   //!< voxels beyond d that a face may project off that piece
+    double footprint_margin = 2.0;  //!< voxels beyond d that a face may project off that piece
 
     //! Throws ConfigError for a field outside its key's range (find_boundary calls it).
     void validate() const;
@@ -65,16 +65,16 @@ BoundaryOptions boundary_options(const Config& config);
 //! Everything about a mesh the boundary stage needs, computed once per mesh.
 struct BoundaryMesh {
     const TriMesh* mesh = nullptr;
-    std::vector<Eigen::Vector3d> centroid;        //!< per face
+    std::vector<Eigen::Vector3d> centroid;  //!< per face
     std::vector<double> face_area;
     std::vector<std::array<int, 3>> face_vertices;
     std::vector<std::array<int, 3>> face_edges;   //!< edge opposite nothing: the three edges of the face
     std::vector<std::array<int, 3>> face_across;  //!< neighbour face across each edge, −1 on the border
     std::vector<std::array<int, 2>> edge_vertices;
     std::vector<double> edge_length;
-    std::vector<double> kappa;                    //!< normalised κ_min per vertex
-    std::vector<double> weight;                   //!< the chosen weight per edge
-    std::vector<std::vector<int>> vertex_ring;    //!< one-ring neighbours of each vertex, in order
+    std::vector<double> kappa;                  //!< normalised κ_min per vertex
+    std::vector<double> weight;                 //!< the chosen weight per edge
+    std::vector<std::vector<int>> vertex_ring;  //!< one-ring neighbours of each vertex, in order
     double mean_edge = 0.0;
     double total_area = 0.0;
 };
@@ -103,16 +103,16 @@ struct ZoneResult {
 
 struct Boundary {
     bool ok = false;
-    std::string reason;                      //!< why not, when !ok
-    bool leaks = false;                      //!< !ok because part and rest stay joined (one cut of a ring)
-    int region = -1;                         //!< the label of the part that was cut
-    std::vector<int> part_faces;             //!< faces of the part cut off (sorted)
-    std::vector<int> cut_edges;              //!< mesh edges of the boundary
-    std::vector<std::vector<int>> loops;     //!< the boundary as closed vertex loops
+    std::string reason;                   //!< why not, when !ok
+    bool leaks = false;                   //!< !ok because part and rest stay joined (one cut of a ring)
+    int region = -1;                      //!< the label of the part that was cut
+    std::vector<int> part_faces;          //!< faces of the part cut off (sorted)
+    std::vector<int> cut_edges;           //!< mesh edges of the boundary
+    std::vector<std::vector<int>> loops;  //!< the boundary as closed vertex loops
     std::vector<ZoneResult> zones;
-    double cut_length = 0.0;                 //!< world
-    double cut_value = 0.0;                  //!< the min cut's capacity
-    double strength = 0.0;                   //!< mean normalised κ_min of the boundary's vertices
+    double cut_length = 0.0;  //!< world
+    double cut_value = 0.0;   //!< the min cut's capacity
+    double strength = 0.0;    //!< mean normalised κ_min of the boundary's vertices
     double part_area = 0.0;
 };
 

@@ -19,7 +19,8 @@ void relabel(Labels& labels, int from, int to) {
 
 }  // namespace
 
-std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const BoundaryMesh& bm, const Labels& labels) {
+std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const BoundaryMesh& bm,
+                                                                          const Labels& labels) {
     std::map<std::pair<int, int>, std::pair<double, double>> shared;
     for (std::size_t f = 0; f < bm.face_across.size(); ++f)
         for (std::size_t i = 0; i < 3; ++i) {
@@ -29,7 +30,8 @@ std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const 
             if (a == b) continue;
             const auto e = static_cast<std::size_t>(bm.face_edges[f][i]);
             const auto& ev = bm.edge_vertices[e];
-            const double kappa = 0.5 * (bm.kappa[static_cast<std::size_t>(ev[0])] + bm.kappa[static_cast<std::size_t>(ev[1])]);
+            const double kappa =
+                0.5 * (bm.kappa[static_cast<std::size_t>(ev[0])] + bm.kappa[static_cast<std::size_t>(ev[1])]);
             auto& acc = shared[{std::min(a, b), std::max(a, b)}];
             acc.first += kappa * bm.edge_length[e];
             acc.second += bm.edge_length[e];
@@ -44,6 +46,7 @@ void CreaseOptions::validate() const {
     check_range("crease min_protrusion", min_protrusion, 0.0, 100.0);
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within) {
     o.validate();
     const std::size_t n = bm.face_vertices.size();
@@ -77,7 +80,8 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const 
             for (const int g : bm.face_across[f]) {
                 if (g < 0) continue;
                 const auto h = static_cast<std::size_t>(g);
-                if (labels[h] < 0 && (through_creases || !crease[h]) && same_part(f, h)) labels[h] = regions, q.push_back(h);
+                if (labels[h] < 0 && (through_creases || !crease[h]) && same_part(f, h))
+                    labels[h] = regions, q.push_back(h);
             }
         }
         ++regions;
@@ -187,7 +191,8 @@ CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const 
         auto weakest = shared.end();
         for (auto it = shared.begin(); it != shared.end(); ++it)
             if (mergeable(it->first) && it->second.first / it->second.second > o.max_strength &&
-                (weakest == shared.end() || it->second.first / it->second.second > weakest->second.first / weakest->second.second))
+                (weakest == shared.end() ||
+                 it->second.first / it->second.second > weakest->second.first / weakest->second.second))
                 weakest = it;
         if (weakest == shared.end()) break;
         relabel(labels, weakest->first.second, weakest->first.first);

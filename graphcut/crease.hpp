@@ -32,10 +32,10 @@ struct CreaseOptions {
 };
 
 struct CreaseResult {
-    Labels labels;               //!< one per face, 0..parts−1 (all 0: no crease divides the surface)
+    Labels labels;  //!< one per face, 0..parts−1 (all 0: no crease divides the surface)
     std::size_t parts = 1;
     std::size_t crease_faces = 0;
-    std::size_t regions = 0;     //!< regions between the creases before merging
+    std::size_t regions = 0;  //!< regions between the creases before merging
 };
 
 //! `within` (optional, one label per face): the regions are found inside each of its parts and

@@ -1,7 +1,7 @@
 #include "graphcut/curvature.hpp"
 
-#include <Eigen/Dense>
 #include <tbb/parallel_for.h>
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,9 @@
 namespace skelseg {
 namespace {
 
-Eigen::Vector3d vec(const OpenMesh::Vec3d& p) { return {p[0], p[1], p[2]}; }
+Eigen::Vector3d vec(const OpenMesh::Vec3d& p) {
+    return {p[0], p[1], p[2]};
+}
 
 }  // namespace
 
@@ -27,12 +29,14 @@ double surface_orientation(const TriMesh& mesh) {
     double v = 0.0;
     for (const auto f : mesh.faces()) {
         auto it = mesh.cfv_iter(f);
-        const Eigen::Vector3d a = vec(mesh.point(*it)) - o, b = vec(mesh.point(*++it)) - o, c = vec(mesh.point(*++it)) - o;
+        const Eigen::Vector3d a = vec(mesh.point(*it)) - o, b = vec(mesh.point(*++it)) - o,
+                              c = vec(mesh.point(*++it)) - o;
         v += a.dot(b.cross(c));
     }
     return v < 0.0 ? -1.0 : 1.0;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation) {
     const std::size_t n = mesh.n_vertices();
     PrincipalCurvatures k;
@@ -63,7 +67,8 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
             ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
             ring.erase(std::remove(ring.begin(), ring.end(), static_cast<int>(i)), ring.end());
             if (ring.size() < 5) continue;
-            const Eigen::Vector3d helper = std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+            const Eigen::Vector3d helper =
+                std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
             const Eigen::Vector3d t1 = normal.cross(helper).normalized(), t2 = normal.cross(t1);
             Eigen::MatrixXd A(static_cast<Eigen::Index>(ring.size()), 5);
             Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
@@ -72,7 +77,8 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
             scale /= static_cast<double>(ring.size());
             if (scale == 0.0) continue;
             for (std::size_t j = 0; j < ring.size(); ++j) {
-                const Eigen::Vector3d d = (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(ring[j])))) - p) / scale;
+                const Eigen::Vector3d d =
+                    (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(ring[j])))) - p) / scale;
                 const double x = d.dot(t1), y = d.dot(t2);
                 A.row(static_cast<Eigen::Index>(j)) << x * x, x * y, y * y, x, y;
                 h(static_cast<Eigen::Index>(j)) = d.dot(normal);

@@ -14,7 +14,9 @@ namespace {
 
 using Graph = maxflow::Graph<double, double, double>;
 
-[[noreturn]] void maxflow_error(const char* msg) { throw std::runtime_error(fmt::format("maxflow: {}", msg)); }
+[[noreturn]] void maxflow_error(const char* msg) {
+    throw std::runtime_error(fmt::format("maxflow: {}", msg));
+}
 
 }  // namespace
 
@@ -22,7 +24,8 @@ CutResult min_cut(const CutGraph& g) {
     const auto t0 = std::chrono::steady_clock::now();
     const int n = static_cast<int>(g.nodes);
     auto check = [&](int v, const char* what) {
-        if (v < 0 || v >= n) throw InputError(fmt::format("{} node {} is out of range (the graph has {} nodes)", what, v, n));
+        if (v < 0 || v >= n)
+            throw InputError(fmt::format("{} node {} is out of range (the graph has {} nodes)", what, v, n));
     };
     std::vector<std::uint8_t> role(g.nodes, 0);  // 1 source, 2 sink
     for (int s : g.sources) {
@@ -31,7 +34,8 @@ CutResult min_cut(const CutGraph& g) {
     }
     for (int t : g.sinks) {
         check(t, "sink");
-        if (role[static_cast<std::size_t>(t)] == 1) throw InputError(fmt::format("node {} is both a source and a sink", t));
+        if (role[static_cast<std::size_t>(t)] == 1)
+            throw InputError(fmt::format("node {} is both a source and a sink", t));
         role[static_cast<std::size_t>(t)] = 2;
     }
     if (g.sources.empty() || g.sinks.empty()) throw InputError("a cut needs at least one source and one sink");
@@ -56,9 +60,11 @@ CutResult min_cut(const CutGraph& g) {
     CutResult r;
     r.value = graph.maxflow();
     r.source_side.resize(g.nodes);
-    for (int v = 0; v < n; ++v) r.source_side[static_cast<std::size_t>(v)] = graph.what_segment(v) == Graph::SOURCE ? 1 : 0;
+    for (int v = 0; v < n; ++v)
+        r.source_side[static_cast<std::size_t>(v)] = graph.what_segment(v) == Graph::SOURCE ? 1 : 0;
     for (std::size_t e = 0; e < g.edges.size(); ++e)
-        if (r.source_side[static_cast<std::size_t>(g.edges[e].first)] != r.source_side[static_cast<std::size_t>(g.edges[e].second)])
+        if (r.source_side[static_cast<std::size_t>(g.edges[e].first)] !=
+            r.source_side[static_cast<std::size_t>(g.edges[e].second)])
             r.cut_edges.push_back(e);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
@@ -87,7 +93,8 @@ MeshCutGraph vertex_cut_graph(const TriMesh& mesh, const std::vector<double>& w,
         std::vector<int> out;
         for (int v : vs) {
             if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
-                throw InputError(fmt::format("{} vertex {} is out of range (the mesh has {} vertices)", what, v, mesh.n_vertices()));
+                throw InputError(
+                    fmt::format("{} vertex {} is out of range (the mesh has {} vertices)", what, v, mesh.n_vertices()));
             const int node = mg.node_of[static_cast<std::size_t>(v)];
             if (node < 0) throw InputError(fmt::format("{} vertex {} is outside the region being cut", what, v));
             out.push_back(node);

@@ -23,6 +23,7 @@ double protrusion(const Boundary& boundary);
 //! Why the part a found boundary cuts off is not salient, or empty when it is: too small (or the
 //! rest too small), not protruding, or a weak (not concave enough) boundary. The two cuts of a
 //! ring (`ring_cut`) take the area tests only: a handle is thin and its ends need not be concave.
-std::string salience_failure(const Boundary& boundary, double total_area, bool ring_cut, const SalienceOptions& options);
+std::string salience_failure(const Boundary& boundary, double total_area, bool ring_cut,
+                             const SalienceOptions& options);
 
 }  // namespace skelseg

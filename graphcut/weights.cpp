@@ -2,9 +2,9 @@
 
 #include "core/errors.hpp"
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <numbers>
@@ -58,18 +58,24 @@ TriMesh normalised(const TriMesh& mesh) {
 
 const char* to_string(EdgeWeight w) {
     switch (w) {
-        case EdgeWeight::M: return "M";
-        case EdgeWeight::RM: return "RM";
-        case EdgeWeight::KL: return "KL";
-        case EdgeWeight::RKL: return "RKL";
-        case EdgeWeight::LT: return "LT";
-        case EdgeWeight::RLT: return "RLT";
+        case EdgeWeight::M:
+            return "M";
+        case EdgeWeight::RM:
+            return "RM";
+        case EdgeWeight::KL:
+            return "KL";
+        case EdgeWeight::RKL:
+            return "RKL";
+        case EdgeWeight::LT:
+            return "LT";
+        case EdgeWeight::RLT:
+            return "RLT";
     }
     return "?";
 }
 
 const std::vector<EdgeWeight>& all_edge_weights() {
-    static const std::vector<EdgeWeight> all = {EdgeWeight::M, EdgeWeight::RM, EdgeWeight::KL,
+    static const std::vector<EdgeWeight> all = {EdgeWeight::M,   EdgeWeight::RM, EdgeWeight::KL,
                                                 EdgeWeight::RKL, EdgeWeight::LT, EdgeWeight::RLT};
     return all;
 }
@@ -97,9 +103,15 @@ const OptionKeys<WeightOptions>& weight_keys() {
     return keys;
 }
 
-ParamSchema weight_schema() { return weight_keys().schema(); }
-void WeightOptions::validate() const { weight_keys().validate(*this); }
-WeightOptions weight_options(const Config& c) { return weight_keys().read(c); }
+ParamSchema weight_schema() {
+    return weight_keys().schema();
+}
+void WeightOptions::validate() const {
+    weight_keys().validate(*this);
+}
+WeightOptions weight_options(const Config& c) {
+    return weight_keys().read(c);
+}
 
 double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv) {
     const auto u = m.from_vertex_handle(uv);
@@ -118,6 +130,7 @@ double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv) {
     return length * curvature;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<double> kim_levin_curvature(const TriMesh& m) {
     std::vector<double> c(m.n_vertices(), 0.0);
     tbb::parallel_for(std::size_t{0}, m.n_vertices(), [&](std::size_t i) {
@@ -195,7 +208,7 @@ double lindstrom_turk_cost(const TriMesh& m, OpenMesh::EdgeHandle e, double lamb
     // the largest dropped (flat or collinear stars have no unique placement).
     const Vec mid = (P(m, a) + P(m, b)) / 2.0;
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Vec sv = svd.singularValues();
+    const Vec& sv = svd.singularValues();
     Vec step = Vec::Zero();
     if (sv[0] > 0) {
         const Vec r = svd.matrixU().transpose() * (rhs - A * mid);
@@ -222,7 +235,9 @@ std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const We
                 const OpenMesh::EdgeHandle e(static_cast<int>(i));
                 const double uv = melax_cost(m, m.halfedge_handle(e, 0));
                 const double vu = melax_cost(m, m.halfedge_handle(e, 1));
-                w[i] = o.melax_symmetry == "max" ? std::max(uv, vu) : o.melax_symmetry == "mean" ? (uv + vu) / 2 : std::min(uv, vu);
+                w[i] = o.melax_symmetry == "max"    ? std::max(uv, vu)
+                       : o.melax_symmetry == "mean" ? (uv + vu) / 2
+                                                    : std::min(uv, vu);
             });
             break;
         case EdgeWeight::KL:
@@ -232,7 +247,8 @@ std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const We
                 const auto h = m.halfedge_handle(e, 0);
                 const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
                 w[static_cast<std::size_t>(e.idx())] =
-                    (P(m, a) - P(m, b)).norm() * (c[static_cast<std::size_t>(a.idx())] + c[static_cast<std::size_t>(b.idx())]) / 2.0;
+                    (P(m, a) - P(m, b)).norm() *
+                    (c[static_cast<std::size_t>(a.idx())] + c[static_cast<std::size_t>(b.idx())]) / 2.0;
             }
             break;
         }

@@ -7,8 +7,8 @@
 //! no weight is NaN or infinite.
 
 #include "core/config.hpp"
-#include "core/options.hpp"
 #include "core/mesh.hpp"
+#include "core/options.hpp"
 
 #include <string>
 #include <utility>
@@ -48,7 +48,7 @@ WeightOptions weight_options(const Config& config);
 std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const WeightOptions& options = {});
 
 //! Melax's directed collapse cost u→v (ALGORITHM.md §8), on the mesh as given (not rescaled).
-double melax_cost(const TriMesh& mesh, OpenMesh::HalfedgeHandle u_to_v);
+double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv);
 
 //! Kim–Levin's |κ1| + |κ2| per vertex from the discrete K and H with the A/3 area, on the mesh
 //! as given (not rescaled).

@@ -25,7 +25,9 @@ namespace skelseg {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 // Nearest face centroid of a point, over a uniform bucket grid.
 class FaceLocator {
@@ -33,6 +35,7 @@ public:
     FaceLocator(const std::vector<Eigen::Vector3d>& centroids, double cell) : c_(centroids), cell_(cell) {
         for (std::size_t f = 0; f < c_.size(); ++f) buckets_[key(cell_of(c_[f]))].push_back(static_cast<int>(f));
     }
+    // NOLINTNEXTLINE(readability-function-cognitive-complexity)
     int nearest(const Eigen::Vector3d& p) const {
         const auto c = cell_of(p);
         int best = -1;
@@ -169,9 +172,16 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
 class LevelCutter {
 public:
     LevelCutter(const BoundaryMesh& bm, const InteriorVolume& volume, const SegmentOptions& o, LevelRun& run)
-        : bm_(bm), volume_(volume), o_(o), run_(run), lv_(run.level), geom_(run.level.geom),
-          d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)), locator_(bm.centroid, 4.0 * geom_.voxel_size),
-          graph_(run.level.skeleton.graph), orig_(identity(graph_.points.size())) {}
+        : bm_(bm),
+          volume_(volume),
+          o_(o),
+          run_(run),
+          lv_(run.level),
+          geom_(run.level.geom),
+          d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)),
+          locator_(bm.centroid, 4.0 * geom_.voxel_size),
+          graph_(run.level.skeleton.graph),
+          orig_(identity(graph_.points.size())) {}
 
     // Every branch in turn; returns the next free label.
     int run() {
@@ -272,11 +282,13 @@ private:
     ZoneRequest zone_request(const CuttingPoint& c, const Eigen::Vector3d& to_part) const {
         const double vs = geom_.voxel_size;
         const Eigen::Vector3d centre = c.position + 0.5 * c.span * c.normal;
-        ZoneRequest z{geom_.world(centre), to_part.normalized(), d_ + 0.5 * c.span * vs, volume_.radius(c.position) * vs,
+        ZoneRequest z{geom_.world(centre),     to_part.normalized(),
+                      d_ + 0.5 * c.span * vs,  volume_.radius(c.position) * vs,
                       c.kind != CutKind::Ring, {}};
         if (o_.boundary.zone_footprint) {
             const double grow = d_ / vs + o_.boundary.footprint_margin;
-            auto fp = std::make_shared<const SectionFootprint>(section_footprint(volume_.mask, c.position, c.normal, grow));
+            auto fp =
+                std::make_shared<const SectionFootprint>(section_footprint(volume_.mask, c.position, c.normal, grow));
             z.around_section = [fp, grow, geom = geom_](const Eigen::Vector3d& w) {
                 return fp->distance_to(geom.to_index(w)) <= grow;
             };
@@ -306,8 +318,9 @@ private:
             const bool between_thicker =
                 nb && no && between / static_cast<double>(nb) > outside / static_cast<double>(no);
             const double side = between_thicker ? -1.0 : 1.0;
-            tries.push_back({{zone_request(*kept[0], side * kept[0]->normal), zone_request(*kept[1], -side * kept[1]->normal)},
-                             {kept[0], kept[1]}});
+            tries.push_back(
+                {{zone_request(*kept[0], side * kept[0]->normal), zone_request(*kept[1], -side * kept[1]->normal)},
+                 {kept[0], kept[1]}});
             first = 2;
         }
         for (std::size_t k = first; k < kept.size(); ++k)
@@ -377,11 +390,11 @@ private:
         const std::size_t sample = cut.points[0]->sample;
         for (std::size_t q = pending_.size(), tried = 0; q-- > 0 && tried < 4; ++tried) {
             bool pair_leaks = false;
-            CutRecord pair = attempt({pending_[q].zone, cut.zones[0]}, {pending_[q].position, at}, sample, cut.points[0]->kind,
-                                     prof_index, pair_leaks);
+            CutRecord pair = attempt({pending_[q].zone, cut.zones[0]}, {pending_[q].position, at}, sample,
+                                     cut.points[0]->kind, prof_index, pair_leaks);
             if (!pair.accepted) {
-                spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}", pending_[q].profile,
-                              pending_[q].sample, prof_index, sample, pair.reason);
+                spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}",
+                              pending_[q].profile, pending_[q].sample, prof_index, sample, pair.reason);
                 continue;
             }
             pair.paired_with = fmt::format("profile {} sample {}", pending_[q].profile, pending_[q].sample);

@@ -17,7 +17,9 @@ namespace {
 struct Out {
     ByteWriter w;
     template <class T>
-    void raw(const T& v) { w.value(v); }
+    void raw(const T& v) {
+        w.value(v);
+    }
     void bulk(const void* data, std::size_t bytes) { w.append(data, bytes); }
     template <class T>
     std::size_t size(const std::vector<T>& v) {
@@ -29,7 +31,9 @@ struct Out {
 struct In {
     ByteReader r;
     template <class T>
-    void raw(T& v) { r.value(v); }
+    void raw(T& v) {
+        r.value(v);
+    }
     void bulk(void* data, std::size_t bytes) { r.take(data, bytes); }
     template <class T>
     std::size_t size(std::vector<T>& v) {
@@ -38,8 +42,10 @@ struct In {
     }
 };
 
-template <class> constexpr bool is_vector = false;
-template <class T> constexpr bool is_vector<std::vector<T>> = true;
+template <class>
+constexpr bool is_vector = false;
+template <class T>
+constexpr bool is_vector<std::vector<T>> = true;
 
 template <class A, class T>
 void io(A& a, T& v);
@@ -162,16 +168,21 @@ const OptionKeys<CacheOptions>& cache_keys() {
     using O = CacheOptions;
     static const auto keys =
         OptionKeys<O>()
-            .flag("cache.enable", &O::enable, "reuse voxelize, field and skeleton results from cache.dir (false: compute every time)")
-            .text("cache.dir", &O::dir, {},
-                  "a folder for the voxelize, field and skeleton results of every part, reused by runs with the same mesh, "
-                  "upstream parameters and program (empty: none for segment; run and sweep keep one beside their output)")
+            .flag("cache.enable", &O::enable,
+                  "reuse voxelize, field and skeleton results from cache.dir (false: compute every time)")
+            .text(
+                "cache.dir", &O::dir, {},
+                "a folder for the voxelize, field and skeleton results of every part, reused by runs with the same "
+                "mesh, "
+                "upstream parameters and program (empty: none for segment; run and sweep keep one beside their output)")
             .number("cache.max_mb", &O::max_mb, 1, 1 << 24,
                     "the cache folder's size limit in MiB (least recently used entries go first)");
     return keys;
 }
 
-ParamSchema cache_schema() { return cache_keys().schema(); }
+ParamSchema cache_schema() {
+    return cache_keys().schema();
+}
 
 CacheKey upstream_key(const TriangleSoup& soup, const VoxelizeOptions& voxel, const FieldOptions& field,
                       const SkeletonOptions& skeleton, long genus_cap) {

@@ -5,8 +5,8 @@
 //! skeleton once.
 
 #include "core/config.hpp"
-#include "core/options.hpp"
 #include "core/mesh.hpp"
+#include "core/options.hpp"
 #include "core/stage_cache.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/voxelize.hpp"
@@ -34,8 +34,8 @@ UpstreamLevel decode_upstream(std::string_view bytes);
 
 struct CacheOptions {
     bool enable = true;
-    std::string dir;                 //!< empty: no cache
-    std::int64_t max_mb = 4096;      //!< the folder's size limit, MiB
+    std::string dir;             //!< empty: no cache
+    std::int64_t max_mb = 4096;  //!< the folder's size limit, MiB
 };
 
 //! The cache the options name (none where dir is empty or enable is false).

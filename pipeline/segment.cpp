@@ -28,7 +28,9 @@ namespace skelseg {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 long peak_rss_kb() {
     std::ifstream in("/proc/self/status");
@@ -122,7 +124,8 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
             // resolution across the part): the same detail, a fraction of the voxels.
             SegmentOptions sub_options = o;
             if (o.hierarchy.same_voxel_size) {
-                const double scale = bounding_box(sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
+                const double scale =
+                    bounding_box(sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
                 const auto res = static_cast<int>(std::lround(static_cast<double>(o.voxel.resolution) * scale));
                 sub_options.voxel.resolution = std::max(32, std::min(res, o.voxel.resolution));
             }
@@ -164,33 +167,46 @@ const OptionKeys<SegmentOptions>& segment_keys() {
             .nest(&O::weights, weight_keys())
             .nest(&O::cache, cache_keys())
             .nest(&O::salience, salience_keys());
-        k.number("hierarchy.max_level", [](auto& o) -> auto& { return o.hierarchy.max_level; }, 1, 4,
-                 "levels of segmentation (1: no refinement of the parts)")
-            .flag("hierarchy.same_voxel_size", [](auto& o) -> auto& { return o.hierarchy.same_voxel_size; },
-                  "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
-            .flag("crease.enable", [](auto& o) -> auto& { return o.crease.enable; },
-                  "where the segmentation finds no cut (one part), cut along concave creases: faces below contour.threshold "
-                  "divide the surface, regions below salience.min_area and boundaries weaker than "
-                  "salience.max_boundary_strength are merged")
-            .flag("crease.every_part", [](auto& o) -> auto& { return o.crease.every_part; },
-                  "with crease.enable, also divide each part of a segmentation of several parts by its own concave creases "
-                  "(the same thresholds; regions merge only within their part)")
-            .number("segment.parts", [](auto& o) -> auto& { return o.segment.parts; }, 0, 100000,
-                    "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
-                    "too many, parts are merged as segment.merge says")
-            .choice("segment.merge", [](auto& o) -> auto& { return o.segment.merge; },
-                    {{"hierarchy", MergeRule::Hierarchy}, {"concavity", MergeRule::Concavity},
-                     {"smallest", MergeRule::Smallest}, {"salience", MergeRule::Salience}},
-                    "with segment.parts: hierarchy undoes the cuts the hierarchy made last first (the finest level's, "
-                    "crease regions inside parts before them; among those the least salient, as salience says); "
-                    "concavity merges the two adjacent parts whose shared boundary is the least concave; "
-                    "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
-                    "whose boundary's concavity times the product of the two parts' areas is least "
-                    "(what a wrong merge costs in the Rand index's pairs)")
-            .flag("output.grids", [](auto& o) -> auto& { return o.output.grids; },
-                  "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
-            .flag("output.zones", [](auto& o) -> auto& { return o.output.zones; },
-                  "also write zones.json: every cut's zone faces, half width, boundary loops and feature contours (used, kept, dropped)");
+        k.number(
+             "hierarchy.max_level", [](auto& o) -> auto& { return o.hierarchy.max_level; }, 1, 4,
+             "levels of segmentation (1: no refinement of the parts)")
+            .flag(
+                "hierarchy.same_voxel_size", [](auto& o) -> auto& { return o.hierarchy.same_voxel_size; },
+                "re-voxelize each part at its parent's voxel size (false: voxel.resolution across the part)")
+            .flag(
+                "crease.enable", [](auto& o) -> auto& { return o.crease.enable; },
+                "where the segmentation finds no cut (one part), cut along concave creases: faces below "
+                "contour.threshold "
+                "divide the surface, regions below salience.min_area and boundaries weaker than "
+                "salience.max_boundary_strength are merged")
+            .flag(
+                "crease.every_part", [](auto& o) -> auto& { return o.crease.every_part; },
+                "with crease.enable, also divide each part of a segmentation of several parts by its own concave "
+                "creases "
+                "(the same thresholds; regions merge only within their part)")
+            .number(
+                "segment.parts", [](auto& o) -> auto& { return o.segment.parts; }, 0, 100000,
+                "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
+                "too many, parts are merged as segment.merge says")
+            .choice(
+                "segment.merge", [](auto& o) -> auto& { return o.segment.merge; },
+                {{"hierarchy", MergeRule::Hierarchy},
+                 {"concavity", MergeRule::Concavity},
+                 {"smallest", MergeRule::Smallest},
+                 {"salience", MergeRule::Salience}},
+                "with segment.parts: hierarchy undoes the cuts the hierarchy made last first (the finest level's, "
+                "crease regions inside parts before them; among those the least salient, as salience says); "
+                "concavity merges the two adjacent parts whose shared boundary is the least concave; "
+                "smallest merges the smallest part into the neighbour it shares most boundary with; salience the pair "
+                "whose boundary's concavity times the product of the two parts' areas is least "
+                "(what a wrong merge costs in the Rand index's pairs)")
+            .flag(
+                "output.grids", [](auto& o) -> auto& { return o.output.grids; },
+                "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
+            .flag(
+                "output.zones", [](auto& o) -> auto& { return o.output.zones; },
+                "also write zones.json: every cut's zone faces, half width, boundary loops and feature contours (used, "
+                "kept, dropped)");
         return k;
     }();
     return keys;
@@ -201,7 +217,9 @@ const ParamSchema& segment_schema() {
     return schema;
 }
 
-SegmentOptions segment_options(const Config& config) { return segment_keys().read(config); }
+SegmentOptions segment_options(const Config& config) {
+    return segment_keys().read(config);
+}
 
 namespace {
 
@@ -250,6 +268,7 @@ std::size_t separation_depth(const std::vector<int>& a, const std::vector<int>& 
 // length-weighted mean normalised κ_min), the smallest part into its longest neighbour, or the pair
 // of least concavity times area product. A merged part's path is the two paths' common start.
 // Returns the merges made.
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {
     std::size_t merges = 0;
     while (result.parts > k) {
@@ -265,7 +284,8 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
         // of pairs on the wrong side; weak boundaries go first and, among concave ones, the pairs
         // where a wrong merge costs least.
         auto cost = [&](const auto& it) {
-            return std::max(0.0, -it->second.first / it->second.second) * area[it->first.first] * area[it->first.second];
+            return std::max(0.0, -it->second.first / it->second.second) * area[it->first.first] *
+                   area[it->first.second];
         };
         auto depth = [&](const auto& it) {
             return separation_depth(result.paths[static_cast<std::size_t>(it->first.first)],
@@ -279,7 +299,8 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
                     if (small < 0 || area[l] < area[small] || (area[l] == area[small] && l < small)) small = l;
             for (auto it = shared.begin(); it != shared.end(); ++it)
                 if ((it->first.first == small || it->first.second == small) &&
-                    ((best->first.first != small && best->first.second != small) || it->second.second > best->second.second))
+                    ((best->first.first != small && best->first.second != small) ||
+                     it->second.second > best->second.second))
                     best = it;
         } else if (rule == MergeRule::Salience) {
             for (auto it = shared.begin(); it != shared.end(); ++it)
@@ -327,7 +348,9 @@ SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, d
 
 }  // namespace
 
-SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) { return segment_mesh(mesh, segment_options(config)); }
+SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
+    return segment_mesh(mesh, segment_options(config));
+}
 
 SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");

@@ -30,37 +30,37 @@ enum class MergeRule { Hierarchy, Concavity, Smallest, Salience };
 
 //! The hierarchy of levels: how deep, and the voxels of a part's own level.
 struct HierarchyOptions {
-    int max_level = 3;             //!< levels of segmentation (1: no refinement)
-    bool same_voxel_size = true;   //!< a part re-voxelized at its parent's voxel size
+    int max_level = 3;            //!< levels of segmentation (1: no refinement)
+    bool same_voxel_size = true;  //!< a part re-voxelized at its parent's voxel size
 };
 
 //! The concave creases where the skeleton finds no cut (graphcut/crease.hpp).
 struct CreaseSwitches {
-    bool enable = true;            //!< on a one-part answer
-    bool every_part = true;        //!< also within each part of a several-part answer
+    bool enable = true;      //!< on a one-part answer
+    bool every_part = true;  //!< also within each part of a several-part answer
 };
 
 //! A part count asked for.
 struct PartCount {
-    std::int64_t parts = 0;        //!< 0: as the salience tests decide
+    std::int64_t parts = 0;  //!< 0: as the salience tests decide
     MergeRule merge = MergeRule::Salience;
 };
 
 //! What write_segmentation writes beside the always-written outputs.
 struct SegmentOutputs {
-    bool grids = false;            //!< interior.vdb and field.vdb of level 0
-    bool zones = false;            //!< zones.json
+    bool grids = false;  //!< interior.vdb and field.vdb of level 0
+    bool zones = false;  //!< zones.json
 };
 
 //! Every setting of a segmentation, each stage's options as a value: one key per field (see
 //! segment_keys()). The hierarchy derives a part's options from its parent's as values.
 struct SegmentOptions {
-    VoxelizeOptions voxel;         //!< its padding is not read: each level pads for field.charge_layers and voxel.shell
+    VoxelizeOptions voxel;  //!< its padding is not read: each level pads for field.charge_layers and voxel.shell
     FieldOptions field;
     SkeletonOptions skeleton;
     SweepOptions sweep;
     BoundaryOptions boundary;
-    WeightOptions weights;         //!< the edge weights of the boundary's graph cut
+    WeightOptions weights;  //!< the edge weights of the boundary's graph cut
     CacheOptions cache;
     SalienceOptions salience;
     HierarchyOptions hierarchy;
@@ -79,21 +79,21 @@ SegmentOptions segment_options(const Config& config);
 //! One cutting point and what became of it.
 struct CutRecord {
     int level = 0;
-    std::size_t profile = 0;       //!< index into SegmentResult::profiles
+    std::size_t profile = 0;  //!< index into SegmentResult::profiles
     std::size_t sample = 0;
     CutKind kind = CutKind::Peak;
-    Eigen::Vector3d position;      //!< world
-    Eigen::Vector3d to_part;       //!< unit
+    Eigen::Vector3d position;  //!< world
+    Eigen::Vector3d to_part;   //!< unit
     bool accepted = false;
-    std::string reason;            //!< why not, when rejected
-    std::string paired_with;       //!< an accepted pair of lone ring cuts: the other one ("profile P sample S")
-    int label = -1;                //!< the part's label, when accepted
+    std::string reason;       //!< why not, when rejected
+    std::string paired_with;  //!< an accepted pair of lone ring cuts: the other one ("profile P sample S")
+    int label = -1;           //!< the part's label, when accepted
     double part_area = 0.0, cut_length = 0.0, strength = 0.0, protrusion = 0.0;
     //! Indices below are of the input mesh's vertices and faces, at every level.
-    std::vector<std::vector<int>> loops;  //!< the boundary's vertex loops
+    std::vector<std::vector<int>> loops;           //!< the boundary's vertex loops
     std::vector<std::array<int, 2>> zone_outline;  //!< zone outline edges as vertex pairs
-    double zone_half_width = 0.0;  //!< d of the zones, world
-    std::vector<int> zone_faces;   //!< faces of the zones (sorted)
+    double zone_half_width = 0.0;                  //!< d of the zones, world
+    std::vector<int> zone_faces;                   //!< faces of the zones (sorted)
     //! The zones' concave feature contours (thinned vertex sets) and what became of each: 0
     //! dropped by the angle test, 1 kept, 2 the one the boundary followed.
     std::vector<std::vector<int>> contours;
@@ -102,13 +102,13 @@ struct CutRecord {
 
 struct SegmentLevel {
     int level = 0;
-    int parent_label = -1;                 //!< the part of the level above it refines (−1: the mesh)
+    int parent_label = -1;  //!< the part of the level above it refines (−1: the mesh)
     GridGeometry geom;
     SkeletonResult skeleton;
-    std::vector<BranchProfile> profiles;   //!< every swept branch, in processing order
-    std::vector<Eigen::Vector3d> cut_world;  //!< accepted cutting points, world
-    std::size_t volume_pieces = 1;         //!< pieces of the mesh apart in the volume (each a part of its own)
-    bool upstream_cached = false;          //!< voxelize, field and skeleton read from the stage cache (cache.dir)
+    std::vector<BranchProfile> profiles;       //!< every swept branch, in processing order
+    std::vector<Eigen::Vector3d> cut_world;    //!< accepted cutting points, world
+    std::size_t volume_pieces = 1;             //!< pieces of the mesh apart in the volume (each a part of its own)
+    bool upstream_cached = false;              //!< voxelize, field and skeleton read from the stage cache (cache.dir)
     std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
     std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
     double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0,
@@ -117,27 +117,27 @@ struct SegmentLevel {
 
 //! A part of the hierarchy that could not be refined (it stays one part).
 struct PartFailure {
-    int level = 0;         //!< the level its refinement would have been
-    int parent_label = -1; //!< the part's label at the level above
+    int level = 0;          //!< the level its refinement would have been
+    int parent_label = -1;  //!< the part's label at the level above
     std::string error;
 };
 
 struct SegmentResult {
-    Labels labels;                   //!< one per face, 0..parts-1
+    Labels labels;  //!< one per face, 0..parts-1
     std::size_t parts = 0;
     //! Per part, its place in the hierarchy: its ancestor's label at each depth, coarsest first
     //! (level 0's part, then the part of it that level 1 cut, ...; the crease regions of a part
     //! one deeper). Two parts were separated at the first depth where their paths differ.
     std::vector<std::vector<int>> paths;
     std::vector<CutRecord> cuts;
-    std::vector<SegmentLevel> levels;  //!< level 0 first, then refinements
+    std::vector<SegmentLevel> levels;        //!< level 0 first, then refinements
     std::vector<PartFailure> part_failures;  //!< refinements that failed, in the order tried
-    std::size_t crease_regions = 0;    //!< crease.enable on a one-part answer: regions between the creases
-    std::size_t crease_parts = 0;      //!< and the parts they gave (0: the answer stayed one part)
-    std::size_t parts_requested = 0;   //!< segment.parts (0: automatic)
-    int salience_relaxed = 0;          //!< relaxation steps taken to reach segment.parts (0–3)
-    std::size_t parts_merged = 0;      //!< merges made to come down to segment.parts
-    double seconds_prepare = 0.0;      //!< curvature and weights
+    std::size_t crease_regions = 0;          //!< crease.enable on a one-part answer: regions between the creases
+    std::size_t crease_parts = 0;            //!< and the parts they gave (0: the answer stayed one part)
+    std::size_t parts_requested = 0;         //!< segment.parts (0: automatic)
+    int salience_relaxed = 0;                //!< relaxation steps taken to reach segment.parts (0–3)
+    std::size_t parts_merged = 0;            //!< merges made to come down to segment.parts
+    double seconds_prepare = 0.0;            //!< curvature and weights
     double seconds_total = 0.0;
     long peak_rss_kb = 0;
 };

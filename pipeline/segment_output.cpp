@@ -16,8 +16,8 @@
 namespace skelseg {
 namespace {
 
-void write_obj_lines(const std::filesystem::path& path, const std::vector<std::vector<Eigen::Vector3d>>& lines, bool closed,
-                     const std::string& header) {
+void write_obj_lines(const std::filesystem::path& path, const std::vector<std::vector<Eigen::Vector3d>>& lines,
+                     bool closed, const std::string& header) {
     std::ostringstream o;
     o << "# " << header << "\n";
     std::size_t base = 1;
@@ -58,9 +58,15 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     std::size_t accepted = 0;
     for (const auto& c : r.cuts) {
         accepted += c.accepted;
-        json j = {{"level", c.level}, {"profile", c.profile}, {"sample", c.sample}, {"kind", to_string(c.kind)},
-                  {"position", {c.position.x(), c.position.y(), c.position.z()}}, {"accepted", c.accepted},
-                  {"part_area", c.part_area}, {"cut_length", c.cut_length}, {"strength", c.strength},
+        json j = {{"level", c.level},
+                  {"profile", c.profile},
+                  {"sample", c.sample},
+                  {"kind", to_string(c.kind)},
+                  {"position", {c.position.x(), c.position.y(), c.position.z()}},
+                  {"accepted", c.accepted},
+                  {"part_area", c.part_area},
+                  {"cut_length", c.cut_length},
+                  {"strength", c.strength},
                   {"protrusion", c.protrusion}};
         if (!c.accepted) j["reason"] = c.reason;
         if (!c.paired_with.empty()) j["paired_with"] = c.paired_with;
@@ -70,11 +76,17 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0, sg = 0;
     for (const auto& l : r.levels) {
         const auto& a = l.skeleton.analysis;
-        levels.push_back({{"level", l.level}, {"parent_label", l.parent_label},
-                          {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}}, {"voxel_size", l.geom.voxel_size},
-                          {"skeleton_points", l.skeleton.graph.points.size()}, {"branches", a.branches.size()},
-                          {"rings", a.rings}, {"components", a.components}, {"swept_branches", l.profiles.size()},
-                          {"volume_pieces", l.volume_pieces}, {"upstream_cached", l.upstream_cached},
+        levels.push_back({{"level", l.level},
+                          {"parent_label", l.parent_label},
+                          {"grid", {l.geom.dims[0], l.geom.dims[1], l.geom.dims[2]}},
+                          {"voxel_size", l.geom.voxel_size},
+                          {"skeleton_points", l.skeleton.graph.points.size()},
+                          {"branches", a.branches.size()},
+                          {"rings", a.rings},
+                          {"components", a.components},
+                          {"swept_branches", l.profiles.size()},
+                          {"volume_pieces", l.volume_pieces},
+                          {"upstream_cached", l.upstream_cached},
                           {"topology", topology_json(l.skeleton)}});
         sv += l.seconds_voxelize;
         sf += l.seconds_field;
@@ -92,12 +104,26 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
             mesh_genus.push_back(c.genus ? json(*c.genus) : json(nullptr));
         topology["mesh_genus"] = mesh_genus;
     }
-    json out = {{"faces", mesh.n_faces()}, {"parts", r.parts}, {"part_list", parts}, {"topology", topology},
-            {"cutting_points", r.cuts.size()}, {"cuts_accepted", accepted}, {"cuts", cuts}, {"levels", levels},
-            {"parameters", config.to_json()}, {"program", program_id()},
-            {"seconds", {{"voxelize", sv}, {"field", sf}, {"skeleton", ss}, {"sweep", sw}, {"boundary", sb}, {"graph", sg},
-                         {"prepare", r.seconds_prepare}, {"total", r.seconds_total}}},
-            {"peak_rss_kb", r.peak_rss_kb}};
+    json out = {{"faces", mesh.n_faces()},
+                {"parts", r.parts},
+                {"part_list", parts},
+                {"topology", topology},
+                {"cutting_points", r.cuts.size()},
+                {"cuts_accepted", accepted},
+                {"cuts", cuts},
+                {"levels", levels},
+                {"parameters", config.to_json()},
+                {"program", program_id()},
+                {"seconds",
+                 {{"voxelize", sv},
+                  {"field", sf},
+                  {"skeleton", ss},
+                  {"sweep", sw},
+                  {"boundary", sb},
+                  {"graph", sg},
+                  {"prepare", r.seconds_prepare},
+                  {"total", r.seconds_total}}},
+                {"peak_rss_kb", r.peak_rss_kb}};
     if (!r.part_failures.empty()) {
         json failures = json::array();
         for (const auto& f : r.part_failures)
@@ -106,12 +132,14 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     }
     if (r.crease_regions > 0) out["crease"] = {{"regions", r.crease_regions}, {"parts", r.crease_parts}};
     if (r.parts_requested > 0)
-        out["part_count"] = {{"requested", r.parts_requested}, {"salience_relaxed", r.salience_relaxed}, {"merged", r.parts_merged}};
+        out["part_count"] = {
+            {"requested", r.parts_requested}, {"salience_relaxed", r.salience_relaxed}, {"merged", r.parts_merged}};
     return out;
 }
 
-void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r, const Config& config,
-                        const nlohmann::json& extra) {
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r,
+                        const Config& config, const nlohmann::json& extra) {
     std::filesystem::create_directories(dir);
     write_seg(dir / "labels.seg", r.labels);
     write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
@@ -128,10 +156,11 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
     cp << "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason\n";
     std::vector<std::vector<Eigen::Vector3d>> loops, zones;
     for (const auto& c : r.cuts) {
-        cp << fmt::format("{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\"\n", c.level,
-                          c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
-                          c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
-                          c.strength, c.reason);
+        cp << fmt::format(
+            "{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\"\n", c.level,
+            c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
+            c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
+            c.strength, c.reason);
         for (const auto& l : c.loops) {
             loops.emplace_back();
             for (int v : l) loops.back().push_back(vpos(v));
@@ -139,8 +168,10 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
         for (const auto& e : c.zone_outline) zones.push_back({vpos(e[0]), vpos(e[1])});
     }
     write_text_atomically(dir / "cutting_points.csv", cp.str());
-    write_obj_lines(dir / "boundaries.obj", loops, true, "skelseg segment: accepted cut boundaries of every level (closed loops)");
-    write_obj_lines(dir / "zones.obj", zones, false, "skelseg segment: restricting zone outlines of every tried cut, every level");
+    write_obj_lines(dir / "boundaries.obj", loops, true,
+                    "skelseg segment: accepted cut boundaries of every level (closed loops)");
+    write_obj_lines(dir / "zones.obj", zones, false,
+                    "skelseg segment: restricting zone outlines of every tried cut, every level");
     if (segment_options(config).output.zones) {
         static const char* const state_name[] = {"dropped", "kept", "used"};
         nlohmann::json cuts = nlohmann::json::array();
@@ -149,11 +180,18 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
             nlohmann::json contours = nlohmann::json::array();
             for (std::size_t k = 0; k < c.contours.size(); ++k)
                 contours.push_back({{"state", state_name[c.contour_state[k]]}, {"vertices", c.contours[k]}});
-            cuts.push_back({{"row", i}, {"level", c.level}, {"accepted", c.accepted}, {"half_width", c.zone_half_width}, {"zone_faces", c.zone_faces}, {"loops", c.loops},
+            cuts.push_back({{"row", i},
+                            {"level", c.level},
+                            {"accepted", c.accepted},
+                            {"half_width", c.zone_half_width},
+                            {"zone_faces", c.zone_faces},
+                            {"loops", c.loops},
                             {"contours", std::move(contours)}});
         }
-        nlohmann::json z = {{"about", "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
-                                      "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) used by the boundary, kept by the angle test or dropped"},
+        nlohmann::json z = {{"about",
+                             "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
+                             "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) "
+                             "used by the boundary, kept by the angle test or dropped"},
                             {"cuts", std::move(cuts)}};
         write_text_atomically(dir / "zones.json", z.dump() + "\n");
     }
@@ -169,11 +207,12 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
                 const Eigen::Vector3d w = l.geom.world(prof.samples[s]);
                 const auto it = cand.find(s);
                 const Eigen::Vector3d& t = prof.tangents[s];
-                pr << fmt::format("{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{}\n", l.level, p,
-                                  prof.branch, s, prof.graph_point[s], w.x(), w.y(), w.z(), t.x(), t.y(), t.z(), prof.area[s],
-                                  prof.ahead[s], prof.g[s], prof.stride[s], int(prof.swept[s]),
-                                  it == cand.end() ? "" : to_string(it->second->kind),
-                                  it == cand.end() ? "" : (it->second->kept ? "1" : "0"));
+                pr << fmt::format(
+                    "{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{}\n",
+                    l.level, p, prof.branch, s, prof.graph_point[s], w.x(), w.y(), w.z(), t.x(), t.y(), t.z(),
+                    prof.area[s], prof.ahead[s], prof.g[s], prof.stride[s], int(prof.swept[s]),
+                    it == cand.end() ? "" : to_string(it->second->kind),
+                    it == cand.end() ? "" : (it->second->kept ? "1" : "0"));
             }
         }
     write_text_atomically(dir / "profiles.csv", pr.str());

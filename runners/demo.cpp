@@ -69,8 +69,7 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     write_config(dir / "shape.toml", params, fmt::format("skelseg shape {}", name));
 
     const FieldOptions field_opts = field_options(config);
-    const VoxelizeResult vox =
-        voxelize(soup_of(shape.mesh), voxelize_options(config, field_opts.charge_layers));
+    const VoxelizeResult vox = voxelize(soup_of(shape.mesh), voxelize_options(config, field_opts.charge_layers));
     const ForceField field = compute_field(vox.mask, field_opts);
     write_field_vdb(dir / "field.vdb", field);
     const SkeletonResult skeleton = compute_skeleton(field, skeleton_options(config));
@@ -86,10 +85,14 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     // The segmentation, with the demo's values of every segment key.
     Config seg(segment_schema());
     for (const auto& spec : segment_schema().params()) {
-        if (std::holds_alternative<bool>(spec.default_value)) seg.set(spec.key, config.get_bool(spec.key));
-        else if (std::holds_alternative<std::int64_t>(spec.default_value)) seg.set(spec.key, config.get_int(spec.key));
-        else if (std::holds_alternative<double>(spec.default_value)) seg.set(spec.key, config.get_double(spec.key));
-        else seg.set(spec.key, config.get_string(spec.key));
+        if (std::holds_alternative<bool>(spec.default_value))
+            seg.set(spec.key, config.get_bool(spec.key));
+        else if (std::holds_alternative<std::int64_t>(spec.default_value))
+            seg.set(spec.key, config.get_int(spec.key));
+        else if (std::holds_alternative<double>(spec.default_value))
+            seg.set(spec.key, config.get_double(spec.key));
+        else
+            seg.set(spec.key, config.get_string(spec.key));
     }
     const SegmentResult segmented = segment_mesh(shape.mesh, seg);
     write_segmentation(dir / "segment", shape.mesh, segmented, seg, {{"shape", name}});
@@ -130,14 +133,26 @@ DemoResult run_demo(const fs::path& out_dir, const Config& config) {
     }
     nlohmann::json summary = nlohmann::json::array();
     for (const auto& s : result.shapes)
-        summary.push_back({{"shape", s.shape}, {"ok", s.ok}, {"error", s.error}, {"vertices", s.vertices},
-                           {"faces", s.faces}, {"parts_expected", s.parts_expected}, {"parts_labelled", s.parts_labelled},
-                           {"genus_expected", s.genus_expected}, {"genus", s.genus}, {"closed", s.closed},
-                           {"components", s.components}, {"interior_voxels", s.interior_voxels},
-                           {"charge_voxels", s.charge_voxels}, {"field_seconds", s.field_seconds},
-                           {"skeleton_terminals", s.skeleton_terminals}, {"skeleton_rings", s.skeleton_rings},
-                           {"skeleton_components", s.skeleton_components}, {"parts_segmented", s.parts_segmented},
-                           {"one_minus_rand_index", s.one_minus_rand}, {"seconds", s.seconds}});
+        summary.push_back({{"shape", s.shape},
+                           {"ok", s.ok},
+                           {"error", s.error},
+                           {"vertices", s.vertices},
+                           {"faces", s.faces},
+                           {"parts_expected", s.parts_expected},
+                           {"parts_labelled", s.parts_labelled},
+                           {"genus_expected", s.genus_expected},
+                           {"genus", s.genus},
+                           {"closed", s.closed},
+                           {"components", s.components},
+                           {"interior_voxels", s.interior_voxels},
+                           {"charge_voxels", s.charge_voxels},
+                           {"field_seconds", s.field_seconds},
+                           {"skeleton_terminals", s.skeleton_terminals},
+                           {"skeleton_rings", s.skeleton_rings},
+                           {"skeleton_components", s.skeleton_components},
+                           {"parts_segmented", s.parts_segmented},
+                           {"one_minus_rand_index", s.one_minus_rand},
+                           {"seconds", s.seconds}});
     write_text_atomically(out_dir / "summary.json", nlohmann::json{{"shapes", summary}}.dump(2) + "\n");
     return result;
 }

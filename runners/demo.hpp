@@ -17,13 +17,13 @@ const ParamSchema& demo_schema();
 struct DemoShapeResult {
     std::string shape;
     bool ok = false;
-    std::string error;          //!< why the shape failed, when !ok
+    std::string error;  //!< why the shape failed, when !ok
     std::size_t vertices = 0;
     std::size_t faces = 0;
     std::size_t parts_expected = 0;
     std::size_t parts_labelled = 0;
     int genus_expected = 0;
-    long genus = -1;            //!< measured; -1 when undefined
+    long genus = -1;  //!< measured; -1 when undefined
     bool closed = false;
     std::size_t components = 0;
     std::size_t interior_voxels = 0;  //!< of the voxelized shape
@@ -47,8 +47,8 @@ struct DemoResult {
 //! `mesh.ply` (faces coloured by part), `labels.seg`, `info.json`, `shape.toml` (resolved
 //! shape parameters) and `field.vdb` (the repulsive force field and its divergence at
 //! voxel.resolution), `skeleton/` (the skeleton's outputs, see write_skeleton) and `segment/`
-//! (the segmentation's outputs, see write_segmentation). A shape that fails is recorded with its error and the others go on.
-//! Writes `out_dir/summary.json` and `out_dir/config.toml`.
+//! (the segmentation's outputs, see write_segmentation). A shape that fails is recorded with its error and the others
+//! go on. Writes `out_dir/summary.json` and `out_dir/config.toml`.
 DemoResult run_demo(const std::filesystem::path& out_dir, const Config& config);
 
 }  // namespace skelseg

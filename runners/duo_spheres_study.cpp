@@ -4,8 +4,8 @@
 #include "core/errors.hpp"
 #include "core/mesh_info.hpp"
 #include "core/progress.hpp"
-#include "graphcut/weights.hpp"
 #include "graphcut/binary_cut.hpp"
+#include "graphcut/weights.hpp"
 #include "voxel/shapes.hpp"
 
 #include <fmt/format.h>
@@ -41,9 +41,7 @@ const std::vector<Variant>& variants() {
 // The seam: the circle where the two spheres' surfaces meet.
 struct Seam {
     double x0 = 0, rho = 0;
-    double distance(const TriMesh::Point& p) const {
-        return std::hypot(p[0] - x0, std::hypot(p[1], p[2]) - rho);
-    }
+    double distance(const TriMesh::Point& p) const { return std::hypot(p[0] - x0, std::hypot(p[1], p[2]) - rho); }
 };
 
 Seam seam_of(const Config& shape) {
@@ -95,14 +93,17 @@ const char* paper_mark(const std::string& w) {
 ParamSchema duo_spheres_study_schema() {
     ParamSchema s;
     s.add_string("study.variants", "all", {}, "comma-separated variants to run, or 'all'")
-        .add_int("study.random_pairs", 20, 0, 10000, "random terminal pairs per variant and weight (one vertex per sphere)")
+        .add_int("study.random_pairs", 20, 0, 10000,
+                 "random terminal pairs per variant and weight (one vertex per sphere)")
         .add_int("study.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed of the random terminal pairs")
-        .add_double("study.success_iou", 0.9, 0.5, 1.0, "a cut succeeds when each side's IoU with its sphere reaches this")
+        .add_double("study.success_iou", 0.9, 0.5, 1.0,
+                    "a cut succeeds when each side's IoU with its sphere reaches this")
         .add_string("study.graph", "vertices", {"vertices", "faces"}, "cut the vertex graph or the face graph");
     s.merge(weight_schema());
     return s;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::path& out_dir) {
     std::vector<Variant> chosen;
     const std::string& spec = config.get_string("study.variants");
@@ -111,11 +112,13 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
     } else {
         std::stringstream ss(spec);
         for (std::string item; std::getline(ss, item, ',');) {
-            auto it = std::find_if(variants().begin(), variants().end(), [&](const Variant& v) { return v.name == item; });
+            auto it =
+                std::find_if(variants().begin(), variants().end(), [&](const Variant& v) { return v.name == item; });
             if (it == variants().end()) {
                 std::string known;
                 for (const auto& v : variants()) known += (known.empty() ? "" : ", ") + v.name;
-                throw ConfigError(fmt::format("config key 'study.variants': unknown variant '{}' (known: {})", item, known));
+                throw ConfigError(
+                    fmt::format("config key 'study.variants': unknown variant '{}' (known: {})", item, known));
             }
             chosen.push_back(*it);
         }
@@ -148,9 +151,12 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
             std::uniform_int_distribution<std::size_t> a(0, by_sphere[0].size() - 1), b(0, by_sphere[1].size() - 1);
             random_pairs.emplace_back(by_sphere[0][a(rng)], by_sphere[1][b(rng)]);
         }
-        variants_json.push_back({{"name", variant.name}, {"description", variant.description},
-                                 {"vertices", mesh.n_vertices()}, {"faces", mesh.n_faces()},
-                                 {"mean_edge_length", mean_edge}, {"salient_terminals", {pole1, pole2}},
+        variants_json.push_back({{"name", variant.name},
+                                 {"description", variant.description},
+                                 {"vertices", mesh.n_vertices()},
+                                 {"faces", mesh.n_faces()},
+                                 {"mean_edge_length", mean_edge},
+                                 {"salient_terminals", {pole1, pole2}},
                                  {"shape", shape_params.to_json()}});
         for (EdgeWeight w : all_edge_weights()) {
             cut_opts.weight = w;
@@ -167,9 +173,11 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
             double dist = 0.0;
             for (int e : salient.cut_edges) {
                 const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
-                dist += seam.distance((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) / 2.0);
+                dist += seam.distance((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) /
+                                      2.0);
             }
-            row.seam_distance = salient.cut_edges.empty() ? 0.0 : dist / static_cast<double>(salient.cut_edges.size()) / mean_edge;
+            row.seam_distance =
+                salient.cut_edges.empty() ? 0.0 : dist / static_cast<double>(salient.cut_edges.size()) / mean_edge;
             for (const auto& [s, t] : random_pairs) {
                 const BinaryCut c = binary_cut(mesh, {s}, {t}, cut_opts);
                 const auto r = iou(c.labels, shape.labels);
@@ -185,29 +193,33 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
     }
 
     // table2.csv
-    std::string csv = "variant,weight,salient_success,iou_sphere1,iou_sphere2,seam_distance_edges,cut_value,cut_edges,"
-                      "random_trials,random_successes,random_success_rate,mark,paper_mark\n";
+    std::string csv =
+        "variant,weight,salient_success,iou_sphere1,iou_sphere2,seam_distance_edges,cut_value,cut_edges,"
+        "random_trials,random_successes,random_success_rate,mark,paper_mark\n";
     for (const auto& r : result.rows)
-        csv += fmt::format("{},{},{},{:.4f},{:.4f},{:.3f},{:.6g},{},{},{},{:.3f},{},{}\n", r.variant, r.weight,
-                           r.salient_success ? 1 : 0, r.iou_sphere1, r.iou_sphere2, r.seam_distance, r.cut_value,
-                           r.cut_edges, r.random_trials, r.random_successes,
-                           r.random_trials ? static_cast<double>(r.random_successes) / static_cast<double>(r.random_trials) : 0.0,
-                           r.mark, paper_mark(r.weight));
+        csv += fmt::format(
+            "{},{},{},{:.4f},{:.4f},{:.3f},{:.6g},{},{},{},{:.3f},{},{}\n", r.variant, r.weight,
+            r.salient_success ? 1 : 0, r.iou_sphere1, r.iou_sphere2, r.seam_distance, r.cut_value, r.cut_edges,
+            r.random_trials, r.random_successes,
+            r.random_trials ? static_cast<double>(r.random_successes) / static_cast<double>(r.random_trials) : 0.0,
+            r.mark, paper_mark(r.weight));
     write_text_atomically(out_dir / "table2.csv", csv);
 
     // table2.md: the paper's format, then the measurements behind each mark.
     std::string md = "# Table 2, measured: binary segmentation of two overlapping spheres\n\n";
-    md += fmt::format("✓ every trial separates the spheres (IoU ≥ {} on both sides), △ some do, × none do. "
-                      "Trials: the salient poles plus {} seeded random pairs (one vertex per sphere).\n\n",
-                      threshold, pairs);
+    md += fmt::format(
+        "✓ every trial separates the spheres (IoU ≥ {} on both sides), △ some do, × none do. "
+        "Trials: the salient poles plus {} seeded random pairs (one vertex per sphere).\n\n",
+        threshold, pairs);
     md += "| weight function | | paper |";
     for (const auto& v : chosen) md += fmt::format(" {} |", v.name);
     md += "\n|---|---|---|";
     for (std::size_t i = 0; i < chosen.size(); ++i) md += "---|";
     md += "\n";
-    const std::map<std::string, std::string> long_names = {{"M", "Stan Melax"},        {"RM", "Reciprocal Melax"},
-                                                           {"KL", "Kims-Levin"},        {"RKL", "Reciprocal Kims-Levin"},
-                                                           {"LT", "Lindstrom-Turk"},    {"RLT", "Reciprocal Lindstrom-Turk"}};
+    const std::map<std::string, std::string> long_names = {
+        {"M", "Stan Melax"},      {"RM", "Reciprocal Melax"},
+        {"KL", "Kims-Levin"},     {"RKL", "Reciprocal Kims-Levin"},
+        {"LT", "Lindstrom-Turk"}, {"RLT", "Reciprocal Lindstrom-Turk"}};
     for (EdgeWeight w : all_edge_weights()) {
         const std::string name = to_string(w);
         md += fmt::format("| {} | {} | {} |", long_names.at(name), name, paper_mark(name));
@@ -216,24 +228,35 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
                 if (r.variant == v.name && r.weight == name) md += fmt::format(" {} |", r.mark);
         md += "\n";
     }
-    md += "\n## Measurements (salient poles; random pairs as successes/trials)\n\n"
-          "| variant | weight | IoU sphere 1 | IoU sphere 2 | seam distance (mean edges) | cut value | cut edges | random |\n"
-          "|---|---|---|---|---|---|---|---|\n";
+    md +=
+        "\n## Measurements (salient poles; random pairs as successes/trials)\n\n"
+        "| variant | weight | IoU sphere 1 | IoU sphere 2 | seam distance (mean edges) | cut value | cut edges | "
+        "random |\n"
+        "|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : result.rows)
-        md += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.2f} | {:.4g} | {} | {}/{} |\n", r.variant, r.weight, r.iou_sphere1,
-                          r.iou_sphere2, r.seam_distance, r.cut_value, r.cut_edges, r.random_successes, r.random_trials);
+        md += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.2f} | {:.4g} | {} | {}/{} |\n", r.variant, r.weight,
+                          r.iou_sphere1, r.iou_sphere2, r.seam_distance, r.cut_value, r.cut_edges, r.random_successes,
+                          r.random_trials);
     md += "\nVariants:\n\n";
     for (const auto& v : chosen) md += fmt::format("- `{}`: {}\n", v.name, v.description);
     write_text_atomically(out_dir / "table2.md", md);
 
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& r : result.rows)
-        rows.push_back({{"variant", r.variant}, {"weight", r.weight}, {"salient_success", r.salient_success},
-                        {"iou", {r.iou_sphere1, r.iou_sphere2}}, {"seam_distance_edges", r.seam_distance},
-                        {"cut_value", r.cut_value}, {"cut_edges", r.cut_edges}, {"random_trials", r.random_trials},
-                        {"random_successes", r.random_successes}, {"mark", r.mark}, {"paper_mark", paper_mark(r.weight)}});
-    write_text_atomically(out_dir / "report.json",
-                          nlohmann::json{{"variants", variants_json}, {"rows", rows}, {"parameters", config.to_json()}}.dump(2) + "\n");
+        rows.push_back({{"variant", r.variant},
+                        {"weight", r.weight},
+                        {"salient_success", r.salient_success},
+                        {"iou", {r.iou_sphere1, r.iou_sphere2}},
+                        {"seam_distance_edges", r.seam_distance},
+                        {"cut_value", r.cut_value},
+                        {"cut_edges", r.cut_edges},
+                        {"random_trials", r.random_trials},
+                        {"random_successes", r.random_successes},
+                        {"mark", r.mark},
+                        {"paper_mark", paper_mark(r.weight)}});
+    write_text_atomically(
+        out_dir / "report.json",
+        nlohmann::json{{"variants", variants_json}, {"rows", rows}, {"parameters", config.to_json()}}.dump(2) + "\n");
     write_config(out_dir / "config.toml", config, "skelseg duo-spheres-study");
     return result;
 }

@@ -19,11 +19,11 @@ struct StudyRow {
     std::string weight;
     bool salient_success = false;
     double iou_sphere1 = 0.0, iou_sphere2 = 0.0;  //!< salient terminals
-    double seam_distance = 0.0;                   //!< mean distance of cut edges to the seam circle, in mean edge lengths
+    double seam_distance = 0.0;  //!< mean distance of cut edges to the seam circle, in mean edge lengths
     double cut_value = 0.0;
     std::size_t cut_edges = 0;
     std::size_t random_trials = 0, random_successes = 0;
-    std::string mark;                             //!< ✓ all trials succeed, × none, △ some
+    std::string mark;  //!< ✓ all trials succeed, × none, △ some
 };
 
 struct StudyResult {

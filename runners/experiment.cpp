@@ -42,8 +42,8 @@ std::string expand_data(const std::string& pattern, const fs::path& file) {
     if (pattern.find("{data}") == std::string::npos) return pattern;
     const auto data = data_dir();
     if (!data)
-        throw ConfigError(fmt::format("{}: '{}' needs the shared data folder, not found at '{}' (set SKELSEG_DATA)", file.string(),
-                                      pattern, data_dir_candidate().string()));
+        throw ConfigError(fmt::format("{}: '{}' needs the shared data folder, not found at '{}' (set SKELSEG_DATA)",
+                                      file.string(), pattern, data_dir_candidate().string()));
     return replace_all(pattern, "{data}", data->string());
 }
 
@@ -56,7 +56,8 @@ std::vector<fs::path> glob_paths(const std::string& pattern) {
     // Natural order: "10" after "9", so model ids sort as numbers.
     std::sort(out.begin(), out.end(), [](const fs::path& a, const fs::path& b) {
         const std::string x = a.stem().string(), y = b.stem().string();
-        const bool nx = !x.empty() && std::all_of(x.begin(), x.end(), ::isdigit), ny = !y.empty() && std::all_of(y.begin(), y.end(), ::isdigit);
+        const bool nx = !x.empty() && std::all_of(x.begin(), x.end(), ::isdigit),
+                   ny = !y.empty() && std::all_of(y.begin(), y.end(), ::isdigit);
         if (nx && ny && a.parent_path() == b.parent_path()) return std::stoll(x) < std::stoll(y);
         return a < b;
     });
@@ -87,10 +88,13 @@ nlohmann::json read_json(const fs::path& p) {
     }
 }
 
-double num(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+double num(const nlohmann::json& j) {
+    return j.is_number() ? j.get<double>() : std::nan("");
+}
 
 }  // namespace
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 Experiment load_experiment(const fs::path& file) {
     const toml::table t = parse_toml(file, "experiment");
     Experiment ex;
@@ -99,7 +103,8 @@ Experiment load_experiment(const fs::path& file) {
     if (!head) throw ConfigError(fmt::format("{}: no [experiment] table (name, output)", file.string()));
     for (const auto& [k, v] : *head)
         if (k.str() != "name" && k.str() != "output" && k.str() != "parts")
-            throw ConfigError(fmt::format("{}: unknown key experiment.{} (known: name, output, parts)", file.string(), k.str()));
+            throw ConfigError(
+                fmt::format("{}: unknown key experiment.{} (known: name, output, parts)", file.string(), k.str()));
     if (const auto* parts = head->get("parts")) {
         const auto* p = parts->as_string();
         if (!p || (p->get() != "auto" && p->get() != "human"))
@@ -107,9 +112,10 @@ Experiment load_experiment(const fs::path& file) {
         ex.parts_from_references = p->get() == "human";
     }
     ex.name = head->get_as<std::string>("name") ? head->get_as<std::string>("name")->get() : file.stem().string();
-    ex.output = resolve_against(head->get_as<std::string>("output") ? fs::path(head->get_as<std::string>("output")->get())
-                                                                   : fs::path("results") / ex.name,
-                                file);
+    ex.output =
+        resolve_against(head->get_as<std::string>("output") ? fs::path(head->get_as<std::string>("output")->get())
+                                                            : fs::path("results") / ex.name,
+                        file);
     const auto* inputs = t["inputs"].as_array();
     if (!inputs || inputs->empty()) throw ConfigError(fmt::format("{}: no [[inputs]] (files or shape)", file.string()));
     std::set<std::string> names;
@@ -119,16 +125,19 @@ Experiment load_experiment(const fs::path& file) {
         if (!in) throw ConfigError(where + " is not a table");
         for (const auto& [k, v] : *in)
             if (k.str() != "files" && k.str() != "shape" && k.str() != "ground_truth" && k.str() != "categories")
-                throw ConfigError(fmt::format("{}: unknown key '{}' (known: files, shape, ground_truth, categories)", where, k.str()));
+                throw ConfigError(fmt::format("{}: unknown key '{}' (known: files, shape, ground_truth, categories)",
+                                              where, k.str()));
         auto str = [&](const char* key) -> std::optional<std::string> {
             if (const auto* s = in->get_as<std::string>(key)) return s->get();
             if (in->contains(key)) throw ConfigError(fmt::format("{}: '{}' must be a string", where, key));
             return std::nullopt;
         };
         const auto files = str("files"), shape = str("shape"), truth = str("ground_truth"), cats = str("categories");
-        if (files.has_value() == shape.has_value()) throw ConfigError(where + " needs exactly one of 'files' and 'shape'");
+        if (files.has_value() == shape.has_value())
+            throw ConfigError(where + " needs exactly one of 'files' and 'shape'");
         auto add = [&](ExperimentInput x) {
-            if (!names.insert(x.name).second) throw ConfigError(fmt::format("{}: two inputs are named '{}'", where, x.name));
+            if (!names.insert(x.name).second)
+                throw ConfigError(fmt::format("{}: two inputs are named '{}'", where, x.name));
             ex.inputs.push_back(std::move(x));
         };
         if (shape) {
@@ -146,7 +155,8 @@ Experiment load_experiment(const fs::path& file) {
             x.file = p;
             x.name = p.stem().string();
             if (truth) {
-                const std::string tp = resolve_against(replace_all(expand_data(*truth, file), "{stem}", x.name), file).string();
+                const std::string tp =
+                    resolve_against(replace_all(expand_data(*truth, file), "{stem}", x.name), file).string();
                 x.ground_truth = glob_paths(tp);
             }
             const auto c = categories.find(x.name);
@@ -162,7 +172,8 @@ Config experiment_config(const Experiment& ex, const std::vector<std::string>& s
     apply_config_file(config, ex.file, {"experiment", "inputs"});
     for (const auto& o : sets) {
         const auto eq = o.find('=');
-        if (eq == std::string::npos || eq == 0) throw ConfigError(fmt::format("--set '{}' is not of the form key=value", o));
+        if (eq == std::string::npos || eq == 0)
+            throw ConfigError(fmt::format("--set '{}' is not of the form key=value", o));
         config.set_from_string(o.substr(0, eq), o.substr(eq + 1));
     }
     return config;
@@ -170,9 +181,10 @@ Config experiment_config(const Experiment& ex, const std::vector<std::string>& s
 
 const std::vector<std::string>& run_columns() {
     static const std::vector<std::string> cols = [] {
-        std::vector<std::string> c = {"faces", "parts", "human_parts", "references", "cutting_points", "cuts_accepted",
-                                      "seconds", "s_voxelize", "s_field", "s_skeleton", "s_sweep", "s_boundary", "s_graph", "peak_rss_mb",
-                                      "voxel_genus", "rings", "rings_match", "ring_target", "rings_on_target", "part_failures"};
+        std::vector<std::string> c = {
+            "faces",       "parts",   "human_parts", "references",  "cutting_points",  "cuts_accepted", "seconds",
+            "s_voxelize",  "s_field", "s_skeleton",  "s_sweep",     "s_boundary",      "s_graph",       "peak_rss_mb",
+            "voxel_genus", "rings",   "rings_match", "ring_target", "rings_on_target", "part_failures"};
         c.insert(c.end(), metric_names().begin(), metric_names().end());
         return c;
     }();
@@ -198,7 +210,8 @@ RunRow collect_run(const ExperimentInput& input, const fs::path& dir) {
         v["s_boundary"] = num(s["boundary"]);
         v["s_graph"] = num(s["graph"]);
         v["peak_rss_mb"] = num(report["peak_rss_kb"]) / 1024.0;
-        v["part_failures"] = report.contains("part_failures") ? static_cast<double>(report["part_failures"].size()) : 0.0;
+        v["part_failures"] =
+            report.contains("part_failures") ? static_cast<double>(report["part_failures"].size()) : 0.0;
         if (report.contains("topology")) {
             const auto& t = report["topology"];
             v["voxel_genus"] = num(t["voxel_genus"]);
@@ -308,7 +321,8 @@ Config with_cache(Config config, const fs::path& output) {
     return config;
 }
 
-RunRow run_or_resume(const ExperimentInput& in, const Config& base, const fs::path& dir, bool force, bool parts_from_references) {
+RunRow run_or_resume(const ExperimentInput& in, const Config& base, const fs::path& dir, bool force,
+                     bool parts_from_references) {
     Config config = base;
     if (parts_from_references) {
         try {
@@ -326,7 +340,8 @@ RunRow run_or_resume(const ExperimentInput& in, const Config& base, const fs::pa
         run_one(in, config, dir);
         return collect_run(in, dir);
     } catch (const std::exception& e) {
-        write_text_atomically(dir / "error.json", nlohmann::json{{"input", in.name}, {"error", e.what()}}.dump(2) + "\n");
+        write_text_atomically(dir / "error.json",
+                              nlohmann::json{{"input", in.name}, {"error", e.what()}}.dump(2) + "\n");
         row = collect_run(in, dir);
         row.error = e.what();
         row.status = "failed";
@@ -334,7 +349,8 @@ RunRow run_or_resume(const ExperimentInput& in, const Config& base, const fs::pa
     }
 }
 
-void run_jobs(std::size_t count, int parallel, bool quiet, const std::function<std::pair<std::string, RunRow>(std::size_t)>& job) {
+void run_jobs(std::size_t count, int parallel, bool quiet,
+              const std::function<std::pair<std::string, RunRow>(std::size_t)>& job) {
     std::atomic<std::size_t> done{0}, failed{0};
     std::mutex log;
     const auto t0 = Clock::now();
@@ -354,12 +370,14 @@ void run_jobs(std::size_t count, int parallel, bool quiet, const std::function<s
     });
 }
 
-std::vector<RunRow> run_experiment(const Experiment& ex, const Config& given, const fs::path& output, const RunOptions& o) {
+std::vector<RunRow> run_experiment(const Experiment& ex, const Config& given, const fs::path& output,
+                                   const RunOptions& o) {
     const Config config = with_cache(given, output);
     std::vector<const ExperimentInput*> todo;
     for (const auto& in : ex.inputs)
         if (!o.only || in.name == *o.only) todo.push_back(&in);
-    if (o.only && todo.empty()) throw ConfigError(fmt::format("--only '{}' names no input of {}", *o.only, ex.file.string()));
+    if (o.only && todo.empty())
+        throw ConfigError(fmt::format("--only '{}' names no input of {}", *o.only, ex.file.string()));
     fs::create_directories(output);
     write_config(output / "config.toml", config, "skelseg run " + ex.file.string());
     std::vector<RunRow> rows(todo.size());
@@ -371,6 +389,7 @@ std::vector<RunRow> run_experiment(const Experiment& ex, const Config& given, co
     return rows;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<RunRow>& rows) {
     std::ostringstream csv;
     csv << "name,input,category,status,error";
@@ -400,10 +419,14 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
         }
         return n ? s / static_cast<double>(n) : std::nan("");
     };
-    auto cell = [](double v, int digits = 3) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–"); };
+    auto cell = [](double v, int digits = 3) {
+        return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–");
+    };
     const std::vector<std::string> shown = {"cd", "hd", "gce_area", "lce_area", "one_minus_ri"};
-    std::string header = "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | rings = target | s / model |\n"
-                         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::string header =
+        "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | "
+        "rings = target | s / model |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     auto line = [&](const std::string& label, const std::vector<const RunRow*>& all) {
         std::vector<const RunRow*> ok;
         std::size_t failed = 0, one = 0, match = 0, on_target = 0;
@@ -412,7 +435,8 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
             return m != r->values.end() && m->second == 1.0;
         };
         for (const auto* r : all) {
-            if (r->status == "failed" || r->status == "missing") ++failed;
+            if (r->status == "failed" || r->status == "missing")
+                ++failed;
             else {
                 ok.push_back(r);
                 one += r->values.at("parts") == 1.0;
@@ -422,8 +446,9 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
         }
         std::string s = fmt::format("| {} | {} | {} |", label, all.size(), failed);
         for (const auto& k : shown) s += fmt::format(" {} |", cell(mean(ok, k)));
-        s += fmt::format(" {} | {} | {} | {} of {} | {} of {} | {} |\n", cell(mean(ok, "parts"), 1), cell(mean(ok, "human_parts"), 1),
-                         one, match, ok.size(), on_target, ok.size(), cell(mean(ok, "seconds"), 2));
+        s += fmt::format(" {} | {} | {} | {} of {} | {} of {} | {} |\n", cell(mean(ok, "parts"), 1),
+                         cell(mean(ok, "human_parts"), 1), one, match, ok.size(), on_target, ok.size(),
+                         cell(mean(ok, "seconds"), 2));
         return s;
     };
     std::vector<const RunRow*> all;
@@ -433,10 +458,11 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
         if (!r.category.empty() && std::find(categories.begin(), categories.end(), r.category) == categories.end())
             categories.push_back(r.category);
     }
-    std::string md = fmt::format("# {}\n\nExperiment `{}`; metrics are means over each model's references, then over models "
-                                 "(lower is better; GCE and LCE weight faces by area, Hamming is (Rm + Rf) / 2). "
-                                 "Parameters: `config.toml` beside this file.\n\n",
-                                 ex.name, ex.file.filename().string());
+    std::string md = fmt::format(
+        "# {}\n\nExperiment `{}`; metrics are means over each model's references, then over models "
+        "(lower is better; GCE and LCE weight faces by area, Hamming is (Rm + Rf) / 2). "
+        "Parameters: `config.toml` beside this file.\n\n",
+        ex.name, ex.file.filename().string());
     md += fmt::format(fmt::runtime(header), "set") + line("all", all);
     if (categories.size() > 1) {
         md += "\n" + fmt::format(fmt::runtime(header), "category");
@@ -452,8 +478,9 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
         std::vector<const RunRow*> timed;
         for (const auto* r : all)
             if (r->values.count("seconds") && std::isfinite(r->values.at("seconds"))) timed.push_back(r);
-        std::stable_sort(timed.begin(), timed.end(),
-                         [](const RunRow* a, const RunRow* b) { return a->values.at("seconds") > b->values.at("seconds"); });
+        std::stable_sort(timed.begin(), timed.end(), [](const RunRow* a, const RunRow* b) {
+            return a->values.at("seconds") > b->values.at("seconds");
+        });
         if (!timed.empty()) {
             md += "\nSlowest:";
             for (std::size_t i = 0; i < std::min<std::size_t>(3, timed.size()); ++i)
@@ -466,29 +493,39 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
         // (parts closer than a voxel join in the voxels), or short of the target.
         std::string capped, short_of;
         for (const auto* r : all) {
-            const auto g = r->values.find("voxel_genus"), k = r->values.find("rings"), t = r->values.find("ring_target");
-            if (g == r->values.end() || k == r->values.end() || !std::isfinite(g->second) || r->values.at("rings_match") == 1.0) continue;
+            const auto g = r->values.find("voxel_genus"), k = r->values.find("rings"),
+                       t = r->values.find("ring_target");
+            if (g == r->values.end() || k == r->values.end() || !std::isfinite(g->second) ||
+                r->values.at("rings_match") == 1.0)
+                continue;
             const bool on = r->values.count("rings_on_target") && r->values.at("rings_on_target") == 1.0;
             const double aim = t != r->values.end() && std::isfinite(t->second) ? t->second : g->second;
             std::string& list = on ? capped : short_of;
             list += fmt::format("{}{} ({:.0f}{})", list.empty() ? "" : ", ", r->name, g->second,
-                                on ? fmt::format(" → {:.0f}", k->second) : fmt::format(", target {:.0f}, rings {:.0f}", aim, k->second));
+                                on ? fmt::format(" → {:.0f}", k->second)
+                                   : fmt::format(", target {:.0f}, rings {:.0f}", aim, k->second));
         }
         if (!capped.empty())
-            md += "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel, or passing through each other, join in the voxels; `voxel.carve_gaps` and `voxel.correct_sign` open such joins): " + capped + ".\n";
+            md +=
+                "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel, or passing through "
+                "each other, join in the voxels; `voxel.carve_gaps` and `voxel.correct_sign` open such joins): " +
+                capped + ".\n";
         if (!short_of.empty()) md += "\nRings short of the target: " + short_of + ".\n";
     }
-    md += "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | ring target | rings | seconds |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md +=
+        "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | ring "
+        "target | rings | seconds |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : rows) {
         auto v = [&](const std::string& k, int d = 3) {
             const auto it = r.values.find(k);
             return it == r.values.end() ? std::string("–") : cell(it->second, d);
         };
-        md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
-                          r.status == "failed" ? "failed: " + replace_all(r.error, "|", "/") : r.status, v("cd"), v("hd"),
-                          v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1),
-                          v("voxel_genus", 0), v("ring_target", 0), v("rings", 0), v("seconds", 2));
+        md +=
+            fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name, r.category,
+                        r.status == "failed" ? "failed: " + replace_all(r.error, "|", "/") : r.status, v("cd"), v("hd"),
+                        v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1),
+                        v("voxel_genus", 0), v("ring_target", 0), v("rings", 0), v("seconds", 2));
     }
     write_text_atomically(dir / "summary.md", md);
 }

@@ -25,11 +25,11 @@
 namespace skelseg {
 
 struct ExperimentInput {
-    std::string name;              //!< run folder name: the file stem, or shape-NAME
-    std::filesystem::path file;    //!< the mesh, for file inputs
-    std::string shape;             //!< the built-in shape, for shape inputs
+    std::string name;                                 //!< run folder name: the file stem, or shape-NAME
+    std::filesystem::path file;                       //!< the mesh, for file inputs
+    std::string shape;                                //!< the built-in shape, for shape inputs
     std::vector<std::filesystem::path> ground_truth;  //!< reference .seg files (shape: its parts)
-    std::string category;          //!< from a categories TSV, or "shape"
+    std::string category;                             //!< from a categories TSV, or "shape"
 };
 
 struct Experiment {
@@ -54,7 +54,7 @@ Config experiment_config(const Experiment& experiment, const std::vector<std::st
 //! One input's outcome, as summary.csv holds it.
 struct RunRow {
     std::string name, input, category;
-    std::string status;            //!< "ok" (run now), "cached" (finished earlier), "failed"
+    std::string status;  //!< "ok" (run now), "cached" (finished earlier), "failed"
     std::string error;
     std::map<std::string, double> values;  //!< faces, parts, human_parts, timings, metrics, ...
 };
@@ -71,8 +71,8 @@ struct RunOptions {
 
 //! Runs (or resumes) every input into `output/runs/NAME`, then writes the summaries. A failing
 //! input is recorded and the others go on.
-std::vector<RunRow> run_experiment(const Experiment& experiment, const Config& config, const std::filesystem::path& output,
-                                   const RunOptions& options);
+std::vector<RunRow> run_experiment(const Experiment& ex, const Config& given, const std::filesystem::path& output,
+                                   const RunOptions& o);
 
 //! The row of a run folder as it stands (finished, failed or missing).
 RunRow collect_run(const ExperimentInput& input, const std::filesystem::path& run_dir);
@@ -88,7 +88,7 @@ Config with_cache(Config config, const std::filesystem::path& output);
 //! ("cached") unless `force`; otherwise it runs, and a failure is written to error.json and comes
 //! back as a "failed" row. With `parts_from_references`, segment.parts is the part count the
 //! references give most often.
-RunRow run_or_resume(const ExperimentInput& input, const Config& config, const std::filesystem::path& dir, bool force,
+RunRow run_or_resume(const ExperimentInput& in, const Config& base, const std::filesystem::path& dir, bool force,
                      bool parts_from_references);
 
 //! Runs `count` jobs, `parallel` at a time, and logs one progress line per finished job (unless

@@ -15,6 +15,7 @@
 namespace skelseg {
 namespace fs = std::filesystem;
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 ParameterSweep load_parameter_sweep(const fs::path& file) {
     const toml::table t = parse_toml(file, "sweep");
     const auto* s = t["sweep"].as_table();
@@ -24,21 +25,28 @@ ParameterSweep load_parameter_sweep(const fs::path& file) {
     const auto* base = s->get_as<std::string>("base");
     if (!base) throw ConfigError(fmt::format("{}: sweep.base (the experiment file) is missing", file.string()));
     sw.base = load_experiment(resolve_against(base->get(), file));
-    sw.output = resolve_against(s->get_as<std::string>("output") ? s->get_as<std::string>("output")->get()
-                                                                 : "results/" + file.stem().string(),
-                                file);
+    sw.output = resolve_against(
+        s->get_as<std::string>("output") ? s->get_as<std::string>("output")->get() : "results/" + file.stem().string(),
+        file);
     const Config probe(segment_schema());
     auto text = [&](const toml::node& n, const std::string& key) {
         std::ostringstream o;
-        if (const auto* str = n.as_string()) o << str->get();
-        else if (const auto* i = n.as_integer()) o << i->get();
-        else if (const auto* d = n.as_floating_point()) o << fmt::format("{}", d->get());
-        else if (const auto* b = n.as_boolean()) o << (b->get() ? "true" : "false");
-        else throw ConfigError(fmt::format("{}: sweep value of '{}' must be a number, boolean or string", file.string(), key));
+        if (const auto* str = n.as_string())
+            o << str->get();
+        else if (const auto* i = n.as_integer())
+            o << i->get();
+        else if (const auto* d = n.as_floating_point())
+            o << fmt::format("{}", d->get());
+        else if (const auto* b = n.as_boolean())
+            o << (b->get() ? "true" : "false");
+        else
+            throw ConfigError(
+                fmt::format("{}: sweep value of '{}' must be a number, boolean or string", file.string(), key));
         return o.str();
     };
     auto check_key = [&](const std::string& key) {
-        if (!segment_schema().find(key)) throw ConfigError(fmt::format("{}: sweep key '{}' is not a parameter", file.string(), key));
+        if (!segment_schema().find(key))
+            throw ConfigError(fmt::format("{}: sweep key '{}' is not a parameter", file.string(), key));
     };
     if (const auto* grid = s->get_as<toml::table>("grid")) {
         std::vector<std::vector<std::string>> values;
@@ -46,7 +54,8 @@ ParameterSweep load_parameter_sweep(const fs::path& file) {
             const std::string key(k.str());
             check_key(key);
             const auto* arr = v.as_array();
-            if (!arr || arr->empty()) throw ConfigError(fmt::format("{}: sweep.grid.\"{}\" must be a non-empty list", file.string(), key));
+            if (!arr || arr->empty())
+                throw ConfigError(fmt::format("{}: sweep.grid.\"{}\" must be a non-empty list", file.string(), key));
             sw.keys.push_back(key);
             values.emplace_back();
             for (const auto& x : *arr) values.back().push_back(text(x, key));
@@ -94,7 +103,9 @@ std::vector<std::string> setting_sets(const ParameterSweep& sw, std::size_t sett
     return sets;
 }
 
-fs::path setting_dir(const ParameterSweep& sw, std::size_t setting) { return sw.output / fmt::format("s{:03}", setting); }
+fs::path setting_dir(const ParameterSweep& sw, std::size_t setting) {
+    return sw.output / fmt::format("s{:03}", setting);
+}
 
 namespace {
 std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
@@ -103,7 +114,8 @@ std::vector<std::string> joined(std::vector<std::string> a, const std::vector<st
 }
 }  // namespace
 
-void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string>& extra, const ParameterSweepOptions& o) {
+void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string>& extra,
+                         const ParameterSweepOptions& o) {
     struct Job {
         std::size_t setting;
         const ExperimentInput* input;
@@ -118,13 +130,15 @@ void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string
     }
     run_jobs(jobs.size(), o.jobs, false, [&](std::size_t j) {
         const Job& job = jobs[j];
-        const RunRow row = run_or_resume(*job.input, configs[job.setting], setting_dir(sw, job.setting) / "runs" / job.input->name,
-                                         o.force, sw.base.parts_from_references);
+        const RunRow row =
+            run_or_resume(*job.input, configs[job.setting], setting_dir(sw, job.setting) / "runs" / job.input->name,
+                          o.force, sw.base.parts_from_references);
         return std::pair<std::string, RunRow>{fmt::format("s{:03} {}", job.setting, job.input->name), row};
     });
     collect_parameter_sweep(sw);
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
     std::ostringstream all, means;
     all << "setting";
@@ -174,7 +188,10 @@ std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
         means << ',' << rows.size() << ',' << ok << ',' << bad;
         for (const auto& c : averaged) {
             const auto it = sums.find(c);
-            means << ',' << (it == sums.end() || !it->second.second ? "" : fmt_value(it->second.first / static_cast<double>(it->second.second)));
+            means << ','
+                  << (it == sums.end() || !it->second.second
+                          ? ""
+                          : fmt_value(it->second.first / static_cast<double>(it->second.second)));
         }
         means << '\n';
     }
@@ -184,7 +201,8 @@ std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
     return finished;
 }
 
-void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, const std::string& program, const std::vector<std::string>& extra) {
+void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, const std::string& program,
+                          const std::vector<std::string>& extra) {
     fs::create_directories(sw.output);
     auto quote = [](const std::string& s) { return fmt::format("'{}'", replace_all(s, "'", "'\\''")); };
     std::ostringstream jobs;
@@ -192,7 +210,8 @@ void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, con
     for (std::size_t s = 0; s < sw.settings.size(); ++s) {
         const std::vector<std::string> sets = joined(setting_sets(sw, s), extra);
         // The stage cache the local run would use (one for every setting, unless the config names one).
-        const std::string cache = with_cache(experiment_config(sw.base, sets), fs::absolute(sw.output)).get_string("cache.dir");
+        const std::string cache =
+            with_cache(experiment_config(sw.base, sets), fs::absolute(sw.output)).get_string("cache.dir");
         for (const auto& in : sw.base.inputs) {
             jobs << quote(program) << " --threads 1 run " << quote(fs::absolute(sw.base.file).string()) << " -o "
                  << quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << quote(in.name);
@@ -207,11 +226,12 @@ void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, con
             "#!/bin/bash\n"
             "# skelseg sweep {}: {} jobs, one per line of jobs.txt. Submit with: sbatch {}\n"
             "# then aggregate what finished with: skelseg sweep {} --collect\n"
-            "#SBATCH --job-name=skelseg-sweep\n#SBATCH --array=1-{}\n#SBATCH --cpus-per-task=1\n#SBATCH --output={}/slurm-%A_%a.out\n"
+            "#SBATCH --job-name=skelseg-sweep\n#SBATCH --array=1-{}\n#SBATCH --cpus-per-task=1\n#SBATCH "
+            "--output={}/slurm-%A_%a.out\n"
             "set -euo pipefail\n"
             "eval \"$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {})\"\n",
-            sw.file.string(), n, (sw.output / "sweep.slurm").string(), sw.file.string(), n, fs::absolute(sw.output).string(),
-            quote(fs::absolute(sw.output / "jobs.txt").string()));
+            sw.file.string(), n, (sw.output / "sweep.slurm").string(), sw.file.string(), n,
+            fs::absolute(sw.output).string(), quote(fs::absolute(sw.output / "jobs.txt").string()));
         write_text_atomically(sw.output / "sweep.slurm", script);
     }
 }

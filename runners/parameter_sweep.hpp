@@ -20,8 +20,8 @@ struct ParameterSweep {
     std::filesystem::path file;
     Experiment base;
     std::filesystem::path output;
-    std::vector<std::string> keys;                    //!< swept keys, sorted (TOML tables are unordered)
-    std::vector<std::vector<std::string>> settings;   //!< per setting, one value per key (TOML text)
+    std::vector<std::string> keys;                   //!< swept keys, sorted (TOML tables are unordered)
+    std::vector<std::vector<std::string>> settings;  //!< per setting, one value per key (TOML text)
 };
 //! Reads a sweep file and its base experiment. Throws ConfigError for a malformed file, a key
 //! that is not a parameter or a setting whose values are out of range (before anything runs).

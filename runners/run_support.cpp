@@ -10,12 +10,14 @@ namespace skelseg {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& metric_names() {
-    static const std::vector<std::string> names = {"cd", "hd", "rm", "rf", "one_minus_ri", "gce", "lce", "gce_area", "lce_area"};
+    static const std::vector<std::string> names = {"cd",  "hd",  "rm",       "rf",      "one_minus_ri",
+                                                   "gce", "lce", "gce_area", "lce_area"};
     return names;
 }
 
 std::string replace_all(std::string s, const std::string& what, const std::string& with) {
-    for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size())) s.replace(at, what.size(), with);
+    for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size()))
+        s.replace(at, what.size(), with);
     return s;
 }
 
@@ -23,7 +25,9 @@ fs::path resolve_against(const fs::path& p, const fs::path& file) {
     return p.is_absolute() ? p : file.parent_path() / p;
 }
 
-std::string fmt_value(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : ""; }
+std::string fmt_value(double v) {
+    return std::isfinite(v) ? fmt::format("{:.6g}", v) : "";
+}
 
 std::string csv_field(const std::string& s) {
     if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -33,11 +37,13 @@ std::string csv_field(const std::string& s) {
 // A TOML file, or one clear error naming it (missing file, syntax error with its line).
 toml::table parse_toml(const fs::path& file, const char* what) {
     std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw FileError(fmt::format("{} file '{}' does not exist", what, file.string()));
+    if (!fs::is_regular_file(file, ec))
+        throw FileError(fmt::format("{} file '{}' does not exist", what, file.string()));
     try {
         return toml::parse_file(file.string());
     } catch (const toml::parse_error& e) {
-        throw ConfigError(fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
+        throw ConfigError(
+            fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
     }
 }
 

@@ -44,8 +44,8 @@ const Neighbours& neighbours() {
 
 }  // namespace
 
-MedialRegions medial_regions(const SkeletonGraph& g, const GridGeometry& geom, const std::vector<std::uint8_t>& interior,
-                             const std::vector<float>& distance) {
+MedialRegions medial_regions(const SkeletonGraph& g, const GridGeometry& geom,
+                             const std::vector<std::uint8_t>& interior, const std::vector<float>& distance) {
     const std::size_t n = g.points.size();
     std::vector<int> degree(n, 0);
     for (const auto& [u, v] : g.edges) {
@@ -101,7 +101,8 @@ double medial_step(const GridGeometry& geom, const std::vector<float>& distance,
     return std::sqrt(len2) * 0.5 * (medial_weight(distance[a]) + medial_weight(distance[b]));
 }
 
-std::size_t add_medial_path(SkeletonGraph& g, const GridGeometry& geom, const MedialRegions& m, std::size_t v, std::size_t w) {
+std::size_t add_medial_path(SkeletonGraph& g, const GridGeometry& geom, const MedialRegions& m, std::size_t v,
+                            std::size_t w) {
     std::vector<std::size_t> chain;
     for (std::int64_t x = static_cast<std::int64_t>(v); x >= 0; x = m.parent[static_cast<std::size_t>(x)])
         chain.push_back(static_cast<std::size_t>(x));
@@ -124,8 +125,9 @@ std::size_t add_medial_path(SkeletonGraph& g, const GridGeometry& geom, const Me
     return added;
 }
 
-Connection connect_through_interior(SkeletonGraph& g, const GridGeometry& geom, const std::vector<std::uint8_t>& interior,
-                                    const std::vector<float>& distance) {
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+Connection connect_through_interior(SkeletonGraph& g, const GridGeometry& geom,
+                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance) {
     Connection out;
     const std::size_t n = g.points.size();
     UnionFind uf(n);

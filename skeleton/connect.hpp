@@ -20,8 +20,8 @@ struct MedialRegions {
     std::vector<int> source;           //!< per voxel: the skeleton point its path starts at, or −1
     std::vector<std::int64_t> parent;  //!< per voxel: the voxel before it on that path, or −1
 };
-MedialRegions medial_regions(const SkeletonGraph& graph, const GridGeometry& geom, const std::vector<std::uint8_t>& interior,
-                             const std::vector<float>& distance);
+MedialRegions medial_regions(const SkeletonGraph& graph, const GridGeometry& geom,
+                             const std::vector<std::uint8_t>& interior, const std::vector<float>& distance);
 
 //! The cost of the step between two neighbouring voxels, as medial_regions counts it.
 double medial_step(const GridGeometry& geom, const std::vector<float>& distance, std::size_t a, std::size_t b);
@@ -29,7 +29,7 @@ double medial_step(const GridGeometry& geom, const std::vector<float>& distance,
 //! Puts the medial path through the contact of neighbouring voxels v and w on the skeleton: the
 //! voxel centres from source(v) to v, then from w to source(w), chained from point source(v) to
 //! point source(w). Returns the number of points added.
-std::size_t add_medial_path(SkeletonGraph& graph, const GridGeometry& geom, const MedialRegions& regions, std::size_t v,
+std::size_t add_medial_path(SkeletonGraph& g, const GridGeometry& geom, const MedialRegions& m, std::size_t v,
                             std::size_t w);
 
 struct Connection {
@@ -46,7 +46,7 @@ struct Connection {
 //! the path between those components, and the contacts join the components cheapest first
 //! (Kruskal), so no cycle is made. Deterministic: ties go to the lower voxel index.
 //! `distance`: inscribed radius per voxel (voxels), as interior_distance gives it.
-Connection connect_through_interior(SkeletonGraph& graph, const GridGeometry& geom, const std::vector<std::uint8_t>& interior,
-                                    const std::vector<float>& distance);
+Connection connect_through_interior(SkeletonGraph& graph, const GridGeometry& geom,
+                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance);
 
 }  // namespace skelseg

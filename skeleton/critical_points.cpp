@@ -4,9 +4,9 @@
 #include "core/union_find.hpp"
 #include "skeleton/field_sampler.hpp"
 
+#include <tbb/parallel_for.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <numeric>
@@ -61,7 +61,8 @@ void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int d
     for (int c = 0; c < 8; ++c) {
         const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(c & 1, c >> 1 & 1, c >> 2 & 1);
         std::array<Eigen::Vector3d, 8> corners;
-        for (int q = 0; q < 8; ++q) corners[static_cast<std::size_t>(q)] = s.at(sub + half * Eigen::Vector3d(q & 1, q >> 1 & 1, q >> 2 & 1));
+        for (int q = 0; q < 8; ++q)
+            corners[static_cast<std::size_t>(q)] = s.at(sub + half * Eigen::Vector3d(q & 1, q >> 1 & 1, q >> 2 & 1));
         if (straddles(corners)) refine(s, sub, half, depth + 1, o, out, budget);
     }
 }
@@ -70,10 +71,14 @@ void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int d
 
 const char* to_string(CriticalType t) {
     switch (t) {
-        case CriticalType::Attracting: return "attracting";
-        case CriticalType::Repelling: return "repelling";
-        case CriticalType::Saddle: return "saddle";
-        case CriticalType::Reversal: return "reversal";
+        case CriticalType::Attracting:
+            return "attracting";
+        case CriticalType::Repelling:
+            return "repelling";
+        case CriticalType::Saddle:
+            return "saddle";
+        case CriticalType::Reversal:
+            return "reversal";
     }
     return "?";
 }
@@ -85,12 +90,14 @@ void CriticalPointOptions::validate() const {
     check_range("critical points merge_distance", merge_distance, 0.0, 2.0);
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& o) {
     o.validate();
     const GridGeometry& g = field.geom;
     const FieldSampler s(field);
     const int nx = g.dims[0] - 1, ny = g.dims[1] - 1, nz = g.dims[2] - 1;
     std::vector<std::vector<CriticalPoint>> per_slice(static_cast<std::size_t>(std::max(nz, 0)));
+    // NOLINTNEXTLINE(readability-function-cognitive-complexity)
     tbb::parallel_for(0, std::max(nz, 0), [&](int k) {
         for (int j = 0; j < ny; ++j)
             for (int i = 0; i < nx; ++i) {
@@ -120,7 +127,9 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
                         cp.eigenvectors.col(q) = n > 0 ? Eigen::Vector3d(vec / n) : Eigen::Vector3d::Zero();
                     }
                     const int positive = (cp.eigenvalues.array() > 0).count();
-                    cp.type = positive == 0 ? CriticalType::Attracting : positive == 3 ? CriticalType::Repelling : CriticalType::Saddle;
+                    cp.type = positive == 0   ? CriticalType::Attracting
+                              : positive == 3 ? CriticalType::Repelling
+                                              : CriticalType::Saddle;
                     per_slice[static_cast<std::size_t>(k)].push_back(cp);
                 }
             }
@@ -142,7 +151,8 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
                    static_cast<std::uint64_t>(z & 0x1fffff);
         };
         auto cell_of = [&](const Eigen::Vector3d& p) {
-            return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)), static_cast<long>(std::floor(p.y() / cell)),
+            return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)),
+                                       static_cast<long>(std::floor(p.y() / cell)),
                                        static_cast<long>(std::floor(p.z() / cell))};
         };
         for (std::size_t i = 0; i < found.size(); ++i) {
@@ -153,7 +163,8 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
                         auto it = buckets.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
                         if (it == buckets.end()) continue;
                         for (std::size_t j : it->second)
-                            if (found[j].type == found[i].type && (found[j].position - found[i].position).norm() < o.merge_distance)
+                            if (found[j].type == found[i].type &&
+                                (found[j].position - found[i].position).norm() < o.merge_distance)
                                 uf.unite(i, j);
                     }
             buckets[key(c[0], c[1], c[2])].push_back(i);

@@ -13,15 +13,15 @@ enum class CriticalType { Attracting, Repelling, Saddle, Reversal };
 const char* to_string(CriticalType t);
 
 struct CriticalPoint {
-    Eigen::Vector3d position;     //!< voxel-index coordinates
+    Eigen::Vector3d position;  //!< voxel-index coordinates
     CriticalType type = CriticalType::Saddle;
-    Eigen::Vector3d eigenvalues;  //!< real parts, ascending
-    Eigen::Matrix3d eigenvectors; //!< columns, unit, matching eigenvalues (real parts)
+    Eigen::Vector3d eigenvalues;   //!< real parts, ascending
+    Eigen::Matrix3d eigenvectors;  //!< columns, unit, matching eigenvalues (real parts)
 };
 
 struct CriticalPointOptions {
-    int max_depth = 20;           //!< subdivision depth
-    int min_depth = 1;            //!< levels subdivided whatever Newton finds (every point of a cell is kept)
+    int max_depth = 20;  //!< subdivision depth
+    int min_depth = 1;   //!< levels subdivided whatever Newton finds (every point of a cell is kept)
     //! Sub-cells examined per cell at most, in the recursion's fixed order. Where the field's
     //! zero set is a curve or a sheet (the mid-surface of a thin wall), every level of it straddles
     //! and the subdivision doubles along it down to max_depth; the budget ends that.

@@ -79,7 +79,8 @@ std::vector<int> shortest_cycle(const SkeletonGraph& g, const Adjacency& adj, in
         }
         for (const auto& [y, f] : adj.inc[static_cast<std::size_t>(x)]) {
             if (f == e) continue;
-            const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
+            const double nd =
+                d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
             double& dy = dist[static_cast<std::size_t>(y)];
             if (nd < dy) {
                 if (dy == std::numeric_limits<double>::infinity()) touched.push_back(y);
@@ -91,7 +92,8 @@ std::vector<int> shortest_cycle(const SkeletonGraph& g, const Adjacency& adj, in
     }
     std::vector<int> cycle;
     if (reached) {
-        length = dist[static_cast<std::size_t>(v)] + (g.points[static_cast<std::size_t>(u)] - g.points[static_cast<std::size_t>(v)]).norm();
+        length = dist[static_cast<std::size_t>(v)] +
+                 (g.points[static_cast<std::size_t>(u)] - g.points[static_cast<std::size_t>(v)]).norm();
         cycle.push_back(e);
         for (int x = v; x != u;) {
             const int f = via[static_cast<std::size_t>(x)];
@@ -122,7 +124,8 @@ bool distances_within(const SkeletonGraph& g, const Adjacency& adj, int from, do
         if (d > dist[static_cast<std::size_t>(x)] || d > horizon) continue;
         if (x == stop) return true;
         for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
-            const double nd = d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
+            const double nd =
+                d + (g.points[static_cast<std::size_t>(x)] - g.points[static_cast<std::size_t>(y)]).norm();
             if (nd < dist[static_cast<std::size_t>(y)]) {
                 if (dist[static_cast<std::size_t>(y)] == std::numeric_limits<double>::infinity()) touched.push_back(y);
                 dist[static_cast<std::size_t>(y)] = nd;
@@ -187,7 +190,8 @@ std::vector<long> rings_by_owner(const SkeletonGraph& g, const std::vector<int>&
     std::vector<long> rings(components, 0);
     UnionFind uf(g.points.size());
     for (const auto& [u, v] : g.edges) {
-        if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) && owner[static_cast<std::size_t>(u)] >= 0)
+        if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) &&
+            owner[static_cast<std::size_t>(u)] >= 0)
             ++rings[static_cast<std::size_t>(owner[static_cast<std::size_t>(u)])];
     }
     return rings;
@@ -198,7 +202,8 @@ std::vector<long> rings_per_component(const SkeletonGraph& g, const VoxelTopolog
 }
 
 // Per object component: its voxel genus less the rings its skeleton has.
-static std::vector<long> ring_deficit(const SkeletonGraph& g, const std::vector<int>& owner, const VoxelTopology& topo) {
+static std::vector<long> ring_deficit(const SkeletonGraph& g, const std::vector<int>& owner,
+                                      const VoxelTopology& topo) {
     std::vector<long> deficit = rings_by_owner(g, owner, topo.components.size());
     for (std::size_t c = 0; c < deficit.size(); ++c) deficit[c] = topo.components[c].genus - deficit[c];
     return deficit;
@@ -210,6 +215,7 @@ void RingOptions::validate() const {
     check_range("rings step", step, 0.01, 10.0);
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                const std::vector<float>& distance, const RingOptions& o) {
     o.validate();
@@ -230,7 +236,9 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
     {
         UnionFind uf(n);
         for (const auto& [u, v] : g.edges)
-            if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) && owner[static_cast<std::size_t>(u)] < 0) ++orphan_rings;
+            if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) &&
+                owner[static_cast<std::size_t>(u)] < 0)
+                ++orphan_rings;
     }
     if (!excess && orphan_rings == 0) {
         r.rings_after = r.rings_before;
@@ -263,7 +271,9 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
         if (tree[e]) continue;
         const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
         // Nothing to keep in a component of genus 0 (a bowl's net): no candidates to look for.
-        if (c < 0 || before[static_cast<std::size_t>(c)] <= budget[static_cast<std::size_t>(c)] || budget[static_cast<std::size_t>(c)] == 0) continue;
+        if (c < 0 || before[static_cast<std::size_t>(c)] <= budget[static_cast<std::size_t>(c)] ||
+            budget[static_cast<std::size_t>(c)] == 0)
+            continue;
         Candidate cand;
         cand.edges = shortest_cycle(g, adj, static_cast<int>(e), dist, via, touched, cand.length);
         if (cand.edges.empty()) continue;
@@ -287,7 +297,8 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
     std::vector<long> kept(budget.size(), 0);
     for (std::size_t i : order) {
         const auto& cand = cands[i];
-        const auto c = static_cast<std::size_t>(owner[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(cand.edges[0])].first)]);
+        const auto c = static_cast<std::size_t>(
+            owner[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(cand.edges[0])].first)]);
         if (kept[c] >= budget[c] || (!cand.tunnel && !o.keep_others)) continue;
         UnionFind trial = kept_uf;
         int closed = 0;
@@ -315,14 +326,17 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
     std::vector<double> radius(g.edges.size(), 0.0);
     for (std::size_t e : rest) {
         const auto [u, v] = g.edges[e];
-        radius[e] = distance_at(geom, distance, 0.5 * (g.points[static_cast<std::size_t>(u)] + g.points[static_cast<std::size_t>(v)]));
+        radius[e] = distance_at(geom, distance,
+                                0.5 * (g.points[static_cast<std::size_t>(u)] + g.points[static_cast<std::size_t>(v)]));
     }
     std::stable_sort(rest.begin(), rest.end(), [&](std::size_t a, std::size_t b) { return radius[a] > radius[b]; });
     UnionFind forest(n);
     for (std::size_t e = 0; e < g.edges.size(); ++e)
-        if (keep_edge[e]) forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second));
+        if (keep_edge[e])
+            forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second));
     for (std::size_t e : rest)
-        if (forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second))) keep_edge[e] = 1;
+        if (forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second)))
+            keep_edge[e] = 1;
     std::vector<std::pair<int, int>> edges;
     for (std::size_t e = 0; e < g.edges.size(); ++e)
         if (keep_edge[e]) edges.push_back(g.edges[e]);
@@ -332,6 +346,7 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
     return r;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                   const std::vector<float>& distance, const RingOptions& o) {
     o.validate();
@@ -364,7 +379,8 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
             const double d = (g.points[q] - g.points[t]).norm();
             if (d >= best_d || dist[q] <= 4.0 * d + reach) continue;
             bool clear = true;
-            for (double u = 0; u <= 1.0 && clear; u += 0.5 / std::max(d, 0.5)) clear = strictly_inside(g.points[t] + u * (g.points[q] - g.points[t]));
+            for (double u = 0; u <= 1.0 && clear; u += 0.5 / std::max(d, 0.5))
+                clear = strictly_inside(g.points[t] + u * (g.points[q] - g.points[t]));
             if (!clear) continue;
             best_d = d;
             best = static_cast<int>(q);
@@ -407,6 +423,7 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
     return made;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance,
                                    const RingOptions& o) {
@@ -423,7 +440,9 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
     std::unordered_map<std::uint64_t, Contact> best;
     for (std::size_t v = 0; v < m.source.size(); ++v) {
         const int p = m.source[v];
-        if (p < 0 || owner[static_cast<std::size_t>(p)] < 0 || deficit[static_cast<std::size_t>(owner[static_cast<std::size_t>(p)])] <= 0) continue;
+        if (p < 0 || owner[static_cast<std::size_t>(p)] < 0 ||
+            deficit[static_cast<std::size_t>(owner[static_cast<std::size_t>(p)])] <= 0)
+            continue;
         const auto [i, j, k] = geom.coords(v);
         for (int dz = 0; dz <= 1; ++dz)
             for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
@@ -431,11 +450,14 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
                     if (!geom.contains(i + dx, j + dy, k + dz)) continue;
                     const std::size_t w = geom.index(i + dx, j + dy, k + dz);
                     const int q = m.source[w];
-                    if (q < 0 || q == p || owner[static_cast<std::size_t>(q)] != owner[static_cast<std::size_t>(p)]) continue;
+                    if (q < 0 || q == p || owner[static_cast<std::size_t>(q)] != owner[static_cast<std::size_t>(p)])
+                        continue;
                     const double c = m.cost[v] + m.cost[w] + medial_step(geom, distance, v, w);
-                    const auto key = (static_cast<std::uint64_t>(std::min(p, q)) << 32) | static_cast<std::uint64_t>(std::max(p, q));
+                    const auto key =
+                        (static_cast<std::uint64_t>(std::min(p, q)) << 32) | static_cast<std::uint64_t>(std::max(p, q));
                     auto it = best.find(key);
-                    if (it == best.end() || c < it->second.cost || (c == it->second.cost && v < it->second.v)) best[key] = {c, v, w};
+                    if (it == best.end() || c < it->second.cost || (c == it->second.cost && v < it->second.v))
+                        best[key] = {c, v, w};
                 }
     }
     std::vector<Contact> contacts;
@@ -459,7 +481,8 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         if (deficit[c] <= 0) continue;
         const Vec& pp = g.points[static_cast<std::size_t>(p)];
         const Vec& pq = g.points[static_cast<std::size_t>(q)];
-        const double path = (pp - centre(ct.v)).norm() + (centre(ct.v) - centre(ct.w)).norm() + (centre(ct.w) - pq).norm();
+        const double path =
+            (pp - centre(ct.v)).norm() + (centre(ct.v) - centre(ct.w)).norm() + (centre(ct.w) - pq).norm();
         const double horizon = 1.5 * path + 4.0;
         // Is q within the horizon of p along the skeleton?
         dist.resize(g.points.size(), std::numeric_limits<double>::infinity());
@@ -474,7 +497,8 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         std::vector<double> d2(trial.points.size(), std::numeric_limits<double>::infinity());
         via.assign(trial.points.size(), -1);
         double length = 0;
-        const std::vector<int> cycle = shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via, scratch, length);
+        const std::vector<int> cycle =
+            shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via, scratch, length);
         ++far;
         const double fan = cycle.empty() ? 0.0 : outside_fraction(trial, cycle, topo, geom);
         best_fan = std::max(best_fan, fan);
@@ -484,8 +508,9 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
         --deficit[c];
         ++made;
     }
-    spdlog::debug("thread_missing_tunnels: {} contacts, {} far along the skeleton, {} threaded, largest fan outside {:.3f}",
-                  contacts.size(), far, made, best_fan);
+    spdlog::debug(
+        "thread_missing_tunnels: {} contacts, {} far along the skeleton, {} threaded, largest fan outside {:.3f}",
+        contacts.size(), far, made, best_fan);
     return made;
 }
 

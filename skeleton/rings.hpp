@@ -12,10 +12,10 @@
 namespace skelseg {
 
 struct RingOptions {
-    double tunnel_fraction = 0.05; //!< a cycle whose spanning fan lies this much outside the object encircles a tunnel
-    bool keep_others = false;      //!< fill each component's genus with cycles that fail the fan test too
-    double close_reach = 3.0;      //!< a terminal may close a missing tunnel to a point this many inscribed radii away
-    double step = 0.2;             //!< spacing (voxels) of the points put on a closing edge
+    double tunnel_fraction = 0.05;  //!< a cycle whose spanning fan lies this much outside the object encircles a tunnel
+    bool keep_others = false;       //!< fill each component's genus with cycles that fail the fan test too
+    double close_reach = 3.0;       //!< a terminal may close a missing tunnel to a point this many inscribed radii away
+    double step = 0.2;              //!< spacing (voxels) of the points put on a closing edge
 
     //! Throws ConfigError for a field out of its range (the three ring functions call it):
     //! tunnel_fraction in [0, 1], close_reach in [0, 1000], step in [0.01, 10].
@@ -25,10 +25,10 @@ struct RingOptions {
 struct RingBreaking {
     long rings_before = 0, rings_after = 0;
     std::size_t edges_removed = 0;
-    std::size_t tunnels_kept = 0;   //!< kept cycles that passed the fan test
-    std::size_t others_kept = 0;    //!< kept to reach the genus although the fan test failed
-    std::size_t tunnels_closed = 0; //!< missing tunnels closed by joining a terminal to the skeleton
-    std::size_t tunnels_threaded = 0; //!< missing tunnels closed by a medial path through the interior
+    std::size_t tunnels_kept = 0;      //!< kept cycles that passed the fan test
+    std::size_t others_kept = 0;       //!< kept to reach the genus although the fan test failed
+    std::size_t tunnels_closed = 0;    //!< missing tunnels closed by joining a terminal to the skeleton
+    std::size_t tunnels_threaded = 0;  //!< missing tunnels closed by a medial path through the interior
 };
 
 //! Removes self-loops and duplicate edges (either orientation); returns how many went.
@@ -36,7 +36,8 @@ std::size_t simplify_edges(SkeletonGraph& graph);
 
 //! Rings per component of the object: the independent cycles of the skeleton components whose
 //! points lie (mostly) in that component. One entry per topology component.
-std::vector<long> rings_per_component(const SkeletonGraph& graph, const VoxelTopology& topology, const GridGeometry& geom);
+std::vector<long> rings_per_component(const SkeletonGraph& graph, const VoxelTopology& topology,
+                                      const GridGeometry& geom);
 
 //! Breaks skeleton cycles until the rings in every object component equal its voxel genus (or
 //! fewer where the skeleton has fewer). The candidates are the shortest cycle through each edge

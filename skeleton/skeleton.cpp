@@ -1,6 +1,6 @@
 #include "skeleton/skeleton.hpp"
-#include "skeleton/smoothing.hpp"
 #include "skeleton/connect.hpp"
+#include "skeleton/smoothing.hpp"
 
 #include "core/atomic_file.hpp"
 #include "core/progress.hpp"
@@ -9,17 +9,17 @@
 #include "voxel/distance.hpp"
 #include "voxel/section.hpp"
 
-#include <Eigen/Geometry>
-#include <Eigen/LU>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <algorithm>
-#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <tuple>
 #include <unordered_map>
 
@@ -28,7 +28,9 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 // Points bucketed by voxel, for "within r of an existing point" queries.
 class PointHash {
@@ -72,7 +74,8 @@ public:
 
 private:
     static std::array<int, 3> cell(const Vec& p) {
-        return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())), static_cast<int>(std::floor(p.z()))};
+        return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())),
+                static_cast<int>(std::floor(p.z()))};
     }
     static std::uint64_t key(const std::array<int, 3>& c) {
         return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0]) & 0x1fffff) << 42) |
@@ -151,6 +154,7 @@ Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int 
 }
 
 // Strict 26-neighbour minima of divergence away from the boundary, most negative first.
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<Vec> divergence_seeds(const ForceField& f, double percent) {
     const GridGeometry& g = f.geom;
     std::vector<std::pair<float, std::size_t>> minima;
@@ -182,6 +186,7 @@ std::vector<Vec> divergence_seeds(const ForceField& f, double percent) {
 // Joins skeleton components whose nearest points are within `reach` voxels and see each other
 // through the object, shortest first (Kruskal), so that gaps left by critical points the search
 // did not find are closed. Returns the number of bridges added.
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double reach) {
     const std::size_t n = g.points.size();
     std::vector<int> degree(n, 0);
@@ -194,12 +199,13 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
     // Coarse buckets of `reach` voxels; candidate pairs from neighbouring buckets.
     std::unordered_map<std::uint64_t, std::vector<int>> buckets;
     auto cell = [&](const Vec& p) {
-        return std::array<long, 3>{static_cast<long>(std::floor(p.x() / reach)), static_cast<long>(std::floor(p.y() / reach)),
+        return std::array<long, 3>{static_cast<long>(std::floor(p.x() / reach)),
+                                   static_cast<long>(std::floor(p.y() / reach)),
                                    static_cast<long>(std::floor(p.z() / reach))};
     };
     auto key = [](const std::array<long, 3>& c) {
-        return (static_cast<std::uint64_t>(c[0] & 0x1fffff) << 42) | (static_cast<std::uint64_t>(c[1] & 0x1fffff) << 21) |
-               static_cast<std::uint64_t>(c[2] & 0x1fffff);
+        return (static_cast<std::uint64_t>(c[0] & 0x1fffff) << 42) |
+               (static_cast<std::uint64_t>(c[1] & 0x1fffff) << 21) | static_cast<std::uint64_t>(c[2] & 0x1fffff);
     };
     for (std::size_t i = 0; i < n; ++i)
         if (degree[i] > 0) buckets[key(cell(g.points[i]))].push_back(static_cast<int>(i));
@@ -221,7 +227,8 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
                         if (d > reach) continue;
                         const auto pair = std::minmax(a, b);
                         auto found = best.find(pair);
-                        if (found == best.end() || d < std::get<0>(found->second)) best[pair] = {d, static_cast<int>(i), j};
+                        if (found == best.end() || d < std::get<0>(found->second))
+                            best[pair] = {d, static_cast<int>(i), j};
                     }
                 }
     }
@@ -244,7 +251,9 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
 }
 
 // Node types and branches without centricity (linear), for the stages that change the graph.
-SkeletonAnalysis branch_structure(const SkeletonGraph& g) { return analyze_skeleton(g, std::vector<double>(g.points.size(), 0.0)); }
+SkeletonAnalysis branch_structure(const SkeletonGraph& g) {
+    return analyze_skeleton(g, std::vector<double>(g.points.size(), 0.0));
+}
 
 // Terminal branches that lie across a sheet. On a wall a few voxels thick (a cup, a bowl, a
 // chair's seat) the traces make a net and the ring rule leaves a tree of it, whose terminal
@@ -257,8 +266,9 @@ SkeletonAnalysis branch_structure(const SkeletonGraph& g) { return analyze_skele
 // shorter than `scale` × W is pruned, shortest first, as long as its branch node keeps two other
 // branches, and again on what is left until none is: a sheet's tree comes down to the paths
 // through it.
-std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const std::vector<float>& distance, double scale,
-                              double min_aspect) {
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const std::vector<float>& distance,
+                              double scale, double min_aspect) {
     InteriorMask mask{field.geom, field.interior, 0};
     std::size_t pruned = 0;
     for (int pass = 0; pass < 256; ++pass) {
@@ -274,17 +284,21 @@ std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const s
             std::vector<double> along{0.0};
             for (std::size_t i = 1; i < br.points.size(); ++i)
                 along.push_back(along.back() + (g.points[static_cast<std::size_t>(br.points[i])] -
-                                                g.points[static_cast<std::size_t>(br.points[i - 1])]).norm());
+                                                g.points[static_cast<std::size_t>(br.points[i - 1])])
+                                                   .norm());
             const double length = along.back();
             std::array<double, 3> width{}, aspect{};
             for (int q = 0; q < 3; ++q) {
                 const double at = length * (q + 1) / 4.0;
-                const std::size_t i = static_cast<std::size_t>(std::lower_bound(along.begin(), along.end(), at) - along.begin());
+                const std::size_t i =
+                    static_cast<std::size_t>(std::lower_bound(along.begin(), along.end(), at) - along.begin());
                 const std::size_t lo = i >= 2 ? i - 2 : 0, hi = std::min(br.points.size() - 1, i + 2);
                 const Vec p = g.points[static_cast<std::size_t>(br.points[i])];
-                Vec tangent = g.points[static_cast<std::size_t>(br.points[hi])] - g.points[static_cast<std::size_t>(br.points[lo])];
+                Vec tangent = g.points[static_cast<std::size_t>(br.points[hi])] -
+                              g.points[static_cast<std::size_t>(br.points[lo])];
                 if (tangent.norm() < 1e-9) tangent = Vec::UnitX();
-                const SectionExtent e = section_extent(cross_section_area(mask, p, tangent), distance_at(field.geom, distance, p));
+                const SectionExtent e =
+                    section_extent(cross_section_area(mask, p, tangent), distance_at(field.geom, distance, p));
                 width[static_cast<std::size_t>(q)] = e.width;
                 aspect[static_cast<std::size_t>(q)] = e.aspect;
             }
@@ -324,7 +338,8 @@ const OptionKeys<SkeletonOptions>& skeleton_keys() {
             .number("skeleton.max_steps", &O::max_steps, 10, 1000000, "step limit of one trace")
             .number("skeleton.divergence_percent", &O::divergence_percent, 0.0, 100.0,
                     "level-1 skeleton: trace from this percentage of the divergence minima (0: core skeleton only)")
-            .number("skeleton.min_segment_points", &O::min_segment_points, 1, 1000, "level-1 segments with fewer points are dropped")
+            .number("skeleton.min_segment_points", &O::min_segment_points, 1, 1000,
+                    "level-1 segments with fewer points are dropped")
             .number("skeleton.level1_min_distance", &O::level1_min_distance, 0.0, 100.0,
                     "level-1 seeds closer than this (voxels) to the skeleton so far are skipped (they only make spurs)")
             .flag("skeleton.extend_terminals", &O::extend_terminals,
@@ -332,40 +347,54 @@ const OptionKeys<SkeletonOptions>& skeleton_keys() {
             .number("skeleton.level1_max_traces", &O::level1_max_traces, 0, 100000,
                     "keep at most this many level-1 traces (seeds in order, most negative divergence first)")
             .number("skeleton.level1_spur_scale", &O::level1_spur_scale, 0.0, 100.0,
-                    "level-1 seeds closer to the skeleton than this many of their inscribed radii are skipped, and level-1 terminal branches ending that close to their branch node pruned (0: never)")
+                    "level-1 seeds closer to the skeleton than this many of their inscribed radii are skipped, and "
+                    "level-1 terminal branches ending that close to their branch node pruned (0: never)")
             .number("skeleton.prune_length", &O::prune_length, 0.0, 1000.0,
                     "terminal branches (terminal to branch node) shorter than this, in voxels, are pruned as spurs")
             .number("skeleton.sheet_spur_scale", &O::sheet_spur_scale, 0.0, 100.0,
-                    "terminal branches shorter than this times the width of the interior's cross-section across them (AreaCS / inscribed diameter) are pruned, repeatedly: on a wall a few voxels thick they run across the sheet, not out of it (0: never)")
+                    "terminal branches shorter than this times the width of the interior's cross-section across them "
+                    "(AreaCS / inscribed diameter) are pruned, repeatedly: on a wall a few voxels thick they run "
+                    "across the sheet, not out of it (0: never)")
             .number("skeleton.sheet_aspect", &O::sheet_aspect, 1.0, 1000.0,
-                    "a cross-section at least this many times as long as it is thick (AreaCS / inscribed diameter²) is a sheet's, for skeleton.sheet_spur_scale")
+                    "a cross-section at least this many times as long as it is thick (AreaCS / inscribed diameter²) is "
+                    "a sheet's, for skeleton.sheet_spur_scale")
             .number("skeleton.bridge_distance", &O::bridge_distance, 0.0, 100.0,
-                    "join skeleton components whose nearest points are this close (voxels) and see each other inside the object (0: never)")
+                    "join skeleton components whose nearest points are this close (voxels) and see each other inside "
+                    "the object (0: never)")
             .number("skeleton.smooth_sigma", &O::smooth_sigma, 0.0, 10.0,
                     "rubber-band smoothing: sleeve radius in voxels around each skeleton point (0: no smoothing)")
             .number("skeleton.merge_distance", &O::merge_distance, 0.0, 2.0,
                     "critical points of one type closer than this (voxels) are merged into one")
             .number("skeleton.cell_subdivision", &O::cell_subdivision, 0, 4,
-                    "levels of each candidate cell subdivided before Newton, so a cell holding several critical points gives each (0: Newton from the cell's centre first, one point per cell)")
+                    "levels of each candidate cell subdivided before Newton, so a cell holding several critical points "
+                    "gives each (0: Newton from the cell's centre first, one point per cell)")
             .flag("skeleton.connect", &O::connect,
-                  "join skeleton pieces lying in one connected piece of the interior by medial paths through it (parts thinner than the field resolves)")
+                  "join skeleton pieces lying in one connected piece of the interior by medial paths through it (parts "
+                  "thinner than the field resolves)")
             .flag("skeleton.break_rings", &O::break_rings,
                   "break skeleton cycles that are not tunnels until each component's rings equal its voxel genus")
-            .number("skeleton.tunnel_fraction", [](auto& o) -> auto& { return o.rings.tunnel_fraction; }, 0.0, 1.0,
-                    "a skeleton cycle whose spanning fan (triangles from its centroid) lies at least this fraction outside the object encircles a tunnel; other cycles are broken")
-            .flag("skeleton.keep_other_rings", [](auto& o) -> auto& { return o.rings.keep_others; },
-                  "keep cycles that fail the tunnel test where a component has fewer tunnel cycles than its voxel genus");
+            .number(
+                "skeleton.tunnel_fraction", [](auto& o) -> auto& { return o.rings.tunnel_fraction; }, 0.0, 1.0,
+                "a skeleton cycle whose spanning fan (triangles from its centroid) lies at least this fraction outside "
+                "the object encircles a tunnel; other cycles are broken")
+            .flag(
+                "skeleton.keep_other_rings", [](auto& o) -> auto& { return o.rings.keep_others; },
+                "keep cycles that fail the tunnel test where a component has fewer tunnel cycles than its voxel genus");
     return keys;
 }
 
-ParamSchema skeleton_schema() { return skeleton_keys().schema(); }
+ParamSchema skeleton_schema() {
+    return skeleton_keys().schema();
+}
 
 void SkeletonOptions::validate() const {
     skeleton_keys().validate(*this);
     rings.validate();
 }
 
-SkeletonOptions skeleton_options(const Config& c) { return skeleton_keys().read(c); }
+SkeletonOptions skeleton_options(const Config& c) {
+    return skeleton_keys().read(c);
+}
 
 SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& o) {
     InteriorMask mask{field.geom, field.interior, 0};
@@ -534,7 +563,8 @@ private:
             if (cp.type != CriticalType::Saddle) continue;
             for (int q = 0; q < 3; ++q)
                 if (cp.eigenvalues[q] > 0)
-                    for (double sign : {1.0, -1.0}) seeds.push_back({static_cast<int>(c), sign * cp.eigenvectors.col(q)});
+                    for (double sign : {1.0, -1.0})
+                        seeds.push_back({static_cast<int>(c), sign * cp.eigenvectors.col(q)});
         }
         std::vector<Trace> traces(seeds.size());
         {
@@ -571,6 +601,15 @@ private:
         return Vec(g_.points[i] - g_.points[cur]);
     }
 
+    // ± each eigenvector of a critical point that does not turn back against dirs.front().
+    static void add_eigen_directions(const CriticalPoint& cp, std::vector<Vec>& dirs) {
+        for (int q = 0; q < 3; ++q)
+            for (double sign : {1.0, -1.0}) {
+                const Vec d = sign * cp.eigenvectors.col(q);
+                if (d.norm() > 0 && d.normalized().dot(dirs.front()) > -0.5) dirs.push_back(d.normalized());
+            }
+    }
+
     // The terminals to extend: attracting nodes, or (from_seeds) the seeds of level-1 traces (a
     // divergence minimum lies inside a limb, short of its end; it has no eigenvectors: its
     // branch's direction only). The limb need not continue the branch: at an L's corner the
@@ -583,19 +622,13 @@ private:
         for (std::size_t i = 0; i < g_.points.size(); ++i) {
             const int c = g_.critical_point[i];
             if (adjacent[i].size() != 1) continue;
-            const bool attracting = c >= 0 && r_.critical_points[static_cast<std::size_t>(c)].type == CriticalType::Attracting;
+            const bool attracting =
+                c >= 0 && r_.critical_points[static_cast<std::size_t>(c)].type == CriticalType::Attracting;
             if (from_seeds ? (c >= 0 || !level1_point_[i]) : !attracting) continue;
             const Vec out = outward(adjacent, i);
             if (out.norm() == 0) continue;
             End e{static_cast<int>(i), {out.normalized()}};
-            if (c >= 0) {
-                const auto& cp = r_.critical_points[static_cast<std::size_t>(c)];
-                for (int q = 0; q < 3; ++q)
-                    for (double sign : {1.0, -1.0}) {
-                        const Vec d = sign * cp.eigenvectors.col(q);
-                        if (d.norm() > 0 && d.normalized().dot(e.dirs.front()) > -0.5) e.dirs.push_back(d.normalized());
-                    }
-            }
+            if (c >= 0) add_eigen_directions(r_.critical_points[static_cast<std::size_t>(c)], e.dirs);
             ends.push_back(std::move(e));
         }
         return ends;
@@ -650,7 +683,8 @@ private:
                     level1_point_.push_back(born);
                     prev = id;
                 }
-                for (std::size_t q = first; q < g_.points.size(); ++q) skeleton_hash_.add(g_.points[q], static_cast<int>(q));
+                for (std::size_t q = first; q < g_.points.size(); ++q)
+                    skeleton_hash_.add(g_.points[q], static_cast<int>(q));
                 ++r_.extensions;
             }
     }
@@ -671,7 +705,8 @@ private:
             const std::size_t before_points = g_.points.size(), before_edges = g_.edges.size();
             // A seed near the skeleton lies in a part the skeleton already reaches: it would only
             // add a spur.
-            const double keep_off = std::max(o_.level1_min_distance, spur_rule() ? o_.level1_spur_scale * radius_at(starts[i]) : 0.0);
+            const double keep_off =
+                std::max(o_.level1_min_distance, spur_rule() ? o_.level1_spur_scale * radius_at(starts[i]) : 0.0);
             if (skeleton_hash_.any_within(starts[i], keep_off)) {
                 count_end(TraceEnd::Dropped);
                 continue;
@@ -734,7 +769,8 @@ private:
         VoxelTopology room = target;
         for (auto& c : room.components) c.genus *= 2;
         r_.ring_breaking.tunnels_closed = close_missing_tunnels(g_, room, field_.geom, distance, ro);
-        r_.ring_breaking.tunnels_threaded = thread_missing_tunnels(g_, room, field_.geom, field_.interior, distance, ro);
+        r_.ring_breaking.tunnels_threaded =
+            thread_missing_tunnels(g_, room, field_.geom, field_.interior, distance, ro);
         if (r_.ring_breaking.tunnels_closed + r_.ring_breaking.tunnels_threaded > 0) {
             const RingBreaking again = break_false_rings(g_, target, field_.geom, distance, o_.rings);
             r_.ring_breaking.edges_removed += again.edges_removed;
@@ -750,13 +786,25 @@ private:
     bool is_spur(const SkeletonBranch& b) const {
         double len = 0;
         for (std::size_t i = 1; i < b.points.size(); ++i)
-            len += (g_.points[static_cast<std::size_t>(b.points[i])] - g_.points[static_cast<std::size_t>(b.points[i - 1])]).norm();
+            len += (g_.points[static_cast<std::size_t>(b.points[i])] -
+                    g_.points[static_cast<std::size_t>(b.points[i - 1])])
+                       .norm();
         const bool front_is_terminal = r_.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
         const auto tip = static_cast<std::size_t>(front_is_terminal ? b.points.front() : b.points.back());
         const auto node = static_cast<std::size_t>(front_is_terminal ? b.points.back() : b.points.front());
-        const bool level1_spur = spur_rule() && level1_point_[tip] &&
-                                 (g_.points[tip] - g_.points[node]).norm() < o_.level1_spur_scale * radius_at(g_.points[node]);
+        const bool level1_spur =
+            spur_rule() && level1_point_[tip] &&
+            (g_.points[tip] - g_.points[node]).norm() < o_.level1_spur_scale * radius_at(g_.points[node]);
         return len < o_.prune_length || level1_spur;
+    }
+
+    // Marks a terminal branch's points for removal, all but its branch node.
+    void mark_all_but_branch_node(const SkeletonBranch& b, std::vector<std::uint8_t>& remove) const {
+        const bool front_is_terminal = r_.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
+        for (std::size_t i = 0; i < b.points.size(); ++i) {
+            const bool branch_end = front_is_terminal ? i + 1 == b.points.size() : i == 0;
+            if (!branch_end) remove[static_cast<std::size_t>(b.points[i])] = 1;
+        }
     }
 
     // Prunes spurs (terminal branch to branch node), up to three passes.
@@ -767,11 +815,7 @@ private:
             bool any = false;
             for (const auto& b : r_.analysis.branches) {
                 if (b.type != 1 || !is_spur(b)) continue;
-                const bool front_is_terminal = r_.analysis.degree[static_cast<std::size_t>(b.points.front())] == 1;
-                for (std::size_t i = 0; i < b.points.size(); ++i) {
-                    const bool branch_end = front_is_terminal ? i + 1 == b.points.size() : i == 0;
-                    if (!branch_end) remove[static_cast<std::size_t>(b.points[i])] = 1;
-                }
+                mark_all_but_branch_node(b, remove);
                 any = true;
                 ++r_.pruned;
             }
@@ -792,7 +836,7 @@ private:
     SkeletonResult r_;
     SkeletonGraph& g_;
     PointHash critical_hash_, skeleton_hash_, reversal_hash_;  // critical_hash_ ids are node ids
-    std::vector<std::uint8_t> level1_point_;  // per point: added by a level-1 trace (or its extension)
+    std::vector<std::uint8_t> level1_point_;                   // per point: added by a level-1 trace (or its extension)
 };
 
 }  // namespace
@@ -812,7 +856,11 @@ nlohmann::json topology_json(const SkeletonResult& s) {
         const auto& v = s.voxel_components[c];
         const long k = c < s.component_rings.size() ? s.component_rings[c] : 0;
         const long aim = c < s.ring_target.size() ? s.ring_target[c] : v.genus;
-        comps.push_back({{"voxels", v.voxels}, {"euler", v.euler}, {"cavities", v.cavities}, {"genus", v.genus}, {"rings", k},
+        comps.push_back({{"voxels", v.voxels},
+                         {"euler", v.euler},
+                         {"cavities", v.cavities},
+                         {"genus", v.genus},
+                         {"rings", k},
                          {"ring_target", aim}});
         genus += v.genus;
         rings += k;
@@ -821,13 +869,21 @@ nlohmann::json topology_json(const SkeletonResult& s) {
         on_target = on_target && k == aim;
     }
     const auto& b = s.ring_breaking;
-    return {{"voxel_components", comps}, {"voxel_genus", genus}, {"rings", rings}, {"rings_match_genus", match},
-            {"ring_target", target}, {"rings_match_target", on_target},
+    return {{"voxel_components", comps},
+            {"voxel_genus", genus},
+            {"rings", rings},
+            {"rings_match_genus", match},
+            {"ring_target", target},
+            {"rings_match_target", on_target},
             {"duplicate_edges_removed", s.duplicate_edges},
-            {"ring_breaking", {{"rings_before", b.rings_before}, {"rings_after", b.rings_after}, {"edges_removed", b.edges_removed},
-                               {"tunnels_kept", b.tunnels_kept}, {"others_kept", b.others_kept},
-                               {"tunnels_closed", b.tunnels_closed},
-                                {"tunnels_threaded", b.tunnels_threaded}}}};
+            {"ring_breaking",
+             {{"rings_before", b.rings_before},
+              {"rings_after", b.rings_after},
+              {"edges_removed", b.edges_removed},
+              {"tunnels_kept", b.tunnels_kept},
+              {"others_kept", b.others_kept},
+              {"tunnels_closed", b.tunnels_closed},
+              {"tunnels_threaded", b.tunnels_threaded}}}};
 }
 
 void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, const GridGeometry& geom,
@@ -850,8 +906,10 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
         cg += fmt::format("v {} {} {}\n", w.x(), w.y(), w.z());
     }
     for (const auto& [u, v] : g.edges) {
-        obj += fmt::format("l {} {}\n", out_id[static_cast<std::size_t>(u)] + 1, out_id[static_cast<std::size_t>(v)] + 1);
-        cg += fmt::format("e {} {}\n", out_id[static_cast<std::size_t>(u)] + 1, out_id[static_cast<std::size_t>(v)] + 1);
+        obj +=
+            fmt::format("l {} {}\n", out_id[static_cast<std::size_t>(u)] + 1, out_id[static_cast<std::size_t>(v)] + 1);
+        cg +=
+            fmt::format("e {} {}\n", out_id[static_cast<std::size_t>(u)] + 1, out_id[static_cast<std::size_t>(v)] + 1);
     }
     write_text_atomically(dir / "skeleton.obj", obj);
     write_text_atomically(dir / "skeleton.cg", cg);
@@ -873,9 +931,11 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
         const auto& x = a.branches[b];
         double len = 0;
         for (std::size_t i = 1; i < x.points.size(); ++i)
-            len += (g.points[static_cast<std::size_t>(x.points[i])] - g.points[static_cast<std::size_t>(x.points[i - 1])]).norm();
-        br += fmt::format("{},{},{},{},{},{},{},{}\n", b, x.type, x.ring ? 1 : 0, x.points.size(), len * geom.voxel_size,
-                          x.priority, out_id[static_cast<std::size_t>(x.points.front())] + 1,
+            len +=
+                (g.points[static_cast<std::size_t>(x.points[i])] - g.points[static_cast<std::size_t>(x.points[i - 1])])
+                    .norm();
+        br += fmt::format("{},{},{},{},{},{},{},{}\n", b, x.type, x.ring ? 1 : 0, x.points.size(),
+                          len * geom.voxel_size, x.priority, out_id[static_cast<std::size_t>(x.points.front())] + 1,
                           out_id[static_cast<std::size_t>(x.points.back())] + 1);
     }
     write_text_atomically(dir / "branches.csv", br);
@@ -884,19 +944,25 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
     for (int i : kept) ++by_type[static_cast<int>(a.node_type[static_cast<std::size_t>(i)])];
     for (const auto& p : s.critical_points) ++crit[static_cast<int>(p.type)];
     nlohmann::json report = extra;
-    report["critical_points"] = {{"attracting", crit[0]}, {"repelling", crit[1]}, {"saddle", crit[2]}, {"reversal", crit[3]}};
-    report["skeleton"] = {{"points", kept.size()}, {"edges", g.edges.size()}, {"terminal_nodes", by_type[1]},
+    report["critical_points"] = {
+        {"attracting", crit[0]}, {"repelling", crit[1]}, {"saddle", crit[2]}, {"reversal", crit[3]}};
+    report["skeleton"] = {{"points", kept.size()},      {"edges", g.edges.size()},    {"terminal_nodes", by_type[1]},
                           {"common_nodes", by_type[2]}, {"branch_nodes", by_type[3]}, {"branches", a.branches.size()},
-                          {"rings", a.rings}, {"components", a.components}};
+                          {"rings", a.rings},           {"components", a.components}};
     report["topology"] = topology_json(s);
     report["bridges"] = s.bridges;
     report["sheet_spurs"] = s.sheet_spurs;
     report["connections"] = {{"joins", s.connections}, {"points", s.connection_points}};
     report["terminal_extensions"] = s.extensions;
     report["pruned_spurs"] = s.pruned;
-    report["traces"] = {{"core", s.core_traces}, {"level1_seeds", s.level1_seeds}, {"level1_kept", s.level1_traces},
-                        {"ended_at_critical_point", s.trace_ends[0]}, {"joined_segment", s.trace_ends[1]},
-                        {"reversal", s.trace_ends[2]}, {"left_object", s.trace_ends[3]}, {"step_limit", s.trace_ends[4]},
+    report["traces"] = {{"core", s.core_traces},
+                        {"level1_seeds", s.level1_seeds},
+                        {"level1_kept", s.level1_traces},
+                        {"ended_at_critical_point", s.trace_ends[0]},
+                        {"joined_segment", s.trace_ends[1]},
+                        {"reversal", s.trace_ends[2]},
+                        {"left_object", s.trace_ends[3]},
+                        {"step_limit", s.trace_ends[4]},
                         {"dropped", s.trace_ends[5]}};
     report["seconds"]["topology"] = s.seconds_topology;
     report["seconds"]["critical_points"] = s.seconds_critical;
@@ -904,7 +970,8 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
     report["seconds"]["level1_skeleton"] = s.seconds_level1;
     report["seconds"]["graph"] = s.seconds_graph;
     report["seconds"]["smooth"] = s.seconds_smooth;
-    report["smoothing"] = {{"sigma_max_move_voxels", s.smoothing_max_move}, {"length_before_voxels", s.smoothing_length_before},
+    report["smoothing"] = {{"sigma_max_move_voxels", s.smoothing_max_move},
+                           {"length_before_voxels", s.smoothing_length_before},
                            {"length_after_voxels", s.smoothing_length_after}};
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
 }

@@ -18,23 +18,25 @@
 namespace skelseg {
 
 struct SkeletonOptions {
-    double step = 0.2;              //!< σ, voxels
-    int max_steps = 6000;           //!< per trace
-    double divergence_percent = 10; //!< level-1 seeds: this % of the divergence minima (0: core only)
-    int min_segment_points = 5;     //!< level-1 segments shorter than this are dropped
-    double level1_min_distance = 4.0; //!< level-1 seeds this close (voxels) to the skeleton are skipped
-    bool extend_terminals = true;   //!< extend terminal attractors against the flow to the limb's end
-    double prune_length = 8.0;      //!< terminal branches shorter than this (voxels) are pruned
-    double sheet_spur_scale = 0.5;  //!< terminal branches across a sheet shorter than this × its width there are pruned (0: never)
-    double sheet_aspect = 6.0;      //!< a section this many times as long as thick is a sheet's
+    double step = 0.2;                 //!< σ, voxels
+    int max_steps = 6000;              //!< per trace
+    double divergence_percent = 10;    //!< level-1 seeds: this % of the divergence minima (0: core only)
+    int min_segment_points = 5;        //!< level-1 segments shorter than this are dropped
+    double level1_min_distance = 4.0;  //!< level-1 seeds this close (voxels) to the skeleton are skipped
+    bool extend_terminals = true;      //!< extend terminal attractors against the flow to the limb's end
+    double prune_length = 8.0;         //!< terminal branches shorter than this (voxels) are pruned
+    double sheet_spur_scale =
+        0.5;  //!< terminal branches across a sheet shorter than this × its width there are pruned (0: never)
+    double sheet_aspect = 6.0;           //!< a section this many times as long as thick is a sheet's
     std::size_t level1_max_traces = 64;  //!< level-1 traces kept at most (seed order)
-    double level1_spur_scale = 1.5; //!< level-1 terminal branches ending within this × the node's inscribed radius are pruned
-    double bridge_distance = 6.0;   //!< join components this close (voxels) through the object; 0: never
-    double smooth_sigma = 0.2;      //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
-    double merge_distance = 0.5;    //!< critical points of one type closer than this (voxels) are one
-    int cell_subdivision = 1;       //!< levels of a candidate cell subdivided whatever Newton finds
-    bool break_rings = true;        //!< break cycles until each component's rings equal its voxel genus
-    bool connect = true;            //!< join skeleton pieces that one piece of the interior holds (connect_through_interior)
+    double level1_spur_scale =
+        1.5;  //!< level-1 terminal branches ending within this × the node's inscribed radius are pruned
+    double bridge_distance = 6.0;  //!< join components this close (voxels) through the object; 0: never
+    double smooth_sigma = 0.2;     //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
+    double merge_distance = 0.5;   //!< critical points of one type closer than this (voxels) are one
+    int cell_subdivision = 1;      //!< levels of a candidate cell subdivided whatever Newton finds
+    bool break_rings = true;       //!< break cycles until each component's rings equal its voxel genus
+    bool connect = true;  //!< join skeleton pieces that one piece of the interior holds (connect_through_interior)
     //! The object's genus where the surface says it (one connected piece, closed or bounded;
     //! −1: unknown). The ring target of the interior is its voxel genus capped by this (the
     //! largest interior pieces served first): parts closer than a voxel join in the voxels into
@@ -54,26 +56,28 @@ struct SkeletonResult {
     SkeletonGraph graph;
     SkeletonAnalysis analysis;
     std::size_t core_traces = 0, level1_seeds = 0, level1_traces = 0;
-    std::size_t bridges = 0;                     //!< edges added to join components
-    std::size_t connections = 0;                 //!< medial paths through the interior joining the pieces left
-    std::size_t connection_points = 0;           //!< points those paths added
-    std::size_t extensions = 0;                  //!< terminals extended to their limb's end
-    std::size_t pruned = 0;                      //!< spurs pruned
-    std::size_t sheet_spurs = 0;                 //!< terminal branches pruned as lying across a sheet
-    std::array<std::size_t, 6> trace_ends{};     //!< count per TraceEnd
-    std::size_t duplicate_edges = 0;             //!< self-loops and repeated edges removed
+    std::size_t bridges = 0;                       //!< edges added to join components
+    std::size_t connections = 0;                   //!< medial paths through the interior joining the pieces left
+    std::size_t connection_points = 0;             //!< points those paths added
+    std::size_t extensions = 0;                    //!< terminals extended to their limb's end
+    std::size_t pruned = 0;                        //!< spurs pruned
+    std::size_t sheet_spurs = 0;                   //!< terminal branches pruned as lying across a sheet
+    std::array<std::size_t, 6> trace_ends{};       //!< count per TraceEnd
+    std::size_t duplicate_edges = 0;               //!< self-loops and repeated edges removed
     std::vector<VoxelComponent> voxel_components;  //!< the object's topology (the field's interior)
-    std::vector<long> component_rings;           //!< per voxel component: the final skeleton's rings
-    std::vector<long> ring_target;               //!< per voxel component: the rings aimed at (genus, capped)
+    std::vector<long> component_rings;             //!< per voxel component: the final skeleton's rings
+    std::vector<long> ring_target;                 //!< per voxel component: the rings aimed at (genus, capped)
     RingBreaking ring_breaking;
     double smoothing_max_move = 0.0, smoothing_length_before = 0.0, smoothing_length_after = 0.0;  //!< voxels
-    double seconds_topology = 0.0, seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0, seconds_graph = 0.0, seconds_smooth = 0.0;
+    double seconds_topology = 0.0, seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0,
+           seconds_graph = 0.0, seconds_smooth = 0.0;
 };
 
 //! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so
 //! the result is the same at any thread count. `volume`: the field's mask with its distances and
 //! topology (interior_volume), made once and shared with the sweep.
-SkeletonResult compute_skeleton(const ForceField& field, const InteriorVolume& volume, const SkeletonOptions& options = {});
+SkeletonResult compute_skeleton(const ForceField& field, const InteriorVolume& volume,
+                                const SkeletonOptions& options = {});
 //! The same, with the volume made from the field's own mask.
 SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& options = {});
 

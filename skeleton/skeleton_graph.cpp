@@ -6,8 +6,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <tuple>
 #include <deque>
+#include <tuple>
 
 namespace skelseg {
 
@@ -63,6 +63,7 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
     return analyze_skeleton(g, mean_hops(g, exact_limit));
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, const std::vector<double>& hops) {
     SkeletonAnalysis a;
     const std::size_t n = g.points.size();
@@ -77,7 +78,10 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, const std::vector<doub
     for (std::size_t i = 0; i < n; ++i) {
         const int d = static_cast<int>(adj[i].size());
         a.degree[i] = d;
-        a.node_type[i] = d == 0 ? NodeType::Isolated : d == 1 ? NodeType::Terminal : d == 2 ? NodeType::Common : NodeType::Branch;
+        a.node_type[i] = d == 0   ? NodeType::Isolated
+                         : d == 1 ? NodeType::Terminal
+                         : d == 2 ? NodeType::Common
+                                  : NodeType::Branch;
         if (d > 0) used.push_back(static_cast<int>(i));
     }
     UnionFind uf(n);

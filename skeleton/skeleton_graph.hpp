@@ -11,9 +11,9 @@
 namespace skelseg {
 
 struct SkeletonGraph {
-    std::vector<Eigen::Vector3d> points;          //!< voxel-index coordinates
-    std::vector<std::pair<int, int>> edges;       //!< undirected
-    std::vector<int> critical_point;              //!< per point: index into the critical points, or −1
+    std::vector<Eigen::Vector3d> points;     //!< voxel-index coordinates
+    std::vector<std::pair<int, int>> edges;  //!< undirected
+    std::vector<int> critical_point;         //!< per point: index into the critical points, or −1
 };
 
 enum class NodeType { Isolated, Terminal, Common, Branch };
@@ -31,8 +31,8 @@ struct SkeletonAnalysis {
     std::vector<NodeType> node_type;
     std::vector<double> centricity;  //!< C(t) = avgH(t) / max avgH
     std::vector<SkeletonBranch> branches;
-    std::size_t components = 0;      //!< over points with at least one edge
-    long rings = 0;                  //!< independent cycles: E − V + components
+    std::size_t components = 0;  //!< over points with at least one edge
+    long rings = 0;              //!< independent cycles: E − V + components
 };
 
 //! avgH(t) per point: the mean hop count to every point of its component for graphs up to

@@ -57,7 +57,8 @@ Eigen::Vector3d nearest_on_polyline(const std::vector<Eigen::Vector3d>& line, co
     Eigen::Vector3d best = line.front();
     double bd = (q - best).squaredNorm();
     for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-        const Eigen::Vector3d a = line[i], ab = line[i + 1] - a;
+        const Eigen::Vector3d& a = line[i];
+        const Eigen::Vector3d ab = line[i + 1] - a;
         const double len2 = ab.squaredNorm();
         const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
         const Eigen::Vector3d c = a + t * ab;
@@ -88,6 +89,7 @@ SmoothingStats smooth_skeleton(SkeletonGraph& graph, const SkeletonAnalysis& ana
         const auto& ids = branches[b].points;
         if (ids.size() < 3) return;
         std::vector<Eigen::Vector3d> p;
+        p.reserve(ids.size());
         for (int id : ids) p.push_back(graph.points[static_cast<std::size_t>(id)]);
         std::vector<double> params;
         for (std::size_t i = 1; i + 1 < p.size(); ++i) params.insert(params.end(), {p[i].x(), p[i].y(), p[i].z()});
@@ -100,7 +102,8 @@ SmoothingStats smooth_skeleton(SkeletonGraph& graph, const SkeletonAnalysis& ana
         ceres::GradientProblemSolver::Summary summary;
         ceres::Solve(options, problem, params.data(), &summary);
         std::vector<Eigen::Vector3d> x = p;
-        for (std::size_t i = 1; i + 1 < p.size(); ++i) x[i] = Eigen::Vector3d(params[3 * (i - 1)], params[3 * (i - 1) + 1], params[3 * (i - 1) + 2]);
+        for (std::size_t i = 1; i + 1 < p.size(); ++i)
+            x[i] = Eigen::Vector3d(params[3 * (i - 1)], params[3 * (i - 1) + 1], params[3 * (i - 1) + 2]);
         before[b] = length_of(p);
         after[b] = length_of(x);
         moved[b].resize(p.size());

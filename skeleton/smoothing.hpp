@@ -9,8 +9,8 @@
 namespace skelseg {
 
 struct SmoothingStats {
-    std::size_t branches = 0;          //!< branches smoothed
-    double max_move = 0.0;             //!< largest point displacement, voxels
+    std::size_t branches = 0;                        //!< branches smoothed
+    double max_move = 0.0;                           //!< largest point displacement, voxels
     double length_before = 0.0, length_after = 0.0;  //!< total branch length, voxels
 };
 

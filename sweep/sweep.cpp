@@ -3,8 +3,8 @@
 #include "core/errors.hpp"
 #include "voxel/distance.hpp"
 
-#include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -56,9 +56,12 @@ std::vector<Eigen::Vector3d> tangents_of(const std::vector<Eigen::Vector3d>& s, 
             hi = std::min(n - 1, hi);
         }
         Eigen::Vector3d d = s[static_cast<std::size_t>(hi)] - s[static_cast<std::size_t>(lo)];
-        if (d.norm() < 1e-9 && n > 1) d = s[static_cast<std::size_t>(std::min(i + 1, n - 1))] - s[static_cast<std::size_t>(std::max(i - 1, 0L))];
-        if (d.norm() > 1e-12) t[static_cast<std::size_t>(i)] = d.normalized();
-        else if (i > 0) t[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>(i - 1)];
+        if (d.norm() < 1e-9 && n > 1)
+            d = s[static_cast<std::size_t>(std::min(i + 1, n - 1))] - s[static_cast<std::size_t>(std::max(i - 1, 0L))];
+        if (d.norm() > 1e-12)
+            t[static_cast<std::size_t>(i)] = d.normalized();
+        else if (i > 0)
+            t[static_cast<std::size_t>(i)] = t[static_cast<std::size_t>(i - 1)];
     }
     return t;
 }
@@ -69,44 +72,61 @@ const OptionKeys<SweepOptions>& sweep_keys() {
     using O = SweepOptions;
     static const auto keys =
         OptionKeys<O>()
-            .number("sweep.trough", &O::trough, -10.0, 0.0, "G(p) trough a negative pulse must reach below to mark a cutting point")
-            .number("sweep.peak", &O::peak, 0.0, 100.0, "G(p) peak a positive pulse must exceed to mark a cutting point")
+            .number("sweep.trough", &O::trough, -10.0, 0.0,
+                    "G(p) trough a negative pulse must reach below to mark a cutting point")
+            .number("sweep.peak", &O::peak, 0.0, 100.0,
+                    "G(p) peak a positive pulse must exceed to mark a cutting point")
             .number("sweep.spacing", &O::spacing, 0.1, 10.0, "distance between swept samples along a branch, voxels")
-            .number("sweep.tangent_window", &O::tangent_window, 1, 50, "samples on either side used for the sweep plane's normal")
+            .number("sweep.tangent_window", &O::tangent_window, 1, 50,
+                    "samples on either side used for the sweep plane's normal")
             .number("sweep.end_sphere_scale", &O::end_sphere_scale, 0.0, 2.0,
                     "exclusion sphere at P_end: this times the distance from P_end to the surface")
             .flag("sweep.exclusion", &O::exclusion, "collapse candidates in the same space (the L-shape rule)")
             .number("sweep.g_step_radius", &O::g_step_radius, 0.0, 10.0,
                     "G(p) compares the section at p with the one this many local radii further (0: the next sample)")
             .number("sweep.cap_scale", &O::cap_scale, 0.0, 10.0,
-                    "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far are not swept")
+                    "a terminal start's cap: samples closer to it than this times the largest inscribed radius so far "
+                    "are not swept")
             .flag("sweep.swept_plane", &O::swept_plane,
-                  "G(p) compares p's section with the plane swept on with p's normal (false: the plane normal to the tangent there)")
-            .choice("sweep.peak_at", &O::peak_at, {{"span", PeakAt::Span}, {"growth", PeakAt::Growth}, {"peak", PeakAt::Peak}},
-                    "a peak's cut: at G's maximum with a restricting zone reaching on to where the swept plane's section grows most (span), at that growth, or at the maximum alone")
+                  "G(p) compares p's section with the plane swept on with p's normal (false: the plane normal to the "
+                  "tangent there)")
+            .choice("sweep.peak_at", &O::peak_at,
+                    {{"span", PeakAt::Span}, {"growth", PeakAt::Growth}, {"peak", PeakAt::Peak}},
+                    "a peak's cut: at G's maximum with a restricting zone reaching on to where the swept plane's "
+                    "section grows most (span), at that growth, or at the maximum alone")
             .number("sweep.same_space_strides", &O::same_space_strides, 0.0, 10.0,
-                    "two candidates are in the same space within the larger inscribed radius times (1 + this * g_step_radius)")
+                    "two candidates are in the same space within the larger inscribed radius times (1 + this * "
+                    "g_step_radius)")
             .number("sweep.sheet_aspect", &O::sheet_aspect, 0.0, 1000.0,
-                    "samples whose section is at least this many times as long as thick and longer than the branch lie on a sheet (a cup's wall) and are not swept (0: sweep every sample)")
+                    "samples whose section is at least this many times as long as thick and longer than the branch lie "
+                    "on a sheet (a cup's wall) and are not swept (0: sweep every sample)")
             .number("sweep.end_tolerance", &O::end_tolerance, 0.0, 1.0,
-                    "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally thick");
+                    "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally "
+                    "thick");
     return keys;
 }
 
-ParamSchema sweep_schema() { return sweep_keys().schema(); }
-SweepOptions sweep_options(const Config& c) { return sweep_keys().read(c); }
-void SweepOptions::validate() const { sweep_keys().validate(*this); }
+ParamSchema sweep_schema() {
+    return sweep_keys().schema();
+}
+SweepOptions sweep_options(const Config& c) {
+    return sweep_keys().read(c);
+}
+void SweepOptions::validate() const {
+    sweep_keys().validate(*this);
+}
 
 const char* to_string(CutKind kind) {
     switch (kind) {
-        case CutKind::Trough: return "trough";
-        case CutKind::Peak: return "peak";
-        case CutKind::Ring: return "ring";
+        case CutKind::Trough:
+            return "trough";
+        case CutKind::Peak:
+            return "peak";
+        case CutKind::Ring:
+            return "ring";
     }
     return "?";
 }
-
-
 
 namespace {
 
@@ -117,13 +137,16 @@ void sections_and_g(const InteriorVolume& volume, BranchProfile& prof, const Swe
     const InteriorMask& mask = volume.mask;
     const std::size_t n = prof.samples.size();
     prof.area.assign(n, 0.0);
-    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { prof.area[i] = cross_section_area(mask, prof.samples[i], prof.tangents[i]); });
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+        prof.area[i] = cross_section_area(mask, prof.samples[i], prof.tangents[i]);
+    });
     prof.g.assign(n, 0.0);
     prof.ahead.assign(n, 0.0);
     prof.stride.assign(n, 1);
     for (std::size_t i = 0; i + 1 < n; ++i) {
         const double k = std::round(o.g_step_radius * volume.radius(prof.samples[i]) / o.spacing);
-        prof.stride[i] = static_cast<int>(std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1.0, k)), 1, n - 1 - i));
+        prof.stride[i] =
+            static_cast<int>(std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1.0, k)), 1, n - 1 - i));
     }
     tbb::parallel_for(std::size_t{0}, n - 1, [&](std::size_t i) {
         const std::size_t j = i + static_cast<std::size_t>(prof.stride[i]);
@@ -148,7 +171,8 @@ void exclusion_spheres(const InteriorVolume& volume, BranchProfile& prof, const 
     }
     double reach = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-        reach = std::max(reach, volume.radius(prof.samples[i]) + 1.0);  // voxel-centre distances fall short of the surface
+        reach =
+            std::max(reach, volume.radius(prof.samples[i]) + 1.0);  // voxel-centre distances fall short of the surface
         if ((prof.samples[i] - prof.samples.front()).norm() >= o.cap_scale * reach) break;
         prof.swept[i] = 0;
     }
@@ -182,12 +206,14 @@ CuttingPoint trough_cut(const BranchProfile& prof, std::size_t i, std::size_t j,
 // A peak's cutting point: its G measures the plane swept from `at` over one stride, and the part
 // ends just before that plane's section grows most in one sample (the growth); sweep.peak_at says
 // whether the cut goes there, at the maximum, or at the maximum with its zone reaching on to it.
-CuttingPoint peak_cut(const InteriorMask& mask, const BranchProfile& prof, std::size_t at, double extreme, const SweepOptions& o) {
+CuttingPoint peak_cut(const InteriorMask& mask, const BranchProfile& prof, std::size_t at, double extreme,
+                      const SweepOptions& o) {
     const std::size_t last = o.peak_at == PeakAt::Peak ? at : at + static_cast<std::size_t>(prof.stride[at]);
     std::size_t growth = at;
     double before = prof.area[at], steepest = -1e300;
     for (std::size_t q = at + 1; q <= last; ++q) {
-        const double a = q == last ? prof.ahead[at] : cross_section_area(mask, prof.samples[q], prof.tangents[o.swept_plane ? at : q]);
+        const double a = q == last ? prof.ahead[at]
+                                   : cross_section_area(mask, prof.samples[q], prof.tangents[o.swept_plane ? at : q]);
         if (a - before > steepest && prof.swept[q - 1]) {
             steepest = a - before;
             growth = q - 1;
@@ -245,7 +271,8 @@ void exclusion_rule(const InteriorVolume& volume, BranchProfile& prof, const Swe
             const double reach = (1.0 + o.same_space_strides * o.g_step_radius) *
                                  std::max(volume.radius(prev.position), volume.radius(cur.position));
             if ((cur.position - prev.position).norm() < reach) {
-                const bool larger_peak = prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength;
+                const bool larger_peak =
+                    prev.kind == CutKind::Peak && cur.kind == CutKind::Peak && cur.strength > prev.strength;
                 (larger_peak ? prev : cur).kept = false;
                 if (larger_peak) last = c;
                 continue;
@@ -330,6 +357,7 @@ Eigen::Vector3d part_direction(const BranchProfile& prof, const CuttingPoint& c)
     return ahead < behind ? c.normal : Eigen::Vector3d(-c.normal);
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 void ring_constraint(BranchProfile& prof, bool closed) {
     const std::size_t n = prof.samples.size();
     if (n < 8) return;
@@ -371,10 +399,12 @@ void ring_constraint(BranchProfile& prof, bool closed) {
             if (s != SIZE_MAX) add(s);
     } else {
         const std::size_t s = kept.front(), gap = n / 4;
-        const std::size_t other = s >= n - 1 - s ? argmin_area(0, s > gap ? s - gap : 0) : argmin_area(std::min(n, s + gap), n);
+        const std::size_t other =
+            s >= n - 1 - s ? argmin_area(0, s > gap ? s - gap : 0) : argmin_area(std::min(n, s + gap), n);
         if (other != SIZE_MAX) add(other);
     }
-    std::stable_sort(prof.candidates.begin(), prof.candidates.end(), [](const auto& x, const auto& y) { return x.sample < y.sample; });
+    std::stable_sort(prof.candidates.begin(), prof.candidates.end(),
+                     [](const auto& x, const auto& y) { return x.sample < y.sample; });
 }
 
 }  // namespace skelseg

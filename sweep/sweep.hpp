@@ -15,10 +15,10 @@
 
 #include "core/config.hpp"
 #include "core/options.hpp"
-#include "voxel/volume.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "voxel/grid.hpp"
 #include "voxel/section.hpp"
+#include "voxel/volume.hpp"
 
 #include <Eigen/Core>
 
@@ -32,20 +32,20 @@ namespace skelseg {
 enum class PeakAt { Span, Growth, Peak };
 
 struct SweepOptions {
-    double trough = -0.1;         //!< a negative pulse must reach below this (spec: −0.15; dev split: −0.1)
-    double peak = 0.3;            //!< a positive pulse must exceed this (spec: 0.4; dev split: 0.3)
-    double spacing = 1.0;         //!< resampling of the branch, voxels
-    int tangent_window = 3;       //!< tangent from the samples this many steps either side
+    double trough = -0.1;           //!< a negative pulse must reach below this (spec: −0.15; dev split: −0.1)
+    double peak = 0.3;              //!< a positive pulse must exceed this (spec: 0.4; dev split: 0.3)
+    double spacing = 1.0;           //!< resampling of the branch, voxels
+    int tangent_window = 3;         //!< tangent from the samples this many steps either side
     double end_sphere_scale = 0.5;  //!< exclusion sphere at P_end: this × its distance to the surface
-    bool exclusion = true;        //!< collapse candidates in the same space (the L-shape rule)
+    bool exclusion = true;          //!< collapse candidates in the same space (the L-shape rule)
     //! Samples on a sheet are not swept: where the section is at least this many times as long as
     //! it is thick (AreaCS / (2r)²) and longer (AreaCS / 2r) than the branch (0: sweep all).
     double sheet_aspect = 6.0;
-    double g_step_radius = 1.0;   //!< G compares sections this many local radii apart (0: next sample)
-    double cap_scale = 1.5;       //!< terminal cap: samples within this × the running max radius of P_start
-    double end_tolerance = 0.1;   //!< two ends whose sections differ by less than this fraction are equally thick
-    bool swept_plane = true;      //!< G from the plane swept on with p's normal (false: each sample's own plane)
-    PeakAt peak_at = PeakAt::Span;  //!< where a peak's cut goes (sweep.peak_at)
+    double g_step_radius = 1.0;       //!< G compares sections this many local radii apart (0: next sample)
+    double cap_scale = 1.5;           //!< terminal cap: samples within this × the running max radius of P_start
+    double end_tolerance = 0.1;       //!< two ends whose sections differ by less than this fraction are equally thick
+    bool swept_plane = true;          //!< G from the plane swept on with p's normal (false: each sample's own plane)
+    PeakAt peak_at = PeakAt::Span;    //!< where a peak's cut goes (sweep.peak_at)
     double same_space_strides = 1.0;  //!< same-space reach: larger radius × (1 + this × g_step_radius)
 
     //! Throws ConfigError for a field outside its sweep.* key's range (sweep_branch calls it).
@@ -61,27 +61,27 @@ enum class CutKind { Trough, Peak, Ring };
 const char* to_string(CutKind kind);
 
 struct CuttingPoint {
-    std::size_t sample = 0;     //!< index into the profile's samples
-    Eigen::Vector3d position;   //!< voxel coordinates
-    Eigen::Vector3d normal;     //!< unit sweep direction there (from the part towards P_end)
+    std::size_t sample = 0;    //!< index into the profile's samples
+    Eigen::Vector3d position;  //!< voxel coordinates
+    Eigen::Vector3d normal;    //!< unit sweep direction there (from the part towards P_end)
     CutKind kind = CutKind::Peak;
-    double strength = 0.0;      //!< |G| of the trough or peak
-    bool kept = true;           //!< false: removed by the exclusion rule
-    double span = 0.0;          //!< voxels along `normal` from the position to a peak's growth: the zone reaches that far on
+    double strength = 0.0;  //!< |G| of the trough or peak
+    bool kept = true;       //!< false: removed by the exclusion rule
+    double span = 0.0;  //!< voxels along `normal` from the position to a peak's growth: the zone reaches that far on
 };
 
 struct BranchProfile {
-    std::size_t branch = 0;                  //!< index into the analysis' branches
-    std::vector<Eigen::Vector3d> samples;    //!< voxel coordinates, P_start first
-    std::vector<Eigen::Vector3d> tangents;   //!< unit, sweep direction
-    std::vector<int> graph_point;            //!< nearest skeleton graph point of each sample
-    std::vector<double> area;                //!< AreaCS per sample
-    std::vector<double> ahead;               //!< AreaCS a stride further, with p's normal (the swept plane)
-    std::vector<double> g;                   //!< G(p) = (ahead − area) / area, last sample 0
-    std::vector<int> stride;                 //!< samples between p and the section G(p) compares it with
-    std::vector<std::uint8_t> swept;         //!< 0: inside an exclusion sphere (no candidates)
-    std::vector<CuttingPoint> candidates;    //!< in sweep order; `kept` after exclusion
-    bool reversed = false;                   //!< swept from the branch's last point
+    std::size_t branch = 0;                             //!< index into the analysis' branches
+    std::vector<Eigen::Vector3d> samples;               //!< voxel coordinates, P_start first
+    std::vector<Eigen::Vector3d> tangents;              //!< unit, sweep direction
+    std::vector<int> graph_point;                       //!< nearest skeleton graph point of each sample
+    std::vector<double> area;                           //!< AreaCS per sample
+    std::vector<double> ahead;                          //!< AreaCS a stride further, with p's normal (the swept plane)
+    std::vector<double> g;                              //!< G(p) = (ahead − area) / area, last sample 0
+    std::vector<int> stride;                            //!< samples between p and the section G(p) compares it with
+    std::vector<std::uint8_t> swept;                    //!< 0: inside an exclusion sphere (no candidates)
+    std::vector<CuttingPoint> candidates;               //!< in sweep order; `kept` after exclusion
+    bool reversed = false;                              //!< swept from the branch's last point
     bool start_terminal = false, end_terminal = false;  //!< the sweep's ends are terminal nodes
 };
 

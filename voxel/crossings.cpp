@@ -25,12 +25,16 @@ struct Crossing {
 // A point on an edge of the projected triangle belongs to it only when the edge is a "top-left"
 // one (the tie rule of rasterizers): of two triangles sharing the edge from opposite sides,
 // exactly one counts a line through it.
-bool owns_edge(double db, double dc) { return dc > 0.0 || (dc == 0.0 && db < 0.0); }
+bool owns_edge(double db, double dc) {
+    return dc > 0.0 || (dc == 0.0 && db < 0.0);
+}
 
 // The change of χ of the voxel complex when background voxel (i, j, k) joins the interior: the
 // voxel, its edges to interior face neighbours, the squares and cubes it completes.
 int euler_change(const GridGeometry& g, const std::vector<std::uint8_t>& inside, int i, int j, int k) {
-    auto in = [&](int a, int b, int c) { return g.contains(i + a, j + b, k + c) && inside[g.index(i + a, j + b, k + c)] != 0; };
+    auto in = [&](int a, int b, int c) {
+        return g.contains(i + a, j + b, k + c) && inside[g.index(i + a, j + b, k + c)] != 0;
+    };
     int edges = 0, squares = 0, cubes = 0;
     for (const auto& d : kFaceNeighbours) edges += in(d[0], d[1], d[2]);
     for (int s1 = -1; s1 <= 1; s1 += 2)
@@ -42,7 +46,8 @@ int euler_change(const GridGeometry& g, const std::vector<std::uint8_t>& inside,
     for (int a = -1; a <= 1; a += 2)
         for (int b = -1; b <= 1; b += 2)
             for (int c = -1; c <= 1; c += 2)
-                cubes += in(a, 0, 0) && in(0, b, 0) && in(0, 0, c) && in(a, b, 0) && in(a, 0, c) && in(0, b, c) && in(a, b, c);
+                cubes += in(a, 0, 0) && in(0, b, 0) && in(0, 0, c) && in(a, b, 0) && in(a, 0, c) && in(0, b, c) &&
+                         in(a, b, c);
     return 1 - edges + squares - cubes;
 }
 
@@ -69,6 +74,7 @@ int total_genus(const VoxelTopology& t) {
 
 }  // namespace
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_t>& inside, int surface_genus,
                                   const std::function<double(std::size_t)>& outside_distance) {
     PerforationFill out;
@@ -109,7 +115,8 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
         for (const auto& [d, v] : candidates_changing(0)) {
             if (closed == wanted) break;
             const auto [i, j, k] = g.coords(v);
-            if (inside[v] || euler_change(g, inside, i, j, k) != 0 || !one_component_around(g, before.label, i, j, k)) continue;
+            if (inside[v] || euler_change(g, inside, i, j, k) != 0 || !one_component_around(g, before.label, i, j, k))
+                continue;
             inside[v] = 1;
             std::size_t best = g.size();
             double best_d = 0.0;
@@ -148,8 +155,9 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     return out;
 }
 
-CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& g, std::vector<std::uint8_t>& inside,
-                                        const CrossingOptions& options) {
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& g,
+                                        std::vector<std::uint8_t>& inside, const CrossingOptions& options) {
     double volume6 = 0.0;
     for (const auto& tri : soup.triangles)
         volume6 += soup.points[static_cast<std::size_t>(tri[0])].dot(
@@ -191,8 +199,9 @@ CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeom
                     if (!(sum > 0.0)) continue;
                     // The weight of a vertex is the edge function of the edge opposite it.
                     const double t = (e[1] * q[0][a] + e[2] * q[1][a] + e[0] * q[2][a]) / sum;
-                    const auto line = static_cast<std::size_t>(jc) * static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]) +
-                                      static_cast<std::size_t>(jb);
+                    const auto line =
+                        static_cast<std::size_t>(jc) * static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]) +
+                        static_cast<std::size_t>(jb);
                     crossings[static_cast<std::size_t>(a)].push_back({line, a, t, sign});
                 }
         }
@@ -224,7 +233,8 @@ CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeom
                         ijk[static_cast<std::size_t>(a)] = x;
                         return g.index(ijk[0], ijk[1], ijk[2]);
                     };
-                    visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i), xs.begin() + static_cast<std::ptrdiff_t>(j));
+                    visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i),
+                          xs.begin() + static_cast<std::ptrdiff_t>(j));
                 }
                 i = j;
             }
@@ -254,26 +264,27 @@ CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeom
 
     // Gaps: consecutive interior centres of a line between which it leaves and enters again.
     std::vector<std::size_t> removed;
-    if (options.open_gaps) each_line([&](int a, auto voxel, auto first, auto last) {
-        const int n = g.dims[static_cast<std::size_t>(a)];
-        int depth = 0;
-        auto k = first;
-        for (int x = 0; x + 1 < n; ++x) {
-            while (k != last && k->t < x) depth += (k++)->sign;
-            if (depth == 0 || !inside[voxel(x)] || !inside[voxel(x + 1)]) continue;
-            int d = depth;
-            double t_leave = -1.0, t_enter = -1.0;
-            for (auto m = k; m != last && m->t < x + 1; ++m) {
-                d += m->sign;
-                if (d == 0 && t_leave < 0.0) t_leave = m->t - x;
-                if (d > 0 && t_leave >= 0.0 && t_enter < 0.0) t_enter = m->t - x;
+    if (options.open_gaps)
+        each_line([&](int a, auto voxel, auto first, auto last) {
+            const int n = g.dims[static_cast<std::size_t>(a)];
+            int depth = 0;
+            auto k = first;
+            for (int x = 0; x + 1 < n; ++x) {
+                while (k != last && k->t < x) depth += (k++)->sign;
+                if (depth == 0 || !inside[voxel(x)] || !inside[voxel(x + 1)]) continue;
+                int d = depth;
+                double t_leave = -1.0, t_enter = -1.0;
+                for (auto m = k; m != last && m->t < x + 1; ++m) {
+                    d += m->sign;
+                    if (d == 0 && t_leave < 0.0) t_leave = m->t - x;
+                    if (d > 0 && t_leave >= 0.0 && t_enter < 0.0) t_enter = m->t - x;
+                }
+                if (t_leave < 0.0 || t_enter < 0.0) continue;
+                ++out.edges;
+                // The centre nearer its own crossing lies nearer the surface: it goes.
+                removed.push_back(t_leave <= 1.0 - t_enter ? voxel(x) : voxel(x + 1));
             }
-            if (t_leave < 0.0 || t_enter < 0.0) continue;
-            ++out.edges;
-            // The centre nearer its own crossing lies nearer the surface: it goes.
-            removed.push_back(t_leave <= 1.0 - t_enter ? voxel(x) : voxel(x + 1));
-        }
-    });
+        });
     std::sort(removed.begin(), removed.end());
     removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
     for (const std::size_t v : removed) inside[v] = 0;

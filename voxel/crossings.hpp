@@ -46,8 +46,8 @@ struct CrossingOptions {
     bool correct_sign = true;  //!< let the crossings decide the centres the sign test disagrees on
     bool open_gaps = true;     //!< remove a centre of each interior pair across a gap
 };
-CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& geom, std::vector<std::uint8_t>& inside,
-                                        const CrossingOptions& options = {});
+CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& geom,
+                                        std::vector<std::uint8_t>& inside, const CrossingOptions& options = {});
 
 struct PerforationFill {
     std::size_t voxels = 0;  //!< background voxels added to the interior
@@ -58,8 +58,8 @@ struct PerforationFill {
 //! Adds background voxels to `inside`, each one that closes a tunnel of the voxel complex
 //! (voxel/topology.hpp) without joining components or sealing a cavity (its local change of χ is
 //! +1), those with the smallest `outside_distance` first, while the voxel genus exceeds
-//! `surface_genus`; then, where tunnels remain, pairs of face neighbours that close one together. The result is checked against a recount of the topology; where the recount
-//! disagrees, nothing is added.
+//! `surface_genus`; then, where tunnels remain, pairs of face neighbours that close one together. The result is checked
+//! against a recount of the topology; where the recount disagrees, nothing is added.
 PerforationFill fill_perforations(const GridGeometry& geom, std::vector<std::uint8_t>& inside, int surface_genus,
                                   const std::function<double(std::size_t)>& outside_distance);
 

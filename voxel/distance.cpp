@@ -8,6 +8,7 @@
 
 namespace skelseg {
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<float> interior_distance(const InteriorMask& mask) {
     init_openvdb();
     const GridGeometry& g = mask.geom;

@@ -19,7 +19,9 @@ namespace skelseg {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 bool smooth(int n) {
     for (int p : {2, 3, 5, 7})
@@ -46,15 +48,16 @@ std::vector<Eigen::Vector3d> direct_sum(const GridGeometry& g, const std::vector
         cz[s] = charges[s][2];
     }
     std::vector<Eigen::Vector3d> raw(targets.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, targets.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t t = r.begin(); t != r.end(); ++t) {
-            const auto [i, j, k] = g.coords(targets[t]);
-            double out[3] = {0, 0, 0};
-            detail::direct_force(m, cx.data(), cy.data(), cz.data(), charges.size(), i, j, k, out);
-            raw[t] = {out[0], out[1], out[2]};
-        }
-        progress.advance(r.size());
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, targets.size(), 64),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t t = r.begin(); t != r.end(); ++t) {
+                              const auto [i, j, k] = g.coords(targets[t]);
+                              double out[3] = {0, 0, 0};
+                              detail::direct_force(m, cx.data(), cy.data(), cz.data(), charges.size(), i, j, k, out);
+                              raw[t] = {out[0], out[1], out[2]};
+                          }
+                          progress.advance(r.size());
+                      });
     return raw;
 }
 
@@ -97,6 +100,7 @@ struct Plan {
 // a of K is odd along axis a and even along the others, so its DFT is −i times a real
 // separable DST-I/DCT-I transform of one octant: three small r2r transforms replace three
 // full-size kernel FFTs. What remains is one r2c of the charges and one c2r per component.
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<std::size_t>& targets,
                                      const std::vector<std::array<int, 3>>& charges, int m, Progress& progress,
                                      std::size_t& working_bytes) {
@@ -112,7 +116,7 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
     for (std::size_t a = 0; a < 3; ++a) box.dims[a] = std::max(1, hi[a] - lo[a] + 1);
     const std::array<int, 3> L = fft_lengths(box);
     const std::array<int, 3> M = {L[0] / 2, L[1] / 2, L[2] / 2};
-    const std::size_t hx = static_cast<std::size_t>(L[0] / 2 + 1);  // complex x-length
+    const std::size_t hx = static_cast<std::size_t>(L[0] / 2) + 1;  // complex x-length
     const std::size_t ny = static_cast<std::size_t>(L[1]), nz = static_cast<std::size_t>(L[2]);
     const std::size_t nc = hx * ny * nz;
     const std::size_t row = 2 * hx;  // padded real row length of in-place transforms
@@ -123,7 +127,9 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
     std::size_t kernel_max = 0;
     for (int a = 0; a < 3; ++a) {
         std::size_t n = 1;
-        for (int b = 0; b < 3; ++b) n *= static_cast<std::size_t>(b == a ? M[static_cast<std::size_t>(b)] - 1 : M[static_cast<std::size_t>(b)] + 1);
+        for (int b = 0; b < 3; ++b)
+            n *= static_cast<std::size_t>(b == a ? M[static_cast<std::size_t>(b)] - 1
+                                                 : M[static_cast<std::size_t>(b)] + 1);
         kernel_max = std::max(kernel_max, n);
     }
     auto kernel = fftw_buffer<double>(kernel_max);
@@ -168,7 +174,8 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
                     double d[3];
                     for (int b = 0; b < 3; ++b) d[b] = idx[static_cast<std::size_t>(b)] + (b == a ? 1 : 0);
                     const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                    kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) + static_cast<std::size_t>(iy)) *
+                    kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) +
+                            static_cast<std::size_t>(iy)) *
                                static_cast<std::size_t>(n[0]) +
                            static_cast<std::size_t>(ix)] = d[a] / std::pow(r, m + 1);
                 }
@@ -178,7 +185,8 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
             {
                 std::lock_guard lock(fftw_planner_mutex());
                 fftw_plan_with_nthreads(threads);
-                r2r.p = fftw_plan_r2r_3d(n[2], n[1], n[0], kernel.get(), kernel.get(), kind[2], kind[1], kind[0], FFTW_ESTIMATE);
+                r2r.p = fftw_plan_r2r_3d(n[2], n[1], n[0], kernel.get(), kernel.get(), kind[2], kind[1], kind[0],
+                                         FFTW_ESTIMATE);
             }
             SKELSEG_ASSERT(r2r.p, "FFTW could not plan the kernel transform");
             fftw_execute(r2r.p);
@@ -189,8 +197,13 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
             const auto ub = static_cast<std::size_t>(b);
             if (b == a) {
                 if (k == 0 || k == M[ub]) return false;
-                if (k < M[ub]) { index = static_cast<std::size_t>(k - 1); sign = 1.0; }
-                else { index = static_cast<std::size_t>(L[ub] - k - 1); sign = -1.0; }
+                if (k < M[ub]) {
+                    index = static_cast<std::size_t>(k - 1);
+                    sign = 1.0;
+                } else {
+                    index = static_cast<std::size_t>(L[ub] - k - 1);
+                    sign = -1.0;
+                }
             } else {
                 index = static_cast<std::size_t>(k <= M[ub] ? k : L[ub] - k);
                 sign = 1.0;
@@ -210,8 +223,9 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
                         product[c][0] = product[c][1] = 0.0;
                         continue;
                     }
-                    const double v = sx * sy * sz *
-                                     kernel[(iz * static_cast<std::size_t>(n[1]) + iy) * static_cast<std::size_t>(n[0]) + ix];
+                    const double v =
+                        sx * sy * sz *
+                        kernel[(iz * static_cast<std::size_t>(n[1]) + iy) * static_cast<std::size_t>(n[0]) + ix];
                     // (re + i·im) · (−i·v) = v·im − i·v·re
                     product[c][0] = v * spectrum[c][1];
                     product[c][1] = -v * spectrum[c][0];
@@ -233,6 +247,7 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
 
 }  // namespace
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int layers) {
     const GridGeometry& g = mask.geom;
     std::vector<std::uint8_t> grown = mask.inside;
@@ -282,10 +297,11 @@ std::array<int, 3> fft_lengths(const GridGeometry& geom) {
 }
 
 std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior_voxels, FieldMethod method) {
-    std::size_t bytes = geom.size() * (sizeof(Eigen::Vector3f) + sizeof(float) + 1) + interior_voxels * sizeof(Eigen::Vector3d);
+    std::size_t bytes =
+        geom.size() * (sizeof(Eigen::Vector3f) + sizeof(float) + 1) + interior_voxels * sizeof(Eigen::Vector3d);
     if (method == FieldMethod::Fft) {
         const auto L = fft_lengths(geom);
-        const std::size_t hx = static_cast<std::size_t>(L[0] / 2 + 1);
+        const std::size_t hx = static_cast<std::size_t>(L[0] / 2) + 1;
         bytes += 2 * hx * static_cast<std::size_t>(L[1]) * static_cast<std::size_t>(L[2]) * 16;
         bytes += hx * static_cast<std::size_t>(L[1] / 2 + 1) * static_cast<std::size_t>(L[2] / 2 + 1) * 8;
     }
@@ -301,10 +317,13 @@ void check_field_memory(const GridGeometry& g, std::size_t interior_voxels, cons
             to_string(o.method), g.dims[0], g.dims[1], g.dims[2], estimate_gb, o.max_memory_gb));
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     o.validate();
     if (mask.count == 0) throw InputError("cannot compute a field on an empty interior");
-    if (o.order < 1 || o.order > 12) throw ConfigError(fmt::format("config key 'field.order' = {} is out of range: must be integer in [1, 12]", o.order));
+    if (o.order < 1 || o.order > 12)
+        throw ConfigError(
+            fmt::format("config key 'field.order' = {} is out of range: must be integer in [1, 12]", o.order));
     const GridGeometry& g = mask.geom;
     ForceField field;
     field.geom = g;
@@ -410,11 +429,19 @@ const OptionKeys<FieldOptions>& field_keys() {
     return keys;
 }
 
-ParamSchema field_schema() { return field_keys().schema(); }
-void FieldOptions::validate() const { field_keys().validate(*this); }
-FieldOptions field_options(const Config& c) { return field_keys().read(c); }
+ParamSchema field_schema() {
+    return field_keys().schema();
+}
+void FieldOptions::validate() const {
+    field_keys().validate(*this);
+}
+FieldOptions field_options(const Config& c) {
+    return field_keys().read(c);
+}
 
-const char* to_string(FieldMethod method) { return method == FieldMethod::Direct ? "direct" : "fft"; }
+const char* to_string(FieldMethod method) {
+    return method == FieldMethod::Direct ? "direct" : "fft";
+}
 
 double angle_degrees(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
     const double na = a.norm(), nb = b.norm();

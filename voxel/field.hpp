@@ -23,10 +23,10 @@ namespace skelseg {
 enum class FieldMethod { Direct, Fft };
 
 struct FieldOptions {
-    int order = 6;                   //!< m: each charge contributes magnitude 1/r^m
-    int charge_layers = 1;           //!< layers the object grows by before charges are placed
+    int order = 6;          //!< m: each charge contributes magnitude 1/r^m
+    int charge_layers = 1;  //!< layers the object grows by before charges are placed
     FieldMethod method = FieldMethod::Fft;
-    double max_memory_gb = 8.0;      //!< refuse an Fft grid whose estimated peak exceeds this
+    double max_memory_gb = 8.0;  //!< refuse an Fft grid whose estimated peak exceeds this
 
     //! Throws ConfigError for a field outside its key's range (compute_field calls it).
     void validate() const;
@@ -34,16 +34,16 @@ struct FieldOptions {
 
 struct ForceField {
     GridGeometry geom;
-    std::vector<std::uint8_t> interior;     //!< the mask the field was computed on
-    std::vector<Eigen::Vector3f> force;     //!< unit force per voxel; zero outside the interior
-    std::vector<float> divergence;          //!< div F per voxel; zero outside the interior
+    std::vector<std::uint8_t> interior;  //!< the mask the field was computed on
+    std::vector<Eigen::Vector3f> force;  //!< unit force per voxel; zero outside the interior
+    std::vector<float> divergence;       //!< div F per voxel; zero outside the interior
     std::size_t interior_voxels = 0;
     std::size_t charge_voxels = 0;
     std::size_t boundary_layer_voxels = 0;
-    std::size_t zero_force_voxels = 0;      //!< interior voxels whose force is below the floor
-    double zero_force_floor = 0.0;          //!< 1e-10 of the largest raw force
+    std::size_t zero_force_voxels = 0;  //!< interior voxels whose force is below the floor
+    double zero_force_floor = 0.0;      //!< 1e-10 of the largest raw force
     FieldMethod method = FieldMethod::Fft;
-    std::size_t working_bytes = 0;          //!< memory the sum itself used (Fft: FFT buffers)
+    std::size_t working_bytes = 0;  //!< memory the sum itself used (Fft: FFT buffers)
     double seconds_charges = 0.0, seconds_sum = 0.0, seconds_post = 0.0;
 };
 

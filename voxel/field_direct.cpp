@@ -49,23 +49,47 @@ template <int M>
 #else
 #define SKELSEG_DIRECT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-SKELSEG_DIRECT_CLONES void direct_force(int m, const double* cx, const double* cy,
-                                                                     const double* cz, std::size_t n, double rx,
-                                                                     double ry, double rz, double out[3]) {
+SKELSEG_DIRECT_CLONES void direct_force(int m, const double* cx, const double* cy, const double* cz, std::size_t n,
+                                        double rx, double ry, double rz, double out[3]) {
     switch (m) {
-        case 1: sum<1>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 2: sum<2>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 3: sum<3>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 4: sum<4>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 5: sum<5>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 6: sum<6>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 7: sum<7>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 8: sum<8>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 9: sum<9>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 10: sum<10>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 11: sum<11>(cx, cy, cz, n, rx, ry, rz, out); return;
-        case 12: sum<12>(cx, cy, cz, n, rx, ry, rz, out); return;
-        default: return;
+        case 1:
+            sum<1>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 2:
+            sum<2>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 3:
+            sum<3>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 4:
+            sum<4>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 5:
+            sum<5>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 6:
+            sum<6>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 7:
+            sum<7>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 8:
+            sum<8>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 9:
+            sum<9>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 10:
+            sum<10>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 11:
+            sum<11>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        case 12:
+            sum<12>(cx, cy, cz, n, rx, ry, rz, out);
+            return;
+        default:
+            return;
     }
 }
 

@@ -24,7 +24,8 @@ struct GridGeometry {
     double voxel_size = 1.0;
 
     std::size_t size() const {
-        return static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) * static_cast<std::size_t>(dims[2]);
+        return static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) *
+               static_cast<std::size_t>(dims[2]);
     }
     std::size_t index(int i, int j, int k) const {
         return (static_cast<std::size_t>(k) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(j)) *

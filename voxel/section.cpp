@@ -37,13 +37,17 @@ std::size_t flood_section(const InteriorMask& mask, const Eigen::Vector3d& p, co
     };
     if (!inside(0, 0)) return 0;
     const auto& d = mask.geom.dims;
-    const int m = static_cast<int>(std::ceil(std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) + 1;
+    const int m = static_cast<int>(std::ceil(
+                      std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) +
+                  1;
     const int side = 2 * m + 1;
     thread_local std::vector<std::uint8_t> seen;
     thread_local std::vector<int> stack, touched;
     if (seen.size() < static_cast<std::size_t>(side) * static_cast<std::size_t>(side))
         seen.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), 0);
-    auto cell = [&](int a, int b) { return static_cast<std::size_t>(b + m) * static_cast<std::size_t>(side) + static_cast<std::size_t>(a + m); };
+    auto cell = [&](int a, int b) {
+        return static_cast<std::size_t>(b + m) * static_cast<std::size_t>(side) + static_cast<std::size_t>(a + m);
+    };
     stack.clear();
     touched.clear();
     stack.push_back(static_cast<int>(cell(0, 0)));
@@ -77,6 +81,7 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
     return static_cast<double>(flood_section(mask, p, u, v, [](int, int) {})) * kLattice * kLattice;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                    double margin) {
     SectionFootprint f;
@@ -100,7 +105,10 @@ SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector
     // Chamfer (3-4) distance to the piece, in voxels.
     constexpr float kFar = 1e30f;
     f.distance.assign(static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height), kFar);
-    auto at = [&](int x, int y) -> float& { return f.distance[static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(x)]; };
+    auto at = [&](int x, int y) -> float& {
+        return f
+            .distance[static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(x)];
+    };
     for (const auto& [a, b] : cells) at(a - f.lo_a, b - f.lo_b) = 0.0f;
     const float straight = static_cast<float>(kLattice), diagonal = static_cast<float>(kLattice * 4.0 / 3.0);
     for (int y = 0; y < f.height; ++y)

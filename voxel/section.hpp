@@ -19,8 +19,8 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
 struct SectionFootprint {
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< the point the section was taken at (voxel coordinates)
     Eigen::Vector3d u = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  //!< in-plane lattice steps
-    int lo_a = 0, lo_b = 0, width = 0, height = 0;     //!< lattice box, margin included
-    std::vector<float> distance;                       //!< per lattice cell: voxels to the piece (chamfer)
+    int lo_a = 0, lo_b = 0, width = 0, height = 0;                             //!< lattice box, margin included
+    std::vector<float> distance;  //!< per lattice cell: voxels to the piece (chamfer)
     //! In-plane distance (voxels) from the projection of q (voxel coordinates) to the piece;
     //! huge beyond the margin it was built with, or when the section was empty.
     double distance_to(const Eigen::Vector3d& q) const;
@@ -32,7 +32,7 @@ SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector
 //! least half a voxel), and how many times as long as thick it is, width / 2r. A limb's section
 //! is about 0.8 times as long as thick, a cube's across its diagonal about 4, a thin wall's tens.
 struct SectionExtent {
-    double width = 0.0;   //!< voxels
+    double width = 0.0;  //!< voxels
     double aspect = 0.0;
 };
 inline SectionExtent section_extent(double area, double radius) {

@@ -16,8 +16,8 @@
 #include <functional>
 #include <map>
 #include <mutex>
-#include <numeric>
 #include <numbers>
+#include <numeric>
 #include <random>
 
 namespace skelseg {
@@ -33,15 +33,16 @@ struct Primitive {
     // thick, centred at a. Handle: the arc of a torus (ring big_r, tube r, centre a, ring in the
     // xz-plane) outside the cylinder of radius b.x() about the vertical axis through (b.y(), b.z()).
     enum class Kind { Sphere, Capsule, Box, Torus, Cup, Bowl, Handle } kind;
-    Vec a = Vec::Zero();      // centre (sphere, box, torus) or first end (capsule)
-    Vec b = Vec::Zero();      // second end (capsule) or half extents (box)
-    double r = 0.0;           // radius (sphere, capsule), rounding (box), tube radius (torus)
-    double big_r = 0.0;       // torus ring radius (ring in the xy-plane)
+    Vec a = Vec::Zero();  // centre (sphere, box, torus) or first end (capsule)
+    Vec b = Vec::Zero();  // second end (capsule) or half extents (box)
+    double r = 0.0;       // radius (sphere, capsule), rounding (box), tube radius (torus)
+    double big_r = 0.0;   // torus ring radius (ring in the xy-plane)
     int part = 0;
 
     double sdf(const Vec& p) const {
         switch (kind) {
-            case Kind::Sphere: return (p - a).norm() - r;
+            case Kind::Sphere:
+                return (p - a).norm() - r;
             case Kind::Capsule: {
                 const Vec ab = b - a;
                 const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
@@ -61,7 +62,8 @@ struct Primitive {
                 const double h = b.z();
                 const double outer = cylinder(std::hypot(d.x(), d.y()) - big_r, std::fabs(d.z() - h / 2) - h / 2);
                 // The cavity reaches past the rim, so the top is open.
-                const double inner = cylinder(std::hypot(d.x(), d.y()) - (big_r - r), std::fabs(d.z() - (h + 2 * r) / 2) - h / 2);
+                const double inner =
+                    cylinder(std::hypot(d.x(), d.y()) - (big_r - r), std::fabs(d.z() - (h + 2 * r) / 2) - h / 2);
                 return std::max(outer, -inner);
             }
             case Kind::Bowl: {
@@ -86,17 +88,32 @@ struct Primitive {
 
     void bounds(Vec& lo, Vec& hi) const {
         switch (kind) {
-            case Kind::Sphere: lo = a.array() - r; hi = a.array() + r; return;
-            case Kind::Capsule: lo = a.cwiseMin(b).array() - r; hi = a.cwiseMax(b).array() + r; return;
-            case Kind::Box: lo = a - b; hi = a + b; return;
+            case Kind::Sphere:
+                lo = a.array() - r;
+                hi = a.array() + r;
+                return;
+            case Kind::Capsule:
+                lo = a.cwiseMin(b).array() - r;
+                hi = a.cwiseMax(b).array() + r;
+                return;
+            case Kind::Box:
+                lo = a - b;
+                hi = a + b;
+                return;
             case Kind::Torus: {
                 const Vec e(big_r + r, big_r + r, r);
                 lo = a - e;
                 hi = a + e;
                 return;
             }
-            case Kind::Cup: lo = a - Vec(big_r, big_r, 0); hi = a + Vec(big_r, big_r, b.z()); return;
-            case Kind::Bowl: lo = a - Vec::Constant(big_r); hi = a + Vec(big_r, big_r, 0); return;
+            case Kind::Cup:
+                lo = a - Vec(big_r, big_r, 0);
+                hi = a + Vec(big_r, big_r, b.z());
+                return;
+            case Kind::Bowl:
+                lo = a - Vec::Constant(big_r);
+                hi = a + Vec(big_r, big_r, 0);
+                return;
             case Kind::Handle: {
                 const Vec e(big_r + r, r, big_r + r);
                 lo = a - e;
@@ -110,17 +127,26 @@ struct Primitive {
     bool rigid() const { return kind == Kind::Cup || kind == Kind::Bowl || kind == Kind::Handle; }
 };
 
-Primitive sphere(const Vec& c, double r, int part) { return {Primitive::Kind::Sphere, c, Vec::Zero(), r, 0.0, part}; }
-Primitive capsule(const Vec& a, const Vec& b, double r, int part) { return {Primitive::Kind::Capsule, a, b, r, 0.0, part}; }
+Primitive sphere(const Vec& c, double r, int part) {
+    return {Primitive::Kind::Sphere, c, Vec::Zero(), r, 0.0, part};
+}
+Primitive capsule(const Vec& a, const Vec& b, double r, int part) {
+    return {Primitive::Kind::Capsule, a, b, r, 0.0, part};
+}
 Primitive box(const Vec& lo, const Vec& hi, double rounding, int part) {
     return {Primitive::Kind::Box, (lo + hi) / 2, (hi - lo) / 2, rounding, 0.0, part};
 }
-Primitive torus(const Vec& c, double ring, double tube, int part) { return {Primitive::Kind::Torus, c, Vec::Zero(), tube, ring, part}; }
+Primitive torus(const Vec& c, double ring, double tube, int part) {
+    return {Primitive::Kind::Torus, c, Vec::Zero(), tube, ring, part};
+}
 Primitive cup(const Vec& base, double radius, double height, double wall, int part) {
     return {Primitive::Kind::Cup, base, Vec(0, 0, height), wall, radius, part};
 }
-Primitive bowl(const Vec& centre, double radius, double wall, int part) { return {Primitive::Kind::Bowl, centre, Vec::Zero(), wall, radius, part}; }
-Primitive handle(const Vec& centre, double ring, double tube, double clip_radius, double axis_x, double axis_y, int part) {
+Primitive bowl(const Vec& centre, double radius, double wall, int part) {
+    return {Primitive::Kind::Bowl, centre, Vec::Zero(), wall, radius, part};
+}
+Primitive handle(const Vec& centre, double ring, double tube, double clip_radius, double axis_x, double axis_y,
+                 int part) {
     return {Primitive::Kind::Handle, centre, Vec(clip_radius, axis_x, axis_y), tube, ring, part};
 }
 
@@ -156,6 +182,7 @@ void add_common(ParamSchema& s, std::int64_t resolution) {
     throw InputError(fmt::format("shape '{}': {}", shape, why));
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<ShapeDef> make_registry() {
     std::vector<ShapeDef> defs;
     {
@@ -184,9 +211,10 @@ std::vector<ShapeDef> make_registry() {
             const double r = c.get_double("radius"), br = c.get_double("bar_radius"), len = c.get_double("length");
             if (br >= r) invalid("dumbbell", "bar_radius must be smaller than radius");
             if (len <= 2 * r) invalid("dumbbell", "length must exceed twice the radius so the bar shows");
-            return ShapeSpec{{sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
-                             {"end-1", "bar", "end-2"},
-                             0};
+            return ShapeSpec{
+                {sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
+                {"end-1", "bar", "end-2"},
+                0};
         };
         defs.push_back(std::move(d));
     }
@@ -202,7 +230,8 @@ std::vector<ShapeDef> make_registry() {
             const double rr = c.get_double("rounding");
             if (h <= t || l <= t) invalid("L", "height and length must exceed the thickness");
             if (2 * rr >= t) invalid("L", "rounding must be less than half the thickness");
-            return ShapeSpec{{box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
+            return ShapeSpec{
+                {box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
         };
         defs.push_back(std::move(d));
     }
@@ -245,15 +274,20 @@ std::vector<ShapeDef> make_registry() {
             const double big = c.get_double("major"), r = c.get_double("minor"), s = c.get_double("separation");
             if (r >= big) invalid("double-torus", "minor must be smaller than major");
             if (s >= 2 * (big + r) || s - big <= r)
-                invalid("double-torus", fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
-                                                    "so the tori fuse and both holes stay open",
-                                                    big + r, 2 * (big + r)));
-            return ShapeSpec{{torus({-s / 2, 0, 0}, big, r, 0), torus({s / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
+                invalid("double-torus",
+                        fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
+                                    "so the tori fuse and both holes stay open",
+                                    big + r, 2 * (big + r)));
+            return ShapeSpec{
+                {torus({-s / 2, 0, 0}, big, r, 0), torus({s / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
         };
         defs.push_back(std::move(d));
     }
     {
-        ShapeDef d{"cup", "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)", {}, {}};
+        ShapeDef d{"cup",
+                   "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)",
+                   {},
+                   {}};
         add_common(d.schema, 96);
         d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius of the body")
             .add_double("height", 2.0, 0.05, 1000.0, "height of the body")
@@ -263,19 +297,28 @@ std::vector<ShapeDef> make_registry() {
             .add_double("handle_offset", 0.25, 0.0, 1000.0, "how far outside the wall the arc's centre lies");
         d.build = [](const Config& c) {
             const double r = c.get_double("radius"), h = c.get_double("height"), w = c.get_double("wall");
-            const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"), off = c.get_double("handle_offset");
-            if (w >= r / 2 || 2 * w >= h) invalid("cup", "wall must be thinner than half the radius and half the height");
-            if (off + ht >= hr) invalid("cup", "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
-            if (hr + ht >= h / 2) invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
+            const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"),
+                         off = c.get_double("handle_offset");
+            if (w >= r / 2 || 2 * w >= h)
+                invalid("cup", "wall must be thinner than half the radius and half the height");
+            if (off + ht >= hr)
+                invalid("cup",
+                        "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
+            if (hr + ht >= h / 2)
+                invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
             // The handle's arc dips into the wall and stops at its middle, so it joins the wall
             // without entering the cup.
             return ShapeSpec{{cup({0, 0, 0}, r, h, w, 0), handle({r + off, 0, h / 2}, hr, ht, r - w / 2, 0.0, 0.0, 1)},
-                             {"body", "handle"}, 1};
+                             {"body", "handle"},
+                             1};
         };
         defs.push_back(std::move(d));
     }
     {
-        ShapeDef d{"bowl", "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)", {}, {}};
+        ShapeDef d{"bowl",
+                   "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)",
+                   {},
+                   {}};
         add_common(d.schema, 96);
         d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius")
             .add_double("wall", 0.08, 0.005, 100.0, "thickness of the shell");
@@ -295,7 +338,8 @@ std::vector<ShapeDef> make_registry() {
             .add_double("arm_radius", 0.3, 0.01, 1000.0, "radius of each arm");
         d.build = [](const Config& c) {
             const auto k = c.get_int("arms");
-            const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"), ra = c.get_double("arm_radius");
+            const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"),
+                         ra = c.get_double("arm_radius");
             if (ra >= rb) invalid("star", "arm_radius must be smaller than body_radius");
             if (k > 1 && ra >= rb * std::sin(kPi / static_cast<double>(k)))
                 invalid("star", "arms are too thick for their number: they would fuse at the body");
@@ -331,7 +375,8 @@ std::vector<ShapeDef> make_registry() {
             if (rl >= 0.6 * rb) invalid("quadruped", "leg_radius must be below 0.6 body_radius so the legs stay apart");
             if (rt >= rb || rh >= 2 * rb) invalid("quadruped", "tail or head too thick for the body");
             ShapeSpec spec;
-            spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head", "tail"};
+            spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head",
+                          "tail"};
             spec.primitives.push_back(capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0));
             const double lx = 0.8 * L / 2, ly = 0.6 * rb;
             const double top = -0.3 * rb, bottom = -rb - ll + rl;
@@ -401,9 +446,11 @@ openvdb::FloatGrid::Ptr sample(const std::function<double(const Vec&)>& sdf, Vec
     grid->setTransform(openvdb::math::Transform::createLinearTransform(dx));
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
     const int pad = static_cast<int>(kHalfBand) + 2;
-    const openvdb::Coord c0(static_cast<int>(std::floor(lo.x() / dx)) - pad, static_cast<int>(std::floor(lo.y() / dx)) - pad,
+    const openvdb::Coord c0(static_cast<int>(std::floor(lo.x() / dx)) - pad,
+                            static_cast<int>(std::floor(lo.y() / dx)) - pad,
                             static_cast<int>(std::floor(lo.z() / dx)) - pad);
-    const openvdb::Coord c1(static_cast<int>(std::ceil(hi.x() / dx)) + pad, static_cast<int>(std::ceil(hi.y() / dx)) + pad,
+    const openvdb::Coord c1(static_cast<int>(std::ceil(hi.x() / dx)) + pad,
+                            static_cast<int>(std::ceil(hi.y() / dx)) + pad,
                             static_cast<int>(std::ceil(hi.z() / dx)) + pad);
     const openvdb::Coord dim = c1 - c0 + openvdb::Coord(1);
     const std::size_t nyz = static_cast<std::size_t>(dim.y()) * static_cast<std::size_t>(dim.z());
@@ -413,8 +460,9 @@ openvdb::FloatGrid::Ptr sample(const std::function<double(const Vec&)>& sdf, Vec
             for (int k = 0; k < dim.z(); ++k) {
                 const Vec p(static_cast<double>(c0.x() + i) * dx, static_cast<double>(c0.y() + j) * dx,
                             static_cast<double>(c0.z() + k) * dx);
-                values[static_cast<std::size_t>(i) * nyz + static_cast<std::size_t>(j) * static_cast<std::size_t>(dim.z()) +
-                       static_cast<std::size_t>(k)] = static_cast<float>(sdf(p));
+                values[static_cast<std::size_t>(i) * nyz +
+                       static_cast<std::size_t>(j) * static_cast<std::size_t>(dim.z()) + static_cast<std::size_t>(k)] =
+                    static_cast<float>(sdf(p));
             }
     });
     auto acc = grid->getAccessor();
@@ -422,7 +470,8 @@ openvdb::FloatGrid::Ptr sample(const std::function<double(const Vec&)>& sdf, Vec
         for (int j = 0; j < dim.y(); ++j)
             for (int k = 0; k < dim.z(); ++k) {
                 const float v = values[static_cast<std::size_t>(i) * nyz +
-                                       static_cast<std::size_t>(j) * static_cast<std::size_t>(dim.z()) + static_cast<std::size_t>(k)];
+                                       static_cast<std::size_t>(j) * static_cast<std::size_t>(dim.z()) +
+                                       static_cast<std::size_t>(k)];
                 if (std::fabs(v) < background) acc.setValue(c0.offsetBy(i, j, k), v);
             }
     openvdb::tools::signedFloodFill(grid->tree());
@@ -440,15 +489,20 @@ const std::vector<std::string>& shape_names() {
     return names;
 }
 
-const std::string& shape_description(const std::string& name) { return def_of(name).description; }
+const std::string& shape_description(const std::string& name) {
+    return def_of(name).description;
+}
 
-const ParamSchema& shape_schema(const std::string& name) { return def_of(name).schema; }
+const ParamSchema& shape_schema(const std::string& name) {
+    return def_of(name).schema;
+}
 
 ShapeResult make_shape(const std::string& name) {
     const auto& d = def_of(name);
     return make_shape(name, Config(d.schema));
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 ShapeResult make_shape(const std::string& name, const Config& params) {
     init_openvdb();
     const auto& d = def_of(name);
@@ -465,9 +519,10 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
     const double dx = (hi - lo).maxCoeff() / static_cast<double>(params.get_int("resolution"));
     for (const auto& p : spec.primitives)
         if (p.r < 1.5 * dx && p.kind != Primitive::Kind::Box)
-            invalid(name, fmt::format("a primitive of radius {:.4g} is thinner than 1.5 voxels ({:.4g}) at resolution {}: "
-                                      "raise resolution",
-                                      p.r, 1.5 * dx, params.get_int("resolution")));
+            invalid(name,
+                    fmt::format("a primitive of radius {:.4g} is thinner than 1.5 voxels ({:.4g}) at resolution {}: "
+                                "raise resolution",
+                                p.r, 1.5 * dx, params.get_int("resolution")));
 
     Progress progress(fmt::format("shape {}", name), spec.primitives.size() + 2);
     openvdb::FloatGrid::Ptr uni;
@@ -477,7 +532,8 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
         uni = sample(
             [&](const Vec& p) {
                 double dist = spec.primitives.front().sdf(p);
-                for (std::size_t i = 1; i < spec.primitives.size(); ++i) dist = smooth_min(dist, spec.primitives[i].sdf(p), k);
+                for (std::size_t i = 1; i < spec.primitives.size(); ++i)
+                    dist = smooth_min(dist, spec.primitives[i].sdf(p), k);
                 return dist;
             },
             lo, hi, dx);
@@ -487,8 +543,10 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
             Vec a, b;
             p.bounds(a, b);
             auto g = sample([&](const Vec& x) { return p.sdf(x); }, a, b, dx);
-            if (!uni) uni = g;
-            else openvdb::tools::csgUnion(*uni, *g);
+            if (!uni)
+                uni = g;
+            else
+                openvdb::tools::csgUnion(*uni, *g);
             progress.advance();
         }
     }
@@ -503,7 +561,8 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
     soup.points.reserve(points.size());
     for (const auto& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
     auto P = [&](unsigned i) -> const Vec& { return soup.points[i]; };
-    for (const auto& t : tris) soup.triangles.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+    for (const auto& t : tris)
+        soup.triangles.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
     for (const auto& q : quads) {
         // Split along the shorter diagonal.
         if ((P(q[0]) - P(q[2])).squaredNorm() <= (P(q[1]) - P(q[3])).squaredNorm()) {
@@ -530,7 +589,8 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
     const double tie = 0.05 * dx;
     tbb::parallel_for(std::size_t{0}, soup.triangles.size(), [&](std::size_t f) {
         const auto& t = soup.triangles[f];
-        const Vec c = (P(static_cast<unsigned>(t[0])) + P(static_cast<unsigned>(t[1])) + P(static_cast<unsigned>(t[2]))) / 3.0;
+        const Vec c =
+            (P(static_cast<unsigned>(t[0])) + P(static_cast<unsigned>(t[1])) + P(static_cast<unsigned>(t[2]))) / 3.0;
         double best = std::numeric_limits<double>::infinity();
         std::vector<double> dist(spec.primitives.size());
         for (std::size_t i = 0; i < dist.size(); ++i) best = std::min(best, dist[i] = spec.primitives[i].sdf(c));

@@ -13,16 +13,16 @@ namespace {
 
 using Box = std::array<int, 6>;  // lo xyz, hi xyz (inclusive)
 
-Box empty_box() { return {INT_MAX, INT_MAX, INT_MAX, INT_MIN, INT_MIN, INT_MIN}; }
+Box empty_box() {
+    return {INT_MAX, INT_MAX, INT_MAX, INT_MIN, INT_MIN, INT_MIN};
+}
 void grow(Box& b, int i, int j, int k) {
     b[0] = std::min(b[0], i), b[1] = std::min(b[1], j), b[2] = std::min(b[2], k);
     b[3] = std::max(b[3], i), b[4] = std::max(b[4], j), b[5] = std::max(b[5], k);
 }
 bool holds(const Box& outer, const Box& inner) {
-    for (int a = 0; a < 3; ++a)
-        if (inner[static_cast<std::size_t>(a)] < outer[static_cast<std::size_t>(a)] ||
-            inner[static_cast<std::size_t>(a + 3)] > outer[static_cast<std::size_t>(a + 3)])
-            return false;
+    for (std::size_t a = 0; a < 3; ++a)
+        if (inner[a] < outer[a] || inner[a + 3] > outer[a + 3]) return false;
     return true;
 }
 long volume(const Box& b) {
@@ -46,6 +46,7 @@ int VoxelTopology::component_at(const GridGeometry& geom, const Eigen::Vector3d&
     return best;
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8_t>& inside) {
     VoxelTopology t;
     const std::size_t n = g.size();
@@ -110,7 +111,8 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
             const auto [a, b, c] = stack.back();
             stack.pop_back();
             grow(box, a, b, c);
-            border = border || a == 0 || b == 0 || c == 0 || a + 1 == g.dims[0] || b + 1 == g.dims[1] || c + 1 == g.dims[2];
+            border =
+                border || a == 0 || b == 0 || c == 0 || a + 1 == g.dims[0] || b + 1 == g.dims[1] || c + 1 == g.dims[2];
             for (int dz = -1; dz <= 1; ++dz)
                 for (int dy = -1; dy <= 1; ++dy)
                     for (int dx = -1; dx <= 1; ++dx) {
@@ -119,7 +121,8 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
                         const std::size_t w = g.index(x, y, z);
                         if (inside[w]) {
                             // Only a cavity needs its owners: the outer background touches everything.
-                            if (!border && std::abs(dx) + std::abs(dy) + std::abs(dz) == 1) touching.push_back(t.label[w]);
+                            if (!border && std::abs(dx) + std::abs(dy) + std::abs(dz) == 1)
+                                touching.push_back(t.label[w]);
                             continue;
                         }
                         if (back[w] < 0) back[w] = id, stack.push_back({x, y, z});
@@ -133,7 +136,8 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
             owner = -1;
             for (int c : touching)
                 if (holds(boxes[static_cast<std::size_t>(c)], box) &&
-                    (owner < 0 || volume(boxes[static_cast<std::size_t>(c)]) < volume(boxes[static_cast<std::size_t>(owner)])))
+                    (owner < 0 ||
+                     volume(boxes[static_cast<std::size_t>(c)]) < volume(boxes[static_cast<std::size_t>(owner)])))
                     owner = c;
             if (owner < 0) owner = touching.front();
         }

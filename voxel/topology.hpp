@@ -40,15 +40,17 @@ VoxelTopology voxel_topology(const GridGeometry& geom, const std::vector<std::ui
 //! The connected pieces of a surface (triangles sharing a vertex) and the interior component
 //! each lies in: the one most of its triangle centroids fall in or next to (ties: the lower).
 struct SurfacePieces {
-    std::vector<int> piece;   //!< per triangle: its piece, numbered in order of first triangle
-    std::vector<int> volume;  //!< per piece: its interior component, −1 where none is near
+    std::vector<int> piece;              //!< per triangle: its piece, numbered in order of first triangle
+    std::vector<int> volume;             //!< per piece: its interior component, −1 where none is near
     std::vector<std::size_t> triangles;  //!< per piece: its triangle count
-    std::size_t volumes = 0;  //!< distinct interior components the pieces lie in
+    std::size_t volumes = 0;             //!< distinct interior components the pieces lie in
 };
 //! `triangles` as vertex indices (vertices 0..vertex_count−1), `centroids` one per triangle, world.
 SurfacePieces surface_pieces(const std::vector<std::array<int, 3>>& triangles, std::size_t vertex_count,
                              const std::vector<Eigen::Vector3d>& centroids, const GridGeometry& geom,
                              const VoxelTopology& topology);
-inline VoxelTopology voxel_topology(const InteriorMask& mask) { return voxel_topology(mask.geom, mask.inside); }
+inline VoxelTopology voxel_topology(const InteriorMask& mask) {
+    return voxel_topology(mask.geom, mask.inside);
+}
 
 }  // namespace skelseg

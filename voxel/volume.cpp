@@ -19,6 +19,8 @@ InteriorVolume interior_volume(const InteriorMask& mask) {
     return v;
 }
 
-double InteriorVolume::radius(const Eigen::Vector3d& p) const { return distance_at(mask.geom, distance, p); }
+double InteriorVolume::radius(const Eigen::Vector3d& p) const {
+    return distance_at(mask.geom, distance, p);
+}
 
 }  // namespace skelseg

@@ -12,9 +12,9 @@
 #include <openvdb/tools/MeshToVolume.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <algorithm>
 #include <functional>
 #include <optional>
 
@@ -47,16 +47,17 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
     const char* axis = "xyz";
     for (int a = 0; a < 3; ++a)
         if (!(extent[a] > 1e-9 * longest))
-            throw InputError(fmt::format("the mesh is flat (no extent along {}): it encloses no volume to voxelize",
-                                         axis[a]));
+            throw InputError(
+                fmt::format("the mesh is flat (no extent along {}): it encloses no volume to voxelize", axis[a]));
     GridGeometry g;
     g.voxel_size = longest / o.resolution;
     // The voxel transform needs a normal, non-tiny scale, and every index must fit an int.
     const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
     if (!std::isnormal(g.voxel_size) || g.voxel_size < 1e-20 || reach / g.voxel_size > 1e8)
-        throw InputError(fmt::format("the mesh's coordinates (extent {:.3g}, up to {:.3g} from the origin) are out of "
-                                     "the range a voxel grid can hold: scale or centre the mesh",
-                                     longest, reach));
+        throw InputError(
+            fmt::format("the mesh's coordinates (extent {:.3g}, up to {:.3g} from the origin) are out of "
+                        "the range a voxel grid can hold: scale or centre the mesh",
+                        longest, reach));
     for (int a = 0; a < 3; ++a) {
         const int lo = static_cast<int>(std::floor(box.min[a] / g.voxel_size)) - o.padding;
         const int hi = static_cast<int>(std::ceil(box.max[a] / g.voxel_size)) + o.padding;
@@ -97,7 +98,8 @@ std::vector<std::uint8_t> flood_from_border(const GridGeometry& g, const std::ve
     for (int k = 0; k < g.dims[2]; ++k)
         for (int j = 0; j < g.dims[1]; ++j)
             for (int i = 0; i < g.dims[0]; ++i)
-                if (i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1) push(i, j, k);
+                if (i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1)
+                    push(i, j, k);
     while (!stack.empty()) {
         const std::size_t v = stack.back();
         stack.pop_back();
@@ -165,9 +167,12 @@ std::vector<std::size_t> interior_components(const InteriorMask& mask) {
 
 const char* to_string(VoxelizeMethod method) {
     switch (method) {
-        case VoxelizeMethod::Auto: return "auto";
-        case VoxelizeMethod::LevelSet: return "level-set";
-        case VoxelizeMethod::Shell: return "shell";
+        case VoxelizeMethod::Auto:
+            return "auto";
+        case VoxelizeMethod::LevelSet:
+            return "level-set";
+        case VoxelizeMethod::Shell:
+            return "shell";
     }
     return "?";
 }
@@ -178,28 +183,38 @@ const OptionKeys<VoxelizeOptions>& voxel_keys() {
         OptionKeys<O>()
             .number("voxel.resolution", &O::resolution, 8, 1024, "voxels along the longest side of the bounding box")
             .choice("voxel.method", &O::method,
-                    {{"auto", VoxelizeMethod::Auto}, {"level-set", VoxelizeMethod::LevelSet}, {"shell", VoxelizeMethod::Shell}},
+                    {{"auto", VoxelizeMethod::Auto},
+                     {"level-set", VoxelizeMethod::LevelSet},
+                     {"shell", VoxelizeMethod::Shell}},
                     "auto: level-set for closed, manifold, one-component meshes, shell otherwise")
-            .number("voxel.shell", &O::shell, 0.5, 16.0,
-                    "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
+            .number(
+                "voxel.shell", &O::shell, 0.5, 16.0,
+                "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
             .number("voxel.min_component", &O::min_component, 1, 1000000,
                     "interior components with fewer voxels than this are removed as specks (1: keep all)")
-            .flag("voxel.fill_holes", &O::fill_holes, "close each boundary loop with a fan around its centroid before voxelizing")
-            .flag("voxel.correct_sign", &O::correct_sign,
-                  "level-set method: where the level set's sign and the surface's crossings with the grid lines disagree "
-                  "on a voxel centre (near walls a few voxels thin), the crossings decide")
+            .flag("voxel.fill_holes", &O::fill_holes,
+                  "close each boundary loop with a fan around its centroid before voxelizing")
+            .flag(
+                "voxel.correct_sign", &O::correct_sign,
+                "level-set method: where the level set's sign and the surface's crossings with the grid lines disagree "
+                "on a voxel centre (near walls a few voxels thin), the crossings decide")
             .flag("voxel.carve_gaps", &O::carve_gaps,
                   "level-set method: where the surface leaves and re-enters between two interior voxel centres (parts "
                   "closer than a voxel), remove the centre nearer the surface, so the parts do not join in the voxels")
             .flag("voxel.fill_perforations", &O::fill_perforations,
-                  "level-set method on a closed surface: while the voxel genus exceeds the surface's, fill the background "
+                  "level-set method on a closed surface: while the voxel genus exceeds the surface's, fill the "
+                  "background "
                   "voxels that close a tunnel sampling made in a part thinner than a voxel, nearest the surface first");
     return keys;
 }
 
-ParamSchema voxel_schema() { return voxel_keys().schema(); }
+ParamSchema voxel_schema() {
+    return voxel_keys().schema();
+}
 
-int voxel_padding(int charge_layers, double shell) { return charge_layers + 2 + static_cast<int>(std::ceil(shell)); }
+int voxel_padding(int charge_layers, double shell) {
+    return charge_layers + 2 + static_cast<int>(std::ceil(shell));
+}
 
 VoxelizeOptions voxelize_options(const Config& c, int charge_layers) {
     VoxelizeOptions o = voxel_keys().read(c);
@@ -209,9 +224,11 @@ VoxelizeOptions voxelize_options(const Config& c, int charge_layers) {
 
 void VoxelizeOptions::validate() const {
     voxel_keys().validate(*this);
-    if (padding < 0 || padding > 1000) throw ConfigError(fmt::format("voxelize: padding {} must be in [0, 1000]", padding));
+    if (padding < 0 || padding > 1000)
+        throw ConfigError(fmt::format("voxelize: padding {} must be in [0, 1000]", padding));
 }
 
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     o.validate();
     const auto t0 = std::chrono::steady_clock::now();
@@ -236,22 +253,26 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         return info().closed && info().non_manifold_edges == 0 && info().non_manifold_vertices == 0;
     };
     if (o.method == VoxelizeMethod::Auto)
-        result.method = closed_manifold() && info().components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
+        result.method =
+            closed_manifold() && info().components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
     // A closed surface that bounds no volume (a sheet doubled back on itself, a surface folded
     // flat) would still get voxels from the band round it: refused before any work.
     if (closed_manifold()) {
         double volume = 0.0;
-        const Eigen::Vector3d o0 = soup.points.front();  // about a point of the mesh: no cancellation far from the origin
+        const Eigen::Vector3d o0 =
+            soup.points.front();  // about a point of the mesh: no cancellation far from the origin
         for (const auto& t : soup.triangles) {
-            const Eigen::Vector3d a = soup.points[static_cast<std::size_t>(t[0])] - o0, b = soup.points[static_cast<std::size_t>(t[1])] - o0,
+            const Eigen::Vector3d a = soup.points[static_cast<std::size_t>(t[0])] - o0,
+                                  b = soup.points[static_cast<std::size_t>(t[1])] - o0,
                                   c = soup.points[static_cast<std::size_t>(t[2])] - o0;
             volume += a.dot(b.cross(c)) / 6.0;
         }
         const double voxel = g.voxel_size * g.voxel_size * g.voxel_size;
         if (std::abs(volume) < 0.5 * voxel)
-            throw InputError(fmt::format("the mesh encloses no volume: its closed surface bounds {:.3g}, less than half a voxel "
-                                         "({:.3g}) at voxel.resolution {} (a sheet doubled back on itself?)",
-                                         std::abs(volume), voxel, o.resolution));
+            throw InputError(
+                fmt::format("the mesh encloses no volume: its closed surface bounds {:.3g}, less than half a voxel "
+                            "({:.3g}) at voxel.resolution {} (a sheet doubled back on itself?)",
+                            std::abs(volume), voxel, o.resolution));
     }
     const auto xform = openvdb::math::Transform::createLinearTransform(g.voxel_size);
     const VdbMesh vm = to_vdb(soup);
@@ -263,7 +284,8 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, vm.points, vm.triangles, 3.0f);
         progress.advance(2);
         mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
-        if (o.correct_sign || o.carve_gaps) result.gaps = correct_by_crossings(soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
+        if (o.correct_sign || o.carve_gaps)
+            result.gaps = correct_by_crossings(soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
         if (o.fill_perforations && closed_manifold()) {
             long genus = 0;
             for (const auto& c : info().components) genus += c.genus.value_or(0);
@@ -302,8 +324,10 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
                         if (exterior[v]) {
                             if (d < band) ta.setValue(c, d);
                         } else {
-                            if (d < 0.0f) ta.setValue(c, d);
-                            else ta.setValueOff(c, -band);
+                            if (d < 0.0f)
+                                ta.setValue(c, d);
+                            else
+                                ta.setValueOff(c, -band);
                         }
                     }
         }
@@ -326,8 +350,9 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     if (result.method == VoxelizeMethod::LevelSet) {
         for (auto b : mask.inside) mask.count += b;
         if (mask.count == 0)
-            throw InputError("voxelization found no interior voxel: the mesh is too thin for voxel.resolution "
-                             "(raise it) or not closed (use voxel.method=shell)");
+            throw InputError(
+                "voxelization found no interior voxel: the mesh is too thin for voxel.resolution "
+                "(raise it) or not closed (use voxel.method=shell)");
     }
     result.specks_removed = remove_specks(mask, static_cast<std::size_t>(o.min_component));
     progress.advance();

@@ -2,8 +2,8 @@
 //! Voxelization of a mesh into an interior mask (ALGORITHM.md §1).
 
 #include "core/config.hpp"
-#include "core/options.hpp"
 #include "core/mesh.hpp"
+#include "core/options.hpp"
 #include "voxel/crossings.hpp"
 #include "voxel/grid.hpp"
 
@@ -19,13 +19,13 @@ enum class VoxelizeMethod {
 };
 
 struct VoxelizeOptions {
-    int resolution = 96;   //!< voxels along the longest bounding-box side
-    int padding = 3;       //!< empty voxels beyond the bounding box (≥ charge layers + 2)
-    double shell = 1.0;    //!< Shell: half thickness of the shell around the surface, in voxels
-    bool fill_holes = true;  //!< close boundary loops (centroid fans) before voxelizing
-    int min_component = 8;   //!< interior components smaller than this many voxels are removed
-    bool correct_sign = false;  //!< LevelSet: the surface's crossings decide where the sign test errs
-    bool carve_gaps = false;  //!< LevelSet: keep gaps thinner than a voxel open (voxel/crossings.hpp)
+    int resolution = 96;            //!< voxels along the longest bounding-box side
+    int padding = 3;                //!< empty voxels beyond the bounding box (≥ charge layers + 2)
+    double shell = 1.0;             //!< Shell: half thickness of the shell around the surface, in voxels
+    bool fill_holes = true;         //!< close boundary loops (centroid fans) before voxelizing
+    int min_component = 8;          //!< interior components smaller than this many voxels are removed
+    bool correct_sign = false;      //!< LevelSet: the surface's crossings decide where the sign test errs
+    bool carve_gaps = false;        //!< LevelSet: keep gaps thinner than a voxel open (voxel/crossings.hpp)
     bool fill_perforations = true;  //!< LevelSet, closed surface: fill holes sampling made in thin parts
     VoxelizeMethod method = VoxelizeMethod::Auto;
 
@@ -40,7 +40,7 @@ struct VoxelizeResult {
     std::size_t shell_voxels = 0;                      //!< Shell: voxels within the shell
     std::size_t holes_filled = 0;                      //!< boundary loops closed before voxelizing
     std::size_t specks_removed = 0;                    //!< components below min_component removed
-    CrossingCorrection gaps;                                   //!< LevelSet: gaps thinner than a voxel opened
+    CrossingCorrection gaps;                           //!< LevelSet: gaps thinner than a voxel opened
     PerforationFill perforations;                      //!< LevelSet: holes of thin parts filled
     double seconds = 0.0;
 };
@@ -48,7 +48,7 @@ struct VoxelizeResult {
 //! Voxelizes the soup. Throws InputError when the Shell method's exterior flood leaks into the
 //! object (holes wider than the shell) and the interior comes out empty or tiny; the message
 //! names voxel.shell.
-VoxelizeResult voxelize(const TriangleSoup& soup, const VoxelizeOptions& options = {});
+VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o = {});
 
 //! The grid voxelize() will use for this soup and these options.
 GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& options);

@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "cgal_segment: error: cannot write '%s'\n", argv[2]);
         return 1;
     }
-    std::printf("%s: %zu faces, %zu segments (%s)\n", argv[1], static_cast<std::size_t>(mesh.number_of_faces()), segments,
-                method.c_str());
+    std::printf("%s: %zu faces, %zu segments (%s)\n", argv[1], static_cast<std::size_t>(mesh.number_of_faces()),
+                segments, method.c_str());
     return 0;
 }

@@ -7,16 +7,16 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
-using skelseg::test::TempDir;
 using skelseg::test::read_file;
+using skelseg::test::TempDir;
 using skelseg::test::write_file;
 
 namespace {
@@ -29,7 +29,8 @@ struct CliRun {
 
 CliRun run(const TempDir& dir, const std::string& args) {
     const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string(SKELSEG_BIN) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
+    const std::string cmd =
+        std::string(SKELSEG_BIN) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
     const int status = std::system(cmd.c_str());
     CliRun r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -38,7 +39,9 @@ CliRun run(const TempDir& dir, const std::string& args) {
     return r;
 }
 
-std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+std::size_t lines(const std::string& s) {
+    return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
 
 // A failure: non-zero exit, exactly one line on stderr that contains `what`.
 void expect_one_line_error(const CliRun& r, const std::string& what, int code = 1) {
@@ -52,8 +55,8 @@ void expect_one_line_error(const CliRun& r, const std::string& what, int code = 
 
 TEST(Cli, ShapeWritesMeshLabelsAndResolvedConfig) {
     TempDir dir;
-    const CliRun r = run(dir, "shape dumbbell --set resolution=40 --set length=5 -o " + (dir / "d.off").string() + " --labels " +
-                               (dir / "d.seg").string());
+    const CliRun r = run(dir, "shape dumbbell --set resolution=40 --set length=5 -o " + (dir / "d.off").string() +
+                                  " --labels " + (dir / "d.seg").string());
     ASSERT_EQ(r.code, 0) << r.err;
     const auto mesh = skelseg::load_mesh(dir / "d.off");
     const auto labels = skelseg::read_seg(dir / "d.seg", mesh.mesh.n_faces());
@@ -109,7 +112,8 @@ TEST(Cli, NoVolumeAndBadOutputPathsAreOneLineErrors) {
     write_file(dir / "flat.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
     expect_one_line_error(run(dir, "segment " + (dir / "flat.off").string() + " -o " + (dir / "f").string()),
                           "the mesh is flat (no extent along z)");
-    write_file(dir / "tiny.off", "OFF\n4 4 0\n0 0 0\n1e-30 0 0\n0 1e-30 0\n0 0 1e-30\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+    write_file(dir / "tiny.off",
+               "OFF\n4 4 0\n0 0 0\n1e-30 0 0\n0 1e-30 0\n0 0 1e-30\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
     expect_one_line_error(run(dir, "segment " + (dir / "tiny.off").string() + " -o " + (dir / "t").string()),
                           "out of the range a voxel grid can hold");
     // A closed surface round no volume: one triangle and its reverse, a vertex off its plane
@@ -120,8 +124,9 @@ TEST(Cli, NoVolumeAndBadOutputPathsAreOneLineErrors) {
     // Nothing was written for the refused inputs, not even their output folders.
     for (const char* out : {"f", "t", "d"}) EXPECT_FALSE(std::filesystem::exists(dir / out)) << out;
     write_file(dir / "parent-file", "x\n");
-    expect_one_line_error(run(dir, "segment " + (dir / "doubled.off").string() + " -o " + (dir / "parent-file/out").string()),
-                          "is a file, not a folder");
+    expect_one_line_error(
+        run(dir, "segment " + (dir / "doubled.off").string() + " -o " + (dir / "parent-file/out").string()),
+        "is a file, not a folder");
     ASSERT_EQ(run(dir, "shape star --set resolution=32 -o " + (dir / "star.off").string()).code, 0);
     write_file(dir / "taken", "a file\n");
     expect_one_line_error(run(dir, "segment " + (dir / "star.off").string() + " -o " + (dir / "taken").string()),
@@ -143,9 +148,13 @@ TEST(Cli, ErrorsEscapeWhatTheFileHeld) {
 TEST(Cli, SameOutputAtAnyThreadCount) {
     TempDir dir;
     ASSERT_EQ(run(dir, "--threads 1 shape quadruped --set perturb=0.05 -o " + (dir / "a.ply").string() + " --labels " +
-                           (dir / "a.seg").string()).code, 0);
+                           (dir / "a.seg").string())
+                  .code,
+              0);
     ASSERT_EQ(run(dir, "--threads 2 shape quadruped --set perturb=0.05 -o " + (dir / "b.ply").string() + " --labels " +
-                           (dir / "b.seg").string()).code, 0);
+                           (dir / "b.seg").string())
+                  .code,
+              0);
     EXPECT_EQ(read_file(dir / "a.ply"), read_file(dir / "b.ply"));
     EXPECT_EQ(read_file(dir / "a.seg"), read_file(dir / "b.seg"));
 }
@@ -223,21 +232,24 @@ TEST(Cli, HelpListsShapesAndTheirParameters) {
     TempDir dir;
     const CliRun r = run(dir, "shape --help");
     EXPECT_EQ(r.code, 0);
-    for (const char* s : {"duo-spheres", "dumbbell", "double-torus", "quadruped", "overlap", "arms", "resolution", "seed"})
+    for (const char* s :
+         {"duo-spheres", "dumbbell", "double-torus", "quadruped", "overlap", "arms", "resolution", "seed"})
         EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 
 TEST(Cli, VoxelizeAndFieldWriteVdbAndPrintCounts) {
     TempDir dir;
     ASSERT_EQ(run(dir, "shape star --set resolution=40 -o " + (dir / "s.off").string()).code, 0);
-    const CliRun v = run(dir, "voxelize " + (dir / "s.off").string() + " --set voxel.resolution=40 -o " + (dir / "s.vdb").string());
+    const CliRun v =
+        run(dir, "voxelize " + (dir / "s.off").string() + " --set voxel.resolution=40 -o " + (dir / "s.vdb").string());
     ASSERT_EQ(v.code, 0) << v.err;
     EXPECT_NE(v.out.find("interior voxels"), std::string::npos) << v.out;
     EXPECT_NE(v.out.find("level-set"), std::string::npos) << v.out;
     EXPECT_TRUE(std::filesystem::exists(dir / "s.vdb"));
     EXPECT_NE(read_file(dir / "s.config.toml").find("resolution = 40"), std::string::npos);
-    const CliRun f = run(dir, "field " + (dir / "s.off").string() + " --set voxel.resolution=40 --set field.method=direct -o " +
-                                  (dir / "f.vdb").string());
+    const CliRun f =
+        run(dir, "field " + (dir / "s.off").string() + " --set voxel.resolution=40 --set field.method=direct -o " +
+                     (dir / "f.vdb").string());
     ASSERT_EQ(f.code, 0) << f.err;
     EXPECT_NE(f.out.find("charge voxels"), std::string::npos) << f.out;
     EXPECT_NE(f.out.find("direct"), std::string::npos) << f.out;
@@ -252,16 +264,18 @@ TEST(CliRejects, LeakingOpenMeshAndOversizedField) {
     expect_one_line_error(run(dir, "voxelize " + (dir / "open.off").string() + " --set voxel.fill_holes=false -o " +
                                        (dir / "o.vdb").string()),
                           "raise voxel.shell");
-    expect_one_line_error(run(dir, "field " + (dir / "open.off").string() +
-                                       " --set voxel.resolution=400 --set field.max_memory_gb=0.5 -o " + (dir / "o.vdb").string()),
-                          "above field.max_memory_gb = 0.5");
+    expect_one_line_error(
+        run(dir, "field " + (dir / "open.off").string() +
+                     " --set voxel.resolution=400 --set field.max_memory_gb=0.5 -o " + (dir / "o.vdb").string()),
+        "above field.max_memory_gb = 0.5");
     EXPECT_FALSE(std::filesystem::exists(dir / "o.vdb"));
 }
 
 TEST(Cli, CutSeparatesTheDuoSpheresWithRm) {
     TempDir dir;
-    ASSERT_EQ(run(dir, "shape duo-spheres -o " + (dir / "d.ply").string() + " --labels " +
-                           (dir / "truth.seg").string()).code, 0);
+    ASSERT_EQ(
+        run(dir, "shape duo-spheres -o " + (dir / "d.ply").string() + " --labels " + (dir / "truth.seg").string()).code,
+        0);
     // Terminals by position: the nearest vertices to the far poles.
     const CliRun r = run(dir, "cut " + (dir / "d.ply").string() + " --source=-1.2,0,0 --sink=2.7,0,0 --weight RM -o " +
                                   (dir / "cut").string());
@@ -275,7 +289,8 @@ TEST(Cli, CutSeparatesTheDuoSpheresWithRm) {
     const auto report = nlohmann::json::parse(read_file(dir / "cut/report.json"));
     EXPECT_EQ(report["weight"], "RM");
     EXPECT_GT(report["cut_edges"].get<int>(), 50);
-    EXPECT_EQ(report["sides"][0]["faces"].get<std::size_t>() + report["sides"][1]["faces"].get<std::size_t>(), labels.size());
+    EXPECT_EQ(report["sides"][0]["faces"].get<std::size_t>() + report["sides"][1]["faces"].get<std::size_t>(),
+              labels.size());
     for (const char* f : {"segmented.ply", "cut_edges.csv", "cut_edges.obj", "config.toml"})
         EXPECT_TRUE(std::filesystem::exists(dir / "cut" / f)) << f;
 }
@@ -292,8 +307,8 @@ TEST(CliRejects, BadCutTerminals) {
 
 TEST(Cli, DuoSpheresStudyWritesTable2) {
     TempDir dir;
-    const CliRun r = run(dir, "duo-spheres-study --set study.variants=default --set study.random_pairs=3 -o " +
-                                  (dir / "s").string());
+    const CliRun r = run(
+        dir, "duo-spheres-study --set study.variants=default --set study.random_pairs=3 -o " + (dir / "s").string());
     ASSERT_EQ(r.code, 0) << r.err;
     const std::string md = read_file(dir / "s/table2.md");
     EXPECT_NE(md.find("| Reciprocal Melax | RM | ✓ | ✓ |"), std::string::npos) << md;
@@ -304,17 +319,21 @@ TEST(Cli, DuoSpheresStudyWritesTable2) {
 TEST(Cli, CommittedTable2IsWhatTheCodeProduces) {
     TempDir dir;
     const std::filesystem::path exp = std::filesystem::path(SKELSEG_SOURCE_DIR) / "experiments/duo_spheres";
-    const CliRun r = run(dir, "duo-spheres-study --config " + (exp / "study.toml").string() + " -o " + (dir / "s").string());
+    const CliRun r =
+        run(dir, "duo-spheres-study --config " + (exp / "study.toml").string() + " -o " + (dir / "s").string());
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(read_file(dir / "s/table2.csv"), read_file(exp / "results/table2.csv"))
-        << "regenerate with: skelseg duo-spheres-study --config experiments/duo_spheres/study.toml -o experiments/duo_spheres/results";
+        << "regenerate with: skelseg duo-spheres-study --config experiments/duo_spheres/study.toml -o "
+           "experiments/duo_spheres/results";
     EXPECT_EQ(read_file(dir / "s/table2.md"), read_file(exp / "results/table2.md"));
 }
 
 TEST(Cli, EvalScoresAgainstEachReferenceAndTheirMean) {
     TempDir dir;
     ASSERT_EQ(run(dir, "shape dumbbell --set resolution=32 -o " + (dir / "d.off").string() + " --labels " +
-                           (dir / "truth.seg").string()).code, 0);
+                           (dir / "truth.seg").string())
+                  .code,
+              0);
     const CliRun same = run(dir, "eval --json " + (dir / "d.off").string() + " " + (dir / "truth.seg").string() + " " +
                                      (dir / "truth.seg").string() + " " + (dir / "truth.seg").string());
     ASSERT_EQ(same.code, 0) << same.err;
@@ -346,25 +365,28 @@ TEST(Cli, SegmentRejectsBadInputWithOneLine) {
     write_file(dir / "cube.off", skelseg::test::cube_off());
     write_file(dir / "short.seg", "0\n1\n");
     expect_one_line_error(run(dir, "segment " + (dir / "missing.off").string()), "does not exist");
-    expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --ground-truth " + (dir / "short.seg").string() +
-                                       " -o " + (dir / "o").string()),
+    expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --ground-truth " +
+                                       (dir / "short.seg").string() + " -o " + (dir / "o").string()),
                           "short.seg");
-    expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --set sweep.trough=0.5"), "sweep.trough");
+    expect_one_line_error(run(dir, "segment " + (dir / "cube.off").string() + " --set sweep.trough=0.5"),
+                          "sweep.trough");
 }
 
 // SIGINT in the middle of `run`: a prompt exit 130 with one line, no temporary file anywhere in
 // the output, and the next `run` keeps the runs that finished and does the rest.
 TEST(Cli, AnInterruptedRunLeavesNoPartialFileAndResumes) {
     TempDir dir;
-    write_file(dir / "exp.toml", "[experiment]\nname = \"int\"\noutput = \"" + (dir / "out").string() +
-                                     "\"\n\n[[inputs]]\nshape = \"dumbbell\"\n\n[[inputs]]\nshape = \"star\"\n\n"
-                                     "[[inputs]]\nshape = \"quadruped\"\n\n[[inputs]]\nshape = \"torus\"\n\n[voxel]\nresolution = 64\n");
+    write_file(dir / "exp.toml",
+               "[experiment]\nname = \"int\"\noutput = \"" + (dir / "out").string() +
+                   "\"\n\n[[inputs]]\nshape = \"dumbbell\"\n\n[[inputs]]\nshape = \"star\"\n\n"
+                   "[[inputs]]\nshape = \"quadruped\"\n\n[[inputs]]\nshape = \"torus\"\n\n[voxel]\nresolution = 64\n");
     const auto err = dir / "stderr.txt";
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
         if (!std::freopen(err.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout)) ::_exit(99);
-        ::execl(SKELSEG_BIN, SKELSEG_BIN, "--quiet", "run", (dir / "exp.toml").c_str(), "--jobs", "1", static_cast<char*>(nullptr));
+        ::execl(SKELSEG_BIN, SKELSEG_BIN, "--quiet", "run", (dir / "exp.toml").c_str(), "--jobs", "1",
+                static_cast<char*>(nullptr));
         ::_exit(98);
     }
     // Interrupt once the first run has finished and the next has started.

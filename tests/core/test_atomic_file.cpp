@@ -3,10 +3,10 @@
 #include "core/interrupt.hpp"
 #include "test_support.hpp"
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
-#include <sys/wait.h>
 #include <vector>
 
 using namespace skelseg;
@@ -60,11 +60,13 @@ TEST(AtomicFile, AnInterruptionMidWriteLeavesOnlyFinishedFiles) {
         ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status);
         EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
         std::vector<std::string> names;
-        for (const auto& e : std::filesystem::directory_iterator(dir.path())) names.push_back(e.path().filename().string());
+        for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+            names.push_back(e.path().filename().string());
         std::sort(names.begin(), names.end());
         EXPECT_EQ(names, (std::vector<std::string>{"finished.txt", "stderr.txt"}));
         const std::string message = skelseg::test::read_file(err);
         EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
-        EXPECT_NE(message.find(sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"), std::string::npos) << message;
+        EXPECT_NE(message.find(sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"), std::string::npos)
+            << message;
     }
 }

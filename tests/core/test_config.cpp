@@ -61,7 +61,8 @@ TEST(Config, UnknownKeyIsAnErrorNamingIt) {
 TEST(Config, OutOfRangeIsAnErrorNamingKeyAndRange) {
     const auto s = schema();
     const auto msg = config_error([&] { resolve_config(s, std::nullopt, {"voxel.resolution=5000"}); });
-    EXPECT_NE(msg.find("'voxel.resolution' = 5000 is out of range: must be integer in [16, 1024]"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'voxel.resolution' = 5000 is out of range: must be integer in [16, 1024]"), std::string::npos)
+        << msg;
     const auto choice = config_error([&] { resolve_config(s, std::nullopt, {"field.method=magic"}); });
     EXPECT_NE(choice.find("must be one of direct, fft"), std::string::npos) << choice;
     const auto nan = config_error([&] { resolve_config(s, std::nullopt, {"field.order=nan"}); });

@@ -84,8 +84,9 @@ TEST(MeshInfo, JsonCarriesEveryReportedNumber) {
     TempDir dir;
     skelseg::test::write_file(dir / "cube.off", skelseg::test::cube_off());
     const auto j = to_json(info_of(dir / "cube.off"));
-    for (const char* key : {"vertices", "faces", "bounding_box", "mean_edge_length", "boundary_edges", "non_manifold_edges",
-                            "non_manifold_vertices", "degenerate_faces", "connected_components", "components", "closed"})
+    for (const char* key :
+         {"vertices", "faces", "bounding_box", "mean_edge_length", "boundary_edges", "non_manifold_edges",
+          "non_manifold_vertices", "degenerate_faces", "connected_components", "components", "closed"})
         EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["components"][0]["genus"], 0);
 }
@@ -116,13 +117,15 @@ TriangleSoup torus_soup(int n, int m, int drop, bool tube) {
 
 TEST(MeshInfo, SurfaceGenusOfClosedAndBoundedPieces) {
     EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 0, false)).tri), 1);
-    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 1, false)).tri), 1);  // a torus with a hole: one loop, still genus 1
-    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 0, true)).tri), 0);   // an open tube: two loops
+    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 1, false)).tri),
+              1);  // a torus with a hole: one loop, still genus 1
+    EXPECT_EQ(surface_genus(build_mesh(torus_soup(12, 8, 0, true)).tri), 0);  // an open tube: two loops
     TempDir dir;
     skelseg::test::write_file(dir / "cube.off", skelseg::test::cube_off());
     EXPECT_EQ(surface_genus(load_mesh(dir / "cube.off").mesh.tri), 0);
     skelseg::test::write_file(dir / "sq.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n");
     EXPECT_EQ(surface_genus(load_mesh(dir / "sq.off").mesh.tri), 0);  // a disc
-    skelseg::test::write_file(dir / "two.off", "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n5 0 0\n6 0 0\n5 1 0\n3 0 1 2\n3 3 4 5\n");
+    skelseg::test::write_file(dir / "two.off",
+                              "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n5 0 0\n6 0 0\n5 1 0\n3 0 1 2\n3 3 4 5\n");
     EXPECT_FALSE(surface_genus(load_mesh(dir / "two.off").mesh.tri).has_value());
 }

@@ -90,7 +90,8 @@ TEST(MeshIO, BuddhaQuadIsFannedIntoTwoTriangles) {
     EXPECT_EQ(m.soup.triangles.size(), m.soup.faces_in_file + 1);
     // The two triangles of the fanned face name the same source face.
     std::size_t shared = 0;
-    for (std::size_t i = 1; i < m.soup.source_face.size(); ++i) shared += m.soup.source_face[i] == m.soup.source_face[i - 1];
+    for (std::size_t i = 1; i < m.soup.source_face.size(); ++i)
+        shared += m.soup.source_face[i] == m.soup.source_face[i - 1];
     EXPECT_EQ(shared, 1u);
 }
 
@@ -155,8 +156,9 @@ TEST(MeshIO, ReadsAsciiAndBigEndianPly) {
                "end_header\n0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 2\n");
     EXPECT_EQ(read_soup(dir / "a.ply").triangles.size(), 1u);
 
-    std::string be = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                     "property double z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n";
+    std::string be =
+        "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+        "property double z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n";
     auto put = [&](const void* p, std::size_t n) {
         const auto* b = static_cast<const char*>(p);
         for (std::size_t i = n; i-- > 0;) be.push_back(b[i]);

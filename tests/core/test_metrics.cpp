@@ -35,7 +35,8 @@ TEST(Metrics, IdenticalSegmentationsScoreZero) {
     Labels relabelled = a;
     for (int& l : relabelled) l = 10 - l;  // labels are arbitrary
     const SegmentationScores s = score_segmentation(m, a, relabelled);
-    for (double x : {s.cut_discrepancy, s.hamming, s.hamming_rm, s.hamming_rf, s.rand_index, s.gce, s.lce, s.gce_area, s.lce_area})
+    for (double x :
+         {s.cut_discrepancy, s.hamming, s.hamming_rm, s.hamming_rf, s.rand_index, s.gce, s.lce, s.gce_area, s.lce_area})
         EXPECT_NEAR(x, 0.0, 1e-15);
 }
 

@@ -1,5 +1,5 @@
-#include "core/options.hpp"
 #include "core/errors.hpp"
+#include "core/options.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -32,14 +32,16 @@ struct Tree {
 };
 
 const OptionKeys<Stage>& stage_keys() {
-    static const auto keys = OptionKeys<Stage>()
-                                 .number("stage.count", &Stage::count, 1, 10, "a count")
-                                 .number("stage.limit", &Stage::limit, 0, 1000, "a limit")
-                                 .number("stage.scale", &Stage::scale, 0.5, 2.0, "a scale")
-                                 .flag("stage.enabled", &Stage::enabled, "on or off")
-                                 .text("stage.name", &Stage::name, {"min", "max"}, "a name")
-                                 .choice("stage.mode", &Stage::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}}, "a mode")
-                                 .number("stage.ratio", [](auto& s) -> auto& { return s.inner.ratio; }, 0.0, 1.0, "nested");
+    static const auto keys =
+        OptionKeys<Stage>()
+            .number("stage.count", &Stage::count, 1, 10, "a count")
+            .number("stage.limit", &Stage::limit, 0, 1000, "a limit")
+            .number("stage.scale", &Stage::scale, 0.5, 2.0, "a scale")
+            .flag("stage.enabled", &Stage::enabled, "on or off")
+            .text("stage.name", &Stage::name, {"min", "max"}, "a name")
+            .choice("stage.mode", &Stage::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}}, "a mode")
+            .number(
+                "stage.ratio", [](auto& s) -> auto& { return s.inner.ratio; }, 0.0, 1.0, "nested");
     return keys;
 }
 
@@ -122,6 +124,7 @@ TEST(OptionKeys, NestedKeysReadIntoTheMember) {
 
 // A key declared twice is a programming error, caught when the keys are built.
 TEST(OptionKeys, DuplicateKeysAreAnError) {
-    EXPECT_THROW(OptionKeys<Stage>().flag("stage.enabled", &Stage::enabled, "a").flag("stage.enabled", &Stage::enabled, "b"),
-                 std::logic_error);
+    EXPECT_THROW(
+        OptionKeys<Stage>().flag("stage.enabled", &Stage::enabled, "a").flag("stage.enabled", &Stage::enabled, "b"),
+        std::logic_error);
 }

@@ -97,7 +97,9 @@ TEST(StageCache, TheLeastRecentlyUsedEntriesGoBeyondTheLimit) {
         cache.put("level", key_of(k), payload);
         // File times need to differ for the order to be seen.
         fs::last_write_time(dir.path() / fmt::format("level-{}.bin", key_of(k).hex()),
-                            fs::file_time_type::clock::now() - std::chrono::hours(k[0] == 'a' ? 3 : k[0] == 'b' ? 2 : 1));
+                            fs::file_time_type::clock::now() - std::chrono::hours(k[0] == 'a'   ? 3
+                                                                                  : k[0] == 'b' ? 2
+                                                                                                : 1));
     }
     ASSERT_TRUE(cache.get("level", key_of("a")));  // a is now the most recent
     cache.put("level", key_of("d"), payload);

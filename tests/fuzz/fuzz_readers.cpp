@@ -9,12 +9,12 @@
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
 
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 namespace {
 
@@ -36,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size == 0) return 0;
     static const char* const ext[] = {".off", ".obj", ".ply", ".stl", ".toml"};
     const std::size_t kind = data[0] % 5;
-    static const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("skelseg-fuzz-" + std::to_string(::getpid()));
+    static const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("skelseg-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     const auto path = dir / (std::string("input") + ext[kind]);
     {

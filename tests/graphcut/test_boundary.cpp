@@ -57,7 +57,8 @@ TEST(Boundary, OneCutOfARingLeaksAndTwoCutItInHalves) {
     const Boundary one = find_boundary(bm, labels, {zone({1, 0, 0}, up, 0.35)}, BoundaryOptions{});
     EXPECT_FALSE(one.ok);
     EXPECT_TRUE(one.leaks) << one.reason;
-    const Boundary two = find_boundary(bm, labels, {zone({1, 0, 0}, up, 0.35), zone({-1, 0, 0}, up, 0.35)}, BoundaryOptions{});
+    const Boundary two =
+        find_boundary(bm, labels, {zone({1, 0, 0}, up, 0.35), zone({-1, 0, 0}, up, 0.35)}, BoundaryOptions{});
     ASSERT_TRUE(two.ok) << two.reason;
     EXPECT_EQ(two.loops.size(), 2u);
     EXPECT_NEAR(two.part_area / bm.total_area, 0.5, 0.1);
@@ -100,7 +101,8 @@ TEST(Boundary, OnlyThePartHoldingTheZoneIsCut) {
 TEST(Boundary, TheZoneOutlineIsTheZonesBorder) {
     const ShapeResult s = make_shape("dumbbell");
     const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
-    const Boundary b = find_boundary(bm, Labels(s.mesh.n_faces(), 0), {zone({1.2, 0, 0}, {-1, 0, 0}, 0.35)}, BoundaryOptions{});
+    const Boundary b =
+        find_boundary(bm, Labels(s.mesh.n_faces(), 0), {zone({1.2, 0, 0}, {-1, 0, 0}, 0.35)}, BoundaryOptions{});
     ASSERT_EQ(b.zones.size(), 1u);
     const auto& faces = b.zones[0].faces;
     ASSERT_FALSE(faces.empty());

@@ -1,6 +1,6 @@
 #include "core/config.hpp"
-#include "core/metrics.hpp"
 #include "core/errors.hpp"
+#include "core/metrics.hpp"
 #include "graphcut/boundary.hpp"
 #include "graphcut/crease.hpp"
 #include "voxel/shapes.hpp"
@@ -54,8 +54,9 @@ TEST(Crease, ABumpBelowTheSalienceAreaIsNoPart) {
 
 TEST(Boundary, OptionsOutOfRangeAreConfigErrors) {
     EXPECT_NO_THROW(skelseg::BoundaryOptions{}.validate());
-    for (const auto& bad : {skelseg::BoundaryOptions{.zone_scale = 0.0}, skelseg::BoundaryOptions{.contour_threshold = 1.0},
-                            skelseg::BoundaryOptions{.contour_angle = 120.0}, skelseg::BoundaryOptions{.contour_bias = std::nan("")}})
+    for (const auto& bad :
+         {skelseg::BoundaryOptions{.zone_scale = 0.0}, skelseg::BoundaryOptions{.contour_threshold = 1.0},
+          skelseg::BoundaryOptions{.contour_angle = 120.0}, skelseg::BoundaryOptions{.contour_bias = std::nan("")}})
         EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }
 
@@ -78,7 +79,8 @@ TEST(Crease, TheCreasesDivideEachGivenPartOnItsOwn) {
     const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
     // The small sphere's label is the rarer one; the plane halves the big sphere at its centre
     // along the axis joining them, the small sphere on the side of label 0.
-    const int small = std::count(s.labels.begin(), s.labels.end(), 1) < std::count(s.labels.begin(), s.labels.end(), 0) ? 1 : 0;
+    const int small =
+        std::count(s.labels.begin(), s.labels.end(), 1) < std::count(s.labels.begin(), s.labels.end(), 0) ? 1 : 0;
     Eigen::Vector3d big_c = Eigen::Vector3d::Zero(), small_c = Eigen::Vector3d::Zero();
     double nb = 0, ns = 0;
     for (std::size_t f = 0; f < bm.centroid.size(); ++f)
@@ -122,6 +124,6 @@ TEST(Crease, InsideGivenPartsARegionMustProtrude) {
     CreaseOptions o;
     o.min_protrusion = 0.1;
     EXPECT_EQ(crease_parts(bm, o, &one).parts, 2u);  // the sunk sphere's cap protrudes
-    o.min_protrusion = 100.0;                         // nothing protrudes that much
+    o.min_protrusion = 100.0;                        // nothing protrudes that much
     EXPECT_EQ(crease_parts(bm, o, &one).parts, 1u);
 }

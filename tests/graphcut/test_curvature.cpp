@@ -36,7 +36,8 @@ TriMesh uv_sphere(double r, int rings, int segments) {
     for (int a = 1; a < rings; ++a)
         for (int b = 0; b < segments; ++b) {
             const double th = std::numbers::pi * a / rings, ph = 2 * std::numbers::pi * b / segments;
-            v.push_back(m.add_vertex({r * std::sin(th) * std::cos(ph), r * std::sin(th) * std::sin(ph), r * std::cos(th)}));
+            v.push_back(
+                m.add_vertex({r * std::sin(th) * std::cos(ph), r * std::sin(th) * std::sin(ph), r * std::cos(th)}));
         }
     auto at = [&](int a, int b) { return v[static_cast<std::size_t>((a - 1) * segments + (b % segments))]; };
     for (int b = 0; b < segments; ++b) {
@@ -93,7 +94,8 @@ TEST(Curvature, TorusIsConcaveOnItsInnerEquator) {
         for (int a = 0; a < nu; ++a)
             for (int b = 0; b < nv; ++b) {
                 const double u = 2 * std::numbers::pi * a / nu, t = 2 * std::numbers::pi * b / nv;
-                v.push_back(m.add_vertex({(R + r * std::cos(t)) * std::cos(u), (R + r * std::cos(t)) * std::sin(u), r * std::sin(t)}));
+                v.push_back(m.add_vertex(
+                    {(R + r * std::cos(t)) * std::cos(u), (R + r * std::cos(t)) * std::sin(u), r * std::sin(t)}));
             }
         auto at = [&](int a, int b) { return v[static_cast<std::size_t>((a % nu) * nv + (b % nv))]; };
         for (int a = 0; a < nu; ++a)

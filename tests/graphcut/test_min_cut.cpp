@@ -75,8 +75,14 @@ TEST(MinCut, RestrictedVertexGraphCutsOnlyInsideTheRegion) {
     for (auto v : s.mesh.vertices())
         if (active[static_cast<std::size_t>(v.idx())]) {
             const double x = s.mesh.point(v)[0];
-            if (x < lo) { lo = x; left = v.idx(); }
-            if (x > hi) { hi = x; right = v.idx(); }
+            if (x < lo) {
+                lo = x;
+                left = v.idx();
+            }
+            if (x > hi) {
+                hi = x;
+                right = v.idx();
+            }
         }
     const MeshCutGraph mg = vertex_cut_graph(s.mesh, w, {left}, {right}, active);
     EXPECT_LT(mg.graph.nodes, s.mesh.n_vertices());

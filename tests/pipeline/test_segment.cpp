@@ -37,7 +37,9 @@ Segmented segment_shape(const std::string& name, const std::vector<std::string>&
     return s;
 }
 
-double one_minus_rand(const Segmented& s) { return score_segmentation(s.shape.mesh, s.result.labels, s.shape.labels).rand_index; }
+double one_minus_rand(const Segmented& s) {
+    return score_segmentation(s.shape.mesh, s.result.labels, s.shape.labels).rand_index;
+}
 
 // Each label is one edge-connected piece of surface; every face has a label.
 void expect_connected_parts(const TriMesh& mesh, const Labels& labels, std::size_t parts) {
@@ -70,8 +72,8 @@ void expect_closed_loops(const TriMesh& mesh, const SegmentResult& r) {
             for (std::size_t i = 0; i < loop.size(); ++i) {
                 const auto a = mesh.vertex_handle(static_cast<unsigned>(loop[i]));
                 const auto b = mesh.vertex_handle(static_cast<unsigned>(loop[(i + 1) % loop.size()]));
-                EXPECT_TRUE(mesh.find_halfedge(a, b).is_valid()) << "loop vertices " << loop[i] << " and "
-                                                                  << loop[(i + 1) % loop.size()] << " share no edge";
+                EXPECT_TRUE(mesh.find_halfedge(a, b).is_valid())
+                    << "loop vertices " << loop[i] << " and " << loop[(i + 1) % loop.size()] << " share no edge";
             }
         }
     }
@@ -89,7 +91,9 @@ void expect_shape_parts(const std::string& name, std::size_t parts) {
 
 }  // namespace
 
-TEST(Segment, StarWithFiveArmsHasSixParts) { expect_shape_parts("star", 6); }
+TEST(Segment, StarWithFiveArmsHasSixParts) {
+    expect_shape_parts("star", 6);
+}
 
 TEST(Segment, QuadrupedHasBodyLegsHeadAndTail) {
     expect_shape_parts("quadruped", 7);  // body, four legs, neck with head, tail
@@ -109,7 +113,8 @@ TEST(Segment, DumbbellIsCutInBothNecks) {
     const double neck = std::sqrt(1.0 - 0.35 * 0.35);
     for (const auto& c : s.result.cuts)
         if (c.accepted) {
-            const double from_centre = std::min(std::abs(c.position.x() - (lo + 1.0)), std::abs(c.position.x() - (hi - 1.0)));
+            const double from_centre =
+                std::min(std::abs(c.position.x() - (lo + 1.0)), std::abs(c.position.x() - (hi - 1.0)));
             EXPECT_NEAR(from_centre, neck, 0.25) << c.position.transpose();
         }
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
@@ -118,7 +123,8 @@ TEST(Segment, DumbbellIsCutInBothNecks) {
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
     // Two parts instead of three: only troughs (the first neck) make cuts, one level (and the
     // creases inside the parts, which would find the second neck, are off).
-    const Segmented s = segment_shape("dumbbell", {"sweep.peak=100", "hierarchy.max_level=1", "crease.every_part=false"});
+    const Segmented s =
+        segment_shape("dumbbell", {"sweep.peak=100", "hierarchy.max_level=1", "crease.every_part=false"});
     EXPECT_EQ(s.result.parts, 2u);
 }
 
@@ -193,7 +199,9 @@ TEST(Segment, TShapeLosesItsStem) {
     expect_shape_parts("T", 2);
 }
 
-TEST(Segment, DuoSpheresSplitIntoTheTwoSpheres) { expect_shape_parts("duo-spheres", 2); }
+TEST(Segment, DuoSpheresSplitIntoTheTwoSpheres) {
+    expect_shape_parts("duo-spheres", 2);
+}
 
 TEST(Segment, DoubleTorusCyclesAreDivided) {
     // Its skeleton is a theta graph: no branch is a ring, every branch is on a cycle. One cut
@@ -230,8 +238,8 @@ TEST(Segment, WritesEveryOutput) {
     const Segmented s = segment_shape("star");
     test::TempDir dir;
     write_segmentation(dir.path(), s.shape.mesh, s.result, Config(segment_schema()), {{"mesh", "star"}});
-    for (const char* f : {"labels.seg", "segmented.ply", "cutting_points.csv", "profiles.csv", "boundaries.obj", "zones.obj",
-                          "report.json", "skeleton/skeleton.obj"})
+    for (const char* f : {"labels.seg", "segmented.ply", "cutting_points.csv", "profiles.csv", "boundaries.obj",
+                          "zones.obj", "report.json", "skeleton/skeleton.obj"})
         EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
     EXPECT_EQ(read_seg(dir.path() / "labels.seg", s.shape.mesh.n_faces()), s.result.labels);
     const std::string report = test::read_file(dir.path() / "report.json");
@@ -264,8 +272,9 @@ TEST(Segment, EverySharedMeshSegmentsAt96) {
             refined += c.accepted && c.level > 0;
             for (int f : c.zone_faces) ASSERT_LT(static_cast<std::size_t>(f), m.mesh.n_faces());
             for (const auto& e : c.zone_outline)
-                EXPECT_TRUE(m.mesh.tri.find_halfedge(m.mesh.tri.vertex_handle(static_cast<unsigned>(e[0])),
-                                                     m.mesh.tri.vertex_handle(static_cast<unsigned>(e[1])))
+                EXPECT_TRUE(m.mesh.tri
+                                .find_halfedge(m.mesh.tri.vertex_handle(static_cast<unsigned>(e[0])),
+                                               m.mesh.tri.vertex_handle(static_cast<unsigned>(e[1])))
                                 .is_valid());
         }
     }
@@ -344,31 +353,31 @@ TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
     // The default rule (salience) at every k, the others at every second k.
     for (const std::string merge : {"salience", "concavity", "smallest", "hierarchy"})
-    for (int k = merge == "hierarchy" ? 3 : 2; k <= 8; k += merge == "salience" ? 1 : 2) {
-        SCOPED_TRACE(fmt::format("k = {}, segment.merge = {}", k, merge));
-        Config config(segment_schema());
-        config.set("segment.parts", std::int64_t{k});
-        config.set("segment.merge", merge);
-        const SegmentResult r = segment_mesh(shape.mesh, config);
-        EXPECT_EQ(r.parts, static_cast<std::size_t>(k));
-        EXPECT_EQ(r.parts_requested, static_cast<std::size_t>(k));
-        EXPECT_EQ(r.parts_merged, static_cast<std::size_t>(std::max(0, 7 - k)));
-        EXPECT_EQ(r.salience_relaxed > 0, k > 7);
-        expect_connected_parts(shape.mesh, r.labels, r.parts);
-        if (k > 7) continue;
-        std::map<std::pair<int, int>, std::size_t> overlap;
-        std::map<int, std::size_t> size;
-        for (std::size_t f = 0; f < r.labels.size(); ++f) {
-            ++overlap[{shape.labels[f], r.labels[f]}];
-            ++size[shape.labels[f]];
+        for (int k = merge == "hierarchy" ? 3 : 2; k <= 8; k += merge == "salience" ? 1 : 2) {
+            SCOPED_TRACE(fmt::format("k = {}, segment.merge = {}", k, merge));
+            Config config(segment_schema());
+            config.set("segment.parts", std::int64_t{k});
+            config.set("segment.merge", merge);
+            const SegmentResult r = segment_mesh(shape.mesh, config);
+            EXPECT_EQ(r.parts, static_cast<std::size_t>(k));
+            EXPECT_EQ(r.parts_requested, static_cast<std::size_t>(k));
+            EXPECT_EQ(r.parts_merged, static_cast<std::size_t>(std::max(0, 7 - k)));
+            EXPECT_EQ(r.salience_relaxed > 0, k > 7);
+            expect_connected_parts(shape.mesh, r.labels, r.parts);
+            if (k > 7) continue;
+            std::map<std::pair<int, int>, std::size_t> overlap;
+            std::map<int, std::size_t> size;
+            for (std::size_t f = 0; f < r.labels.size(); ++f) {
+                ++overlap[{shape.labels[f], r.labels[f]}];
+                ++size[shape.labels[f]];
+            }
+            for (const auto& [part, faces] : size) {
+                std::size_t best = 0;
+                for (const auto& [key, n] : overlap)
+                    if (key.first == part) best = std::max(best, n);
+                EXPECT_GE(static_cast<double>(best), 0.95 * static_cast<double>(faces)) << "shape part " << part;
+            }
         }
-        for (const auto& [part, faces] : size) {
-            std::size_t best = 0;
-            for (const auto& [key, n] : overlap)
-                if (key.first == part) best = std::max(best, n);
-            EXPECT_GE(static_cast<double>(best), 0.95 * static_cast<double>(faces)) << "shape part " << part;
-        }
-    }
 }
 
 // Each part's hierarchy path starts with its level-0 part, and segment.merge = hierarchy undoes the
@@ -409,7 +418,8 @@ TEST(Segment, TheHierarchyMergeUndoesTheFinestCutsFirst) {
 // failed attempt had recorded removed, and the run goes on.
 TEST(Segment, APartThatFailsToRefineIsRecordedAndLeftWhole) {
     const Segmented plain = segment_shape("quadruped", {"hierarchy.max_level=1"});
-    const Segmented s = segment_shape("quadruped", {"voxel.fill_holes=false", "voxel.method=level-set", "hierarchy.max_level=2"});
+    const Segmented s =
+        segment_shape("quadruped", {"voxel.fill_holes=false", "voxel.method=level-set", "hierarchy.max_level=2"});
     EXPECT_EQ(s.result.labels, plain.result.labels);
     EXPECT_EQ(s.result.levels.size(), 1u);
     EXPECT_EQ(s.result.cuts.size(), plain.result.cuts.size());

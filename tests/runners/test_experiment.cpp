@@ -1,10 +1,10 @@
 #include "core/errors.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
-#include "voxel/shapes.hpp"
 #include "runners/experiment.hpp"
 #include "runners/parameter_sweep.hpp"
 #include "test_support.hpp"
+#include "voxel/shapes.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -23,13 +23,16 @@ namespace {
 // Two built-in shapes and one broken mesh file, at a coarse grid.
 std::filesystem::path tiny_experiment(const TempDir& dir) {
     write_file(dir / "bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
-    write_file(dir / "tiny.toml", "[experiment]\nname = \"tiny\"\noutput = \"out\"\n\n[[inputs]]\nshape = \"star\"\n\n"
-                                  "[[inputs]]\nshape = \"dumbbell\"\n\n[[inputs]]\nfiles = \"bad.off\"\n\n"
-                                  "[voxel]\nresolution = 48\n");
+    write_file(dir / "tiny.toml",
+               "[experiment]\nname = \"tiny\"\noutput = \"out\"\n\n[[inputs]]\nshape = \"star\"\n\n"
+               "[[inputs]]\nshape = \"dumbbell\"\n\n[[inputs]]\nfiles = \"bad.off\"\n\n"
+               "[voxel]\nresolution = 48\n");
     return dir / "tiny.toml";
 }
 
-std::size_t count_lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+std::size_t count_lines(const std::string& s) {
+    return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
 
 }  // namespace
 
@@ -97,8 +100,9 @@ TEST(Experiment, ThePartCountOfTheReferencesByModel) {
     write_seg(dir / "db_0.seg", two);
     write_seg(dir / "db_1.seg", two);
     write_seg(dir / "db_2.seg", shape.labels);
-    write_file(dir / "k.toml", "[experiment]\nname = \"k\"\noutput = \"out\"\nparts = \"human\"\n\n[[inputs]]\n"
-                               "files = \"db.off\"\nground_truth = \"db_*.seg\"\n\n[voxel]\nresolution = 48\n");
+    write_file(dir / "k.toml",
+               "[experiment]\nname = \"k\"\noutput = \"out\"\nparts = \"human\"\n\n[[inputs]]\n"
+               "files = \"db.off\"\nground_truth = \"db_*.seg\"\n\n[voxel]\nresolution = 48\n");
     const Experiment ex = load_experiment(dir / "k.toml");
     EXPECT_TRUE(ex.parts_from_references);
     RunOptions o;
@@ -128,8 +132,9 @@ TEST(Experiment, RejectsBadFiles) {
 TEST(ParameterSweep, GridRunsEveryJobAndAggregates) {
     TempDir dir;
     tiny_experiment(dir);
-    write_file(dir / "sw.toml", "[sweep]\nbase = \"tiny.toml\"\noutput = \"sw\"\n[sweep.grid]\n\"sweep.peak\" = [0.4, 0.6]\n"
-                                "\"salience.min_area\" = [0.01, 0.45]\n");
+    write_file(dir / "sw.toml",
+               "[sweep]\nbase = \"tiny.toml\"\noutput = \"sw\"\n[sweep.grid]\n\"sweep.peak\" = [0.4, 0.6]\n"
+               "\"salience.min_area\" = [0.01, 0.45]\n");
     const ParameterSweep sw = load_parameter_sweep(dir / "sw.toml");
     ASSERT_EQ(sw.settings.size(), 4u);
     // Keys in sorted order (TOML tables are unordered), the last key varying fastest.
@@ -149,10 +154,12 @@ TEST(ParameterSweep, GridRunsEveryJobAndAggregates) {
         std::istringstream cells(line);
         for (std::string c; std::getline(cells, c, ',');) rows.back().push_back(c);
     }
-    const auto col = static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), "mean_parts") - rows[0].begin());
+    const auto col =
+        static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), "mean_parts") - rows[0].begin());
     ASSERT_LT(col, rows[0].size());
     EXPECT_EQ(rows[1][0], "s000");
-    EXPECT_EQ((std::vector<std::string>{rows[1][3], rows[1][4], rows[1][5]}), (std::vector<std::string>{"3", "2", "1"}));
+    EXPECT_EQ((std::vector<std::string>{rows[1][3], rows[1][4], rows[1][5]}),
+              (std::vector<std::string>{"3", "2", "1"}));
     EXPECT_LT(std::stod(rows[3][col]), std::stod(rows[1][col])) << means;
     EXPECT_EQ(collect_parameter_sweep(sw), 8u);
 

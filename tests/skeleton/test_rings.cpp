@@ -23,7 +23,8 @@ TEST(Rings, OptionsOutOfRangeAreConfigErrors) {
     SkeletonGraph graph;
     const VoxelTopology topology;
     const GridGeometry geom;
-    for (const auto& bad : {RingOptions{.tunnel_fraction = 2.0}, RingOptions{.close_reach = -1.0}, RingOptions{.step = 0.0}}) {
+    for (const auto& bad :
+         {RingOptions{.tunnel_fraction = 2.0}, RingOptions{.close_reach = -1.0}, RingOptions{.step = 0.0}}) {
         EXPECT_THROW(break_false_rings(graph, topology, geom, {}, bad), ConfigError);
         EXPECT_THROW(close_missing_tunnels(graph, topology, geom, {}, bad), ConfigError);
         EXPECT_THROW(thread_missing_tunnels(graph, topology, geom, {}, {}, bad), ConfigError);
@@ -36,8 +37,9 @@ TEST(Rings, OptionsOutOfRangeAreConfigErrors) {
 TEST(CriticalPoints, OptionsOutOfRangeAreConfigErrors) {
     EXPECT_NO_THROW(CriticalPointOptions{}.validate());
     const ForceField field;
-    for (const auto& bad : {CriticalPointOptions{.min_depth = 10}, CriticalPointOptions{.max_depth = -1},
-                            CriticalPointOptions{.cell_budget = 0}, CriticalPointOptions{.merge_distance = std::nan("")}})
+    for (const auto& bad :
+         {CriticalPointOptions{.min_depth = 10}, CriticalPointOptions{.max_depth = -1},
+          CriticalPointOptions{.cell_budget = 0}, CriticalPointOptions{.merge_distance = std::nan("")}})
         EXPECT_THROW(find_critical_points(field, bad), ConfigError);
 }
 
@@ -89,7 +91,8 @@ TEST(Rings, SelfLoopsAndDuplicateEdgesAreRemoved) {
 }
 
 TEST(Rings, AFalseRingInABallIsBroken) {
-    const auto m = analytic_mask({40, 40, 40}, [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 12; });
+    const auto m = analytic_mask({40, 40, 40},
+                                 [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 12; });
     const VoxelTopology t = voxel_topology(m);
     SkeletonGraph g;
     add_loop(g, circle({20, 20, 20}, 3, 60), true);  // inside the ball: bounds a disc of it
@@ -133,7 +136,8 @@ TEST(Rings, AMissingTunnelIsClosedFromATerminal) {
     EXPECT_EQ(close_missing_tunnels(g, t, m.geom, interior_distance(m), o), 1u);
     EXPECT_EQ(rings_of(g, t, m.geom), 1);
     // Nothing to close in a ball.
-    const auto ball = analytic_mask({40, 40, 40}, [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 12; });
+    const auto ball = analytic_mask(
+        {40, 40, 40}, [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 12; });
     SkeletonGraph arc;
     add_loop(arc, circle({20, 20, 20}, 8, 60, 0, 1.8 * kPi), false);  // its ends 5 voxels apart: the fan test refuses
     EXPECT_EQ(close_missing_tunnels(arc, voxel_topology(ball), ball.geom, interior_distance(ball), o), 0u);
@@ -155,7 +159,8 @@ ForceField two_saddle_field() {
                 const std::size_t v = f.geom.index(i, j, k);
                 f.interior[v] = 1;
                 ++f.interior_voxels;
-                const Eigen::Vector3d F((i - 9.85) * (i - 10.2), -(j - 10.5) - 0.01 * (i - 10), (k - 10.5) + 0.013 * (j - 10));
+                const Eigen::Vector3d F((i - 9.85) * (i - 10.2), -(j - 10.5) - 0.01 * (i - 10),
+                                        (k - 10.5) + 0.013 * (j - 10));
                 f.force[v] = F.normalized().cast<float>();
             }
     return f;
@@ -188,19 +193,23 @@ TEST(Rings, SaddlesWithinAVoxelAreMerged) {
 // Symmetric shapes: the same for equal duo-spheres and a box, whose saddles sit on symmetry planes.
 TEST(Rings, SymmetricShapesGiveNoDuplicateEdgeAndNoFalseRing) {
     const std::vector<std::pair<const char*, InteriorMask>> shapes = {
-        {"equal duo-spheres", analytic_mask({56, 36, 36}, [](double x, double y, double z) {
-             return std::hypot(x - 18, y - 18, z - 18) < 12 || std::hypot(x - 38, y - 18, z - 18) < 12;
-         })},
-        {"box", analytic_mask({40, 28, 20}, [](double x, double y, double z) {
-             return std::fabs(x - 20) < 15 && std::fabs(y - 14) < 10 && std::fabs(z - 10) < 6;
-         })},
+        {"equal duo-spheres", analytic_mask({56, 36, 36},
+                                            [](double x, double y, double z) {
+                                                return std::hypot(x - 18, y - 18, z - 18) < 12 ||
+                                                       std::hypot(x - 38, y - 18, z - 18) < 12;
+                                            })},
+        {"box", analytic_mask({40, 28, 20},
+                              [](double x, double y, double z) {
+                                  return std::fabs(x - 20) < 15 && std::fabs(y - 14) < 10 && std::fabs(z - 10) < 6;
+                              })},
     };
     for (const auto& [name, mask] : shapes) {
         SCOPED_TRACE(name);
         const SkeletonResult s = compute_skeleton(compute_field(mask));
         for (std::size_t i = 0; i < s.critical_points.size(); ++i)
             for (std::size_t j = i + 1; j < s.critical_points.size(); ++j)
-                if (s.critical_points[i].type == s.critical_points[j].type && s.critical_points[i].type != CriticalType::Reversal) {
+                if (s.critical_points[i].type == s.critical_points[j].type &&
+                    s.critical_points[i].type != CriticalType::Reversal) {
                     EXPECT_GE((s.critical_points[i].position - s.critical_points[j].position).norm(), 0.5);
                 }
         std::set<std::pair<int, int>> edges;

@@ -1,14 +1,14 @@
 #include "analytic_mask.hpp"
 #include "core/errors.hpp"
+#include "core/mesh_info.hpp"
+#include "core/mesh_io.hpp"
 #include "skeleton/connect.hpp"
 #include "skeleton/skeleton.hpp"
-#include "voxel/distance.hpp"
 #include "test_support.hpp"
+#include "voxel/distance.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
-#include "core/mesh_info.hpp"
-#include "core/mesh_io.hpp"
 
 #include <tbb/global_control.h>
 
@@ -106,7 +106,8 @@ TEST(Skeleton, TorusIsOneRingOnItsCoreCircle) {
     for (const auto& p : skeleton_points(r)) {
         const Eigen::Vector3d w = r.field.geom.world(p);
         const double off_core = std::hypot(std::hypot(w.x(), w.y()) - 1.0, w.z());
-        EXPECT_LT(off_core, r.field.geom.voxel_size) << "a point " << off_core / r.field.geom.voxel_size << " voxels off";
+        EXPECT_LT(off_core, r.field.geom.voxel_size)
+            << "a point " << off_core / r.field.geom.voxel_size << " voxels off";
     }
 }
 
@@ -148,9 +149,12 @@ TEST(Skeleton, QuadrupedHasATerminalInEachLegHeadAndTail) {
     ASSERT_EQ(ends.size(), 6u);
     int legs = 0, head = 0, tail = 0;
     for (const auto& e : ends) {
-        if (e.z() < -0.6 - 0.2) ++legs;             // below the body: leg capsules reach z = -2.0
-        else if (e.x() > 1.2) ++head;               // beyond the front of the body
-        else if (e.x() < -1.2) ++tail;              // beyond the back
+        if (e.z() < -0.6 - 0.2)
+            ++legs;  // below the body: leg capsules reach z = -2.0
+        else if (e.x() > 1.2)
+            ++head;  // beyond the front of the body
+        else if (e.x() < -1.2)
+            ++tail;  // beyond the back
     }
     EXPECT_EQ(legs, 4);
     EXPECT_EQ(head, 1);
@@ -251,7 +255,8 @@ TEST(Skeleton, ThinWalledCupAndBowlHaveTheirGenusInRings) {
             const auto& a = r.skeleton.analysis;
             int far = -1;
             for (std::size_t p = 0; p < a.degree.size(); ++p)
-                if (a.degree[p] > 0 && (far < 0 || r.skeleton.graph.points[p].x() > r.skeleton.graph.points[static_cast<std::size_t>(far)].x()))
+                if (a.degree[p] > 0 && (far < 0 || r.skeleton.graph.points[p].x() >
+                                                       r.skeleton.graph.points[static_cast<std::size_t>(far)].x()))
                     far = static_cast<int>(p);
             bool on_ring = false;
             for (const auto& b : a.branches)
@@ -301,7 +306,8 @@ TEST(Skeleton, PiecesInOnePieceOfTheInteriorAreJoinedThroughIt) {
     // third ball apart from them. The skeleton: a segment in each ball.
     const auto m = skelseg::test::analytic_mask({80, 24, 24}, [](double x, double y, double z) {
         const double r = std::hypot(y - 12, z - 12);
-        return std::hypot(x - 12, r) < 8 || std::hypot(x - 44, r) < 8 || (x > 12 && x < 44 && r < 1.5) || std::hypot(x - 68, r) < 8;
+        return std::hypot(x - 12, r) < 8 || std::hypot(x - 44, r) < 8 || (x > 12 && x < 44 && r < 1.5) ||
+               std::hypot(x - 68, r) < 8;
     });
     SkeletonGraph g;
     for (double c : {12.0, 44.0, 68.0}) {
@@ -359,7 +365,8 @@ TEST(Skeleton, OptionsOutOfRangeAreConfigErrors) {
         set(o);
         return o;
     };
-    for (const auto& bad : {with([](auto& o) { o.step = 0.0; }), with([](auto& o) { o.max_steps = 0; }),
-                            with([](auto& o) { o.prune_length = -1.0; }), with([](auto& o) { o.merge_distance = std::nan(""); })})
+    for (const auto& bad :
+         {with([](auto& o) { o.step = 0.0; }), with([](auto& o) { o.max_steps = 0; }),
+          with([](auto& o) { o.prune_length = -1.0; }), with([](auto& o) { o.merge_distance = std::nan(""); })})
         EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }

@@ -148,7 +148,8 @@ TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormaliseAfterRemoval) {
     const SkeletonAnalysis after = analyze_skeleton(cut, left);
     const double largest = std::max({left[0], left[4], left[6]});
     EXPECT_NEAR(largest, hops[6], 1e-12);
-    for (int i = 0; i < 7; ++i) EXPECT_NEAR(after.centricity[static_cast<std::size_t>(i)], left[static_cast<std::size_t>(i)] / largest, 1e-12);
+    for (int i = 0; i < 7; ++i)
+        EXPECT_NEAR(after.centricity[static_cast<std::size_t>(i)], left[static_cast<std::size_t>(i)] / largest, 1e-12);
     EXPECT_EQ(after.node_type[4], NodeType::Terminal);
     for (const auto& b : after.branches) EXPECT_EQ(b.type, 1);
 }

@@ -6,21 +6,21 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace skelseg::test {
 
 //! Skips the test, visibly, when the shared data folder is absent.
-#define SKELSEG_REQUIRE_DATA(var)                                                                  \
-    const auto var##_opt = ::skelseg::data_dir();                                                  \
-    if (!var##_opt)                                                                                \
-        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()    \
-                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                              \
+#define SKELSEG_REQUIRE_DATA(var)                                                                \
+    const auto var##_opt = ::skelseg::data_dir();                                                \
+    if (!var##_opt)                                                                              \
+        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string() \
+                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                            \
     const std::filesystem::path var = *var##_opt
 
 //! A fresh, empty folder for one test, removed afterwards.

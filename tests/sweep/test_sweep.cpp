@@ -33,7 +33,8 @@ TEST(CrossSection, CylinderAreaIsPiRSquaredAtAnyTilt) {
     EXPECT_NEAR(cross_section_area(m, {24, c, c}, {1, 0, 0}), want, 0.05 * want);
     // A plane tilted by 30° cuts an ellipse of area πr²/cos 30°.
     const double tilt = 30.0 * std::numbers::pi / 180.0;
-    EXPECT_NEAR(cross_section_area(m, {24, c, c}, {std::cos(tilt), std::sin(tilt), 0}), want / std::cos(tilt), 0.06 * want);
+    EXPECT_NEAR(cross_section_area(m, {24, c, c}, {std::cos(tilt), std::sin(tilt), 0}), want / std::cos(tilt),
+                0.06 * want);
     EXPECT_EQ(cross_section_area(m, {1, 1, 1}, {1, 0, 0}), 0.0);
 }
 
@@ -182,7 +183,9 @@ TEST(Sweep, ABarOfOneThicknessHasNoCuttingPoint) {
 // the end with the smaller section (the thin one); entering the thick bar, G rises (a peak at
 // the step); leaving it, G falls by 1 − 3.5²/8² (a trough at the second step).
 TEST(Sweep, AStepUpIsAPeakAndAStepDownATrough) {
-    const InteriorVolume volume = interior_volume(stepped_bar([](double x) { return x < 24 ? 2.5 : x < 44 ? 8.0 : 3.5; }));
+    const InteriorVolume volume = interior_volume(stepped_bar([](double x) {
+        return x < 24 ? 2.5 : x < 44 ? 8.0 : 3.5;
+    }));
     const SkeletonGraph g = straight_branch(4, 59, 11.5);
     const BranchProfile prof = sweep_branch(volume, g, analyze_skeleton(g), 0, SweepOptions{});
     EXPECT_FALSE(prof.reversed);
@@ -203,7 +206,9 @@ TEST(Sweep, AStepUpIsAPeakAndAStepDownATrough) {
 // sweep.exclusion off both stay.
 TEST(Sweep, TheExclusionRuleKeepsTheLargerOfTwoNearPeaks) {
     // r 2.5, then 4 from x = 24, then 8 from x = 27: two growths three voxels apart.
-    const InteriorVolume volume = interior_volume(stepped_bar([](double x) { return x < 24 ? 2.5 : x < 27 ? 4.0 : 8.0; }));
+    const InteriorVolume volume = interior_volume(stepped_bar([](double x) {
+        return x < 24 ? 2.5 : x < 27 ? 4.0 : 8.0;
+    }));
     const SkeletonGraph g = straight_branch(4, 59, 11.5);
     SweepOptions off;
     off.exclusion = false;
@@ -254,7 +259,8 @@ TEST(RingConstraint, AClosedRingGetsTwoOppositeCuts) {
     EXPECT_EQ(ring_samples(one), (std::vector<std::size_t>{30}));  // in 22..42 mod 40, not 7
 
     BranchProfile two = flat_profile(41, {{7, 3.0}});
-    for (std::size_t s : {5u, 25u}) two.candidates.push_back({s, two.samples[s], two.tangents[s], CutKind::Peak, 0.5, true});
+    for (std::size_t s : {5u, 25u})
+        two.candidates.push_back({s, two.samples[s], two.tangents[s], CutKind::Peak, 0.5, true});
     ring_constraint(two, true);
     EXPECT_TRUE(ring_samples(two).empty());
 }

@@ -36,7 +36,8 @@ int winding(const TriangleSoup& s, const Eigen::Vector3d& p) {
     const Eigen::Vector3d d = Eigen::Vector3d(0.5731, 0.3187, 0.7549).normalized();
     int w = 0;
     for (const auto& t : s.triangles) {
-        const Eigen::Vector3d a = s.points[static_cast<std::size_t>(t[0])], e1 = s.points[static_cast<std::size_t>(t[1])] - a,
+        const Eigen::Vector3d a = s.points[static_cast<std::size_t>(t[0])],
+                              e1 = s.points[static_cast<std::size_t>(t[1])] - a,
                               e2 = s.points[static_cast<std::size_t>(t[2])] - a;
         const Eigen::Vector3d h = d.cross(e2);
         const double det = e1.dot(h);

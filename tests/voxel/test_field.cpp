@@ -1,6 +1,6 @@
+#include "analytic_mask.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_io.hpp"
-#include "analytic_mask.hpp"
 #include "test_support.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -9,8 +9,8 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 
@@ -50,7 +50,8 @@ void expect_methods_agree(const InteriorMask& mask, const std::string& what) {
     EXPECT_LT(agree.p999, 0.5) << what;
     EXPECT_LT(agree.max, 2.0) << what;
     ::testing::Test::RecordProperty(what + "_max_angle", std::to_string(agree.max));
-    std::printf("%s: fft vs direct, 99.9%% of angles below %.2e deg, max %.2e deg\n", what.c_str(), agree.p999, agree.max);
+    std::printf("%s: fft vs direct, 99.9%% of angles below %.2e deg, max %.2e deg\n", what.c_str(), agree.p999,
+                agree.max);
 }
 
 VoxelizeOptions at(int resolution) {
@@ -94,7 +95,8 @@ TEST(Field, SphereForcePointsToTheCentre) {
         for (std::size_t v = 0; v < f.force.size(); ++v) {
             if (!mask.inside[v]) continue;
             const auto [i, j, k] = mask.geom.coords(v);
-            const Eigen::Vector3f to_centre(static_cast<float>(c - i), static_cast<float>(c - j), static_cast<float>(c - k));
+            const Eigen::Vector3f to_centre(static_cast<float>(c - i), static_cast<float>(c - j),
+                                            static_cast<float>(c - k));
             if (to_centre.norm() < 1.5f) continue;  // the centre voxel and its neighbours
             const double angle = angle_degrees(f.force[v], to_centre);
             const int off_axis = (i != 24) + (j != 24) + (k != 24);
@@ -129,7 +131,8 @@ TEST(Field, CapsuleForceHasNoAxialComponentOnTheMidPlane) {
         double worst = 0.0;
         for (int k = 0; k < 57; ++k)
             for (int j = 0; j < 57; ++j)
-                if (mask.at(28, j, k)) worst = std::max(worst, std::fabs(static_cast<double>(f.force[mask.geom.index(28, j, k)].x())));
+                if (mask.at(28, j, k))
+                    worst = std::max(worst, std::fabs(static_cast<double>(f.force[mask.geom.index(28, j, k)].x())));
         EXPECT_LT(worst, 1e-6) << to_string(method);
     }
 }
@@ -182,7 +185,7 @@ TEST(Field, MemoryEstimateGrowsWithTheGrid) {
 // A library caller's options are checked against the config's ranges before any work.
 TEST(Field, OptionsOutOfRangeAreConfigErrors) {
     EXPECT_NO_THROW(FieldOptions{}.validate());
-    for (const auto& bad : {FieldOptions{.order = 0}, FieldOptions{.charge_layers = -1}, FieldOptions{.max_memory_gb = 0.0},
-                            FieldOptions{.max_memory_gb = std::nan("")}})
+    for (const auto& bad : {FieldOptions{.order = 0}, FieldOptions{.charge_layers = -1},
+                            FieldOptions{.max_memory_gb = 0.0}, FieldOptions{.max_memory_gb = std::nan("")}})
         EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }

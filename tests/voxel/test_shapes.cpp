@@ -55,13 +55,12 @@ TEST_P(EveryShape, SameSeedSameMeshOtherSeedOtherMesh) {
     EXPECT_NE(signed_volume(soup_of(a.mesh)), signed_volume(soup_of(c.mesh)));
 }
 
-INSTANTIATE_TEST_SUITE_P(Shapes, EveryShape, ::testing::ValuesIn(shape_names()),
-                         [](const auto& param_info) {
-                             std::string n = param_info.param;
-                             for (char& ch : n)
-                                 if (ch == '-') ch = '_';
-                             return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Shapes, EveryShape, ::testing::ValuesIn(shape_names()), [](const auto& param_info) {
+    std::string n = param_info.param;
+    for (char& ch : n)
+        if (ch == '-') ch = '_';
+    return n;
+});
 
 TEST(Shapes, AllRequiredShapesExist) {
     for (const char* name : {"duo-spheres", "dumbbell", "L", "T", "torus", "double-torus", "star", "quadruped"})
@@ -73,14 +72,16 @@ TEST(Shapes, DuoSpheresVolumeAndSeamMatchTheGeometry) {
     // the plane x = d/2, so a face belongs to sphere 1 exactly when its centroid lies left of it.
     const ShapeResult s = make_shape("duo-spheres", params("duo-spheres", {"resolution=96"}));
     const double r = 1.0, d = 1.5;
-    const double expected = 2 * 4.0 / 3.0 * std::numbers::pi - std::numbers::pi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12;
+    const double expected =
+        2 * 4.0 / 3.0 * std::numbers::pi - std::numbers::pi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12;
     EXPECT_NEAR(signed_volume(soup_of(s.mesh)) / expected, 1.0, 0.01);
     std::size_t wrong = 0;
     for (auto f : s.mesh.faces()) {
         const int want = centroid(s.mesh, f).x() < d / 2 ? 0 : 1;
         wrong += s.labels[static_cast<std::size_t>(f.idx())] != want;
     }
-    EXPECT_LE(static_cast<double>(wrong), 0.002 * static_cast<double>(s.mesh.n_faces())) << wrong << " faces off the seam";
+    EXPECT_LE(static_cast<double>(wrong), 0.002 * static_cast<double>(s.mesh.n_faces()))
+        << wrong << " faces off the seam";
 }
 
 TEST(Shapes, UnequalDuoSpheresHaveBothRadii) {

@@ -19,7 +19,8 @@ double torus_sdf(double x, double y, double z, double cx, double big, double r) 
 }  // namespace
 
 TEST(VoxelTopology, BallIsOneComponentOfGenusZero) {
-    const auto m = analytic_mask({40, 40, 40}, [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 12; });
+    const auto m = analytic_mask({40, 40, 40},
+                                 [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 12; });
     const VoxelTopology t = voxel_topology(m);
     ASSERT_EQ(t.components.size(), 1u);
     EXPECT_EQ(t.components[0].voxels, m.count);
@@ -29,7 +30,8 @@ TEST(VoxelTopology, BallIsOneComponentOfGenusZero) {
 }
 
 TEST(VoxelTopology, TorusHasGenusOne) {
-    const auto m = analytic_mask({60, 60, 24}, [](double x, double y, double z) { return torus_sdf(x - 30, y - 30, z - 12, 0, 18, 6) < 0; });
+    const auto m = analytic_mask(
+        {60, 60, 24}, [](double x, double y, double z) { return torus_sdf(x - 30, y - 30, z - 12, 0, 18, 6) < 0; });
     const VoxelTopology t = voxel_topology(m);
     ASSERT_EQ(t.components.size(), 1u);
     EXPECT_EQ(t.components[0].euler, 0);
@@ -63,9 +65,8 @@ TEST(VoxelTopology, HollowBallHasACavityAndGenusZero) {
 
 TEST(VoxelTopology, DiagonalContactsDoNotJoinComponents) {
     // Two voxels meeting along an edge only are two 6-connected components.
-    const auto m = analytic_mask({6, 6, 6}, [](double x, double y, double z) {
-        return z == 2 && ((x == 2 && y == 2) || (x == 3 && y == 3));
-    });
+    const auto m = analytic_mask(
+        {6, 6, 6}, [](double x, double y, double z) { return z == 2 && ((x == 2 && y == 2) || (x == 3 && y == 3)); });
     const VoxelTopology t = voxel_topology(m);
     EXPECT_EQ(t.components.size(), 2u);
     EXPECT_EQ(t.component_at(m.geom, {2.2, 2.1, 2.0}), 0);

@@ -114,14 +114,16 @@ TEST(Voxelize, LeakingHolesFailNamingTheShellOption) {
     TriangleSoup cube;
     cube.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
     for (auto& p : cube.points) p += Eigen::Vector3d::Constant(0.01);  // faces off the voxel centres
-    cube.triangles = {{0, 2, 1}, {0, 3, 2}, {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+    cube.triangles = {{0, 2, 1}, {0, 3, 2}, {0, 1, 5}, {0, 5, 4}, {1, 2, 6},
+                      {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
     VoxelizeOptions o;
     o.resolution = 32;
     o.fill_holes = false;
     try {
         voxelize(cube, o);
         const auto r = voxelize(cube, o);
-        FAIL() << "expected a leak; got " << r.mask.count << " interior voxels, " << r.shell_voxels << " shell voxels, method " << to_string(r.method);
+        FAIL() << "expected a leak; got " << r.mask.count << " interior voxels, " << r.shell_voxels
+               << " shell voxels, method " << to_string(r.method);
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("voxel.shell"), std::string::npos) << e.what();
     }
