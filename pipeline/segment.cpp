@@ -7,7 +7,6 @@
 #include "graphcut/curvature.hpp"
 #include "pipeline/level.hpp"
 
-#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -17,12 +16,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <memory>
-#include <numeric>
 #include <optional>
-#include <set>
-#include <sstream>
-#include <unordered_map>
 
 namespace skelseg {
 namespace {
