@@ -73,37 +73,35 @@ struct Builder {
     }
 };
 
+// The smallest corner subset whose copies let a refused face in, reusing earlier copies where
+// they fit; the probe keeps the face.
+Choice repair_face(Builder& probe, const std::array<int, 3>& t) {
+    for (std::uint8_t mask : kMasks)
+        for (std::uint8_t reuse : {mask, std::uint8_t{0}}) {
+            if (reuse != 0 && !probe.can_reuse(t, reuse)) continue;
+            if (probe.add(t, {mask, reuse})) return {mask, reuse};
+        }
+    SKELSEG_ASSERT(false, "a face with three fresh vertices was refused");
+    return {};
+}
+
 }  // namespace
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 Mesh build_mesh(const TriangleSoup& soup) {
     silence_openmesh();
     const int n_points = static_cast<int>(soup.points.size());
     for (const auto& t : soup.triangles)
         for (int v : t) SKELSEG_ASSERT(v >= 0 && v < n_points, "soup index out of range");
 
-    // Pass 1: add faces; for a refused face, find the smallest corner subset whose copies let it
-    // in, reusing earlier copies where they fit. Failed tries leave isolated copies behind,
+    // Pass 1: add faces, repairing refused ones. Failed tries leave isolated copies behind,
     // which change no later add_face decision and are never reused.
     std::vector<Choice> plan(soup.triangles.size());
     bool any_repair = false;
     Builder probe(soup);
     for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
-        const auto& t = soup.triangles[f];
-        if (probe.add(t, {})) continue;
-        bool added = false;
-        for (std::uint8_t mask : kMasks) {
-            for (std::uint8_t reuse : {mask, std::uint8_t{0}}) {
-                if (reuse != 0 && !probe.can_reuse(t, reuse)) continue;
-                if (probe.add(t, {mask, reuse})) {
-                    plan[f] = {mask, reuse};
-                    added = any_repair = true;
-                    break;
-                }
-            }
-            if (added) break;
-        }
-        SKELSEG_ASSERT(added, "a face with three fresh vertices was refused");
+        if (probe.add(soup.triangles[f], {})) continue;
+        plan[f] = repair_face(probe, soup.triangles[f]);
+        any_repair = true;
     }
     if (!any_repair) return std::move(probe.mesh);
 

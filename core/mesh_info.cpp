@@ -62,7 +62,148 @@ std::optional<long> surface_genus(const TriMesh& mesh) {
     return (2 - chi - loops) / 2;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// What one pass over the soup's faces and sorted edges leaves for the later passes.
+struct EdgeScan {
+    std::vector<HalfEdge> half;                                // sorted by key, then face
+    std::vector<char> used;                                    // per vertex: referenced by a face
+    std::vector<std::pair<std::uint64_t, std::size_t>> edges;  // key, face count
+    double length_sum = 0.0;
+};
+
+std::size_t corner_of(std::uint32_t face, int k) {
+    return std::size_t{face} * 3 + static_cast<std::size_t>(k % 3);
+}
+
+// The half-edges of all faces, sorted; degenerate faces counted on the way.
+EdgeScan scan_half_edges(const TriangleSoup& soup, double diag, MeshInfo& info) {
+    EdgeScan scan;
+    scan.half.reserve(soup.triangles.size() * 3);
+    scan.used.assign(soup.points.size(), 0);
+    auto P = [&](int v) -> const Eigen::Vector3d& { return soup.points[static_cast<std::size_t>(v)]; };
+    for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
+        const auto& t = soup.triangles[f];
+        const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+        const double area = 0.5 * (P(t[1]) - P(t[0])).cross(P(t[2]) - P(t[0])).norm();
+        if (repeated || area <= 1e-14 * diag * diag) ++info.degenerate_faces;
+        for (int k = 0; k < 3; ++k) {
+            const auto a = static_cast<std::uint32_t>(t[static_cast<std::size_t>(k)]);
+            const auto b = static_cast<std::uint32_t>(t[static_cast<std::size_t>((k + 1) % 3)]);
+            scan.used[a] = 1;
+            if (a == b) continue;
+            const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+            scan.half.push_back({key, static_cast<std::uint32_t>(f), static_cast<std::uint8_t>(k), a < b});
+        }
+    }
+    std::sort(scan.half.begin(), scan.half.end(),
+              [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
+    return scan;
+}
+
+// The two faces of a manifold edge join their corners at its endpoints.
+void join_corners(const HalfEdge& e, const HalfEdge& g, UnionFind& corners) {
+    const int e_from = e.corner_from, e_to = e.corner_from + 1;
+    const int g_from = g.corner_from, g_to = g.corner_from + 1;
+    if (e.forward != g.forward) {
+        corners.unite(corner_of(e.face, e_from), corner_of(g.face, g_to));
+        corners.unite(corner_of(e.face, e_to), corner_of(g.face, g_from));
+    } else {
+        corners.unite(corner_of(e.face, e_from), corner_of(g.face, g_from));
+        corners.unite(corner_of(e.face, e_to), corner_of(g.face, g_to));
+    }
+}
+
+// Groups half-edges into edges: counts boundary, non-manifold and misoriented edges, joins
+// vertices along edges and corners across manifold edges.
+void scan_edges(const TriangleSoup& soup, EdgeScan& scan, MeshInfo& info, UnionFind& corners, UnionFind& vertex_sets) {
+    const auto& half = scan.half;
+    for (std::size_t i = 0; i < half.size();) {
+        std::size_t j = i;
+        while (j < half.size() && half[j].key == half[i].key) ++j;
+        const std::size_t n = j - i;
+        const auto a = static_cast<std::size_t>(half[i].key >> 32);
+        const auto b = static_cast<std::size_t>(half[i].key & 0xffffffffu);
+        vertex_sets.unite(a, b);
+        scan.length_sum += (soup.points[a] - soup.points[b]).norm();
+        scan.edges.emplace_back(half[i].key, n);
+        if (n == 1) ++info.boundary_edges;
+        if (n > 2) ++info.non_manifold_edges;
+        if (n == 2) {
+            if (half[i].forward == half[i + 1].forward) ++info.misoriented_edges;
+            join_corners(half[i], half[i + 1], corners);
+        }
+        i = j;
+    }
+}
+
+// Faces around each vertex are joined through its manifold edges; more than one such fan
+// makes the vertex non-manifold.
+std::vector<char> non_manifold_vertices(const TriangleSoup& soup, UnionFind& corners, MeshInfo& info) {
+    std::vector<std::vector<std::size_t>> roots_of(soup.points.size());
+    for (std::size_t f = 0; f < soup.triangles.size(); ++f)
+        for (int k = 0; k < 3; ++k)
+            roots_of[static_cast<std::size_t>(soup.triangles[f][static_cast<std::size_t>(k)])].push_back(
+                corners.find(corner_of(static_cast<std::uint32_t>(f), k)));
+    std::vector<char> non_manifold(soup.points.size(), 0);
+    for (std::size_t v = 0; v < roots_of.size(); ++v) {
+        auto& r = roots_of[v];
+        std::sort(r.begin(), r.end());
+        if (std::unique(r.begin(), r.end()) - r.begin() > 1) {
+            non_manifold[v] = 1;
+            ++info.non_manifold_vertices;
+        }
+    }
+    return non_manifold;
+}
+
+// Components: faces joined through shared vertices (isolated repeated-corner faces too), largest
+// first, each with its own counts and, when closed, manifold and oriented, its genus.
+std::vector<ComponentInfo> components(const TriangleSoup& soup, const EdgeScan& scan,
+                                      const std::vector<char>& non_manifold, UnionFind& vertex_sets) {
+    for (const auto& t : soup.triangles) {
+        vertex_sets.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]));
+        vertex_sets.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[2]));
+    }
+    std::vector<long> component_of(soup.points.size(), -1);
+    std::vector<ComponentInfo> comps;
+    auto comp_index = [&](std::size_t v) -> ComponentInfo& {
+        const std::size_t root = vertex_sets.find(v);
+        if (component_of[root] < 0) {
+            component_of[root] = static_cast<long>(comps.size());
+            comps.emplace_back();
+            comps.back().manifold = comps.back().oriented = comps.back().closed = true;
+        }
+        return comps[static_cast<std::size_t>(component_of[root])];
+    };
+    for (const auto& t : soup.triangles) ++comp_index(static_cast<std::size_t>(t[0])).faces;
+    for (std::size_t v = 0; v < soup.points.size(); ++v) {
+        if (!scan.used[v]) continue;
+        auto& c = comp_index(v);
+        ++c.vertices;
+        if (non_manifold[v]) c.manifold = false;
+    }
+    for (std::size_t i = 0, h = 0; i < scan.edges.size(); ++i) {
+        const auto [key, n] = scan.edges[i];
+        auto& c = comp_index(static_cast<std::size_t>(key >> 32));
+        ++c.edges;
+        c.boundary_edges += n == 1;
+        c.closed = c.closed && n == 2;
+        c.manifold = c.manifold && n <= 2;
+        if (n == 2 && scan.half[h].forward == scan.half[h + 1].forward) c.oriented = false;
+        h += n;
+    }
+    for (auto& c : comps) {
+        c.euler = static_cast<long>(c.vertices) - static_cast<long>(c.edges) + static_cast<long>(c.faces);
+        if (c.closed && c.manifold && c.oriented) c.genus = (2 - c.euler) / 2;
+    }
+    std::stable_sort(comps.begin(), comps.end(),
+                     [](const ComponentInfo& x, const ComponentInfo& y) { return x.faces > y.faces; });
+    return comps;
+}
+
+}  // namespace
+
 MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair) {
     MeshInfo info;
     info.vertices = soup.points.size();
@@ -72,130 +213,17 @@ MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair) {
     info.faces_kept = soup.triangles.size();
     info.repair = repair;
     info.bbox = bounding_box(soup.points);
-    const double diag = info.bbox.diagonal();
-    auto P = [&](int v) -> const Eigen::Vector3d& { return soup.points[static_cast<std::size_t>(v)]; };
 
-    std::vector<HalfEdge> half;
-    half.reserve(soup.triangles.size() * 3);
-    std::vector<char> used(soup.points.size(), 0);
-    for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
-        const auto& t = soup.triangles[f];
-        const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
-        const double area = 0.5 * (P(t[1]) - P(t[0])).cross(P(t[2]) - P(t[0])).norm();
-        if (repeated || area <= 1e-14 * diag * diag) ++info.degenerate_faces;
-        for (int k = 0; k < 3; ++k) {
-            const auto a = static_cast<std::uint32_t>(t[static_cast<std::size_t>(k)]);
-            const auto b = static_cast<std::uint32_t>(t[static_cast<std::size_t>((k + 1) % 3)]);
-            used[a] = 1;
-            if (a == b) continue;
-            const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
-            half.push_back({key, static_cast<std::uint32_t>(f), static_cast<std::uint8_t>(k), a < b});
-        }
-    }
-    info.unreferenced_vertices = static_cast<std::size_t>(std::count(used.begin(), used.end(), 0));
-    std::sort(half.begin(), half.end(),
-              [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
-
-    // Faces around each vertex are joined through its manifold edges; more than one such fan
-    // makes the vertex non-manifold. Corners (3 per face) are the elements joined.
-    UnionFind corners(soup.triangles.size() * 3);
+    EdgeScan scan = scan_half_edges(soup, info.bbox.diagonal(), info);
+    info.unreferenced_vertices = static_cast<std::size_t>(std::count(scan.used.begin(), scan.used.end(), 0));
+    UnionFind corners(soup.triangles.size() * 3);  // 3 corners per face
     UnionFind vertex_sets(soup.points.size());
-    auto corner = [](std::uint32_t face, int k) { return std::size_t{face} * 3 + static_cast<std::size_t>(k % 3); };
-    double length_sum = 0.0;
-    std::vector<std::pair<std::uint64_t, std::size_t>> edge_faces;  // key, face count
-    for (std::size_t i = 0; i < half.size();) {
-        std::size_t j = i;
-        while (j < half.size() && half[j].key == half[i].key) ++j;
-        const std::size_t n = j - i;
-        const auto a = static_cast<int>(half[i].key >> 32);
-        const auto b = static_cast<int>(half[i].key & 0xffffffffu);
-        vertex_sets.unite(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
-        length_sum += (P(a) - P(b)).norm();
-        edge_faces.emplace_back(half[i].key, n);
-        if (n == 1) ++info.boundary_edges;
-        if (n > 2) ++info.non_manifold_edges;
-        if (n == 2) {
-            const HalfEdge& e = half[i];
-            const HalfEdge& g = half[i + 1];
-            if (e.forward == g.forward) ++info.misoriented_edges;
-            // The edge's two endpoints, as corners of each face.
-            const int e_from = e.corner_from, e_to = e.corner_from + 1;
-            const int g_from = g.corner_from, g_to = g.corner_from + 1;
-            if (e.forward != g.forward) {
-                corners.unite(corner(e.face, e_from), corner(g.face, g_to));
-                corners.unite(corner(e.face, e_to), corner(g.face, g_from));
-            } else {
-                corners.unite(corner(e.face, e_from), corner(g.face, g_from));
-                corners.unite(corner(e.face, e_to), corner(g.face, g_to));
-            }
-        }
-        i = j;
-    }
-    info.edges = edge_faces.size();
-    info.mean_edge_length = edge_faces.empty() ? 0.0 : length_sum / static_cast<double>(edge_faces.size());
+    scan_edges(soup, scan, info, corners, vertex_sets);
+    info.edges = scan.edges.size();
+    info.mean_edge_length = scan.edges.empty() ? 0.0 : scan.length_sum / static_cast<double>(scan.edges.size());
     info.closed = info.boundary_edges == 0;
-
-    // Fans per vertex.
-    std::vector<std::vector<std::size_t>> roots_of(soup.points.size());
-    for (std::size_t f = 0; f < soup.triangles.size(); ++f)
-        for (int k = 0; k < 3; ++k)
-            roots_of[static_cast<std::size_t>(soup.triangles[f][static_cast<std::size_t>(k)])].push_back(
-                corners.find(corner(static_cast<std::uint32_t>(f), k)));
-    std::vector<char> vertex_non_manifold(soup.points.size(), 0);
-    for (std::size_t v = 0; v < roots_of.size(); ++v) {
-        auto& r = roots_of[v];
-        std::sort(r.begin(), r.end());
-        if (std::unique(r.begin(), r.end()) - r.begin() > 1) {
-            vertex_non_manifold[v] = 1;
-            ++info.non_manifold_vertices;
-        }
-    }
-
-    // Components: faces joined through shared vertices (isolated repeated-corner faces too).
-    for (const auto& t : soup.triangles) {
-        vertex_sets.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]));
-        vertex_sets.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[2]));
-    }
-    std::vector<long> component_of(soup.points.size(), -1);
-    std::vector<ComponentInfo> comps;
-    auto comp_index = [&](int v) -> ComponentInfo& {
-        const std::size_t root = vertex_sets.find(static_cast<std::size_t>(v));
-        if (component_of[root] < 0) {
-            component_of[root] = static_cast<long>(comps.size());
-            comps.emplace_back();
-            comps.back().manifold = comps.back().oriented = comps.back().closed = true;
-        }
-        return comps[static_cast<std::size_t>(component_of[root])];
-    };
-    for (const auto& t : soup.triangles) ++comp_index(t[0]).faces;
-    for (std::size_t v = 0; v < soup.points.size(); ++v) {
-        if (!used[v]) continue;
-        auto& c = comp_index(static_cast<int>(v));
-        ++c.vertices;
-        if (vertex_non_manifold[v]) c.manifold = false;
-    }
-    for (std::size_t i = 0, h = 0; i < edge_faces.size(); ++i) {
-        const auto [key, n] = edge_faces[i];
-        auto& c = comp_index(static_cast<int>(key >> 32));
-        ++c.edges;
-        if (n == 1) {
-            ++c.boundary_edges;
-            c.closed = false;
-        }
-        if (n > 2) {
-            c.manifold = false;
-            c.closed = false;
-        }
-        if (n == 2 && half[h].forward == half[h + 1].forward) c.oriented = false;
-        h += n;
-    }
-    for (auto& c : comps) {
-        c.euler = static_cast<long>(c.vertices) - static_cast<long>(c.edges) + static_cast<long>(c.faces);
-        if (c.closed && c.manifold && c.oriented) c.genus = (2 - c.euler) / 2;
-    }
-    std::stable_sort(comps.begin(), comps.end(),
-                     [](const ComponentInfo& x, const ComponentInfo& y) { return x.faces > y.faces; });
-    info.components = std::move(comps);
+    const std::vector<char> non_manifold = non_manifold_vertices(soup, corners, info);
+    info.components = components(soup, scan, non_manifold, vertex_sets);
     return info;
 }
 

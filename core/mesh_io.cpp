@@ -125,10 +125,27 @@ void check_face(const Context& ctx, const std::vector<int>& corners, std::size_t
             fail(fmt::format("face {} refers to vertex {}, but there are {} vertices", face, v, n_points));
 }
 
+// Parses three coordinates from tokens[first..first+2]; `what` names the entity in messages.
+std::array<double, 3> parse_coordinates(const Context& ctx, const std::vector<std::string_view>& t, std::size_t first,
+                                        std::size_t line, const std::string& what) {
+    if (t.size() < first + 3) ctx.fail_at(line, fmt::format("{} has fewer than 3 coordinates", what));
+    std::array<double, 3> c{};
+    for (std::size_t k = 0; k < 3; ++k) {
+        auto value = parse_number<double>(t[first + k]);
+        if (!value) ctx.fail_at(line, fmt::format("{}: '{}' is not a number", what, t[first + k]));
+        c[k] = *value;
+    }
+    return c;
+}
+
 // ---------------------------------------------------------------------------------------- OFF
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-TriangleSoup read_off(const Context& ctx, std::string_view text) {
-    Lines lines(text);
+struct OffCounts {
+    std::size_t vertices = 0;
+    std::size_t faces = 0;
+};
+
+// The magic line and the vertex and face counts (on the magic line or the next one).
+OffCounts read_off_header(const Context& ctx, Lines& lines, std::size_t text_size) {
     auto first = lines.next();
     if (!first) ctx.fail("empty file");
     auto tokens = split(*first);
@@ -147,43 +164,47 @@ TriangleSoup read_off(const Context& ctx, std::string_view text) {
     auto nv = parse_number<std::size_t>(tokens[0]);
     auto nf = parse_number<std::size_t>(tokens[1]);
     if (!nv || !nf) ctx.fail_at(lines.number(), "vertex and face counts are not integers");
-    if (text.size() < *nv * 6 + *nf * 8)  // at least "x y z\n" / "3 a b c\n" per entry
+    if (text_size < *nv * 6 + *nf * 8)  // at least "x y z\n" / "3 a b c\n" per entry
         ctx.fail(fmt::format("file too short for {} vertices and {} faces", *nv, *nf));
+    return {*nv, *nf};
+}
 
+// One face line, "n v0 ... v(n-1)", into corners; indices beyond int become -1 (rejected later).
+void read_off_face(const Context& ctx, const Lines& lines, std::string_view line, std::size_t f, std::size_t n_points,
+                   std::vector<int>& corners) {
+    auto t = split(line);
+    auto n = parse_number<std::size_t>(t.front());
+    if (!n) ctx.fail_at(lines.number(), fmt::format("face {}: '{}' is not a corner count", f, t.front()));
+    if (t.size() < *n + 1)
+        ctx.fail_at(lines.number(), fmt::format("face {} lists {} of its {} corners", f, t.size() - 1, *n));
+    corners.clear();
+    for (std::size_t k = 0; k < *n; ++k) {
+        auto v = parse_number<long long>(t[k + 1]);
+        if (!v) ctx.fail_at(lines.number(), fmt::format("face {}: '{}' is not a vertex index", f, t[k + 1]));
+        if (*v < 0 || *v > INT32_MAX)
+            ctx.fail_at(lines.number(),
+                        fmt::format("face {} refers to vertex {}, but there are {} vertices", f, *v, n_points));
+        corners.push_back(static_cast<int>(*v));
+    }
+}
+
+TriangleSoup read_off(const Context& ctx, std::string_view text) {
+    Lines lines(text);
+    const OffCounts counts = read_off_header(ctx, lines, text.size());
     TriangleSoup soup;
-    soup.points.reserve(*nv);
-    for (std::size_t i = 0; i < *nv; ++i) {
+    soup.points.reserve(counts.vertices);
+    for (std::size_t i = 0; i < counts.vertices; ++i) {
         auto line = lines.next();
-        if (!line) ctx.fail(fmt::format("file ends after {} of {} vertices", i, *nv));
-        auto t = split(*line);
-        std::array<double, 3> c{};
-        if (t.size() < 3) ctx.fail_at(lines.number(), fmt::format("vertex {} has fewer than 3 coordinates", i));
-        for (std::size_t k = 0; k < 3; ++k) {
-            auto value = parse_number<double>(t[k]);
-            if (!value) ctx.fail_at(lines.number(), fmt::format("vertex {}: '{}' is not a number", i, t[k]));
-            c[k] = *value;
-        }
+        if (!line) ctx.fail(fmt::format("file ends after {} of {} vertices", i, counts.vertices));
+        const auto c = parse_coordinates(ctx, split(*line), 0, lines.number(), fmt::format("vertex {}", i));
         soup.points.push_back(checked_point(ctx, c[0], c[1], c[2], i));
     }
     std::vector<int> corners;
-    soup.triangles.reserve(*nf);
-    for (std::size_t f = 0; f < *nf; ++f) {
+    soup.triangles.reserve(counts.faces);
+    for (std::size_t f = 0; f < counts.faces; ++f) {
         auto line = lines.next();
-        if (!line) ctx.fail(fmt::format("file ends after {} of {} faces", f, *nf));
-        auto t = split(*line);
-        auto n = parse_number<std::size_t>(t.front());
-        if (!n) ctx.fail_at(lines.number(), fmt::format("face {}: '{}' is not a corner count", f, t.front()));
-        if (t.size() < *n + 1)
-            ctx.fail_at(lines.number(), fmt::format("face {} lists {} of its {} corners", f, t.size() - 1, *n));
-        corners.clear();
-        for (std::size_t k = 0; k < *n; ++k) {
-            auto v = parse_number<long long>(t[k + 1]);
-            if (!v) ctx.fail_at(lines.number(), fmt::format("face {}: '{}' is not a vertex index", f, t[k + 1]));
-            corners.push_back(*v < 0 || *v > INT32_MAX ? -1 : static_cast<int>(*v));
-            if (corners.back() < 0)
-                ctx.fail_at(lines.number(), fmt::format("face {} refers to vertex {}, but there are {} vertices", f, *v,
-                                                        soup.points.size()));
-        }
+        if (!line) ctx.fail(fmt::format("file ends after {} of {} faces", f, counts.faces));
+        read_off_face(ctx, lines, *line, f, soup.points.size(), corners);
         check_face(ctx, corners, soup.points.size(), f, lines.number());
         add_polygon(soup, corners);
     }
@@ -191,40 +212,27 @@ TriangleSoup read_off(const Context& ctx, std::string_view text) {
 }
 
 // ---------------------------------------------------------------------------------------- OBJ
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-TriangleSoup read_obj(const Context& ctx, std::string_view text) {
-    TriangleSoup soup;
-    struct PendingFace {
-        std::vector<long long> corners;  // 0-based after resolving negative indices
-        std::size_t line;
-    };
-    std::vector<PendingFace> faces;
-    Lines lines(text);
-    while (auto line = lines.next()) {
-        auto t = split(*line);
-        if (t[0] == "v") {
-            if (t.size() < 4) ctx.fail_at(lines.number(), "vertex with fewer than 3 coordinates");
-            std::array<double, 3> c{};
-            for (std::size_t k = 0; k < 3; ++k) {
-                auto value = parse_number<double>(t[k + 1]);
-                if (!value) ctx.fail_at(lines.number(), fmt::format("'{}' is not a number", t[k + 1]));
-                c[k] = *value;
-            }
-            if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
-                ctx.fail_at(lines.number(), fmt::format("vertex {} has a non-finite coordinate", soup.points.size()));
-            soup.points.emplace_back(c[0], c[1], c[2]);
-        } else if (t[0] == "f") {
-            PendingFace face{{}, lines.number()};
-            for (std::size_t k = 1; k < t.size(); ++k) {
-                const std::string_view ref = t[k].substr(0, t[k].find('/'));
-                auto v = parse_number<long long>(ref);
-                if (!v || *v == 0) ctx.fail_at(lines.number(), fmt::format("'{}' is not a vertex reference", t[k]));
-                face.corners.push_back(*v > 0 ? *v - 1 : static_cast<long long>(soup.points.size()) + *v);
-            }
-            faces.push_back(std::move(face));
-        }
-        // vt, vn, g, o, s, usemtl, mtllib, l, p: not geometry we use.
+struct ObjFace {
+    std::vector<long long> corners;  // 0-based after resolving negative indices
+    std::size_t line;
+};
+
+// "f a/b/c d e/f ...": the vertex part of each reference, negative ones relative to the
+// vertices read so far.
+ObjFace parse_obj_face(const Context& ctx, const std::vector<std::string_view>& t, std::size_t line,
+                       std::size_t n_points) {
+    ObjFace face{{}, line};
+    for (std::size_t k = 1; k < t.size(); ++k) {
+        const std::string_view ref = t[k].substr(0, t[k].find('/'));
+        auto v = parse_number<long long>(ref);
+        if (!v || *v == 0) ctx.fail_at(line, fmt::format("'{}' is not a vertex reference", t[k]));
+        face.corners.push_back(*v > 0 ? *v - 1 : static_cast<long long>(n_points) + *v);
     }
+    return face;
+}
+
+// Faces may refer to vertices defined after them, so they are resolved once all are read.
+void add_obj_faces(const Context& ctx, const std::vector<ObjFace>& faces, TriangleSoup& soup) {
     std::vector<int> corners;
     for (std::size_t f = 0; f < faces.size(); ++f) {
         corners.clear();
@@ -237,6 +245,26 @@ TriangleSoup read_obj(const Context& ctx, std::string_view text) {
         check_face(ctx, corners, soup.points.size(), f, faces[f].line);
         add_polygon(soup, corners);
     }
+}
+
+TriangleSoup read_obj(const Context& ctx, std::string_view text) {
+    TriangleSoup soup;
+    std::vector<ObjFace> faces;
+    Lines lines(text);
+    while (auto line = lines.next()) {
+        auto t = split(*line);
+        if (t[0] == "v") {
+            const std::string what = fmt::format("vertex {}", soup.points.size());
+            const auto c = parse_coordinates(ctx, t, 1, lines.number(), what);
+            if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+                ctx.fail_at(lines.number(), fmt::format("{} has a non-finite coordinate", what));
+            soup.points.emplace_back(c[0], c[1], c[2]);
+        } else if (t[0] == "f") {
+            faces.push_back(parse_obj_face(ctx, t, lines.number(), soup.points.size()));
+        }
+        // vt, vn, g, o, s, usemtl, mtllib, l, p: not geometry we use.
+    }
+    add_obj_faces(ctx, faces, soup);
     return soup;
 }
 
@@ -367,111 +395,138 @@ private:
     std::size_t pos_ = 0;
 };
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-TriangleSoup read_ply(const Context& ctx, std::string_view text) {
-    Lines lines(text);
-    // Header lines contain no '#', so Lines' comment stripping is harmless here; "comment" lines
-    // are skipped explicitly.
+struct PlyHeader {
+    int format = -1;  // 0 ascii, 1 little-endian, 2 big-endian
+    std::vector<PlyElement> elements;
+};
+
+int parse_ply_format(const Context& ctx, const std::vector<std::string_view>& t, std::size_t line) {
+    if (t.size() < 2) ctx.fail_at(line, "PLY format line without a format");
+    if (t[1] == "ascii") return 0;
+    if (t[1] == "binary_little_endian") return 1;
+    if (t[1] == "binary_big_endian") return 2;
+    ctx.fail_at(line, fmt::format("unknown PLY format '{}'", t[1]));
+}
+
+PlyProperty parse_ply_property(const Context& ctx, const std::vector<std::string_view>& t, std::size_t line) {
+    if (t.size() >= 5 && t[1] == "list") {
+        auto ct = ply_type(t[2]);
+        auto it = ply_type(t[3]);
+        if (!ct || !it) ctx.fail_at(line, "unknown PLY list property type");
+        return {std::string(t[4]), *it, true, *ct};
+    }
+    if (t.size() < 3) ctx.fail_at(line, "malformed PLY property line");
+    auto ty = ply_type(t[1]);
+    if (!ty) ctx.fail_at(line, fmt::format("unknown PLY property type '{}'", t[1]));
+    return {std::string(t[2]), *ty, false, PlyType::U8};
+}
+
+// Header lines contain no '#', so Lines' comment stripping is harmless here; "comment" lines
+// are skipped explicitly.
+PlyHeader read_ply_header(const Context& ctx, Lines& lines) {
     auto magic = lines.next();
     if (!magic || *magic != "ply") ctx.fail("not a PLY file (no 'ply' magic line)");
-    int format = -1;
-    std::vector<PlyElement> elements;
-    bool ended = false;
+    PlyHeader h;
     while (auto line = lines.next()) {
         auto t = split(*line);
         if (t[0] == "end_header") {
-            ended = true;
-            break;
+            if (h.format < 0) ctx.fail("PLY header has no format line");
+            return h;
         }
         if (t[0] == "comment" || t[0] == "obj_info") continue;
         if (t[0] == "format") {
-            if (t.size() < 2) ctx.fail_at(lines.number(), "PLY format line without a format");
-            if (t[1] == "ascii")
-                format = 0;
-            else if (t[1] == "binary_little_endian")
-                format = 1;
-            else if (t[1] == "binary_big_endian")
-                format = 2;
-            else
-                ctx.fail_at(lines.number(), fmt::format("unknown PLY format '{}'", t[1]));
+            h.format = parse_ply_format(ctx, t, lines.number());
         } else if (t[0] == "element") {
             if (t.size() < 3) ctx.fail_at(lines.number(), "PLY element line needs a name and a count");
             auto n = parse_number<std::size_t>(t[2]);
             if (!n) ctx.fail_at(lines.number(), fmt::format("PLY element count '{}' is not an integer", t[2]));
-            elements.push_back({std::string(t[1]), *n, {}});
+            h.elements.push_back({std::string(t[1]), *n, {}});
         } else if (t[0] == "property") {
-            if (elements.empty()) ctx.fail_at(lines.number(), "PLY property before any element");
-            PlyProperty p;
-            if (t.size() >= 5 && t[1] == "list") {
-                auto ct = ply_type(t[2]);
-                auto it = ply_type(t[3]);
-                if (!ct || !it) ctx.fail_at(lines.number(), "unknown PLY list property type");
-                p = {std::string(t[4]), *it, true, *ct};
-            } else if (t.size() >= 3) {
-                auto ty = ply_type(t[1]);
-                if (!ty) ctx.fail_at(lines.number(), fmt::format("unknown PLY property type '{}'", t[1]));
-                p = {std::string(t[2]), *ty, false, PlyType::U8};
-            } else {
-                ctx.fail_at(lines.number(), "malformed PLY property line");
-            }
-            elements.back().properties.push_back(p);
+            if (h.elements.empty()) ctx.fail_at(lines.number(), "PLY property before any element");
+            h.elements.back().properties.push_back(parse_ply_property(ctx, t, lines.number()));
         } else {
             ctx.fail_at(lines.number(), fmt::format("unknown PLY header line '{}'", t[0]));
         }
     }
-    if (!ended) ctx.fail("PLY header has no end_header");
-    if (format < 0) ctx.fail("PLY header has no format line");
+    ctx.fail("PLY header has no end_header");
+}
 
-    // The body starts right after the newline of end_header.
-    PlySource src(ctx, text.substr(std::min(lines.offset(), text.size())), format);
-    TriangleSoup soup;
-    bool have_vertices = false;
+// Which properties of an element carry what we read: -1 where absent, or for other elements.
+struct PlyLayout {
+    std::array<int, 3> xyz{-1, -1, -1};
+    int faces = -1;
+};
+
+PlyLayout ply_layout(const PlyElement& e) {
+    PlyLayout l;
+    for (std::size_t k = 0; k < e.properties.size(); ++k) {
+        const auto& p = e.properties[k];
+        const int ik = static_cast<int>(k);
+        if (e.name == "vertex" && !p.is_list) {
+            if (p.name == "x") l.xyz[0] = ik;
+            if (p.name == "y") l.xyz[1] = ik;
+            if (p.name == "z") l.xyz[2] = ik;
+        }
+        if (e.name == "face" && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) l.faces = ik;
+    }
+    return l;
+}
+
+// Reads one list property, keeping its entries as corners when `keep` (indices beyond int
+// become -1, rejected by check_face).
+void read_ply_list(const Context& ctx, PlySource& src, const PlyProperty& p, bool keep, std::vector<int>& corners) {
+    const double n = src.read(p.count_type);
+    if (n < 0 || n > 1e6 || n != std::floor(n)) ctx.fail(fmt::format("bad PLY list length {}", n));
+    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
+        const double v = src.read(p.type);
+        if (keep) corners.push_back(v >= 0 && v <= INT32_MAX && v == std::floor(v) ? static_cast<int>(v) : -1);
+    }
+}
+
+// Reads every instance of one element; vertices and faces go into the soup, others are skipped.
+void read_ply_element(const Context& ctx, PlySource& src, const PlyElement& e, TriangleSoup& soup) {
+    const bool is_vertex = e.name == "vertex";
+    const bool is_face = e.name == "face";
+    const PlyLayout l = ply_layout(e);
     std::vector<int> corners;
-    for (const auto& e : elements) {
-        const bool is_vertex = e.name == "vertex";
-        const bool is_face = e.name == "face";
-        int ix = -1, iy = -1, iz = -1, ifaces = -1;
+    for (std::size_t i = 0; i < e.count; ++i) {
+        std::array<double, 3> c{};
+        corners.clear();
         for (std::size_t k = 0; k < e.properties.size(); ++k) {
             const auto& p = e.properties[k];
-            if (is_vertex && !p.is_list && p.name == "x") ix = static_cast<int>(k);
-            if (is_vertex && !p.is_list && p.name == "y") iy = static_cast<int>(k);
-            if (is_vertex && !p.is_list && p.name == "z") iz = static_cast<int>(k);
-            if (is_face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
-                ifaces = static_cast<int>(k);
-        }
-        if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) ctx.fail("PLY vertex element lacks x, y or z");
-        if (is_face && ifaces < 0) ctx.fail("PLY face element lacks a vertex_indices list");
-        if (is_face && !have_vertices) ctx.fail("PLY face element comes before the vertex element");
-        if (is_vertex) soup.points.reserve(std::min<std::size_t>(e.count, text.size()));
-        for (std::size_t i = 0; i < e.count; ++i) {
-            std::array<double, 3> c{};
-            corners.clear();
-            for (std::size_t k = 0; k < e.properties.size(); ++k) {
-                const auto& p = e.properties[k];
-                if (p.is_list) {
-                    const double n = src.read(p.count_type);
-                    if (n < 0 || n > 1e6 || n != std::floor(n)) ctx.fail(fmt::format("bad PLY list length {}", n));
-                    for (std::size_t j = 0; j < static_cast<std::size_t>(n); ++j) {
-                        const double v = src.read(p.type);
-                        if (static_cast<int>(k) == ifaces)
-                            corners.push_back(v >= 0 && v <= INT32_MAX && v == std::floor(v) ? static_cast<int>(v)
-                                                                                             : -1);
-                    }
-                } else {
-                    const double v = src.read(p.type);
-                    const int ik = static_cast<int>(k);
-                    if (ik == ix) c[0] = v;
-                    if (ik == iy) c[1] = v;
-                    if (ik == iz) c[2] = v;
-                }
+            const int ik = static_cast<int>(k);
+            if (p.is_list) {
+                read_ply_list(ctx, src, p, ik == l.faces, corners);
+                continue;
             }
-            if (is_vertex) soup.points.push_back(checked_point(ctx, c[0], c[1], c[2], i));
-            if (is_face) {
-                check_face(ctx, corners, soup.points.size(), i, std::nullopt);
-                add_polygon(soup, corners);
-            }
+            const double v = src.read(p.type);
+            for (int a = 0; a < 3; ++a)
+                if (ik == l.xyz[a]) c[a] = v;
         }
-        if (is_vertex) have_vertices = true;
+        if (is_vertex) soup.points.push_back(checked_point(ctx, c[0], c[1], c[2], i));
+        if (is_face) {
+            check_face(ctx, corners, soup.points.size(), i, std::nullopt);
+            add_polygon(soup, corners);
+        }
+    }
+}
+
+TriangleSoup read_ply(const Context& ctx, std::string_view text) {
+    Lines lines(text);
+    const PlyHeader header = read_ply_header(ctx, lines);
+    // The body starts right after the newline of end_header.
+    PlySource src(ctx, text.substr(std::min(lines.offset(), text.size())), header.format);
+    TriangleSoup soup;
+    bool have_vertices = false;
+    for (const auto& e : header.elements) {
+        const PlyLayout l = ply_layout(e);
+        if (e.name == "vertex" && std::ranges::any_of(l.xyz, [](int i) { return i < 0; }))
+            ctx.fail("PLY vertex element lacks x, y or z");
+        if (e.name == "face" && l.faces < 0) ctx.fail("PLY face element lacks a vertex_indices list");
+        if (e.name == "face" && !have_vertices) ctx.fail("PLY face element comes before the vertex element");
+        if (e.name == "vertex") soup.points.reserve(std::min<std::size_t>(e.count, text.size()));
+        read_ply_element(ctx, src, e, soup);
+        if (e.name == "vertex") have_vertices = true;
     }
     return soup;
 }
@@ -507,33 +562,23 @@ private:
     std::unordered_map<PointKey, int, PointKeyHash> index_;
 };
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-TriangleSoup read_stl(const Context& ctx, std::string_view text) {
-    TriangleSoup soup;
-    StlWelder weld(soup);
-    const bool looks_ascii = text.substr(0, 5) == "solid" && text.find("facet") != std::string_view::npos;
-    if (looks_ascii) {
-        Lines lines(text);
-        std::vector<int> corners;
-        while (auto line = lines.next()) {
-            auto t = split(*line);
-            if (t[0] == "vertex") {
-                if (t.size() < 4) ctx.fail_at(lines.number(), "STL vertex with fewer than 3 coordinates");
-                std::array<double, 3> c{};
-                for (std::size_t k = 0; k < 3; ++k) {
-                    auto v = parse_number<double>(t[k + 1]);
-                    if (!v) ctx.fail_at(lines.number(), fmt::format("'{}' is not a number", t[k + 1]));
-                    c[k] = *v;
-                }
-                corners.push_back(weld.vertex(ctx, c[0], c[1], c[2]));
-            } else if (t[0] == "endfacet") {
-                check_face(ctx, corners, soup.points.size(), soup.faces_in_file, lines.number());
-                add_polygon(soup, corners);
-                corners.clear();
-            }
+void read_ascii_stl(const Context& ctx, std::string_view text, StlWelder& weld, TriangleSoup& soup) {
+    Lines lines(text);
+    std::vector<int> corners;
+    while (auto line = lines.next()) {
+        auto t = split(*line);
+        if (t[0] == "vertex") {
+            const auto c = parse_coordinates(ctx, t, 1, lines.number(), "STL vertex");
+            corners.push_back(weld.vertex(ctx, c[0], c[1], c[2]));
+        } else if (t[0] == "endfacet") {
+            check_face(ctx, corners, soup.points.size(), soup.faces_in_file, lines.number());
+            add_polygon(soup, corners);
+            corners.clear();
         }
-        return soup;
     }
+}
+
+void read_binary_stl(const Context& ctx, std::string_view text, StlWelder& weld, TriangleSoup& soup) {
     if (text.size() < 84) ctx.fail("not an STL file (too short for a binary header)");
     std::uint32_t n = 0;
     std::memcpy(&n, text.data() + 80, 4);
@@ -550,6 +595,16 @@ TriangleSoup read_stl(const Context& ctx, std::string_view text) {
         }
         add_polygon(soup, corners);
     }
+}
+
+TriangleSoup read_stl(const Context& ctx, std::string_view text) {
+    TriangleSoup soup;
+    StlWelder weld(soup);
+    const bool looks_ascii = text.substr(0, 5) == "solid" && text.find("facet") != std::string_view::npos;
+    if (looks_ascii)
+        read_ascii_stl(ctx, text, weld, soup);
+    else
+        read_binary_stl(ctx, text, weld, soup);
     return soup;
 }
 

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <tuple>
+#include <utility>
 
 namespace skelseg {
 namespace {
@@ -72,9 +74,52 @@ int total_genus(const VoxelTopology& t) {
     return s;
 }
 
+int total_cavities(const VoxelTopology& t) {
+    int n = 0;
+    for (const auto& c : t.components) n += c.cavities;
+    return n;
+}
+
+// What fill_perforations works on: the interior it changes and the topology before.
+struct Perforations {
+    const GridGeometry& g;
+    std::vector<std::uint8_t>& inside;
+    const VoxelTopology& before;
+    const std::function<double(std::size_t)>& outside_distance;
+
+    // A background voxel whose addition joins no two components and changes χ by `change`.
+    bool fills(std::size_t v, int change) const {
+        const auto [i, j, k] = g.coords(v);
+        return !inside[v] && one_component_around(g, before.label, i, j, k) &&
+               euler_change(g, inside, i, j, k) == change;
+    }
+    // Such voxels, nearest the surface first.
+    std::vector<std::pair<double, std::size_t>> candidates(int change) const {
+        std::vector<std::pair<double, std::size_t>> found;
+        for (std::size_t v = 0; v < g.size(); ++v)
+            if (fills(v, change)) found.emplace_back(outside_distance(v), v);
+        std::sort(found.begin(), found.end());
+        return found;
+    }
+    // The face neighbour of v nearest the surface whose addition then changes χ by 1, or g.size().
+    std::size_t closing_neighbour(std::size_t v) const {
+        const auto [i, j, k] = g.coords(v);
+        std::size_t best = g.size();
+        double best_d = 0.0;
+        for (const auto& n : kFaceNeighbours) {
+            const int a = i + n[0], b = j + n[1], c = k + n[2];
+            if (!g.contains(a, b, c)) continue;
+            const std::size_t u = g.index(a, b, c);
+            if (inside[u] || euler_change(g, inside, a, b, c) != 1) continue;
+            const double du = outside_distance(u);
+            if (best == g.size() || du < best_d) best = u, best_d = du;
+        }
+        return best;
+    }
+};
+
 }  // namespace
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_t>& inside, int surface_genus,
                                   const std::function<double(std::size_t)>& outside_distance) {
     PerforationFill out;
@@ -82,29 +127,14 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     out.genus_before = out.genus_after = total_genus(before);
     if (out.genus_before <= surface_genus) return out;
 
-    // Background voxels joining no two components whose addition changes χ by `change`, nearest
-    // the surface first.
-    auto candidates_changing = [&](int change) {
-        std::vector<std::pair<double, std::size_t>> found;
-        for (int k = 0; k < g.dims[2]; ++k)
-            for (int j = 0; j < g.dims[1]; ++j)
-                for (int i = 0; i < g.dims[0]; ++i) {
-                    const std::size_t v = g.index(i, j, k);
-                    if (inside[v] || !one_component_around(g, before.label, i, j, k)) continue;
-                    if (euler_change(g, inside, i, j, k) == change) found.emplace_back(outside_distance(v), v);
-                }
-        std::sort(found.begin(), found.end());
-        return found;
-    };
-    const auto candidates = candidates_changing(1);
+    const Perforations holes{g, inside, before, outside_distance};
     std::vector<std::size_t> added;
     const auto wanted = static_cast<std::size_t>(out.genus_before - surface_genus);
     std::size_t closed = 0;
-    for (const auto& [d, v] : candidates) {
+    // Earlier additions change the neighbourhood: each candidate is tested again.
+    for (const auto& [d, v] : holes.candidates(1)) {
         if (closed == wanted) break;
-        const auto [i, j, k] = g.coords(v);
-        // Earlier additions change the neighbourhood: test again.
-        if (euler_change(g, inside, i, j, k) != 1 || !one_component_around(g, before.label, i, j, k)) continue;
+        if (!holes.fills(v, 1)) continue;
         inside[v] = 1;
         added.push_back(v);
         ++closed;
@@ -112,22 +142,11 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     // A hole two voxels wide: a voxel that changes nothing alone and a face neighbour that then
     // closes the tunnel.
     if (closed < wanted) {
-        for (const auto& [d, v] : candidates_changing(0)) {
+        for (const auto& [d, v] : holes.candidates(0)) {
             if (closed == wanted) break;
-            const auto [i, j, k] = g.coords(v);
-            if (inside[v] || euler_change(g, inside, i, j, k) != 0 || !one_component_around(g, before.label, i, j, k))
-                continue;
+            if (!holes.fills(v, 0)) continue;
             inside[v] = 1;
-            std::size_t best = g.size();
-            double best_d = 0.0;
-            for (const auto& n : kFaceNeighbours) {
-                const int a = i + n[0], b = j + n[1], c = k + n[2];
-                if (!g.contains(a, b, c)) continue;
-                const std::size_t u = g.index(a, b, c);
-                if (inside[u] || euler_change(g, inside, a, b, c) != 1) continue;
-                const double du = outside_distance(u);
-                if (best == g.size() || du < best_d) best = u, best_d = du;
-            }
+            const std::size_t best = holes.closing_neighbour(v);
             if (best == g.size()) {
                 inside[v] = 0;
                 continue;
@@ -140,12 +159,8 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     }
     if (added.empty()) return out;
     const VoxelTopology after = voxel_topology(g, inside);
-    auto cavities = [](const VoxelTopology& t) {
-        int n = 0;
-        for (const auto& c : t.components) n += c.cavities;
-        return n;
-    };
-    const bool same = after.components.size() == before.components.size() && cavities(after) == cavities(before);
+    const bool same =
+        after.components.size() == before.components.size() && total_cavities(after) == total_cavities(before);
     if (!same || total_genus(after) != out.genus_before - static_cast<int>(closed)) {
         for (const std::size_t v : added) inside[v] = 0;
         return out;
@@ -155,95 +170,106 @@ PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_
     return out;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& g,
-                                        std::vector<std::uint8_t>& inside, const CrossingOptions& options) {
-    double volume6 = 0.0;
-    for (const auto& tri : soup.triangles)
-        volume6 += soup.points[static_cast<std::size_t>(tri[0])].dot(
-            soup.points[static_cast<std::size_t>(tri[1])].cross(soup.points[static_cast<std::size_t>(tri[2])]));
-    const double outward = volume6 < 0.0 ? -1.0 : 1.0;
+namespace {
 
-    // Every crossing of every grid line through voxel centres, along each axis.
-    std::array<std::vector<Crossing>, 3> crossings;
+using Crossings = std::array<std::vector<Crossing>, 3>;
+
+// The edge functions of grid line (jb, jc) against the projected triangle q (orientation s);
+// false when the line misses it (by the top-left rule on its edges).
+bool edge_functions(const std::array<Eigen::Vector3d, 3>& q, int b, int c, double s, int jb, int jc,
+                    std::array<double, 3>& e) {
+    for (std::size_t i = 0; i < 3; ++i) {
+        const auto& p0 = q[i];
+        const auto& p1 = q[(i + 1) % 3];
+        const double db = s * (p1[b] - p0[b]), dc = s * (p1[c] - p0[c]);
+        e[i] = db * (jc - p0[c]) - dc * (jb - p0[b]);
+        if (!(e[i] > 0.0 || (e[i] == 0.0 && owns_edge(db, dc)))) return false;
+    }
+    return true;
+}
+
+// The crossings of triangle q (index coordinates) with the grid lines along axis a.
+void triangle_crossings(const std::array<Eigen::Vector3d, 3>& q, int a, double outward, const GridGeometry& g,
+                        std::vector<Crossing>& out) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    // Twice the signed area of the projection onto (b, c): the a-component of the normal.
+    const double area = (q[1][b] - q[0][b]) * (q[2][c] - q[0][c]) - (q[1][c] - q[0][c]) * (q[2][b] - q[0][b]);
+    if (area == 0.0 || !std::isfinite(area)) return;
+    const double s = area > 0.0 ? 1.0 : -1.0;
+    const int sign = outward * area > 0.0 ? -1 : 1;
+    const double lo_b = std::min({q[0][b], q[1][b], q[2][b]}), hi_b = std::max({q[0][b], q[1][b], q[2][b]});
+    const double lo_c = std::min({q[0][c], q[1][c], q[2][c]}), hi_c = std::max({q[0][c], q[1][c], q[2][c]});
+    const int jb0 = std::max(0, static_cast<int>(std::ceil(lo_b)));
+    const int jb1 = std::min(g.dims[static_cast<std::size_t>(b)] - 1, static_cast<int>(std::floor(hi_b)));
+    const int jc0 = std::max(0, static_cast<int>(std::ceil(lo_c)));
+    const int jc1 = std::min(g.dims[static_cast<std::size_t>(c)] - 1, static_cast<int>(std::floor(hi_c)));
+    for (int jc = jc0; jc <= jc1; ++jc)
+        for (int jb = jb0; jb <= jb1; ++jb) {
+            std::array<double, 3> e{};
+            if (!edge_functions(q, b, c, s, jb, jc, e)) continue;
+            const double sum = e[0] + e[1] + e[2];
+            if (!(sum > 0.0)) continue;
+            // The weight of a vertex is the edge function of the edge opposite it.
+            const double t = (e[1] * q[0][a] + e[2] * q[1][a] + e[0] * q[2][a]) / sum;
+            const auto line =
+                static_cast<std::size_t>(jc) * static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]) +
+                static_cast<std::size_t>(jb);
+            out.push_back({line, a, t, sign});
+        }
+}
+
+// Every crossing of every grid line through voxel centres, along each axis, sorted by line and
+// position; entering before leaving at the same place: a touching pair of sheets is not a gap.
+Crossings grid_crossings(const TriangleSoup& soup, const GridGeometry& g) {
+    const double outward = signed_volume(soup) < 0.0 ? -1.0 : 1.0;
+    Crossings crossings;
     for (const auto& tri : soup.triangles) {
         std::array<Eigen::Vector3d, 3> q;
         for (std::size_t i = 0; i < 3; ++i) q[i] = g.to_index(soup.points[static_cast<std::size_t>(tri[i])]);
-        for (int a = 0; a < 3; ++a) {
-            const int b = (a + 1) % 3, c = (a + 2) % 3;
-            // Twice the signed area of the projection onto (b, c): the a-component of the normal.
-            const double area = (q[1][b] - q[0][b]) * (q[2][c] - q[0][c]) - (q[1][c] - q[0][c]) * (q[2][b] - q[0][b]);
-            if (area == 0.0 || !std::isfinite(area)) continue;
-            const double s = area > 0.0 ? 1.0 : -1.0;
-            const int sign = outward * area > 0.0 ? -1 : 1;
-            const double lo_b = std::min({q[0][b], q[1][b], q[2][b]}), hi_b = std::max({q[0][b], q[1][b], q[2][b]});
-            const double lo_c = std::min({q[0][c], q[1][c], q[2][c]}), hi_c = std::max({q[0][c], q[1][c], q[2][c]});
-            const int jb0 = std::max(0, static_cast<int>(std::ceil(lo_b)));
-            const int jb1 = std::min(g.dims[static_cast<std::size_t>(b)] - 1, static_cast<int>(std::floor(hi_b)));
-            const int jc0 = std::max(0, static_cast<int>(std::ceil(lo_c)));
-            const int jc1 = std::min(g.dims[static_cast<std::size_t>(c)] - 1, static_cast<int>(std::floor(hi_c)));
-            for (int jc = jc0; jc <= jc1; ++jc)
-                for (int jb = jb0; jb <= jb1; ++jb) {
-                    std::array<double, 3> e{};
-                    bool in = true;
-                    for (std::size_t i = 0; i < 3 && in; ++i) {
-                        const auto& p0 = q[i];
-                        const auto& p1 = q[(i + 1) % 3];
-                        const double db = s * (p1[b] - p0[b]), dc = s * (p1[c] - p0[c]);
-                        const double v = db * (jc - p0[c]) - dc * (jb - p0[b]);
-                        e[i] = v;
-                        in = v > 0.0 || (v == 0.0 && owns_edge(db, dc));
-                    }
-                    if (!in) continue;
-                    const double sum = e[0] + e[1] + e[2];
-                    if (!(sum > 0.0)) continue;
-                    // The weight of a vertex is the edge function of the edge opposite it.
-                    const double t = (e[1] * q[0][a] + e[2] * q[1][a] + e[0] * q[2][a]) / sum;
-                    const auto line =
-                        static_cast<std::size_t>(jc) * static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]) +
-                        static_cast<std::size_t>(jb);
-                    crossings[static_cast<std::size_t>(a)].push_back({line, a, t, sign});
-                }
-        }
+        for (int a = 0; a < 3; ++a) triangle_crossings(q, a, outward, g, crossings[static_cast<std::size_t>(a)]);
     }
-
-    // Along each line the crossings give the winding number at every centre exactly, where the
-    // level set's sign test errs near thin walls. A line whose crossings do not close (one lost
-    // to rounding at a triangle edge) is not used.
     for (auto& xs : crossings)
-        // Entering before leaving at the same place: a touching pair of sheets is not a gap.
         std::sort(xs.begin(), xs.end(), [](const Crossing& x, const Crossing& y) {
             return std::tie(x.lower, x.t, y.sign) < std::tie(y.lower, y.t, x.sign);
         });
-    // Calls visit(axis, voxel(x), first, last) for each closed line, [first, last) its crossings.
-    auto each_line = [&](auto&& visit) {
-        for (int a = 0; a < 3; ++a) {
-            const auto& xs = crossings[static_cast<std::size_t>(a)];
-            const int b = (a + 1) % 3, c = (a + 2) % 3;
-            const auto nb = static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]);
-            for (std::size_t i = 0; i < xs.size();) {
-                std::size_t j = i;
-                int total = 0, low = 0;
-                for (; j < xs.size() && xs[j].lower == xs[i].lower; ++j) low = std::min(low, total += xs[j].sign);
-                if (total == 0 && low == 0) {
-                    std::array<int, 3> ijk{};
-                    ijk[static_cast<std::size_t>(b)] = static_cast<int>(xs[i].lower % nb);
-                    ijk[static_cast<std::size_t>(c)] = static_cast<int>(xs[i].lower / nb);
-                    auto voxel = [&g, ijk, a](int x) mutable {
-                        ijk[static_cast<std::size_t>(a)] = x;
-                        return g.index(ijk[0], ijk[1], ijk[2]);
-                    };
-                    visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i),
-                          xs.begin() + static_cast<std::ptrdiff_t>(j));
-                }
-                i = j;
-            }
-        }
-    };
+    return crossings;
+}
 
-    // The interior by the crossings: where at least two closed lines through a centre agree.
+// Calls visit(axis, voxel(x), first, last) for each closed line, [first, last) its crossings. A
+// line whose crossings do not close (one lost to rounding at a triangle edge) is not used.
+template <class Visit>
+void each_closed_line(const Crossings& crossings, const GridGeometry& g, Visit&& visit) {
+    for (int a = 0; a < 3; ++a) {
+        const auto& xs = crossings[static_cast<std::size_t>(a)];
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        const auto nb = static_cast<std::size_t>(g.dims[static_cast<std::size_t>(b)]);
+        for (std::size_t i = 0; i < xs.size();) {
+            std::size_t j = i;
+            int total = 0, low = 0;
+            for (; j < xs.size() && xs[j].lower == xs[i].lower; ++j) low = std::min(low, total += xs[j].sign);
+            if (total == 0 && low == 0) {
+                std::array<int, 3> ijk{};
+                ijk[static_cast<std::size_t>(b)] = static_cast<int>(xs[i].lower % nb);
+                ijk[static_cast<std::size_t>(c)] = static_cast<int>(xs[i].lower / nb);
+                auto voxel = [&g, ijk, a](int x) mutable {
+                    ijk[static_cast<std::size_t>(a)] = x;
+                    return g.index(ijk[0], ijk[1], ijk[2]);
+                };
+                visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i),
+                      xs.begin() + static_cast<std::ptrdiff_t>(j));
+            }
+            i = j;
+        }
+    }
+}
+
+// Along each line the crossings give the winding number at every centre exactly, where the level
+// set's sign test errs near thin walls: the interior by the crossings is where at least two closed
+// lines through a centre agree.
+void correct_signs(const Crossings& crossings, const GridGeometry& g, std::vector<std::uint8_t>& inside,
+                   CrossingCorrection& out) {
     std::vector<std::uint8_t> votes_in(g.size(), 0), votes(g.size(), 0);
-    each_line([&](int a, auto voxel, auto first, auto last) {
+    each_closed_line(crossings, g, [&](int a, auto voxel, auto first, auto last) {
         int depth = 0;
         auto k = first;
         for (int x = 0; x < g.dims[static_cast<std::size_t>(a)]; ++x) {
@@ -253,42 +279,63 @@ CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeom
             votes_in[v] += depth > 0;
         }
     });
-    CrossingCorrection out;
-    for (std::size_t v = 0; v < g.size() && options.correct_sign; ++v) {
+    for (std::size_t v = 0; v < g.size(); ++v) {
         const int n = votes[v], in = votes_in[v];
         const bool by_crossings = 2 * in > n;
         if (n < 2 || (n == 2 && in == 1) || by_crossings == (inside[v] != 0)) continue;
         (by_crossings ? out.added : out.removed) += 1;
         inside[v] = by_crossings ? 1 : 0;
     }
+}
 
-    // Gaps: consecutive interior centres of a line between which it leaves and enters again.
+// Where, between centres x and x + 1 (offsets in [0, 1]), a line at depth `depth` leaves the
+// object and enters it again; nullopt when it does not.
+template <class It>
+std::optional<std::pair<double, double>> gap_between(It k, It last, int depth, int x) {
+    double t_leave = -1.0;
+    for (auto m = k; m != last && m->t < x + 1; ++m) {
+        depth += m->sign;
+        if (depth == 0 && t_leave < 0.0) t_leave = m->t - x;
+        if (depth > 0 && t_leave >= 0.0) return std::pair{t_leave, m->t - x};
+    }
+    return std::nullopt;
+}
+
+// Gaps: consecutive interior centres of a line between which it leaves and enters again; the
+// centre nearer its own crossing lies nearer the surface: it goes.
+std::vector<std::size_t> gap_voxels(const Crossings& crossings, const GridGeometry& g,
+                                    const std::vector<std::uint8_t>& inside, CrossingCorrection& out) {
     std::vector<std::size_t> removed;
-    if (options.open_gaps)
-        each_line([&](int a, auto voxel, auto first, auto last) {
-            const int n = g.dims[static_cast<std::size_t>(a)];
-            int depth = 0;
-            auto k = first;
-            for (int x = 0; x + 1 < n; ++x) {
-                while (k != last && k->t < x) depth += (k++)->sign;
-                if (depth == 0 || !inside[voxel(x)] || !inside[voxel(x + 1)]) continue;
-                int d = depth;
-                double t_leave = -1.0, t_enter = -1.0;
-                for (auto m = k; m != last && m->t < x + 1; ++m) {
-                    d += m->sign;
-                    if (d == 0 && t_leave < 0.0) t_leave = m->t - x;
-                    if (d > 0 && t_leave >= 0.0 && t_enter < 0.0) t_enter = m->t - x;
-                }
-                if (t_leave < 0.0 || t_enter < 0.0) continue;
-                ++out.edges;
-                // The centre nearer its own crossing lies nearer the surface: it goes.
-                removed.push_back(t_leave <= 1.0 - t_enter ? voxel(x) : voxel(x + 1));
-            }
-        });
+    each_closed_line(crossings, g, [&](int a, auto voxel, auto first, auto last) {
+        const int n = g.dims[static_cast<std::size_t>(a)];
+        int depth = 0;
+        auto k = first;
+        for (int x = 0; x + 1 < n; ++x) {
+            while (k != last && k->t < x) depth += (k++)->sign;
+            if (depth == 0 || !inside[voxel(x)] || !inside[voxel(x + 1)]) continue;
+            const auto gap = gap_between(k, last, depth, x);
+            if (!gap) continue;
+            ++out.edges;
+            removed.push_back(gap->first <= 1.0 - gap->second ? voxel(x) : voxel(x + 1));
+        }
+    });
     std::sort(removed.begin(), removed.end());
     removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
-    for (const std::size_t v : removed) inside[v] = 0;
-    out.voxels = removed.size();
+    return removed;
+}
+
+}  // namespace
+
+CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& g,
+                                        std::vector<std::uint8_t>& inside, const CrossingOptions& options) {
+    const Crossings crossings = grid_crossings(soup, g);
+    CrossingCorrection out;
+    if (options.correct_sign) correct_signs(crossings, g, inside, out);
+    if (options.open_gaps) {
+        const std::vector<std::size_t> removed = gap_voxels(crossings, g, inside, out);
+        for (const std::size_t v : removed) inside[v] = 0;
+        out.voxels = removed.size();
+    }
     return out;
 }
 

@@ -15,6 +15,17 @@ namespace skelseg {
 inline constexpr std::array<std::array<int, 3>, 6> kFaceNeighbours = {
     {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}};
 
+//! The 26 neighbours of a voxel (26-connectivity), z slowest, x fastest.
+inline constexpr std::array<std::array<int, 3>, 26> kAllNeighbours = [] {
+    std::array<std::array<int, 3>, 26> n{};
+    std::size_t i = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                if (dx != 0 || dy != 0 || dz != 0) n[i++] = {dx, dy, dz};
+    return n;
+}();
+
 //! Where a dense grid sits. Voxel (i, j, k) has its centre at (offset + (i, j, k)) · voxel_size in
 //! world space, exactly as OpenVDB's linear transform with that voxel size maps index
 //! coordinate offset + (i, j, k). Storage is x-fastest: index = (k · ny + j) · nx + i.

@@ -81,7 +81,38 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
     return static_cast<double>(flood_section(mask, p, u, v, [](int, int) {})) * kLattice * kLattice;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// Chamfer (3-4) distance transform in place, two passes over a width × height raster whose
+// zero cells are the piece.
+void chamfer_distance(std::vector<float>& d, int width, int height) {
+    auto at = [&](int x, int y) -> float& {
+        return d[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)];
+    };
+    const auto straight = static_cast<float>(kLattice), diagonal = static_cast<float>(kLattice * 4.0 / 3.0);
+    // Relaxes cell (x, y) from (x + dx, y + dy) where that lies in the raster.
+    auto relax = [&](int x, int y, int dx, int dy, float step) {
+        if (x + dx < 0 || x + dx >= width || y + dy < 0 || y + dy >= height) return;
+        at(x, y) = std::min(at(x, y), at(x + dx, y + dy) + step);
+    };
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            relax(x, y, -1, 0, straight);
+            relax(x, y, 0, -1, straight);
+            relax(x, y, -1, -1, diagonal);
+            relax(x, y, 1, -1, diagonal);
+        }
+    for (int y = height - 1; y >= 0; --y)
+        for (int x = width - 1; x >= 0; --x) {
+            relax(x, y, 1, 0, straight);
+            relax(x, y, 0, 1, straight);
+            relax(x, y, 1, 1, diagonal);
+            relax(x, y, -1, 1, diagonal);
+        }
+}
+
+}  // namespace
+
 SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                    double margin) {
     SectionFootprint f;
@@ -102,35 +133,12 @@ SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector
     f.lo_b = lo_b - grow;
     f.width = hi_a - lo_a + 1 + 2 * grow;
     f.height = hi_b - lo_b + 1 + 2 * grow;
-    // Chamfer (3-4) distance to the piece, in voxels.
     constexpr float kFar = 1e30f;
     f.distance.assign(static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height), kFar);
-    auto at = [&](int x, int y) -> float& {
-        return f
-            .distance[static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) + static_cast<std::size_t>(x)];
-    };
-    for (const auto& [a, b] : cells) at(a - f.lo_a, b - f.lo_b) = 0.0f;
-    const float straight = static_cast<float>(kLattice), diagonal = static_cast<float>(kLattice * 4.0 / 3.0);
-    for (int y = 0; y < f.height; ++y)
-        for (int x = 0; x < f.width; ++x) {
-            float& c = at(x, y);
-            if (x > 0) c = std::min(c, at(x - 1, y) + straight);
-            if (y > 0) {
-                c = std::min(c, at(x, y - 1) + straight);
-                if (x > 0) c = std::min(c, at(x - 1, y - 1) + diagonal);
-                if (x + 1 < f.width) c = std::min(c, at(x + 1, y - 1) + diagonal);
-            }
-        }
-    for (int y = f.height - 1; y >= 0; --y)
-        for (int x = f.width - 1; x >= 0; --x) {
-            float& c = at(x, y);
-            if (x + 1 < f.width) c = std::min(c, at(x + 1, y) + straight);
-            if (y + 1 < f.height) {
-                c = std::min(c, at(x, y + 1) + straight);
-                if (x + 1 < f.width) c = std::min(c, at(x + 1, y + 1) + diagonal);
-                if (x > 0) c = std::min(c, at(x - 1, y + 1) + diagonal);
-            }
-        }
+    for (const auto& [a, b] : cells)
+        f.distance[static_cast<std::size_t>(b - f.lo_b) * static_cast<std::size_t>(f.width) +
+                   static_cast<std::size_t>(a - f.lo_a)] = 0.0f;
+    chamfer_distance(f.distance, f.width, f.height);
     return f;
 }
 

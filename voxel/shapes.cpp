@@ -182,218 +182,237 @@ void add_common(ParamSchema& s, std::int64_t resolution) {
     throw InputError(fmt::format("shape '{}': {}", shape, why));
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+ShapeDef duo_spheres_shape() {
+    ShapeDef d{"duo-spheres", "two overlapping spheres (the duo-spheres paper's test object)", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the first sphere")
+        .add_double("radius2", 1.0, 0.05, 100.0, "radius of the second sphere")
+        .add_double("overlap", 0.25, 0.02, 0.9, "depth of the overlap as a fraction of the smaller diameter")
+        .add_double("blend", 0.0, 0.0, 100.0, "radius of a smooth fillet at the join (0: the sharp crease)");
+    d.build = [](const Config& c) {
+        const double r1 = c.get_double("radius"), r2 = c.get_double("radius2");
+        const double dist = r1 + r2 - c.get_double("overlap") * 2 * std::min(r1, r2);
+        ShapeSpec spec{{sphere({0, 0, 0}, r1, 0), sphere({dist, 0, 0}, r2, 1)}, {"sphere-1", "sphere-2"}, 0};
+        spec.blend = c.get_double("blend");
+        return spec;
+    };
+    return d;
+}
+
+ShapeDef dumbbell_shape() {
+    ShapeDef d{"dumbbell", "two spheres joined by a bar", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the end spheres")
+        .add_double("bar_radius", 0.35, 0.01, 100.0, "radius of the bar")
+        .add_double("length", 4.0, 0.1, 1000.0, "distance between the sphere centres");
+    d.build = [](const Config& c) {
+        const double r = c.get_double("radius"), br = c.get_double("bar_radius"), len = c.get_double("length");
+        if (br >= r) invalid("dumbbell", "bar_radius must be smaller than radius");
+        if (len <= 2 * r) invalid("dumbbell", "length must exceed twice the radius so the bar shows");
+        return ShapeSpec{
+            {sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
+            {"end-1", "bar", "end-2"},
+            0};
+    };
+    return d;
+}
+
+ShapeDef l_shape() {
+    ShapeDef d{"L", "the L-shaped object of the short-cut-rule paper: an upright bar on a foot", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("height", 3.0, 0.1, 1000.0, "height of the upright bar")
+        .add_double("length", 2.5, 0.1, 1000.0, "length of the foot")
+        .add_double("thickness", 1.0, 0.05, 1000.0, "thickness of both bars")
+        .add_double("rounding", 0.1, 0.0, 100.0, "radius of the rounded box edges");
+    d.build = [](const Config& c) {
+        const double h = c.get_double("height"), l = c.get_double("length"), t = c.get_double("thickness");
+        const double rr = c.get_double("rounding");
+        if (h <= t || l <= t) invalid("L", "height and length must exceed the thickness");
+        if (2 * rr >= t) invalid("L", "rounding must be less than half the thickness");
+        return ShapeSpec{
+            {box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
+    };
+    return d;
+}
+
+ShapeDef t_shape() {
+    ShapeDef d{"T", "a crossbar on an upright stem", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("width", 3.0, 0.1, 1000.0, "length of the crossbar")
+        .add_double("height", 3.0, 0.1, 1000.0, "total height")
+        .add_double("thickness", 1.0, 0.05, 1000.0, "thickness of crossbar and stem")
+        .add_double("rounding", 0.1, 0.0, 100.0, "radius of the rounded box edges");
+    d.build = [](const Config& c) {
+        const double w = c.get_double("width"), h = c.get_double("height"), t = c.get_double("thickness");
+        const double rr = c.get_double("rounding");
+        if (w <= t || h <= t) invalid("T", "width and height must exceed the thickness");
+        if (2 * rr >= t) invalid("T", "rounding must be less than half the thickness");
+        return ShapeSpec{{box({-w / 2, h - t, 0}, {w / 2, h, t}, rr, 0), box({-t / 2, 0, 0}, {t / 2, h, t}, rr, 1)},
+                         {"crossbar", "stem"},
+                         0};
+    };
+    return d;
+}
+
+ShapeDef torus_shape() {
+    ShapeDef d{"torus", "a ring torus (genus 1)", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("major", 1.0, 0.05, 1000.0, "radius of the ring")
+        .add_double("minor", 0.35, 0.01, 1000.0, "radius of the tube");
+    d.build = [](const Config& c) {
+        if (c.get_double("minor") >= c.get_double("major")) invalid("torus", "minor must be smaller than major");
+        return ShapeSpec{{torus({0, 0, 0}, c.get_double("major"), c.get_double("minor"), 0)}, {"torus"}, 1};
+    };
+    return d;
+}
+
+ShapeDef double_torus_shape() {
+    ShapeDef d{"double-torus", "two ring tori fused side by side (genus 2)", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("major", 1.0, 0.05, 1000.0, "radius of each ring")
+        .add_double("minor", 0.35, 0.01, 1000.0, "radius of each tube")
+        .add_double("separation", 1.8, 0.01, 1000.0, "distance between the ring centres");
+    d.build = [](const Config& c) {
+        const double big = c.get_double("major"), r = c.get_double("minor"), s = c.get_double("separation");
+        if (r >= big) invalid("double-torus", "minor must be smaller than major");
+        if (s >= 2 * (big + r) || s - big <= r)
+            invalid("double-torus",
+                    fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
+                                "so the tori fuse and both holes stay open",
+                                big + r, 2 * (big + r)));
+        return ShapeSpec{
+            {torus({-s / 2, 0, 0}, big, r, 0), torus({s / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
+    };
+    return d;
+}
+
+ShapeDef cup_shape() {
+    ShapeDef d{"cup",
+               "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)",
+               {},
+               {}};
+    add_common(d.schema, 96);
+    d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius of the body")
+        .add_double("height", 2.0, 0.05, 1000.0, "height of the body")
+        .add_double("wall", 0.12, 0.005, 100.0, "thickness of the wall and the bottom")
+        .add_double("handle_radius", 0.5, 0.01, 1000.0, "radius of the handle's arc (its centre line)")
+        .add_double("handle_thickness", 0.12, 0.005, 100.0, "radius of the handle's tube")
+        .add_double("handle_offset", 0.25, 0.0, 1000.0, "how far outside the wall the arc's centre lies");
+    d.build = [](const Config& c) {
+        const double r = c.get_double("radius"), h = c.get_double("height"), w = c.get_double("wall");
+        const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"),
+                     off = c.get_double("handle_offset");
+        if (w >= r / 2 || 2 * w >= h)
+            invalid("cup", "wall must be thinner than half the radius and half the height");
+        if (off + ht >= hr)
+            invalid("cup",
+                    "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
+        if (hr + ht >= h / 2)
+            invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
+        // The handle's arc dips into the wall and stops at its middle, so it joins the wall
+        // without entering the cup.
+        return ShapeSpec{{cup({0, 0, 0}, r, h, w, 0), handle({r + off, 0, h / 2}, hr, ht, r - w / 2, 0.0, 0.0, 1)},
+                         {"body", "handle"},
+                         1};
+    };
+    return d;
+}
+
+ShapeDef bowl_shape() {
+    ShapeDef d{"bowl",
+               "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)",
+               {},
+               {}};
+    add_common(d.schema, 96);
+    d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius")
+        .add_double("wall", 0.08, 0.005, 100.0, "thickness of the shell");
+    d.build = [](const Config& c) {
+        const double r = c.get_double("radius"), w = c.get_double("wall");
+        if (w >= r / 2) invalid("bowl", "wall must be thinner than half the radius");
+        return ShapeSpec{{bowl({0, 0, 0}, r, w, 0)}, {"bowl"}, 0};
+    };
+    return d;
+}
+
+ShapeDef star_shape() {
+    ShapeDef d{"star", "a spherical body with k arms in a plane", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_int("arms", 5, 1, 16, "number of arms")
+        .add_double("body_radius", 1.0, 0.05, 1000.0, "radius of the body")
+        .add_double("arm_length", 2.0, 0.05, 1000.0, "how far each arm reaches beyond the body")
+        .add_double("arm_radius", 0.3, 0.01, 1000.0, "radius of each arm");
+    d.build = [](const Config& c) {
+        const auto k = c.get_int("arms");
+        const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"),
+                     ra = c.get_double("arm_radius");
+        if (ra >= rb) invalid("star", "arm_radius must be smaller than body_radius");
+        if (k > 1 && ra >= rb * std::sin(kPi / static_cast<double>(k)))
+            invalid("star", "arms are too thick for their number: they would fuse at the body");
+        ShapeSpec spec;
+        spec.primitives.push_back(sphere({0, 0, 0}, rb, 0));
+        spec.parts.push_back("body");
+        for (std::int64_t i = 0; i < k; ++i) {
+            const double angle = 2 * kPi * static_cast<double>(i) / static_cast<double>(k);
+            const Vec dir(std::cos(angle), std::sin(angle), 0);
+            spec.primitives.push_back(capsule({0, 0, 0}, dir * (rb + la - ra), ra, static_cast<int>(i) + 1));
+            spec.parts.push_back(fmt::format("arm-{}", i + 1));
+        }
+        return spec;
+    };
+    return d;
+}
+
+ShapeDef quadruped_shape() {
+    ShapeDef d{"quadruped", "a four-legged animal: body, four legs, neck with head, tail", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("body_length", 2.4, 0.1, 1000.0, "length of the body axis")
+        .add_double("body_radius", 0.6, 0.05, 1000.0, "radius of the body")
+        .add_double("leg_length", 1.6, 0.05, 1000.0, "how far the legs reach below the body")
+        .add_double("leg_radius", 0.22, 0.01, 1000.0, "radius of the legs")
+        .add_double("neck_length", 1.0, 0.05, 1000.0, "length of the neck")
+        .add_double("head_radius", 0.45, 0.01, 1000.0, "radius of the head")
+        .add_double("tail_length", 1.2, 0.05, 1000.0, "length of the tail")
+        .add_double("tail_radius", 0.2, 0.01, 1000.0, "radius of the tail");
+    d.build = [](const Config& c) {
+        const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
+        const double ll = c.get_double("leg_length"), rl = c.get_double("leg_radius");
+        const double ln = c.get_double("neck_length"), rh = c.get_double("head_radius");
+        const double lt = c.get_double("tail_length"), rt = c.get_double("tail_radius");
+        if (rl >= 0.6 * rb) invalid("quadruped", "leg_radius must be below 0.6 body_radius so the legs stay apart");
+        if (rt >= rb || rh >= 2 * rb) invalid("quadruped", "tail or head too thick for the body");
+        ShapeSpec spec;
+        spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head",
+                      "tail"};
+        spec.primitives.push_back(capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0));
+        const double lx = 0.8 * L / 2, ly = 0.6 * rb;
+        const double top = -0.3 * rb, bottom = -rb - ll + rl;
+        int part = 1;
+        for (double x : {lx, -lx})
+            for (double y : {ly, -ly}) spec.primitives.push_back(capsule({x, y, top}, {x, y, bottom}, rl, part++));
+        const Vec neck0(L / 2, 0, 0.3 * rb);
+        const Vec neck1 = neck0 + ln * Vec(std::cos(50 * kPi / 180), 0, std::sin(50 * kPi / 180));
+        spec.primitives.push_back(capsule(neck0, neck1, std::min(0.5 * rh, 0.6 * rb), 5));
+        spec.primitives.push_back(sphere(neck1, rh, 5));
+        const Vec tail0(-L / 2, 0, 0.2 * rb);
+        const Vec tail1 = tail0 + lt * Vec(-std::cos(35 * kPi / 180), 0, std::sin(35 * kPi / 180));
+        spec.primitives.push_back(capsule(tail0, tail1, rt, 6));
+        return spec;
+    };
+    return d;
+}
+
 std::vector<ShapeDef> make_registry() {
     std::vector<ShapeDef> defs;
-    {
-        ShapeDef d{"duo-spheres", "two overlapping spheres (the duo-spheres paper's test object)", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the first sphere")
-            .add_double("radius2", 1.0, 0.05, 100.0, "radius of the second sphere")
-            .add_double("overlap", 0.25, 0.02, 0.9, "depth of the overlap as a fraction of the smaller diameter")
-            .add_double("blend", 0.0, 0.0, 100.0, "radius of a smooth fillet at the join (0: the sharp crease)");
-        d.build = [](const Config& c) {
-            const double r1 = c.get_double("radius"), r2 = c.get_double("radius2");
-            const double dist = r1 + r2 - c.get_double("overlap") * 2 * std::min(r1, r2);
-            ShapeSpec spec{{sphere({0, 0, 0}, r1, 0), sphere({dist, 0, 0}, r2, 1)}, {"sphere-1", "sphere-2"}, 0};
-            spec.blend = c.get_double("blend");
-            return spec;
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"dumbbell", "two spheres joined by a bar", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the end spheres")
-            .add_double("bar_radius", 0.35, 0.01, 100.0, "radius of the bar")
-            .add_double("length", 4.0, 0.1, 1000.0, "distance between the sphere centres");
-        d.build = [](const Config& c) {
-            const double r = c.get_double("radius"), br = c.get_double("bar_radius"), len = c.get_double("length");
-            if (br >= r) invalid("dumbbell", "bar_radius must be smaller than radius");
-            if (len <= 2 * r) invalid("dumbbell", "length must exceed twice the radius so the bar shows");
-            return ShapeSpec{
-                {sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
-                {"end-1", "bar", "end-2"},
-                0};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"L", "the L-shaped object of the short-cut-rule paper: an upright bar on a foot", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("height", 3.0, 0.1, 1000.0, "height of the upright bar")
-            .add_double("length", 2.5, 0.1, 1000.0, "length of the foot")
-            .add_double("thickness", 1.0, 0.05, 1000.0, "thickness of both bars")
-            .add_double("rounding", 0.1, 0.0, 100.0, "radius of the rounded box edges");
-        d.build = [](const Config& c) {
-            const double h = c.get_double("height"), l = c.get_double("length"), t = c.get_double("thickness");
-            const double rr = c.get_double("rounding");
-            if (h <= t || l <= t) invalid("L", "height and length must exceed the thickness");
-            if (2 * rr >= t) invalid("L", "rounding must be less than half the thickness");
-            return ShapeSpec{
-                {box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"T", "a crossbar on an upright stem", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("width", 3.0, 0.1, 1000.0, "length of the crossbar")
-            .add_double("height", 3.0, 0.1, 1000.0, "total height")
-            .add_double("thickness", 1.0, 0.05, 1000.0, "thickness of crossbar and stem")
-            .add_double("rounding", 0.1, 0.0, 100.0, "radius of the rounded box edges");
-        d.build = [](const Config& c) {
-            const double w = c.get_double("width"), h = c.get_double("height"), t = c.get_double("thickness");
-            const double rr = c.get_double("rounding");
-            if (w <= t || h <= t) invalid("T", "width and height must exceed the thickness");
-            if (2 * rr >= t) invalid("T", "rounding must be less than half the thickness");
-            return ShapeSpec{{box({-w / 2, h - t, 0}, {w / 2, h, t}, rr, 0), box({-t / 2, 0, 0}, {t / 2, h, t}, rr, 1)},
-                             {"crossbar", "stem"},
-                             0};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"torus", "a ring torus (genus 1)", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("major", 1.0, 0.05, 1000.0, "radius of the ring")
-            .add_double("minor", 0.35, 0.01, 1000.0, "radius of the tube");
-        d.build = [](const Config& c) {
-            if (c.get_double("minor") >= c.get_double("major")) invalid("torus", "minor must be smaller than major");
-            return ShapeSpec{{torus({0, 0, 0}, c.get_double("major"), c.get_double("minor"), 0)}, {"torus"}, 1};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"double-torus", "two ring tori fused side by side (genus 2)", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("major", 1.0, 0.05, 1000.0, "radius of each ring")
-            .add_double("minor", 0.35, 0.01, 1000.0, "radius of each tube")
-            .add_double("separation", 1.8, 0.01, 1000.0, "distance between the ring centres");
-        d.build = [](const Config& c) {
-            const double big = c.get_double("major"), r = c.get_double("minor"), s = c.get_double("separation");
-            if (r >= big) invalid("double-torus", "minor must be smaller than major");
-            if (s >= 2 * (big + r) || s - big <= r)
-                invalid("double-torus",
-                        fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
-                                    "so the tori fuse and both holes stay open",
-                                    big + r, 2 * (big + r)));
-            return ShapeSpec{
-                {torus({-s / 2, 0, 0}, big, r, 0), torus({s / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"cup",
-                   "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)",
-                   {},
-                   {}};
-        add_common(d.schema, 96);
-        d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius of the body")
-            .add_double("height", 2.0, 0.05, 1000.0, "height of the body")
-            .add_double("wall", 0.12, 0.005, 100.0, "thickness of the wall and the bottom")
-            .add_double("handle_radius", 0.5, 0.01, 1000.0, "radius of the handle's arc (its centre line)")
-            .add_double("handle_thickness", 0.12, 0.005, 100.0, "radius of the handle's tube")
-            .add_double("handle_offset", 0.25, 0.0, 1000.0, "how far outside the wall the arc's centre lies");
-        d.build = [](const Config& c) {
-            const double r = c.get_double("radius"), h = c.get_double("height"), w = c.get_double("wall");
-            const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"),
-                         off = c.get_double("handle_offset");
-            if (w >= r / 2 || 2 * w >= h)
-                invalid("cup", "wall must be thinner than half the radius and half the height");
-            if (off + ht >= hr)
-                invalid("cup",
-                        "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
-            if (hr + ht >= h / 2)
-                invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
-            // The handle's arc dips into the wall and stops at its middle, so it joins the wall
-            // without entering the cup.
-            return ShapeSpec{{cup({0, 0, 0}, r, h, w, 0), handle({r + off, 0, h / 2}, hr, ht, r - w / 2, 0.0, 0.0, 1)},
-                             {"body", "handle"},
-                             1};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"bowl",
-                   "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)",
-                   {},
-                   {}};
-        add_common(d.schema, 96);
-        d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius")
-            .add_double("wall", 0.08, 0.005, 100.0, "thickness of the shell");
-        d.build = [](const Config& c) {
-            const double r = c.get_double("radius"), w = c.get_double("wall");
-            if (w >= r / 2) invalid("bowl", "wall must be thinner than half the radius");
-            return ShapeSpec{{bowl({0, 0, 0}, r, w, 0)}, {"bowl"}, 0};
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"star", "a spherical body with k arms in a plane", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_int("arms", 5, 1, 16, "number of arms")
-            .add_double("body_radius", 1.0, 0.05, 1000.0, "radius of the body")
-            .add_double("arm_length", 2.0, 0.05, 1000.0, "how far each arm reaches beyond the body")
-            .add_double("arm_radius", 0.3, 0.01, 1000.0, "radius of each arm");
-        d.build = [](const Config& c) {
-            const auto k = c.get_int("arms");
-            const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"),
-                         ra = c.get_double("arm_radius");
-            if (ra >= rb) invalid("star", "arm_radius must be smaller than body_radius");
-            if (k > 1 && ra >= rb * std::sin(kPi / static_cast<double>(k)))
-                invalid("star", "arms are too thick for their number: they would fuse at the body");
-            ShapeSpec spec;
-            spec.primitives.push_back(sphere({0, 0, 0}, rb, 0));
-            spec.parts.push_back("body");
-            for (std::int64_t i = 0; i < k; ++i) {
-                const double angle = 2 * kPi * static_cast<double>(i) / static_cast<double>(k);
-                const Vec dir(std::cos(angle), std::sin(angle), 0);
-                spec.primitives.push_back(capsule({0, 0, 0}, dir * (rb + la - ra), ra, static_cast<int>(i) + 1));
-                spec.parts.push_back(fmt::format("arm-{}", i + 1));
-            }
-            return spec;
-        };
-        defs.push_back(std::move(d));
-    }
-    {
-        ShapeDef d{"quadruped", "a four-legged animal: body, four legs, neck with head, tail", {}, {}};
-        add_common(d.schema, 64);
-        d.schema.add_double("body_length", 2.4, 0.1, 1000.0, "length of the body axis")
-            .add_double("body_radius", 0.6, 0.05, 1000.0, "radius of the body")
-            .add_double("leg_length", 1.6, 0.05, 1000.0, "how far the legs reach below the body")
-            .add_double("leg_radius", 0.22, 0.01, 1000.0, "radius of the legs")
-            .add_double("neck_length", 1.0, 0.05, 1000.0, "length of the neck")
-            .add_double("head_radius", 0.45, 0.01, 1000.0, "radius of the head")
-            .add_double("tail_length", 1.2, 0.05, 1000.0, "length of the tail")
-            .add_double("tail_radius", 0.2, 0.01, 1000.0, "radius of the tail");
-        d.build = [](const Config& c) {
-            const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
-            const double ll = c.get_double("leg_length"), rl = c.get_double("leg_radius");
-            const double ln = c.get_double("neck_length"), rh = c.get_double("head_radius");
-            const double lt = c.get_double("tail_length"), rt = c.get_double("tail_radius");
-            if (rl >= 0.6 * rb) invalid("quadruped", "leg_radius must be below 0.6 body_radius so the legs stay apart");
-            if (rt >= rb || rh >= 2 * rb) invalid("quadruped", "tail or head too thick for the body");
-            ShapeSpec spec;
-            spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head",
-                          "tail"};
-            spec.primitives.push_back(capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0));
-            const double lx = 0.8 * L / 2, ly = 0.6 * rb;
-            const double top = -0.3 * rb, bottom = -rb - ll + rl;
-            int part = 1;
-            for (double x : {lx, -lx})
-                for (double y : {ly, -ly}) spec.primitives.push_back(capsule({x, y, top}, {x, y, bottom}, rl, part++));
-            const Vec neck0(L / 2, 0, 0.3 * rb);
-            const Vec neck1 = neck0 + ln * Vec(std::cos(50 * kPi / 180), 0, std::sin(50 * kPi / 180));
-            spec.primitives.push_back(capsule(neck0, neck1, std::min(0.5 * rh, 0.6 * rb), 5));
-            spec.primitives.push_back(sphere(neck1, rh, 5));
-            const Vec tail0(-L / 2, 0, 0.2 * rb);
-            const Vec tail1 = tail0 + lt * Vec(-std::cos(35 * kPi / 180), 0, std::sin(35 * kPi / 180));
-            spec.primitives.push_back(capsule(tail0, tail1, rt, 6));
-            return spec;
-        };
-        defs.push_back(std::move(d));
-    }
+    defs.push_back(duo_spheres_shape());
+    defs.push_back(dumbbell_shape());
+    defs.push_back(l_shape());
+    defs.push_back(t_shape());
+    defs.push_back(torus_shape());
+    defs.push_back(double_torus_shape());
+    defs.push_back(cup_shape());
+    defs.push_back(bowl_shape());
+    defs.push_back(star_shape());
+    defs.push_back(quadruped_shape());
     return defs;
 }
 

@@ -46,102 +46,116 @@ int VoxelTopology::component_at(const GridGeometry& geom, const Eigen::Vector3d&
     return best;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8_t>& inside) {
-    VoxelTopology t;
-    const std::size_t n = g.size();
-    t.label.assign(n, -1);
-    auto in = [&](int i, int j, int k) { return g.contains(i, j, k) && inside[g.index(i, j, k)] != 0; };
+namespace {
 
-    // Components: 6-connected interior voxels, numbered in order of their first voxel.
+// Components: 6-connected interior voxels, numbered in order of their first voxel; their
+// bounding boxes.
+std::vector<Box> label_components(const GridGeometry& g, const std::vector<std::uint8_t>& inside, VoxelTopology& t) {
     std::vector<Box> boxes;
     std::deque<std::array<int, 3>> queue;
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) {
-                const std::size_t v = g.index(i, j, k);
-                if (!inside[v] || t.label[v] >= 0) continue;
-                const int id = static_cast<int>(t.components.size());
-                t.components.emplace_back();
-                boxes.push_back(empty_box());
-                t.label[v] = id;
-                queue.push_back({i, j, k});
-                while (!queue.empty()) {
-                    const auto [a, b, c] = queue.front();
-                    queue.pop_front();
-                    ++t.components.back().voxels;
-                    grow(boxes.back(), a, b, c);
-                    for (const auto& d : kFaceNeighbours) {
-                        const int x = a + d[0], y = b + d[1], z = c + d[2];
-                        if (!in(x, y, z)) continue;
-                        int& l = t.label[g.index(x, y, z)];
-                        if (l < 0) l = id, queue.push_back({x, y, z});
-                    }
-                }
+    auto flood = [&](std::array<int, 3> seed, int id) {
+        queue.push_back(seed);
+        while (!queue.empty()) {
+            const auto [a, b, c] = queue.front();
+            queue.pop_front();
+            ++t.components.back().voxels;
+            grow(boxes.back(), a, b, c);
+            for (const auto& d : kFaceNeighbours) {
+                const int x = a + d[0], y = b + d[1], z = c + d[2];
+                if (!g.contains(x, y, z) || inside[g.index(x, y, z)] == 0) continue;
+                int& l = t.label[g.index(x, y, z)];
+                if (l < 0) l = id, queue.push_back({x, y, z});
             }
+        }
+    };
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        if (!inside[v] || t.label[v] >= 0) continue;
+        const int id = static_cast<int>(t.components.size());
+        t.components.emplace_back();
+        boxes.push_back(empty_box());
+        t.label[v] = id;
+        flood(g.coords(v), id);
+    }
+    return boxes;
+}
 
-    // χ = V − E + F − C, each cell counted for the component of its lowest corner.
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) {
-                if (!in(i, j, k)) continue;
-                const bool x = in(i + 1, j, k), y = in(i, j + 1, k), z = in(i, j, k + 1);
-                const bool xy = x && y && in(i + 1, j + 1, k), xz = x && z && in(i + 1, j, k + 1),
-                           yz = y && z && in(i, j + 1, k + 1);
-                const bool xyz = xy && xz && yz && in(i + 1, j + 1, k + 1);
-                long chi = 1 - (long{x} + long{y} + long{z}) + (long{xy} + long{xz} + long{yz}) - long{xyz};
-                t.components[static_cast<std::size_t>(t.label[g.index(i, j, k)])].euler += chi;
+// χ = V − E + F − C, each cell counted for the component of its lowest corner.
+void add_euler_characteristics(const GridGeometry& g, const std::vector<std::uint8_t>& inside, VoxelTopology& t) {
+    auto in = [&](int i, int j, int k) { return g.contains(i, j, k) && inside[g.index(i, j, k)] != 0; };
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        if (!inside[v]) continue;
+        const auto [i, j, k] = g.coords(v);
+        const bool x = in(i + 1, j, k), y = in(i, j + 1, k), z = in(i, j, k + 1);
+        const bool xy = x && y && in(i + 1, j + 1, k), xz = x && z && in(i + 1, j, k + 1),
+                   yz = y && z && in(i, j + 1, k + 1);
+        const bool xyz = xy && xz && yz && in(i + 1, j + 1, k + 1);
+        const long chi = 1 - (long{x} + long{y} + long{z}) + (long{xy} + long{xz} + long{yz}) - long{xyz};
+        t.components[static_cast<std::size_t>(t.label[v])].euler += chi;
+    }
+}
+
+// One 26-connected background component.
+struct Background {
+    bool border = false;  // reaches the grid's border (beyond which all is background)
+    Box box = empty_box();
+    std::vector<int> touching;  // interior components face-adjacent to it (only for cavities)
+};
+
+Background flood_background(const GridGeometry& g, const std::vector<std::uint8_t>& inside, const VoxelTopology& t,
+                            std::size_t seed, int id, std::vector<int>& back) {
+    Background bg;
+    back[seed] = id;
+    std::vector<std::array<int, 3>> stack(1, g.coords(seed));
+    while (!stack.empty()) {
+        const auto [a, b, c] = stack.back();
+        stack.pop_back();
+        grow(bg.box, a, b, c);
+        bg.border =
+            bg.border || a == 0 || b == 0 || c == 0 || a + 1 == g.dims[0] || b + 1 == g.dims[1] || c + 1 == g.dims[2];
+        for (const auto& d : kAllNeighbours) {
+            const int x = a + d[0], y = b + d[1], z = c + d[2];
+            if (!g.contains(x, y, z)) continue;
+            const std::size_t w = g.index(x, y, z);
+            if (inside[w]) {
+                // Only a cavity needs its owners: the outer background touches everything.
+                if (!bg.border && std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2]) == 1)
+                    bg.touching.push_back(t.label[w]);
+                continue;
             }
+            if (back[w] < 0) back[w] = id, stack.push_back({x, y, z});
+        }
+    }
+    return bg;
+}
 
-    // Cavities: 26-connected background components that do not reach the grid's border (beyond
-    // which all is background).
-    std::vector<int> back(n, -1);
+// A cavity touching several components belongs to the smallest whose box holds it.
+int cavity_owner(std::vector<int> touching, const Box& box, const std::vector<Box>& boxes) {
+    std::sort(touching.begin(), touching.end());
+    touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
+    if (touching.size() == 1) return touching.front();
+    int owner = -1;
+    for (int c : touching) {
+        const Box& cb = boxes[static_cast<std::size_t>(c)];
+        if (holds(cb, box) && (owner < 0 || volume(cb) < volume(boxes[static_cast<std::size_t>(owner)]))) owner = c;
+    }
+    return owner < 0 ? touching.front() : owner;
+}
+
+}  // namespace
+
+VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8_t>& inside) {
+    VoxelTopology t;
+    t.label.assign(g.size(), -1);
+    const std::vector<Box> boxes = label_components(g, inside, t);
+    add_euler_characteristics(g, inside, t);
+    // Cavities: background components that do not reach the grid's border.
+    std::vector<int> back(g.size(), -1);
     int next = 0;
-    std::vector<std::array<int, 3>> stack;
-    for (std::size_t s = 0; s < n; ++s) {
+    for (std::size_t s = 0; s < g.size(); ++s) {
         if (inside[s] || back[s] >= 0) continue;
-        const int id = next++;
-        back[s] = id;
-        const auto sc = g.coords(s);
-        stack.assign(1, sc);
-        bool border = false;
-        Box box = empty_box();
-        std::vector<int> touching;
-        while (!stack.empty()) {
-            const auto [a, b, c] = stack.back();
-            stack.pop_back();
-            grow(box, a, b, c);
-            border =
-                border || a == 0 || b == 0 || c == 0 || a + 1 == g.dims[0] || b + 1 == g.dims[1] || c + 1 == g.dims[2];
-            for (int dz = -1; dz <= 1; ++dz)
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int x = a + dx, y = b + dy, z = c + dz;
-                        if (!g.contains(x, y, z)) continue;
-                        const std::size_t w = g.index(x, y, z);
-                        if (inside[w]) {
-                            // Only a cavity needs its owners: the outer background touches everything.
-                            if (!border && std::abs(dx) + std::abs(dy) + std::abs(dz) == 1)
-                                touching.push_back(t.label[w]);
-                            continue;
-                        }
-                        if (back[w] < 0) back[w] = id, stack.push_back({x, y, z});
-                    }
-        }
-        if (border || touching.empty()) continue;
-        std::sort(touching.begin(), touching.end());
-        touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
-        int owner = touching.front();
-        if (touching.size() > 1) {
-            owner = -1;
-            for (int c : touching)
-                if (holds(boxes[static_cast<std::size_t>(c)], box) &&
-                    (owner < 0 ||
-                     volume(boxes[static_cast<std::size_t>(c)]) < volume(boxes[static_cast<std::size_t>(owner)])))
-                    owner = c;
-            if (owner < 0) owner = touching.front();
-        }
-        ++t.components[static_cast<std::size_t>(owner)].cavities;
+        const Background bg = flood_background(g, inside, t, s, next++, back);
+        if (bg.border || bg.touching.empty()) continue;
+        ++t.components[static_cast<std::size_t>(cavity_owner(bg.touching, bg.box, boxes))].cavities;
     }
     for (auto& c : t.components) c.genus = static_cast<int>(1 + c.cavities - c.euler);
     return t;

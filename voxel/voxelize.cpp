@@ -228,7 +228,120 @@ void VoxelizeOptions::validate() const {
         throw ConfigError(fmt::format("voxelize: padding {} must be in [0, 1000]", padding));
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// A closed surface that bounds no volume (a sheet doubled back on itself, a surface folded flat)
+// would still get voxels from the band round it: refused before any work.
+void check_encloses_volume(const TriangleSoup& soup, const GridGeometry& g, int resolution) {
+    double volume = 0.0;
+    const Eigen::Vector3d o0 = soup.points.front();  // about a point of the mesh: no cancellation far from the origin
+    for (const auto& t : soup.triangles) {
+        const Eigen::Vector3d a = soup.points[static_cast<std::size_t>(t[0])] - o0,
+                              b = soup.points[static_cast<std::size_t>(t[1])] - o0,
+                              c = soup.points[static_cast<std::size_t>(t[2])] - o0;
+        volume += a.dot(b.cross(c)) / 6.0;
+    }
+    const double voxel = g.voxel_size * g.voxel_size * g.voxel_size;
+    if (std::abs(volume) < 0.5 * voxel)
+        throw InputError(
+            fmt::format("the mesh encloses no volume: its closed surface bounds {:.3g}, less than half a voxel "
+                        "({:.3g}) at voxel.resolution {} (a sheet doubled back on itself?)",
+                        std::abs(volume), voxel, resolution));
+}
+
+// What the interior's two methods read.
+struct VoxelizeInput {
+    const TriangleSoup& soup;
+    const MeshInfo& info;
+    bool closed_manifold;
+    const GridGeometry& g;
+    openvdb::math::Transform::Ptr xform;
+    VdbMesh vm;
+};
+
+// The level set's negative centres, corrected by the grid lines' crossings and with the tunnels
+// that sampling made filled.
+void level_set_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progress& progress, VoxelizeResult& result) {
+    const GridGeometry& g = in.g;
+    auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*in.xform, in.vm.points, in.vm.triangles, 3.0f);
+    progress.advance(2);
+    InteriorMask& mask = result.mask;
+    mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
+    if (o.correct_sign || o.carve_gaps)
+        result.gaps = correct_by_crossings(in.soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
+    if (o.fill_perforations && in.closed_manifold) {
+        long genus = 0;
+        for (const auto& c : in.info.components) genus += c.genus.value_or(0);
+        auto acc = ls->getConstAccessor();
+        result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), [&](std::size_t v) {
+            const auto [i, j, k] = g.coords(v);
+            return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
+        });
+    }
+    for (auto b : mask.inside) mask.count += b;
+    if (mask.count == 0)
+        throw InputError(
+            "voxelization found no interior voxel: the mesh is too thin for voxel.resolution "
+            "(raise it) or not closed (use voxel.method=shell)");
+}
+
+// The object thickened by the shell as a narrow-band level set: the udf less the shell, inside
+// what the exterior does not reach.
+openvdb::FloatGrid::Ptr thickened(const openvdb::FloatGrid& udf, const std::vector<std::uint8_t>& exterior,
+                                  const GridGeometry& g, openvdb::math::Transform::Ptr xform, float shell_world,
+                                  float band) {
+    auto thick = openvdb::FloatGrid::create(band);
+    thick->setTransform(std::move(xform));
+    thick->setGridClass(openvdb::GRID_LEVEL_SET);
+    auto ua = udf.getConstAccessor();
+    auto ta = thick->getAccessor();
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        const auto [i, j, k] = g.coords(v);
+        const auto c = coord_of(g, i, j, k);
+        const float d = ua.getValue(c) - shell_world;
+        if (d < (exterior[v] ? band : 0.0f))
+            ta.setValue(c, d);
+        else if (!exterior[v])
+            ta.setValueOff(c, -band);
+    }
+    thick->pruneGrid();
+    return thick;
+}
+
+// The shell (udf < shell) seals gaps narrower than itself; the exterior is what the grid border
+// reaches around it. T = not exterior is the object thickened by the shell; its outer surface is
+// the offset surface udf = shell, which the udf gives to sub-voxel accuracy. Rebuilding T's
+// signed distance from that surface and keeping what lies deeper than `shell` undoes the
+// thickening (a morphological closing of the object).
+void shell_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progress& progress, VoxelizeResult& result) {
+    const GridGeometry& g = in.g;
+    const auto shell_world = static_cast<float>(o.shell * g.voxel_size);
+    const auto band = static_cast<float>((o.shell + 3.0) * g.voxel_size);
+    auto udf = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(
+        *in.xform, in.vm.points, in.vm.triangles, std::vector<openvdb::Vec4I>{}, static_cast<float>(o.shell + 3.0));
+    const auto open = sample(*udf, g, [&](float v) { return v >= shell_world; });
+    progress.advance();
+    const auto exterior = flood_from_border(g, open);
+    const auto thick = thickened(*udf, exterior, g, in.xform, shell_world, band);
+    auto rebuilt = openvdb::tools::levelSetRebuild(*thick, 0.0f, static_cast<float>(o.shell + 3.0));
+    progress.advance();
+    InteriorMask& mask = result.mask;
+    mask.inside = sample(*rebuilt, g, [&](float v) { return v < -shell_world; });
+    std::size_t not_exterior = 0;
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        not_exterior += exterior[v] == 0;
+        mask.count += mask.inside[v];
+    }
+    result.shell_voxels = not_exterior - std::min(not_exterior, mask.count);
+    if (mask.count == 0 || static_cast<double>(mask.count) < 0.02 * static_cast<double>(not_exterior))
+        throw InputError(fmt::format(
+            "voxelization leaked: the exterior flood fill entered the mesh through holes wider than the shell "
+            "({} interior voxels against {} shell voxels); raise voxel.shell (now {}) or repair the holes",
+            mask.count, result.shell_voxels, o.shell));
+}
+
+}  // namespace
+
 VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     o.validate();
     const auto t0 = std::chrono::steady_clock::now();
@@ -243,118 +356,21 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         result.holes_filled = filled.holes_filled;
     }
     const TriangleSoup& soup = o.fill_holes ? filled.soup : input;
-    // The method and the perforation fill both read the surface's analysis: made once, when needed.
-    std::optional<MeshInfo> analysis;
-    auto info = [&]() -> const MeshInfo& {
-        if (!analysis) analysis = analyze_mesh(soup);
-        return *analysis;
-    };
-    auto closed_manifold = [&] {
-        return info().closed && info().non_manifold_edges == 0 && info().non_manifold_vertices == 0;
-    };
+    const MeshInfo info = analyze_mesh(soup);
+    const bool closed_manifold = info.closed && info.non_manifold_edges == 0 && info.non_manifold_vertices == 0;
     if (o.method == VoxelizeMethod::Auto)
         result.method =
-            closed_manifold() && info().components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
-    // A closed surface that bounds no volume (a sheet doubled back on itself, a surface folded
-    // flat) would still get voxels from the band round it: refused before any work.
-    if (closed_manifold()) {
-        double volume = 0.0;
-        const Eigen::Vector3d o0 =
-            soup.points.front();  // about a point of the mesh: no cancellation far from the origin
-        for (const auto& t : soup.triangles) {
-            const Eigen::Vector3d a = soup.points[static_cast<std::size_t>(t[0])] - o0,
-                                  b = soup.points[static_cast<std::size_t>(t[1])] - o0,
-                                  c = soup.points[static_cast<std::size_t>(t[2])] - o0;
-            volume += a.dot(b.cross(c)) / 6.0;
-        }
-        const double voxel = g.voxel_size * g.voxel_size * g.voxel_size;
-        if (std::abs(volume) < 0.5 * voxel)
-            throw InputError(
-                fmt::format("the mesh encloses no volume: its closed surface bounds {:.3g}, less than half a voxel "
-                            "({:.3g}) at voxel.resolution {} (a sheet doubled back on itself?)",
-                            std::abs(volume), voxel, o.resolution));
-    }
-    const auto xform = openvdb::math::Transform::createLinearTransform(g.voxel_size);
-    const VdbMesh vm = to_vdb(soup);
+            closed_manifold && info.components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
+    if (closed_manifold) check_encloses_volume(soup, g, o.resolution);
+    const VoxelizeInput in{
+        soup, info, closed_manifold, g, openvdb::math::Transform::createLinearTransform(g.voxel_size), to_vdb(soup)};
     Progress progress("voxelize", 3);
-    InteriorMask& mask = result.mask;
-    mask.geom = g;
-
-    if (result.method == VoxelizeMethod::LevelSet) {
-        auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, vm.points, vm.triangles, 3.0f);
-        progress.advance(2);
-        mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
-        if (o.correct_sign || o.carve_gaps)
-            result.gaps = correct_by_crossings(soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
-        if (o.fill_perforations && closed_manifold()) {
-            long genus = 0;
-            for (const auto& c : info().components) genus += c.genus.value_or(0);
-            auto acc = ls->getConstAccessor();
-            result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), [&](std::size_t v) {
-                const auto [i, j, k] = g.coords(v);
-                return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
-            });
-        }
-    } else {
-        // The shell (udf < shell) seals gaps narrower than itself; the exterior is what the grid
-        // border reaches around it. T = not exterior is the object thickened by the shell; its
-        // outer surface is the offset surface udf = shell, which the udf gives to sub-voxel
-        // accuracy. Rebuilding T's signed distance from that surface and keeping what lies
-        // deeper than `shell` undoes the thickening (a morphological closing of the object).
-        const float shell_world = static_cast<float>(o.shell * g.voxel_size);
-        const float band = static_cast<float>((o.shell + 3.0) * g.voxel_size);
-        auto udf = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(
-            *xform, vm.points, vm.triangles, std::vector<openvdb::Vec4I>{}, static_cast<float>(o.shell + 3.0));
-        const auto open = sample(*udf, g, [&](float v) { return v >= shell_world; });
-        progress.advance();
-        const auto exterior = flood_from_border(g, open);
-
-        auto thick = openvdb::FloatGrid::create(band);
-        thick->setTransform(xform);
-        thick->setGridClass(openvdb::GRID_LEVEL_SET);
-        {
-            auto ua = udf->getConstAccessor();
-            auto ta = thick->getAccessor();
-            for (int k = 0; k < g.dims[2]; ++k)
-                for (int j = 0; j < g.dims[1]; ++j)
-                    for (int i = 0; i < g.dims[0]; ++i) {
-                        const std::size_t v = g.index(i, j, k);
-                        const auto c = coord_of(g, i, j, k);
-                        const float d = ua.getValue(c) - shell_world;
-                        if (exterior[v]) {
-                            if (d < band) ta.setValue(c, d);
-                        } else {
-                            if (d < 0.0f)
-                                ta.setValue(c, d);
-                            else
-                                ta.setValueOff(c, -band);
-                        }
-                    }
-        }
-        thick->pruneGrid();
-        auto rebuilt = openvdb::tools::levelSetRebuild(*thick, 0.0f, static_cast<float>(o.shell + 3.0));
-        progress.advance();
-        mask.inside = sample(*rebuilt, g, [&](float v) { return v < -shell_world; });
-        std::size_t not_exterior = 0;
-        for (std::size_t v = 0; v < g.size(); ++v) {
-            not_exterior += exterior[v] == 0;
-            mask.count += mask.inside[v];
-        }
-        result.shell_voxels = not_exterior - std::min(not_exterior, mask.count);
-        if (mask.count == 0 || static_cast<double>(mask.count) < 0.02 * static_cast<double>(not_exterior))
-            throw InputError(fmt::format(
-                "voxelization leaked: the exterior flood fill entered the mesh through holes wider than the shell "
-                "({} interior voxels against {} shell voxels); raise voxel.shell (now {}) or repair the holes",
-                mask.count, result.shell_voxels, o.shell));
-    }
-    if (result.method == VoxelizeMethod::LevelSet) {
-        for (auto b : mask.inside) mask.count += b;
-        if (mask.count == 0)
-            throw InputError(
-                "voxelization found no interior voxel: the mesh is too thin for voxel.resolution "
-                "(raise it) or not closed (use voxel.method=shell)");
-    }
-    result.specks_removed = remove_specks(mask, static_cast<std::size_t>(o.min_component));
+    result.mask.geom = g;
+    if (result.method == VoxelizeMethod::LevelSet)
+        level_set_interior(in, o, progress, result);
+    else
+        shell_interior(in, o, progress, result);
+    result.specks_removed = remove_specks(result.mask, static_cast<std::size_t>(o.min_component));
     progress.advance();
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
