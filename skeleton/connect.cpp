@@ -125,25 +125,15 @@ std::size_t add_medial_path(SkeletonGraph& g, const GridGeometry& geom, const Me
     return added;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-Connection connect_through_interior(SkeletonGraph& g, const GridGeometry& geom,
-                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance) {
-    Connection out;
-    const std::size_t n = g.points.size();
-    UnionFind uf(n);
-    std::vector<std::uint8_t> used(n, 0);
-    for (const auto& [u, v] : g.edges) {
-        uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
-        used[static_cast<std::size_t>(u)] = used[static_cast<std::size_t>(v)] = 1;
-    }
-    std::set<std::size_t> pieces;
-    for (std::size_t p = 0; p < n; ++p)
-        if (used[p]) pieces.insert(uf.find(p));
-    if (pieces.size() < 2) return out;
-    const MedialRegions m = medial_regions(g, geom, interior, distance);
+namespace {
+
+using Contact = std::tuple<double, std::size_t, std::size_t>;  // cost, voxels
+
+// The cheapest contact between each pair of skeleton components' regions, cheapest first.
+std::vector<Contact> cheapest_contacts(const MedialRegions& m, const GridGeometry& geom,
+                                       const std::vector<float>& distance, UnionFind& uf) {
     const Neighbours& nb = neighbours();
-    // The cheapest contact between each pair of skeleton components' regions.
-    std::map<std::pair<std::size_t, std::size_t>, std::tuple<double, std::size_t, std::size_t>> best;
+    std::map<std::pair<std::size_t, std::size_t>, Contact> best;
     for (std::size_t v = 0; v < m.source.size(); ++v) {
         if (m.source[v] < 0) continue;
         const auto [i, j, k] = geom.coords(v);
@@ -161,11 +151,31 @@ Connection connect_through_interior(SkeletonGraph& g, const GridGeometry& geom,
             if (it == best.end() || c < std::get<0>(it->second)) best[key] = {c, v, w};
         }
     }
-    std::vector<std::tuple<double, std::size_t, std::size_t>> contacts;
+    std::vector<Contact> contacts;
     contacts.reserve(best.size());
     for (const auto& [key, c] : best) contacts.push_back(c);
     std::sort(contacts.begin(), contacts.end());
-    for (const auto& [c, v, w] : contacts) {
+    return contacts;
+}
+
+}  // namespace
+
+Connection connect_through_interior(SkeletonGraph& g, const GridGeometry& geom,
+                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance) {
+    Connection out;
+    const std::size_t n = g.points.size();
+    UnionFind uf(n);
+    std::vector<std::uint8_t> used(n, 0);
+    for (const auto& [u, v] : g.edges) {
+        uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
+        used[static_cast<std::size_t>(u)] = used[static_cast<std::size_t>(v)] = 1;
+    }
+    std::set<std::size_t> pieces;
+    for (std::size_t p = 0; p < n; ++p)
+        if (used[p]) pieces.insert(uf.find(p));
+    if (pieces.size() < 2) return out;
+    const MedialRegions m = medial_regions(g, geom, interior, distance);
+    for (const auto& [c, v, w] : cheapest_contacts(m, geom, distance, uf)) {
         const auto sv = static_cast<std::size_t>(m.source[v]), sw = static_cast<std::size_t>(m.source[w]);
         if (uf.find(sv) == uf.find(sw)) continue;
         uf.unite(sv, sw);

@@ -90,85 +90,77 @@ void CriticalPointOptions::validate() const {
     check_range("critical points merge_distance", merge_distance, 0.0, 2.0);
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& o) {
-    o.validate();
+namespace {
+
+// The critical point at p: its Jacobian's eigenvalues in ascending order, with unit eigenvectors,
+// and its type from their signs.
+CriticalPoint classify(const FieldSampler& s, const Eigen::Vector3d& p) {
+    CriticalPoint cp;
+    cp.position = p;
+    Eigen::EigenSolver<Eigen::Matrix3d> es(s.jacobian(p, 1e-3));
+    std::array<int, 3> order = {0, 1, 2};
+    const Eigen::Vector3d re = es.eigenvalues().real();
+    std::sort(order.begin(), order.end(), [&](int x, int y) { return re[x] < re[y]; });
+    for (int q = 0; q < 3; ++q) {
+        cp.eigenvalues[q] = re[order[static_cast<std::size_t>(q)]];
+        Eigen::Vector3d vec = es.eigenvectors().col(order[static_cast<std::size_t>(q)]).real();
+        const double n = vec.norm();
+        cp.eigenvectors.col(q) = n > 0 ? Eigen::Vector3d(vec / n) : Eigen::Vector3d::Zero();
+    }
+    const int positive = (cp.eigenvalues.array() > 0).count();
+    cp.type = positive == 0 ? CriticalType::Attracting : positive == 3 ? CriticalType::Repelling : CriticalType::Saddle;
+    return cp;
+}
+
+// The critical points in the cell with lowest corner (i, j, k), when all its corners are
+// interior and the field straddles zero on them.
+void cell_critical_points(const ForceField& field, const FieldSampler& s, int i, int j, int k,
+                          const CriticalPointOptions& o, std::vector<CriticalPoint>& out) {
     const GridGeometry& g = field.geom;
-    const FieldSampler s(field);
-    const int nx = g.dims[0] - 1, ny = g.dims[1] - 1, nz = g.dims[2] - 1;
-    std::vector<std::vector<CriticalPoint>> per_slice(static_cast<std::size_t>(std::max(nz, 0)));
-    // NOLINTNEXTLINE(readability-function-cognitive-complexity)
-    tbb::parallel_for(0, std::max(nz, 0), [&](int k) {
-        for (int j = 0; j < ny; ++j)
-            for (int i = 0; i < nx; ++i) {
-                std::array<Eigen::Vector3d, 8> corners;
-                bool all_inside = true;
-                for (int c = 0; c < 8 && all_inside; ++c) {
-                    const int a = i + (c & 1), b = j + (c >> 1 & 1), e = k + (c >> 2 & 1);
-                    const std::size_t v = g.index(a, b, e);
-                    all_inside = field.interior[v] != 0;
-                    corners[static_cast<std::size_t>(c)] = field.force[v].cast<double>();
-                }
-                if (!all_inside || !straddles(corners)) continue;
-                std::vector<Eigen::Vector3d> found;
-                int budget = o.cell_budget;
-                refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o, found, budget);
-                for (const auto& p : found) {
-                    CriticalPoint cp;
-                    cp.position = p;
-                    Eigen::EigenSolver<Eigen::Matrix3d> es(s.jacobian(p, 1e-3));
-                    std::array<int, 3> order = {0, 1, 2};
-                    const Eigen::Vector3d re = es.eigenvalues().real();
-                    std::sort(order.begin(), order.end(), [&](int x, int y) { return re[x] < re[y]; });
-                    for (int q = 0; q < 3; ++q) {
-                        cp.eigenvalues[q] = re[order[static_cast<std::size_t>(q)]];
-                        Eigen::Vector3d vec = es.eigenvectors().col(order[static_cast<std::size_t>(q)]).real();
-                        const double n = vec.norm();
-                        cp.eigenvectors.col(q) = n > 0 ? Eigen::Vector3d(vec / n) : Eigen::Vector3d::Zero();
-                    }
-                    const int positive = (cp.eigenvalues.array() > 0).count();
-                    cp.type = positive == 0   ? CriticalType::Attracting
-                              : positive == 3 ? CriticalType::Repelling
-                                              : CriticalType::Saddle;
-                    per_slice[static_cast<std::size_t>(k)].push_back(cp);
-                }
-            }
-    });
-    // Merge clusters of points of one type closer than merge_distance (single linkage, in cell
-    // order) into the cluster's first point. Two saddles a fraction of a voxel apart are one
-    // feature of the field resolved twice; kept apart, each one's trace ends on the other and
-    // makes a false ring. A saddle beside a node of another type is kept: in a limb one or two
-    // voxels thick the narrowing and the bulge it leads to are that close and both matter.
-    std::vector<CriticalPoint> found;
-    for (auto& v : per_slice)
-        for (auto& cp : v) found.push_back(cp);
+    std::array<Eigen::Vector3d, 8> corners;
+    for (int c = 0; c < 8; ++c) {
+        const std::size_t v = g.index(i + (c & 1), j + (c >> 1 & 1), k + (c >> 2 & 1));
+        if (field.interior[v] == 0) return;
+        corners[static_cast<std::size_t>(c)] = field.force[v].cast<double>();
+    }
+    if (!straddles(corners)) return;
+    std::vector<Eigen::Vector3d> found;
+    int budget = o.cell_budget;
+    refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o, found, budget);
+    for (const auto& p : found) out.push_back(classify(s, p));
+}
+
+// Merges clusters of points of one type closer than merge_distance (single linkage, in cell
+// order) into the cluster's first point. Two saddles a fraction of a voxel apart are one feature
+// of the field resolved twice; kept apart, each one's trace ends on the other and makes a false
+// ring. A saddle beside a node of another type is kept: in a limb one or two voxels thick the
+// narrowing and the bulge it leads to are that close and both matter.
+std::vector<CriticalPoint> merge_clusters(const std::vector<CriticalPoint>& found, double merge_distance) {
     UnionFind uf(found.size());
-    {
-        std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets;
-        const double cell = std::max(o.merge_distance, 1e-9);
-        auto key = [&](long x, long y, long z) {
-            return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
-                   static_cast<std::uint64_t>(z & 0x1fffff);
-        };
-        auto cell_of = [&](const Eigen::Vector3d& p) {
-            return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)),
-                                       static_cast<long>(std::floor(p.y() / cell)),
-                                       static_cast<long>(std::floor(p.z() / cell))};
-        };
-        for (std::size_t i = 0; i < found.size(); ++i) {
-            const auto c = cell_of(found[i].position);
-            for (long dz = -1; dz <= 1; ++dz)
-                for (long dy = -1; dy <= 1; ++dy)
-                    for (long dx = -1; dx <= 1; ++dx) {
-                        auto it = buckets.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
-                        if (it == buckets.end()) continue;
-                        for (std::size_t j : it->second)
-                            if (found[j].type == found[i].type &&
-                                (found[j].position - found[i].position).norm() < o.merge_distance)
-                                uf.unite(i, j);
-                    }
-            buckets[key(c[0], c[1], c[2])].push_back(i);
-        }
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets;
+    const double cell = std::max(merge_distance, 1e-9);
+    auto key = [&](long x, long y, long z) {
+        return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
+               static_cast<std::uint64_t>(z & 0x1fffff);
+    };
+    auto cell_of = [&](const Eigen::Vector3d& p) {
+        return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)),
+                                   static_cast<long>(std::floor(p.y() / cell)),
+                                   static_cast<long>(std::floor(p.z() / cell))};
+    };
+    auto join_bucket = [&](std::size_t i, std::uint64_t k) {
+        auto it = buckets.find(k);
+        if (it == buckets.end()) return;
+        for (std::size_t j : it->second)
+            if (found[j].type == found[i].type && (found[j].position - found[i].position).norm() < merge_distance)
+                uf.unite(i, j);
+    };
+    for (std::size_t i = 0; i < found.size(); ++i) {
+        const auto c = cell_of(found[i].position);
+        for (long dz = -1; dz <= 1; ++dz)
+            for (long dy = -1; dy <= 1; ++dy)
+                for (long dx = -1; dx <= 1; ++dx) join_bucket(i, key(c[0] + dx, c[1] + dy, c[2] + dz));
+        buckets[key(c[0], c[1], c[2])].push_back(i);
     }
     std::vector<long> chosen(found.size(), -1);  // per cluster root: its first point
     for (std::size_t i = 0; i < found.size(); ++i)
@@ -177,6 +169,25 @@ std::vector<CriticalPoint> find_critical_points(const ForceField& field, const C
     for (std::size_t i = 0; i < found.size(); ++i)
         if (chosen[uf.find(i)] == static_cast<long>(i)) all.push_back(found[i]);
     return all;
+}
+
+}  // namespace
+
+std::vector<CriticalPoint> find_critical_points(const ForceField& field, const CriticalPointOptions& o) {
+    o.validate();
+    const GridGeometry& g = field.geom;
+    const FieldSampler s(field);
+    const int nx = g.dims[0] - 1, ny = g.dims[1] - 1, nz = g.dims[2] - 1;
+    std::vector<std::vector<CriticalPoint>> per_slice(static_cast<std::size_t>(std::max(nz, 0)));
+    tbb::parallel_for(0, std::max(nz, 0), [&](int k) {
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i)
+                cell_critical_points(field, s, i, j, k, o, per_slice[static_cast<std::size_t>(k)]);
+    });
+    std::vector<CriticalPoint> found;
+    for (auto& v : per_slice)
+        for (auto& cp : v) found.push_back(cp);
+    return merge_clusters(found, o.merge_distance);
 }
 
 }  // namespace skelseg

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <queue>
 #include <set>
 #include <unordered_map>
@@ -215,111 +216,117 @@ void RingOptions::validate() const {
     check_range("rings step", step, 0.01, 10.0);
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
-                               const std::vector<float>& distance, const RingOptions& o) {
-    o.validate();
-    RingBreaking r;
-    simplify_edges(g);
-    const std::size_t n = g.points.size();
-    const std::vector<int> owner = point_owner(g, topo, geom);
-    const std::vector<long> before = rings_by_owner(g, owner, topo.components.size());
-    for (long k : before) r.rings_before += k;
-    std::vector<long> budget(topo.components.size(), 0);
-    bool excess = false;
-    for (std::size_t c = 0; c < budget.size(); ++c) {
-        budget[c] = topo.components[c].genus;
-        excess = excess || before[c] > budget[c];
-    }
-    // Rings of skeleton pieces outside every component are never real tunnels.
-    std::size_t orphan_rings = 0;
-    {
-        UnionFind uf(n);
-        for (const auto& [u, v] : g.edges)
-            if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) &&
-                owner[static_cast<std::size_t>(u)] < 0)
-                ++orphan_rings;
-    }
-    if (!excess && orphan_rings == 0) {
-        r.rings_after = r.rings_before;
-        return r;
-    }
+namespace {
 
-    // Candidates: the shortest cycle through each edge off a BFS forest, in components with excess.
-    const Adjacency adj(g);
+// Rings of skeleton pieces outside every component: never real tunnels.
+std::size_t orphan_rings(const SkeletonGraph& g, const std::vector<int>& owner) {
+    UnionFind uf(g.points.size());
+    std::size_t rings = 0;
+    for (const auto& [u, v] : g.edges)
+        if (!uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v)) &&
+            owner[static_cast<std::size_t>(u)] < 0)
+            ++rings;
+    return rings;
+}
+
+// The edges of a BFS forest of the graph.
+std::vector<std::uint8_t> bfs_forest(const SkeletonGraph& g, const Adjacency& adj) {
+    const std::size_t n = g.points.size();
     std::vector<std::uint8_t> tree(g.edges.size(), 0), seen(n, 0);
+    std::queue<int> q;
     for (std::size_t s = 0; s < n; ++s) {
         if (seen[s]) continue;
         seen[s] = 1;
-        std::queue<int> q;
         q.push(static_cast<int>(s));
         while (!q.empty()) {
             const int x = q.front();
             q.pop();
-            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)])
-                if (!seen[static_cast<std::size_t>(y)]) {
-                    seen[static_cast<std::size_t>(y)] = 1;
-                    tree[static_cast<std::size_t>(e)] = 1;
-                    q.push(y);
-                }
+            for (const auto& [y, e] : adj.inc[static_cast<std::size_t>(x)]) {
+                if (seen[static_cast<std::size_t>(y)]) continue;
+                seen[static_cast<std::size_t>(y)] = 1;
+                tree[static_cast<std::size_t>(e)] = 1;
+                q.push(y);
+            }
         }
     }
+    return tree;
+}
+
+// What break_false_rings decides on: each point's component, its rings and its genus.
+struct RingBudget {
+    const std::vector<int>& owner;
+    std::vector<long> before;  // rings per component
+    std::vector<long> budget;  // genus per component
+    //! Whether edge e lies in a component with more rings than its genus (or in none).
+    bool limited(const SkeletonGraph& g, std::size_t e) const {
+        const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
+        return c < 0 || before[static_cast<std::size_t>(c)] > budget[static_cast<std::size_t>(c)];
+    }
+};
+
+// Candidates: the shortest cycle through each edge off a BFS forest, in components with excess.
+// Nothing to keep in a component of genus 0 (a bowl's net): no candidates to look for there.
+// Ordered tunnels first, shortest first; then the rest, most enclosing first; ties kept in order.
+std::vector<Candidate> ring_candidates(const SkeletonGraph& g, const RingBudget& rb, const VoxelTopology& topo,
+                                       const GridGeometry& geom, double tunnel_fraction) {
+    const std::size_t n = g.points.size();
+    const Adjacency adj(g);
+    const std::vector<std::uint8_t> tree = bfs_forest(g, adj);
     std::vector<double> dist(n, std::numeric_limits<double>::infinity());
     std::vector<int> via(n, -1), touched;
     std::vector<Candidate> cands;
     for (std::size_t e = 0; e < g.edges.size(); ++e) {
         if (tree[e]) continue;
-        const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
-        // Nothing to keep in a component of genus 0 (a bowl's net): no candidates to look for.
-        if (c < 0 || before[static_cast<std::size_t>(c)] <= budget[static_cast<std::size_t>(c)] ||
-            budget[static_cast<std::size_t>(c)] == 0)
-            continue;
+        const int c = rb.owner[static_cast<std::size_t>(g.edges[e].first)];
+        if (c < 0 || !rb.limited(g, e) || rb.budget[static_cast<std::size_t>(c)] == 0) continue;
         Candidate cand;
         cand.edges = shortest_cycle(g, adj, static_cast<int>(e), dist, via, touched, cand.length);
         if (cand.edges.empty()) continue;
         cand.outside = outside_fraction(g, cand.edges, topo, geom);
-        cand.tunnel = cand.outside >= o.tunnel_fraction;
+        cand.tunnel = cand.outside >= tunnel_fraction;
         cands.push_back(std::move(cand));
     }
-    // Tunnels first, shortest first; then the rest, most enclosing first. Deterministic ties.
-    std::vector<std::size_t> order(cands.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        const auto &x = cands[a], &y = cands[b];
+    std::stable_sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) {
         if (x.tunnel != y.tunnel) return x.tunnel;
         if (x.tunnel) return x.length < y.length;
         return x.outside > y.outside;
     });
+    return cands;
+}
 
-    // Keep cycles that add exactly one independent cycle to those kept, up to each budget.
+// Keeps cycles that add exactly one independent cycle to those kept, up to each budget; the kept
+// edges.
+std::vector<std::uint8_t> keep_cycles(const SkeletonGraph& g, const std::vector<Candidate>& cands, const RingBudget& rb,
+                                      bool keep_others, RingBreaking& r) {
     std::vector<std::uint8_t> keep_edge(g.edges.size(), 0);
-    UnionFind kept_uf(n);
-    std::vector<long> kept(budget.size(), 0);
-    for (std::size_t i : order) {
-        const auto& cand = cands[i];
-        const auto c = static_cast<std::size_t>(
-            owner[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(cand.edges[0])].first)]);
-        if (kept[c] >= budget[c] || (!cand.tunnel && !o.keep_others)) continue;
+    UnionFind kept_uf(g.points.size());
+    std::vector<long> kept(rb.budget.size(), 0);
+    auto edge = [&](int e) { return g.edges[static_cast<std::size_t>(e)]; };
+    for (const auto& cand : cands) {
+        const auto c = static_cast<std::size_t>(rb.owner[static_cast<std::size_t>(edge(cand.edges[0]).first)]);
+        if (kept[c] >= rb.budget[c] || (!cand.tunnel && !keep_others)) continue;
         UnionFind trial = kept_uf;
         int closed = 0;
         for (int e : cand.edges)
-            if (!keep_edge[static_cast<std::size_t>(e)] &&
-                !trial.unite(static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].first),
-                             static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].second)))
-                ++closed;
+            closed += !keep_edge[static_cast<std::size_t>(e)] &&
+                      !trial.unite(static_cast<std::size_t>(edge(e).first), static_cast<std::size_t>(edge(e).second));
         if (closed != 1) continue;
         kept_uf = std::move(trial);
         for (int e : cand.edges) keep_edge[static_cast<std::size_t>(e)] = 1;
         ++kept[c];
         ++(cand.tunnel ? r.tunnels_kept : r.others_kept);
     }
+    return keep_edge;
+}
 
-    // The new graph: the kept cycles' edges, then a maximum spanning forest by inscribed radius
-    // at the edge's midpoint, in components with excess; everything in the others stays.
+// The kept cycles' edges, then a maximum spanning forest by inscribed radius at the edge's
+// midpoint, in components with excess; everything in the others stays.
+std::vector<std::pair<int, int>> spanning_forest(const SkeletonGraph& g, std::vector<std::uint8_t> keep_edge,
+                                                 const RingBudget& rb, const GridGeometry& geom,
+                                                 const std::vector<float>& distance) {
     std::vector<std::size_t> rest;
     for (std::size_t e = 0; e < g.edges.size(); ++e) {
-        const int c = owner[static_cast<std::size_t>(g.edges[e].first)];
-        const bool limited = c < 0 || before[static_cast<std::size_t>(c)] > budget[static_cast<std::size_t>(c)];
+        const bool limited = rb.limited(g, e);
         if (!keep_edge[e] && limited) rest.push_back(e);
         if (!limited) keep_edge[e] = 1;
     }
@@ -330,23 +337,115 @@ RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, cons
                                 0.5 * (g.points[static_cast<std::size_t>(u)] + g.points[static_cast<std::size_t>(v)]));
     }
     std::stable_sort(rest.begin(), rest.end(), [&](std::size_t a, std::size_t b) { return radius[a] > radius[b]; });
-    UnionFind forest(n);
+    UnionFind forest(g.points.size());
+    auto join = [&](std::size_t e) {
+        return forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second));
+    };
     for (std::size_t e = 0; e < g.edges.size(); ++e)
-        if (keep_edge[e])
-            forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second));
+        if (keep_edge[e]) join(e);
     for (std::size_t e : rest)
-        if (forest.unite(static_cast<std::size_t>(g.edges[e].first), static_cast<std::size_t>(g.edges[e].second)))
-            keep_edge[e] = 1;
+        if (join(e)) keep_edge[e] = 1;
     std::vector<std::pair<int, int>> edges;
     for (std::size_t e = 0; e < g.edges.size(); ++e)
         if (keep_edge[e]) edges.push_back(g.edges[e]);
+    return edges;
+}
+
+}  // namespace
+
+RingBreaking break_false_rings(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
+                               const std::vector<float>& distance, const RingOptions& o) {
+    o.validate();
+    RingBreaking r;
+    simplify_edges(g);
+    const std::vector<int> owner = point_owner(g, topo, geom);
+    RingBudget rb{owner, rings_by_owner(g, owner, topo.components.size()), {}};
+    for (long k : rb.before) r.rings_before += k;
+    bool excess = false;
+    for (const auto& c : topo.components) rb.budget.push_back(c.genus);
+    for (std::size_t c = 0; c < rb.budget.size(); ++c) excess = excess || rb.before[c] > rb.budget[c];
+    if (!excess && orphan_rings(g, owner) == 0) {
+        r.rings_after = r.rings_before;
+        return r;
+    }
+    const std::vector<Candidate> cands = ring_candidates(g, rb, topo, geom, o.tunnel_fraction);
+    std::vector<std::pair<int, int>> edges =
+        spanning_forest(g, keep_cycles(g, cands, rb, o.keep_others, r), rb, geom, distance);
     r.edges_removed = g.edges.size() - edges.size();
     g.edges = std::move(edges);
     for (long k : rings_per_component(g, topo, geom)) r.rings_after += k;
     return r;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// Whether the segment from a to b stays strictly inside the object's voxels.
+bool segment_inside(const Vec& a, const Vec& b, const VoxelTopology& topo, const GridGeometry& geom) {
+    const double d = (b - a).norm();
+    for (double u = 0; u <= 1.0; u += 0.5 / std::max(d, 0.5)) {
+        const Vec p = a + u * (b - a);
+        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
+                  k = static_cast<int>(std::lround(p.z()));
+        if (!geom.contains(i, j, k) || topo.label[geom.index(i, j, k)] < 0) return false;
+    }
+    return true;
+}
+
+struct Join {
+    double length;
+    int from, to;
+};
+
+// For terminal point t: the nearest point of its component within reach that sees it through the
+// object and lies far from it along the skeleton (not on its own branch); `dist` holds the
+// skeleton distances from t.
+std::optional<Join> nearest_join(const SkeletonGraph& g, const Adjacency& adj, const std::vector<int>& owner,
+                                 const std::vector<double>& dist, std::size_t t, double reach,
+                                 const VoxelTopology& topo, const GridGeometry& geom) {
+    int best = -1;
+    double best_d = reach;
+    for (std::size_t q = 0; q < g.points.size(); ++q) {
+        if (q == t || adj.inc[q].empty() || owner[q] != owner[t]) continue;
+        const double d = (g.points[q] - g.points[t]).norm();
+        if (d >= best_d || dist[q] <= 4.0 * d + reach) continue;
+        if (!segment_inside(g.points[t], g.points[q], topo, geom)) continue;
+        best_d = d;
+        best = static_cast<int>(q);
+    }
+    if (best < 0) return std::nullopt;
+    return Join{best_d, static_cast<int>(t), best};
+}
+
+// Whether the cycle closed by the graph's last edge encircles a tunnel.
+bool closes_tunnel(const SkeletonGraph& trial, const VoxelTopology& topo, const GridGeometry& geom,
+                   double tunnel_fraction, std::vector<int>& scratch) {
+    const Adjacency trial_adj(trial);
+    std::vector<double> d2(trial.points.size(), std::numeric_limits<double>::infinity());
+    std::vector<int> via2(trial.points.size(), -1);
+    double length = 0;
+    const std::vector<int> cycle =
+        shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via2, scratch, length);
+    return !cycle.empty() && outside_fraction(trial, cycle, topo, geom) >= tunnel_fraction;
+}
+
+// A straight skeleton curve from point `from` to `to`, a point every `step`, so that later stages
+// see an ordinary skeleton curve.
+void add_straight_curve(SkeletonGraph& g, int from, int to, double length, double step) {
+    const Vec a = g.points[static_cast<std::size_t>(from)], b = g.points[static_cast<std::size_t>(to)];
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / step)));
+    int prev = from;
+    for (int k = 1; k < pieces; ++k) {
+        const int id = static_cast<int>(g.points.size());
+        g.points.push_back(a + (b - a) * (static_cast<double>(k) / pieces));
+        g.critical_point.push_back(-1);
+        g.edges.emplace_back(prev, id);
+        prev = id;
+    }
+    g.edges.emplace_back(prev, to);
+}
+
+}  // namespace
+
 std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                   const std::vector<float>& distance, const RingOptions& o) {
     o.validate();
@@ -355,15 +454,6 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
     if (std::none_of(deficit.begin(), deficit.end(), [](long d) { return d > 0; })) return 0;
     const std::size_t n = g.points.size();
     Adjacency adj(g);
-    auto strictly_inside = [&](const Vec& p) {
-        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
-                  k = static_cast<int>(std::lround(p.z()));
-        return geom.contains(i, j, k) && topo.label[geom.index(i, j, k)] >= 0;
-    };
-    struct Join {
-        double length;
-        int from, to;
-    };
     std::vector<Join> joins;
     std::vector<double> dist(n, std::numeric_limits<double>::infinity());
     for (std::size_t t = 0; t < n; ++t) {
@@ -372,50 +462,20 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
         // Skeleton distances from t, far enough to tell near points along its own branch.
         std::vector<int> touched;
         distances_within(g, adj, static_cast<int>(t), 4.0 * reach, dist, touched);
-        int best = -1;
-        double best_d = reach;
-        for (std::size_t q = 0; q < n; ++q) {
-            if (q == t || adj.inc[q].empty() || owner[q] != owner[t]) continue;
-            const double d = (g.points[q] - g.points[t]).norm();
-            if (d >= best_d || dist[q] <= 4.0 * d + reach) continue;
-            bool clear = true;
-            for (double u = 0; u <= 1.0 && clear; u += 0.5 / std::max(d, 0.5))
-                clear = strictly_inside(g.points[t] + u * (g.points[q] - g.points[t]));
-            if (!clear) continue;
-            best_d = d;
-            best = static_cast<int>(q);
-        }
+        if (auto j = nearest_join(g, adj, owner, dist, t, reach, topo, geom)) joins.push_back(*j);
         for (int x : touched) dist[static_cast<std::size_t>(x)] = std::numeric_limits<double>::infinity();
-        if (best >= 0) joins.push_back({best_d, static_cast<int>(t), best});
     }
     std::stable_sort(joins.begin(), joins.end(), [](const Join& a, const Join& b) { return a.length < b.length; });
     std::size_t made = 0;
-    std::vector<int> via(n, -1), scratch;
+    std::vector<int> scratch;
     for (const Join& j : joins) {
         const auto c = static_cast<std::size_t>(owner[static_cast<std::size_t>(j.from)]);
         if (deficit[c] <= 0 || adj.inc[static_cast<std::size_t>(j.from)].size() != 1) continue;
         // The cycle the join would close: the join itself and the skeleton path back.
         SkeletonGraph trial = g;
         trial.edges.emplace_back(j.from, j.to);
-        const Adjacency trial_adj(trial);
-        std::vector<double> d2(trial.points.size(), std::numeric_limits<double>::infinity());
-        std::vector<int> via2(trial.points.size(), -1);
-        double length = 0;
-        const std::vector<int> cycle =
-            shortest_cycle(trial, trial_adj, static_cast<int>(trial.edges.size()) - 1, d2, via2, scratch, length);
-        if (cycle.empty() || outside_fraction(trial, cycle, topo, geom) < o.tunnel_fraction) continue;
-        // Points every step along the join, so that later stages see an ordinary skeleton curve.
-        const Vec a = g.points[static_cast<std::size_t>(j.from)], b = g.points[static_cast<std::size_t>(j.to)];
-        const int pieces = std::max(1, static_cast<int>(std::ceil(j.length / o.step)));
-        int prev = j.from;
-        for (int k = 1; k < pieces; ++k) {
-            const int id = static_cast<int>(g.points.size());
-            g.points.push_back(a + (b - a) * (static_cast<double>(k) / pieces));
-            g.critical_point.push_back(-1);
-            g.edges.emplace_back(prev, id);
-            prev = id;
-        }
-        g.edges.emplace_back(prev, j.to);
+        if (!closes_tunnel(trial, topo, geom, o.tunnel_fraction, scratch)) continue;
+        add_straight_curve(g, j.from, j.to, j.length, o.step);
         adj = Adjacency(g);
         --deficit[c];
         ++made;
@@ -423,7 +483,56 @@ std::size_t close_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, c
     return made;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+struct MedialContact {
+    double cost;
+    std::size_t v, w;
+};
+
+// The cheapest contact of the medial regions per pair of skeleton points, in components short of
+// rings; cheapest first, ties by voxel.
+std::vector<MedialContact> medial_contacts(const MedialRegions& m, const std::vector<int>& owner,
+                                           const std::vector<long>& deficit, const GridGeometry& geom,
+                                           const std::vector<float>& distance) {
+    std::unordered_map<std::uint64_t, MedialContact> best;
+    auto consider = [&](std::size_t v, std::size_t w) {
+        const int p = m.source[v], q = m.source[w];
+        if (q < 0 || q == p || owner[static_cast<std::size_t>(q)] != owner[static_cast<std::size_t>(p)]) return;
+        const double c = m.cost[v] + m.cost[w] + medial_step(geom, distance, v, w);
+        const auto key =
+            (static_cast<std::uint64_t>(std::min(p, q)) << 32) | static_cast<std::uint64_t>(std::max(p, q));
+        auto it = best.find(key);
+        if (it == best.end() || c < it->second.cost || (c == it->second.cost && v < it->second.v))
+            best[key] = {c, v, w};
+    };
+    for (std::size_t v = 0; v < m.source.size(); ++v) {
+        const int p = m.source[v];
+        if (p < 0 || owner[static_cast<std::size_t>(p)] < 0 ||
+            deficit[static_cast<std::size_t>(owner[static_cast<std::size_t>(p)])] <= 0)
+            continue;
+        const auto [i, j, k] = geom.coords(v);
+        for (std::size_t n = 13; n < 26; ++n) {  // the 13 later neighbours
+            const auto& d = kAllNeighbours[n];
+            if (geom.contains(i + d[0], j + d[1], k + d[2])) consider(v, geom.index(i + d[0], j + d[1], k + d[2]));
+        }
+    }
+    std::vector<MedialContact> contacts;
+    contacts.reserve(best.size());
+    for (const auto& [key, c] : best) contacts.push_back(c);
+    std::sort(contacts.begin(), contacts.end(), [](const MedialContact& a, const MedialContact& b) {
+        return a.cost != b.cost ? a.cost < b.cost : a.v != b.v ? a.v < b.v : a.w < b.w;
+    });
+    return contacts;
+}
+
+Vec voxel_centre(const GridGeometry& geom, std::size_t v) {
+    const auto c = geom.coords(v);
+    return {c[0], c[1], c[2]};
+}
+
+}  // namespace
+
 std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, const GridGeometry& geom,
                                    const std::vector<std::uint8_t>& interior, const std::vector<float>& distance,
                                    const RingOptions& o) {
@@ -432,62 +541,23 @@ std::size_t thread_missing_tunnels(SkeletonGraph& g, const VoxelTopology& topo, 
     std::vector<long> deficit = ring_deficit(g, owner, topo);
     if (std::none_of(deficit.begin(), deficit.end(), [](long d) { return d > 0; })) return 0;
     const MedialRegions m = medial_regions(g, geom, interior, distance);
-    // The cheapest contact per pair of skeleton points, in components short of rings.
-    struct Contact {
-        double cost;
-        std::size_t v, w;
-    };
-    std::unordered_map<std::uint64_t, Contact> best;
-    for (std::size_t v = 0; v < m.source.size(); ++v) {
-        const int p = m.source[v];
-        if (p < 0 || owner[static_cast<std::size_t>(p)] < 0 ||
-            deficit[static_cast<std::size_t>(owner[static_cast<std::size_t>(p)])] <= 0)
-            continue;
-        const auto [i, j, k] = geom.coords(v);
-        for (int dz = 0; dz <= 1; ++dz)
-            for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
-                for (int dx = (dz || dy) ? -1 : 1; dx <= 1; ++dx) {  // the 13 later neighbours
-                    if (!geom.contains(i + dx, j + dy, k + dz)) continue;
-                    const std::size_t w = geom.index(i + dx, j + dy, k + dz);
-                    const int q = m.source[w];
-                    if (q < 0 || q == p || owner[static_cast<std::size_t>(q)] != owner[static_cast<std::size_t>(p)])
-                        continue;
-                    const double c = m.cost[v] + m.cost[w] + medial_step(geom, distance, v, w);
-                    const auto key =
-                        (static_cast<std::uint64_t>(std::min(p, q)) << 32) | static_cast<std::uint64_t>(std::max(p, q));
-                    auto it = best.find(key);
-                    if (it == best.end() || c < it->second.cost || (c == it->second.cost && v < it->second.v))
-                        best[key] = {c, v, w};
-                }
-    }
-    std::vector<Contact> contacts;
-    contacts.reserve(best.size());
-    for (const auto& [key, c] : best) contacts.push_back(c);
-    std::sort(contacts.begin(), contacts.end(), [](const Contact& a, const Contact& b) {
-        return a.cost != b.cost ? a.cost < b.cost : a.v != b.v ? a.v < b.v : a.w < b.w;
-    });
-    auto centre = [&](std::size_t v) {
-        const auto c = geom.coords(v);
-        return Vec(c[0], c[1], c[2]);
-    };
+    const std::vector<MedialContact> contacts = medial_contacts(m, owner, deficit, geom, distance);
     std::size_t made = 0, far = 0;
     double best_fan = 0.0;
     std::vector<double> dist(g.points.size(), std::numeric_limits<double>::infinity());
     std::vector<int> via, scratch;
     Adjacency adj(g);
-    for (const Contact& ct : contacts) {
+    for (const MedialContact& ct : contacts) {
         const int p = m.source[ct.v], q = m.source[ct.w];
         const auto c = static_cast<std::size_t>(owner[static_cast<std::size_t>(p)]);
         if (deficit[c] <= 0) continue;
-        const Vec& pp = g.points[static_cast<std::size_t>(p)];
-        const Vec& pq = g.points[static_cast<std::size_t>(q)];
-        const double path =
-            (pp - centre(ct.v)).norm() + (centre(ct.v) - centre(ct.w)).norm() + (centre(ct.w) - pq).norm();
-        const double horizon = 1.5 * path + 4.0;
+        const Vec cv = voxel_centre(geom, ct.v), cw = voxel_centre(geom, ct.w);
+        const double path = (g.points[static_cast<std::size_t>(p)] - cv).norm() + (cv - cw).norm() +
+                            (cw - g.points[static_cast<std::size_t>(q)]).norm();
         // Is q within the horizon of p along the skeleton?
         dist.resize(g.points.size(), std::numeric_limits<double>::infinity());
         std::vector<int> touched;
-        const bool near = distances_within(g, adj, p, horizon, dist, touched, q);
+        const bool near = distances_within(g, adj, p, 1.5 * path + 4.0, dist, touched, q);
         for (int x : touched) dist[static_cast<std::size_t>(x)] = std::numeric_limits<double>::infinity();
         if (near) continue;
         // The cycle the path would close must encircle a tunnel.

@@ -153,26 +153,26 @@ Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int 
     return t;
 }
 
+// Whether interior voxel v, away from the border, is a strict 26-neighbour minimum of the
+// divergence with every neighbour interior.
+bool divergence_minimum(const ForceField& f, int i, int j, int k) {
+    const GridGeometry& g = f.geom;
+    const std::size_t v = g.index(i, j, k);
+    return f.interior[v] && std::ranges::all_of(kAllNeighbours, [&](const auto& d) {
+               const std::size_t w = g.index(i + d[0], j + d[1], k + d[2]);
+               return f.interior[w] && f.divergence[v] < f.divergence[w];
+           });
+}
+
 // Strict 26-neighbour minima of divergence away from the boundary, most negative first.
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<Vec> divergence_seeds(const ForceField& f, double percent) {
     const GridGeometry& g = f.geom;
     std::vector<std::pair<float, std::size_t>> minima;
     for (int k = 1; k + 1 < g.dims[2]; ++k)
         for (int j = 1; j + 1 < g.dims[1]; ++j)
-            for (int i = 1; i + 1 < g.dims[0]; ++i) {
-                const std::size_t v = g.index(i, j, k);
-                if (!f.interior[v]) continue;
-                bool ok = true;
-                for (int dz = -1; dz <= 1 && ok; ++dz)
-                    for (int dy = -1; dy <= 1 && ok; ++dy)
-                        for (int dx = -1; dx <= 1 && ok; ++dx) {
-                            if (!dx && !dy && !dz) continue;
-                            const std::size_t w = g.index(i + dx, j + dy, k + dz);
-                            ok = f.interior[w] && f.divergence[v] < f.divergence[w];
-                        }
-                if (ok) minima.emplace_back(f.divergence[v], v);
-            }
+            for (int i = 1; i + 1 < g.dims[0]; ++i)
+                if (divergence_minimum(f, i, j, k))
+                    minima.emplace_back(f.divergence[g.index(i, j, k)], g.index(i, j, k));
     std::stable_sort(minima.begin(), minima.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     const auto keep = static_cast<std::size_t>(std::ceil(percent / 100.0 * static_cast<double>(minima.size())));
     std::vector<Vec> seeds;
@@ -183,20 +183,13 @@ std::vector<Vec> divergence_seeds(const ForceField& f, double percent) {
     return seeds;
 }
 
-// Joins skeleton components whose nearest points are within `reach` voxels and see each other
-// through the object, shortest first (Kruskal), so that gaps left by critical points the search
-// did not find are closed. Returns the number of bridges added.
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double reach) {
+using Bridge = std::tuple<double, int, int>;  // length, points
+
+// The shortest pair within `reach` for each pair of components, from coarse buckets of `reach`
+// voxels (candidate pairs from neighbouring buckets); shortest first.
+std::vector<Bridge> bridge_candidates(const SkeletonGraph& g, const std::vector<int>& degree, UnionFind& uf,
+                                      double reach) {
     const std::size_t n = g.points.size();
-    std::vector<int> degree(n, 0);
-    for (const auto& [u, v] : g.edges) {
-        ++degree[static_cast<std::size_t>(u)];
-        ++degree[static_cast<std::size_t>(v)];
-    }
-    UnionFind uf(n);
-    for (const auto& [u, v] : g.edges) uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
-    // Coarse buckets of `reach` voxels; candidate pairs from neighbouring buckets.
     std::unordered_map<std::uint64_t, std::vector<int>> buckets;
     auto cell = [&](const Vec& p) {
         return std::array<long, 3>{static_cast<long>(std::floor(p.x() / reach)),
@@ -209,35 +202,47 @@ std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double re
     };
     for (std::size_t i = 0; i < n; ++i)
         if (degree[i] > 0) buckets[key(cell(g.points[i]))].push_back(static_cast<int>(i));
-    // Best candidate per component pair.
-    std::map<std::pair<std::size_t, std::size_t>, std::tuple<double, int, int>> best;
+    std::map<std::pair<std::size_t, std::size_t>, Bridge> best;
+    auto consider = [&](std::size_t i, int j) {
+        if (static_cast<std::size_t>(j) <= i) return;
+        const std::size_t a = uf.find(i), b = uf.find(static_cast<std::size_t>(j));
+        if (a == b) return;
+        const double d = (g.points[i] - g.points[static_cast<std::size_t>(j)]).norm();
+        if (d > reach) return;
+        const auto pair = std::minmax(a, b);
+        auto found = best.find(pair);
+        if (found == best.end() || d < std::get<0>(found->second)) best[pair] = {d, static_cast<int>(i), j};
+    };
     for (std::size_t i = 0; i < n; ++i) {
         if (degree[i] == 0) continue;
         const auto c = cell(g.points[i]);
         for (long dz = -1; dz <= 1; ++dz)
             for (long dy = -1; dy <= 1; ++dy)
-                for (long dx = -1; dx <= 1; ++dx) {
-                    auto it = buckets.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-                    if (it == buckets.end()) continue;
-                    for (int j : it->second) {
-                        if (static_cast<std::size_t>(j) <= i) continue;
-                        const std::size_t a = uf.find(i), b = uf.find(static_cast<std::size_t>(j));
-                        if (a == b) continue;
-                        const double d = (g.points[i] - g.points[static_cast<std::size_t>(j)]).norm();
-                        if (d > reach) continue;
-                        const auto pair = std::minmax(a, b);
-                        auto found = best.find(pair);
-                        if (found == best.end() || d < std::get<0>(found->second))
-                            best[pair] = {d, static_cast<int>(i), j};
-                    }
-                }
+                for (long dx = -1; dx <= 1; ++dx)
+                    if (auto it = buckets.find(key({c[0] + dx, c[1] + dy, c[2] + dz})); it != buckets.end())
+                        for (int j : it->second) consider(i, j);
     }
-    std::vector<std::tuple<double, int, int>> candidates;
+    std::vector<Bridge> candidates;
     candidates.reserve(best.size());
     for (const auto& [k, v] : best) candidates.push_back(v);
     std::sort(candidates.begin(), candidates.end());
+    return candidates;
+}
+
+// Joins skeleton components whose nearest points are within `reach` voxels and see each other
+// through the object, shortest first (Kruskal), so that gaps left by critical points the search
+// did not find are closed. Returns the number of bridges added.
+std::size_t bridge_components(const FieldSampler& s, SkeletonGraph& g, double reach) {
+    const std::size_t n = g.points.size();
+    std::vector<int> degree(n, 0);
+    for (const auto& [u, v] : g.edges) {
+        ++degree[static_cast<std::size_t>(u)];
+        ++degree[static_cast<std::size_t>(v)];
+    }
+    UnionFind uf(n);
+    for (const auto& [u, v] : g.edges) uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
     std::size_t added = 0;
-    for (const auto& [d, i, j] : candidates) {
+    for (const auto& [d, i, j] : bridge_candidates(g, degree, uf, reach)) {
         if (uf.find(static_cast<std::size_t>(i)) == uf.find(static_cast<std::size_t>(j))) continue;
         const Vec a = g.points[static_cast<std::size_t>(i)], b = g.points[static_cast<std::size_t>(j)];
         bool clear = true;
@@ -266,64 +271,90 @@ SkeletonAnalysis branch_structure(const SkeletonGraph& g) {
 // shorter than `scale` × W is pruned, shortest first, as long as its branch node keeps two other
 // branches, and again on what is left until none is: a sheet's tree comes down to the paths
 // through it.
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+struct Spur {
+    double length;
+    std::size_t branch;
+};
+
+// The median width and aspect of the sections across a branch at a quarter, half and three
+// quarters of its length; its length.
+struct BranchSections {
+    double length = 0.0;
+    double width = 0.0;
+    double aspect = 0.0;
+};
+
+BranchSections branch_sections(const SkeletonGraph& g, const std::vector<int>& points, const InteriorMask& mask,
+                               const std::vector<float>& distance) {
+    auto P = [&](std::size_t i) -> const Vec& { return g.points[static_cast<std::size_t>(points[i])]; };
+    std::vector<double> along{0.0};
+    for (std::size_t i = 1; i < points.size(); ++i) along.push_back(along.back() + (P(i) - P(i - 1)).norm());
+    const double length = along.back();
+    std::array<double, 3> width{}, aspect{};
+    for (std::size_t q = 0; q < 3; ++q) {
+        const double at = length * static_cast<double>(q + 1) / 4.0;
+        const auto i = static_cast<std::size_t>(std::lower_bound(along.begin(), along.end(), at) - along.begin());
+        const std::size_t lo = i >= 2 ? i - 2 : 0, hi = std::min(points.size() - 1, i + 2);
+        const Vec p = P(i);
+        Vec tangent = P(hi) - P(lo);
+        if (tangent.norm() < 1e-9) tangent = Vec::UnitX();
+        const SectionExtent e =
+            section_extent(cross_section_area(mask, p, tangent), distance_at(mask.geom, distance, p));
+        width[q] = e.width;
+        aspect[q] = e.aspect;
+    }
+    std::sort(width.begin(), width.end());
+    std::sort(aspect.begin(), aspect.end());
+    return {length, width[1], aspect[1]};
+}
+
+// Removes the spurs, shortest first, while the branch node keeps two other branches; how many.
+std::size_t remove_spurs(SkeletonGraph& g, const SkeletonAnalysis& a, std::vector<Spur> spurs) {
+    std::stable_sort(spurs.begin(), spurs.end(), [](const Spur& x, const Spur& y) { return x.length < y.length; });
+    std::vector<int> degree = a.degree;
+    std::vector<std::uint8_t> remove(g.points.size(), 0);
+    std::size_t now = 0;
+    for (const Spur& s : spurs) {
+        const auto& br = a.branches[s.branch];
+        const bool front_is_terminal = a.degree[static_cast<std::size_t>(br.points.front())] == 1;
+        const int node = front_is_terminal ? br.points.back() : br.points.front();
+        if (degree[static_cast<std::size_t>(node)] <= 2) continue;
+        --degree[static_cast<std::size_t>(node)];
+        for (int p : br.points)
+            if (p != node) remove[static_cast<std::size_t>(p)] = 1;
+        ++now;
+    }
+    if (now > 0) g = remove_points(g, remove);
+    return now;
+}
+
+// Terminal branches that lie across a sheet. On a wall a few voxels thick (a cup, a bowl, a
+// chair's seat) the traces make a net and the ring rule leaves a tree of it, whose terminal
+// branches run a little way over the sheet rather than out of the object. The width of the
+// interior across a branch is W = AreaCS / (2 r) at its middle (the median over the samples at
+// a quarter, half and three quarters of its length; r the inscribed radius): about 1.6 r in a
+// limb, the length of the section's curve on a sheet. The section is a sheet's where it is at
+// least `min_aspect` times as long as thick (W ≥ min_aspect · 2r; a limb's is 0.8, a cube's
+// across its diagonal about 4, a bowl's at 96³ over 30). A terminal branch across a sheet
+// shorter than `scale` × W is pruned, shortest first, as long as its branch node keeps two other
+// branches, and again on what is left until none is: a sheet's tree comes down to the paths
+// through it.
 std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const std::vector<float>& distance,
                               double scale, double min_aspect) {
     InteriorMask mask{field.geom, field.interior, 0};
     std::size_t pruned = 0;
     for (int pass = 0; pass < 256; ++pass) {
         const SkeletonAnalysis a = branch_structure(g);
-        struct Spur {
-            double length;
-            std::size_t branch;
-        };
         std::vector<Spur> spurs;
         for (std::size_t b = 0; b < a.branches.size(); ++b) {
             const auto& br = a.branches[b];
             if (br.type != 1 || br.points.size() < 5) continue;
-            std::vector<double> along{0.0};
-            for (std::size_t i = 1; i < br.points.size(); ++i)
-                along.push_back(along.back() + (g.points[static_cast<std::size_t>(br.points[i])] -
-                                                g.points[static_cast<std::size_t>(br.points[i - 1])])
-                                                   .norm());
-            const double length = along.back();
-            std::array<double, 3> width{}, aspect{};
-            for (int q = 0; q < 3; ++q) {
-                const double at = length * (q + 1) / 4.0;
-                const std::size_t i =
-                    static_cast<std::size_t>(std::lower_bound(along.begin(), along.end(), at) - along.begin());
-                const std::size_t lo = i >= 2 ? i - 2 : 0, hi = std::min(br.points.size() - 1, i + 2);
-                const Vec p = g.points[static_cast<std::size_t>(br.points[i])];
-                Vec tangent = g.points[static_cast<std::size_t>(br.points[hi])] -
-                              g.points[static_cast<std::size_t>(br.points[lo])];
-                if (tangent.norm() < 1e-9) tangent = Vec::UnitX();
-                const SectionExtent e =
-                    section_extent(cross_section_area(mask, p, tangent), distance_at(field.geom, distance, p));
-                width[static_cast<std::size_t>(q)] = e.width;
-                aspect[static_cast<std::size_t>(q)] = e.aspect;
-            }
-            std::sort(width.begin(), width.end());
-            std::sort(aspect.begin(), aspect.end());
-            if (aspect[1] >= min_aspect && length < scale * width[1]) spurs.push_back({length, b});
+            const BranchSections sec = branch_sections(g, br.points, mask, distance);
+            if (sec.aspect >= min_aspect && sec.length < scale * sec.width) spurs.push_back({sec.length, b});
         }
-        if (spurs.empty()) break;
-        std::stable_sort(spurs.begin(), spurs.end(), [](const Spur& x, const Spur& y) { return x.length < y.length; });
-        std::vector<int> degree = a.degree;
-        std::vector<std::uint8_t> remove(g.points.size(), 0);
-        std::size_t now = 0;
-        for (const Spur& s : spurs) {
-            const auto& br = a.branches[s.branch];
-            const bool front_is_terminal = a.degree[static_cast<std::size_t>(br.points.front())] == 1;
-            const int node = front_is_terminal ? br.points.back() : br.points.front();
-            if (degree[static_cast<std::size_t>(node)] <= 2) continue;
-            --degree[static_cast<std::size_t>(node)];
-            for (int p : br.points)
-                if (p != node) remove[static_cast<std::size_t>(p)] = 1;
-            ++now;
-        }
-        if (!now) break;
+        const std::size_t now = spurs.empty() ? 0 : remove_spurs(g, a, std::move(spurs));
+        if (now == 0) break;
         pruned += now;
-        g = remove_points(g, remove);
     }
     return pruned;
 }

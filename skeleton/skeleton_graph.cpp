@@ -63,27 +63,153 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limi
     return analyze_skeleton(g, mean_hops(g, exact_limit));
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, const std::vector<double>& hops) {
-    SkeletonAnalysis a;
+namespace {
+
+// Degrees and node types; the points with an edge.
+std::vector<int> classify_nodes(const SkeletonGraph& g, SkeletonAnalysis& a) {
     const std::size_t n = g.points.size();
-    std::vector<std::vector<int>> adj(n);
+    a.degree.assign(n, 0);
     for (const auto& [u, v] : g.edges) {
-        adj[static_cast<std::size_t>(u)].push_back(v);
-        adj[static_cast<std::size_t>(v)].push_back(u);
+        ++a.degree[static_cast<std::size_t>(u)];
+        ++a.degree[static_cast<std::size_t>(v)];
     }
-    a.degree.resize(n);
     a.node_type.resize(n);
     std::vector<int> used;
     for (std::size_t i = 0; i < n; ++i) {
-        const int d = static_cast<int>(adj[i].size());
-        a.degree[i] = d;
+        const int d = a.degree[i];
         a.node_type[i] = d == 0   ? NodeType::Isolated
                          : d == 1 ? NodeType::Terminal
                          : d == 2 ? NodeType::Common
                                   : NodeType::Branch;
         if (d > 0) used.push_back(static_cast<int>(i));
     }
+    return used;
+}
+
+// Branches: maximal chains between feature points (degree ≠ 2), then pure rings.
+class BranchWalker {
+public:
+    BranchWalker(const SkeletonGraph& g, SkeletonAnalysis& a)
+        : a_(a), inc_(g.points.size()), edge_seen_(g.edges.size(), 0) {
+        for (std::size_t e = 0; e < g.edges.size(); ++e) {
+            inc_[static_cast<std::size_t>(g.edges[e].first)].emplace_back(g.edges[e].second, static_cast<int>(e));
+            inc_[static_cast<std::size_t>(g.edges[e].second)].emplace_back(g.edges[e].first, static_cast<int>(e));
+        }
+    }
+    //! Every branch starting at point i along an edge not yet walked.
+    void walk_from(int i, bool ring) {
+        for (const auto& [w, e] : inc_[static_cast<std::size_t>(i)])
+            if (!edge_seen_[static_cast<std::size_t>(e)]) {
+                SkeletonBranch b = walk(i, e, w);
+                b.ring = ring;
+                finish(b);
+            }
+    }
+
+private:
+    SkeletonBranch walk(int start, int first_edge, int next) {
+        SkeletonBranch b;
+        b.points = {start};
+        edge_seen_[static_cast<std::size_t>(first_edge)] = 1;
+        int cur = next;
+        while (true) {
+            b.points.push_back(cur);
+            if (a_.degree[static_cast<std::size_t>(cur)] != 2 || cur == start) break;
+            const auto& inc = inc_[static_cast<std::size_t>(cur)];
+            auto it = std::find_if(inc.begin(), inc.end(),
+                                   [&](const auto& we) { return !edge_seen_[static_cast<std::size_t>(we.second)]; });
+            if (it == inc.end()) break;
+            edge_seen_[static_cast<std::size_t>(it->second)] = 1;
+            cur = it->first;
+        }
+        return b;
+    }
+    void finish(SkeletonBranch& b) {
+        const int s = b.points.front(), t = b.points.back();
+        const bool st = a_.degree[static_cast<std::size_t>(s)] == 1, tt = a_.degree[static_cast<std::size_t>(t)] == 1;
+        b.type = b.ring ? 0 : (st && tt) ? 2 : (st || tt) ? 1 : 0;
+        double c = 0;
+        for (int p : b.points) c += a_.centricity[static_cast<std::size_t>(p)];
+        b.priority = b.type + c / static_cast<double>(b.points.size());
+        a_.branches.push_back(std::move(b));
+    }
+
+    SkeletonAnalysis& a_;
+    std::vector<std::vector<std::pair<int, int>>> inc_;  // (neighbour, edge id)
+    std::vector<std::uint8_t> edge_seen_;
+};
+
+using Links = std::vector<std::vector<std::pair<int, std::size_t>>>;  // per node: (node, branch)
+
+// One DFS of Tarjan's low-link from `start`: a branch that closes a cycle, or a tree branch below
+// which something reaches above it, is on a cycle.
+void mark_cycles_from(std::size_t start, const Links& links, std::vector<int>& order, std::vector<int>& low,
+                      int& counter, std::vector<SkeletonBranch>& branches) {
+    // Iterative DFS: (node, branch it was entered by, next neighbour to look at).
+    std::vector<std::tuple<int, std::size_t, std::size_t>> stack{{static_cast<int>(start), SIZE_MAX, 0}};
+    order[start] = low[start] = counter++;
+    while (!stack.empty()) {
+        auto& [u, via, next] = stack.back();
+        const auto uu = static_cast<std::size_t>(u);
+        if (next < links[uu].size()) {
+            const auto [w, b] = links[uu][next++];
+            const auto ww = static_cast<std::size_t>(w);
+            if (b == via) continue;
+            if (order[ww] < 0) {
+                order[ww] = low[ww] = counter++;
+                stack.emplace_back(w, b, 0);
+            } else {  // a branch closing a cycle
+                low[uu] = std::min(low[uu], order[ww]);
+                branches[b].on_cycle = true;
+            }
+            continue;
+        }
+        const auto done = static_cast<std::size_t>(u);
+        const std::size_t entered = via;
+        stack.pop_back();
+        if (stack.empty()) break;
+        const auto parent = static_cast<std::size_t>(std::get<0>(stack.back()));
+        low[parent] = std::min(low[parent], low[done]);
+        // The branch into `done` is a bridge unless something below it reaches above it.
+        if (low[done] <= order[parent]) branches[entered].on_cycle = true;
+    }
+}
+
+// Branches on cycles: the non-bridges of the multigraph whose nodes are feature points and whose
+// edges are branches (Tarjan's low-link, by edge so parallel branches count).
+void mark_cycle_branches(std::size_t n, std::vector<SkeletonBranch>& branches) {
+    std::vector<int> node_of(n, -1);
+    Links links;
+    auto node = [&](int p) {
+        int& id = node_of[static_cast<std::size_t>(p)];
+        if (id < 0) {
+            id = static_cast<int>(links.size());
+            links.emplace_back();
+        }
+        return id;
+    };
+    for (std::size_t b = 0; b < branches.size(); ++b) {
+        auto& br = branches[b];
+        const int u = br.ring ? -1 : node(br.points.front()), v = br.ring ? -1 : node(br.points.back());
+        if (br.ring || u == v) {
+            br.on_cycle = true;
+            continue;
+        }
+        links[static_cast<std::size_t>(u)].emplace_back(v, b);
+        links[static_cast<std::size_t>(v)].emplace_back(u, b);
+    }
+    std::vector<int> order(links.size(), -1), low(links.size(), 0);
+    int counter = 0;
+    for (std::size_t start = 0; start < links.size(); ++start)
+        if (order[start] < 0) mark_cycles_from(start, links, order, low, counter, branches);
+}
+
+}  // namespace
+
+SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, const std::vector<double>& hops) {
+    SkeletonAnalysis a;
+    const std::size_t n = g.points.size();
+    const std::vector<int> used = classify_nodes(g, a);
     UnionFind uf(n);
     for (const auto& [u, v] : g.edges) uf.unite(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
     std::vector<std::uint8_t> root(n, 0);
@@ -97,119 +223,11 @@ SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, const std::vector<doub
     if (largest > 0)
         for (int i : used) a.centricity[static_cast<std::size_t>(i)] = hops[static_cast<std::size_t>(i)] / largest;
 
-    // Branches: maximal chains between feature points (degree ≠ 2), then pure rings.
-    std::vector<std::uint8_t> edge_seen;
-    std::vector<std::vector<std::pair<int, int>>> inc(n);  // (neighbour, edge id)
-    for (std::size_t e = 0; e < g.edges.size(); ++e) {
-        inc[static_cast<std::size_t>(g.edges[e].first)].emplace_back(g.edges[e].second, static_cast<int>(e));
-        inc[static_cast<std::size_t>(g.edges[e].second)].emplace_back(g.edges[e].first, static_cast<int>(e));
-    }
-    edge_seen.assign(g.edges.size(), 0);
-    auto walk = [&](int start, int first_edge, int next) {
-        SkeletonBranch b;
-        b.points = {start};
-        edge_seen[static_cast<std::size_t>(first_edge)] = 1;
-        int cur = next;
-        while (true) {
-            b.points.push_back(cur);
-            if (a.degree[static_cast<std::size_t>(cur)] != 2 || cur == start) break;
-            int step = -1, edge = -1;
-            for (const auto& [w, e] : inc[static_cast<std::size_t>(cur)])
-                if (!edge_seen[static_cast<std::size_t>(e)]) {
-                    step = w;
-                    edge = e;
-                    break;
-                }
-            if (step < 0) break;
-            edge_seen[static_cast<std::size_t>(edge)] = 1;
-            cur = step;
-        }
-        return b;
-    };
-    auto finish = [&](SkeletonBranch& b) {
-        const int s = b.points.front(), t = b.points.back();
-        const bool st = a.degree[static_cast<std::size_t>(s)] == 1, tt = a.degree[static_cast<std::size_t>(t)] == 1;
-        b.type = b.ring ? 0 : (st && tt) ? 2 : (st || tt) ? 1 : 0;
-        double c = 0;
-        for (int p : b.points) c += a.centricity[static_cast<std::size_t>(p)];
-        b.priority = b.type + c / static_cast<double>(b.points.size());
-        a.branches.push_back(std::move(b));
-    };
-    for (int i : used) {
-        if (a.degree[static_cast<std::size_t>(i)] == 2) continue;
-        for (const auto& [w, e] : inc[static_cast<std::size_t>(i)])
-            if (!edge_seen[static_cast<std::size_t>(e)]) {
-                SkeletonBranch b = walk(i, e, w);
-                finish(b);
-            }
-    }
+    BranchWalker walker(g, a);
     for (int i : used)
-        for (const auto& [w, e] : inc[static_cast<std::size_t>(i)])
-            if (!edge_seen[static_cast<std::size_t>(e)]) {
-                SkeletonBranch b = walk(i, e, w);
-                b.ring = true;
-                finish(b);
-            }
-
-    // Branches on cycles: the non-bridges of the multigraph whose nodes are feature points and
-    // whose edges are branches (Tarjan's low-link, by edge so parallel branches count).
-    std::vector<int> node_of(n, -1);
-    std::vector<std::vector<std::pair<int, std::size_t>>> links;  // (node, branch)
-    auto node = [&](int p) {
-        int& id = node_of[static_cast<std::size_t>(p)];
-        if (id < 0) {
-            id = static_cast<int>(links.size());
-            links.emplace_back();
-        }
-        return id;
-    };
-    for (std::size_t b = 0; b < a.branches.size(); ++b) {
-        auto& br = a.branches[b];
-        if (br.ring) {
-            br.on_cycle = true;
-            continue;
-        }
-        const int u = node(br.points.front()), v = node(br.points.back());
-        if (u == v) {
-            br.on_cycle = true;
-            continue;
-        }
-        links[static_cast<std::size_t>(u)].emplace_back(v, b);
-        links[static_cast<std::size_t>(v)].emplace_back(u, b);
-    }
-    std::vector<int> order(links.size(), -1), low(links.size(), 0);
-    int counter = 0;
-    for (std::size_t start = 0; start < links.size(); ++start) {
-        if (order[start] >= 0) continue;
-        // Iterative DFS: (node, branch it was entered by, next neighbour to look at).
-        std::vector<std::tuple<int, std::size_t, std::size_t>> stack{{static_cast<int>(start), SIZE_MAX, 0}};
-        order[start] = low[start] = counter++;
-        while (!stack.empty()) {
-            auto& [u, via, next] = stack.back();
-            const auto uu = static_cast<std::size_t>(u);
-            if (next < links[uu].size()) {
-                const auto [w, b] = links[uu][next++];
-                const auto ww = static_cast<std::size_t>(w);
-                if (b == via) continue;
-                if (order[ww] < 0) {
-                    order[ww] = low[ww] = counter++;
-                    stack.emplace_back(w, b, 0);
-                } else {  // a branch closing a cycle
-                    low[uu] = std::min(low[uu], order[ww]);
-                    a.branches[b].on_cycle = true;
-                }
-                continue;
-            }
-            const int done = u;
-            const std::size_t entered = via;
-            stack.pop_back();
-            if (stack.empty()) break;
-            const auto parent = static_cast<std::size_t>(std::get<0>(stack.back()));
-            low[parent] = std::min(low[parent], low[static_cast<std::size_t>(done)]);
-            // The branch into `done` is a bridge unless something below it reaches above it.
-            if (low[static_cast<std::size_t>(done)] <= order[parent]) a.branches[entered].on_cycle = true;
-        }
-    }
+        if (a.degree[static_cast<std::size_t>(i)] != 2) walker.walk_from(i, false);
+    for (int i : used) walker.walk_from(i, true);
+    mark_cycle_branches(n, a.branches);
     return a;
 }
 

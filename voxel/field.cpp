@@ -96,194 +96,212 @@ struct Plan {
     }
 };
 
+// The padded transform grid over the charges' bounding box: charges enclose every target, so
+// that box is all the grid the sum needs.
+struct FftLayout {
+    std::array<int, 3> lo{};  // the box's lowest voxel in the grid
+    std::array<int, 3> L{};   // transform lengths
+    std::array<int, 3> M{};   // L / 2
+    std::size_t hx = 0;       // complex x-length
+    std::size_t ny = 0, nz = 0;
+    std::size_t nc = 0;   // complex values
+    std::size_t row = 0;  // padded real row length of in-place transforms
+
+    FftLayout(const GridGeometry& g, const std::vector<std::array<int, 3>>& charges) {
+        lo = {g.dims[0], g.dims[1], g.dims[2]};
+        std::array<int, 3> hi = {0, 0, 0};
+        for (const auto& c : charges)
+            for (std::size_t a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], c[a]);
+                hi[a] = std::max(hi[a], c[a]);
+            }
+        GridGeometry box;
+        for (std::size_t a = 0; a < 3; ++a) box.dims[a] = std::max(1, hi[a] - lo[a] + 1);
+        L = fft_lengths(box);
+        M = {L[0] / 2, L[1] / 2, L[2] / 2};
+        hx = static_cast<std::size_t>(L[0] / 2) + 1;
+        ny = static_cast<std::size_t>(L[1]);
+        nz = static_cast<std::size_t>(L[2]);
+        nc = hx * ny * nz;
+        row = 2 * hx;
+    }
+    //! Offset of grid voxel (i, j, k) in the in-place real layout.
+    std::size_t real_index(int i, int j, int k) const {
+        return (static_cast<std::size_t>(k - lo[2]) * ny + static_cast<std::size_t>(j - lo[1])) * row +
+               static_cast<std::size_t>(i - lo[0]);
+    }
+    //! Extents of the octant of kernel component a: offsets 1..M−1 along a, 0..M along the others.
+    std::array<int, 3> octant(int a) const {
+        std::array<int, 3> n{};
+        for (int b = 0; b < 3; ++b) n[static_cast<std::size_t>(b)] = M[static_cast<std::size_t>(b)] + (b == a ? -1 : 1);
+        return n;
+    }
+    //! Maps full-DFT frequency k along axis b to the octant of component a by the symmetry of the
+    //! axis; false where the odd axis's transform is zero.
+    bool octant_index(int a, int b, int k, std::size_t& index, double& sign) const {
+        const auto ub = static_cast<std::size_t>(b);
+        sign = 1.0;
+        if (b != a) {
+            index = static_cast<std::size_t>(k <= M[ub] ? k : L[ub] - k);
+            return true;
+        }
+        if (k == 0 || k == M[ub]) return false;
+        if (k < M[ub]) {
+            index = static_cast<std::size_t>(k - 1);
+        } else {
+            index = static_cast<std::size_t>(L[ub] - k - 1);
+            sign = -1.0;
+        }
+        return true;
+    }
+};
+
+std::size_t octant_size(const std::array<int, 3>& n) {
+    return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(n[2]);
+}
+
+// The octant of K_a in place, DST-I along a and DCT-I along the others.
+void kernel_transform(double* kernel, const std::array<int, 3>& n, int a, int m, int threads) {
+    tbb::parallel_for(0, n[2], [&](int iz) {
+        for (int iy = 0; iy < n[1]; ++iy)
+            for (int ix = 0; ix < n[0]; ++ix) {
+                const std::array<int, 3> idx = {ix, iy, iz};
+                double d[3];
+                for (int b = 0; b < 3; ++b) d[b] = idx[static_cast<std::size_t>(b)] + (b == a ? 1 : 0);
+                const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) + static_cast<std::size_t>(iy)) *
+                           static_cast<std::size_t>(n[0]) +
+                       static_cast<std::size_t>(ix)] = d[a] / std::pow(r, m + 1);
+            }
+    });
+    std::array<fftw_r2r_kind, 3> kind{};
+    for (int b = 0; b < 3; ++b) kind[static_cast<std::size_t>(b)] = b == a ? FFTW_RODFT00 : FFTW_REDFT00;
+    Plan r2r;
+    {
+        std::lock_guard lock(fftw_planner_mutex());
+        fftw_plan_with_nthreads(threads);
+        r2r.p = fftw_plan_r2r_3d(n[2], n[1], n[0], kernel, kernel, kind[2], kind[1], kind[0], FFTW_ESTIMATE);
+    }
+    SKELSEG_ASSERT(r2r.p, "FFTW could not plan the kernel transform");
+    fftw_execute(r2r.p);
+}
+
+// product = spectrum times K̂_a = −i · sign · R[index].
+void multiply_by_kernel(const FftLayout& f, int a, const std::array<int, 3>& n, const double* kernel,
+                        const fftw_complex* spectrum, fftw_complex* product) {
+    tbb::parallel_for(0, f.L[2], [&](int kz) {
+        std::size_t iz = 0, iy = 0, ix = 0;
+        double sz = 0, sy = 0, sx = 0;
+        const bool oz = f.octant_index(a, 2, kz, iz, sz);
+        for (int ky = 0; ky < f.L[1]; ++ky) {
+            const bool oy = f.octant_index(a, 1, ky, iy, sy);
+            for (std::size_t kx = 0; kx < f.hx; ++kx) {
+                const std::size_t c = (static_cast<std::size_t>(kz) * f.ny + static_cast<std::size_t>(ky)) * f.hx + kx;
+                const bool ox = f.octant_index(a, 0, static_cast<int>(kx), ix, sx);
+                if (!(oz && oy && ox)) {
+                    product[c][0] = product[c][1] = 0.0;
+                    continue;
+                }
+                const double v =
+                    sx * sy * sz *
+                    kernel[(iz * static_cast<std::size_t>(n[1]) + iy) * static_cast<std::size_t>(n[0]) + ix];
+                // (re + i·im) · (−i·v) = v·im − i·v·re
+                product[c][0] = v * spectrum[c][1];
+                product[c][1] = -v * spectrum[c][0];
+            }
+        }
+    });
+}
+
 // The force is the circular convolution of the charge indicator with K(d) = d / |d|^(m+1) on a
 // grid padded to at least twice each dimension, so no wrapped term reaches a target. Component
 // a of K is odd along axis a and even along the others, so its DFT is −i times a real
 // separable DST-I/DCT-I transform of one octant: three small r2r transforms replace three
 // full-size kernel FFTs. What remains is one r2c of the charges and one c2r per component.
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<std::size_t>& targets,
                                      const std::vector<std::array<int, 3>>& charges, int m, Progress& progress,
                                      std::size_t& working_bytes) {
     fftw_threads_once();
-    // Charges enclose every target, so the charges' bounding box is all the grid the sum needs.
-    std::array<int, 3> lo = {g.dims[0], g.dims[1], g.dims[2]}, hi = {0, 0, 0};
-    for (const auto& c : charges)
-        for (std::size_t a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], c[a]);
-            hi[a] = std::max(hi[a], c[a]);
-        }
-    GridGeometry box;
-    for (std::size_t a = 0; a < 3; ++a) box.dims[a] = std::max(1, hi[a] - lo[a] + 1);
-    const std::array<int, 3> L = fft_lengths(box);
-    const std::array<int, 3> M = {L[0] / 2, L[1] / 2, L[2] / 2};
-    const std::size_t hx = static_cast<std::size_t>(L[0] / 2) + 1;  // complex x-length
-    const std::size_t ny = static_cast<std::size_t>(L[1]), nz = static_cast<std::size_t>(L[2]);
-    const std::size_t nc = hx * ny * nz;
-    const std::size_t row = 2 * hx;  // padded real row length of in-place transforms
+    const FftLayout f(g, charges);
     const int threads = tbb::this_task_arena::max_concurrency();
-
-    auto spectrum = fftw_buffer<fftw_complex>(nc);
-    auto product = fftw_buffer<fftw_complex>(nc);
+    auto spectrum = fftw_buffer<fftw_complex>(f.nc);
+    auto product = fftw_buffer<fftw_complex>(f.nc);
     std::size_t kernel_max = 0;
-    for (int a = 0; a < 3; ++a) {
-        std::size_t n = 1;
-        for (int b = 0; b < 3; ++b)
-            n *= static_cast<std::size_t>(b == a ? M[static_cast<std::size_t>(b)] - 1
-                                                 : M[static_cast<std::size_t>(b)] + 1);
-        kernel_max = std::max(kernel_max, n);
-    }
+    for (int a = 0; a < 3; ++a) kernel_max = std::max(kernel_max, octant_size(f.octant(a)));
     auto kernel = fftw_buffer<double>(kernel_max);
-    working_bytes = 2 * nc * sizeof(fftw_complex) + kernel_max * sizeof(double);
+    working_bytes = 2 * f.nc * sizeof(fftw_complex) + kernel_max * sizeof(double);
 
     Plan forward, inverse;
     {
         std::lock_guard lock(fftw_planner_mutex());
         fftw_plan_with_nthreads(threads);
         auto* real = reinterpret_cast<double*>(spectrum.get());
-        forward.p = fftw_plan_dft_r2c_3d(L[2], L[1], L[0], real, spectrum.get(), FFTW_ESTIMATE);
-        inverse.p = fftw_plan_dft_c2r_3d(L[2], L[1], L[0], product.get(), reinterpret_cast<double*>(product.get()),
-                                         FFTW_ESTIMATE);
+        forward.p = fftw_plan_dft_r2c_3d(f.L[2], f.L[1], f.L[0], real, spectrum.get(), FFTW_ESTIMATE);
+        inverse.p = fftw_plan_dft_c2r_3d(f.L[2], f.L[1], f.L[0], product.get(),
+                                         reinterpret_cast<double*>(product.get()), FFTW_ESTIMATE);
     }
     SKELSEG_ASSERT(forward.p && inverse.p, "FFTW could not plan the field transforms");
 
     {  // Charge indicator, zero-padded, in the in-place real layout.
         auto* real = reinterpret_cast<double*>(spectrum.get());
-        std::fill(real, real + 2 * nc, 0.0);
-        for (const auto& c : charges)
-            real[(static_cast<std::size_t>(c[2] - lo[2]) * ny + static_cast<std::size_t>(c[1] - lo[1])) * row +
-                 static_cast<std::size_t>(c[0] - lo[0])] = 1.0;
+        std::fill(real, real + 2 * f.nc, 0.0);
+        for (const auto& c : charges) real[f.real_index(c[0], c[1], c[2])] = 1.0;
         fftw_execute(forward.p);
     }
     progress.advance();
 
     std::vector<Eigen::Vector3d> raw(targets.size(), Eigen::Vector3d::Zero());
-    const double norm = 1.0 / (static_cast<double>(L[0]) * L[1] * L[2]);
+    const double norm = 1.0 / (static_cast<double>(f.L[0]) * f.L[1] * f.L[2]);
     for (int a = 0; a < 3; ++a) {
-        std::array<int, 3> n{};
-        std::array<fftw_r2r_kind, 3> kind{};
-        for (int b = 0; b < 3; ++b) {
-            const auto ub = static_cast<std::size_t>(b);
-            n[ub] = b == a ? M[ub] - 1 : M[ub] + 1;
-            kind[ub] = b == a ? FFTW_RODFT00 : FFTW_REDFT00;
-        }
-        // One octant of K_a: offsets 1..M−1 along a, 0..M along the others.
-        tbb::parallel_for(0, n[2], [&](int iz) {
-            for (int iy = 0; iy < n[1]; ++iy)
-                for (int ix = 0; ix < n[0]; ++ix) {
-                    const std::array<int, 3> idx = {ix, iy, iz};
-                    double d[3];
-                    for (int b = 0; b < 3; ++b) d[b] = idx[static_cast<std::size_t>(b)] + (b == a ? 1 : 0);
-                    const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                    kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) +
-                            static_cast<std::size_t>(iy)) *
-                               static_cast<std::size_t>(n[0]) +
-                           static_cast<std::size_t>(ix)] = d[a] / std::pow(r, m + 1);
-                }
-        });
-        {
-            Plan r2r;
-            {
-                std::lock_guard lock(fftw_planner_mutex());
-                fftw_plan_with_nthreads(threads);
-                r2r.p = fftw_plan_r2r_3d(n[2], n[1], n[0], kernel.get(), kernel.get(), kind[2], kind[1], kind[0],
-                                         FFTW_ESTIMATE);
-            }
-            SKELSEG_ASSERT(r2r.p, "FFTW could not plan the kernel transform");
-            fftw_execute(r2r.p);
-        }
-        // Spectrum times K̂_a = −i · sign · R[index], mapping each full-DFT frequency to the
-        // octant by the symmetry of its axis.
-        auto map = [&](int b, int k, std::size_t& index, double& sign) {
-            const auto ub = static_cast<std::size_t>(b);
-            if (b == a) {
-                if (k == 0 || k == M[ub]) return false;
-                if (k < M[ub]) {
-                    index = static_cast<std::size_t>(k - 1);
-                    sign = 1.0;
-                } else {
-                    index = static_cast<std::size_t>(L[ub] - k - 1);
-                    sign = -1.0;
-                }
-            } else {
-                index = static_cast<std::size_t>(k <= M[ub] ? k : L[ub] - k);
-                sign = 1.0;
-            }
-            return true;
-        };
-        tbb::parallel_for(0, L[2], [&](int kz) {
-            std::size_t iz = 0, iy = 0, ix = 0;
-            double sz = 0, sy = 0, sx = 0;
-            const bool oz = map(2, kz, iz, sz);
-            for (int ky = 0; ky < L[1]; ++ky) {
-                const bool oy = map(1, ky, iy, sy);
-                for (std::size_t kx = 0; kx < hx; ++kx) {
-                    const std::size_t c = (static_cast<std::size_t>(kz) * ny + static_cast<std::size_t>(ky)) * hx + kx;
-                    const bool ox = map(0, static_cast<int>(kx), ix, sx);
-                    if (!(oz && oy && ox)) {
-                        product[c][0] = product[c][1] = 0.0;
-                        continue;
-                    }
-                    const double v =
-                        sx * sy * sz *
-                        kernel[(iz * static_cast<std::size_t>(n[1]) + iy) * static_cast<std::size_t>(n[0]) + ix];
-                    // (re + i·im) · (−i·v) = v·im − i·v·re
-                    product[c][0] = v * spectrum[c][1];
-                    product[c][1] = -v * spectrum[c][0];
-                }
-            }
-        });
+        const std::array<int, 3> n = f.octant(a);
+        kernel_transform(kernel.get(), n, a, m, threads);
+        multiply_by_kernel(f, a, n, kernel.get(), spectrum.get(), product.get());
         fftw_execute(inverse.p);
         const auto* real = reinterpret_cast<const double*>(product.get());
         tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
             const auto [i, j, k] = g.coords(targets[t]);
-            raw[t][a] = real[(static_cast<std::size_t>(k - lo[2]) * ny + static_cast<std::size_t>(j - lo[1])) * row +
-                             static_cast<std::size_t>(i - lo[0])] *
-                        norm;
+            raw[t][a] = real[f.real_index(i, j, k)] * norm;
         });
         progress.advance();
     }
     return raw;
 }
 
+// Grows the object by one layer of face neighbours.
+std::vector<std::uint8_t> grow_layer(const GridGeometry& g, const std::vector<std::uint8_t>& grown) {
+    std::vector<std::uint8_t> next = grown;
+    tbb::parallel_for(0, g.dims[2], [&](int k) {
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i) {
+                const std::size_t v = g.index(i, j, k);
+                if (grown[v]) continue;
+                next[v] = std::ranges::any_of(kFaceNeighbours, [&](const auto& f) {
+                    const int a = i + f[0], b = j + f[1], c = k + f[2];
+                    return g.contains(a, b, c) && grown[g.index(a, b, c)] != 0;
+                });
+            }
+    });
+    return next;
+}
+
 }  // namespace
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int layers) {
     const GridGeometry& g = mask.geom;
     std::vector<std::uint8_t> grown = mask.inside;
-    for (int l = 0; l < layers; ++l) {
-        std::vector<std::uint8_t> next = grown;
-        tbb::parallel_for(0, g.dims[2], [&](int k) {
-            for (int j = 0; j < g.dims[1]; ++j)
-                for (int i = 0; i < g.dims[0]; ++i) {
-                    const std::size_t v = g.index(i, j, k);
-                    if (grown[v]) continue;
-                    for (const auto& f : kFaceNeighbours) {
-                        const int a = i + f[0], b = j + f[1], c = k + f[2];
-                        if (g.contains(a, b, c) && grown[g.index(a, b, c)]) {
-                            next[v] = 1;
-                            break;
-                        }
-                    }
-                }
-        });
-        grown.swap(next);
-    }
+    for (int l = 0; l < layers; ++l) grown = grow_layer(g, grown);
+    // The charges: voxels of the grown object with a face neighbour outside it.
     std::vector<std::array<int, 3>> charges;
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) {
-                if (!grown[g.index(i, j, k)]) continue;
-                for (const auto& f : kFaceNeighbours) {
-                    const int a = i + f[0], b = j + f[1], c = k + f[2];
-                    SKELSEG_ASSERT(g.contains(a, b, c), "the grown object touches the grid border (padding too small)");
-                    if (!grown[g.index(a, b, c)]) {
-                        charges.push_back({i, j, k});
-                        break;
-                    }
-                }
-            }
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        if (!grown[v]) continue;
+        const auto [i, j, k] = g.coords(v);
+        const bool on_boundary = std::ranges::any_of(kFaceNeighbours, [&](const auto& f) {
+            const int a = i + f[0], b = j + f[1], c = k + f[2];
+            SKELSEG_ASSERT(g.contains(a, b, c), "the grown object touches the grid border (padding too small)");
+            return grown[g.index(a, b, c)] == 0;
+        });
+        if (on_boundary) charges.push_back({i, j, k});
+    }
     return charges;
 }
 
@@ -318,7 +336,77 @@ void check_field_memory(const GridGeometry& g, std::size_t interior_voxels, cons
             to_string(o.method), g.dims[0], g.dims[1], g.dims[2], estimate_gb, o.max_memory_gb));
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// Unit forces from the raw sums. A force below the round-off floor of the sum has no direction
+// (the voxel is critical to machine precision, e.g. on a symmetry centre): it stays zero rather
+// than noise. The FFT's round-off is relative to the largest force in the grid, so the floor is too.
+void normalise_forces(const std::vector<Eigen::Vector3d>& raw, const std::vector<std::size_t>& targets,
+                      ForceField& field) {
+    double largest = 0.0;
+    for (const auto& f : raw) largest = std::max(largest, f.norm());
+    field.zero_force_floor = 1e-10 * largest;
+    field.force.assign(field.geom.size(), Eigen::Vector3f::Zero());
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const double len = raw[n].norm();
+        if (len > field.zero_force_floor) field.force[targets[n]] = (raw[n] / len).cast<float>();
+    });
+    for (std::size_t n = 0; n < targets.size(); ++n) field.zero_force_voxels += field.force[targets[n]].isZero();
+}
+
+// Boundary-layer voxels (an outside face neighbour) take the normalised mean of their interior,
+// non-boundary 26-neighbours.
+void smooth_boundary_layer(const InteriorMask& mask, const std::vector<std::size_t>& targets, ForceField& field) {
+    const GridGeometry& g = mask.geom;
+    std::vector<std::uint8_t> boundary(g.size(), 0);
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const auto [i, j, k] = g.coords(targets[n]);
+        boundary[targets[n]] = std::ranges::any_of(kFaceNeighbours, [&, i = i, j = j, k = k](const auto& f) {
+            return !mask.at(i + f[0], j + f[1], k + f[2]);
+        });
+    });
+    for (std::size_t v : targets) field.boundary_layer_voxels += boundary[v];
+    std::vector<Eigen::Vector3f> smoothed = field.force;
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const std::size_t v = targets[n];
+        if (!boundary[v]) return;
+        const auto [i, j, k] = g.coords(v);
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (const auto& d : kAllNeighbours) {
+            if (!mask.at(i + d[0], j + d[1], k + d[2])) continue;
+            const std::size_t w = g.index(i + d[0], j + d[1], k + d[2]);
+            if (!boundary[w]) sum += field.force[w].cast<double>();
+        }
+        if (sum.norm() > 0) smoothed[v] = (sum / sum.norm()).cast<float>();
+    });
+    field.force.swap(smoothed);
+}
+
+// Divergence: central differences of the unit field sampled at half-voxel offsets (trilinear:
+// the mean of the voxel and its neighbour; the voxel itself past the object).
+void add_divergence(const InteriorMask& mask, const std::vector<std::size_t>& targets, ForceField& field) {
+    const GridGeometry& g = mask.geom;
+    field.divergence.assign(g.size(), 0.0f);
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
+        const std::size_t v = targets[n];
+        const auto [i, j, k] = g.coords(v);
+        const std::array<int, 3> c = {i, j, k};
+        double div = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            std::array<int, 3> lo = c, hi = c;
+            lo[static_cast<std::size_t>(a)] -= 1;
+            hi[static_cast<std::size_t>(a)] += 1;
+            const double here = field.force[v][a];
+            const double plus = mask.at(hi[0], hi[1], hi[2]) ? field.force[g.index(hi[0], hi[1], hi[2])][a] : here;
+            const double minus = mask.at(lo[0], lo[1], lo[2]) ? field.force[g.index(lo[0], lo[1], lo[2])][a] : here;
+            div += 0.5 * (here + plus) - 0.5 * (here + minus);
+        }
+        field.divergence[v] = static_cast<float>(div);
+    });
+}
+
+}  // namespace
+
 ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     o.validate();
     if (mask.count == 0) throw InputError("cannot compute a field on an empty interior");
@@ -352,66 +440,9 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     field.seconds_sum = since(t);
 
     t = Clock::now();
-    // A force below the round-off floor of the sum has no direction (the voxel is critical to
-    // machine precision, e.g. on a symmetry centre): it stays zero rather than noise. The FFT's
-    // round-off is relative to the largest force in the grid, so the floor is too.
-    double largest = 0.0;
-    for (const auto& f : raw) largest = std::max(largest, f.norm());
-    field.zero_force_floor = 1e-10 * largest;
-    field.force.assign(g.size(), Eigen::Vector3f::Zero());
-    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
-        const double len = raw[n].norm();
-        if (len > field.zero_force_floor) field.force[targets[n]] = (raw[n] / len).cast<float>();
-    });
-    for (std::size_t n = 0; n < targets.size(); ++n) field.zero_force_voxels += field.force[targets[n]].isZero();
-    // Boundary-layer voxels (an outside face neighbour) take the normalised mean of their
-    // interior, non-boundary 26-neighbours.
-    std::vector<std::uint8_t> boundary(g.size(), 0);
-    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
-        const auto [i, j, k] = g.coords(targets[n]);
-        for (const auto& f : kFaceNeighbours)
-            if (!mask.at(i + f[0], j + f[1], k + f[2])) {
-                boundary[targets[n]] = 1;
-                break;
-            }
-    });
-    for (std::size_t v : targets) field.boundary_layer_voxels += boundary[v];
-    std::vector<Eigen::Vector3f> smoothed = field.force;
-    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
-        const std::size_t v = targets[n];
-        if (!boundary[v]) return;
-        const auto [i, j, k] = g.coords(v);
-        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    if (!mask.at(i + dx, j + dy, k + dz)) continue;
-                    const std::size_t w = g.index(i + dx, j + dy, k + dz);
-                    if (!boundary[w]) sum += field.force[w].cast<double>();
-                }
-        if (sum.norm() > 0) smoothed[v] = (sum / sum.norm()).cast<float>();
-    });
-    field.force.swap(smoothed);
-
-    // Divergence: central differences of the unit field sampled at half-voxel offsets
-    // (trilinear: the mean of the voxel and its neighbour; the voxel itself past the object).
-    field.divergence.assign(g.size(), 0.0f);
-    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
-        const std::size_t v = targets[n];
-        const auto [i, j, k] = g.coords(v);
-        const std::array<int, 3> c = {i, j, k};
-        double div = 0.0;
-        for (int a = 0; a < 3; ++a) {
-            std::array<int, 3> lo = c, hi = c;
-            lo[static_cast<std::size_t>(a)] -= 1;
-            hi[static_cast<std::size_t>(a)] += 1;
-            const double here = field.force[v][a];
-            const double plus = mask.at(hi[0], hi[1], hi[2]) ? field.force[g.index(hi[0], hi[1], hi[2])][a] : here;
-            const double minus = mask.at(lo[0], lo[1], lo[2]) ? field.force[g.index(lo[0], lo[1], lo[2])][a] : here;
-            div += 0.5 * (here + plus) - 0.5 * (here + minus);
-        }
-        field.divergence[v] = static_cast<float>(div);
-    });
+    normalise_forces(raw, targets, field);
+    smooth_boundary_layer(mask, targets, field);
+    add_divergence(mask, targets, field);
     field.seconds_post = since(t);
     return field;
 }

@@ -209,10 +209,9 @@ ShapeDef dumbbell_shape() {
         const double r = c.get_double("radius"), br = c.get_double("bar_radius"), len = c.get_double("length");
         if (br >= r) invalid("dumbbell", "bar_radius must be smaller than radius");
         if (len <= 2 * r) invalid("dumbbell", "length must exceed twice the radius so the bar shows");
-        return ShapeSpec{
-            {sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
-            {"end-1", "bar", "end-2"},
-            0};
+        return ShapeSpec{{sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
+                         {"end-1", "bar", "end-2"},
+                         0};
     };
     return d;
 }
@@ -229,8 +228,7 @@ ShapeDef l_shape() {
         const double rr = c.get_double("rounding");
         if (h <= t || l <= t) invalid("L", "height and length must exceed the thickness");
         if (2 * rr >= t) invalid("L", "rounding must be less than half the thickness");
-        return ShapeSpec{
-            {box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
+        return ShapeSpec{{box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
     };
     return d;
 }
@@ -276,10 +274,9 @@ ShapeDef double_torus_shape() {
         const double big = c.get_double("major"), r = c.get_double("minor"), s = c.get_double("separation");
         if (r >= big) invalid("double-torus", "minor must be smaller than major");
         if (s >= 2 * (big + r) || s - big <= r)
-            invalid("double-torus",
-                    fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
-                                "so the tori fuse and both holes stay open",
-                                big + r, 2 * (big + r)));
+            invalid("double-torus", fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
+                                                "so the tori fuse and both holes stay open",
+                                                big + r, 2 * (big + r)));
         return ShapeSpec{
             {torus({-s / 2, 0, 0}, big, r, 0), torus({s / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
     };
@@ -302,11 +299,9 @@ ShapeDef cup_shape() {
         const double r = c.get_double("radius"), h = c.get_double("height"), w = c.get_double("wall");
         const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"),
                      off = c.get_double("handle_offset");
-        if (w >= r / 2 || 2 * w >= h)
-            invalid("cup", "wall must be thinner than half the radius and half the height");
+        if (w >= r / 2 || 2 * w >= h) invalid("cup", "wall must be thinner than half the radius and half the height");
         if (off + ht >= hr)
-            invalid("cup",
-                    "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
+            invalid("cup", "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
         if (hr + ht >= h / 2)
             invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
         // The handle's arc dips into the wall and stops at its middle, so it joins the wall
@@ -319,10 +314,8 @@ ShapeDef cup_shape() {
 }
 
 ShapeDef bowl_shape() {
-    ShapeDef d{"bowl",
-               "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)",
-               {},
-               {}};
+    ShapeDef d{
+        "bowl", "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)", {}, {}};
     add_common(d.schema, 96);
     d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius")
         .add_double("wall", 0.08, 0.005, 100.0, "thickness of the shell");
@@ -343,8 +336,7 @@ ShapeDef star_shape() {
         .add_double("arm_radius", 0.3, 0.01, 1000.0, "radius of each arm");
     d.build = [](const Config& c) {
         const auto k = c.get_int("arms");
-        const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"),
-                     ra = c.get_double("arm_radius");
+        const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"), ra = c.get_double("arm_radius");
         if (ra >= rb) invalid("star", "arm_radius must be smaller than body_radius");
         if (k > 1 && ra >= rb * std::sin(kPi / static_cast<double>(k)))
             invalid("star", "arms are too thick for their number: they would fuse at the body");
@@ -381,8 +373,7 @@ ShapeDef quadruped_shape() {
         if (rl >= 0.6 * rb) invalid("quadruped", "leg_radius must be below 0.6 body_radius so the legs stay apart");
         if (rt >= rb || rh >= 2 * rb) invalid("quadruped", "tail or head too thick for the body");
         ShapeSpec spec;
-        spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head",
-                      "tail"};
+        spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head", "tail"};
         spec.primitives.push_back(capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0));
         const double lx = 0.8 * L / 2, ly = 0.6 * rb;
         const double top = -0.3 * rb, bottom = -rb - ll + rl;
@@ -521,34 +512,36 @@ ShapeResult make_shape(const std::string& name) {
     return make_shape(name, Config(d.schema));
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-ShapeResult make_shape(const std::string& name, const Config& params) {
-    init_openvdb();
-    const auto& d = def_of(name);
-    ShapeSpec spec = d.build(params);
-    perturb(spec, params.get_double("perturb"), static_cast<std::uint64_t>(params.get_int("seed")));
+namespace {
 
-    Vec lo = Vec::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+// The voxel size: the spec's bounding box over `resolution`; a primitive thinner than 1.5 voxels
+// is refused.
+double shape_voxel_size(const std::string& name, const ShapeSpec& spec, int resolution, Vec& lo, Vec& hi) {
+    lo = Vec::Constant(std::numeric_limits<double>::infinity());
+    hi = -lo;
     for (const auto& p : spec.primitives) {
         Vec a, b;
         p.bounds(a, b);
         lo = lo.cwiseMin(a);
         hi = hi.cwiseMax(b);
     }
-    const double dx = (hi - lo).maxCoeff() / static_cast<double>(params.get_int("resolution"));
+    const double dx = (hi - lo).maxCoeff() / static_cast<double>(resolution);
     for (const auto& p : spec.primitives)
         if (p.r < 1.5 * dx && p.kind != Primitive::Kind::Box)
             invalid(name,
                     fmt::format("a primitive of radius {:.4g} is thinner than 1.5 voxels ({:.4g}) at resolution {}: "
                                 "raise resolution",
-                                p.r, 1.5 * dx, params.get_int("resolution")));
+                                p.r, 1.5 * dx, resolution));
+    return dx;
+}
 
-    Progress progress(fmt::format("shape {}", name), spec.primitives.size() + 2);
-    openvdb::FloatGrid::Ptr uni;
+// The union of the primitives as one level set: the smoothly blended union sampled over the whole
+// bounding box, or OpenVDB's sharp CSG union of one level set per primitive.
+openvdb::FloatGrid::Ptr union_level_set(const ShapeSpec& spec, const Vec& lo, const Vec& hi, double dx,
+                                        Progress& progress) {
     if (spec.blend > 0) {
-        // One level set of the smoothly blended union over the whole bounding box.
         const double k = spec.blend;
-        uni = sample(
+        auto uni = sample(
             [&](const Vec& p) {
                 double dist = spec.primitives.front().sdf(p);
                 for (std::size_t i = 1; i < spec.primitives.size(); ++i)
@@ -557,39 +550,43 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
             },
             lo, hi, dx);
         progress.advance(spec.primitives.size());
-    } else {
-        for (const auto& p : spec.primitives) {
-            Vec a, b;
-            p.bounds(a, b);
-            auto g = sample([&](const Vec& x) { return p.sdf(x); }, a, b, dx);
-            if (!uni)
-                uni = g;
-            else
-                openvdb::tools::csgUnion(*uni, *g);
-            progress.advance();
-        }
+        return uni;
     }
+    openvdb::FloatGrid::Ptr uni;
+    for (const auto& p : spec.primitives) {
+        Vec a, b;
+        p.bounds(a, b);
+        auto g = sample([&](const Vec& x) { return p.sdf(x); }, a, b, dx);
+        if (!uni)
+            uni = g;
+        else
+            openvdb::tools::csgUnion(*uni, *g);
+        progress.advance();
+    }
+    return uni;
+}
 
+// The zero surface as an outward-oriented triangle soup, quads split along the shorter diagonal.
+TriangleSoup zero_surface(const openvdb::FloatGrid& uni) {
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> tris;
     std::vector<openvdb::Vec4I> quads;
-    openvdb::tools::volumeToMesh(*uni, points, tris, quads, 0.0, 0.0);
-    progress.advance();
-
+    openvdb::tools::volumeToMesh(uni, points, tris, quads, 0.0, 0.0);
     TriangleSoup soup;
     soup.points.reserve(points.size());
     for (const auto& p : points) soup.points.emplace_back(p.x(), p.y(), p.z());
     auto P = [&](unsigned i) -> const Vec& { return soup.points[i]; };
-    for (const auto& t : tris)
-        soup.triangles.push_back({static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2])});
+    auto add = [&](unsigned a, unsigned b, unsigned c) {
+        soup.triangles.push_back({static_cast<int>(a), static_cast<int>(b), static_cast<int>(c)});
+    };
+    for (const auto& t : tris) add(t[0], t[1], t[2]);
     for (const auto& q : quads) {
-        // Split along the shorter diagonal.
         if ((P(q[0]) - P(q[2])).squaredNorm() <= (P(q[1]) - P(q[3])).squaredNorm()) {
-            soup.triangles.push_back({static_cast<int>(q[0]), static_cast<int>(q[1]), static_cast<int>(q[2])});
-            soup.triangles.push_back({static_cast<int>(q[0]), static_cast<int>(q[2]), static_cast<int>(q[3])});
+            add(q[0], q[1], q[2]);
+            add(q[0], q[2], q[3]);
         } else {
-            soup.triangles.push_back({static_cast<int>(q[0]), static_cast<int>(q[1]), static_cast<int>(q[3])});
-            soup.triangles.push_back({static_cast<int>(q[1]), static_cast<int>(q[2]), static_cast<int>(q[3])});
+            add(q[0], q[1], q[3]);
+            add(q[1], q[2], q[3]);
         }
     }
     // Orient outward whatever winding volumeToMesh uses.
@@ -598,27 +595,50 @@ ShapeResult make_shape(const std::string& name, const Config& params) {
     soup.faces_in_file = soup.triangles.size();
     soup.source_face.resize(soup.triangles.size());
     std::iota(soup.source_face.begin(), soup.source_face.end(), std::size_t{0});
+    return soup;
+}
+
+// Each face's part: that of the first primitive whose distance at the centroid is within `tie`
+// of the nearest.
+std::vector<int> primitive_labels(const TriangleSoup& soup, const ShapeSpec& spec, double tie) {
+    std::vector<int> labels(soup.triangles.size());
+    tbb::parallel_for(std::size_t{0}, soup.triangles.size(), [&](std::size_t f) {
+        const auto& t = soup.triangles[f];
+        const Vec c = (soup.points[static_cast<std::size_t>(t[0])] + soup.points[static_cast<std::size_t>(t[1])] +
+                       soup.points[static_cast<std::size_t>(t[2])]) /
+                      3.0;
+        double best = std::numeric_limits<double>::infinity();
+        std::vector<double> dist(spec.primitives.size());
+        for (std::size_t i = 0; i < dist.size(); ++i) best = std::min(best, dist[i] = spec.primitives[i].sdf(c));
+        for (std::size_t i = 0; i < dist.size(); ++i)
+            if (dist[i] <= best + tie) {
+                labels[f] = spec.primitives[i].part;
+                break;
+            }
+    });
+    return labels;
+}
+
+}  // namespace
+
+ShapeResult make_shape(const std::string& name, const Config& params) {
+    init_openvdb();
+    const auto& d = def_of(name);
+    ShapeSpec spec = d.build(params);
+    perturb(spec, params.get_double("perturb"), static_cast<std::uint64_t>(params.get_int("seed")));
+    Vec lo, hi;
+    const double dx = shape_voxel_size(name, spec, static_cast<int>(params.get_int("resolution")), lo, hi);
+    Progress progress(fmt::format("shape {}", name), spec.primitives.size() + 2);
+    const auto uni = union_level_set(spec, lo, hi, dx, progress);
+    const TriangleSoup soup = zero_surface(*uni);
+    progress.advance();
 
     ShapeResult result;
     result.mesh = build_mesh(soup).tri;
     result.part_names = spec.parts;
     result.expected_genus = spec.genus;
     result.voxel_size = dx;
-    result.labels.resize(soup.triangles.size());
-    const double tie = 0.05 * dx;
-    tbb::parallel_for(std::size_t{0}, soup.triangles.size(), [&](std::size_t f) {
-        const auto& t = soup.triangles[f];
-        const Vec c =
-            (P(static_cast<unsigned>(t[0])) + P(static_cast<unsigned>(t[1])) + P(static_cast<unsigned>(t[2]))) / 3.0;
-        double best = std::numeric_limits<double>::infinity();
-        std::vector<double> dist(spec.primitives.size());
-        for (std::size_t i = 0; i < dist.size(); ++i) best = std::min(best, dist[i] = spec.primitives[i].sdf(c));
-        for (std::size_t i = 0; i < dist.size(); ++i)
-            if (dist[i] <= best + tie) {
-                result.labels[f] = spec.primitives[i].part;
-                break;
-            }
-    });
+    result.labels = primitive_labels(soup, spec, 0.05 * dx);
     progress.advance();
     return result;
 }
