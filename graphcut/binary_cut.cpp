@@ -71,7 +71,43 @@ int parse_vertex(const TriMesh& mesh, const std::string& spec) {
     return best;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// The faces around the given vertices, which must be of the mesh.
+std::vector<int> faces_around(const TriMesh& mesh, const std::vector<int>& vs) {
+    std::vector<int> fs;
+    for (int v : vs) {
+        if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
+            throw InputError(fmt::format("vertex {} is out of range (the mesh has {} vertices)", v, mesh.n_vertices()));
+        for (auto f : mesh.vf_range(OpenMesh::VertexHandle(v))) fs.push_back(f.idx());
+    }
+    return fs;
+}
+
+// The min cut of the vertex graph or of the dual (face) graph; per face, 1 on the source side.
+std::vector<int> cut_sides(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
+                           CutGraphKind kind, BinaryCut& out) {
+    std::vector<int> side;
+    if (kind == CutGraphKind::Vertices) {
+        const MeshCutGraph g = vertex_cut_graph(mesh, out.edge_weight, sources, sinks);
+        const CutResult r = min_cut(g.graph);
+        out.value = r.value;
+        for (std::size_t e : r.cut_edges) out.cut_edges.push_back(g.edge_of[e]);
+        return face_sides_from_vertices(mesh, r.source_side);
+    }
+    const std::vector<int> sf = faces_around(mesh, sources), tf = faces_around(mesh, sinks);
+    for (int f : sf)
+        if (std::find(tf.begin(), tf.end(), f) != tf.end())
+            throw InputError("source and sink vertices share a face: the face graph cannot separate them");
+    const MeshCutGraph g = face_cut_graph(mesh, out.edge_weight, sf, tf);
+    const CutResult r = min_cut(g.graph);
+    out.value = r.value;
+    for (std::size_t e : r.cut_edges) out.cut_edges.push_back(g.edge_of[e]);
+    return {r.source_side.begin(), r.source_side.end()};
+}
+
+}  // namespace
+
 BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
                      const BinaryCutOptions& o) {
     o.validate();
@@ -83,34 +119,7 @@ BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const
     for (int v : sources)
         if (std::find(sinks.begin(), sinks.end(), v) != sinks.end())
             throw InputError(fmt::format("vertex {} is both a source and a sink", v));
-    std::vector<int> side;  // per face: 1 source side
-    if (o.graph == CutGraphKind::Vertices) {
-        const MeshCutGraph g = vertex_cut_graph(mesh, out.edge_weight, sources, sinks);
-        const CutResult r = min_cut(g.graph);
-        out.value = r.value;
-        side = face_sides_from_vertices(mesh, r.source_side);
-        for (std::size_t e : r.cut_edges) out.cut_edges.push_back(g.edge_of[e]);
-    } else {
-        auto faces_of = [&](const std::vector<int>& vs) {
-            std::vector<int> fs;
-            for (int v : vs) {
-                if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
-                    throw InputError(
-                        fmt::format("vertex {} is out of range (the mesh has {} vertices)", v, mesh.n_vertices()));
-                for (auto f : mesh.vf_range(OpenMesh::VertexHandle(v))) fs.push_back(f.idx());
-            }
-            return fs;
-        };
-        const std::vector<int> sf = faces_of(sources), tf = faces_of(sinks);
-        for (int f : sf)
-            if (std::find(tf.begin(), tf.end(), f) != tf.end())
-                throw InputError("source and sink vertices share a face: the face graph cannot separate them");
-        const MeshCutGraph g = face_cut_graph(mesh, out.edge_weight, sf, tf);
-        const CutResult r = min_cut(g.graph);
-        out.value = r.value;
-        side.assign(r.source_side.begin(), r.source_side.end());
-        for (std::size_t e : r.cut_edges) out.cut_edges.push_back(g.edge_of[e]);
-    }
+    const std::vector<int> side = cut_sides(mesh, sources, sinks, o.graph, out);
     out.seconds_cut = std::chrono::duration<double>(Clock::now() - t).count();
     out.labels.resize(mesh.n_faces());
     for (auto f : mesh.faces()) {

@@ -46,158 +46,223 @@ void CreaseOptions::validate() const {
     check_range("crease min_protrusion", min_protrusion, 0.0, 100.0);
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within) {
-    o.validate();
-    const std::size_t n = bm.face_vertices.size();
-    // Two faces may share a region only inside one part of `within`.
-    auto same_part = [&](std::size_t f, std::size_t g) { return !within || (*within)[f] == (*within)[g]; };
-    CreaseResult out;
-    out.labels.assign(n, 0);
-    if (n == 0) return out;
-    std::vector<std::uint8_t> crease(n, 0);
-    for (std::size_t f = 0; f < n; ++f) {
-        double k = 0.0;
-        for (const int v : bm.face_vertices[f]) k += bm.kappa[static_cast<std::size_t>(v)];
-        crease[f] = k / 3.0 < o.threshold;
-        out.crease_faces += crease[f];
+namespace {
+
+// The regions of crease_parts as they are grown and merged.
+class CreaseRegions {
+public:
+    CreaseRegions(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within)
+        : bm_(bm), o_(o), within_(within), n_(bm.face_vertices.size()), crease_(n_, 0), labels_(n_, -1) {}
+
+    //! Faces whose mean vertex curvature is below the threshold; how many.
+    std::size_t mark_creases() {
+        std::size_t count = 0;
+        for (std::size_t f = 0; f < n_; ++f) {
+            double k = 0.0;
+            for (const int v : bm_.face_vertices[f]) k += bm_.kappa[static_cast<std::size_t>(v)];
+            crease_[f] = k / 3.0 < o_.threshold;
+            count += crease_[f];
+        }
+        return count;
     }
-    // Regions: edge-connected non-crease faces; then crease faces join the region that reaches
-    // them first (breadth first from all regions, lower face order first: deterministic).
-    Labels labels(n, -1);
-    int regions = 0;
-    std::deque<std::size_t> queue;
+
+    //! Regions: edge-connected non-crease faces; how many.
+    int grow_regions() {
+        for (std::size_t s = 0; s < n_; ++s)
+            if (!crease_[s] && labels_[s] < 0) flood(s, false, &order_);
+        return regions_;
+    }
+
+    //! Crease faces join the region that reaches them first (breadth first from all regions,
+    //! lower face order first: deterministic). A crease-only piece of the surface: region 0; of a
+    //! part (within): a region of its own.
+    void assign_creases() {
+        std::deque<std::size_t> queue = std::move(order_);
+        while (!queue.empty()) {
+            const std::size_t f = queue.front();
+            queue.pop_front();
+            for (const int g : bm_.face_across[f]) {
+                if (g < 0) continue;
+                const auto h = static_cast<std::size_t>(g);
+                if (labels_[h] < 0 && same_part(f, h)) labels_[h] = labels_[f], queue.push_back(h);
+            }
+        }
+        for (std::size_t s = 0; s < n_; ++s) {
+            if (labels_[s] >= 0) continue;
+            if (within_)
+                flood(s, true, nullptr);
+            else
+                labels_[s] = 0;
+        }
+        // Each region's part of `within` (regions never span two).
+        part_of_.assign(static_cast<std::size_t>(regions_), 0);
+        if (within_)
+            for (std::size_t f = 0; f < n_; ++f) part_of_[static_cast<std::size_t>(labels_[f])] = (*within_)[f];
+    }
+
+    //! Small regions into the neighbour they share most boundary with, the smallest first.
+    void merge_small() {
+        const double min_area = o_.min_area * bm_.total_area;
+        std::set<int> stuck;
+        for (;;) {
+            std::map<int, double> area;
+            for (std::size_t f = 0; f < n_; ++f) area[labels_[f]] += bm_.face_area[f];
+            if (area.size() < 2) break;
+            int smallest = -1;
+            for (const auto& [l, a] : area)
+                if (a < min_area && !stuck.count(l) && (smallest < 0 || a < area[smallest])) smallest = l;
+            if (smallest < 0) break;
+            const int into = longest_neighbour(label_boundaries(bm_, labels_), smallest);
+            if (into >= 0) {
+                relabel(labels_, smallest, into);
+                continue;
+            }
+            // A small piece touching nothing (of its part): left as it is.
+            if (!within_) break;
+            stuck.insert(smallest);
+        }
+    }
+
+    //! Inside given parts, regions that do not protrude go into the neighbour of their part they
+    //! share most boundary with, the flattest first. A region's protrusion is measured by its
+    //! normals, not by its boundary (a crease region's boundary zigzags along mesh edges, up to
+    //! half as long again as the crease): with c = |Σ area·normal| / Σ area, 1 / (4π c) is
+    //! area / boundary length² exactly for a spherical cap (c = (1 + cos θ) / 2) and gives the
+    //! isoperimetric bound 1/(4π) for a flat region (c = 1); a limb's tube has c near 0.
+    void merge_flat() {
+        const std::vector<Eigen::Vector3d> normal = area_normals();
+        for (;;) {
+            const auto shared = label_boundaries(bm_, labels_);
+            const int flattest = flattest_region(normal, shared);
+            if (flattest < 0) break;
+            relabel(labels_, flattest, longest_neighbour(shared, flattest));
+        }
+    }
+
+    //! Weak boundaries merged, the weakest first.
+    void merge_weak() {
+        for (;;) {
+            const auto shared = label_boundaries(bm_, labels_);
+            auto weakest = shared.end();
+            auto strength = [](const auto& it) { return it->second.first / it->second.second; };
+            for (auto it = shared.begin(); it != shared.end(); ++it)
+                if (mergeable(it->first) && strength(it) > o_.max_strength &&
+                    (weakest == shared.end() || strength(it) > strength(weakest)))
+                    weakest = it;
+            if (weakest == shared.end()) break;
+            relabel(labels_, weakest->first.second, weakest->first.first);
+        }
+    }
+
+    const Labels& labels() const { return labels_; }
+
+private:
+    using Shared = std::map<std::pair<int, int>, std::pair<double, double>>;
+
+    // Two faces may share a region only inside one part of `within`.
+    bool same_part(std::size_t f, std::size_t g) const { return !within_ || (*within_)[f] == (*within_)[g]; }
+    bool mergeable(const std::pair<int, int>& pair) const {
+        return part_of_[static_cast<std::size_t>(pair.first)] == part_of_[static_cast<std::size_t>(pair.second)];
+    }
+
     // One region from face s: the unlabelled faces it reaches across edges, within its part,
     // through non-crease faces only (or through any, for a crease-only piece); each face reached
     // goes into `reached` when given.
-    auto flood = [&](std::size_t s, bool through_creases, std::deque<std::size_t>* reached) {
-        labels[s] = regions;
+    void flood(std::size_t s, bool through_creases, std::deque<std::size_t>* reached) {
+        labels_[s] = regions_;
         std::deque<std::size_t> q{s};
         while (!q.empty()) {
             const std::size_t f = q.front();
             q.pop_front();
             if (reached) reached->push_back(f);
-            for (const int g : bm.face_across[f]) {
+            for (const int g : bm_.face_across[f]) {
                 if (g < 0) continue;
                 const auto h = static_cast<std::size_t>(g);
-                if (labels[h] < 0 && (through_creases || !crease[h]) && same_part(f, h))
-                    labels[h] = regions, q.push_back(h);
+                if (labels_[h] < 0 && (through_creases || !crease_[h]) && same_part(f, h))
+                    labels_[h] = regions_, q.push_back(h);
             }
         }
-        ++regions;
-    };
-    for (std::size_t s = 0; s < n; ++s)
-        if (!crease[s] && labels[s] < 0) flood(s, false, &queue);
-    out.regions = static_cast<std::size_t>(regions);
+        ++regions_;
+    }
+
+    // The mergeable neighbour of region l with the longest shared boundary, or −1.
+    int longest_neighbour(const Shared& shared, int l) const {
+        int into = -1;
+        double longest = 0.0;
+        for (const auto& [pair, acc] : shared) {
+            if ((pair.first != l && pair.second != l) || !mergeable(pair)) continue;
+            if (acc.second > longest) longest = acc.second, into = pair.first == l ? pair.second : pair.first;
+        }
+        return into;
+    }
+
+    std::vector<Eigen::Vector3d> area_normals() const {
+        std::vector<Eigen::Vector3d> normal(n_);
+        auto point = [&](int v) {
+            const auto& q = bm_.mesh->point(bm_.mesh->vertex_handle(static_cast<unsigned>(v)));
+            return Eigen::Vector3d(q[0], q[1], q[2]);
+        };
+        for (std::size_t f = 0; f < n_; ++f) {
+            const auto& fv = bm_.face_vertices[f];
+            normal[f] = 0.5 * (point(fv[1]) - point(fv[0])).cross(point(fv[2]) - point(fv[0]));
+        }
+        return normal;
+    }
+
+    // Of the regions with a neighbour in their own part, the one protruding least, below
+    // min_protrusion; −1 when none.
+    int flattest_region(const std::vector<Eigen::Vector3d>& normal, const Shared& shared) const {
+        std::map<int, Eigen::Vector3d> sum;
+        std::map<int, double> area;
+        for (std::size_t f = 0; f < n_; ++f) {
+            auto [it, fresh] = sum.emplace(labels_[f], Eigen::Vector3d::Zero());
+            it->second += normal[f];
+            area[labels_[f]] += bm_.face_area[f];
+        }
+        std::set<int> divided;
+        for (const auto& [pair, acc] : shared)
+            if (mergeable(pair)) divided.insert(pair.first), divided.insert(pair.second);
+        int flattest = -1;
+        double lowest = o_.min_protrusion;
+        for (const int l : divided) {
+            const double c = area[l] > 0.0 ? sum[l].norm() / area[l] : 0.0;
+            const double p = c > 0.0 ? 1.0 / (4.0 * M_PI * c) : 1e300;
+            if (p < lowest) lowest = p, flattest = l;
+        }
+        return flattest;
+    }
+
+    const BoundaryMesh& bm_;
+    const CreaseOptions& o_;
+    const Labels* within_;
+    std::size_t n_;
+    std::vector<std::uint8_t> crease_;
+    Labels labels_;
+    int regions_ = 0;
+    std::deque<std::size_t> order_;  // faces of the non-crease regions in the order reached
+    std::vector<int> part_of_;
+};
+
+}  // namespace
+
+CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within) {
+    o.validate();
+    CreaseResult out;
+    out.labels.assign(bm.face_vertices.size(), 0);
+    if (bm.face_vertices.empty()) return out;
+    CreaseRegions r(bm, o, within);
+    out.crease_faces = r.mark_creases();
+    out.regions = static_cast<std::size_t>(r.grow_regions());
     if (within) {  // nothing divides a part: the parts as they were
         out.labels = compact_labels(*within);
         out.parts = count_labels(out.labels);
     }
-    if (regions < 2) return out;
-    while (!queue.empty()) {
-        const std::size_t f = queue.front();
-        queue.pop_front();
-        for (const int g : bm.face_across[f])
-            if (g >= 0 && labels[static_cast<std::size_t>(g)] < 0 && same_part(f, static_cast<std::size_t>(g)))
-                labels[static_cast<std::size_t>(g)] = labels[f], queue.push_back(static_cast<std::size_t>(g));
-    }
-    // A crease-only piece of the surface: region 0; of a part (within): a region of its own.
-    for (std::size_t s = 0; s < n; ++s)
-        if (labels[s] < 0) {
-            if (within)
-                flood(s, true, nullptr);
-            else
-                labels[s] = 0;
-        }
-    // Each region's part of `within` (regions never span two).
-    std::vector<int> part_of(static_cast<std::size_t>(regions), 0);
-    if (within)
-        for (std::size_t f = 0; f < n; ++f) part_of[static_cast<std::size_t>(labels[f])] = (*within)[f];
-    auto mergeable = [&](const std::pair<int, int>& pair) {
-        return part_of[static_cast<std::size_t>(pair.first)] == part_of[static_cast<std::size_t>(pair.second)];
-    };
-
-    // Small regions into the neighbour they share most boundary with, the smallest first.
-    const double min_area = o.min_area * bm.total_area;
-    std::set<int> stuck;
-    for (;;) {
-        std::map<int, double> area;
-        for (std::size_t f = 0; f < n; ++f) area[labels[f]] += bm.face_area[f];
-        if (area.size() < 2) break;
-        int smallest = -1;
-        for (const auto& [l, a] : area)
-            if (a < min_area && !stuck.count(l) && (smallest < 0 || a < area[smallest])) smallest = l;
-        if (smallest < 0) break;
-        int into = -1;
-        double longest = 0.0;
-        for (const auto& [pair, acc] : label_boundaries(bm, labels)) {
-            if ((pair.first != smallest && pair.second != smallest) || !mergeable(pair)) continue;
-            if (acc.second > longest) longest = acc.second, into = pair.first == smallest ? pair.second : pair.first;
-        }
-        if (into < 0) {  // a small piece touching nothing (of its part): left as it is
-            if (!within) break;
-            stuck.insert(smallest);
-            continue;
-        }
-        relabel(labels, smallest, into);
-    }
-    // Inside given parts, regions that do not protrude go into the neighbour of their part they
-    // share most boundary with, the flattest first. A region's protrusion is measured by its
-    // normals, not by its boundary (a crease region's boundary zigzags along mesh edges, up to
-    // half as long again as the crease): with c = |Σ area·normal| / Σ area, 1 / (4π c) is
-    // area / boundary length² exactly for a spherical cap (c = (1 + cos θ) / 2) and gives the
-    // isoperimetric bound 1/(4π) for a flat region (c = 1); a limb's tube has c near 0.
-    if (within && o.min_protrusion > 0.0) {
-        std::vector<Eigen::Vector3d> normal(n);
-        for (std::size_t f = 0; f < n; ++f) {
-            const auto& fv = bm.face_vertices[f];
-            auto point = [&](int v) {
-                const auto& q = bm.mesh->point(bm.mesh->vertex_handle(static_cast<unsigned>(v)));
-                return Eigen::Vector3d(q[0], q[1], q[2]);
-            };
-            normal[f] = 0.5 * (point(fv[1]) - point(fv[0])).cross(point(fv[2]) - point(fv[0]));  // area-weighted
-        }
-        for (;;) {
-            std::map<int, Eigen::Vector3d> sum;
-            std::map<int, double> area;
-            for (std::size_t f = 0; f < n; ++f) {
-                auto [it, fresh] = sum.emplace(labels[f], Eigen::Vector3d::Zero());
-                it->second += normal[f];
-                area[labels[f]] += bm.face_area[f];
-            }
-            const auto shared = label_boundaries(bm, labels);
-            std::set<int> divided;  // regions with a neighbour in their own part
-            for (const auto& [pair, acc] : shared)
-                if (mergeable(pair)) divided.insert(pair.first), divided.insert(pair.second);
-            int flattest = -1;
-            double lowest = o.min_protrusion;
-            for (const int l : divided) {
-                const double c = area[l] > 0.0 ? sum[l].norm() / area[l] : 0.0;
-                const double p = c > 0.0 ? 1.0 / (4.0 * M_PI * c) : 1e300;
-                if (p < lowest) lowest = p, flattest = l;
-            }
-            if (flattest < 0) break;
-            int into = -1;
-            double longest = 0.0;
-            for (const auto& [pair, acc] : shared)
-                if ((pair.first == flattest || pair.second == flattest) && mergeable(pair) && acc.second > longest)
-                    longest = acc.second, into = pair.first == flattest ? pair.second : pair.first;
-            relabel(labels, flattest, into);
-        }
-    }
-    // Weak boundaries merged, the weakest first.
-    for (;;) {
-        const auto shared = label_boundaries(bm, labels);
-        auto weakest = shared.end();
-        for (auto it = shared.begin(); it != shared.end(); ++it)
-            if (mergeable(it->first) && it->second.first / it->second.second > o.max_strength &&
-                (weakest == shared.end() ||
-                 it->second.first / it->second.second > weakest->second.first / weakest->second.second))
-                weakest = it;
-        if (weakest == shared.end()) break;
-        relabel(labels, weakest->first.second, weakest->first.first);
-    }
-    out.labels = compact_labels(labels);
+    if (out.regions < 2) return out;
+    r.assign_creases();
+    r.merge_small();
+    if (within && o.min_protrusion > 0.0) r.merge_flat();
+    r.merge_weak();
+    out.labels = compact_labels(r.labels());
     out.parts = count_labels(out.labels);
     return out;
 }

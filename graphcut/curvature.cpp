@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <tuple>
+#include <utility>
 
 namespace skelseg {
 namespace {
@@ -36,7 +39,69 @@ double surface_orientation(const TriMesh& mesh) {
     return v < 0.0 ? -1.0 : 1.0;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// The area-weighted normal at vh, oriented by sign; zero where its faces have no area.
+Eigen::Vector3d vertex_normal(const TriMesh& mesh, TriMesh::VertexHandle vh, double sign) {
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    for (const auto f : mesh.vf_range(vh)) {
+        auto it = mesh.cfv_iter(f);
+        const Eigen::Vector3d a = vec(mesh.point(*it)), b = vec(mesh.point(*++it)), c = vec(mesh.point(*++it));
+        normal += (b - a).cross(c - a);  // twice the area times the unit normal
+    }
+    return normal.norm() == 0.0 ? normal : Eigen::Vector3d(sign * normal.normalized());
+}
+
+// The 2-ring of vh without vh, sorted and unique (deterministic, no duplicates from the two paths).
+void two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& ring) {
+    ring.clear();
+    for (const auto u : mesh.vv_range(vh)) {
+        ring.push_back(u.idx());
+        for (const auto w : mesh.vv_range(u)) ring.push_back(w.idx());
+    }
+    std::sort(ring.begin(), ring.end());
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    ring.erase(std::remove(ring.begin(), ring.end(), vh.idx()), ring.end());
+}
+
+// Least-squares quadric h(x, y) over the ring in the tangent frame at p, scaled by the ring's
+// mean distance; the principal curvatures (min, max) from its fundamental forms, or nullopt
+// where the fit is degenerate.
+std::optional<std::pair<double, double>> fit_curvatures(const TriMesh& mesh, const Eigen::Vector3d& p,
+                                                        const Eigen::Vector3d& normal, const std::vector<int>& ring) {
+    auto point = [&](int q) { return vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(q)))); };
+    const Eigen::Vector3d helper = std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d t1 = normal.cross(helper).normalized(), t2 = normal.cross(t1);
+    double scale = 0.0;
+    for (int q : ring) scale += (point(q) - p).norm();
+    scale /= static_cast<double>(ring.size());
+    if (scale == 0.0) return std::nullopt;
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(ring.size()), 5);
+    Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
+    for (std::size_t j = 0; j < ring.size(); ++j) {
+        const Eigen::Vector3d d = (point(ring[j]) - p) / scale;
+        const double x = d.dot(t1), y = d.dot(t2);
+        A.row(static_cast<Eigen::Index>(j)) << x * x, x * y, y * y, x, y;
+        h(static_cast<Eigen::Index>(j)) = d.dot(normal);
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    if (svd.singularValues()(4) < 1e-9 * svd.singularValues()(0)) return std::nullopt;
+    const Eigen::VectorXd c = svd.solve(h);
+    // Graph surface h(x, y): first and second fundamental forms at the origin.
+    const double hx = c(3), hy = c(4);
+    const double w = std::sqrt(1.0 + hx * hx + hy * hy);
+    Eigen::Matrix2d I, II;
+    I << 1.0 + hx * hx, hx * hy, hx * hy, 1.0 + hy * hy;
+    II << 2.0 * c(0), c(1), c(1), 2.0 * c(2);
+    II /= w;
+    // Outward normal: a convex surface bends away from it (h < 0), so κ = −eig(I⁻¹ II).
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> eig(-II, I);
+    if (eig.info() != Eigen::Success) return std::nullopt;
+    return std::pair{eig.eigenvalues()(0) / scale, eig.eigenvalues()(1) / scale};
+}
+
+}  // namespace
+
 PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation) {
     const std::size_t n = mesh.n_vertices();
     PrincipalCurvatures k;
@@ -48,56 +113,13 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
         std::vector<int> ring;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
             const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
-            const Eigen::Vector3d p = vec(mesh.point(vh));
-            Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-            for (const auto f : mesh.vf_range(vh)) {
-                auto it = mesh.cfv_iter(f);
-                const Eigen::Vector3d a = vec(mesh.point(*it)), b = vec(mesh.point(*++it)), c = vec(mesh.point(*++it));
-                normal += (b - a).cross(c - a);  // twice the area times the unit normal
-            }
+            const Eigen::Vector3d normal = vertex_normal(mesh, vh, sign);
             if (normal.norm() == 0.0) continue;
-            normal = sign * normal.normalized();
-            // 2-ring, sorted and unique (deterministic, no duplicates from the two paths).
-            ring.clear();
-            for (const auto u : mesh.vv_range(vh)) {
-                ring.push_back(u.idx());
-                for (const auto w : mesh.vv_range(u)) ring.push_back(w.idx());
-            }
-            std::sort(ring.begin(), ring.end());
-            ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-            ring.erase(std::remove(ring.begin(), ring.end(), static_cast<int>(i)), ring.end());
+            two_ring(mesh, vh, ring);
             if (ring.size() < 5) continue;
-            const Eigen::Vector3d helper =
-                std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-            const Eigen::Vector3d t1 = normal.cross(helper).normalized(), t2 = normal.cross(t1);
-            Eigen::MatrixXd A(static_cast<Eigen::Index>(ring.size()), 5);
-            Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
-            double scale = 0.0;
-            for (int q : ring) scale += (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(q)))) - p).norm();
-            scale /= static_cast<double>(ring.size());
-            if (scale == 0.0) continue;
-            for (std::size_t j = 0; j < ring.size(); ++j) {
-                const Eigen::Vector3d d =
-                    (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(ring[j])))) - p) / scale;
-                const double x = d.dot(t1), y = d.dot(t2);
-                A.row(static_cast<Eigen::Index>(j)) << x * x, x * y, y * y, x, y;
-                h(static_cast<Eigen::Index>(j)) = d.dot(normal);
-            }
-            const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
-            if (svd.singularValues()(4) < 1e-9 * svd.singularValues()(0)) continue;
-            const Eigen::VectorXd c = svd.solve(h);
-            // Graph surface h(x, y): first and second fundamental forms at the origin.
-            const double hx = c(3), hy = c(4);
-            const double w = std::sqrt(1.0 + hx * hx + hy * hy);
-            Eigen::Matrix2d I, II;
-            I << 1.0 + hx * hx, hx * hy, hx * hy, 1.0 + hy * hy;
-            II << 2.0 * c(0), c(1), c(1), 2.0 * c(2);
-            II /= w;
-            // Outward normal: a convex surface bends away from it (h < 0), so κ = −eig(I⁻¹ II).
-            const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> eig(-II, I);
-            if (eig.info() != Eigen::Success) continue;
-            k.kmin[i] = eig.eigenvalues()(0) / scale;
-            k.kmax[i] = eig.eigenvalues()(1) / scale;
+            const auto kappa = fit_curvatures(mesh, vec(mesh.point(vh)), normal, ring);
+            if (!kappa) continue;
+            std::tie(k.kmin[i], k.kmax[i]) = *kappa;
             fitted[i] = 1;
         }
     });

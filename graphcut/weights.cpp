@@ -130,27 +130,33 @@ double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv) {
     return length * curvature;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+// Σ over the interior edges at v of length × signed dihedral angle (convex positive): four times
+// the integral of the mean curvature over v's third of its faces.
+double edge_bending(const TriMesh& m, OpenMesh::VertexHandle v) {
+    double h = 0.0;
+    for (auto out : m.voh_range(v)) {
+        if (m.is_boundary(m.edge_handle(out))) continue;
+        const auto f1 = m.face_handle(out), f2 = m.face_handle(m.opposite_halfedge_handle(out));
+        const Vec n1 = face_normal(m, f1), n2 = face_normal(m, f2);
+        if (n1.isZero() || n2.isZero()) continue;
+        double beta = std::atan2(n1.cross(n2).norm(), n1.dot(n2));
+        // Convex (positive) when the far corner of f2 lies below f1's plane.
+        const auto far2 = m.to_vertex_handle(m.next_halfedge_handle(m.opposite_halfedge_handle(out)));
+        if ((P(m, far2) - P(m, v)).dot(n1) > 0) beta = -beta;
+        h += (P(m, m.to_vertex_handle(out)) - P(m, v)).norm() * beta;
+    }
+    return h;
+}
+
 std::vector<double> kim_levin_curvature(const TriMesh& m) {
     std::vector<double> c(m.n_vertices(), 0.0);
     tbb::parallel_for(std::size_t{0}, m.n_vertices(), [&](std::size_t i) {
         const OpenMesh::VertexHandle v(static_cast<int>(i));
-        double area = 0.0, angles = 0.0, h = 0.0;
+        double area = 0.0, angles = 0.0;
         for (auto f : m.vf_range(v)) area += face_area(m, f);
         for (auto into : m.vih_range(v))
             if (!m.is_boundary(into)) angles += corner_angle(m, into);
-        for (auto out : m.voh_range(v)) {
-            const auto e = m.edge_handle(out);
-            if (m.is_boundary(e)) continue;
-            const auto f1 = m.face_handle(out), f2 = m.face_handle(m.opposite_halfedge_handle(out));
-            const Vec n1 = face_normal(m, f1), n2 = face_normal(m, f2);
-            if (n1.isZero() || n2.isZero()) continue;
-            double beta = std::atan2(n1.cross(n2).norm(), n1.dot(n2));
-            // Convex (positive) when the far corner of f2 lies below f1's plane.
-            const auto far2 = m.to_vertex_handle(m.next_halfedge_handle(m.opposite_halfedge_handle(out)));
-            if ((P(m, far2) - P(m, v)).dot(n1) > 0) beta = -beta;
-            h += (P(m, m.to_vertex_handle(out)) - P(m, v)).norm() * beta;
-        }
+        const double h = edge_bending(m, v);
         const double a3 = area / 3.0;
         if (!(a3 > 0)) return;
         const double full = m.is_boundary(v) ? std::numbers::pi : 2 * std::numbers::pi;

@@ -2,6 +2,7 @@
 
 #include "core/config.hpp"
 #include "core/union_find.hpp"
+#include "skeleton/cell_buckets.hpp"
 #include "skeleton/field_sampler.hpp"
 
 #include <tbb/parallel_for.h>
@@ -137,30 +138,13 @@ void cell_critical_points(const ForceField& field, const FieldSampler& s, int i,
 // narrowing and the bulge it leads to are that close and both matter.
 std::vector<CriticalPoint> merge_clusters(const std::vector<CriticalPoint>& found, double merge_distance) {
     UnionFind uf(found.size());
-    std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets;
-    const double cell = std::max(merge_distance, 1e-9);
-    auto key = [&](long x, long y, long z) {
-        return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
-               static_cast<std::uint64_t>(z & 0x1fffff);
-    };
-    auto cell_of = [&](const Eigen::Vector3d& p) {
-        return std::array<long, 3>{static_cast<long>(std::floor(p.x() / cell)),
-                                   static_cast<long>(std::floor(p.y() / cell)),
-                                   static_cast<long>(std::floor(p.z() / cell))};
-    };
-    auto join_bucket = [&](std::size_t i, std::uint64_t k) {
-        auto it = buckets.find(k);
-        if (it == buckets.end()) return;
-        for (std::size_t j : it->second)
+    CellBuckets<std::size_t> buckets(std::max(merge_distance, 1e-9));
+    for (std::size_t i = 0; i < found.size(); ++i) {
+        buckets.for_each_near(found[i].position, [&](std::size_t j) {
             if (found[j].type == found[i].type && (found[j].position - found[i].position).norm() < merge_distance)
                 uf.unite(i, j);
-    };
-    for (std::size_t i = 0; i < found.size(); ++i) {
-        const auto c = cell_of(found[i].position);
-        for (long dz = -1; dz <= 1; ++dz)
-            for (long dy = -1; dy <= 1; ++dy)
-                for (long dx = -1; dx <= 1; ++dx) join_bucket(i, key(c[0] + dx, c[1] + dy, c[2] + dz));
-        buckets[key(c[0], c[1], c[2])].push_back(i);
+        });
+        buckets.add(found[i].position, i);
     }
     std::vector<long> chosen(found.size(), -1);  // per cluster root: its first point
     for (std::size_t i = 0; i < found.size(); ++i)

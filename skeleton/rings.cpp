@@ -382,13 +382,14 @@ namespace {
 // Whether the segment from a to b stays strictly inside the object's voxels.
 bool segment_inside(const Vec& a, const Vec& b, const VoxelTopology& topo, const GridGeometry& geom) {
     const double d = (b - a).norm();
-    for (double u = 0; u <= 1.0; u += 0.5 / std::max(d, 0.5)) {
+    bool inside = true;
+    for (double u = 0; u <= 1.0 && inside; u += 0.5 / std::max(d, 0.5)) {
         const Vec p = a + u * (b - a);
         const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
                   k = static_cast<int>(std::lround(p.z()));
-        if (!geom.contains(i, j, k) || topo.label[geom.index(i, j, k)] < 0) return false;
+        inside = geom.contains(i, j, k) && topo.label[geom.index(i, j, k)] >= 0;
     }
-    return true;
+    return inside;
 }
 
 struct Join {

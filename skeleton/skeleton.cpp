@@ -5,6 +5,7 @@
 #include "core/atomic_file.hpp"
 #include "core/progress.hpp"
 #include "core/union_find.hpp"
+#include "skeleton/cell_buckets.hpp"
 #include "skeleton/field_sampler.hpp"
 #include "voxel/distance.hpp"
 #include "voxel/section.hpp"
@@ -190,18 +191,9 @@ using Bridge = std::tuple<double, int, int>;  // length, points
 std::vector<Bridge> bridge_candidates(const SkeletonGraph& g, const std::vector<int>& degree, UnionFind& uf,
                                       double reach) {
     const std::size_t n = g.points.size();
-    std::unordered_map<std::uint64_t, std::vector<int>> buckets;
-    auto cell = [&](const Vec& p) {
-        return std::array<long, 3>{static_cast<long>(std::floor(p.x() / reach)),
-                                   static_cast<long>(std::floor(p.y() / reach)),
-                                   static_cast<long>(std::floor(p.z() / reach))};
-    };
-    auto key = [](const std::array<long, 3>& c) {
-        return (static_cast<std::uint64_t>(c[0] & 0x1fffff) << 42) |
-               (static_cast<std::uint64_t>(c[1] & 0x1fffff) << 21) | static_cast<std::uint64_t>(c[2] & 0x1fffff);
-    };
+    CellBuckets<int> buckets(reach);
     for (std::size_t i = 0; i < n; ++i)
-        if (degree[i] > 0) buckets[key(cell(g.points[i]))].push_back(static_cast<int>(i));
+        if (degree[i] > 0) buckets.add(g.points[i], static_cast<int>(i));
     std::map<std::pair<std::size_t, std::size_t>, Bridge> best;
     auto consider = [&](std::size_t i, int j) {
         if (static_cast<std::size_t>(j) <= i) return;
@@ -213,15 +205,8 @@ std::vector<Bridge> bridge_candidates(const SkeletonGraph& g, const std::vector<
         auto found = best.find(pair);
         if (found == best.end() || d < std::get<0>(found->second)) best[pair] = {d, static_cast<int>(i), j};
     };
-    for (std::size_t i = 0; i < n; ++i) {
-        if (degree[i] == 0) continue;
-        const auto c = cell(g.points[i]);
-        for (long dz = -1; dz <= 1; ++dz)
-            for (long dy = -1; dy <= 1; ++dy)
-                for (long dx = -1; dx <= 1; ++dx)
-                    if (auto it = buckets.find(key({c[0] + dx, c[1] + dy, c[2] + dz})); it != buckets.end())
-                        for (int j : it->second) consider(i, j);
-    }
+    for (std::size_t i = 0; i < n; ++i)
+        if (degree[i] > 0) buckets.for_each_near(g.points[i], [&](int j) { consider(i, j); });
     std::vector<Bridge> candidates;
     candidates.reserve(best.size());
     for (const auto& [k, v] : best) candidates.push_back(v);
@@ -295,7 +280,7 @@ BranchSections branch_sections(const SkeletonGraph& g, const std::vector<int>& p
         const double at = length * static_cast<double>(q + 1) / 4.0;
         const auto i = static_cast<std::size_t>(std::lower_bound(along.begin(), along.end(), at) - along.begin());
         const std::size_t lo = i >= 2 ? i - 2 : 0, hi = std::min(points.size() - 1, i + 2);
-        const Vec p = P(i);
+        const Vec& p = P(i);
         Vec tangent = P(hi) - P(lo);
         if (tangent.norm() < 1e-9) tangent = Vec::UnitX();
         const SectionExtent e =

@@ -294,13 +294,13 @@ std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int laye
     std::vector<std::array<int, 3>> charges;
     for (std::size_t v = 0; v < g.size(); ++v) {
         if (!grown[v]) continue;
-        const auto [i, j, k] = g.coords(v);
+        const auto ijk = g.coords(v);
         const bool on_boundary = std::ranges::any_of(kFaceNeighbours, [&](const auto& f) {
-            const int a = i + f[0], b = j + f[1], c = k + f[2];
+            const int a = ijk[0] + f[0], b = ijk[1] + f[1], c = ijk[2] + f[2];
             SKELSEG_ASSERT(g.contains(a, b, c), "the grown object touches the grid border (padding too small)");
             return grown[g.index(a, b, c)] == 0;
         });
-        if (on_boundary) charges.push_back({i, j, k});
+        if (on_boundary) charges.push_back(ijk);
     }
     return charges;
 }
