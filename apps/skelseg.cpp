@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -450,10 +451,42 @@ int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     return 0;
 }
 
-}  // namespace
+// Output paths are checked before any work, without writing anything: a folder where a folder
+// goes, a file where a file goes, and a nearest existing ancestor that is a folder we may write in
+// (the outputs are made when there is something to write).
+void check_creatable(const fs::path& p) {
+    std::error_code ec;
+    fs::path up = fs::absolute(p).parent_path();
+    while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+    if (!fs::is_directory(up, ec))
+        throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), up.string()));
+    if (::access(up.c_str(), W_OK | X_OK) != 0)
+        throw InputError(
+            fmt::format("-o {}: cannot create it in {}: {}", p.string(), up.string(), std::strerror(errno)));
+}
 
-// NOLINTNEXTLINE(bugprone-exception-escape,readability-function-cognitive-complexity)
-int main(int argc, char** argv) {
+void check_folder_out(const fs::path& p) {
+    std::error_code ec;
+    if (fs::exists(p, ec) && !fs::is_directory(p, ec))
+        throw InputError(fmt::format("-o {}: a file is there; the output is a folder", p.string()));
+    if (!fs::exists(p, ec)) check_creatable(p);
+}
+
+void check_file_out(const fs::path& p) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec))
+        throw InputError(fmt::format("-o {}: a folder is there; the output is a file", p.string()));
+    check_creatable(p);
+}
+
+// A subcommand: what checks its outputs before any work, and what runs it.
+struct Command {
+    const CLI::App* app;
+    std::function<void()> check_outputs;
+    std::function<int()> run;
+};
+
+int skelseg_main(int argc, char** argv) {
     CLI::App app{"skelseg: skeleton-driven segmentation of 3-D meshes"};
     app.require_subcommand(0, 1);
     app.set_version_flag("--version", "skelseg 0.1.0");
@@ -601,6 +634,35 @@ int main(int argc, char** argv) {
     add_config_options(demo, demo_cfg, "set a parameter, e.g. --set demo.resolution=48 (repeatable)");
     demo->footer("\nParameters:\n" + demo_schema().describe());
 
+    const fs::path program = fs::absolute(fs::path(argv[0]));
+    const std::vector<Command> commands = {
+        {info, {}, [&] { return run_info(info_mesh, info_json); }},
+        {shape, [&] { check_file_out(shape_out); },
+         [&] { return run_shape(shape_name, shape_cfg, shape_out, shape_labels); }},
+        {vox, [&] { check_file_out(vox_out); }, [&] { return run_voxelize(vox_mesh, vox_cfg, vox_out); }},
+        {field, [&] { check_file_out(field_out); }, [&] { return run_field(field_mesh, field_cfg, field_out); }},
+        {cut, [&] { check_folder_out(cut_out); },
+         [&] { return run_cut(cut_mesh, cut_sources, cut_sinks, cut_weight, cut_graph, cut_cfg, cut_out); }},
+        {study, [&] { check_folder_out(study_out); }, [&] { return run_study(study_cfg, study_out); }},
+        {skel, [&] { check_folder_out(skel_out); }, [&] { return run_skeleton(skel_mesh, skel_cfg, skel_out); }},
+        {eval, {}, [&] { return run_eval(eval_mesh, eval_seg, eval_refs, eval_json); }},
+        {segment, [&] { check_folder_out(seg_out); },
+         [&] { return run_segment(seg_mesh, seg_cfg, seg_out, seg_truth); }},
+        {run,
+         [&] {
+             if (run_out) check_folder_out(*run_out);
+         },
+         [&] { return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only); }},
+        {sweep,
+         {},
+         [&] {
+             return run_parameter_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
+                                            program.string());
+         }},
+        {dec, [&] { check_file_out(dec_out); }, [&] { return run_decimate(dec_mesh, dec_faces, dec_out); }},
+        {demo, [&] { check_folder_out(demo_out); }, [&] { return run_demo_cmd(demo_out, demo_cfg); }},
+    };
+
     install_interrupt_handler();
     try {
         app.parse(argc, argv);
@@ -620,57 +682,11 @@ int main(int argc, char** argv) {
         tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                         static_cast<std::size_t>(n_threads));
 
-        // Output paths are checked before any work, without writing anything: a folder where a
-        // folder goes, a file where a file goes, and a nearest existing ancestor that is a folder
-        // we may write in (the outputs are made when there is something to write).
-        auto creatable = [](const fs::path& p, const fs::path& missing) {
-            std::error_code ec;
-            fs::path up = fs::absolute(missing).parent_path();
-            while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
-            if (!fs::is_directory(up, ec))
-                throw InputError(fmt::format("-o {}: {} is a file, not a folder", p.string(), up.string()));
-            if (::access(up.c_str(), W_OK | X_OK) != 0)
-                throw InputError(
-                    fmt::format("-o {}: cannot create it in {}: {}", p.string(), up.string(), std::strerror(errno)));
-        };
-        auto folder_out = [&](const fs::path& p) {
-            std::error_code ec;
-            if (fs::exists(p, ec) && !fs::is_directory(p, ec))
-                throw InputError(fmt::format("-o {}: a file is there; the output is a folder", p.string()));
-            if (!fs::exists(p, ec)) creatable(p, p);
-        };
-        auto file_out = [&](const fs::path& p) {
-            std::error_code ec;
-            if (fs::is_directory(p, ec))
-                throw InputError(fmt::format("-o {}: a folder is there; the output is a file", p.string()));
-            creatable(p, p);
-        };
-        if (*skel) folder_out(skel_out);
-        if (*segment) folder_out(seg_out);
-        if (*cut) folder_out(cut_out);
-        if (*study) folder_out(study_out);
-        if (*demo) folder_out(demo_out);
-        if (*run && run_out) folder_out(*run_out);
-        if (*shape) file_out(shape_out);
-        if (*vox) file_out(vox_out);
-        if (*field) file_out(field_out);
-        if (*dec) file_out(dec_out);
-
-        if (*info) return run_info(info_mesh, info_json);
-        if (*shape) return run_shape(shape_name, shape_cfg, shape_out, shape_labels);
-        if (*vox) return run_voxelize(vox_mesh, vox_cfg, vox_out);
-        if (*field) return run_field(field_mesh, field_cfg, field_out);
-        if (*cut) return run_cut(cut_mesh, cut_sources, cut_sinks, cut_weight, cut_graph, cut_cfg, cut_out);
-        if (*study) return run_study(study_cfg, study_out);
-        if (*skel) return run_skeleton(skel_mesh, skel_cfg, skel_out);
-        if (*eval) return run_eval(eval_mesh, eval_seg, eval_refs, eval_json);
-        if (*segment) return run_segment(seg_mesh, seg_cfg, seg_out, seg_truth);
-        if (*run) return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only);
-        if (*sweep)
-            return run_parameter_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
-                                           fs::absolute(fs::path(argv[0])).string());
-        if (*dec) return run_decimate(dec_mesh, dec_faces, dec_out);
-        if (*demo) return run_demo_cmd(demo_out, demo_cfg);
+        for (const Command& c : commands) {
+            if (!*c.app) continue;
+            if (c.check_outputs) c.check_outputs();
+            return c.run();
+        }
         std::fprintf(stderr,
                      "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, "
                      "sweep, cut, duo-spheres-study, eval, decimate or demo (see --help)\n");
@@ -689,4 +705,15 @@ int main(int argc, char** argv) {
         return 3;
     }
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return skelseg_main(argc, argv);
+    } catch (...) {
+        std::fputs("skelseg: internal error: unknown exception\n", stderr);
+        return 3;
+    }
 }

@@ -35,32 +35,34 @@ public:
     FaceLocator(const std::vector<Eigen::Vector3d>& centroids, double cell) : c_(centroids), cell_(cell) {
         for (std::size_t f = 0; f < c_.size(); ++f) buckets_[key(cell_of(c_[f]))].push_back(static_cast<int>(f));
     }
-    // NOLINTNEXTLINE(readability-function-cognitive-complexity)
     int nearest(const Eigen::Vector3d& p) const {
         const auto c = cell_of(p);
         int best = -1;
         double bd = 0.0;
+        // Shells of cells at Chebyshev distance r, until the nearest found lies inside the shell.
         for (int r = 0; r < 4096; ++r) {
             for (int dz = -r; dz <= r; ++dz)
                 for (int dy = -r; dy <= r; ++dy)
-                    for (int dx = -r; dx <= r; ++dx) {
-                        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
-                        const auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-                        if (it == buckets_.end()) continue;
-                        for (int f : it->second) {
-                            const double d = (c_[static_cast<std::size_t>(f)] - p).squaredNorm();
-                            if (best < 0 || d < bd || (d == bd && f < best)) {
-                                best = f;
-                                bd = d;
-                            }
-                        }
-                    }
+                    for (int dx = -r; dx <= r; ++dx)
+                        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) == r)
+                            visit_cell({c[0] + dx, c[1] + dy, c[2] + dz}, p, best, bd);
             if (best >= 0 && std::sqrt(bd) < r * cell_) break;
         }
         return best;
     }
 
 private:
+    void visit_cell(const std::array<int, 3>& cell, const Eigen::Vector3d& p, int& best, double& bd) const {
+        const auto it = buckets_.find(key(cell));
+        if (it == buckets_.end()) return;
+        for (int f : it->second) {
+            const double d = (c_[static_cast<std::size_t>(f)] - p).squaredNorm();
+            if (best < 0 || d < bd || (d == bd && f < best)) {
+                best = f;
+                bd = d;
+            }
+        }
+    }
     std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
         return {static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
                 static_cast<int>(std::floor(p.z() / cell_))};

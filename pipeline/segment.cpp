@@ -256,59 +256,69 @@ std::size_t separation_depth(const std::vector<int>& a, const std::vector<int>& 
     return d;
 }
 
+using SharedBoundaries = std::map<std::pair<int, int>, std::pair<double, double>>;  // κ·length, length
+using SharedIt = SharedBoundaries::const_iterator;
+
+// The smallest part that touches another, into the neighbour it shares most boundary with.
+SharedIt smallest_merge(const SharedBoundaries& shared, std::map<int, double>& area) {
+    int small = -1;
+    for (const auto& [pair, acc] : shared)
+        for (const int l : {pair.first, pair.second})
+            if (small < 0 || area[l] < area[small] || (area[l] == area[small] && l < small)) small = l;
+    auto touches = [&](SharedIt it) { return it->first.first == small || it->first.second == small; };
+    auto best = shared.begin();
+    for (auto it = shared.begin(); it != shared.end(); ++it)
+        if (touches(it) && (!touches(best) || it->second.second > best->second.second)) best = it;
+    return best;
+}
+
+// The pair of parts to merge next, by `rule` (see merge_to).
+SharedIt chosen_merge(const SegmentResult& result, const SharedBoundaries& shared, std::map<int, double>& area,
+                      MergeRule rule) {
+    // The salience rule's cost: the cut's concavity (−strength, 0 when convex) times the product
+    // of the two parts' areas. The Rand index counts pairs of surface points: merging two parts
+    // that people keep apart, or keeping apart two they join, puts their area product of pairs on
+    // the wrong side; weak boundaries go first and, among concave ones, the pairs where a wrong
+    // merge costs least.
+    auto cost = [&](SharedIt it) {
+        return std::max(0.0, -it->second.first / it->second.second) * area[it->first.first] * area[it->first.second];
+    };
+    auto depth = [&](SharedIt it) {
+        return separation_depth(result.paths[static_cast<std::size_t>(it->first.first)],
+                                result.paths[static_cast<std::size_t>(it->first.second)]);
+    };
+    auto strength = [](SharedIt it) { return it->second.first / it->second.second; };
+    if (rule == MergeRule::Smallest) return smallest_merge(shared, area);
+    auto best = shared.begin();
+    for (auto it = shared.begin(); it != shared.end(); ++it) {
+        const bool better = rule == MergeRule::Salience ? cost(it) < cost(best)
+                            : rule == MergeRule::Hierarchy
+                                ? depth(it) > depth(best) || (depth(it) == depth(best) && cost(it) < cost(best))
+                                : strength(it) > strength(best);
+        if (better) best = it;
+    }
+    return best;
+}
+
 // Merges adjacent parts of `result` until `k` are left (or no two parts touch): each time, by
 // `rule`, the pair the hierarchy separated last (deepest separation; among those, the least
 // salient cut as below), the pair whose shared boundary is the least concave (largest
 // length-weighted mean normalised κ_min), the smallest part into its longest neighbour, or the pair
 // of least concavity times area product. A merged part's path is the two paths' common start.
 // Returns the merges made.
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {
     std::size_t merges = 0;
     while (result.parts > k) {
         const auto shared = label_boundaries(bm, result.labels);
         if (shared.empty()) break;
-        auto best = shared.begin();
         std::map<int, double> area;
         if (rule != MergeRule::Concavity)
             for (std::size_t f = 0; f < result.labels.size(); ++f) area[result.labels[f]] += bm.face_area[f];
-        // The salience rule's cost: the cut's concavity (−strength, 0 when convex) times the product
-        // of the two parts' areas. The Rand index counts pairs of surface points: merging two
-        // parts that people keep apart, or keeping apart two they join, puts their area product
-        // of pairs on the wrong side; weak boundaries go first and, among concave ones, the pairs
-        // where a wrong merge costs least.
-        auto cost = [&](const auto& it) {
-            return std::max(0.0, -it->second.first / it->second.second) * area[it->first.first] *
-                   area[it->first.second];
-        };
-        auto depth = [&](const auto& it) {
-            return separation_depth(result.paths[static_cast<std::size_t>(it->first.first)],
-                                    result.paths[static_cast<std::size_t>(it->first.second)]);
-        };
-        if (rule == MergeRule::Smallest) {
-            // The smallest part that touches another, into the neighbour it shares most boundary with.
-            int small = -1;
-            for (const auto& [pair, acc] : shared)
-                for (const int l : {pair.first, pair.second})
-                    if (small < 0 || area[l] < area[small] || (area[l] == area[small] && l < small)) small = l;
-            for (auto it = shared.begin(); it != shared.end(); ++it)
-                if ((it->first.first == small || it->first.second == small) &&
-                    ((best->first.first != small && best->first.second != small) ||
-                     it->second.second > best->second.second))
-                    best = it;
-        } else if (rule == MergeRule::Salience) {
-            for (auto it = shared.begin(); it != shared.end(); ++it)
-                if (cost(it) < cost(best)) best = it;
-        } else if (rule == MergeRule::Hierarchy) {
-            for (auto it = shared.begin(); it != shared.end(); ++it)
-                if (depth(it) > depth(best) || (depth(it) == depth(best) && cost(it) < cost(best))) best = it;
-        } else {
-            for (auto it = shared.begin(); it != shared.end(); ++it)
-                if (it->second.first / it->second.second > best->second.first / best->second.second) best = it;
-        }
+        const auto best = chosen_merge(result, shared, area, rule);
         const auto [keep, gone] = best->first;
         auto paths = result.paths;
-        paths[static_cast<std::size_t>(keep)].resize(depth(best));
+        paths[static_cast<std::size_t>(keep)].resize(
+            separation_depth(paths[static_cast<std::size_t>(keep)], paths[static_cast<std::size_t>(gone)]));
         Labels labels = result.labels;
         for (auto& l : labels)
             if (l == gone) l = keep;

@@ -137,26 +137,20 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     return out;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r,
-                        const Config& config, const nlohmann::json& extra) {
-    std::filesystem::create_directories(dir);
-    write_seg(dir / "labels.seg", r.labels);
-    write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
-    const SegmentLevel& top = r.levels.front();
-    write_skeleton(dir / "skeleton", top.skeleton, top.geom, {{"level", 0}});
-    if (top.mask) write_mask_vdb(dir / "interior.vdb", *top.mask);
-    if (top.field) write_field_vdb(dir / "field.vdb", *top.field);
+namespace {
 
+// cutting_points.csv, and the accepted cuts' boundary loops and the tried cuts' zone outlines.
+std::string cutting_points_csv(const TriMesh& mesh, const SegmentResult& r,
+                               std::vector<std::vector<Eigen::Vector3d>>& loops,
+                               std::vector<std::vector<Eigen::Vector3d>>& zones) {
     auto vpos = [&](int v) {
         const auto& p = mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)));
         return Eigen::Vector3d(p[0], p[1], p[2]);
     };
-    std::ostringstream cp;
-    cp << "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason\n";
-    std::vector<std::vector<Eigen::Vector3d>> loops, zones;
+    std::string cp =
+        "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason\n";
     for (const auto& c : r.cuts) {
-        cp << fmt::format(
+        cp += fmt::format(
             "{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\"\n", c.level,
             c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
             c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
@@ -167,37 +161,37 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
         }
         for (const auto& e : c.zone_outline) zones.push_back({vpos(e[0]), vpos(e[1])});
     }
-    write_text_atomically(dir / "cutting_points.csv", cp.str());
-    write_obj_lines(dir / "boundaries.obj", loops, true,
-                    "skelseg segment: accepted cut boundaries of every level (closed loops)");
-    write_obj_lines(dir / "zones.obj", zones, false,
-                    "skelseg segment: restricting zone outlines of every tried cut, every level");
-    if (segment_options(config).output.zones) {
-        static const char* const state_name[] = {"dropped", "kept", "used"};
-        nlohmann::json cuts = nlohmann::json::array();
-        for (std::size_t i = 0; i < r.cuts.size(); ++i) {
-            const CutRecord& c = r.cuts[i];
-            nlohmann::json contours = nlohmann::json::array();
-            for (std::size_t k = 0; k < c.contours.size(); ++k)
-                contours.push_back({{"state", state_name[c.contour_state[k]]}, {"vertices", c.contours[k]}});
-            cuts.push_back({{"row", i},
-                            {"level", c.level},
-                            {"accepted", c.accepted},
-                            {"half_width", c.zone_half_width},
-                            {"zone_faces", c.zone_faces},
-                            {"loops", c.loops},
-                            {"contours", std::move(contours)}});
-        }
-        nlohmann::json z = {{"about",
-                             "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
-                             "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) "
-                             "used by the boundary, kept by the angle test or dropped"},
-                            {"cuts", std::move(cuts)}};
-        write_text_atomically(dir / "zones.json", z.dump() + "\n");
-    }
+    return cp;
+}
 
-    std::ostringstream pr;
-    pr << "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept\n";
+// zones.json: every cut's zone, half width, loops and feature contours.
+nlohmann::json zones_json(const SegmentResult& r) {
+    static const char* const state_name[] = {"dropped", "kept", "used"};
+    nlohmann::json cuts = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.cuts.size(); ++i) {
+        const CutRecord& c = r.cuts[i];
+        nlohmann::json contours = nlohmann::json::array();
+        for (std::size_t k = 0; k < c.contours.size(); ++k)
+            contours.push_back({{"state", state_name[c.contour_state[k]]}, {"vertices", c.contours[k]}});
+        cuts.push_back({{"row", i},
+                        {"level", c.level},
+                        {"accepted", c.accepted},
+                        {"half_width", c.zone_half_width},
+                        {"zone_faces", c.zone_faces},
+                        {"loops", c.loops},
+                        {"contours", std::move(contours)}});
+    }
+    return {{"about",
+             "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
+             "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) "
+             "used by the boundary, kept by the angle test or dropped"},
+            {"cuts", std::move(cuts)}};
+}
+
+// profiles.csv: every sample of every swept branch of every level.
+std::string profiles_csv(const SegmentResult& r) {
+    std::string pr =
+        "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept\n";
     for (const auto& l : r.levels)
         for (std::size_t p = 0; p < l.profiles.size(); ++p) {
             const auto& prof = l.profiles[p];
@@ -207,15 +201,38 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
                 const Eigen::Vector3d w = l.geom.world(prof.samples[s]);
                 const auto it = cand.find(s);
                 const Eigen::Vector3d& t = prof.tangents[s];
-                pr << fmt::format(
+                const bool is_candidate = it != cand.end();
+                pr += fmt::format(
                     "{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{}\n",
                     l.level, p, prof.branch, s, prof.graph_point[s], w.x(), w.y(), w.z(), t.x(), t.y(), t.z(),
                     prof.area[s], prof.ahead[s], prof.g[s], prof.stride[s], int(prof.swept[s]),
-                    it == cand.end() ? "" : to_string(it->second->kind),
-                    it == cand.end() ? "" : (it->second->kept ? "1" : "0"));
+                    is_candidate ? to_string(it->second->kind) : "",
+                    is_candidate ? (it->second->kept ? "1" : "0") : "");
             }
         }
-    write_text_atomically(dir / "profiles.csv", pr.str());
+    return pr;
+}
+
+}  // namespace
+
+void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r,
+                        const Config& config, const nlohmann::json& extra) {
+    std::filesystem::create_directories(dir);
+    write_seg(dir / "labels.seg", r.labels);
+    write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
+    const SegmentLevel& top = r.levels.front();
+    write_skeleton(dir / "skeleton", top.skeleton, top.geom, {{"level", 0}});
+    if (top.mask) write_mask_vdb(dir / "interior.vdb", *top.mask);
+    if (top.field) write_field_vdb(dir / "field.vdb", *top.field);
+
+    std::vector<std::vector<Eigen::Vector3d>> loops, zones;
+    write_text_atomically(dir / "cutting_points.csv", cutting_points_csv(mesh, r, loops, zones));
+    write_obj_lines(dir / "boundaries.obj", loops, true,
+                    "skelseg segment: accepted cut boundaries of every level (closed loops)");
+    write_obj_lines(dir / "zones.obj", zones, false,
+                    "skelseg segment: restricting zone outlines of every tried cut, every level");
+    if (segment_options(config).output.zones) write_text_atomically(dir / "zones.json", zones_json(r).dump() + "\n");
+    write_text_atomically(dir / "profiles.csv", profiles_csv(r));
     nlohmann::json report = segmentation_report(mesh, r, config);
     report.update(extra);
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");

@@ -103,96 +103,89 @@ ParamSchema duo_spheres_study_schema() {
     return s;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::path& out_dir) {
+namespace {
+
+// The variants named by study.variants ("all", or a comma-separated list).
+std::vector<Variant> chosen_variants(const std::string& spec) {
+    if (spec == "all") return variants();
     std::vector<Variant> chosen;
-    const std::string& spec = config.get_string("study.variants");
-    if (spec == "all") {
-        chosen = variants();
-    } else {
-        std::stringstream ss(spec);
-        for (std::string item; std::getline(ss, item, ',');) {
-            auto it =
-                std::find_if(variants().begin(), variants().end(), [&](const Variant& v) { return v.name == item; });
-            if (it == variants().end()) {
-                std::string known;
-                for (const auto& v : variants()) known += (known.empty() ? "" : ", ") + v.name;
-                throw ConfigError(
-                    fmt::format("config key 'study.variants': unknown variant '{}' (known: {})", item, known));
-            }
-            chosen.push_back(*it);
+    std::stringstream ss(spec);
+    for (std::string item; std::getline(ss, item, ',');) {
+        auto it = std::find_if(variants().begin(), variants().end(), [&](const Variant& v) { return v.name == item; });
+        if (it == variants().end()) {
+            std::string known;
+            for (const auto& v : variants()) known += (known.empty() ? "" : ", ") + v.name;
+            throw ConfigError(
+                fmt::format("config key 'study.variants': unknown variant '{}' (known: {})", item, known));
         }
+        chosen.push_back(*it);
     }
-    BinaryCutOptions cut_opts;
-    cut_opts.weights = weight_options(config);
-    cut_opts.graph = config.get_string("study.graph") == "faces" ? CutGraphKind::Faces : CutGraphKind::Vertices;
-    const auto pairs = static_cast<std::size_t>(config.get_int("study.random_pairs"));
-    const double threshold = config.get_double("study.success_iou");
+    return chosen;
+}
 
-    StudyResult result;
-    nlohmann::json variants_json = nlohmann::json::array();
-    Progress progress("duo-spheres study", chosen.size() * all_edge_weights().size());
-    for (const auto& variant : chosen) {
-        const Config shape_params = resolve_config(shape_schema("duo-spheres"), std::nullopt, variant.shape_sets);
-        const ShapeResult shape = make_shape("duo-spheres", shape_params);
-        const TriMesh& mesh = shape.mesh;
-        const Seam seam = seam_of(shape_params);
-        const double mean_edge = analyze_mesh(soup_of(mesh)).mean_edge_length;
-        // Salient terminals: the poles farthest from the join.
-        int pole1 = 0, pole2 = 0;
-        for (auto v : mesh.vertices()) {
-            if (mesh.point(v)[0] < mesh.point(OpenMesh::VertexHandle(pole1))[0]) pole1 = v.idx();
-            if (mesh.point(v)[0] > mesh.point(OpenMesh::VertexHandle(pole2))[0]) pole2 = v.idx();
-        }
-        const auto by_sphere = vertices_by_sphere(shape);
-        std::mt19937_64 rng(static_cast<std::uint64_t>(config.get_int("study.seed")));
-        std::vector<std::pair<int, int>> random_pairs;
-        for (std::size_t i = 0; i < pairs; ++i) {
-            std::uniform_int_distribution<std::size_t> a(0, by_sphere[0].size() - 1), b(0, by_sphere[1].size() - 1);
-            random_pairs.emplace_back(by_sphere[0][a(rng)], by_sphere[1][b(rng)]);
-        }
-        variants_json.push_back({{"name", variant.name},
-                                 {"description", variant.description},
-                                 {"vertices", mesh.n_vertices()},
-                                 {"faces", mesh.n_faces()},
-                                 {"mean_edge_length", mean_edge},
-                                 {"salient_terminals", {pole1, pole2}},
-                                 {"shape", shape_params.to_json()}});
-        for (EdgeWeight w : all_edge_weights()) {
-            cut_opts.weight = w;
-            StudyRow row;
-            row.variant = variant.name;
-            row.weight = to_string(w);
-            const BinaryCut salient = binary_cut(mesh, {pole1}, {pole2}, cut_opts);
-            const auto ious = iou(salient.labels, shape.labels);
-            row.iou_sphere1 = ious[0];
-            row.iou_sphere2 = ious[1];
-            row.salient_success = ious[0] >= threshold && ious[1] >= threshold;
-            row.cut_value = salient.value;
-            row.cut_edges = salient.cut_edges.size();
-            double dist = 0.0;
-            for (int e : salient.cut_edges) {
-                const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
-                dist += seam.distance((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) /
-                                      2.0);
-            }
-            row.seam_distance =
-                salient.cut_edges.empty() ? 0.0 : dist / static_cast<double>(salient.cut_edges.size()) / mean_edge;
-            for (const auto& [s, t] : random_pairs) {
-                const BinaryCut c = binary_cut(mesh, {s}, {t}, cut_opts);
-                const auto r = iou(c.labels, shape.labels);
-                ++row.random_trials;
-                row.random_successes += r[0] >= threshold && r[1] >= threshold;
-            }
-            const std::size_t trials = 1 + row.random_trials;
-            const std::size_t wins = (row.salient_success ? 1 : 0) + row.random_successes;
-            row.mark = wins == trials ? "✓" : wins == 0 ? "×" : "△";
-            result.rows.push_back(row);
-            progress.advance();
-        }
+// One variant's shape and terminals.
+struct StudyShape {
+    Config params;
+    ShapeResult shape;
+    Seam seam;
+    double mean_edge = 0.0;
+    int pole1 = 0, pole2 = 0;                       // salient terminals: the poles farthest from the join
+    std::vector<std::pair<int, int>> random_pairs;  // one vertex per sphere
+};
+
+StudyShape study_shape(const Variant& variant, std::size_t pairs, std::uint64_t seed) {
+    StudyShape s{resolve_config(shape_schema("duo-spheres"), std::nullopt, variant.shape_sets), {}, {}, 0.0, 0, 0, {}};
+    s.shape = make_shape("duo-spheres", s.params);
+    const TriMesh& mesh = s.shape.mesh;
+    s.seam = seam_of(s.params);
+    s.mean_edge = analyze_mesh(soup_of(mesh)).mean_edge_length;
+    for (auto v : mesh.vertices()) {
+        if (mesh.point(v)[0] < mesh.point(OpenMesh::VertexHandle(s.pole1))[0]) s.pole1 = v.idx();
+        if (mesh.point(v)[0] > mesh.point(OpenMesh::VertexHandle(s.pole2))[0]) s.pole2 = v.idx();
     }
+    const auto by_sphere = vertices_by_sphere(s.shape);
+    std::mt19937_64 rng(seed);
+    for (std::size_t i = 0; i < pairs; ++i) {
+        std::uniform_int_distribution<std::size_t> a(0, by_sphere[0].size() - 1), b(0, by_sphere[1].size() - 1);
+        s.random_pairs.emplace_back(by_sphere[0][a(rng)], by_sphere[1][b(rng)]);
+    }
+    return s;
+}
 
-    // table2.csv
+// One weight on one variant: the salient cut's agreement with the spheres and its distance from
+// the seam (in mean edge lengths), and how many random pairs' cuts separate the spheres.
+StudyRow study_row(const Variant& variant, const StudyShape& s, const BinaryCutOptions& cut_opts, double threshold) {
+    const TriMesh& mesh = s.shape.mesh;
+    StudyRow row;
+    row.variant = variant.name;
+    row.weight = to_string(cut_opts.weight);
+    const BinaryCut salient = binary_cut(mesh, {s.pole1}, {s.pole2}, cut_opts);
+    const auto ious = iou(salient.labels, s.shape.labels);
+    row.iou_sphere1 = ious[0];
+    row.iou_sphere2 = ious[1];
+    row.salient_success = ious[0] >= threshold && ious[1] >= threshold;
+    row.cut_value = salient.value;
+    row.cut_edges = salient.cut_edges.size();
+    double dist = 0.0;
+    for (int e : salient.cut_edges) {
+        const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
+        dist += s.seam.distance((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) / 2.0);
+    }
+    row.seam_distance =
+        salient.cut_edges.empty() ? 0.0 : dist / static_cast<double>(salient.cut_edges.size()) / s.mean_edge;
+    for (const auto& [a, b] : s.random_pairs) {
+        const BinaryCut c = binary_cut(mesh, {a}, {b}, cut_opts);
+        const auto r = iou(c.labels, s.shape.labels);
+        ++row.random_trials;
+        row.random_successes += r[0] >= threshold && r[1] >= threshold;
+    }
+    const std::size_t trials = 1 + row.random_trials;
+    const std::size_t wins = (row.salient_success ? 1 : 0) + row.random_successes;
+    row.mark = wins == trials ? "✓" : wins == 0 ? "×" : "△";
+    return row;
+}
+
+std::string table2_csv(const StudyResult& result) {
     std::string csv =
         "variant,weight,salient_success,iou_sphere1,iou_sphere2,seam_distance_edges,cut_value,cut_edges,"
         "random_trials,random_successes,random_success_rate,mark,paper_mark\n";
@@ -203,9 +196,12 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
             r.random_trials, r.random_successes,
             r.random_trials ? static_cast<double>(r.random_successes) / static_cast<double>(r.random_trials) : 0.0,
             r.mark, paper_mark(r.weight));
-    write_text_atomically(out_dir / "table2.csv", csv);
+    return csv;
+}
 
-    // table2.md: the paper's format, then the measurements behind each mark.
+// table2.md: the paper's format, then the measurements behind each mark.
+std::string table2_md(const StudyResult& result, const std::vector<Variant>& chosen, double threshold,
+                      std::size_t pairs) {
     std::string md = "# Table 2, measured: binary segmentation of two overlapping spheres\n\n";
     md += fmt::format(
         "✓ every trial separates the spheres (IoU ≥ {} on both sides), △ some do, × none do. "
@@ -239,8 +235,10 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
                           r.random_trials);
     md += "\nVariants:\n\n";
     for (const auto& v : chosen) md += fmt::format("- `{}`: {}\n", v.name, v.description);
-    write_text_atomically(out_dir / "table2.md", md);
+    return md;
+}
 
+nlohmann::json rows_json(const StudyResult& result) {
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& r : result.rows)
         rows.push_back({{"variant", r.variant},
@@ -254,9 +252,44 @@ StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::p
                         {"random_successes", r.random_successes},
                         {"mark", r.mark},
                         {"paper_mark", paper_mark(r.weight)}});
+    return rows;
+}
+
+}  // namespace
+
+StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::path& out_dir) {
+    const std::vector<Variant> chosen = chosen_variants(config.get_string("study.variants"));
+    BinaryCutOptions cut_opts;
+    cut_opts.weights = weight_options(config);
+    cut_opts.graph = config.get_string("study.graph") == "faces" ? CutGraphKind::Faces : CutGraphKind::Vertices;
+    const auto pairs = static_cast<std::size_t>(config.get_int("study.random_pairs"));
+    const double threshold = config.get_double("study.success_iou");
+
+    StudyResult result;
+    nlohmann::json variants_json = nlohmann::json::array();
+    Progress progress("duo-spheres study", chosen.size() * all_edge_weights().size());
+    for (const auto& variant : chosen) {
+        const StudyShape s = study_shape(variant, pairs, static_cast<std::uint64_t>(config.get_int("study.seed")));
+        variants_json.push_back({{"name", variant.name},
+                                 {"description", variant.description},
+                                 {"vertices", s.shape.mesh.n_vertices()},
+                                 {"faces", s.shape.mesh.n_faces()},
+                                 {"mean_edge_length", s.mean_edge},
+                                 {"salient_terminals", {s.pole1, s.pole2}},
+                                 {"shape", s.params.to_json()}});
+        for (EdgeWeight w : all_edge_weights()) {
+            cut_opts.weight = w;
+            result.rows.push_back(study_row(variant, s, cut_opts, threshold));
+            progress.advance();
+        }
+    }
+    write_text_atomically(out_dir / "table2.csv", table2_csv(result));
+    write_text_atomically(out_dir / "table2.md", table2_md(result, chosen, threshold, pairs));
     write_text_atomically(
         out_dir / "report.json",
-        nlohmann::json{{"variants", variants_json}, {"rows", rows}, {"parameters", config.to_json()}}.dump(2) + "\n");
+        nlohmann::json{{"variants", variants_json}, {"rows", rows_json(result)}, {"parameters", config.to_json()}}.dump(
+            2) +
+            "\n");
     write_config(out_dir / "config.toml", config, "skelseg duo-spheres-study");
     return result;
 }

@@ -92,30 +92,71 @@ double num(const nlohmann::json& j) {
     return j.is_number() ? j.get<double>() : std::nan("");
 }
 
+// [experiment]: name, output and where the part counts come from.
+void read_experiment_head(const fs::path& file, const toml::table& head, Experiment& ex) {
+    for (const auto& [k, v] : head)
+        if (k.str() != "name" && k.str() != "output" && k.str() != "parts")
+            throw ConfigError(
+                fmt::format("{}: unknown key experiment.{} (known: name, output, parts)", file.string(), k.str()));
+    if (const auto* parts = head.get("parts")) {
+        const auto* p = parts->as_string();
+        if (!p || (p->get() != "auto" && p->get() != "human"))
+            throw ConfigError(fmt::format("{}: experiment.parts must be \"auto\" or \"human\"", file.string()));
+        ex.parts_from_references = p->get() == "human";
+    }
+    const auto* name = head.get_as<std::string>("name");
+    ex.name = name ? name->get() : file.stem().string();
+    const auto* output = head.get_as<std::string>("output");
+    ex.output = resolve_against(output ? fs::path(output->get()) : fs::path("results") / ex.name, file);
+}
+
+// The inputs of one [[inputs]] entry: a built-in shape, or every file its pattern matches with its
+// references and category.
+std::vector<ExperimentInput> read_input(const fs::path& file, const toml::table& in, const std::string& where) {
+    for (const auto& [k, v] : in)
+        if (k.str() != "files" && k.str() != "shape" && k.str() != "ground_truth" && k.str() != "categories")
+            throw ConfigError(
+                fmt::format("{}: unknown key '{}' (known: files, shape, ground_truth, categories)", where, k.str()));
+    auto str = [&](const char* key) -> std::optional<std::string> {
+        if (const auto* s = in.get_as<std::string>(key)) return s->get();
+        if (in.contains(key)) throw ConfigError(fmt::format("{}: '{}' must be a string", where, key));
+        return std::nullopt;
+    };
+    const auto files = str("files"), shape = str("shape"), truth = str("ground_truth"), cats = str("categories");
+    if (files.has_value() == shape.has_value()) throw ConfigError(where + " needs exactly one of 'files' and 'shape'");
+    if (shape) {
+        shape_schema(*shape);  // throws naming the known shapes
+        return {{fmt::format("shape-{}", *shape), {}, *shape, {}, "shape"}};
+    }
+    std::map<std::string, std::string> categories;
+    if (cats) categories = read_categories(resolve_against(expand_data(*cats, file), file));
+    const std::string pattern = resolve_against(expand_data(*files, file), file).string();
+    const auto paths = glob_paths(pattern);
+    if (paths.empty()) throw ConfigError(fmt::format("{}: files '{}' match no file", where, pattern));
+    std::vector<ExperimentInput> out;
+    for (const auto& p : paths) {
+        ExperimentInput x;
+        x.file = p;
+        x.name = p.stem().string();
+        if (truth)
+            x.ground_truth =
+                glob_paths(resolve_against(replace_all(expand_data(*truth, file), "{stem}", x.name), file).string());
+        const auto c = categories.find(x.name);
+        x.category = c == categories.end() ? "" : c->second;
+        out.push_back(std::move(x));
+    }
+    return out;
+}
+
 }  // namespace
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 Experiment load_experiment(const fs::path& file) {
     const toml::table t = parse_toml(file, "experiment");
     Experiment ex;
     ex.file = file;
     const auto* head = t["experiment"].as_table();
     if (!head) throw ConfigError(fmt::format("{}: no [experiment] table (name, output)", file.string()));
-    for (const auto& [k, v] : *head)
-        if (k.str() != "name" && k.str() != "output" && k.str() != "parts")
-            throw ConfigError(
-                fmt::format("{}: unknown key experiment.{} (known: name, output, parts)", file.string(), k.str()));
-    if (const auto* parts = head->get("parts")) {
-        const auto* p = parts->as_string();
-        if (!p || (p->get() != "auto" && p->get() != "human"))
-            throw ConfigError(fmt::format("{}: experiment.parts must be \"auto\" or \"human\"", file.string()));
-        ex.parts_from_references = p->get() == "human";
-    }
-    ex.name = head->get_as<std::string>("name") ? head->get_as<std::string>("name")->get() : file.stem().string();
-    ex.output =
-        resolve_against(head->get_as<std::string>("output") ? fs::path(head->get_as<std::string>("output")->get())
-                                                            : fs::path("results") / ex.name,
-                        file);
+    read_experiment_head(file, *head, ex);
     const auto* inputs = t["inputs"].as_array();
     if (!inputs || inputs->empty()) throw ConfigError(fmt::format("{}: no [[inputs]] (files or shape)", file.string()));
     std::set<std::string> names;
@@ -123,45 +164,10 @@ Experiment load_experiment(const fs::path& file) {
         const auto* in = (*inputs)[i].as_table();
         const std::string where = fmt::format("{}: inputs[{}]", file.string(), i);
         if (!in) throw ConfigError(where + " is not a table");
-        for (const auto& [k, v] : *in)
-            if (k.str() != "files" && k.str() != "shape" && k.str() != "ground_truth" && k.str() != "categories")
-                throw ConfigError(fmt::format("{}: unknown key '{}' (known: files, shape, ground_truth, categories)",
-                                              where, k.str()));
-        auto str = [&](const char* key) -> std::optional<std::string> {
-            if (const auto* s = in->get_as<std::string>(key)) return s->get();
-            if (in->contains(key)) throw ConfigError(fmt::format("{}: '{}' must be a string", where, key));
-            return std::nullopt;
-        };
-        const auto files = str("files"), shape = str("shape"), truth = str("ground_truth"), cats = str("categories");
-        if (files.has_value() == shape.has_value())
-            throw ConfigError(where + " needs exactly one of 'files' and 'shape'");
-        auto add = [&](ExperimentInput x) {
+        for (auto& x : read_input(file, *in, where)) {
             if (!names.insert(x.name).second)
                 throw ConfigError(fmt::format("{}: two inputs are named '{}'", where, x.name));
             ex.inputs.push_back(std::move(x));
-        };
-        if (shape) {
-            shape_schema(*shape);  // throws naming the known shapes
-            add({fmt::format("shape-{}", *shape), {}, *shape, {}, "shape"});
-            continue;
-        }
-        std::map<std::string, std::string> categories;
-        if (cats) categories = read_categories(resolve_against(expand_data(*cats, file), file));
-        const std::string pattern = resolve_against(expand_data(*files, file), file).string();
-        const auto paths = glob_paths(pattern);
-        if (paths.empty()) throw ConfigError(fmt::format("{}: files '{}' match no file", where, pattern));
-        for (const auto& p : paths) {
-            ExperimentInput x;
-            x.file = p;
-            x.name = p.stem().string();
-            if (truth) {
-                const std::string tp =
-                    resolve_against(replace_all(expand_data(*truth, file), "{stem}", x.name), file).string();
-                x.ground_truth = glob_paths(tp);
-            }
-            const auto c = categories.find(x.name);
-            x.category = c == categories.end() ? "" : c->second;
-            add(std::move(x));
         }
     }
     return ex;
@@ -389,130 +395,120 @@ std::vector<RunRow> run_experiment(const Experiment& ex, const Config& given, co
     return rows;
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
-void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<RunRow>& rows) {
-    std::ostringstream csv;
-    csv << "name,input,category,status,error";
-    for (const auto& c : run_columns()) csv << ',' << c;
-    csv << '\n';
+namespace {
+
+using Rows = std::vector<const RunRow*>;
+
+std::string summary_csv(const std::vector<RunRow>& rows) {
+    std::string csv = "name,input,category,status,error";
+    for (const auto& c : run_columns()) csv += ',' + c;
+    csv += '\n';
     for (const auto& r : rows) {
-        csv << csv_field(r.name) << ',' << csv_field(r.input) << ',' << csv_field(r.category) << ',' << r.status << ','
-            << csv_field(r.error);
+        csv += csv_field(r.name) + ',' + csv_field(r.input) + ',' + csv_field(r.category) + ',' + r.status + ',' +
+               csv_field(r.error);
         for (const auto& c : run_columns()) {
             const auto it = r.values.find(c);
-            csv << ',' << (it == r.values.end() ? "" : fmt_value(it->second));
+            csv += ',' + (it == r.values.end() ? std::string() : fmt_value(it->second));
         }
-        csv << '\n';
+        csv += '\n';
     }
-    write_text_atomically(dir / "summary.csv", csv.str());
+    return csv;
+}
 
-    // summary.md: overall, per category, per model.
-    auto mean = [&](const std::vector<const RunRow*>& rs, const std::string& key) {
-        double s = 0;
-        std::size_t n = 0;
-        for (const auto* r : rs) {
-            const auto it = r->values.find(key);
-            if (it != r->values.end() && std::isfinite(it->second)) {
-                s += it->second;
-                ++n;
-            }
-        }
-        return n ? s / static_cast<double>(n) : std::nan("");
-    };
-    auto cell = [](double v, int digits = 3) {
-        return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–");
-    };
-    const std::vector<std::string> shown = {"cd", "hd", "gce_area", "lce_area", "one_minus_ri"};
-    std::string header =
-        "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | "
-        "rings = target | s / model |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    auto line = [&](const std::string& label, const std::vector<const RunRow*>& all) {
-        std::vector<const RunRow*> ok;
-        std::size_t failed = 0, one = 0, match = 0, on_target = 0;
-        auto flag = [](const RunRow* r, const char* key) {
-            const auto m = r->values.find(key);
-            return m != r->values.end() && m->second == 1.0;
-        };
-        for (const auto* r : all) {
-            if (r->status == "failed" || r->status == "missing")
-                ++failed;
-            else {
-                ok.push_back(r);
-                one += r->values.at("parts") == 1.0;
-                match += flag(r, "rings_match");
-                on_target += flag(r, "rings_on_target");
-            }
-        }
-        std::string s = fmt::format("| {} | {} | {} |", label, all.size(), failed);
-        for (const auto& k : shown) s += fmt::format(" {} |", cell(mean(ok, k)));
-        s += fmt::format(" {} | {} | {} | {} of {} | {} of {} | {} |\n", cell(mean(ok, "parts"), 1),
-                         cell(mean(ok, "human_parts"), 1), one, match, ok.size(), on_target, ok.size(),
-                         cell(mean(ok, "seconds"), 2));
-        return s;
-    };
-    std::vector<const RunRow*> all;
-    std::vector<std::string> categories;
-    for (const auto& r : rows) {
-        all.push_back(&r);
-        if (!r.category.empty() && std::find(categories.begin(), categories.end(), r.category) == categories.end())
-            categories.push_back(r.category);
-    }
-    std::string md = fmt::format(
-        "# {}\n\nExperiment `{}`; metrics are means over each model's references, then over models "
-        "(lower is better; GCE and LCE weight faces by area, Hamming is (Rm + Rf) / 2). "
-        "Parameters: `config.toml` beside this file.\n\n",
-        ex.name, ex.file.filename().string());
-    md += fmt::format(fmt::runtime(header), "set") + line("all", all);
-    if (categories.size() > 1) {
-        md += "\n" + fmt::format(fmt::runtime(header), "category");
-        for (const auto& c : categories) {
-            std::vector<const RunRow*> in;
-            for (const auto* r : all)
-                if (r->category == c) in.push_back(r);
-            md += line(c, in);
+// The mean of a value over the rows that have it finite; NaN when none does.
+double mean_of(const Rows& rs, const std::string& key) {
+    double s = 0;
+    std::size_t n = 0;
+    for (const auto* r : rs) {
+        const auto it = r->values.find(key);
+        if (it != r->values.end() && std::isfinite(it->second)) {
+            s += it->second;
+            ++n;
         }
     }
-    {
-        // The slowest three, for the cost bound.
-        std::vector<const RunRow*> timed;
-        for (const auto* r : all)
-            if (r->values.count("seconds") && std::isfinite(r->values.at("seconds"))) timed.push_back(r);
-        std::stable_sort(timed.begin(), timed.end(), [](const RunRow* a, const RunRow* b) {
-            return a->values.at("seconds") > b->values.at("seconds");
-        });
-        if (!timed.empty()) {
-            md += "\nSlowest:";
-            for (std::size_t i = 0; i < std::min<std::size_t>(3, timed.size()); ++i)
-                md += fmt::format("{} {} {:.2f} s", i ? "," : "", timed[i]->name, timed[i]->values.at("seconds"));
-            md += ".\n";
+    return n ? s / static_cast<double>(n) : std::nan("");
+}
+
+std::string cell(double v, int digits = 3) {
+    return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("–");
+}
+
+bool flag(const RunRow* r, const char* key) {
+    const auto m = r->values.find(key);
+    return m != r->values.end() && m->second == 1.0;
+}
+
+constexpr const char* kSetHeader =
+    "| {} | models | failed | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | one-part | rings = genus | "
+    "rings = target | s / model |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+
+// One line of the summary table for a set of runs: failures, mean metrics and ring counts.
+std::string set_line(const std::string& label, const Rows& all) {
+    Rows ok;
+    std::size_t failed = 0, one = 0, match = 0, on_target = 0;
+    for (const auto* r : all) {
+        if (r->status == "failed" || r->status == "missing") {
+            ++failed;
+            continue;
         }
+        ok.push_back(r);
+        one += r->values.at("parts") == 1.0;
+        match += flag(r, "rings_match");
+        on_target += flag(r, "rings_on_target");
     }
-    {
-        // Where the rings differ from the voxel genus, and why: at the surface's smaller genus
-        // (parts closer than a voxel join in the voxels), or short of the target.
-        std::string capped, short_of;
-        for (const auto* r : all) {
-            const auto g = r->values.find("voxel_genus"), k = r->values.find("rings"),
-                       t = r->values.find("ring_target");
-            if (g == r->values.end() || k == r->values.end() || !std::isfinite(g->second) ||
-                r->values.at("rings_match") == 1.0)
-                continue;
-            const bool on = r->values.count("rings_on_target") && r->values.at("rings_on_target") == 1.0;
-            const double aim = t != r->values.end() && std::isfinite(t->second) ? t->second : g->second;
-            std::string& list = on ? capped : short_of;
-            list += fmt::format("{}{} ({:.0f}{})", list.empty() ? "" : ", ", r->name, g->second,
-                                on ? fmt::format(" → {:.0f}", k->second)
-                                   : fmt::format(", target {:.0f}, rings {:.0f}", aim, k->second));
-        }
-        if (!capped.empty())
-            md +=
-                "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel, or passing through "
-                "each other, join in the voxels; `voxel.carve_gaps` and `voxel.correct_sign` open such joins): " +
-                capped + ".\n";
-        if (!short_of.empty()) md += "\nRings short of the target: " + short_of + ".\n";
+    std::string s = fmt::format("| {} | {} | {} |", label, all.size(), failed);
+    for (const char* k : {"cd", "hd", "gce_area", "lce_area", "one_minus_ri"})
+        s += fmt::format(" {} |", cell(mean_of(ok, k)));
+    s += fmt::format(" {} | {} | {} | {} of {} | {} of {} | {} |\n", cell(mean_of(ok, "parts"), 1),
+                     cell(mean_of(ok, "human_parts"), 1), one, match, ok.size(), on_target, ok.size(),
+                     cell(mean_of(ok, "seconds"), 2));
+    return s;
+}
+
+// The slowest three, for the cost bound.
+std::string slowest_note(const Rows& all) {
+    Rows timed;
+    for (const auto* r : all)
+        if (r->values.count("seconds") && std::isfinite(r->values.at("seconds"))) timed.push_back(r);
+    std::stable_sort(timed.begin(), timed.end(), [](const RunRow* a, const RunRow* b) {
+        return a->values.at("seconds") > b->values.at("seconds");
+    });
+    if (timed.empty()) return "";
+    std::string md = "\nSlowest:";
+    for (std::size_t i = 0; i < std::min<std::size_t>(3, timed.size()); ++i)
+        md += fmt::format("{} {} {:.2f} s", i ? "," : "", timed[i]->name, timed[i]->values.at("seconds"));
+    return md + ".\n";
+}
+
+// Where the rings differ from the voxel genus, and why: at the surface's smaller genus (parts
+// closer than a voxel join in the voxels), or short of the target.
+std::string ring_notes(const Rows& all) {
+    std::string capped, short_of;
+    for (const auto* r : all) {
+        const auto g = r->values.find("voxel_genus"), k = r->values.find("rings"), t = r->values.find("ring_target");
+        if (g == r->values.end() || k == r->values.end() || !std::isfinite(g->second) ||
+            r->values.at("rings_match") == 1.0)
+            continue;
+        const bool on = flag(r, "rings_on_target");
+        const double aim = t != r->values.end() && std::isfinite(t->second) ? t->second : g->second;
+        std::string& list = on ? capped : short_of;
+        list += fmt::format(
+            "{}{} ({:.0f}{})", list.empty() ? "" : ", ", r->name, g->second,
+            on ? fmt::format(" → {:.0f}", k->second) : fmt::format(", target {:.0f}, rings {:.0f}", aim, k->second));
     }
-    md +=
+    std::string md;
+    if (!capped.empty())
+        md +=
+            "\nRings at the surface's genus, below the voxel genus (parts closer than a voxel, or passing through "
+            "each other, join in the voxels; `voxel.carve_gaps` and `voxel.correct_sign` open such joins): " +
+            capped + ".\n";
+    if (!short_of.empty()) md += "\nRings short of the target: " + short_of + ".\n";
+    return md;
+}
+
+std::string model_table(const std::vector<RunRow>& rows) {
+    std::string md =
         "\n| model | category | status | CD | Hamming | GCE | LCE | 1 − RI | parts | human parts | voxel genus | ring "
         "target | rings | seconds |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -527,6 +523,37 @@ void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<
                         v("gce_area"), v("lce_area"), v("one_minus_ri"), v("parts", 0), v("human_parts", 1),
                         v("voxel_genus", 0), v("ring_target", 0), v("rings", 0), v("seconds", 2));
     }
+    return md;
+}
+
+}  // namespace
+
+void write_summary(const fs::path& dir, const Experiment& ex, const std::vector<RunRow>& rows) {
+    write_text_atomically(dir / "summary.csv", summary_csv(rows));
+    // summary.md: overall, per category, per model.
+    Rows all;
+    std::vector<std::string> categories;
+    for (const auto& r : rows) {
+        all.push_back(&r);
+        if (!r.category.empty() && std::find(categories.begin(), categories.end(), r.category) == categories.end())
+            categories.push_back(r.category);
+    }
+    std::string md = fmt::format(
+        "# {}\n\nExperiment `{}`; metrics are means over each model's references, then over models "
+        "(lower is better; GCE and LCE weight faces by area, Hamming is (Rm + Rf) / 2). "
+        "Parameters: `config.toml` beside this file.\n\n",
+        ex.name, ex.file.filename().string());
+    md += fmt::format(fmt::runtime(kSetHeader), "set") + set_line("all", all);
+    if (categories.size() > 1) {
+        md += "\n" + fmt::format(fmt::runtime(kSetHeader), "category");
+        for (const auto& c : categories) {
+            Rows in;
+            for (const auto* r : all)
+                if (r->category == c) in.push_back(r);
+            md += set_line(c, in);
+        }
+    }
+    md += slowest_note(all) + ring_notes(all) + model_table(rows);
     write_text_atomically(dir / "summary.md", md);
 }
 

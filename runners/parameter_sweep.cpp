@@ -15,7 +15,70 @@
 namespace skelseg {
 namespace fs = std::filesystem;
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// A sweep value as the text a --set would give it.
+std::string sweep_value(const fs::path& file, const toml::node& n, const std::string& key) {
+    if (const auto* str = n.as_string()) return str->get();
+    if (const auto* i = n.as_integer()) return fmt::format("{}", i->get());
+    if (const auto* d = n.as_floating_point()) return fmt::format("{}", d->get());
+    if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
+    throw ConfigError(fmt::format("{}: sweep value of '{}' must be a number, boolean or string", file.string(), key));
+}
+
+void check_sweep_key(const fs::path& file, const std::string& key) {
+    if (!segment_schema().find(key))
+        throw ConfigError(fmt::format("{}: sweep key '{}' is not a parameter", file.string(), key));
+}
+
+// [sweep.grid]: every combination of the lists' values, the last key fastest.
+void read_grid(const fs::path& file, const toml::table& grid, ParameterSweep& sw) {
+    std::vector<std::vector<std::string>> values;
+    for (const auto& [k, v] : grid) {
+        const std::string key(k.str());
+        check_sweep_key(file, key);
+        const auto* arr = v.as_array();
+        if (!arr || arr->empty())
+            throw ConfigError(fmt::format("{}: sweep.grid.\"{}\" must be a non-empty list", file.string(), key));
+        sw.keys.push_back(key);
+        values.emplace_back();
+        for (const auto& x : *arr) values.back().push_back(sweep_value(file, x, key));
+    }
+    std::vector<std::size_t> idx(values.size(), 0);
+    while (!values.empty()) {
+        std::vector<std::string> setting;
+        for (std::size_t i = 0; i < values.size(); ++i) setting.push_back(values[i][idx[i]]);
+        sw.settings.push_back(setting);
+        std::size_t i = values.size();
+        while (i > 0 && ++idx[i - 1] == values[i - 1].size()) idx[--i] = 0;
+        if (i == 0) break;
+    }
+}
+
+// [[sweep.list]]: one setting per entry; the keys are all entries' keys, unset ones empty.
+void read_list(const fs::path& file, const toml::array& list, ParameterSweep& sw) {
+    for (const auto& item : list) {
+        const auto* tab = item.as_table();
+        if (!tab) throw ConfigError(fmt::format("{}: every [[sweep.list]] entry must be a table", file.string()));
+        for (const auto& [k, v] : *tab) {
+            const std::string key(k.str());
+            check_sweep_key(file, key);
+            if (std::find(sw.keys.begin(), sw.keys.end(), key) == sw.keys.end()) sw.keys.push_back(key);
+        }
+    }
+    for (const auto& item : list) {
+        const auto* tab = item.as_table();
+        std::vector<std::string> setting;
+        for (const auto& key : sw.keys) {
+            const auto* n = tab->get(key);
+            setting.push_back(n ? sweep_value(file, *n, key) : std::string());
+        }
+        sw.settings.push_back(setting);
+    }
+}
+
+}  // namespace
+
 ParameterSweep load_parameter_sweep(const fs::path& file) {
     const toml::table t = parse_toml(file, "sweep");
     const auto* s = t["sweep"].as_table();
@@ -25,72 +88,14 @@ ParameterSweep load_parameter_sweep(const fs::path& file) {
     const auto* base = s->get_as<std::string>("base");
     if (!base) throw ConfigError(fmt::format("{}: sweep.base (the experiment file) is missing", file.string()));
     sw.base = load_experiment(resolve_against(base->get(), file));
-    sw.output = resolve_against(
-        s->get_as<std::string>("output") ? s->get_as<std::string>("output")->get() : "results/" + file.stem().string(),
-        file);
-    const Config probe(segment_schema());
-    auto text = [&](const toml::node& n, const std::string& key) {
-        std::ostringstream o;
-        if (const auto* str = n.as_string())
-            o << str->get();
-        else if (const auto* i = n.as_integer())
-            o << i->get();
-        else if (const auto* d = n.as_floating_point())
-            o << fmt::format("{}", d->get());
-        else if (const auto* b = n.as_boolean())
-            o << (b->get() ? "true" : "false");
-        else
-            throw ConfigError(
-                fmt::format("{}: sweep value of '{}' must be a number, boolean or string", file.string(), key));
-        return o.str();
-    };
-    auto check_key = [&](const std::string& key) {
-        if (!segment_schema().find(key))
-            throw ConfigError(fmt::format("{}: sweep key '{}' is not a parameter", file.string(), key));
-    };
-    if (const auto* grid = s->get_as<toml::table>("grid")) {
-        std::vector<std::vector<std::string>> values;
-        for (const auto& [k, v] : *grid) {
-            const std::string key(k.str());
-            check_key(key);
-            const auto* arr = v.as_array();
-            if (!arr || arr->empty())
-                throw ConfigError(fmt::format("{}: sweep.grid.\"{}\" must be a non-empty list", file.string(), key));
-            sw.keys.push_back(key);
-            values.emplace_back();
-            for (const auto& x : *arr) values.back().push_back(text(x, key));
-        }
-        std::vector<std::size_t> idx(values.size(), 0);
-        while (!values.empty()) {
-            std::vector<std::string> setting;
-            for (std::size_t i = 0; i < values.size(); ++i) setting.push_back(values[i][idx[i]]);
-            sw.settings.push_back(setting);
-            std::size_t i = values.size();
-            while (i > 0 && ++idx[i - 1] == values[i - 1].size()) idx[--i] = 0;
-            if (i == 0) break;
-        }
-    } else if (const auto* list = s->get_as<toml::array>("list")) {
-        for (const auto& item : *list) {
-            const auto* tab = item.as_table();
-            if (!tab) throw ConfigError(fmt::format("{}: every [[sweep.list]] entry must be a table", file.string()));
-            for (const auto& [k, v] : *tab) {
-                const std::string key(k.str());
-                check_key(key);
-                if (std::find(sw.keys.begin(), sw.keys.end(), key) == sw.keys.end()) sw.keys.push_back(key);
-            }
-        }
-        for (const auto& item : *list) {
-            const auto* tab = item.as_table();
-            std::vector<std::string> setting;
-            for (const auto& key : sw.keys) {
-                const auto* n = tab->get(key);
-                setting.push_back(n ? text(*n, key) : std::string());
-            }
-            sw.settings.push_back(setting);
-        }
-    } else {
+    const auto* output = s->get_as<std::string>("output");
+    sw.output = resolve_against(output ? output->get() : "results/" + file.stem().string(), file);
+    if (const auto* grid = s->get_as<toml::table>("grid"))
+        read_grid(file, *grid, sw);
+    else if (const auto* list = s->get_as<toml::array>("list"))
+        read_list(file, *list, sw);
+    else
         throw ConfigError(fmt::format("{}: the sweep needs [sweep.grid] or [[sweep.list]]", file.string()));
-    }
     // Every setting must be valid before anything runs.
     for (std::size_t i = 0; i < sw.settings.size(); ++i) experiment_config(sw.base, setting_sets(sw, i));
     return sw;
@@ -138,66 +143,63 @@ void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string
     collect_parameter_sweep(sw);
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+// One setting's rows of sweep.csv and its line of sweep_means.csv; the runs that finished.
+std::size_t collect_setting(const ParameterSweep& sw, std::size_t s, const std::vector<std::string>& averaged,
+                            std::string& all, std::string& means) {
+    const std::string prefix = fmt::format("s{:03}", s);
+    std::string values;
+    for (const auto& v : sw.settings[s]) values += ',' + csv_field(v);
+    std::size_t ok = 0, bad = 0;
+    std::map<std::string, std::pair<double, std::size_t>> sums;
+    for (const auto& in : sw.base.inputs) {
+        const RunRow r = collect_run(in, setting_dir(sw, s) / "runs" / in.name);
+        all += prefix + values + ',' + csv_field(r.name) + ',' + r.status + ',' + csv_field(r.error);
+        for (const auto& c : run_columns()) {
+            const auto it = r.values.find(c);
+            all += ',' + (it == r.values.end() ? std::string() : fmt_value(it->second));
+        }
+        all += '\n';
+        bad += r.status == "failed";
+        if (r.status != "ok") continue;
+        ++ok;
+        for (const auto& c : averaged)
+            if (const auto it = r.values.find(c); it != r.values.end() && std::isfinite(it->second)) {
+                sums[c].first += it->second;
+                ++sums[c].second;
+            }
+    }
+    means += fmt::format("{}{},{},{},{}", prefix, values, sw.base.inputs.size(), ok, bad);
+    for (const auto& c : averaged) {
+        const auto it = sums.find(c);
+        const bool none = it == sums.end() || !it->second.second;
+        means += ',' + (none ? std::string() : fmt_value(it->second.first / static_cast<double>(it->second.second)));
+    }
+    means += '\n';
+    return ok;
+}
+
+}  // namespace
+
 std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
-    std::ostringstream all, means;
-    all << "setting";
-    means << "setting";
+    std::string all = "setting", means = "setting";
     for (const auto& k : sw.keys) {
-        all << ',' << csv_field(k);
-        means << ',' << csv_field(k);
+        all += ',' + csv_field(k);
+        means += ',' + csv_field(k);
     }
-    all << ",name,status,error";
-    for (const auto& c : run_columns()) all << ',' << c;
-    all << '\n';
-    means << ",runs,ok,failed";
+    all += ",name,status,error";
+    for (const auto& c : run_columns()) all += ',' + c;
+    all += '\n';
+    means += ",runs,ok,failed";
     const std::vector<std::string> averaged = joined(metric_names(), {"parts", "human_parts", "seconds"});
-    for (const auto& c : averaged) means << ",mean_" << c;
-    means << '\n';
+    for (const auto& c : averaged) means += ",mean_" + c;
+    means += '\n';
     std::size_t finished = 0;
-    for (std::size_t s = 0; s < sw.settings.size(); ++s) {
-        std::vector<RunRow> rows;
-        for (const auto& in : sw.base.inputs) rows.push_back(collect_run(in, setting_dir(sw, s) / "runs" / in.name));
-        std::size_t ok = 0, bad = 0;
-        std::map<std::string, std::pair<double, std::size_t>> sums;
-        for (const auto& r : rows) {
-            all << fmt::format("s{:03}", s);
-            for (const auto& v : sw.settings[s]) all << ',' << csv_field(v);
-            all << ',' << csv_field(r.name) << ',' << r.status << ',' << csv_field(r.error);
-            for (const auto& c : run_columns()) {
-                const auto it = r.values.find(c);
-                all << ',' << (it == r.values.end() ? "" : fmt_value(it->second));
-            }
-            all << '\n';
-            if (r.status == "ok") {
-                ++ok;
-                for (const auto& c : averaged) {
-                    const auto it = r.values.find(c);
-                    if (it != r.values.end() && std::isfinite(it->second)) {
-                        sums[c].first += it->second;
-                        ++sums[c].second;
-                    }
-                }
-            } else if (r.status == "failed") {
-                ++bad;
-            }
-        }
-        finished += ok;
-        means << fmt::format("s{:03}", s);
-        for (const auto& v : sw.settings[s]) means << ',' << csv_field(v);
-        means << ',' << rows.size() << ',' << ok << ',' << bad;
-        for (const auto& c : averaged) {
-            const auto it = sums.find(c);
-            means << ','
-                  << (it == sums.end() || !it->second.second
-                          ? ""
-                          : fmt_value(it->second.first / static_cast<double>(it->second.second)));
-        }
-        means << '\n';
-    }
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) finished += collect_setting(sw, s, averaged, all, means);
     fs::create_directories(sw.output);
-    write_text_atomically(sw.output / "sweep.csv", all.str());
-    write_text_atomically(sw.output / "sweep_means.csv", means.str());
+    write_text_atomically(sw.output / "sweep.csv", all);
+    write_text_atomically(sw.output / "sweep_means.csv", means);
     return finished;
 }
 

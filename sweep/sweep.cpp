@@ -357,7 +357,41 @@ Eigen::Vector3d part_direction(const BranchProfile& prof, const CuttingPoint& c)
     return ahead < behind ? c.normal : Eigen::Vector3d(-c.normal);
 }
 
-// NOLINTNEXTLINE(readability-function-cognitive-complexity)
+namespace {
+
+void add_ring_cut(BranchProfile& prof, std::size_t s) {
+    prof.candidates.push_back({s, prof.samples[s], prof.tangents[s], CutKind::Ring, 0.0, true});
+}
+
+// A closed ring: the smallest section over the whole ring where no cut is kept, and the smallest
+// on the opposite half from the first cut.
+void ring_cuts_closed(BranchProfile& prof, std::vector<std::size_t>& kept) {
+    const std::size_t m = prof.samples.size() - 1;  // distinct samples (the last repeats the first)
+    auto argmin_area = [&](std::size_t from, std::size_t count) {
+        std::size_t best = from % m;
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t s = (from + k) % m;
+            if (prof.area[s] < prof.area[best]) best = s;
+        }
+        return best;
+    };
+    if (kept.empty()) {
+        kept.push_back(argmin_area(0, m));
+        add_ring_cut(prof, kept.back());
+    }
+    add_ring_cut(prof, argmin_area(kept.front() + m / 4, m / 2 + 1));
+}
+
+// The sample of smallest swept section in [lo, hi), or SIZE_MAX.
+std::size_t smallest_swept(const BranchProfile& prof, std::size_t lo, std::size_t hi) {
+    std::size_t best = SIZE_MAX;
+    for (std::size_t s = lo; s < hi; ++s)
+        if (prof.swept[s] && (best == SIZE_MAX || prof.area[s] < prof.area[best])) best = s;
+    return best;
+}
+
+}  // namespace
+
 void ring_constraint(BranchProfile& prof, bool closed) {
     const std::size_t n = prof.samples.size();
     if (n < 8) return;
@@ -365,43 +399,21 @@ void ring_constraint(BranchProfile& prof, bool closed) {
     for (const auto& c : prof.candidates)
         if (c.kept) kept.push_back(c.sample);
     if (kept.size() >= 2) return;
-    auto add = [&](std::size_t s) {
-        prof.candidates.push_back({s, prof.samples[s], prof.tangents[s], CutKind::Ring, 0.0, true});
-    };
     if (closed) {
-        const std::size_t m = n - 1;  // distinct samples (the last repeats the first)
-        auto argmin_area = [&](std::size_t from, std::size_t count) {
-            std::size_t best = from % m;
-            for (std::size_t k = 0; k < count; ++k) {
-                const std::size_t s = (from + k) % m;
-                if (prof.area[s] < prof.area[best]) best = s;
-            }
-            return best;
-        };
-        if (kept.empty()) {
-            kept.push_back(argmin_area(0, m));
-            add(kept.back());
-        }
-        add(argmin_area(kept.front() + m / 4, m / 2 + 1));  // the opposite half of the ring
+        ring_cuts_closed(prof, kept);
         return;
     }
     // A branch between branch nodes on a cycle: two cuts on it make the stretch between them a
     // part. The smallest swept sections, in each half or on the longer side of the one cut,
     // a quarter of the branch away from it.
-    auto argmin_area = [&](std::size_t lo, std::size_t hi) {  // [lo, hi), swept only
-        std::size_t best = SIZE_MAX;
-        for (std::size_t s = lo; s < hi; ++s)
-            if (prof.swept[s] && (best == SIZE_MAX || prof.area[s] < prof.area[best])) best = s;
-        return best;
-    };
     if (kept.empty()) {
-        for (const std::size_t s : {argmin_area(0, n / 2), argmin_area(n / 2, n)})
-            if (s != SIZE_MAX) add(s);
+        for (const std::size_t s : {smallest_swept(prof, 0, n / 2), smallest_swept(prof, n / 2, n)})
+            if (s != SIZE_MAX) add_ring_cut(prof, s);
     } else {
         const std::size_t s = kept.front(), gap = n / 4;
-        const std::size_t other =
-            s >= n - 1 - s ? argmin_area(0, s > gap ? s - gap : 0) : argmin_area(std::min(n, s + gap), n);
-        if (other != SIZE_MAX) add(other);
+        const std::size_t other = s >= n - 1 - s ? smallest_swept(prof, 0, s > gap ? s - gap : 0)
+                                                 : smallest_swept(prof, std::min(n, s + gap), n);
+        if (other != SIZE_MAX) add_ring_cut(prof, other);
     }
     std::stable_sort(prof.candidates.begin(), prof.candidates.end(),
                      [](const auto& x, const auto& y) { return x.sample < y.sample; });
