@@ -254,23 +254,18 @@ int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vec
     const LoadedMesh loaded = load_mesh(mesh_path);
     const std::size_t faces = loaded.mesh.n_faces();
     const Labels seg = read_seg(seg_path, faces);
-    std::vector<SegmentationScores> scores;
-    nlohmann::json per = nlohmann::json::array();
+    std::vector<Labels> references;
+    std::vector<std::string> names;
     for (const auto& r : refs) {
-        scores.push_back(score_segmentation(loaded.mesh.tri, seg, read_seg(r, faces)));
-        auto j = to_json(scores.back());
-        j["reference"] = r.string();
-        per.push_back(j);
+        references.push_back(read_seg(r, faces));
+        names.push_back(r.string());
     }
-    const SegmentationScores mean = mean_scores(scores);
+    const ReferenceScores scores = score_against(loaded.mesh.tri, seg, references);
     if (json) {
-        std::cout << nlohmann::json{{"mesh", mesh_path.string()},
-                                    {"segmentation", seg_path.string()},
-                                    {"segments", count_labels(seg)},
-                                    {"references", per},
-                                    {"mean", to_json(mean)}}
-                         .dump(2)
-                  << '\n';
+        nlohmann::json j = {
+            {"mesh", mesh_path.string()}, {"segmentation", seg_path.string()}, {"segments", count_labels(seg)}};
+        j.update(to_json(scores, names));
+        std::cout << j.dump(2) << '\n';
         return 0;
     }
     auto row = [](const std::string& name, const SegmentationScores& x) {
@@ -281,8 +276,8 @@ int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vec
     };
     std::cout << fmt::format("{:<28}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}{:>10}\n", "reference", "CD", "HD",
                              "Rm", "Rf", "1-RI", "GCE", "LCE", "GCE_area", "LCE_area");
-    for (std::size_t i = 0; i < refs.size(); ++i) std::cout << row(refs[i].filename().string(), scores[i]);
-    if (refs.size() > 1) std::cout << row("mean", mean);
+    for (std::size_t i = 0; i < refs.size(); ++i) std::cout << row(refs[i].filename().string(), scores.each[i]);
+    if (refs.size() > 1) std::cout << row("mean", scores.mean);
     return 0;
 }
 
@@ -332,26 +327,18 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     const Config config = resolve_config(segment_schema(), cfg.file, cfg.sets);
     const LoadedMesh loaded = load_mesh(mesh_path);
     std::vector<Labels> refs;
-    refs.reserve(truth.size());
-    for (const auto& t : truth) refs.push_back(read_seg(t, loaded.mesh.n_faces()));
+    std::vector<std::string> names;
+    for (const auto& t : truth) {
+        refs.push_back(read_seg(t, loaded.mesh.n_faces()));
+        names.push_back(t.string());
+    }
     const SegmentResult r = segment_mesh(loaded.mesh.tri, config);
     nlohmann::json extra = {{"mesh", mesh_path.string()}};
-    if (!refs.empty()) {
-        std::vector<SegmentationScores> scores;
-        nlohmann::json per = nlohmann::json::array();
-        for (std::size_t i = 0; i < refs.size(); ++i) {
-            scores.push_back(score_segmentation(loaded.mesh.tri, r.labels, refs[i]));
-            auto j = to_json(scores.back());
-            j["reference"] = truth[i].string();
-            per.push_back(j);
-        }
-        extra["metrics"] = {{"references", per}, {"mean", to_json(mean_scores(scores))}};
-    }
-    write_segmentation(out, loaded.mesh.tri, r, config, extra);
+    if (!refs.empty()) extra["metrics"] = to_json(score_against(loaded.mesh.tri, r.labels, refs), names);
     write_config(out / "config.toml", config, "skelseg segment " + mesh_path.string());
+    const nlohmann::json report = write_segmentation(out, loaded.mesh.tri, r, config, extra);
     std::size_t accepted = 0;
     for (const auto& c : r.cuts) accepted += c.accepted;
-    const auto report = segmentation_report(loaded.mesh.tri, r, config);
     const auto& sec = report["seconds"];
     std::cout << fmt::format(
         "{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"

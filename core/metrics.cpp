@@ -225,4 +225,21 @@ nlohmann::json to_json(const SegmentationScores& s) {
             {"lce_area", s.lce_area}};
 }
 
+ReferenceScores score_against(const TriMesh& mesh, const Labels& segmentation, const std::vector<Labels>& references) {
+    ReferenceScores out;
+    for (const auto& ref : references) out.each.push_back(score_segmentation(mesh, segmentation, ref));
+    out.mean = mean_scores(out.each);
+    return out;
+}
+
+nlohmann::json to_json(const ReferenceScores& s, const std::vector<std::string>& names) {
+    nlohmann::json per = nlohmann::json::array();
+    for (std::size_t i = 0; i < s.each.size(); ++i) {
+        nlohmann::json j = to_json(s.each[i]);
+        if (i < names.size()) j["reference"] = names[i];
+        per.push_back(std::move(j));
+    }
+    return {{"count", s.each.size()}, {"references", std::move(per)}, {"mean", to_json(s.mean)}};
+}
+
 }  // namespace skelseg

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <string>
 #include <vector>
 
 namespace skelseg {
@@ -30,5 +31,17 @@ SegmentationScores score_segmentation(const TriMesh& mesh, const Labels& segment
 SegmentationScores mean_scores(const std::vector<SegmentationScores>& all);
 
 nlohmann::json to_json(const SegmentationScores& s);
+
+//! A segmentation scored against each of its references, and the benchmark's mean over them.
+struct ReferenceScores {
+    std::vector<SegmentationScores> each;
+    SegmentationScores mean;
+};
+
+ReferenceScores score_against(const TriMesh& mesh, const Labels& segmentation, const std::vector<Labels>& references);
+
+//! {"count", "references": [scores with "reference": its name], "mean"}: what report.json and
+//! `skelseg eval --json` hold; `names` names the references (none: unnamed).
+nlohmann::json to_json(const ReferenceScores& s, const std::vector<std::string>& names = {});
 
 }  // namespace skelseg

@@ -152,9 +152,10 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config);
 //! Writes labels.seg, segmented.ply, skeleton/ (level 0), cutting_points.csv, profiles.csv,
 //! boundaries.obj, zones.obj and report.json (with `extra` merged in) into dir; with
 //! output.grids, also interior.vdb and field.vdb of level 0; with output.zones, zones.json (each
-//! cut's zone faces, half width and feature contours, by cutting_points.csv row).
-void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& result,
-                        const Config& config, const nlohmann::json& extra);
+//! cut's zone faces, half width and feature contours, by cutting_points.csv row). report.json is
+//! written last; the report is returned.
+nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& result,
+                                  const Config& config, const nlohmann::json& extra);
 
 //! The report.json object (without `extra`).
 nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& result, const Config& config);

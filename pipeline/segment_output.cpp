@@ -215,8 +215,8 @@ std::string profiles_csv(const SegmentResult& r) {
 
 }  // namespace
 
-void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r,
-                        const Config& config, const nlohmann::json& extra) {
+nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r,
+                                  const Config& config, const nlohmann::json& extra) {
     std::filesystem::create_directories(dir);
     write_seg(dir / "labels.seg", r.labels);
     write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
@@ -236,6 +236,7 @@ void write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, c
     nlohmann::json report = segmentation_report(mesh, r, config);
     report.update(extra);
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
+    return report;
 }
 
 }  // namespace skelseg

@@ -275,20 +275,16 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
     const SegmentResult r = segment_mesh(mesh, config);
     nlohmann::json extra = {{"input", input.file.empty() ? input.shape : input.file.string()}, {"name", input.name}};
     if (!refs.empty()) {
-        std::vector<SegmentationScores> scores;
+        std::vector<std::string> names;
+        for (const auto& g : input.ground_truth) names.push_back(g.string());
+        extra["metrics"] = to_json(score_against(mesh, r.labels, refs), names);
         double human_parts = 0.0;
-        for (const auto& ref : refs) {
-            scores.push_back(score_segmentation(mesh, r.labels, ref));
-            human_parts += static_cast<double>(count_labels(ref));
-        }
-        extra["metrics"] = {{"count", refs.size()}, {"mean", to_json(mean_scores(scores))}};
+        for (const auto& ref : refs) human_parts += static_cast<double>(count_labels(ref));
         extra["human_parts"] = human_parts / static_cast<double>(refs.size());
     }
-    // Every output but the report, then the report with "complete" (the finished-run marker).
+    // The report is written last, after every other output: "complete" marks the finished run.
+    extra["complete"] = true;
     write_segmentation(dir, mesh, r, config, extra);
-    auto report = read_json(dir / "report.json");
-    report["complete"] = true;
-    write_text_atomically(dir / "report.json", report.dump(2) + "\n");
 }
 
 // The parameters that decide a run's results: all but the stage cache's (cache.*: it changes

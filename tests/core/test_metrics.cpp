@@ -3,6 +3,8 @@
 #include "core/metrics.hpp"
 #include "test_support.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -56,6 +58,25 @@ TEST(Metrics, OneSegmentAgainstEveryFaceItsOwn) {
     EXPECT_NEAR(s.hamming_rm, 0.0, 1e-15);
     EXPECT_NEAR(s.hamming_rf, 1.0 - 1.0 / static_cast<double>(n), 1e-12);
     EXPECT_TRUE(std::isnan(s.cut_discrepancy)) << "a one-segment answer has no cut";
+}
+
+TEST(Metrics, ScoredAgainstReferencesTheMeanIsOverThem) {
+    // Against itself 1 − RI is 0; against every face its own it is n/(n − 1): the mean is half that.
+    const TriMesh m = grid(4);
+    const std::size_t n = m.n_faces();
+    Labels one(n, 0), every(n);
+    for (std::size_t f = 0; f < n; ++f) every[f] = static_cast<int>(f);
+    const ReferenceScores s = score_against(m, one, {one, every});
+    ASSERT_EQ(s.each.size(), 2u);
+    EXPECT_NEAR(s.each[0].rand_index, 0.0, 1e-15);
+    EXPECT_NEAR(s.each[1].rand_index, static_cast<double>(n) / static_cast<double>(n - 1), 1e-12);
+    EXPECT_NEAR(s.mean.rand_index, 0.5 * static_cast<double>(n) / static_cast<double>(n - 1), 1e-12);
+    const nlohmann::json j = to_json(s, {"self.seg", "faces.seg"});
+    EXPECT_EQ(j["count"], 2);
+    ASSERT_EQ(j["references"].size(), 2u);
+    EXPECT_EQ(j["references"][1]["reference"], "faces.seg");
+    EXPECT_NEAR(j["mean"]["one_minus_rand_index"].get<double>(), s.mean.rand_index, 1e-15);
+    EXPECT_FALSE(to_json(s)["references"][0].contains("reference")) << "unnamed references carry no name";
 }
 
 TEST(Metrics, ReproduceTheBenchmarkEvaluator) {
