@@ -6,3 +6,7 @@ target_link_libraries(bench_core PRIVATE skelseg::voxel benchmark::benchmark)
 add_executable(bench_field bench_field.cpp)
 skelseg_target(bench_field)
 target_link_libraries(bench_field PRIVATE skelseg::voxel TBB::tbb)
+
+add_executable(bench_voxel bench_voxel.cpp)
+skelseg_target(bench_voxel)
+target_link_libraries(bench_voxel PRIVATE skelseg::voxel benchmark::benchmark)

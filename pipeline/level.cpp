@@ -149,7 +149,7 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
         lv.mask = std::make_shared<const InteriorMask>(mask);
         lv.field = std::make_shared<const ForceField>(*field);
     }
-    InteriorVolume volume = interior_volume(mask);
+    InteriorVolume volume = interior_volume(mask, std::move(up->vox.topology));
     lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
     if (lv.upstream_cached) {
         lv.skeleton = std::move(up->skeleton);

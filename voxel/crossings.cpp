@@ -101,6 +101,39 @@ struct Perforations {
         std::sort(found.begin(), found.end());
         return found;
     }
+    // Closes up to `wanted` tunnels by single voxels, nearest the surface first; earlier additions
+    // change the neighbourhood, so each candidate is tested again. Returns the tunnels closed.
+    std::size_t close_single(std::size_t wanted, std::vector<std::size_t>& added) const {
+        std::size_t closed = 0;
+        for (const auto& [d, v] : candidates(1)) {
+            if (closed == wanted) break;
+            if (!fills(v, 1)) continue;
+            inside[v] = 1;
+            added.push_back(v);
+            ++closed;
+        }
+        return closed;
+    }
+    // A hole two voxels wide: a voxel that changes nothing alone and a face neighbour that then
+    // closes the tunnel. Closes up to `wanted`; returns the tunnels closed.
+    std::size_t close_double(std::size_t wanted, std::vector<std::size_t>& added) const {
+        std::size_t closed = 0;
+        for (const auto& [d, v] : candidates(0)) {
+            if (closed == wanted) break;
+            if (!fills(v, 0)) continue;
+            inside[v] = 1;
+            const std::size_t best = closing_neighbour(v);
+            if (best == g.size()) {
+                inside[v] = 0;
+                continue;
+            }
+            inside[best] = 1;
+            added.push_back(v);
+            added.push_back(best);
+            ++closed;
+        }
+        return closed;
+    }
     // The face neighbour of v nearest the surface whose addition then changes χ by 1, or g.size().
     std::size_t closing_neighbour(std::size_t v) const {
         const auto [i, j, k] = g.coords(v);
@@ -121,53 +154,32 @@ struct Perforations {
 }  // namespace
 
 PerforationFill fill_perforations(const GridGeometry& g, std::vector<std::uint8_t>& inside, int surface_genus,
-                                  const std::function<double(std::size_t)>& outside_distance) {
+                                  const std::function<double(std::size_t)>& outside_distance, VoxelTopology* topology) {
     PerforationFill out;
-    const VoxelTopology before = voxel_topology(g, inside);
+    VoxelTopology before = voxel_topology(g, inside);
     out.genus_before = out.genus_after = total_genus(before);
-    if (out.genus_before <= surface_genus) return out;
+    auto keep = [&](VoxelTopology&& t) {
+        if (topology) *topology = std::move(t);
+        return out;
+    };
+    if (out.genus_before <= surface_genus) return keep(std::move(before));
 
     const Perforations holes{g, inside, before, outside_distance};
     std::vector<std::size_t> added;
     const auto wanted = static_cast<std::size_t>(out.genus_before - surface_genus);
-    std::size_t closed = 0;
-    // Earlier additions change the neighbourhood: each candidate is tested again.
-    for (const auto& [d, v] : holes.candidates(1)) {
-        if (closed == wanted) break;
-        if (!holes.fills(v, 1)) continue;
-        inside[v] = 1;
-        added.push_back(v);
-        ++closed;
-    }
-    // A hole two voxels wide: a voxel that changes nothing alone and a face neighbour that then
-    // closes the tunnel.
-    if (closed < wanted) {
-        for (const auto& [d, v] : holes.candidates(0)) {
-            if (closed == wanted) break;
-            if (!holes.fills(v, 0)) continue;
-            inside[v] = 1;
-            const std::size_t best = holes.closing_neighbour(v);
-            if (best == g.size()) {
-                inside[v] = 0;
-                continue;
-            }
-            inside[best] = 1;
-            added.push_back(v);
-            added.push_back(best);
-            ++closed;
-        }
-    }
-    if (added.empty()) return out;
-    const VoxelTopology after = voxel_topology(g, inside);
+    std::size_t closed = holes.close_single(wanted, added);
+    if (closed < wanted) closed += holes.close_double(wanted - closed, added);
+    if (added.empty()) return keep(std::move(before));
+    VoxelTopology after = voxel_topology(g, inside);
     const bool same =
         after.components.size() == before.components.size() && total_cavities(after) == total_cavities(before);
     if (!same || total_genus(after) != out.genus_before - static_cast<int>(closed)) {
         for (const std::size_t v : added) inside[v] = 0;
-        return out;
+        return keep(std::move(before));
     }
     out.voxels = added.size();
     out.genus_after = total_genus(after);
-    return out;
+    return keep(std::move(after));
 }
 
 namespace {

@@ -19,6 +19,7 @@
 
 #include "core/mesh.hpp"
 #include "voxel/grid.hpp"
+#include "voxel/topology.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -60,7 +61,9 @@ struct PerforationFill {
 //! +1), those with the smallest `outside_distance` first, while the voxel genus exceeds
 //! `surface_genus`; then, where tunnels remain, pairs of face neighbours that close one together. The result is checked
 //! against a recount of the topology; where the recount disagrees, nothing is added.
+//! When `topology` is given it receives the topology of `inside` as left (counted either way).
 PerforationFill fill_perforations(const GridGeometry& geom, std::vector<std::uint8_t>& inside, int surface_genus,
-                                  const std::function<double(std::size_t)>& outside_distance);
+                                  const std::function<double(std::size_t)>& outside_distance,
+                                  VoxelTopology* topology = nullptr);
 
 }  // namespace skelseg

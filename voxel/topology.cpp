@@ -2,10 +2,13 @@
 
 #include "core/union_find.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <algorithm>
 #include <array>
 #include <climits>
 #include <cmath>
+
 #include <deque>
 
 namespace skelseg {
@@ -48,25 +51,48 @@ int VoxelTopology::component_at(const GridGeometry& geom, const Eigen::Vector3d&
 
 namespace {
 
+// Linear offsets of a grid's neighbours, and whether a voxel has all of them in the grid.
+struct Offsets {
+    std::array<std::ptrdiff_t, 6> face{};
+    std::array<std::ptrdiff_t, 26> all{};
+    std::array<bool, 26> is_face{};
+    std::size_t nx, nxy;
+    std::array<int, 3> dims;
+
+    explicit Offsets(const GridGeometry& g)
+        : nx(static_cast<std::size_t>(g.dims[0])),
+          nxy(static_cast<std::size_t>(g.dims[0]) * static_cast<std::size_t>(g.dims[1])),
+          dims(g.dims) {
+        auto linear = [&](const std::array<int, 3>& d) {
+            return d[0] + d[1] * static_cast<std::ptrdiff_t>(nx) + d[2] * static_cast<std::ptrdiff_t>(nxy);
+        };
+        for (std::size_t n = 0; n < 6; ++n) face[n] = linear(kFaceNeighbours[n]);
+        for (std::size_t n = 0; n < 26; ++n) {
+            all[n] = linear(kAllNeighbours[n]);
+            is_face[n] =
+                std::abs(kAllNeighbours[n][0]) + std::abs(kAllNeighbours[n][1]) + std::abs(kAllNeighbours[n][2]) == 1;
+        }
+    }
+    std::array<int, 3> coords(std::size_t v) const {
+        return {static_cast<int>(v % nx), static_cast<int>(v / nx % static_cast<std::size_t>(dims[1])),
+                static_cast<int>(v / nxy)};
+    }
+    //! On the grid's border: some neighbour lies outside it.
+    bool on_border(const std::array<int, 3>& c) const {
+        return c[0] == 0 || c[1] == 0 || c[2] == 0 || c[0] + 1 == dims[0] || c[1] + 1 == dims[1] || c[2] + 1 == dims[2];
+    }
+};
+
 // Components: 6-connected interior voxels, numbered in order of their first voxel; their
 // bounding boxes.
 std::vector<Box> label_components(const GridGeometry& g, const std::vector<std::uint8_t>& inside, VoxelTopology& t) {
+    const Offsets off(g);
     std::vector<Box> boxes;
-    std::deque<std::array<int, 3>> queue;
-    auto flood = [&](std::array<int, 3> seed, int id) {
-        queue.push_back(seed);
-        while (!queue.empty()) {
-            const auto [a, b, c] = queue.front();
-            queue.pop_front();
-            ++t.components.back().voxels;
-            grow(boxes.back(), a, b, c);
-            for (const auto& d : kFaceNeighbours) {
-                const int x = a + d[0], y = b + d[1], z = c + d[2];
-                if (!g.contains(x, y, z) || inside[g.index(x, y, z)] == 0) continue;
-                int& l = t.label[g.index(x, y, z)];
-                if (l < 0) l = id, queue.push_back({x, y, z});
-            }
-        }
+    std::vector<std::size_t> queue;
+    auto visit = [&](std::size_t w, int id) {
+        if (inside[w] == 0 || t.label[w] >= 0) return;
+        t.label[w] = id;
+        queue.push_back(w);
     };
     for (std::size_t v = 0; v < g.size(); ++v) {
         if (!inside[v] || t.label[v] >= 0) continue;
@@ -74,24 +100,52 @@ std::vector<Box> label_components(const GridGeometry& g, const std::vector<std::
         t.components.emplace_back();
         boxes.push_back(empty_box());
         t.label[v] = id;
-        flood(g.coords(v), id);
+        queue.assign(1, v);
+        for (std::size_t head = 0; head < queue.size(); ++head) {
+            const std::size_t u = queue[head];
+            const auto c = off.coords(u);
+            grow(boxes.back(), c[0], c[1], c[2]);
+            if (!off.on_border(c)) {
+                for (const std::ptrdiff_t d : off.face)
+                    visit(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(u) + d), id);
+                continue;
+            }
+            for (const auto& d : kFaceNeighbours)
+                if (g.contains(c[0] + d[0], c[1] + d[1], c[2] + d[2]))
+                    visit(g.index(c[0] + d[0], c[1] + d[1], c[2] + d[2]), id);
+        }
+        t.components.back().voxels = queue.size();
     }
     return boxes;
 }
 
-// χ = V − E + F − C, each cell counted for the component of its lowest corner.
+// χ = V − E + F − C, each cell counted for the component of its lowest corner; slices of the grid
+// in parallel (integer sums: the same at any thread count).
 void add_euler_characteristics(const GridGeometry& g, const std::vector<std::uint8_t>& inside, VoxelTopology& t) {
     auto in = [&](int i, int j, int k) { return g.contains(i, j, k) && inside[g.index(i, j, k)] != 0; };
-    for (std::size_t v = 0; v < g.size(); ++v) {
-        if (!inside[v]) continue;
-        const auto [i, j, k] = g.coords(v);
-        const bool x = in(i + 1, j, k), y = in(i, j + 1, k), z = in(i, j, k + 1);
-        const bool xy = x && y && in(i + 1, j + 1, k), xz = x && z && in(i + 1, j, k + 1),
-                   yz = y && z && in(i, j + 1, k + 1);
-        const bool xyz = xy && xz && yz && in(i + 1, j + 1, k + 1);
-        const long chi = 1 - (long{x} + long{y} + long{z}) + (long{xy} + long{xz} + long{yz}) - long{xyz};
-        t.components[static_cast<std::size_t>(t.label[v])].euler += chi;
-    }
+    const std::size_t nc = t.components.size();
+    const std::vector<long> euler = tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, g.dims[2]), std::vector<long>(nc, 0),
+        [&](const tbb::blocked_range<int>& r, std::vector<long> acc) {
+            for (int k = r.begin(); k < r.end(); ++k)
+                for (int j = 0; j < g.dims[1]; ++j)
+                    for (int i = 0; i < g.dims[0]; ++i) {
+                        const std::size_t v = g.index(i, j, k);
+                        if (!inside[v]) continue;
+                        const bool x = in(i + 1, j, k), y = in(i, j + 1, k), z = in(i, j, k + 1);
+                        const bool xy = x && y && in(i + 1, j + 1, k), xz = x && z && in(i + 1, j, k + 1),
+                                   yz = y && z && in(i, j + 1, k + 1);
+                        const bool xyz = xy && xz && yz && in(i + 1, j + 1, k + 1);
+                        acc[static_cast<std::size_t>(t.label[v])] +=
+                            1 - (long{x} + long{y} + long{z}) + (long{xy} + long{xz} + long{yz}) - long{xyz};
+                    }
+            return acc;
+        },
+        [](std::vector<long> a, const std::vector<long>& b) {
+            for (std::size_t c = 0; c < a.size(); ++c) a[c] += b[c];
+            return a;
+        });
+    for (std::size_t c = 0; c < nc; ++c) t.components[c].euler += euler[c];
 }
 
 // One 26-connected background component.
@@ -101,28 +155,38 @@ struct Background {
     std::vector<int> touching;  // interior components face-adjacent to it (only for cavities)
 };
 
-Background flood_background(const GridGeometry& g, const std::vector<std::uint8_t>& inside, const VoxelTopology& t,
-                            std::size_t seed, int id, std::vector<int>& back) {
+// Floods the background component of `seed`. Once it reaches the border it is not a cavity: its
+// box and the components it touches are no longer gathered.
+Background flood_background(const GridGeometry& g, const Offsets& off, const std::vector<std::uint8_t>& inside,
+                            const VoxelTopology& t, std::size_t seed, int id, std::vector<int>& back,
+                            std::vector<std::size_t>& stack) {
     Background bg;
     back[seed] = id;
-    std::vector<std::array<int, 3>> stack(1, g.coords(seed));
+    stack.assign(1, seed);
+    auto visit = [&](std::size_t w, bool face) {
+        if (inside[w]) {
+            if (!bg.border && face) bg.touching.push_back(t.label[w]);
+        } else if (back[w] < 0) {
+            back[w] = id;
+            stack.push_back(w);
+        }
+    };
     while (!stack.empty()) {
-        const auto [a, b, c] = stack.back();
+        const std::size_t u = stack.back();
         stack.pop_back();
-        grow(bg.box, a, b, c);
-        bg.border =
-            bg.border || a == 0 || b == 0 || c == 0 || a + 1 == g.dims[0] || b + 1 == g.dims[1] || c + 1 == g.dims[2];
-        for (const auto& d : kAllNeighbours) {
-            const int x = a + d[0], y = b + d[1], z = c + d[2];
-            if (!g.contains(x, y, z)) continue;
-            const std::size_t w = g.index(x, y, z);
-            if (inside[w]) {
-                // Only a cavity needs its owners: the outer background touches everything.
-                if (!bg.border && std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2]) == 1)
-                    bg.touching.push_back(t.label[w]);
-                continue;
-            }
-            if (back[w] < 0) back[w] = id, stack.push_back({x, y, z});
+        const auto c = off.coords(u);
+        const bool border = off.on_border(c);
+        bg.border = bg.border || border;
+        if (!bg.border) grow(bg.box, c[0], c[1], c[2]);
+        if (!border) {
+            for (std::size_t n = 0; n < 26; ++n)
+                visit(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(u) + off.all[n]), off.is_face[n]);
+            continue;
+        }
+        for (std::size_t n = 0; n < 26; ++n) {
+            const auto& d = kAllNeighbours[n];
+            if (g.contains(c[0] + d[0], c[1] + d[1], c[2] + d[2]))
+                visit(g.index(c[0] + d[0], c[1] + d[1], c[2] + d[2]), off.is_face[n]);
         }
     }
     return bg;
@@ -149,11 +213,13 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
     const std::vector<Box> boxes = label_components(g, inside, t);
     add_euler_characteristics(g, inside, t);
     // Cavities: background components that do not reach the grid's border.
+    const Offsets off(g);
     std::vector<int> back(g.size(), -1);
+    std::vector<std::size_t> stack;
     int next = 0;
     for (std::size_t s = 0; s < g.size(); ++s) {
         if (inside[s] || back[s] >= 0) continue;
-        const Background bg = flood_background(g, inside, t, s, next++, back);
+        const Background bg = flood_background(g, off, inside, t, s, next++, back, stack);
         if (bg.border || bg.touching.empty()) continue;
         ++t.components[static_cast<std::size_t>(cavity_owner(bg.touching, bg.box, boxes))].cavities;
     }

@@ -6,7 +6,7 @@
 
 namespace skelseg {
 
-InteriorVolume interior_volume(const InteriorMask& mask) {
+InteriorVolume interior_volume(const InteriorMask& mask, std::optional<VoxelTopology> topology) {
     using Clock = std::chrono::steady_clock;
     InteriorVolume v;
     v.mask = mask;
@@ -14,7 +14,7 @@ InteriorVolume interior_volume(const InteriorMask& mask) {
     v.distance = interior_distance(mask);
     v.seconds_distance = std::chrono::duration<double>(Clock::now() - t).count();
     t = Clock::now();
-    v.topology = voxel_topology(mask.geom, mask.inside);
+    v.topology = topology ? std::move(*topology) : voxel_topology(mask.geom, mask.inside);
     v.seconds_topology = std::chrono::duration<double>(Clock::now() - t).count();
     return v;
 }

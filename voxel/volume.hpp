@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <vector>
 
 namespace skelseg {
@@ -22,7 +23,8 @@ struct InteriorVolume {
     double radius(const Eigen::Vector3d& p) const;
 };
 
-//! The distance transform and the topology of a mask.
-InteriorVolume interior_volume(const InteriorMask& mask);
+//! The distance transform and the topology of a mask (`topology`, where given, is the mask's,
+//! already counted).
+InteriorVolume interior_volume(const InteriorMask& mask, std::optional<VoxelTopology> topology = std::nullopt);
 
 }  // namespace skelseg

@@ -273,10 +273,14 @@ void level_set_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progr
         long genus = 0;
         for (const auto& c : in.info.components) genus += c.genus.value_or(0);
         auto acc = ls->getConstAccessor();
-        result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), [&](std::size_t v) {
-            const auto [i, j, k] = g.coords(v);
-            return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
-        });
+        result.topology.emplace();
+        result.perforations = fill_perforations(
+            g, mask.inside, static_cast<int>(genus),
+            [&](std::size_t v) {
+                const auto [i, j, k] = g.coords(v);
+                return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
+            },
+            &*result.topology);
     }
     for (auto b : mask.inside) mask.count += b;
     if (mask.count == 0)
@@ -371,6 +375,7 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     else
         shell_interior(in, o, progress, result);
     result.specks_removed = remove_specks(result.mask, static_cast<std::size_t>(o.min_component));
+    if (result.specks_removed > 0) result.topology.reset();  // counted before the specks went
     progress.advance();
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

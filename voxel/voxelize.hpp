@@ -6,8 +6,10 @@
 #include "core/options.hpp"
 #include "voxel/crossings.hpp"
 #include "voxel/grid.hpp"
+#include "voxel/topology.hpp"
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace skelseg {
@@ -43,6 +45,9 @@ struct VoxelizeResult {
     CrossingCorrection gaps;                           //!< LevelSet: gaps thinner than a voxel opened
     PerforationFill perforations;                      //!< LevelSet: holes of thin parts filled
     double seconds = 0.0;
+    //! The topology of `mask` where voxelize counted it on the way (filling perforations), so that
+    //! the interior volume need not count it again; not kept in the stage cache.
+    std::optional<VoxelTopology> topology;
 };
 
 //! Voxelizes the soup. Throws InputError when the Shell method's exterior flood leaks into the
