@@ -8,6 +8,7 @@
 #include "pipeline/level.hpp"
 
 #include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -88,9 +89,76 @@ void cuts_to_parent(std::vector<CutRecord>& cuts, std::size_t first, const SubMe
     }
 }
 
+// One part's refinement, computed on its own so that the parts of a level run in parallel and
+// join the result in label order, as if one after the other.
+struct PartRefinement {
+    SubMesh sub;
+    bool skipped = false;  // too small to refine
+    SegmentResult result;  // its levels, cuts, failures and timings, and its parts' below
+    Labels labels;         // per sub face
+    std::vector<std::vector<int>> paths;
+    std::optional<std::string> error;  // the refinement failed: the part stays unsplit
+};
+
+void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
+                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths);
+
+void refine_part(const TriMesh& mesh, const Labels& labels, int label, const SegmentOptions& o, int level,
+                 double orientation, PartRefinement& w) {
+    w.sub = extract(mesh, labels, label);
+    if (w.sub.mesh.n_faces() < 64) {
+        w.skipped = true;
+        return;
+    }
+    try {
+        // The part is re-voxelized at the level above's voxel size (not at the full resolution
+        // across the part): the same detail, a fraction of the voxels.
+        SegmentOptions sub_options = o;
+        if (o.hierarchy.same_voxel_size) {
+            const double scale = bounding_box(w.sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
+            const auto res = static_cast<int>(std::lround(static_cast<double>(o.voxel.resolution) * scale));
+            sub_options.voxel.resolution = std::max(32, std::min(res, o.voxel.resolution));
+        }
+        segment_recursive(w.sub.mesh, sub_options, level + 1, label, orientation, w.result, w.labels, w.paths);
+    } catch (const std::exception& e) {
+        // Any failure of a sub-part (bad input or not) leaves that part unsplit and is recorded.
+        w.error = e.what();
+    }
+}
+
+// Joins a part's refinement into this level's result: its levels and cuts (carried over to this
+// mesh), its failures, and its parts, numbered on from `next`. Returns the new `next`.
+int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& result, Labels& labels,
+              std::vector<std::vector<int>>& paths) {
+    for (auto& f : w.result.part_failures) result.part_failures.push_back(std::move(f));
+    result.seconds_prepare += w.result.seconds_prepare;
+    if (w.error) {
+        // What the failed attempt had recorded goes.
+        spdlog::warn("level {} part {}: not refined: {}", level + 1, label, *w.error);
+        result.part_failures.push_back({level + 1, label, *w.error});
+        return next;
+    }
+    const std::size_t cuts_before = result.cuts.size();
+    for (auto& c : w.result.cuts) result.cuts.push_back(std::move(c));
+    for (auto& l : w.result.levels) result.levels.push_back(std::move(l));
+    cuts_to_parent(result.cuts, cuts_before, w.sub);
+    for (std::size_t f = 0; f < w.labels.size(); ++f)
+        if (w.labels[f] > 0) labels[static_cast<std::size_t>(w.sub.face_of[f])] = next + w.labels[f] - 1;
+    // The sub-part's label 0 keeps this part's label; its others are numbered on from `next`.
+    paths.resize(static_cast<std::size_t>(next + static_cast<int>(w.paths.size()) - 1));
+    for (std::size_t s = 0; s < w.paths.size(); ++s) {
+        auto& path = paths[s == 0 ? static_cast<std::size_t>(label) : static_cast<std::size_t>(next) + s - 1];
+        path = {label};
+        path.insert(path.end(), w.paths[s].begin(), w.paths[s].end());
+    }
+    return next + *std::max_element(w.labels.begin(), w.labels.end());
+}
+
 // `orientation`: the whole mesh's (surface_orientation), kept by its parts: an open part's own
 // faces say little about which way they face.
 // `paths`: per label of `labels`, its hierarchy path from this level down (SegmentResult::paths).
+// The parts of a level are refined in parallel, each on its own, and joined in label order: the
+// result is the same at any thread count.
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths) {
     const auto t = Clock::now();
@@ -106,44 +174,15 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
     for (int label = 0; label < parts; ++label) paths[static_cast<std::size_t>(label)] = {label};
     if (level + 1 >= o.hierarchy.max_level) return;
     if (parts < 2) return;  // no cutting point: nothing to refine
+    std::vector<PartRefinement> work(static_cast<std::size_t>(parts));
+    const Labels& level_labels = run.labels;
+    tbb::parallel_for(0, parts, [&](int label) {
+        refine_part(mesh, level_labels, label, o, level, orientation, work[static_cast<std::size_t>(label)]);
+    });
     int next = parts;
     for (int label = 0; label < parts; ++label) {
-        const SubMesh sub = extract(mesh, labels, label);
-        if (sub.mesh.n_faces() < 64) continue;
-        Labels sub_labels;
-        std::vector<std::vector<int>> sub_paths;
-        const std::size_t levels_before = result.levels.size(), cuts_before = result.cuts.size();
-        try {
-            // The part is re-voxelized at the level above's voxel size (not at the full
-            // resolution across the part): the same detail, a fraction of the voxels.
-            SegmentOptions sub_options = o;
-            if (o.hierarchy.same_voxel_size) {
-                const double scale =
-                    bounding_box(sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
-                const auto res = static_cast<int>(std::lround(static_cast<double>(o.voxel.resolution) * scale));
-                sub_options.voxel.resolution = std::max(32, std::min(res, o.voxel.resolution));
-            }
-            segment_recursive(sub.mesh, sub_options, level + 1, label, orientation, result, sub_labels, sub_paths);
-        } catch (const std::exception& e) {
-            // Any failure of a sub-part (bad input or not) leaves that part unsplit and is
-            // recorded; what the failed attempt had recorded goes.
-            spdlog::warn("level {} part {}: not refined: {}", level + 1, label, e.what());
-            result.levels.resize(levels_before);
-            result.cuts.resize(cuts_before);
-            result.part_failures.push_back({level + 1, label, e.what()});
-            continue;
-        }
-        cuts_to_parent(result.cuts, cuts_before, sub);
-        for (std::size_t f = 0; f < sub_labels.size(); ++f)
-            if (sub_labels[f] > 0) labels[static_cast<std::size_t>(sub.face_of[f])] = next + sub_labels[f] - 1;
-        // The sub-part's label 0 keeps this part's label; its others are numbered on from `next`.
-        paths.resize(static_cast<std::size_t>(next + static_cast<int>(sub_paths.size()) - 1));
-        for (std::size_t s = 0; s < sub_paths.size(); ++s) {
-            auto& path = paths[s == 0 ? static_cast<std::size_t>(label) : static_cast<std::size_t>(next) + s - 1];
-            path = {label};
-            path.insert(path.end(), sub_paths[s].begin(), sub_paths[s].end());
-        }
-        next += *std::max_element(sub_labels.begin(), sub_labels.end());
+        PartRefinement& w = work[static_cast<std::size_t>(label)];
+        if (!w.skipped) next = join_part(level, label, next, w, result, labels, paths);
     }
 }
 

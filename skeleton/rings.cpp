@@ -529,7 +529,7 @@ std::vector<MedialContact> medial_contacts(const MedialRegions& m, const std::ve
 
 Vec voxel_centre(const GridGeometry& geom, std::size_t v) {
     const auto c = geom.coords(v);
-    return {c[0], c[1], c[2]};
+    return Vec(c[0], c[1], c[2]);
 }
 
 }  // namespace

@@ -221,17 +221,30 @@ TEST(Segment, TorusIsDividedByTheRingConstraint) {
     EXPECT_TRUE(ring);
 }
 
-TEST(Segment, SameLabelsAtOneAndTwoThreads) {
-    Labels one, two;
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-        one = segment_shape("quadruped").result.labels;
+TEST(Segment, SameResultAtOneAndTwoThreads) {
+    // The parts of a level are refined in parallel and joined in label order: the labels, and the
+    // order of the levels and cuts, are those of one thread.
+    auto run = [](std::size_t threads) {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+        return segment_shape("quadruped").result;
+    };
+    const SegmentResult one = run(1), two = run(2);
+    EXPECT_EQ(one.labels, two.labels);
+    ASSERT_GT(one.levels.size(), 2u) << "the quadruped's parts are refined";
+    ASSERT_EQ(one.levels.size(), two.levels.size());
+    for (std::size_t i = 0; i < one.levels.size(); ++i) {
+        EXPECT_EQ(one.levels[i].level, two.levels[i].level) << i;
+        EXPECT_EQ(one.levels[i].parent_label, two.levels[i].parent_label) << i;
+        EXPECT_EQ(one.levels[i].geom.dims, two.levels[i].geom.dims) << i;
     }
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
-        two = segment_shape("quadruped").result.labels;
+    ASSERT_EQ(one.cuts.size(), two.cuts.size());
+    for (std::size_t i = 0; i < one.cuts.size(); ++i) {
+        EXPECT_EQ(one.cuts[i].level, two.cuts[i].level) << i;
+        EXPECT_EQ(one.cuts[i].accepted, two.cuts[i].accepted) << i;
+        EXPECT_EQ(one.cuts[i].position, two.cuts[i].position) << i;
+        EXPECT_EQ(one.cuts[i].loops, two.cuts[i].loops) << i;
     }
-    EXPECT_EQ(one, two);
+    EXPECT_EQ(one.paths, two.paths);
 }
 
 TEST(Segment, WritesEveryOutput) {
