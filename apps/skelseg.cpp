@@ -30,6 +30,7 @@
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <climits>
@@ -149,8 +150,8 @@ fs::path config_beside(fs::path out) {
     return out.replace_extension(".config.toml");
 }
 
-VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bool for_field) {
-    const TriangleSoup soup = read_soup(mesh_path);
+VoxelizeResult voxelize_file(const fs::path& mesh_path, const TriangleSoup& soup, const Config& config,
+                             bool for_field) {
     const VoxelizeOptions options = voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
     if (for_field) {  // refuse an oversized field before spending the voxelization on it
         const GridGeometry grid = voxel_grid(soup, options);
@@ -162,7 +163,14 @@ VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bo
         "{:<24}{}\n{:<24}{} x {} x {} ({} voxels), voxel size {:.6g}\n{:<24}{}\n{:<24}{} ({:.6g} cubic units)\n",
         "mesh", mesh_path.string(), "grid", g.dims[0], g.dims[1], g.dims[2], g.size(), g.voxel_size, "method",
         to_string(vox.method), "interior voxels", vox.mask.count, vox.mask.volume());
-    const auto parts = interior_components(vox.mask);
+    // The components' sizes, from the topology where voxelize counted it.
+    std::vector<std::size_t> parts;
+    if (vox.topology) {
+        for (const auto& c : vox.topology->components) parts.push_back(c.voxels);
+        std::sort(parts.begin(), parts.end(), std::greater<>());
+    } else {
+        parts = interior_components(vox.mask);
+    }
     std::cout << fmt::format(
         "{:<24}{} (voxels: {})\n", "interior components", parts.size(),
         fmt::join(parts.begin(), parts.begin() + static_cast<long>(std::min<std::size_t>(parts.size(), 8)), ", "));
@@ -184,7 +192,7 @@ VoxelizeResult voxelize_file(const fs::path& mesh_path, const Config& config, bo
 
 int run_voxelize(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
     const Config config = resolve_config(volume_schema(), cfg.file, cfg.sets);
-    const VoxelizeResult vox = voxelize_file(mesh_path, config, false);
+    const VoxelizeResult vox = voxelize_file(mesh_path, read_soup(mesh_path), config, false);
     write_mask_vdb(out, vox.mask);
     write_config(config_beside(out), config, "skelseg voxelize " + mesh_path.string());
     return 0;
@@ -192,7 +200,7 @@ int run_voxelize(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
 
 int run_field(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
     const Config config = resolve_config(volume_schema(), cfg.file, cfg.sets);
-    const VoxelizeResult vox = voxelize_file(mesh_path, config, true);
+    const VoxelizeResult vox = voxelize_file(mesh_path, read_soup(mesh_path), config, true);
     const ForceField field = compute_field(vox.mask, field_options(config));
     std::cout << fmt::format(
         "{:<24}{}\n{:<24}{}\n{:<24}{:.3f} (charges {:.3f}, sum {:.3f}, normalise+divergence {:.3f})\n"
@@ -293,11 +301,13 @@ const ParamSchema& skeleton_cmd_schema() {
 int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
     const Config config = resolve_config(skeleton_cmd_schema(), cfg.file, cfg.sets);
     const auto t0 = std::chrono::steady_clock::now();
-    const VoxelizeResult vox = voxelize_file(mesh_path, config, true);
+    const TriangleSoup soup = read_soup(mesh_path);
+    VoxelizeResult vox = voxelize_file(mesh_path, soup, config, true);
     const ForceField field = compute_field(vox.mask, field_options(config));
     SkeletonOptions sopt = skeleton_options(config);
-    sopt.genus_cap = surface_genus(build_mesh(read_soup(mesh_path)).tri).value_or(-1);
-    const SkeletonResult sk = compute_skeleton(field, sopt);
+    sopt.genus_cap = surface_genus(build_mesh(soup).tri).value_or(-1);
+    // The volume takes the topology voxelize counted (when it did), not counting it again.
+    const SkeletonResult sk = compute_skeleton(field, interior_volume(vox.mask, std::move(vox.topology)), sopt);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& a = sk.analysis;
     std::size_t terminals = 0, branch_nodes = 0;
