@@ -15,20 +15,15 @@
 namespace skelseg {
 namespace {
 
-// The 26 neighbour offsets and their lengths.
+// The 26 neighbour offsets (kAllNeighbours) and their lengths.
 struct Neighbours {
-    std::array<std::array<int, 3>, 26> offset{};
+    const std::array<std::array<int, 3>, 26>& offset = kAllNeighbours;
     std::array<double, 26> length{};
     Neighbours() {
-        int n = 0;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    if (!dx && !dy && !dz) continue;
-                    offset[static_cast<std::size_t>(n)] = {dx, dy, dz};
-                    length[static_cast<std::size_t>(n)] = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
-                    ++n;
-                }
+        for (std::size_t n = 0; n < 26; ++n) {
+            const auto& d = offset[n];
+            length[n] = std::sqrt(static_cast<double>(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+        }
     }
 };
 

@@ -56,15 +56,13 @@ struct Offsets {
     std::array<std::ptrdiff_t, 6> face{};
     std::array<std::ptrdiff_t, 26> all{};
     std::array<bool, 26> is_face{};
-    std::size_t nx, nxy;
     std::array<int, 3> dims;
 
-    explicit Offsets(const GridGeometry& g)
-        : nx(static_cast<std::size_t>(g.dims[0])),
-          nxy(static_cast<std::size_t>(g.dims[0]) * static_cast<std::size_t>(g.dims[1])),
-          dims(g.dims) {
+    explicit Offsets(const GridGeometry& g) : dims(g.dims) {
+        // Index differences: the grid's index is linear in (i, j, k).
+        const auto origin = static_cast<std::ptrdiff_t>(g.index(1, 1, 1));
         auto linear = [&](const std::array<int, 3>& d) {
-            return d[0] + d[1] * static_cast<std::ptrdiff_t>(nx) + d[2] * static_cast<std::ptrdiff_t>(nxy);
+            return static_cast<std::ptrdiff_t>(g.index(1 + d[0], 1 + d[1], 1 + d[2])) - origin;
         };
         for (std::size_t n = 0; n < 6; ++n) face[n] = linear(kFaceNeighbours[n]);
         for (std::size_t n = 0; n < 26; ++n) {
@@ -72,10 +70,6 @@ struct Offsets {
             is_face[n] =
                 std::abs(kAllNeighbours[n][0]) + std::abs(kAllNeighbours[n][1]) + std::abs(kAllNeighbours[n][2]) == 1;
         }
-    }
-    std::array<int, 3> coords(std::size_t v) const {
-        return {static_cast<int>(v % nx), static_cast<int>(v / nx % static_cast<std::size_t>(dims[1])),
-                static_cast<int>(v / nxy)};
     }
     //! On the grid's border: some neighbour lies outside it.
     bool on_border(const std::array<int, 3>& c) const {
@@ -103,7 +97,7 @@ std::vector<Box> label_components(const GridGeometry& g, const std::vector<std::
         queue.assign(1, v);
         for (std::size_t head = 0; head < queue.size(); ++head) {
             const std::size_t u = queue[head];
-            const auto c = off.coords(u);
+            const auto c = g.coords(u);
             grow(boxes.back(), c[0], c[1], c[2]);
             if (!off.on_border(c)) {
                 for (const std::ptrdiff_t d : off.face)
@@ -174,7 +168,7 @@ Background flood_background(const GridGeometry& g, const Offsets& off, const std
     while (!stack.empty()) {
         const std::size_t u = stack.back();
         stack.pop_back();
-        const auto c = off.coords(u);
+        const auto c = g.coords(u);
         const bool border = off.on_border(c);
         bg.border = bg.border || border;
         if (!bg.border) grow(bg.box, c[0], c[1], c[2]);
