@@ -656,17 +656,28 @@ private:
     std::vector<Trace> limb_traces(const End& end) const {
         static const PointHash none;
         const Vec& from = g_.points[static_cast<std::size_t>(end.node)];
-        std::vector<std::pair<double, Trace>> tried;
+        struct Tried {
+            double reach;
+            bool straight;  // the branch's own direction (tried first)
+            Trace trace;
+        };
+        std::vector<Tried> tried;
         for (const Vec& d : end.dirs) {
             Trace tr = follow(s_, from, d, -1, none, o_, -1.0);
             const double reach = tr.points.empty() ? 0.0 : (tr.points.back() - from).norm();
-            tried.emplace_back(reach, std::move(tr));
+            tried.push_back({reach, tried.empty(), std::move(tr)});
         }
-        std::stable_sort(tried.begin(), tried.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+        std::stable_sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.reach > b.reach; });
         std::vector<Trace> limbs;
-        if (tried.empty() || tried.front().first <= 0.0) return limbs;
-        const double best = tried.front().first, wall = tried.back().first;
-        for (auto& [reach, tr] : tried) {
+        if (tried.empty() || tried.front().reach <= 0.0) return limbs;
+        const double best = tried.front().reach, wall = tried.back().reach;
+        // A round end (a sphere, a cap) reaches its wall about as far in every direction, up to
+        // the voxel staircase: there the branch goes on straight rather than sideways where
+        // round-off happens to reach a little farther. A limb leaving sideways (an L's foot, a
+        // T's arms) reaches many voxels farther than the wall ahead.
+        const auto straight = std::ranges::find_if(tried, &Tried::straight);
+        if (straight->reach >= best - std::max(1.0, 0.05 * best)) std::rotate(tried.begin(), straight, straight + 1);
+        for (auto& [reach, is_straight, tr] : tried) {
             if (!limbs.empty()) {
                 if (reach < 0.5 * best || reach < 2.0 * wall) break;
                 bool apart = true;

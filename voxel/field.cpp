@@ -6,6 +6,7 @@
 
 #include <fftw3.h>
 #include <fmt/format.h>
+#include <sys/mman.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <mutex>
 
@@ -73,17 +75,23 @@ void fftw_threads_once() {
     std::call_once(once, [] { fftw_init_threads(); });
 }
 
-struct FftwFree {
-    void operator()(void* p) const { fftw_free(p); }
+// Transform buffers in 2 MB huge pages where the kernel offers them (transparent huge pages in
+// madvise mode): a 128³ field touches a quarter of a gigabyte, and 4 kB page faults cost more
+// than its transforms. The alignment also satisfies FFTW's SIMD alignment.
+struct BufferFree {
+    void operator()(void* p) const { std::free(p); }
 };
 template <class T>
-using FftwBuffer = std::unique_ptr<T[], FftwFree>;
+using FftwBuffer = std::unique_ptr<T[], BufferFree>;
 
 template <class T>
 FftwBuffer<T> fftw_buffer(std::size_t n) {
-    auto* p = static_cast<T*>(fftw_malloc(sizeof(T) * std::max<std::size_t>(n, 1)));
+    constexpr std::size_t huge = std::size_t{2} << 20;
+    const std::size_t bytes = (sizeof(T) * std::max<std::size_t>(n, 1) + huge - 1) / huge * huge;
+    void* p = std::aligned_alloc(huge, bytes);
     if (!p) throw std::bad_alloc();
-    return FftwBuffer<T>(p);
+    madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without huge pages the buffer works the same
+    return FftwBuffer<T>(static_cast<T*>(p));
 }
 
 struct Plan {
@@ -102,6 +110,7 @@ struct FftLayout {
     std::array<int, 3> lo{};  // the box's lowest voxel in the grid
     std::array<int, 3> L{};   // transform lengths
     std::array<int, 3> M{};   // L / 2
+    std::array<int, 3> D{};   // the box's extents: where charges and targets lie
     std::size_t hx = 0;       // complex x-length
     std::size_t ny = 0, nz = 0;
     std::size_t nc = 0;   // complex values
@@ -117,6 +126,7 @@ struct FftLayout {
             }
         GridGeometry box;
         for (std::size_t a = 0; a < 3; ++a) box.dims[a] = std::max(1, hi[a] - lo[a] + 1);
+        D = box.dims;
         L = fft_lengths(box);
         M = {L[0] / 2, L[1] / 2, L[2] / 2};
         hx = static_cast<std::size_t>(L[0] / 2) + 1;
@@ -169,9 +179,11 @@ void kernel_transform(double* kernel, const std::array<int, 3>& n, int a, int m,
                 double d[3];
                 for (int b = 0; b < 3; ++b) d[b] = idx[static_cast<std::size_t>(b)] + (b == a ? 1 : 0);
                 const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                double rm = r;  // r^(m+1) by m multiplications (std::pow was a tenth of the field)
+                for (int e = 0; e < m; ++e) rm *= r;
                 kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) + static_cast<std::size_t>(iy)) *
                            static_cast<std::size_t>(n[0]) +
-                       static_cast<std::size_t>(ix)] = d[a] / std::pow(r, m + 1);
+                       static_cast<std::size_t>(ix)] = d[a] / rm;
             }
     });
     std::array<fftw_r2r_kind, 3> kind{};
@@ -186,32 +198,87 @@ void kernel_transform(double* kernel, const std::array<int, 3>& n, int a, int m,
     fftw_execute(r2r.p);
 }
 
+// Where each frequency along one axis reads the octant: its index and sign, sign 0 where the odd
+// axis's transform is zero.
+struct AxisMap {
+    std::vector<std::size_t> index;
+    std::vector<double> sign;
+    AxisMap(const FftLayout& f, int a, int b, int count) : index(static_cast<std::size_t>(count)), sign(index.size()) {
+        for (int k = 0; k < count; ++k) {
+            const auto uk = static_cast<std::size_t>(k);
+            if (!f.octant_index(a, b, k, index[uk], sign[uk])) {
+                index[uk] = 0;
+                sign[uk] = 0.0;
+            }
+        }
+    }
+};
+
 // product = spectrum times K̂_a = −i · sign · R[index].
 void multiply_by_kernel(const FftLayout& f, int a, const std::array<int, 3>& n, const double* kernel,
                         const fftw_complex* spectrum, fftw_complex* product) {
+    const AxisMap mx(f, a, 0, static_cast<int>(f.hx)), my(f, a, 1, f.L[1]), mz(f, a, 2, f.L[2]);
+    const auto n0 = static_cast<std::size_t>(n[0]), n1 = static_cast<std::size_t>(n[1]);
     tbb::parallel_for(0, f.L[2], [&](int kz) {
-        std::size_t iz = 0, iy = 0, ix = 0;
-        double sz = 0, sy = 0, sx = 0;
-        const bool oz = f.octant_index(a, 2, kz, iz, sz);
-        for (int ky = 0; ky < f.L[1]; ++ky) {
-            const bool oy = f.octant_index(a, 1, ky, iy, sy);
+        const auto uz = static_cast<std::size_t>(kz);
+        for (std::size_t ky = 0; ky < f.ny; ++ky) {
+            const double syz = my.sign[ky] * mz.sign[uz];
+            const double* line = kernel + (mz.index[uz] * n1 + my.index[ky]) * n0;
+            const std::size_t c0 = (uz * f.ny + ky) * f.hx;
             for (std::size_t kx = 0; kx < f.hx; ++kx) {
-                const std::size_t c = (static_cast<std::size_t>(kz) * f.ny + static_cast<std::size_t>(ky)) * f.hx + kx;
-                const bool ox = f.octant_index(a, 0, static_cast<int>(kx), ix, sx);
-                if (!(oz && oy && ox)) {
-                    product[c][0] = product[c][1] = 0.0;
-                    continue;
-                }
-                const double v =
-                    sx * sy * sz *
-                    kernel[(iz * static_cast<std::size_t>(n[1]) + iy) * static_cast<std::size_t>(n[0]) + ix];
+                const double v = mx.sign[kx] * syz * line[mx.index[kx]];
                 // (re + i·im) · (−i·v) = v·im − i·v·re
-                product[c][0] = v * spectrum[c][1];
-                product[c][1] = -v * spectrum[c][0];
+                product[c0 + kx][0] = v * spectrum[c0 + kx][1];
+                product[c0 + kx][1] = -v * spectrum[c0 + kx][0];
             }
         }
     });
 }
+
+// The padded transforms as three passes of 1-D transforms, one axis each, pruned to the lines
+// that carry data: the charges fill only the first D of each L ≥ 2D along every axis, and the
+// targets read only the first D. So the forward x-pass runs on the D1·D2 lines that hold charges
+// and the y-pass on the D2 planes that hold them; the inverse y-pass and x-pass only on the lines
+// whose outputs are read. A pass costs its line count times its length: 1/4 + 1/2 + 1 of a full
+// 3-D transform's three passes.
+struct PrunedTransforms {
+    Plan x, y, z;
+    int sign = FFTW_FORWARD;
+
+    static PrunedTransforms forward(const FftLayout& f, fftw_complex* buffer, int threads) {
+        return PrunedTransforms(f, buffer, FFTW_FORWARD, threads);
+    }
+    static PrunedTransforms inverse(const FftLayout& f, fftw_complex* buffer, int threads) {
+        return PrunedTransforms(f, buffer, FFTW_BACKWARD, threads);
+    }
+    //! Forward: x, y, z passes; inverse: z, y, x.
+    void execute() const {
+        for (const Plan* p : sign == FFTW_FORWARD ? std::array{&x, &y, &z} : std::array{&z, &y, &x}) fftw_execute(p->p);
+    }
+
+private:
+    PrunedTransforms(const FftLayout& f, fftw_complex* buffer, int direction, int threads) : sign(direction) {
+        const auto hx = static_cast<int>(f.hx), row = static_cast<int>(f.row), ny = static_cast<int>(f.ny);
+        auto* real = reinterpret_cast<double*>(buffer);
+        std::lock_guard lock(fftw_planner_mutex());
+        fftw_plan_with_nthreads(threads);
+        const fftw_iodim lx{f.L[0], 1, 1}, ly{f.L[1], hx, hx}, lz{f.L[2], hx * ny, hx * ny};
+        // x: the rows of the first D1 × D2 lines; real rows are `row` apart, complex ones hx.
+        if (sign == FFTW_FORWARD) {
+            const std::array<fftw_iodim, 2> rows{{{f.D[1], row, hx}, {f.D[2], row * ny, hx * ny}}};
+            x.p = fftw_plan_guru_dft_r2c(1, &lx, 2, rows.data(), real, buffer, FFTW_ESTIMATE);
+        } else {
+            const std::array<fftw_iodim, 2> rows{{{f.D[1], hx, row}, {f.D[2], hx * ny, row * ny}}};
+            x.p = fftw_plan_guru_dft_c2r(1, &lx, 2, rows.data(), buffer, real, FFTW_ESTIMATE);
+        }
+        // y: every x of the first D2 planes; z: every (x, y) line.
+        const std::array<fftw_iodim, 2> columns{{{hx, 1, 1}, {f.D[2], hx * ny, hx * ny}}};
+        y.p = fftw_plan_guru_dft(1, &ly, 2, columns.data(), buffer, buffer, sign, FFTW_ESTIMATE);
+        const fftw_iodim all{hx * ny, 1, 1};
+        z.p = fftw_plan_guru_dft(1, &lz, 1, &all, buffer, buffer, sign, FFTW_ESTIMATE);
+        SKELSEG_ASSERT(x.p && y.p && z.p, "FFTW could not plan the field transforms");
+    }
+};
 
 // The force is the circular convolution of the charge indicator with K(d) = d / |d|^(m+1) on a
 // grid padded to at least twice each dimension, so no wrapped term reaches a target. Component
@@ -231,22 +298,16 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
     auto kernel = fftw_buffer<double>(kernel_max);
     working_bytes = 2 * f.nc * sizeof(fftw_complex) + kernel_max * sizeof(double);
 
-    Plan forward, inverse;
-    {
-        std::lock_guard lock(fftw_planner_mutex());
-        fftw_plan_with_nthreads(threads);
-        auto* real = reinterpret_cast<double*>(spectrum.get());
-        forward.p = fftw_plan_dft_r2c_3d(f.L[2], f.L[1], f.L[0], real, spectrum.get(), FFTW_ESTIMATE);
-        inverse.p = fftw_plan_dft_c2r_3d(f.L[2], f.L[1], f.L[0], product.get(),
-                                         reinterpret_cast<double*>(product.get()), FFTW_ESTIMATE);
-    }
-    SKELSEG_ASSERT(forward.p && inverse.p, "FFTW could not plan the field transforms");
+    const auto forward = PrunedTransforms::forward(f, spectrum.get(), threads);
+    const auto inverse = PrunedTransforms::inverse(f, product.get(), threads);
 
     {  // Charge indicator, zero-padded, in the in-place real layout.
         auto* real = reinterpret_cast<double*>(spectrum.get());
-        std::fill(real, real + 2 * f.nc, 0.0);
+        // Zeroed by z-planes in parallel: the first touch of each page is the costly part.
+        const std::size_t plane = 2 * f.hx * f.ny;
+        tbb::parallel_for(std::size_t{0}, f.nz, [&](std::size_t z) { std::fill_n(real + z * plane, plane, 0.0); });
         for (const auto& c : charges) real[f.real_index(c[0], c[1], c[2])] = 1.0;
-        fftw_execute(forward.p);
+        forward.execute();
     }
     progress.advance();
 
@@ -256,7 +317,7 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
         const std::array<int, 3> n = f.octant(a);
         kernel_transform(kernel.get(), n, a, m, threads);
         multiply_by_kernel(f, a, n, kernel.get(), spectrum.get(), product.get());
-        fftw_execute(inverse.p);
+        inverse.execute();
         const auto* real = reinterpret_cast<const double*>(product.get());
         tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
             const auto [i, j, k] = g.coords(targets[t]);
@@ -305,6 +366,15 @@ std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int laye
     return charges;
 }
 
+FieldMethod auto_field_method(const GridGeometry& geom, std::size_t interior,
+                              const std::vector<std::array<int, 3>>& charges) {
+    if (charges.empty()) return FieldMethod::Direct;
+    const FftLayout f(geom, charges);
+    const double transform = static_cast<double>(f.L[0]) * f.L[1] * f.L[2];
+    return static_cast<double>(interior) * static_cast<double>(charges.size()) < 64.0 * transform ? FieldMethod::Direct
+                                                                                                  : FieldMethod::Fft;
+}
+
 std::array<int, 3> fft_lengths(const GridGeometry& geom) {
     std::array<int, 3> L{};
     for (std::size_t a = 0; a < 3; ++a) {
@@ -318,7 +388,7 @@ std::array<int, 3> fft_lengths(const GridGeometry& geom) {
 std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior_voxels, FieldMethod method) {
     std::size_t bytes =
         geom.size() * (sizeof(Eigen::Vector3f) + sizeof(float) + 1) + interior_voxels * sizeof(Eigen::Vector3d);
-    if (method == FieldMethod::Fft) {
+    if (method != FieldMethod::Direct) {
         const auto L = fft_lengths(geom);
         const std::size_t hx = static_cast<std::size_t>(L[0] / 2) + 1;
         bytes += 2 * hx * static_cast<std::size_t>(L[1]) * static_cast<std::size_t>(L[2]) * 16;
@@ -416,7 +486,6 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     const GridGeometry& g = mask.geom;
     ForceField field;
     field.geom = g;
-    field.method = o.method;
     field.interior = mask.inside;
     const std::vector<std::size_t> targets = interior_list(mask);
     field.interior_voxels = targets.size();
@@ -426,10 +495,11 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     const auto charges = charge_voxels(mask, o.charge_layers);
     field.charge_voxels = charges.size();
     field.seconds_charges = since(t);
+    field.method = o.method == FieldMethod::Auto ? auto_field_method(g, targets.size(), charges) : o.method;
 
     t = Clock::now();
     std::vector<Eigen::Vector3d> raw;
-    if (o.method == FieldMethod::Direct) {
+    if (field.method == FieldMethod::Direct) {
         Progress progress("field (direct)", targets.size());
         raw = direct_sum(g, targets, charges, o.order, progress);
         field.working_bytes = charges.size() * 3 * sizeof(double);
@@ -454,8 +524,10 @@ const OptionKeys<FieldOptions>& field_keys() {
             .number("charges.layers", &O::charge_layers, 0, 8,
                     "voxel layers the object grows by before the charges are placed on its boundary")
             .number("field.order", &O::order, 1, 12, "m: each charge contributes magnitude 1/r^m (useful range 4-9)")
-            .choice("field.method", &O::method, {{"fft", FieldMethod::Fft}, {"direct", FieldMethod::Direct}},
-                    "fft: exact full sum as an FFT convolution; direct: the O(interior x charges) reference sum")
+            .choice("field.method", &O::method,
+                    {{"auto", FieldMethod::Auto}, {"fft", FieldMethod::Fft}, {"direct", FieldMethod::Direct}},
+                    "auto: direct on small grids, fft on the rest; fft: exact full sum as an FFT convolution; "
+                    "direct: the O(interior x charges) reference sum")
             .number("field.max_memory_gb", &O::max_memory_gb, 0.01, 4096.0,
                     "refuse a grid whose estimated peak memory exceeds this");
     return keys;
@@ -472,7 +544,15 @@ FieldOptions field_options(const Config& c) {
 }
 
 const char* to_string(FieldMethod method) {
-    return method == FieldMethod::Direct ? "direct" : "fft";
+    switch (method) {
+        case FieldMethod::Auto:
+            return "auto";
+        case FieldMethod::Direct:
+            return "direct";
+        case FieldMethod::Fft:
+            return "fft";
+    }
+    return "?";
 }
 
 double angle_degrees(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {

@@ -20,12 +20,14 @@
 
 namespace skelseg {
 
-enum class FieldMethod { Direct, Fft };
+//! Auto: the direct sum where it costs less than the transforms (small grids), else the FFT;
+//! chosen from the grid alone, so the same input always takes the same method.
+enum class FieldMethod { Auto, Direct, Fft };
 
 struct FieldOptions {
     int order = 6;          //!< m: each charge contributes magnitude 1/r^m
     int charge_layers = 1;  //!< layers the object grows by before charges are placed
-    FieldMethod method = FieldMethod::Fft;
+    FieldMethod method = FieldMethod::Auto;
     double max_memory_gb = 8.0;  //!< refuse an Fft grid whose estimated peak exceeds this
 
     //! Throws ConfigError for a field outside its key's range (compute_field calls it).
@@ -40,10 +42,10 @@ struct ForceField {
     std::size_t interior_voxels = 0;
     std::size_t charge_voxels = 0;
     std::size_t boundary_layer_voxels = 0;
-    std::size_t zero_force_voxels = 0;  //!< interior voxels whose force is below the floor
-    double zero_force_floor = 0.0;      //!< 1e-10 of the largest raw force
-    FieldMethod method = FieldMethod::Fft;
-    std::size_t working_bytes = 0;  //!< memory the sum itself used (Fft: FFT buffers)
+    std::size_t zero_force_voxels = 0;      //!< interior voxels whose force is below the floor
+    double zero_force_floor = 0.0;          //!< 1e-10 of the largest raw force
+    FieldMethod method = FieldMethod::Fft;  //!< the method used (Auto resolved)
+    std::size_t working_bytes = 0;          //!< memory the sum itself used (Fft: FFT buffers)
     double seconds_charges = 0.0, seconds_sum = 0.0, seconds_post = 0.0;
 };
 
@@ -55,9 +57,15 @@ std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int laye
 //! prime factor above 7.
 std::array<int, 3> fft_lengths(const GridGeometry& geom);
 
+//! The method Auto takes for `interior` voxels and these charges on `geom`: Direct when interior × charges
+//! is below 64 times the padded transform size (on this project's machine a pair term costs
+//! about 0.27 ns and a transform voxel about 17 ns, both methods on 2 threads), else Fft.
+FieldMethod auto_field_method(const GridGeometry& geom, std::size_t interior,
+                              const std::vector<std::array<int, 3>>& charges);
+
 //! Estimated peak memory in bytes of computing a field on `geom` with `method`, outputs
-//! included: for Fft, 2 complex half-spectra (32·(Lx/2+1)·Ly·Lz bytes) + one reduced kernel
-//! (8·(Lx/2+1)(Ly/2+1)(Lz/2+1)) + 17 bytes per grid voxel + 24 per interior voxel.
+//! included (Auto counts as Fft, its largest case): for Fft, 2 complex half-spectra (32·(Lx/2+1)·Ly·Lz bytes) + one
+//! reduced kernel (8·(Lx/2+1)(Ly/2+1)(Lz/2+1)) + 17 bytes per grid voxel + 24 per interior voxel.
 std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior_voxels, FieldMethod method);
 
 //! Throws ConfigError when the estimate for `interior_voxels` interior voxels on `geom` exceeds

@@ -394,10 +394,10 @@ TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
 }
 
 // Each part's hierarchy path starts with its level-0 part, and segment.merge = hierarchy undoes the
-// finest cuts first: on the double torus (level 0 cuts it in two, level 1 cuts one ring again) a
-// request for as many parts as level 0 made gives back exactly level 0's parts.
+// finest cuts first: on the star (level 0 cuts off four arms, level 1 cuts the fifth from the
+// centre) a request for as many parts as level 0 made gives back exactly level 0's parts.
 TEST(Segment, TheHierarchyMergeUndoesTheFinestCutsFirst) {
-    const ShapeResult shape = make_shape("double-torus");
+    const ShapeResult shape = make_shape("star");
     const SegmentResult all = segment_mesh(shape.mesh, Config(segment_schema()));
     ASSERT_EQ(all.paths.size(), all.parts);
     std::set<int> level0;

@@ -153,6 +153,24 @@ TEST(Field, DirectIsBitIdenticalAndFftCloseAtAnyThreadCount) {
     EXPECT_LT(compare(f1, f2).max, 1e-3);
 }
 
+TEST(Field, AutoTakesTheDirectSumOnSmallGridsAndTheFftOnLargeOnes) {
+    // The quadruped at 32: 1.6k interior voxels × 1.1k charges, far below 64 × its 0.2M padded
+    // transform voxels; at 96: 44k × 9.9k against 64 × 2.5M.
+    const ShapeResult s = make_shape("quadruped");
+    for (const auto& [resolution, expected] : {std::pair{32, FieldMethod::Direct}, std::pair{96, FieldMethod::Fft}}) {
+        SCOPED_TRACE(resolution);
+        const InteriorMask mask = voxelize(soup_of(s.mesh), at(resolution)).mask;
+        const ForceField automatic = compute_field(mask);
+        EXPECT_EQ(automatic.method, expected);
+        EXPECT_EQ(auto_field_method(mask.geom, mask.count, charge_voxels(mask, 1)), expected);
+        FieldOptions o;
+        o.method = expected;
+        const ForceField chosen = compute_field(mask, o);
+        EXPECT_EQ(automatic.force, chosen.force);
+        EXPECT_EQ(automatic.divergence, chosen.divergence);
+    }
+}
+
 TEST(Field, RefusesAGridAboveTheMemoryLimit) {
     GridGeometry g;
     g.dims = {1024, 1024, 1024};
