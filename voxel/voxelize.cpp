@@ -263,7 +263,10 @@ struct VoxelizeInput {
 // that sampling made filled.
 void level_set_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progress& progress, VoxelizeResult& result) {
     const GridGeometry& g = in.g;
-    auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*in.xform, in.vm.points, in.vm.triangles, 3.0f);
+    // A band of 2 voxels each side: what is read is the sign everywhere (OpenVDB floods it past
+    // the band) and the distance of the perforation fill's candidates, background voxels next to
+    // the surface. A band of 3 gave the same labels on all labels-check inputs and cost a fifth more.
+    auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*in.xform, in.vm.points, in.vm.triangles, 2.0f);
     progress.advance(2);
     InteriorMask& mask = result.mask;
     mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
