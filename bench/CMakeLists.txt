@@ -10,3 +10,7 @@ target_link_libraries(bench_field PRIVATE skelseg::voxel TBB::tbb)
 add_executable(bench_voxel bench_voxel.cpp)
 skelseg_target(bench_voxel)
 target_link_libraries(bench_voxel PRIVATE skelseg::voxel benchmark::benchmark)
+
+add_executable(bench_graphcut bench_graphcut.cpp)
+skelseg_target(bench_graphcut)
+target_link_libraries(bench_graphcut PRIVATE skelseg::graphcut benchmark::benchmark)

@@ -64,11 +64,27 @@ void two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& r
     ring.erase(std::remove(ring.begin(), ring.end(), vh.idx()), ring.end());
 }
 
+// GCC 12 flags the fixed-size SVD's last singular value as maybe uninitialized: Eigen fills all
+// five in compute() through a loop it cannot follow.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+// A thread's buffers for the fits: the ring's rows and their QR, reused from vertex to vertex.
+struct FitScratch {
+    Eigen::Matrix<double, Eigen::Dynamic, 5> A;
+    Eigen::VectorXd h;
+    Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 5>> qr;
+};
+
 // Least-squares quadric h(x, y) over the ring in the tangent frame at p, scaled by the ring's
 // mean distance; the principal curvatures (min, max) from its fundamental forms, or nullopt
-// where the fit is degenerate.
+// where the fit is degenerate. The ring's n × 5 system is reduced by QR to R (5 × 5), whose
+// singular values are the system's: the rank test and the solve run on R.
 std::optional<std::pair<double, double>> fit_curvatures(const TriMesh& mesh, const Eigen::Vector3d& p,
-                                                        const Eigen::Vector3d& normal, const std::vector<int>& ring) {
+                                                        const Eigen::Vector3d& normal, const std::vector<int>& ring,
+                                                        FitScratch& s) {
     auto point = [&](int q) { return vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(q)))); };
     const Eigen::Vector3d helper = std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d t1 = normal.cross(helper).normalized(), t2 = normal.cross(t1);
@@ -76,17 +92,22 @@ std::optional<std::pair<double, double>> fit_curvatures(const TriMesh& mesh, con
     for (int q : ring) scale += (point(q) - p).norm();
     scale /= static_cast<double>(ring.size());
     if (scale == 0.0) return std::nullopt;
-    Eigen::MatrixXd A(static_cast<Eigen::Index>(ring.size()), 5);
-    Eigen::VectorXd h(static_cast<Eigen::Index>(ring.size()));
-    for (std::size_t j = 0; j < ring.size(); ++j) {
-        const Eigen::Vector3d d = (point(ring[j]) - p) / scale;
+    const auto n = static_cast<Eigen::Index>(ring.size());
+    s.A.resize(n, 5);
+    s.h.resize(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+        const Eigen::Vector3d d = (point(ring[static_cast<std::size_t>(j)]) - p) / scale;
         const double x = d.dot(t1), y = d.dot(t2);
-        A.row(static_cast<Eigen::Index>(j)) << x * x, x * y, y * y, x, y;
-        h(static_cast<Eigen::Index>(j)) = d.dot(normal);
+        s.A.row(j) << x * x, x * y, y * y, x, y;
+        s.h(j) = d.dot(normal);
     }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    s.qr.compute(s.A);
+    const Eigen::Matrix<double, 5, 5> R = s.qr.matrixQR().topRows<5>().triangularView<Eigen::Upper>();
+    s.h.applyOnTheLeft(s.qr.householderQ().adjoint());
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>, Eigen::NoQRPreconditioner> svd(R);
     if (svd.singularValues()(4) < 1e-9 * svd.singularValues()(0)) return std::nullopt;
-    const Eigen::VectorXd c = svd.solve(h);
+    // Full rank, so the least-squares solution is R⁻¹ Qᵀh.
+    const Eigen::Matrix<double, 5, 1> c = R.triangularView<Eigen::Upper>().solve(s.h.head<5>());
     // Graph surface h(x, y): first and second fundamental forms at the origin.
     const double hx = c(3), hy = c(4);
     const double w = std::sqrt(1.0 + hx * hx + hy * hy);
@@ -100,6 +121,10 @@ std::optional<std::pair<double, double>> fit_curvatures(const TriMesh& mesh, con
     return std::pair{eig.eigenvalues()(0) / scale, eig.eigenvalues()(1) / scale};
 }
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+
 }  // namespace
 
 PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation) {
@@ -111,13 +136,14 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
     const double sign = orientation != 0.0 ? (orientation < 0.0 ? -1.0 : 1.0) : surface_orientation(mesh);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<int> ring;
+        FitScratch scratch;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
             const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
             const Eigen::Vector3d normal = vertex_normal(mesh, vh, sign);
             if (normal.norm() == 0.0) continue;
             two_ring(mesh, vh, ring);
             if (ring.size() < 5) continue;
-            const auto kappa = fit_curvatures(mesh, vec(mesh.point(vh)), normal, ring);
+            const auto kappa = fit_curvatures(mesh, vec(mesh.point(vh)), normal, ring, scratch);
             if (!kappa) continue;
             std::tie(k.kmin[i], k.kmax[i]) = *kappa;
             fitted[i] = 1;
