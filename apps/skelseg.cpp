@@ -15,6 +15,7 @@
 #include "runners/duo_spheres_study.hpp"
 #include "runners/experiment.hpp"
 #include "runners/parameter_sweep.hpp"
+#include "runners/slurm.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -37,6 +38,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -392,26 +394,97 @@ int run_run(const fs::path& file, const std::vector<std::string>& sets, const st
     return failed ? 1 : 0;
 }
 
-int run_parameter_sweep_cmd(const fs::path& file, const std::vector<std::string>& sets, int jobs, bool force,
-                            const std::string& emit, bool collect, const std::string& program) {
-    const ParameterSweep sw = load_parameter_sweep(file);
-    if (!emit.empty()) {
-        emit_parameter_sweep(sw, emit, program, sets);
-        std::cout << fmt::format("{} jobs written to {}{}\n", sw.settings.size() * sw.base.inputs.size(),
-                                 (sw.output / "jobs.txt").string(),
-                                 emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
+struct SweepCommand {
+    fs::path file;
+    std::vector<std::string> sets;
+    int jobs = 1;
+    bool force = false;
+    std::string emit;
+    bool collect = false, submit = false, resubmit = false;
+    int cpus_per_task = 1;
+};
+
+// The last non-empty line of a text file; empty when there is none.
+std::string last_line_of(const fs::path& path) {
+    std::ifstream in(path);
+    std::string line, last;
+    while (std::getline(in, line))
+        if (!line.empty()) last = line;
+    return last;
+}
+
+// After --collect: every job that did not finish, with its Slurm state where it is still queued
+// or running; the count of those --resubmit would send.
+std::size_t report_unfinished(const ParameterSweep& sw) {
+    std::map<std::size_t, std::string> active;
+    try {
+        active = active_sweep_tasks(sw);
+    } catch (const InputError& e) {
+        spdlog::warn("{}; queued and running tasks show as missing", e.what());
+    }
+    std::size_t resend = 0;
+    for (const SweepJob& j : sweep_jobs(sw)) {
+        if (j.status == "ok") continue;
+        const auto a = active.find(j.task);
+        std::string state = a != active.end() ? fmt::format("{} in Slurm", a->second)
+                            : j.error.empty() ? j.status
+                                              : j.status + ": " + j.error;
+        // A task that ended without a result (cancelled, killed, out of time) says why in its log.
+        const fs::path log = sw.output / "slurm" / fmt::format("task-{}.err", j.task);
+        if (a == active.end() && j.status == "missing")
+            if (const std::string last = last_line_of(log); !last.empty())
+                state += fmt::format(" ({}: {})", log.string(), last);
+        std::cout << fmt::format("s{:03} {} (task {}): {}\n", j.setting, j.input, j.task, one_line(state));
+        resend += a == active.end();
+    }
+    if (resend > 0)
+        std::cout << fmt::format("{} failed or missing: skelseg sweep {} --resubmit sends them again\n", resend,
+                                 sw.file.string());
+    return resend;
+}
+
+int run_parameter_sweep_cmd(const SweepCommand& c, const std::string& program) {
+    const ParameterSweep sw = load_parameter_sweep(c.file);
+    const std::size_t total = sw.settings.size() * sw.base.inputs.size();
+    if (c.submit) {
+        emit_parameter_sweep(sw, "slurm", program, c.sets, c.cpus_per_task);
+        const std::string id = submit_sweep(sw);
+        std::cout << fmt::format(
+            "submitted job {}: {} tasks ({}); task output in {}\nthen: skelseg sweep {} --collect\n", id, total,
+            (sw.output / "sweep.slurm").string(), (sw.output / "slurm").string(), c.file.string());
         return 0;
     }
-    if (!collect) {
+    if (c.resubmit) {
+        const std::map<std::size_t, std::string> active = active_sweep_tasks(sw);
+        std::vector<std::size_t> tasks;
+        for (const SweepJob& j : sweep_jobs(sw))
+            if (j.status != "ok" && !active.contains(j.task)) tasks.push_back(j.task);
+        if (tasks.empty()) {
+            std::cout << fmt::format("nothing to resubmit: {} of {} tasks finished, {} queued or running\n",
+                                     total - active.size(), total, active.size());
+            return 0;
+        }
+        const std::string id = submit_sweep(sw, tasks);
+        std::cout << fmt::format("resubmitted {} tasks ({}) as job {}\n", tasks.size(), array_spec(tasks), id);
+        return 0;
+    }
+    if (!c.emit.empty()) {
+        emit_parameter_sweep(sw, c.emit, program, c.sets, c.cpus_per_task);
+        std::cout << fmt::format("{} jobs written to {}{}\n", total, (sw.output / "jobs.txt").string(),
+                                 c.emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
+        return 0;
+    }
+    if (!c.collect) {
         ParameterSweepOptions o;
-        o.jobs = jobs;
-        o.force = force;
-        run_parameter_sweep(sw, sets, o);
+        o.jobs = c.jobs;
+        o.force = c.force;
+        run_parameter_sweep(sw, c.sets, o);
     }
     const std::size_t finished = collect_parameter_sweep(sw);
     std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n",
                              sw.settings.size(), sw.base.inputs.size(), finished, sw.output.string());
-    return finished == sw.settings.size() * sw.base.inputs.size() ? 0 : 1;
+    if (c.collect) report_unfinished(sw);
+    return finished == total ? 0 : 1;
 }
 
 int run_decimate(const fs::path& mesh_path, std::size_t faces, const fs::path& out) {
@@ -601,21 +674,29 @@ int skelseg_main(int argc, char** argv) {
     run->add_option("--jobs", run_jobs, "inputs run in parallel")->check(CLI::Range(1, 256))->capture_default_str();
     run->add_option("--only", run_only, "run only the input of this name");
 
-    fs::path sweep_file;
-    std::vector<std::string> sweep_sets;
-    int sweep_jobs = 1;
-    bool sweep_force = false, sweep_collect = false;
-    std::string sweep_emit;
+    SweepCommand sw_cmd;
     auto* sweep = app.add_subcommand("sweep", "a parameter sweep over an experiment: sweep.csv and per-setting means");
-    sweep->add_option("SWEEP", sweep_file, "sweep file (.toml)")->required();
-    sweep->add_option("--set", sweep_sets, "a parameter for every setting (repeatable)");
-    sweep->add_option("--jobs", sweep_jobs, "jobs run in parallel")->check(CLI::Range(1, 256))->capture_default_str();
-    sweep->add_flag("--force", sweep_force, "rerun jobs that finished earlier");
-    sweep
-        ->add_option("--emit", sweep_emit,
-                     "write the job list instead of running: list (jobs.txt) or slurm (jobs.txt + sweep.slurm)")
-        ->check(CLI::IsMember({"list", "slurm"}));
-    sweep->add_flag("--collect", sweep_collect, "only aggregate the jobs that finished");
+    sweep->add_option("SWEEP", sw_cmd.file, "sweep file (.toml)")->required();
+    sweep->add_option("--set", sw_cmd.sets, "a parameter for every setting (repeatable)");
+    sweep->add_option("--jobs", sw_cmd.jobs, "jobs run in parallel")->check(CLI::Range(1, 256))->capture_default_str();
+    sweep->add_flag("--force", sw_cmd.force, "rerun jobs that finished earlier");
+    auto* emit_opt =
+        sweep
+            ->add_option("--emit", sw_cmd.emit,
+                         "write the job list instead of running: list (jobs.txt) or slurm (jobs.txt + sweep.slurm)")
+            ->check(CLI::IsMember({"list", "slurm"}));
+    auto* collect_opt =
+        sweep->add_flag("--collect", sw_cmd.collect, "only aggregate the jobs that finished and list the others");
+    auto* submit_opt = sweep->add_flag("--submit", sw_cmd.submit,
+                                       "emit sweep.slurm and submit it with sbatch (the cluster of SLURM_CONF)");
+    auto* resubmit_opt = sweep->add_flag("--resubmit", sw_cmd.resubmit,
+                                         "submit again the tasks that failed or are missing (not queued or running)");
+    sweep->add_option("--cpus-per-task", sw_cmd.cpus_per_task, "CPUs (and threads) of each Slurm task")
+        ->check(CLI::Range(1, 1024))
+        ->capture_default_str();
+    emit_opt->excludes(collect_opt, submit_opt, resubmit_opt);
+    collect_opt->excludes(submit_opt, resubmit_opt);
+    submit_opt->excludes(resubmit_opt);
 
     fs::path dec_mesh, dec_out;
     std::size_t dec_faces = 0;
@@ -650,12 +731,7 @@ int skelseg_main(int argc, char** argv) {
              if (run_out) check_folder_out(*run_out);
          },
          [&] { return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only); }},
-        {sweep,
-         {},
-         [&] {
-             return run_parameter_sweep_cmd(sweep_file, sweep_sets, sweep_jobs, sweep_force, sweep_emit, sweep_collect,
-                                            program.string());
-         }},
+        {sweep, {}, [&] { return run_parameter_sweep_cmd(sw_cmd, program.string()); }},
         {dec, [&] { check_file_out(dec_out); }, [&] { return run_decimate(dec_mesh, dec_faces, dec_out); }},
         {demo, [&] { check_folder_out(demo_out); }, [&] { return run_demo_cmd(demo_out, demo_cfg); }},
     };

@@ -4,6 +4,7 @@
 #include "core/errors.hpp"
 #include "pipeline/segment.hpp"
 #include "runners/run_support.hpp"
+#include "runners/slurm.hpp"
 
 #include <fmt/format.h>
 
@@ -203,10 +204,20 @@ std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
     return finished;
 }
 
+std::vector<SweepJob> sweep_jobs(const ParameterSweep& sw) {
+    std::vector<SweepJob> jobs;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s)
+        for (const auto& in : sw.base.inputs) {
+            const RunRow r = collect_run(in, setting_dir(sw, s) / "runs" / in.name);
+            jobs.push_back({jobs.size() + 1, s, in.name, r.status, r.error});
+        }
+    return jobs;
+}
+
 void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, const std::string& program,
-                          const std::vector<std::string>& extra) {
+                          const std::vector<std::string>& extra, int cpus_per_task) {
+    if (cpus_per_task < 1) throw ConfigError("--cpus-per-task must be at least 1");
     fs::create_directories(sw.output);
-    auto quote = [](const std::string& s) { return fmt::format("'{}'", replace_all(s, "'", "'\\''")); };
     std::ostringstream jobs;
     std::size_t n = 0;
     for (std::size_t s = 0; s < sw.settings.size(); ++s) {
@@ -215,26 +226,37 @@ void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, con
         const std::string cache =
             with_cache(experiment_config(sw.base, sets), fs::absolute(sw.output)).get_string("cache.dir");
         for (const auto& in : sw.base.inputs) {
-            jobs << quote(program) << " --threads 1 run " << quote(fs::absolute(sw.base.file).string()) << " -o "
-                 << quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << quote(in.name);
-            for (const auto& x : sets) jobs << " --set " << quote(x);
-            jobs << " --set " << quote("cache.dir=" + cache) << '\n';
+            // As many threads as Slurm gave the task; one elsewhere (a line run by hand or by xargs).
+            jobs << shell_quote(program) << " --threads \"${SLURM_CPUS_PER_TASK:-1}\" run "
+                 << shell_quote(fs::absolute(sw.base.file).string()) << " -o "
+                 << shell_quote(fs::absolute(setting_dir(sw, s)).string()) << " --only " << shell_quote(in.name);
+            for (const auto& x : sets) jobs << " --set " << shell_quote(x);
+            jobs << " --set " << shell_quote("cache.dir=" + cache) << '\n';
             ++n;
         }
     }
     write_text_atomically(sw.output / "jobs.txt", jobs.str());
     if (what == "slurm") {
-        const std::string script = fmt::format(
+        // Each task's stdout and stderr in its own files under OUTPUT/slurm (Slurm does not create
+        // the folder); a resubmitted task writes over its earlier attempt's.
+        const fs::path logs = fs::absolute(sw.output / "slurm").lexically_normal();
+        fs::create_directories(logs);
+        const fs::path script = fs::absolute(sw.output / "sweep.slurm").lexically_normal();
+        const std::string text = fmt::format(
             "#!/bin/bash\n"
-            "# skelseg sweep {}: {} jobs, one per line of jobs.txt. Submit with: sbatch {}\n"
-            "# then aggregate what finished with: skelseg sweep {} --collect\n"
-            "#SBATCH --job-name=skelseg-sweep\n#SBATCH --array=1-{}\n#SBATCH --cpus-per-task=1\n#SBATCH "
-            "--output={}/slurm-%A_%a.out\n"
+            "# skelseg sweep {0}: {1} jobs, one per line of jobs.txt. Submit with: skelseg sweep {0} --submit\n"
+            "# (or: sbatch {2}); then: skelseg sweep {0} --collect, and --resubmit for what failed.\n"
+            "# Options on sbatch's command line (or SBATCH_* variables) override these lines.\n"
+            "#SBATCH --job-name=skelseg-sweep\n"
+            "#SBATCH --array=1-{1}\n"
+            "#SBATCH --cpus-per-task={3}\n"
+            "#SBATCH --output={4}/task-%a.out\n"
+            "#SBATCH --error={4}/task-%a.err\n"
             "set -euo pipefail\n"
-            "eval \"$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {})\"\n",
-            sw.file.string(), n, (sw.output / "sweep.slurm").string(), sw.file.string(), n,
-            fs::absolute(sw.output).string(), quote(fs::absolute(sw.output / "jobs.txt").string()));
-        write_text_atomically(sw.output / "sweep.slurm", script);
+            "eval \"$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {5})\"\n",
+            sw.file.string(), n, shell_quote(script.string()), cpus_per_task, logs.string(),
+            shell_quote(fs::absolute(sw.output / "jobs.txt").lexically_normal().string()));
+        write_text_atomically(sw.output / "sweep.slurm", text);
     }
 }
 

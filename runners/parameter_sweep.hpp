@@ -46,9 +46,23 @@ void run_parameter_sweep(const ParameterSweep& sweep, const std::vector<std::str
 //! the number of finished jobs.
 std::size_t collect_parameter_sweep(const ParameterSweep& sweep);
 
-//! Writes OUTPUT/jobs.txt (one `skelseg run` command per job) and, for slurm, OUTPUT/sweep.slurm
-//! (an array job over those lines). `program` is the skelseg executable to call.
+//! One job of a sweep: its line of jobs.txt (1-based; the Slurm array task), its setting and
+//! input, and how its run folder stands (collect_run: ok, failed or missing).
+struct SweepJob {
+    std::size_t task = 0;
+    std::size_t setting = 0;
+    std::string input;
+    std::string status;
+    std::string error;
+};
+//! Every job, settings in order and inputs within each, as jobs.txt lists them.
+std::vector<SweepJob> sweep_jobs(const ParameterSweep& sweep);
+
+//! Writes OUTPUT/jobs.txt (one `skelseg run` command per job, with as many threads as
+//! SLURM_CPUS_PER_TASK, else 1) and, for slurm, OUTPUT/sweep.slurm (an array job over those
+//! lines, `cpus_per_task` each, every task's output in OUTPUT/slurm/task-N.out and .err).
+//! `program` is the skelseg executable to call.
 void emit_parameter_sweep(const ParameterSweep& sweep, const std::string& what, const std::string& program,
-                          const std::vector<std::string>& extra_sets);
+                          const std::vector<std::string>& extra_sets, int cpus_per_task = 1);
 
 }  // namespace skelseg

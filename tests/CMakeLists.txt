@@ -24,3 +24,11 @@ add_subdirectory(fuzz)
 add_test(NAME Figures.Smoke
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/experiments/figures/smoke.py ${CMAKE_CURRENT_BINARY_DIR}/figure-smoke)
 set_tests_properties(Figures.Smoke PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 300)
+
+# A sweep on a real Slurm (scripts/slurm-up, one node on this machine): submitted, one task
+# cancelled, collected, resubmitted, and equal to the local run. Skipped without root or Slurm
+# (but not under CI=true).
+add_test(NAME Slurm.SweepSubmitCollectResubmit
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/sweep_on_slurm.sh $<TARGET_FILE:skelseg>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slurm-sweep)
+set_tests_properties(Slurm.SweepSubmitCollectResubmit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 420)
