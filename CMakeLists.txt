@@ -13,6 +13,11 @@ option(SKELSEG_BUILD_BENCH "Build the Google Benchmark programs" ON)
 set(SKELSEG_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Test and experiment data (meshes/, psb-dev/); the SKELSEG_DATA environment variable overrides it")
 
+# The stage libraries also go into the Python module, a shared object: position-independent
+# code, without semantic interposition so calls inside a library inline as in an executable.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
+
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(Warnings)
 include(Sanitize)
@@ -27,6 +32,7 @@ add_subdirectory(graphcut)
 add_subdirectory(pipeline)
 add_subdirectory(runners)
 add_subdirectory(apps)
+add_subdirectory(python)
 
 # The optional CGAL peer for the comparison figures (libcgal-dev; scripts/setup installs it).
 find_package(CGAL QUIET)

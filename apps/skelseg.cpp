@@ -16,6 +16,7 @@
 #include "runners/experiment.hpp"
 #include "runners/parameter_sweep.hpp"
 #include "runners/slurm.hpp"
+#include "runners/view.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
@@ -137,15 +138,6 @@ int run_shape(const std::string& name, const ConfigArgs& cfg, const fs::path& ou
     spdlog::info("{}: {} vertices, {} faces, {} parts, voxel size {:.4g} -> {}", name, shape.mesh.n_vertices(),
                  shape.mesh.n_faces(), shape.part_names.size(), shape.voxel_size, out.string());
     return 0;
-}
-
-const ParamSchema& volume_schema() {
-    static const ParamSchema schema = [] {
-        ParamSchema s = voxel_schema();
-        s.merge(field_schema());
-        return s;
-    }();
-    return schema;
 }
 
 fs::path config_beside(fs::path out) {
@@ -291,17 +283,8 @@ int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vec
     return 0;
 }
 
-const ParamSchema& skeleton_cmd_schema() {
-    static const ParamSchema schema = [] {
-        ParamSchema s = volume_schema();
-        s.merge(skeleton_schema());
-        return s;
-    }();
-    return schema;
-}
-
 int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
-    const Config config = resolve_config(skeleton_cmd_schema(), cfg.file, cfg.sets);
+    const Config config = resolve_config(skeleton_command_schema(), cfg.file, cfg.sets);
     const auto t0 = std::chrono::steady_clock::now();
     const TriangleSoup soup = read_soup(mesh_path);
     VoxelizeResult vox = voxelize_file(mesh_path, soup, config, true);
@@ -646,7 +629,7 @@ int skelseg_main(int argc, char** argv) {
     skel->add_option("MESH", skel_mesh, "mesh file")->required();
     skel->add_option("-o,--output", skel_out, "output folder")->capture_default_str();
     add_config_options(skel, skel_cfg, "set a parameter, e.g. --set skeleton.divergence_percent=0 (repeatable)");
-    skel->footer("\nParameters:\n" + skeleton_cmd_schema().describe());
+    skel->footer("\nParameters:\n" + skeleton_command_schema().describe());
 
     fs::path seg_mesh, seg_out = "segment-out";
     std::vector<fs::path> seg_truth;
@@ -705,6 +688,17 @@ int skelseg_main(int argc, char** argv) {
     dec->add_option("--faces", dec_faces, "target face count")->required();
     dec->add_option("-o,--output", dec_out, "output mesh (format by extension)")->required();
 
+    fs::path view_dir;
+    std::optional<fs::path> view_out;
+    auto* view =
+        app.add_subcommand("view",
+                           "one self-contained HTML page (three.js) of a segment or skeleton folder, or an index of an "
+                           "experiment or sweep folder");
+    view->add_option("DIR", view_dir, "a segment, skeleton, experiment or sweep output folder")->required();
+    view->add_option("-o,--output", view_out,
+                     "the page (default DIR/view.html; DIR/index.html for an experiment or sweep, whose runs get "
+                     "their own view.html)");
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -733,6 +727,14 @@ int skelseg_main(int argc, char** argv) {
          [&] { return run_run(run_file, run_sets, run_out, run_force, run_jobs, run_only); }},
         {sweep, {}, [&] { return run_parameter_sweep_cmd(sw_cmd, program.string()); }},
         {dec, [&] { check_file_out(dec_out); }, [&] { return run_decimate(dec_mesh, dec_faces, dec_out); }},
+        {view,
+         [&] {
+             if (view_out) check_file_out(*view_out);
+         },
+         [&] {
+             std::cout << "view in " << write_view(view_dir, view_out).string() << "\n";
+             return 0;
+         }},
         {demo, [&] { check_folder_out(demo_out); }, [&] { return run_demo_cmd(demo_out, demo_cfg); }},
     };
 
@@ -762,7 +764,7 @@ int skelseg_main(int argc, char** argv) {
         }
         std::fprintf(stderr,
                      "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, "
-                     "sweep, cut, duo-spheres-study, eval, decimate or demo (see --help)\n");
+                     "sweep, cut, duo-spheres-study, eval, decimate, view or demo (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", one_line(e.what()).c_str());

@@ -67,4 +67,20 @@ InterruptCleanup::~InterruptCleanup() {
     if (slot_ >= 0) slots[static_cast<std::size_t>(slot_)].state.store(0, std::memory_order_release);
 }
 
+namespace {
+std::atomic<bool> g_cancel{false};
+}
+
+void request_cancel(bool requested) {
+    g_cancel = requested;
+}
+
+bool cancel_requested() {
+    return g_cancel.load(std::memory_order_relaxed);
+}
+
+void throw_if_cancelled() {
+    if (cancel_requested()) throw Cancelled();
+}
+
 }  // namespace skelseg

@@ -5,6 +5,7 @@
 //! `run` and `sweep`, which keep finished runs, resume where they stopped.
 
 #include <filesystem>
+#include <stdexcept>
 
 namespace skelseg {
 
@@ -25,5 +26,19 @@ public:
 private:
     int slot_ = -1;
 };
+
+//! Thrown by the next progress step (core/progress) of any computation once a cancel is requested.
+class Cancelled : public std::runtime_error {
+public:
+    Cancelled() : std::runtime_error("cancelled") {}
+};
+
+//! Cooperative cancellation, for callers that cannot end the process as the handler does (the
+//! Python module on Ctrl-C): sets or clears the process-wide request, which every running
+//! computation sees at its next progress step.
+void request_cancel(bool requested = true);
+bool cancel_requested();
+//! Throws Cancelled when a cancel is requested.
+void throw_if_cancelled();
 
 }  // namespace skelseg

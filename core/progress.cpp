@@ -1,5 +1,7 @@
 #include "core/progress.hpp"
 
+#include "core/interrupt.hpp"
+
 #include <fmt/format.h>
 
 #include <unistd.h>
@@ -27,13 +29,16 @@ bool Progress::enabled() {
 }
 
 Progress::Progress(std::string stage, std::size_t total)
-    : stage_(std::move(stage)), total_(total), start_(std::chrono::steady_clock::now()), active_(enabled()) {}
+    : stage_(std::move(stage)), total_(total), start_(std::chrono::steady_clock::now()), active_(enabled()) {
+    throw_if_cancelled();
+}
 
 Progress::~Progress() {
     if (active_ && drawn_) draw(true);
 }
 
 void Progress::advance(std::size_t n) {
+    throw_if_cancelled();  // a computation's steps are where it can stop cleanly
     const std::size_t done = done_ += n;
     if (!active_) return;
     const auto ms =

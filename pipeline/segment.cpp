@@ -138,8 +138,11 @@ int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& 
         result.part_failures.push_back({level + 1, label, *w.error});
         return next;
     }
-    const std::size_t cuts_before = result.cuts.size();
-    for (auto& c : w.result.cuts) result.cuts.push_back(std::move(c));
+    const std::size_t cuts_before = result.cuts.size(), runs_before = result.levels.size();
+    for (auto& c : w.result.cuts) {
+        c.run += runs_before;
+        result.cuts.push_back(std::move(c));
+    }
     for (auto& l : w.result.levels) result.levels.push_back(std::move(l));
     cuts_to_parent(result.cuts, cuts_before, w.sub);
     for (std::size_t f = 0; f < w.labels.size(); ++f)
@@ -167,7 +170,10 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
     LevelRun run = segment_level(mesh, bm, o, level);
     run.level.parent_label = parent;
     labels = run.labels;
-    for (auto& c : run.cuts) result.cuts.push_back(std::move(c));
+    for (auto& c : run.cuts) {
+        c.run = result.levels.size();
+        result.cuts.push_back(std::move(c));
+    }
     result.levels.push_back(std::move(run.level));
     const int parts = *std::max_element(labels.begin(), labels.end()) + 1;
     paths.assign(static_cast<std::size_t>(parts), {});

@@ -78,8 +78,9 @@ SegmentOptions segment_options(const Config& config);
 
 //! One cutting point and what became of it.
 struct CutRecord {
-    int level = 0;
-    std::size_t profile = 0;  //!< index into SegmentResult::profiles
+    int level = 0;            //!< depth in the hierarchy (several level runs share one)
+    std::size_t run = 0;      //!< index into SegmentResult::levels: the level run whose profile it is on
+    std::size_t profile = 0;  //!< index into that level run's profiles
     std::size_t sample = 0;
     CutKind kind = CutKind::Peak;
     Eigen::Vector3d position;  //!< world

@@ -58,15 +58,11 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     std::size_t accepted = 0;
     for (const auto& c : r.cuts) {
         accepted += c.accepted;
-        json j = {{"level", c.level},
-                  {"profile", c.profile},
-                  {"sample", c.sample},
-                  {"kind", to_string(c.kind)},
-                  {"position", {c.position.x(), c.position.y(), c.position.z()}},
-                  {"accepted", c.accepted},
-                  {"part_area", c.part_area},
-                  {"cut_length", c.cut_length},
-                  {"strength", c.strength},
+        json j = {{"level", c.level},           {"run", c.run},
+                  {"profile", c.profile},       {"sample", c.sample},
+                  {"kind", to_string(c.kind)},  {"position", {c.position.x(), c.position.y(), c.position.z()}},
+                  {"accepted", c.accepted},     {"part_area", c.part_area},
+                  {"cut_length", c.cut_length}, {"strength", c.strength},
                   {"protrusion", c.protrusion}};
         if (!c.accepted) j["reason"] = c.reason;
         if (!c.paired_with.empty()) j["paired_with"] = c.paired_with;
@@ -148,13 +144,14 @@ std::string cutting_points_csv(const TriMesh& mesh, const SegmentResult& r,
         return Eigen::Vector3d(p[0], p[1], p[2]);
     };
     std::string cp =
-        "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason\n";
+        "level,profile,sample,kind,x,y,z,nx,ny,nz,accepted,label,part_area,cut_length,protrusion,strength,reason,"
+        "run\n";
     for (const auto& c : r.cuts) {
         cp += fmt::format(
-            "{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\"\n", c.level,
-            c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(), c.to_part.x(),
-            c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length, c.protrusion,
-            c.strength, c.reason);
+            "{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\",{}\n",
+            c.level, c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(),
+            c.to_part.x(), c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length,
+            c.protrusion, c.strength, c.reason, c.run);
         for (const auto& l : c.loops) {
             loops.emplace_back();
             for (int v : l) loops.back().push_back(vpos(v));
@@ -191,8 +188,9 @@ nlohmann::json zones_json(const SegmentResult& r) {
 // profiles.csv: every sample of every swept branch of every level.
 std::string profiles_csv(const SegmentResult& r) {
     std::string pr =
-        "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept\n";
-    for (const auto& l : r.levels)
+        "level,profile,branch,sample,graph_point,x,y,z,nx,ny,nz,area,ahead,g,stride,swept,candidate,kept,run\n";
+    for (std::size_t run = 0; run < r.levels.size(); ++run) {
+        const SegmentLevel& l = r.levels[run];
         for (std::size_t p = 0; p < l.profiles.size(); ++p) {
             const auto& prof = l.profiles[p];
             std::map<std::size_t, const CuttingPoint*> cand;
@@ -203,13 +201,14 @@ std::string profiles_csv(const SegmentResult& r) {
                 const Eigen::Vector3d& t = prof.tangents[s];
                 const bool is_candidate = it != cand.end();
                 pr += fmt::format(
-                    "{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{}\n",
+                    "{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{},{},{},{},{}\n",
                     l.level, p, prof.branch, s, prof.graph_point[s], w.x(), w.y(), w.z(), t.x(), t.y(), t.z(),
                     prof.area[s], prof.ahead[s], prof.g[s], prof.stride[s], int(prof.swept[s]),
-                    is_candidate ? to_string(it->second->kind) : "",
-                    is_candidate ? (it->second->kept ? "1" : "0") : "");
+                    is_candidate ? to_string(it->second->kind) : "", is_candidate ? (it->second->kept ? "1" : "0") : "",
+                    run);
             }
         }
+    }
     return pr;
 }
 

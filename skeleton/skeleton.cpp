@@ -403,6 +403,15 @@ ParamSchema skeleton_schema() {
     return skeleton_keys().schema();
 }
 
+const ParamSchema& skeleton_command_schema() {
+    static const ParamSchema schema = [] {
+        ParamSchema s = volume_schema();
+        s.merge(skeleton_schema());
+        return s;
+    }();
+    return schema;
+}
+
 void SkeletonOptions::validate() const {
     skeleton_keys().validate(*this);
     rings.validate();

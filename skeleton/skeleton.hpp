@@ -84,6 +84,8 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 //! skeleton.* keys: each key's field, default, range and help.
 const OptionKeys<SkeletonOptions>& skeleton_keys();
 ParamSchema skeleton_schema();
+//! The keys of `skelseg skeleton`: volume_schema() and skeleton_schema().
+const ParamSchema& skeleton_command_schema();
 SkeletonOptions skeleton_options(const Config& config);
 
 //! The object's voxel topology beside the skeleton's rings: per voxel component its voxels, χ,

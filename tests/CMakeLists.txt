@@ -32,3 +32,20 @@ add_test(NAME Slurm.SweepSubmitCollectResubmit
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/sweep_on_slurm.sh $<TARGET_FILE:skelseg>
                  ${CMAKE_CURRENT_BINARY_DIR}/slurm-sweep)
 set_tests_properties(Slurm.SweepSubmitCollectResubmit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 420)
+
+# `import skelseg` (python/): the pytest suite in tests/python on the built module. Not in the
+# sanitizer builds (the interpreter would need the sanitizer runtimes preloaded).
+if(TARGET skelseg_python AND NOT CMAKE_BUILD_TYPE MATCHES "Sanitize|Tsan")
+  add_test(NAME Python.Module
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(Python.Module PROPERTIES
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:skelseg_python>;SKELSEG_BIN=$<TARGET_FILE:skelseg>"
+    TIMEOUT 600)
+endif()
+
+# `skelseg view` in headless Chromium (Debian's chromium, WebGL through SwiftShader): a segment
+# folder's page and an experiment's index. Skipped without chromium, except under CI=true.
+add_test(NAME View.Chromium
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/view)
+set_tests_properties(View.Chromium PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 600
+                     SKIP_REGULAR_EXPRESSION "[0-9]+ skipped")

@@ -3,6 +3,7 @@
 #include "core/errors.hpp"
 #include "core/progress.hpp"
 #include "voxel/field_direct.hpp"
+#include "voxel/voxelize.hpp"
 
 #include <fftw3.h>
 #include <fmt/format.h>
@@ -539,6 +540,15 @@ ParamSchema field_schema() {
 void FieldOptions::validate() const {
     field_keys().validate(*this);
 }
+const ParamSchema& volume_schema() {
+    static const ParamSchema schema = [] {
+        ParamSchema s = voxel_schema();
+        s.merge(field_schema());
+        return s;
+    }();
+    return schema;
+}
+
 FieldOptions field_options(const Config& c) {
     return field_keys().read(c);
 }

@@ -80,6 +80,8 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& options =
 //! range and help.
 const OptionKeys<FieldOptions>& field_keys();
 ParamSchema field_schema();
+//! The keys of `skelseg voxelize` and `skelseg field`: voxel_schema() and field_schema().
+const ParamSchema& volume_schema();
 FieldOptions field_options(const Config& config);
 const char* to_string(FieldMethod method);
 

@@ -283,6 +283,16 @@ TEST(Segment, EverySharedMeshSegmentsAt96) {
         expect_closed_loops(m.mesh.tri, r);
         for (const auto& c : r.cuts) {
             refined += c.accepted && c.level > 0;
+            // Its level run, of its depth, swept the branch it is on: the profile has it as a
+            // candidate (level and profile alone repeat across the parts of one depth).
+            ASSERT_LT(c.run, r.levels.size());
+            EXPECT_EQ(r.levels[c.run].level, c.level);
+            ASSERT_LT(c.profile, r.levels[c.run].profiles.size());
+            const auto& cands = r.levels[c.run].profiles[c.profile].candidates;
+            EXPECT_TRUE(c.kind == CutKind::Ring ||
+                        std::any_of(cands.begin(), cands.end(),
+                                    [&](const CuttingPoint& k) { return k.sample == c.sample && k.kind == c.kind; }))
+                << "run " << c.run << " profile " << c.profile << " sample " << c.sample;
             for (int f : c.zone_faces) ASSERT_LT(static_cast<std::size_t>(f), m.mesh.n_faces());
             for (const auto& e : c.zone_outline)
                 EXPECT_TRUE(m.mesh.tri
