@@ -277,6 +277,13 @@
     }
     status.dataset.frameMs = ((performance.now() - t0) / 30).toFixed(1);
   }
+  // view.html#cut=N: the cursor put on cutting point N (as a hover would), for tests and links.
+  const pointed = /#cut=(\d+)/.exec(location.hash);
+  if (pointed && data.cuts[Number(pointed[1])]) {
+    const p = data.cuts[Number(pointed[1])].position, q = toScreen(p[0], p[1], p[2]);
+    mouse.x = q[0]; mouse.y = q[1]; mouse.inside = true;
+    hover();
+  }
   status.dataset.ready = '1';
   if (!errors.length) status.textContent = parts.length + ' parts, ' + (sk ? sk.points.length / 3 : 0) + ' skeleton points, ' + data.cuts.length + ' cutting points';
 })();

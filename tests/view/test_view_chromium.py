@@ -27,15 +27,15 @@ FLAGS = ["--headless", "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshade
          "--disable-sync", "--hide-scrollbars", "--window-size=1200,800", "--virtual-time-budget=8000"]
 
 
-def chromium(page, tmp_path, *args):
+def chromium(page, tmp_path, *args, fragment=""):
     profile = tmp_path / f"profile-{len(list(tmp_path.glob('profile-*')))}"
-    r = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={profile}", *args, page.resolve().as_uri()],
+    r = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={profile}", *args, page.resolve().as_uri() + fragment],
                        capture_output=True, text=True, timeout=120)
     return r
 
 
-def dom(page, tmp_path):
-    r = chromium(page, tmp_path, "--dump-dom")
+def dom(page, tmp_path, fragment=""):
+    r = chromium(page, tmp_path, "--dump-dom", fragment=fragment)
     assert r.returncode == 0, r.stderr[-2000:]
     return r.stdout
 
@@ -46,10 +46,22 @@ class Elements(html.parser.HTMLParser):
     def __init__(self, text):
         super().__init__()
         self.found = []
+        self.texts = {}
         self.feed(text)
 
     def handle_starttag(self, tag, attrs):
         self.found.append((tag, dict(attrs)))
+        self.open = dict(attrs).get("id")
+
+    def handle_data(self, data):
+        if getattr(self, "open", None):
+            self.texts[self.open] = self.texts.get(self.open, "") + data
+
+    def handle_endtag(self, tag):
+        self.open = None
+
+    def text_of(self, ident):
+        return self.texts.get(ident, "")
 
     def by_id(self, ident):
         return next(a for t, a in self.found if a.get("id") == ident)
@@ -110,6 +122,21 @@ def test_run_page_draws_every_part_without_errors(segment_folder, tmp_path):
     # Every part faces the first camera except, at most, one hidden behind the body.
     assert seen >= parts - 1, f"{seen} of {parts} part colours on the canvas"
     assert len(np.unique(labels)) == parts
+
+
+def test_hovering_a_cutting_point_gives_its_reason_and_profile(segment_folder, tmp_path):
+    import csv
+    rows = list(csv.DictReader(open(segment_folder / "cutting_points.csv")))
+    rejected = [i for i, r in enumerate(rows) if r["accepted"] == "0"]
+    assert rejected, "the quadruped at 64 has rejected cutting points"
+    i = rejected[0]
+    e = Elements(dom(pathlib.Path(f"{segment_folder / 'view.html'}"), tmp_path, f"#cut={i}"))
+    assert e.by_id("status").get("data-errors") == "0"
+    tip = e.text_of("tip")
+    # The nearest cutting point on screen is the one pointed at, or one drawn on top of it.
+    assert any(tip == f"{r['kind']} at level {r['level']}: rejected: {r['reason']}" or
+               tip == f"{r['kind']} at level {r['level']}: accepted (part {r['label']})" for r in rows), tip
+    assert e.by_id("profile").get("data-profile") is not None
 
 
 def test_experiment_index_lists_every_run_with_a_view(tmp_path):
