@@ -60,11 +60,23 @@ py::array_t<double> points_array(std::vector<Eigen::Vector3d> p) {
 }
 
 using PointsIn = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using FacesIn = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+using IntsIn = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+using FacesIn = py::array;  // any integer array; floats are refused, not truncated
+
+// An integer array as int64 (a float array is an error: its values would be truncated).
+IntsIn integers(const py::array& a, const std::string& what) {
+    // numpy's kind code, read through Python (dtype::kind() trips GCC's -Wnull-dereference)
+    const auto kind = a.dtype().attr("kind").cast<std::string>();
+    if (a.size() > 0 && kind != "i" && kind != "u")
+        throw InputError(
+            fmt::format("{} must be an integer array, not {}", what, py::str(a.dtype()).cast<std::string>()));
+    return IntsIn::ensure(a);
+}
 
 // The soup of (V, F) as a mesh file would give it: every row of F one triangle, in order.
-TriangleSoup soup_of(const PointsIn& V, const FacesIn& F) {
+TriangleSoup soup_of(const PointsIn& V, const FacesIn& faces) {
     if (V.ndim() != 2 || V.shape(1) != 3) throw InputError("V must be an (n, 3) array of vertex positions");
+    const IntsIn F = integers(faces, "F");
     if (F.ndim() != 2 || F.shape(1) != 3) throw InputError("F must be an (m, 3) array of vertex indices");
     TriangleSoup soup;
     const auto n = static_cast<std::size_t>(V.shape(0)), m = static_cast<std::size_t>(F.shape(0));
@@ -380,8 +392,7 @@ py::dict segment_py(const PointsIn& V, const FacesIn& F, const py::object& confi
     return d;
 }
 
-Labels labels_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a, std::size_t faces,
-                 const std::string& what) {
+Labels labels_of(const IntsIn& a, std::size_t faces, const std::string& what) {
     if (a.ndim() != 1 || static_cast<std::size_t>(a.shape(0)) != faces)
         throw InputError(
             fmt::format("{} must hold one label per face ({}), not {}", what, faces,
@@ -443,14 +454,14 @@ py::dict cut_py(const PointsIn& V, const FacesIn& F, const py::object& source, c
 }
 
 py::object evaluate_py(const PointsIn& V, const FacesIn& F, const py::object& labels, const py::list& references) {
-    using LabelsIn = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
     const TriangleSoup soup = soup_of(V, F);
     const Mesh mesh = build_mesh(soup);
     const std::size_t faces = mesh.tri.n_faces();
-    const Labels seg = labels_of(labels.cast<LabelsIn>(), faces, "labels");
+    const Labels seg = labels_of(integers(labels.cast<py::array>(), "labels"), faces, "labels");
     std::vector<Labels> refs;
     for (std::size_t i = 0; i < references.size(); ++i)
-        refs.push_back(labels_of(references[i].cast<LabelsIn>(), faces, fmt::format("references[{}]", i)));
+        refs.push_back(labels_of(integers(references[i].cast<py::array>(), fmt::format("references[{}]", i)), faces,
+                                 fmt::format("references[{}]", i)));
     if (refs.empty()) throw InputError("evaluate needs at least one reference segmentation");
     const ReferenceScores s = released([&] { return score_against(mesh.tri, seg, refs); });
     return json_to_python(to_json(s));

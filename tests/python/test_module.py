@@ -180,6 +180,11 @@ def test_bad_input_and_bad_config_are_value_errors(mesh):
         skelseg.segment(V, F, 42)
     with pytest.raises(ValueError, match="does not exist"):
         skelseg.load_mesh("/nonexistent/mesh.off")
+    with pytest.raises(ValueError, match="F must be an integer array"):
+        skelseg.info(V, F + 0.5)  # refused, not truncated
+    with pytest.raises(ValueError, match="labels must be an integer array"):
+        skelseg.evaluate(V, F, np.zeros(len(F)) + 0.5, [np.zeros(len(F), dtype=int)])
+    assert skelseg.info(V, F.astype(np.uint32))["closed"] is True  # any integer type
     with pytest.raises(ValueError, match="one label per face"):
         skelseg.evaluate(V, F, np.zeros(3, dtype=int), [np.zeros(len(F), dtype=int)])
 
