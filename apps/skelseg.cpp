@@ -732,7 +732,8 @@ int skelseg_main(int argc, char** argv) {
              if (view_out) check_file_out(*view_out);
          },
          [&] {
-             std::cout << "view in " << write_view(view_dir, view_out).string() << "\n";
+             const fs::path page = write_view(view_dir, view_out);
+             std::cout << "view in " << page.string() << "\n";
              return 0;
          }},
         {demo, [&] { check_folder_out(demo_out); }, [&] { return run_demo_cmd(demo_out, demo_cfg); }},
