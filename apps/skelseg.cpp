@@ -31,6 +31,7 @@
 #include <tbb/info.h>
 #include <CLI/CLI.hpp>
 
+#include <malloc.h>
 #include <unistd.h>
 #include <algorithm>
 #include <cerrno>
@@ -786,6 +787,11 @@ int skelseg_main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // The grids and FFT buffers of every hierarchy level are allocated and freed again and again:
+    // from the heap rather than fresh mmaps, and kept rather than trimmed, their pages are not
+    // faulted in and zeroed by the kernel at every level (bench/README.md, "Allocation").
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     try {
         return skelseg_main(argc, argv);
     } catch (...) {

@@ -2,30 +2,31 @@
 
 #include "voxel/vdb_common.hpp"
 
+#include <openvdb/tools/Dense.h>
 #include <openvdb/tools/FastSweeping.h>
+#include <openvdb/tools/Morphology.h>
 
 #include <cmath>
+#include <cstdint>
 
 namespace skelseg {
 
 namespace {
 
 // A fog volume, 1 inside and 0 outside, active on the interior and one voxel around it (fast
-// sweeping solves on the active voxels only).
+// sweeping solves on the active voxels only): the mask copied in (in parallel, 1 inside), then
+// the ring of zeros made active by one dilation over the 26 neighbours.
 openvdb::FloatGrid::Ptr interior_fog(const InteriorMask& mask) {
     const GridGeometry& g = mask.geom;
     auto fog = openvdb::FloatGrid::create(0.0f);
     fog->setTransform(transform_of(g));
-    auto acc = fog->getAccessor();
-    for (std::size_t v = 0; v < g.size(); ++v) {
-        if (!mask.inside[v]) continue;
-        const auto [i, j, k] = g.coords(v);
-        for (const auto& d : kAllNeighbours) {
-            const auto c = coord_of(g, i + d[0], j + d[1], k + d[2]);
-            if (!acc.isValueOn(c)) acc.setValueOn(c, 0.0f);
-        }
-        acc.setValueOn(coord_of(g, i, j, k), 1.0f);
-    }
+    const openvdb::CoordBBox box(coord_of(g, 0, 0, 0), coord_of(g, g.dims[0] - 1, g.dims[1] - 1, g.dims[2] - 1));
+    const openvdb::tools::Dense<const std::uint8_t, openvdb::tools::LayoutXYZ> dense(box, mask.inside.data());
+    openvdb::tools::copyFromDense(dense, *fog, 0.0f);
+    // Whole leaves of interior become tiles in the copy; they are voxels again, as the sweep needs.
+    openvdb::tools::dilateActiveValues(fog->tree(), 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                       openvdb::tools::EXPAND_TILES);
+    fog->tree().voxelizeActiveTiles();
     return fog;
 }
 
