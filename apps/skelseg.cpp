@@ -147,12 +147,7 @@ fs::path config_beside(fs::path out) {
 
 VoxelizeResult voxelize_file(const fs::path& mesh_path, const TriangleSoup& soup, const Config& config,
                              bool for_field) {
-    const VoxelizeOptions options = voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
-    if (for_field) {  // refuse an oversized field before spending the voxelization on it
-        const GridGeometry grid = voxel_grid(soup, options);
-        check_field_memory(grid, grid.size(), field_options(config));
-    }
-    VoxelizeResult vox = voxelize(soup, options);
+    VoxelizeResult vox = for_field ? voxelize_for_field(soup, config) : voxelize(soup, volume_voxelize_options(config));
     const auto& g = vox.mask.geom;
     std::cout << fmt::format(
         "{:<24}{}\n{:<24}{} x {} x {} ({} voxels), voxel size {:.6g}\n{:<24}{}\n{:<24}{} ({:.6g} cubic units)\n",
@@ -399,7 +394,7 @@ std::string last_line_of(const fs::path& path) {
 
 // After --collect: every job that did not finish, with its Slurm state where it is still queued
 // or running; the count of those --resubmit would send.
-std::size_t report_unfinished(const ParameterSweep& sw) {
+std::size_t report_unfinished(const ParameterSweep& sw, const std::vector<SweepJob>& jobs) {
     std::map<std::size_t, std::string> active;
     try {
         active = active_sweep_tasks(sw);
@@ -407,18 +402,19 @@ std::size_t report_unfinished(const ParameterSweep& sw) {
         spdlog::warn("{}; queued and running tasks show as missing", e.what());
     }
     std::size_t resend = 0;
-    for (const SweepJob& j : sweep_jobs(sw)) {
-        if (j.status == "ok") continue;
+    for (const SweepJob& j : jobs) {
+        const RunRow& r = j.row;
+        if (r.status == "ok") continue;
         const auto a = active.find(j.task);
         std::string state = a != active.end() ? fmt::format("{} in Slurm", a->second)
-                            : j.error.empty() ? j.status
-                                              : j.status + ": " + j.error;
+                            : r.error.empty() ? r.status
+                                              : r.status + ": " + r.error;
         // A task that ended without a result (cancelled, killed, out of time) says why in its log.
         const fs::path log = sw.output / "slurm" / fmt::format("task-{}.err", j.task);
-        if (a == active.end() && j.status == "missing")
+        if (a == active.end() && r.status == "missing")
             if (const std::string last = last_line_of(log); !last.empty())
                 state += fmt::format(" ({}: {})", log.string(), last);
-        std::cout << fmt::format("s{:03} {} (task {}): {}\n", j.setting, j.input, j.task, one_line(state));
+        std::cout << fmt::format("s{:03} {} (task {}): {}\n", j.setting, r.name, j.task, one_line(state));
         resend += a == active.end();
     }
     if (resend > 0)
@@ -442,7 +438,7 @@ int run_parameter_sweep_cmd(const SweepCommand& c, const std::string& program) {
         const std::map<std::size_t, std::string> active = active_sweep_tasks(sw);
         std::vector<std::size_t> tasks;
         for (const SweepJob& j : sweep_jobs(sw))
-            if (j.status != "ok" && !active.contains(j.task)) tasks.push_back(j.task);
+            if (j.row.status != "ok" && !active.contains(j.task)) tasks.push_back(j.task);
         if (tasks.empty()) {
             std::cout << fmt::format("nothing to resubmit: {} of {} tasks finished, {} queued or running\n",
                                      total - active.size(), total, active.size());
@@ -458,16 +454,20 @@ int run_parameter_sweep_cmd(const SweepCommand& c, const std::string& program) {
                                  c.emit == "slurm" ? " and " + (sw.output / "sweep.slurm").string() : "");
         return 0;
     }
-    if (!c.collect) {
+    std::size_t finished = 0;
+    std::vector<SweepJob> jobs;
+    if (c.collect) {
+        jobs = sweep_jobs(sw);  // read once: for the tables and the list of what did not finish
+        finished = write_sweep_tables(sw, jobs);
+    } else {
         ParameterSweepOptions o;
         o.jobs = c.jobs;
         o.force = c.force;
-        run_parameter_sweep(sw, c.sets, o);
+        finished = run_parameter_sweep(sw, c.sets, o);
     }
-    const std::size_t finished = collect_parameter_sweep(sw);
     std::cout << fmt::format("{} settings x {} inputs: {} runs finished\nsweep.csv and sweep_means.csv in {}\n",
                              sw.settings.size(), sw.base.inputs.size(), finished, sw.output.string());
-    if (c.collect) report_unfinished(sw);
+    if (c.collect) report_unfinished(sw, jobs);
     return finished == total ? 0 : 1;
 }
 

@@ -225,8 +225,7 @@ py::dict mask_dict(InteriorMask mask) {
 py::dict voxelize_py(const PointsIn& V, const FacesIn& F, const py::object& config, const py::kwargs& overrides) {
     const Config c = resolve(volume_schema(), config, overrides);
     const TriangleSoup soup = soup_of(V, F);
-    VoxelizeResult vox =
-        released([&] { return voxelize(soup, voxelize_options(c, static_cast<int>(c.get_int("charges.layers")))); });
+    VoxelizeResult vox = released([&] { return voxelize(soup, volume_voxelize_options(c)); });
     py::dict d = mask_dict(std::move(vox.mask));
     d["method"] = to_string(vox.method);
     d["seconds"] = vox.seconds;
@@ -236,12 +235,7 @@ py::dict voxelize_py(const PointsIn& V, const FacesIn& F, const py::object& conf
 py::dict field_py(const PointsIn& V, const FacesIn& F, const py::object& config, const py::kwargs& overrides) {
     const Config c = resolve(volume_schema(), config, overrides);
     const TriangleSoup soup = soup_of(V, F);
-    ForceField field = released([&] {
-        const VoxelizeOptions vo = voxelize_options(c, static_cast<int>(c.get_int("charges.layers")));
-        const GridGeometry grid = voxel_grid(soup, vo);
-        check_field_memory(grid, grid.size(), field_options(c));
-        return compute_field(voxelize(soup, vo).mask, field_options(c));
-    });
+    ForceField field = released([&] { return compute_field(voxelize_for_field(soup, c).mask, field_options(c)); });
     const GridGeometry g = field.geom;
     const auto s = static_cast<py::ssize_t>(sizeof(float));
     const py::ssize_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
@@ -310,10 +304,7 @@ py::dict skeleton_py(const PointsIn& V, const FacesIn& F, const py::object& conf
     const TriangleSoup soup = soup_of(V, F);
     const Mesh mesh = build_mesh(soup);
     auto [sk, geom] = released([&] {
-        const VoxelizeOptions vo = voxelize_options(c, static_cast<int>(c.get_int("charges.layers")));
-        const GridGeometry grid = voxel_grid(soup, vo);
-        check_field_memory(grid, grid.size(), field_options(c));
-        VoxelizeResult vox = voxelize(soup, vo);
+        VoxelizeResult vox = voxelize_for_field(soup, c);
         const ForceField field = compute_field(vox.mask, field_options(c));
         SkeletonOptions so = skeleton_options(c);
         so.genus_cap = surface_genus(mesh.tri).value_or(-1);

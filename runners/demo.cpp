@@ -69,7 +69,7 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     write_config(dir / "shape.toml", params, fmt::format("skelseg shape {}", name));
 
     const FieldOptions field_opts = field_options(config);
-    const VoxelizeResult vox = voxelize(soup_of(shape.mesh), voxelize_options(config, field_opts.charge_layers));
+    const VoxelizeResult vox = voxelize(soup_of(shape.mesh), volume_voxelize_options(config));
     const ForceField field = compute_field(vox.mask, field_opts);
     write_field_vdb(dir / "field.vdb", field);
     const SkeletonResult skeleton = compute_skeleton(field, skeleton_options(config));

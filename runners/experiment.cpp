@@ -78,16 +78,6 @@ std::map<std::string, std::string> read_categories(const fs::path& tsv) {
     return out;
 }
 
-nlohmann::json read_json(const fs::path& p) {
-    std::ifstream in(p);
-    if (!in) return nullptr;
-    try {
-        return nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception&) {
-        return nullptr;
-    }
-}
-
 double num(const nlohmann::json& j) {
     return j.is_number() ? j.get<double>() : std::nan("");
 }

@@ -120,8 +120,8 @@ std::vector<std::string> joined(std::vector<std::string> a, const std::vector<st
 }
 }  // namespace
 
-void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string>& extra,
-                         const ParameterSweepOptions& o) {
+std::size_t run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string>& extra,
+                                const ParameterSweepOptions& o) {
     struct Job {
         std::size_t setting;
         const ExperimentInput* input;
@@ -141,21 +141,22 @@ void run_parameter_sweep(const ParameterSweep& sw, const std::vector<std::string
                           o.force, sw.base.parts_from_references);
         return std::pair<std::string, RunRow>{fmt::format("s{:03} {}", job.setting, job.input->name), row};
     });
-    collect_parameter_sweep(sw);
+    return collect_parameter_sweep(sw);
 }
 
 namespace {
 
-// One setting's rows of sweep.csv and its line of sweep_means.csv; the runs that finished.
-std::size_t collect_setting(const ParameterSweep& sw, std::size_t s, const std::vector<std::string>& averaged,
-                            std::string& all, std::string& means) {
+// One setting's rows of sweep.csv and its line of sweep_means.csv, from its jobs; the runs that finished.
+std::size_t collect_setting(const ParameterSweep& sw, std::size_t s, const std::vector<SweepJob>& jobs,
+                            const std::vector<std::string>& averaged, std::string& all, std::string& means) {
     const std::string prefix = fmt::format("s{:03}", s);
     std::string values;
     for (const auto& v : sw.settings[s]) values += ',' + csv_field(v);
     std::size_t ok = 0, bad = 0;
     std::map<std::string, std::pair<double, std::size_t>> sums;
-    for (const auto& in : sw.base.inputs) {
-        const RunRow r = collect_run(in, setting_dir(sw, s) / "runs" / in.name);
+    for (const SweepJob& job : jobs) {
+        if (job.setting != s) continue;
+        const RunRow& r = job.row;
         all += prefix + values + ',' + csv_field(r.name) + ',' + r.status + ',' + csv_field(r.error);
         for (const auto& c : run_columns()) {
             const auto it = r.values.find(c);
@@ -183,7 +184,15 @@ std::size_t collect_setting(const ParameterSweep& sw, std::size_t s, const std::
 
 }  // namespace
 
-std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
+std::vector<SweepJob> sweep_jobs(const ParameterSweep& sw) {
+    std::vector<SweepJob> jobs;
+    for (std::size_t s = 0; s < sw.settings.size(); ++s)
+        for (const auto& in : sw.base.inputs)
+            jobs.push_back({jobs.size() + 1, s, collect_run(in, setting_dir(sw, s) / "runs" / in.name)});
+    return jobs;
+}
+
+std::size_t write_sweep_tables(const ParameterSweep& sw, const std::vector<SweepJob>& jobs) {
     std::string all = "setting", means = "setting";
     for (const auto& k : sw.keys) {
         all += ',' + csv_field(k);
@@ -197,21 +206,15 @@ std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
     for (const auto& c : averaged) means += ",mean_" + c;
     means += '\n';
     std::size_t finished = 0;
-    for (std::size_t s = 0; s < sw.settings.size(); ++s) finished += collect_setting(sw, s, averaged, all, means);
+    for (std::size_t s = 0; s < sw.settings.size(); ++s) finished += collect_setting(sw, s, jobs, averaged, all, means);
     fs::create_directories(sw.output);
     write_text_atomically(sw.output / "sweep.csv", all);
     write_text_atomically(sw.output / "sweep_means.csv", means);
     return finished;
 }
 
-std::vector<SweepJob> sweep_jobs(const ParameterSweep& sw) {
-    std::vector<SweepJob> jobs;
-    for (std::size_t s = 0; s < sw.settings.size(); ++s)
-        for (const auto& in : sw.base.inputs) {
-            const RunRow r = collect_run(in, setting_dir(sw, s) / "runs" / in.name);
-            jobs.push_back({jobs.size() + 1, s, in.name, r.status, r.error});
-        }
-    return jobs;
+std::size_t collect_parameter_sweep(const ParameterSweep& sw) {
+    return write_sweep_tables(sw, sweep_jobs(sw));
 }
 
 void emit_parameter_sweep(const ParameterSweep& sw, const std::string& what, const std::string& program,

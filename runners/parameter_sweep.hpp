@@ -38,25 +38,27 @@ struct ParameterSweepOptions {
 };
 
 //! Runs every (setting, input) job, `jobs` at a time, with a progress line, then collects.
-void run_parameter_sweep(const ParameterSweep& sweep, const std::vector<std::string>& extra_sets,
-                         const ParameterSweepOptions& options);
+//! Returns the number of finished jobs.
+std::size_t run_parameter_sweep(const ParameterSweep& sweep, const std::vector<std::string>& extra_sets,
+                                const ParameterSweepOptions& options);
 
-//! Aggregates whatever finished into OUTPUT/sweep.csv (one row per job, a column per swept key)
-//! and OUTPUT/sweep_means.csv (per setting: runs ok and failed, mean of every metric). Returns
-//! the number of finished jobs.
-std::size_t collect_parameter_sweep(const ParameterSweep& sweep);
-
-//! One job of a sweep: its line of jobs.txt (1-based; the Slurm array task), its setting and
-//! input, and how its run folder stands (collect_run: ok, failed or missing).
+//! One job of a sweep: its line of jobs.txt (1-based; the Slurm array task), its setting, and its
+//! run folder as it stands (collect_run: the input's name, ok, failed or missing, the values).
 struct SweepJob {
     std::size_t task = 0;
     std::size_t setting = 0;
-    std::string input;
-    std::string status;
-    std::string error;
+    RunRow row;
 };
-//! Every job, settings in order and inputs within each, as jobs.txt lists them.
+//! Every job, settings in order and inputs within each, as jobs.txt lists them; each run folder
+//! read once.
 std::vector<SweepJob> sweep_jobs(const ParameterSweep& sweep);
+
+//! Aggregates the jobs into OUTPUT/sweep.csv (one row per job, a column per swept key) and
+//! OUTPUT/sweep_means.csv (per setting: runs ok and failed, mean of every metric). Returns the
+//! number of finished jobs.
+std::size_t write_sweep_tables(const ParameterSweep& sweep, const std::vector<SweepJob>& jobs);
+//! write_sweep_tables of sweep_jobs: whatever finished, aggregated.
+std::size_t collect_parameter_sweep(const ParameterSweep& sweep);
 
 //! Writes OUTPUT/jobs.txt (one `skelseg run` command per job, with as many threads as
 //! SLURM_CPUS_PER_TASK, else 1) and, for slurm, OUTPUT/sweep.slurm (an array job over those

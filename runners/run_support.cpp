@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 
 namespace skelseg {
 namespace fs = std::filesystem;
@@ -44,6 +45,16 @@ toml::table parse_toml(const fs::path& file, const char* what) {
     } catch (const toml::parse_error& e) {
         throw ConfigError(
             fmt::format("{}:{}: TOML syntax error: {}", file.string(), e.source().begin.line, e.description()));
+    }
+}
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+    std::ifstream in(p);
+    if (!in) return nullptr;
+    try {
+        return nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception&) {
+        return nullptr;
     }
 }
 

@@ -3,6 +3,7 @@
 //! text and the metric columns.
 
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <string>
@@ -23,6 +24,9 @@ std::string fmt_value(double v);
 
 //! A CSV field, quoted where it holds a comma, a quote or a newline.
 std::string csv_field(const std::string& s);
+
+//! A JSON file (a run's report.json, error.json), or null when it is missing or unreadable.
+nlohmann::json read_json(const std::filesystem::path& p);
 
 //! A TOML file, or one clear error naming it: FileError for a missing file, ConfigError for a
 //! syntax error with its line. `what` names the kind of file in the message.

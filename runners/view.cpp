@@ -4,6 +4,7 @@
 #include "core/errors.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
+#include "runners/run_support.hpp"
 #include "runners/view_assets.hpp"
 
 #include <fmt/format.h>
@@ -153,17 +154,12 @@ std::vector<float> segments_of(const ObjLines& o) {
     return flat;
 }
 
-json read_json_file(const fs::path& path) {
-    std::ifstream in(path);
-    if (!in) return json();
-    try {
-        return json::parse(in);
-    } catch (const json::exception&) {
-        return json();
-    }
-}
-
 // ---------------------------------------------------------------- one run's data
+
+// A segment output folder: its labels and coloured mesh.
+bool is_segment_folder(const fs::path& dir) {
+    return fs::exists(dir / "labels.seg") && fs::exists(dir / "segmented.ply");
+}
 
 struct RunMesh {
     std::vector<Eigen::Vector3d> points;
@@ -176,7 +172,7 @@ std::optional<RunMesh> run_mesh(const fs::path& dir, ViewFolder kind) {
     if (kind == ViewFolder::Segment) {
         mesh_path = dir / "segmented.ply";
     } else {
-        const json report = read_json_file(dir / "report.json");
+        const json report = read_json(dir / "report.json");
         if (!report.contains("mesh") || !report["mesh"].is_string()) return std::nullopt;
         mesh_path = report["mesh"].get<std::string>();
         if (!fs::exists(mesh_path)) return std::nullopt;
@@ -297,13 +293,13 @@ std::pair<json, json> mesh_json(const RunMesh& mesh, const Eigen::Vector3d& lo, 
     return {m, parts};
 }
 
-// The page's data: title, box, mesh and parts, skeleton, cuts, profiles, boundaries and zones.
-json run_data(const fs::path& dir, ViewFolder kind) {
+// The page's data: title, box, mesh and parts, skeleton, cuts, profiles, boundaries and zones;
+// `mesh` is the folder's run_mesh.
+json run_data(const fs::path& dir, ViewFolder kind, const std::optional<RunMesh>& mesh) {
     json d;
     d["title"] = fmt::format("skelseg {}: {}", kind == ViewFolder::Segment ? "segment" : "skeleton",
                              fs::absolute(dir).lexically_normal().filename().string());
     d["skeleton"] = skeleton_json(kind == ViewFolder::Segment ? dir / "skeleton" : dir);
-    const std::optional<RunMesh> mesh = run_mesh(dir, kind);
     const auto [lo, hi] = bounds_of(mesh, d["skeleton"]);
     if (!lo.allFinite()) throw InputError(fmt::format("{}: nothing to view (no mesh and no skeleton)", dir.string()));
     d["bounds"] = {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
@@ -334,7 +330,7 @@ std::string script_safe(std::string_view s) {
 }
 
 // The template with each @NAME@ replaced; the values are not scanned for placeholders.
-std::string fill(std::string_view tpl, const std::map<std::string, std::string>& values) {
+std::string fill(std::string_view tpl, const std::map<std::string, std::string_view>& values) {
     std::string out;
     std::size_t at = 0;
     while (at < tpl.size()) {
@@ -354,6 +350,14 @@ std::string fill(std::string_view tpl, const std::map<std::string, std::string>&
     }
     out += tpl.substr(at);
     return out;
+}
+
+// A run's page: the template with its data and the scripts inlined (made script-safe once).
+std::string run_page(const json& data) {
+    static const std::string three = script_safe(assets::three), orbit = script_safe(assets::orbit),
+                             viewer = script_safe(assets::viewer);
+    const std::string payload = script_safe(data.dump());
+    return fill(assets::run_html, {{"DATA", payload}, {"THREE", three}, {"ORBIT", orbit}, {"VIEWER", viewer}});
 }
 
 // ---------------------------------------------------------------- thumbnails
@@ -472,12 +476,14 @@ fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out) 
         const fs::path run_dir =
             kind == ViewFolder::Experiment ? dir / "runs" / name : dir / r.at("setting") / "runs" / name;
         json row = {{"name", name}, {"values", r}, {"view", nullptr}, {"thumbnail", nullptr}};
-        if (!name.empty() && fs::exists(run_dir / "labels.seg") && fs::exists(run_dir / "segmented.ply")) {
+        if (!name.empty() && is_segment_folder(run_dir)) {
             try {
+                // The mesh read once, for the run's page and its thumbnail.
+                const std::optional<RunMesh> mesh = run_mesh(run_dir, ViewFolder::Segment);
                 const fs::path page = run_dir / "view.html";
-                write_text_atomically(page, run_view_html(run_dir));
+                write_text_atomically(page, run_page(run_data(run_dir, ViewFolder::Segment, mesh)));
                 row["view"] = fs::relative(page, fs::absolute(out).parent_path()).generic_string();
-                if (const auto mesh = run_mesh(run_dir, ViewFolder::Segment)) row["thumbnail"] = thumbnail(*mesh);
+                row["thumbnail"] = thumbnail(*mesh);
             } catch (const InputError& e) {
                 row["values"]["error"] = e.what();  // an unreadable run stays in the table, without a view
             }
@@ -487,8 +493,8 @@ fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out) 
     const std::string title = fmt::format("skelseg {}: {}", kind == ViewFolder::Experiment ? "experiment" : "sweep",
                                           fs::absolute(dir).lexically_normal().filename().string());
     const json data = {{"title", title}, {"columns", t.columns}, {"rows", rows}};
-    write_text_atomically(
-        out, fill(assets::index_html, {{"DATA", script_safe(data.dump())}, {"INDEX", script_safe(assets::index_js)}}));
+    const std::string payload = script_safe(data.dump()), script = script_safe(assets::index_js);
+    write_text_atomically(out, fill(assets::index_html, {{"DATA", payload}, {"INDEX", script}}));
     return out;
 }
 
@@ -496,7 +502,7 @@ fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out) 
 
 ViewFolder view_folder_kind(const fs::path& dir) {
     if (!fs::is_directory(dir)) throw InputError(fmt::format("{}: not a folder", dir.string()));
-    if (fs::exists(dir / "labels.seg") && fs::exists(dir / "segmented.ply")) return ViewFolder::Segment;
+    if (is_segment_folder(dir)) return ViewFolder::Segment;
     if (fs::exists(dir / "skeleton.obj")) return ViewFolder::Skeleton;
     if (fs::exists(dir / "summary.csv") && fs::is_directory(dir / "runs")) return ViewFolder::Experiment;
     if (fs::exists(dir / "sweep.csv")) return ViewFolder::Sweep;
@@ -510,11 +516,7 @@ std::string run_view_html(const fs::path& dir) {
     const ViewFolder kind = view_folder_kind(dir);
     if (kind != ViewFolder::Segment && kind != ViewFolder::Skeleton)
         throw InputError(fmt::format("{}: not a run folder", dir.string()));
-    const json data = run_data(dir, kind);
-    return fill(assets::run_html, {{"DATA", script_safe(data.dump())},
-                                   {"THREE", script_safe(assets::three)},
-                                   {"ORBIT", script_safe(assets::orbit)},
-                                   {"VIEWER", script_safe(assets::viewer)}});
+    return run_page(run_data(dir, kind, run_mesh(dir, kind)));
 }
 
 fs::path write_view(const fs::path& dir, const std::optional<fs::path>& out) {

@@ -83,16 +83,16 @@ struct BufferFree {
     void operator()(void* p) const { std::free(p); }
 };
 template <class T>
-using FftwBuffer = std::unique_ptr<T[], BufferFree>;
+using TransformBuffer = std::unique_ptr<T[], BufferFree>;
 
 template <class T>
-FftwBuffer<T> fftw_buffer(std::size_t n) {
+TransformBuffer<T> transform_buffer(std::size_t n) {
     constexpr std::size_t huge = std::size_t{2} << 20;
     const std::size_t bytes = (sizeof(T) * std::max<std::size_t>(n, 1) + huge - 1) / huge * huge;
     void* p = std::aligned_alloc(huge, bytes);
     if (!p) throw std::bad_alloc();
     madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without huge pages the buffer works the same
-    return FftwBuffer<T>(static_cast<T*>(p));
+    return TransformBuffer<T>(static_cast<T*>(p));
 }
 
 struct Plan {
@@ -292,11 +292,11 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
     fftw_threads_once();
     const FftLayout f(g, charges);
     const int threads = tbb::this_task_arena::max_concurrency();
-    auto spectrum = fftw_buffer<fftw_complex>(f.nc);
-    auto product = fftw_buffer<fftw_complex>(f.nc);
+    auto spectrum = transform_buffer<fftw_complex>(f.nc);
+    auto product = transform_buffer<fftw_complex>(f.nc);
     std::size_t kernel_max = 0;
     for (int a = 0; a < 3; ++a) kernel_max = std::max(kernel_max, octant_size(f.octant(a)));
-    auto kernel = fftw_buffer<double>(kernel_max);
+    auto kernel = transform_buffer<double>(kernel_max);
     working_bytes = 2 * f.nc * sizeof(fftw_complex) + kernel_max * sizeof(double);
 
     const auto forward = PrunedTransforms::forward(f, spectrum.get(), threads);
@@ -547,6 +547,17 @@ const ParamSchema& volume_schema() {
         return s;
     }();
     return schema;
+}
+
+VoxelizeOptions volume_voxelize_options(const Config& config) {
+    return voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
+}
+
+VoxelizeResult voxelize_for_field(const TriangleSoup& soup, const Config& config) {
+    const VoxelizeOptions options = volume_voxelize_options(config);
+    const GridGeometry grid = voxel_grid(soup, options);
+    check_field_memory(grid, grid.size(), field_options(config));
+    return voxelize(soup, options);
 }
 
 FieldOptions field_options(const Config& c) {

@@ -10,6 +10,7 @@
 #include "core/config.hpp"
 #include "core/options.hpp"
 #include "voxel/grid.hpp"
+#include "voxel/voxelize.hpp"
 
 #include <Eigen/Core>
 
@@ -82,6 +83,12 @@ const OptionKeys<FieldOptions>& field_keys();
 ParamSchema field_schema();
 //! The keys of `skelseg voxelize` and `skelseg field`: voxel_schema() and field_schema().
 const ParamSchema& volume_schema();
+//! The voxel options of a resolved config holding volume_schema() keys: padded for its
+//! charges.layers.
+VoxelizeOptions volume_voxelize_options(const Config& config);
+//! Voxelizes `soup` for a field (a config holding volume_schema() keys): a field whose estimated
+//! memory exceeds field.max_memory_gb is refused (check_field_memory) before the voxelization.
+VoxelizeResult voxelize_for_field(const TriangleSoup& soup, const Config& config);
 FieldOptions field_options(const Config& config);
 const char* to_string(FieldMethod method);
 

@@ -68,8 +68,8 @@ TEST(Slurm, EmittedScriptRunsEachTaskWithSlurmsCpus) {
     ASSERT_EQ(jobs_list.size(), 4u);
     EXPECT_EQ(jobs_list[2].task, 3u);
     EXPECT_EQ(jobs_list[2].setting, 1u);
-    EXPECT_EQ(jobs_list[2].input, "shape-star");
-    EXPECT_EQ(jobs_list[2].status, "missing");
+    EXPECT_EQ(jobs_list[2].row.name, "shape-star");
+    EXPECT_EQ(jobs_list[2].row.status, "missing");
     EXPECT_THROW(emit_parameter_sweep(sw, "slurm", "/opt/skelseg", {}, 0), ConfigError);
 }
 
