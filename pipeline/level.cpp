@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <array>
@@ -442,13 +443,21 @@ private:
 
 }  // namespace
 
-LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const SegmentOptions& o, int level_index) {
+LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index) {
     LevelRun run;
     run.level.level = level_index;
     run.labels.assign(mesh.n_faces(), 0);
-    const InteriorVolume volume = upstream_stages(mesh, o, run.level);
-    int next_label = LevelCutter(bm, volume, o, run).run();
-    split_volume_pieces(bm, volume.mask.geom, volume.topology, run.labels, next_label, run.level.volume_pieces);
+    std::optional<BoundaryMesh> bm;
+    std::optional<InteriorVolume> volume;
+    tbb::parallel_invoke(
+        [&] {
+            const auto t = Clock::now();
+            bm.emplace(prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights));
+            run.seconds_prepare = since(t);
+        },
+        [&] { volume.emplace(upstream_stages(mesh, o, run.level)); });
+    int next_label = LevelCutter(*bm, *volume, o, run).run();
+    split_volume_pieces(*bm, volume->mask.geom, volume->topology, run.labels, next_label, run.level.volume_pieces);
     return run;
 }
 

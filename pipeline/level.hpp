@@ -13,10 +13,12 @@ struct LevelRun {
     Labels labels;
     std::vector<CutRecord> cuts;
     SegmentLevel level;
+    double seconds_prepare = 0.0;  //!< the boundary data (curvature, edge weights)
 };
 
-//! Segments one level of `mesh`, whose boundary data `bm` is. `level_index`: 0 for the mesh,
-//! its depth for a part.
-LevelRun segment_level(const TriMesh& mesh, const BoundaryMesh& bm, const SegmentOptions& options, int level_index);
+//! Segments one level of `mesh`. `level_index`: 0 for the mesh, its depth for a part;
+//! `orientation`: the whole mesh's (surface_orientation). The boundary data of the mesh (its
+//! curvature and edge weights) are prepared while the upstream stages run: neither reads the other.
+LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& options, int level_index);
 
 }  // namespace skelseg

@@ -164,10 +164,8 @@ int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& 
 // result is the same at any thread count.
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths) {
-    const auto t = Clock::now();
-    const BoundaryMesh bm = prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights);
-    result.seconds_prepare += since(t);
-    LevelRun run = segment_level(mesh, bm, o, level);
+    LevelRun run = segment_level(mesh, orientation, o, level);
+    result.seconds_prepare += run.seconds_prepare;
     run.level.parent_label = parent;
     labels = run.labels;
     for (auto& c : run.cuts) {

@@ -83,6 +83,13 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
                           {"swept_branches", l.profiles.size()},
                           {"volume_pieces", l.volume_pieces},
                           {"upstream_cached", l.upstream_cached},
+                          {"seconds",
+                           {{"voxelize", l.seconds_voxelize},
+                            {"field", l.seconds_field},
+                            {"skeleton", l.seconds_skeleton},
+                            {"sweep", l.seconds_sweep},
+                            {"boundary", l.seconds_boundary},
+                            {"graph", l.seconds_graph}}},
                           {"topology", topology_json(l.skeleton)}});
         sv += l.seconds_voxelize;
         sf += l.seconds_field;

@@ -9,8 +9,6 @@
 #include <climits>
 #include <cmath>
 
-#include <deque>
-
 namespace skelseg {
 namespace {
 
@@ -51,64 +49,107 @@ int VoxelTopology::component_at(const GridGeometry& geom, const Eigen::Vector3d&
 
 namespace {
 
-// Linear offsets of a grid's neighbours, and whether a voxel has all of them in the grid.
-struct Offsets {
-    std::array<std::ptrdiff_t, 6> face{};
-    std::array<std::ptrdiff_t, 26> all{};
-    std::array<bool, 26> is_face{};
-    std::array<int, 3> dims;
+// The runs of a grid: maximal intervals along x of voxels of one kind (interior or background),
+// row by row in storage order; row r = j + ny·k holds runs first[r] .. first[r + 1] − 1.
+struct Runs {
+    std::vector<int> lo, hi;         // x extent, inclusive
+    std::vector<std::size_t> first;  // per row, its first run; one past the last at the end
 
-    explicit Offsets(const GridGeometry& g) : dims(g.dims) {
-        // Index differences: the grid's index is linear in (i, j, k).
-        const auto origin = static_cast<std::ptrdiff_t>(g.index(1, 1, 1));
-        auto linear = [&](const std::array<int, 3>& d) {
-            return static_cast<std::ptrdiff_t>(g.index(1 + d[0], 1 + d[1], 1 + d[2])) - origin;
-        };
-        for (std::size_t n = 0; n < 6; ++n) face[n] = linear(kFaceNeighbours[n]);
-        for (std::size_t n = 0; n < 26; ++n) {
-            all[n] = linear(kAllNeighbours[n]);
-            is_face[n] =
-                std::abs(kAllNeighbours[n][0]) + std::abs(kAllNeighbours[n][1]) + std::abs(kAllNeighbours[n][2]) == 1;
+    Runs(const GridGeometry& g, const std::vector<std::uint8_t>& inside, bool interior) {
+        const auto nx = static_cast<std::size_t>(g.dims[0]);
+        const std::size_t rows = static_cast<std::size_t>(g.dims[1]) * static_cast<std::size_t>(g.dims[2]);
+        first.reserve(rows + 1);
+        for (std::size_t r = 0; r < rows; ++r) {
+            first.push_back(lo.size());
+            const std::uint8_t* row = inside.data() + r * nx;
+            for (std::size_t i = 0; i < nx;) {
+                if ((row[i] != 0) != interior) {
+                    ++i;
+                    continue;
+                }
+                const std::size_t a = i;
+                while (i < nx && (row[i] != 0) == interior) ++i;
+                lo.push_back(static_cast<int>(a));
+                hi.push_back(static_cast<int>(i - 1));
+            }
         }
+        first.push_back(lo.size());
     }
-    //! On the grid's border: some neighbour lies outside it.
-    bool on_border(const std::array<int, 3>& c) const {
-        return c[0] == 0 || c[1] == 0 || c[2] == 0 || c[0] + 1 == dims[0] || c[1] + 1 == dims[1] || c[2] + 1 == dims[2];
-    }
+    std::size_t size() const { return lo.size(); }
 };
 
-// Components: 6-connected interior voxels, numbered in order of their first voxel; their
-// bounding boxes.
-std::vector<Box> label_components(const GridGeometry& g, const std::vector<std::uint8_t>& inside, VoxelTopology& t) {
-    const Offsets off(g);
-    std::vector<Box> boxes;
-    std::vector<std::size_t> queue;
-    auto visit = [&](std::size_t w, int id) {
-        if (inside[w] == 0 || t.label[w] >= 0) return;
-        t.label[w] = id;
-        queue.push_back(w);
-    };
-    for (std::size_t v = 0; v < g.size(); ++v) {
-        if (!inside[v] || t.label[v] >= 0) continue;
-        const int id = static_cast<int>(t.components.size());
-        t.components.emplace_back();
-        boxes.push_back(empty_box());
-        t.label[v] = id;
-        queue.assign(1, v);
-        for (std::size_t head = 0; head < queue.size(); ++head) {
-            const std::size_t u = queue[head];
-            const auto c = g.coords(u);
-            grow(boxes.back(), c[0], c[1], c[2]);
-            if (!off.on_border(c)) {
-                for (const std::ptrdiff_t d : off.face)
-                    visit(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(u) + d), id);
-                continue;
-            }
-            for (const auto& d : kFaceNeighbours)
-                if (g.contains(c[0] + d[0], c[1] + d[1], c[2] + d[2]))
-                    visit(g.index(c[0] + d[0], c[1] + d[1], c[2] + d[2]), id);
+// Unites every run of row a with the runs of row b it touches: x extents that overlap once each
+// run of a is grown by `reach` (0: face neighbours, 1: every neighbour).
+void unite_rows(const Runs& runs, std::size_t a, std::size_t b, int reach, UnionFind& uf) {
+    std::size_t p = runs.first[a], q = runs.first[b];
+    const std::size_t pe = runs.first[a + 1], qe = runs.first[b + 1];
+    while (p < pe && q < qe) {
+        if (runs.hi[p] + reach < runs.lo[q]) {
+            ++p;
+        } else if (runs.hi[q] < runs.lo[p] - reach) {
+            ++q;
+        } else {
+            uf.unite(p, q);
+            // The run ending first can meet nothing further along.
+            if (runs.hi[p] < runs.hi[q])
+                ++p;
+            else
+                ++q;
         }
-        t.components.back().voxels = queue.size();
+    }
+}
+
+// Unites the runs of each row with those of the rows before it that are neighbours: (j − 1, k) and
+// (j, k − 1) for face neighbours; also (j − 1, k − 1) and (j + 1, k − 1) for all 26.
+void unite_runs(const GridGeometry& g, const Runs& runs, bool all_neighbours, UnionFind& uf) {
+    const int ny = g.dims[1], nz = g.dims[2];
+    const int reach = all_neighbours ? 1 : 0;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j) {
+            const auto row = [&](int jj, int kk) {
+                return static_cast<std::size_t>(jj) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(kk);
+            };
+            const std::size_t r = row(j, k);
+            if (j > 0) unite_rows(runs, r, row(j - 1, k), reach, uf);
+            if (k == 0) continue;
+            unite_rows(runs, r, row(j, k - 1), reach, uf);
+            if (!all_neighbours) continue;
+            if (j > 0) unite_rows(runs, r, row(j - 1, k - 1), reach, uf);
+            if (j + 1 < ny) unite_rows(runs, r, row(j + 1, k - 1), reach, uf);
+        }
+}
+
+// Components: 6-connected interior voxels, numbered in order of their first voxel; their
+// bounding boxes. Connected by runs along x (a union-find over the runs of neighbouring rows), so
+// the cost is the grid's scan plus the runs, not a visit of every voxel's neighbours.
+std::vector<Box> label_components(const GridGeometry& g, const std::vector<std::uint8_t>& inside, VoxelTopology& t) {
+    const Runs runs(g, inside, true);
+    UnionFind uf(runs.size());
+    unite_runs(g, runs, false, uf);
+    std::vector<int> id(runs.size(), -1);  // per root run, its component
+    std::vector<Box> boxes;
+    const auto nx = static_cast<std::size_t>(g.dims[0]);
+    const std::size_t rows = runs.first.size() - 1;
+    for (std::size_t r = 0; r < rows; ++r) {
+        const int j = static_cast<int>(r % static_cast<std::size_t>(g.dims[1]));
+        const int k = static_cast<int>(r / static_cast<std::size_t>(g.dims[1]));
+        for (std::size_t q = runs.first[r]; q < runs.first[r + 1]; ++q) {
+            int& c = id[uf.find(q)];
+            if (c < 0) {
+                // Runs come in storage order: a component's first run holds its first voxel.
+                c = static_cast<int>(t.components.size());
+                t.components.emplace_back();
+                boxes.push_back(empty_box());
+            }
+            auto& comp = t.components[static_cast<std::size_t>(c)];
+            comp.voxels += static_cast<std::size_t>(runs.hi[q] - runs.lo[q] + 1);
+            Box& b = boxes[static_cast<std::size_t>(c)];
+            grow(b, runs.lo[q], j, k);
+            grow(b, runs.hi[q], j, k);
+            std::fill(t.label.begin() + static_cast<std::ptrdiff_t>(r * nx + static_cast<std::size_t>(runs.lo[q])),
+                      t.label.begin() + static_cast<std::ptrdiff_t>(r * nx + static_cast<std::size_t>(runs.hi[q]) + 1),
+                      c);
+        }
     }
     return boxes;
 }
@@ -142,48 +183,61 @@ void add_euler_characteristics(const GridGeometry& g, const std::vector<std::uin
     for (std::size_t c = 0; c < nc; ++c) t.components[c].euler += euler[c];
 }
 
-// One 26-connected background component.
-struct Background {
-    bool border = false;  // reaches the grid's border (beyond which all is background)
+// The background's 26-connected components that do not reach the grid's border (beyond which all
+// is background), each with its box and the interior components face-adjacent to it; by runs
+// along x, as the components.
+struct Cavity {
     Box box = empty_box();
-    std::vector<int> touching;  // interior components face-adjacent to it (only for cavities)
+    std::vector<int> touching;
 };
-
-// Floods the background component of `seed`. Once it reaches the border it is not a cavity: its
-// box and the components it touches are no longer gathered.
-Background flood_background(const GridGeometry& g, const Offsets& off, const std::vector<std::uint8_t>& inside,
-                            const VoxelTopology& t, std::size_t seed, int id, std::vector<int>& back,
-                            std::vector<std::size_t>& stack) {
-    Background bg;
-    back[seed] = id;
-    stack.assign(1, seed);
-    auto visit = [&](std::size_t w, bool face) {
-        if (inside[w]) {
-            if (!bg.border && face) bg.touching.push_back(t.label[w]);
-        } else if (back[w] < 0) {
-            back[w] = id;
-            stack.push_back(w);
-        }
+std::vector<Cavity> cavities(const GridGeometry& g, const std::vector<std::uint8_t>& inside, const VoxelTopology& t) {
+    const Runs runs(g, inside, false);
+    UnionFind uf(runs.size());
+    unite_runs(g, runs, true, uf);
+    const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+    const std::size_t rows = runs.first.size() - 1;
+    auto row_of = [&](std::size_t r) {
+        return std::array<int, 2>{static_cast<int>(r % static_cast<std::size_t>(ny)),
+                                  static_cast<int>(r / static_cast<std::size_t>(ny))};
     };
-    while (!stack.empty()) {
-        const std::size_t u = stack.back();
-        stack.pop_back();
-        const auto c = g.coords(u);
-        const bool border = off.on_border(c);
-        bg.border = bg.border || border;
-        if (!bg.border) grow(bg.box, c[0], c[1], c[2]);
-        if (!border) {
-            for (std::size_t n = 0; n < 26; ++n)
-                visit(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(u) + off.all[n]), off.is_face[n]);
-            continue;
-        }
-        for (std::size_t n = 0; n < 26; ++n) {
-            const auto& d = kAllNeighbours[n];
-            if (g.contains(c[0] + d[0], c[1] + d[1], c[2] + d[2]))
-                visit(g.index(c[0] + d[0], c[1] + d[1], c[2] + d[2]), off.is_face[n]);
+    std::vector<std::uint8_t> border(runs.size(), 0);  // per root run
+    for (std::size_t r = 0; r < rows; ++r) {
+        const auto [j, k] = row_of(r);
+        const bool edge_row = j == 0 || k == 0 || j + 1 == ny || k + 1 == nz;
+        for (std::size_t q = runs.first[r]; q < runs.first[r + 1]; ++q)
+            if (edge_row || runs.lo[q] == 0 || runs.hi[q] + 1 == nx) border[uf.find(q)] = 1;
+    }
+    std::vector<int> id(runs.size(), -1);  // per root run, its cavity
+    std::vector<Cavity> out;
+    auto touch = [&](Cavity& c, int i, int j, int k) {
+        const int l = t.label[g.index(i, j, k)];
+        if (l >= 0) c.touching.push_back(l);
+    };
+    for (std::size_t r = 0; r < rows; ++r) {
+        const auto [j, k] = row_of(r);
+        for (std::size_t q = runs.first[r]; q < runs.first[r + 1]; ++q) {
+            const std::size_t root = uf.find(q);
+            if (border[root]) continue;
+            int& c = id[root];
+            if (c < 0) {
+                c = static_cast<int>(out.size());
+                out.emplace_back();
+            }
+            Cavity& cav = out[static_cast<std::size_t>(c)];
+            grow(cav.box, runs.lo[q], j, k);
+            grow(cav.box, runs.hi[q], j, k);
+            // A run that does not reach the border has all its face neighbours in the grid.
+            touch(cav, runs.lo[q] - 1, j, k);
+            touch(cav, runs.hi[q] + 1, j, k);
+            for (int i = runs.lo[q]; i <= runs.hi[q]; ++i) {
+                touch(cav, i, j - 1, k);
+                touch(cav, i, j + 1, k);
+                touch(cav, i, j, k - 1);
+                touch(cav, i, j, k + 1);
+            }
         }
     }
-    return bg;
+    return out;
 }
 
 // A cavity touching several components belongs to the smallest whose box holds it.
@@ -206,17 +260,9 @@ VoxelTopology voxel_topology(const GridGeometry& g, const std::vector<std::uint8
     t.label.assign(g.size(), -1);
     const std::vector<Box> boxes = label_components(g, inside, t);
     add_euler_characteristics(g, inside, t);
-    // Cavities: background components that do not reach the grid's border.
-    const Offsets off(g);
-    std::vector<int> back(g.size(), -1);
-    std::vector<std::size_t> stack;
-    int next = 0;
-    for (std::size_t s = 0; s < g.size(); ++s) {
-        if (inside[s] || back[s] >= 0) continue;
-        const Background bg = flood_background(g, off, inside, t, s, next++, back, stack);
-        if (bg.border || bg.touching.empty()) continue;
-        ++t.components[static_cast<std::size_t>(cavity_owner(bg.touching, bg.box, boxes))].cavities;
-    }
+    for (const Cavity& c : cavities(g, inside, t))
+        if (!c.touching.empty())
+            ++t.components[static_cast<std::size_t>(cavity_owner(c.touching, c.box, boxes))].cavities;
     for (auto& c : t.components) c.genus = static_cast<int>(1 + c.cavities - c.euler);
     return t;
 }
