@@ -55,10 +55,17 @@ void BM_InteriorDistance(benchmark::State& state) {
     for (auto _ : state) benchmark::DoNotOptimize(interior_distance(m));
 }
 
+void BM_InteriorDistanceOpenVdb(benchmark::State& state) {
+    if (!armadillo()) return state.SkipWithError("shared data not found (set SKELSEG_DATA)");
+    const InteriorMask& m = mask_at(static_cast<int>(state.range(0)));
+    for (auto _ : state) benchmark::DoNotOptimize(interior_distance_openvdb(m));
+}
+
 }  // namespace
 
 BENCHMARK(BM_Voxelize)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelTopology)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InteriorDistance)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InteriorDistanceOpenVdb)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -12,8 +12,14 @@ namespace skelseg {
 
 //! Per voxel of mask.geom: the distance in voxels from an interior voxel's centre to the
 //! boundary of the voxelized object (the iso-surface halfway between inside and outside voxel
-//! centres), solved by OpenVDB's fast sweeping (fogToSdf); 0 outside.
+//! centres); 0 outside. The fast sweeping of OpenVDB's fogToSdf (Zhao's scheme: Godunov's upwind
+//! update, four diagonal slice orders each way, three iterations), on the dense grid: the same
+//! operations in the same order give the same floats, at a tenth of the sparse tree's cost.
 std::vector<float> interior_distance(const InteriorMask& mask);
+
+//! interior_distance by OpenVDB's fogToSdf itself (a fog volume of the mask, iso-value 0.5): the
+//! reference the dense sweep is tested and benchmarked against.
+std::vector<float> interior_distance_openvdb(const InteriorMask& mask);
 
 //! The distance (as interior_distance gives it) at the voxel nearest p (continuous index
 //! coordinates); 0 outside the grid.
