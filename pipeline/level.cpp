@@ -43,10 +43,12 @@ public:
         // Shells of cells at Chebyshev distance r, until the nearest found lies inside the shell.
         for (int r = 0; r < 4096; ++r) {
             for (int dz = -r; dz <= r; ++dz)
-                for (int dy = -r; dy <= r; ++dy)
-                    for (int dx = -r; dx <= r; ++dx)
-                        if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) == r)
-                            visit_cell({c[0] + dx, c[1] + dy, c[2] + dz}, p, best, bd);
+                for (int dy = -r; dy <= r; ++dy) {
+                    // On the shell's faces in z or y the whole row; otherwise its two ends.
+                    const bool full = std::abs(dz) == r || std::abs(dy) == r;
+                    for (int dx = -r; dx <= r; dx += full || r == 0 ? 1 : 2 * r)
+                        visit_cell({c[0] + dx, c[1] + dy, c[2] + dz}, p, best, bd);
+                }
             if (best >= 0 && std::sqrt(bd) < r * cell_) break;
         }
         return best;
@@ -184,7 +186,8 @@ public:
           d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)),
           locator_(bm.centroid, 4.0 * geom_.voxel_size),
           graph_(run.level.skeleton.graph),
-          orig_(identity(graph_.points.size())) {}
+          orig_(identity(graph_.points.size())),
+          nearest_face_(graph_.points.size(), kNotLocated) {}
 
     // Every branch in turn; returns the next free label.
     int run() {
@@ -380,7 +383,7 @@ private:
         for (int f : bd.part_faces) run_.labels[static_cast<std::size_t>(f)] = rec.label;
         for (const auto& c : at) lv_.cut_world.push_back(geom_.world(c));
         for (std::size_t p = 0; p < graph_.points.size(); ++p) {
-            const int f = locator_.nearest(geom_.world(graph_.points[p]));
+            const int f = nearest_face(p);
             if (f >= 0 && run_.labels[static_cast<std::size_t>(f)] == rec.label) remove_[p] = 1;
         }
     }
@@ -406,6 +409,14 @@ private:
             return;
         }
         pending_.push_back({cut.zones[0], at, prof_index, sample});
+    }
+
+    // The face whose centroid is nearest point p of graph_, found once per point of the level's
+    // skeleton (points only go, so each keeps its position).
+    int nearest_face(std::size_t p) {
+        int& f = nearest_face_[static_cast<std::size_t>(orig_[p])];
+        if (f == kNotLocated) f = locator_.nearest(geom_.world(graph_.points[p]));
+        return f;
     }
 
     static std::vector<int> identity(std::size_t n) {
@@ -439,6 +450,8 @@ private:
     bool recompute_ = true;                   // a cut was accepted: avgH again
     std::vector<LoneRingCut> pending_;
     int next_label_ = 1;
+    static constexpr int kNotLocated = -2;
+    std::vector<int> nearest_face_;  // per original point: its nearest face (nearest_face), or kNotLocated
 };
 
 }  // namespace
