@@ -104,8 +104,10 @@ std::optional<std::pair<double, double>> fit_curvatures(const TriMesh& mesh, con
     s.qr.compute(s.A);
     const Eigen::Matrix<double, 5, 5> R = s.qr.matrixQR().topRows<5>().triangularView<Eigen::Upper>();
     s.h.applyOnTheLeft(s.qr.householderQ().adjoint());
-    const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>, Eigen::NoQRPreconditioner> svd(R);
-    if (svd.singularValues()(4) < 1e-9 * svd.singularValues()(0)) return std::nullopt;
+    if (!detail::clearly_full_rank(R)) {
+        const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>, Eigen::NoQRPreconditioner> svd(R);
+        if (svd.singularValues()(4) < detail::kRankTolerance * svd.singularValues()(0)) return std::nullopt;
+    }
     // Full rank, so the least-squares solution is R⁻¹ Qᵀh.
     const Eigen::Matrix<double, 5, 1> c = R.triangularView<Eigen::Upper>().solve(s.h.head<5>());
     // Graph surface h(x, y): first and second fundamental forms at the origin.
@@ -166,5 +168,20 @@ std::vector<double> normalized_min_curvature(const PrincipalCurvatures& k) {
     for (std::size_t i = 0; i < out.size(); ++i) out[i] = k.kmin[i] / k.mean_abs;
     return out;
 }
+
+namespace detail {
+
+// R⁻¹ by back substitution; where the bound stays below half the test's limit, the SVD's singular
+// values (accurate to about ε σ_max, so σ_min to a relative 1e-7 at the limit) pass the test too.
+bool clearly_full_rank(const Eigen::Matrix<double, 5, 5>& R) {
+    for (int i = 0; i < 5; ++i)
+        if (R(i, i) == 0.0) return false;
+    const Eigen::Matrix<double, 5, 5> inverse =
+        R.triangularView<Eigen::Upper>().solve(Eigen::Matrix<double, 5, 5>::Identity());
+    const double bound = R.norm() * inverse.norm();
+    return std::isfinite(bound) && bound < 0.5 / kRankTolerance;
+}
+
+}  // namespace detail
 
 }  // namespace skelseg

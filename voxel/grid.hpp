@@ -26,6 +26,21 @@ inline constexpr std::array<std::array<int, 3>, 26> kAllNeighbours = [] {
     return n;
 }();
 
+//! The voxel index nearest a continuous index coordinate: std::lround's rounding (halves away
+//! from zero) without its library call, for the inner loops that sample grids. Exact for
+//! |x| < 2³¹ (x − trunc(x) is exact in floating point); farther coordinates lie outside any grid
+//! and give INT_MIN or INT_MAX.
+inline int nearest_index(double x) {
+    if (!(x > -2147483648.0 && x < 2147483647.0)) return x > 0 ? 2147483647 : -2147483647 - 1;
+    int t = static_cast<int>(x);
+    const double f = x - static_cast<double>(t);
+    if (f >= 0.5)
+        ++t;
+    else if (f <= -0.5)
+        --t;
+    return t;
+}
+
 //! Where a dense grid sits. Voxel (i, j, k) has its centre at (offset + (i, j, k)) · voxel_size in
 //! world space, exactly as OpenVDB's linear transform with that voxel size maps index
 //! coordinate offset + (i, j, k). Storage is x-fastest: index = (k · ny + j) · nx + i.

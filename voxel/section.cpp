@@ -32,8 +32,7 @@ std::size_t flood_section(const InteriorMask& mask, const Eigen::Vector3d& p, co
                           const Eigen::Vector3d& v, Visit&& visit) {
     auto inside = [&](int a, int b) {
         const Eigen::Vector3d q = p + a * u + b * v;
-        return mask.at(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())),
-                       static_cast<int>(std::lround(q.z())));
+        return mask.at(nearest_index(q.x()), nearest_index(q.y()), nearest_index(q.z()));
     };
     if (!inside(0, 0)) return 0;
     const auto& d = mask.geom.dims;
@@ -64,9 +63,13 @@ std::size_t flood_section(const InteriorMask& mask, const Eigen::Vector3d& p, co
         for (int q = 0; q < 4; ++q) {
             if (na[q] < -m || na[q] > m || nb[q] < -m || nb[q] > m) continue;
             const std::size_t id = cell(na[q], nb[q]);
-            if (seen[id] || !inside(na[q], nb[q])) continue;
-            seen[id] = 1;
+            if (seen[id]) continue;  // flooded, or sampled outside before
             touched.push_back(static_cast<int>(id));
+            if (!inside(na[q], nb[q])) {
+                seen[id] = 2;
+                continue;
+            }
+            seen[id] = 1;
             stack.push_back(static_cast<int>(id));
         }
     }

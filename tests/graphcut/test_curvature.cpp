@@ -4,6 +4,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
 
 using namespace skelseg;
 
@@ -132,4 +136,40 @@ TEST(Curvature, AnOpenPieceFarFromTheOriginKeepsItsSigns) {
     // A part passes its mesh's orientation: told the faces face inwards, the signs flip.
     const auto inward = principal_curvatures(m, -1.0);
     EXPECT_NEAR(inward.kmin[centre], -1.0 / r, 0.02 / r);
+}
+
+TEST(Curvature, RankCertificateNeverContradictsTheSvd) {
+    // Triangular factors of U diag(σ) Vᵀ with condition numbers from 1 to 1e13, clustered about
+    // the test's limit of 1e9: where the certificate says full rank the SVD passes the test, and
+    // it says so for every well-conditioned one (the fits it saves the SVD on).
+    std::mt19937 rng(3);
+    std::normal_distribution<double> normal;
+    std::uniform_real_distribution<double> exponent(0.0, 13.0), near(8.0, 10.0);
+    int certified = 0, well_conditioned = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+        Eigen::Matrix<double, 5, 5> M;
+        for (int i = 0; i < 25; ++i) M(i / 5, i % 5) = normal(rng);
+        const Eigen::HouseholderQR<Eigen::Matrix<double, 5, 5>> qu(M);
+        for (int i = 0; i < 25; ++i) M(i / 5, i % 5) = normal(rng);
+        const Eigen::HouseholderQR<Eigen::Matrix<double, 5, 5>> qv(M);
+        const double kappa = std::pow(10.0, trial % 2 ? exponent(rng) : near(rng));
+        Eigen::Matrix<double, 5, 1> sigma;
+        for (int i = 0; i < 5; ++i) sigma(i) = std::pow(kappa, -i / 4.0);
+        const Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>(qu.householderQ()) * sigma.asDiagonal() *
+                                              Eigen::Matrix<double, 5, 5>(qv.householderQ()).transpose();
+        const Eigen::HouseholderQR<Eigen::Matrix<double, 5, 5>> qr(A);
+        const Eigen::Matrix<double, 5, 5> R = qr.matrixQR().triangularView<Eigen::Upper>();
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd{R});  // dynamic: GCC 12 misreads the fixed one
+        const bool passes = svd.singularValues()(4) >= detail::kRankTolerance * svd.singularValues()(0);
+        if (detail::clearly_full_rank(R)) {
+            ++certified;
+            EXPECT_TRUE(passes) << "condition " << kappa;
+        }
+        if (kappa < 1e7) {
+            ++well_conditioned;
+            EXPECT_TRUE(detail::clearly_full_rank(R)) << "condition " << kappa;
+        }
+    }
+    EXPECT_GT(certified, 1000);
+    EXPECT_GT(well_conditioned, 1000);
 }

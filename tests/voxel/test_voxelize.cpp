@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 using namespace skelseg;
 
@@ -141,4 +142,20 @@ TEST(Voxelize, OptionsOutOfRangeAreConfigErrors) {
         EXPECT_THROW(voxelize(soup_of(s.mesh), bad), ConfigError);
     }
     EXPECT_NO_THROW(VoxelizeOptions{}.validate());
+}
+
+TEST(Grid, NearestIndexRoundsAsLround) {
+    // Halves (away from zero), their neighbours one ulp either side, and random coordinates.
+    std::vector<double> xs;
+    for (int i = -40; i <= 40; ++i) {
+        const double h = i + 0.5;
+        xs.insert(xs.end(), {h, std::nextafter(h, -1e9), std::nextafter(h, 1e9), static_cast<double>(i),
+                             std::nextafter(static_cast<double>(i), -1e9), 0.49999999999999994});
+    }
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> any(-3e5, 3e5);
+    for (int i = 0; i < 10000; ++i) xs.push_back(any(rng));
+    for (const double x : xs) ASSERT_EQ(nearest_index(x), std::lround(x)) << x;
+    EXPECT_LT(nearest_index(std::nan("")), -1000000);
+    EXPECT_GT(nearest_index(1e300), 1000000);
 }
