@@ -1,9 +1,11 @@
 #include "core/program_id.hpp"
 
 #include <fmt/format.h>
+#include <xxhash.h>
 
 #include <cstdint>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 namespace skelseg {
@@ -12,17 +14,15 @@ const std::string& program_id() {
     static const std::string id = [] {
         std::ifstream in("/proc/self/exe", std::ios::binary);
         if (!in) return std::string("unknown");
-        std::uint64_t h = 14695981039346656037ull;
+        // XXH3: the 10 MB executable in about a millisecond (byte-wise FNV-1a took 15–20 ms).
+        const std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(), &XXH3_freeState);
+        XXH3_64bits_reset(state.get());
         std::vector<char> buf(1 << 20);
         while (in) {
             in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-            const auto got = static_cast<std::size_t>(in.gcount());
-            for (std::size_t i = 0; i < got; ++i) {
-                h ^= static_cast<unsigned char>(buf[i]);
-                h *= 1099511628211ull;
-            }
+            XXH3_64bits_update(state.get(), buf.data(), static_cast<std::size_t>(in.gcount()));
         }
-        return fmt::format("{:016x}", h);
+        return fmt::format("{:016x}", XXH3_64bits_digest(state.get()));
     }();
     return id;
 }

@@ -7,7 +7,7 @@
 
 namespace skelseg {
 
-//! FNV-1a (64 bit) of /proc/self/exe as 16 hex digits, computed once per process; "unknown"
+//! XXH3 (64 bit) of /proc/self/exe as 16 hex digits, computed once per process; "unknown"
 //! where the executable cannot be read.
 const std::string& program_id();
 
