@@ -5,58 +5,69 @@
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Morphology.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <utility>
 
 namespace skelseg {
 
 namespace {
 
-// The interior's voxels by their face neighbours: boundary voxels (one of the six outside, or
-// beyond the grid) with the distance OpenVDB's fog initialisation gives them, h / √(4n) for n axes
-// with a crossing (the iso-surface at 0.5 lies half a voxel away along each), and the rest, which
-// the sweeps solve for, at the largest float.
-struct SweepStart {
-    std::vector<float> u;         // per voxel, world units; 0 outside
-    std::vector<std::size_t> at;  // the voxels to solve for, in storage order
+// The interior as the sweeps see it: its voxels numbered in storage order, each one's distance
+// (world units), and for the voxels the sweeps solve for, the numbers of their six face neighbours
+// (all interior: a voxel with a face neighbour outside, or beyond the grid, is a boundary voxel).
+// Boundary voxels start at OpenVDB's fog initialisation, h / √(4n) for n axes with a crossing
+// (the iso-surface at 0.5 lies half a voxel away along each); the rest at the largest float.
+struct SweepDomain {
+    std::vector<std::size_t> voxel;                        // per number, its grid index
+    std::vector<float> u;                                  // per number
+    std::vector<std::uint32_t> solved;                     // the numbers solved for, in storage order
+    std::vector<std::array<std::uint32_t, 6>> neighbours;  // per solved voxel: −x, +x, −y, +y, −z, +z
 };
-SweepStart sweep_start(const InteriorMask& mask, float h) {
+SweepDomain sweep_domain(const InteriorMask& mask, float h) {
     const GridGeometry& g = mask.geom;
-    SweepStart s;
-    s.u.assign(g.size(), 0.0f);
+    SweepDomain d;
+    // Only interior entries are written and read: left uninitialised (no pass over the grid).
+    const std::unique_ptr<std::uint32_t[]> number(new std::uint32_t[g.size()]);
+    for (std::size_t v = 0; v < g.size(); ++v)
+        if (mask.inside[v]) {
+            number[v] = static_cast<std::uint32_t>(d.voxel.size());
+            d.voxel.push_back(v);
+        }
+    d.u.resize(d.voxel.size());
     auto in = [&](int i, int j, int k) { return g.contains(i, j, k) && mask.inside[g.index(i, j, k)] != 0; };
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) {
-                const std::size_t v = g.index(i, j, k);
-                if (!mask.inside[v]) continue;
-                const int axes = int{!in(i - 1, j, k) || !in(i + 1, j, k)} + int{!in(i, j - 1, k) || !in(i, j + 1, k)} +
-                                 int{!in(i, j, k - 1) || !in(i, j, k + 1)};
-                if (axes == 0) {
-                    s.u[v] = std::numeric_limits<float>::max();
-                    s.at.push_back(v);
-                    continue;
-                }
-                float sum = 0.0f;  // as OpenVDB sums it: 1 / d² with d = 0.5 per axis
-                for (int a = 0; a < axes; ++a) sum += 1.0f / (0.5f * 0.5f);
-                s.u[v] = h / std::sqrt(sum);
-            }
-    return s;
+    for (std::size_t q = 0; q < d.voxel.size(); ++q) {
+        const auto [i, j, k] = g.coords(d.voxel[q]);
+        const int axes = int{!in(i - 1, j, k) || !in(i + 1, j, k)} + int{!in(i, j - 1, k) || !in(i, j + 1, k)} +
+                         int{!in(i, j, k - 1) || !in(i, j, k + 1)};
+        if (axes == 0) {
+            d.u[q] = std::numeric_limits<float>::max();
+            d.solved.push_back(static_cast<std::uint32_t>(q));
+            d.neighbours.push_back({number[g.index(i - 1, j, k)], number[g.index(i + 1, j, k)],
+                                    number[g.index(i, j - 1, k)], number[g.index(i, j + 1, k)],
+                                    number[g.index(i, j, k - 1)], number[g.index(i, j, k + 1)]});
+            continue;
+        }
+        float sum = 0.0f;  // as OpenVDB sums it: 1 / d² with d = 0.5 per axis
+        for (int a = 0; a < axes; ++a) sum += 1.0f / (0.5f * 0.5f);
+        d.u[q] = h / std::sqrt(sum);
+    }
+    return d;
 }
 
 // Godunov's upwind update of one voxel from its face neighbours' distances (world units), the
 // one-, two- and three-neighbour solutions of Σ [x − dᵢ]₊² = h² tried in that order; the value
 // only decreases. The same operations in the same order as OpenVDB's SweepingKernel.
-inline void godunov_update(float* u, std::size_t v, std::ptrdiff_t sy, std::ptrdiff_t sz, float h, float sqrt2h) {
-    const auto at = [&](std::ptrdiff_t d) { return u[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(v) + d)]; };
-    float d1 = std::min(at(-1), at(1)), d2 = std::min(at(-sy), at(sy)), d3 = std::min(at(-sz), at(sz));
+inline void godunov_update(float* u, std::uint32_t self, const std::array<std::uint32_t, 6>& n, float h, float sqrt2h) {
+    float d1 = std::min(u[n[0]], u[n[1]]), d2 = std::min(u[n[2]], u[n[3]]), d3 = std::min(u[n[4]], u[n[5]]);
     if (!(d1 < 1000.0f || d2 < 1000.0f || d3 < 1000.0f)) return;  // OpenVDB's test for a known neighbour
-    float& value = u[v];
+    float& value = u[self];
     if (d2 < d1) std::swap(d1, d2);
     if (d3 < d2) std::swap(d2, d3);
     if (d2 < d1) std::swap(d1, d2);
@@ -105,36 +116,40 @@ std::vector<float> interior_distance(const InteriorMask& mask) {
     if (mask.count == 0) return out;
     const auto h = static_cast<float>(g.voxel_size);
     const float sqrt2h = std::sqrt(2.0f) * h;
-    SweepStart s = sweep_start(mask, h);
-    // The voxels to solve for sorted by each of the four diagonal slice keys i ± j ± k (a voxel's
-    // face neighbours lie in the slices either side, so the order within a slice is immaterial).
+    SweepDomain d = sweep_domain(mask, h);
+    // The solved voxels in each of the four diagonal slice orders i ± j ± k (a voxel's face
+    // neighbours lie in the slices either side, so the order within a slice is immaterial), each
+    // order with its own copy of the neighbour numbers, read front to back and back to front.
     const int span = g.dims[0] + g.dims[1] + g.dims[2];
-    const auto n = s.at.size();
-    std::vector<std::size_t> order(4 * n);
-    std::vector<std::size_t> count(static_cast<std::size_t>(2 * span + 1));
-    for (int kern = 0; kern < 4; ++kern) {
+    const std::size_t n = d.solved.size();
+    struct Step {
+        std::uint32_t self;
+        std::array<std::uint32_t, 6> n;
+    };
+    std::vector<std::array<int, 3>> at(n);
+    for (std::size_t q = 0; q < n; ++q) at[q] = g.coords(d.voxel[d.solved[q]]);
+    std::array<std::vector<Step>, 4> order;
+    tbb::parallel_for(0, 4, [&](int kern) {
         const int sj = kern < 2 ? 1 : -1, sk = kern % 2 == 0 ? 1 : -1;
-        auto key = [&](std::size_t v) {
-            const auto c = g.coords(v);
-            const int slice = c[0] + sj * c[1] + sk * c[2] + span;  // in [0, 2 span]
+        auto key = [&](std::size_t q) {
+            const int slice = at[q][0] + sj * at[q][1] + sk * at[q][2] + span;  // in [0, 2 span]
             return static_cast<std::size_t>(slice);
         };
-        std::fill(count.begin(), count.end(), 0);
-        for (const std::size_t v : s.at) ++count[key(v)];
+        std::vector<std::size_t> count(static_cast<std::size_t>(2 * span + 1), 0);
+        for (std::size_t q = 0; q < n; ++q) ++count[key(q)];
         std::size_t first = 0;
         for (auto& c : count) first += std::exchange(c, first);
-        std::size_t* slot = order.data() + static_cast<std::size_t>(kern) * n;
-        for (const std::size_t v : s.at) slot[count[key(v)]++] = v;
-    }
-    const auto sy = static_cast<std::ptrdiff_t>(g.dims[0]), sz = sy * g.dims[1];
+        auto& steps = order[static_cast<std::size_t>(kern)];
+        steps.resize(n);
+        for (std::size_t q = 0; q < n; ++q) steps[count[key(q)]++] = {d.solved[q], d.neighbours[q]};
+    });
+    float* u = d.u.data();
     for (int it = 0; it < kSweepIterations; ++it)
-        for (int kern = 0; kern < 4; ++kern) {
-            const std::size_t* slot = order.data() + static_cast<std::size_t>(kern) * n;
-            for (std::size_t q = 0; q < n; ++q) godunov_update(s.u.data(), slot[q], sy, sz, h, sqrt2h);
-            for (std::size_t q = n; q-- > 0;) godunov_update(s.u.data(), slot[q], sy, sz, h, sqrt2h);
+        for (const auto& steps : order) {
+            for (const Step& s : steps) godunov_update(u, s.self, s.n, h, sqrt2h);
+            for (auto s = steps.rbegin(); s != steps.rend(); ++s) godunov_update(u, s->self, s->n, h, sqrt2h);
         }
-    for (std::size_t v = 0; v < g.size(); ++v)
-        if (mask.inside[v]) out[v] = static_cast<float>(s.u[v] / g.voxel_size);
+    for (std::size_t q = 0; q < d.voxel.size(); ++q) out[d.voxel[q]] = static_cast<float>(d.u[q] / g.voxel_size);
     return out;
 }
 
