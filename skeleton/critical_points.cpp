@@ -59,11 +59,27 @@ void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int d
         }
     if (depth >= o.max_depth) return;
     const double half = size / 2;
+    // The sub-cells' corners: the 3 × 3 × 3 lattice lo + half · (0, 1, 2), each point sampled once.
+    // Along an axis a sub-cell's corner is (lo + half · c) + half · q for c, q in {0, 1}: index 0 is
+    // (c, q) = (0, 0), 2 is (1, 1), and the two ways to 1 give the same double (one term is an
+    // exact zero), so lattice index x is taken as c = x / 2, q = x − c.
+    std::array<Eigen::Vector3d, 27> lattice;
+    for (int z = 0; z < 3; ++z)
+        for (int y = 0; y < 3; ++y)
+            for (int x = 0; x < 3; ++x) {
+                const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(x >> 1, y >> 1, z >> 1);
+                const int at = 9 * z + 3 * y + x;
+                lattice[static_cast<std::size_t>(at)] =
+                    s.at(sub + half * Eigen::Vector3d(x - (x >> 1), y - (y >> 1), z - (z >> 1)));
+            }
     for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(c & 1, c >> 1 & 1, c >> 2 & 1);
+        const int cx = c & 1, cy = c >> 1 & 1, cz = c >> 2 & 1;
+        const Eigen::Vector3d sub = lo + half * Eigen::Vector3d(cx, cy, cz);
         std::array<Eigen::Vector3d, 8> corners;
-        for (int q = 0; q < 8; ++q)
-            corners[static_cast<std::size_t>(q)] = s.at(sub + half * Eigen::Vector3d(q & 1, q >> 1 & 1, q >> 2 & 1));
+        for (int q = 0; q < 8; ++q) {
+            const int at = 9 * (cz + (q >> 2 & 1)) + 3 * (cy + (q >> 1 & 1)) + cx + (q & 1);
+            corners[static_cast<std::size_t>(q)] = lattice[static_cast<std::size_t>(at)];
+        }
         if (straddles(corners)) refine(s, sub, half, depth + 1, o, out, budget);
     }
 }
