@@ -107,29 +107,57 @@ std::pair<double, std::size_t> sum_at(const std::vector<double>& d, const std::v
 
 }  // namespace
 
-SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const Labels& ref) {
+namespace {
+
+// What the scores read of the mesh and the segmentation alone, computed once for all references:
+// face areas and centres, the area-weighted mean distance to the centroid, the cut's vertices and
+// the geodesic distance from them.
+struct ScoredSide {
+    std::vector<double> area;
+    std::vector<Eigen::Vector3d> centre;
+    double total = 0.0;
+    double radius = 0.0;
+    std::vector<int> cut;
+    std::vector<double> from_cut;  // empty where the segmentation has no cut
+};
+
+ScoredSide scored_side(const TriMesh& m, const Labels& seg) {
     const std::size_t n = m.n_faces();
-    if (seg.size() != n || ref.size() != n)
-        throw InputError(
-            fmt::format("segmentations have {} and {} labels but the mesh has {} faces", seg.size(), ref.size(), n));
+    if (seg.size() != n)
+        throw InputError(fmt::format("the segmentation has {} labels but the mesh has {} faces", seg.size(), n));
     if (n < 2) throw InputError("scoring needs a mesh with at least two faces");
-    SegmentationScores s;
-    std::vector<double> area(n), ones(n, 1.0);
+    ScoredSide side;
+    side.area.resize(n);
+    side.centre.resize(n);
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    std::vector<Eigen::Vector3d> centre(n);
-    double total = 0;
     for (auto f : m.faces()) {
         std::array<Eigen::Vector3d, 3> p;
         int i = 0;
         for (auto v : m.fv_range(f)) p[static_cast<std::size_t>(i++)] = {m.point(v)[0], m.point(v)[1], m.point(v)[2]};
         const auto fi = static_cast<std::size_t>(f.idx());
-        area[fi] = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
-        centre[fi] = (p[0] + p[1] + p[2]) / 3.0;
-        centroid += area[fi] * centre[fi];
-        total += area[fi];
+        side.area[fi] = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+        side.centre[fi] = (p[0] + p[1] + p[2]) / 3.0;
+        centroid += side.area[fi] * side.centre[fi];
+        side.total += side.area[fi];
     }
-    if (!(total > 0)) throw InputError("scoring needs a mesh with non-zero area");
-    centroid /= total;
+    if (!(side.total > 0)) throw InputError("scoring needs a mesh with non-zero area");
+    centroid /= side.total;
+    for (std::size_t f = 0; f < n; ++f) side.radius += side.area[f] * (side.centre[f] - centroid).norm();
+    side.radius /= side.total;
+    side.cut = cut_vertices(m, seg);
+    if (!side.cut.empty()) side.from_cut = distance_from(m, side.cut);
+    return side;
+}
+
+SegmentationScores score_with(const TriMesh& m, const ScoredSide& side, const Labels& seg, const Labels& ref) {
+    const std::size_t n = m.n_faces();
+    if (ref.size() != n)
+        throw InputError(
+            fmt::format("segmentations have {} and {} labels but the mesh has {} faces", seg.size(), ref.size(), n));
+    SegmentationScores s;
+    const std::vector<double>& area = side.area;
+    const std::vector<double> ones(n, 1.0);
+    const double total = side.total;
 
     // Rand index over face pairs; the benchmark's evaluator divides by (n − 1)² / 2.
     {
@@ -164,20 +192,27 @@ SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const
     // centroid. (The mean of the two directional means weighs the shorter cut as much as the
     // longer: it was lower than the evaluator's on 27 of 28 models checked.)
     {
-        const auto c1 = cut_vertices(m, seg), c2 = cut_vertices(m, ref);
+        const std::vector<int>& c1 = side.cut;
+        const auto c2 = cut_vertices(m, ref);
         if (c1.empty() || c2.empty()) {
             s.cut_discrepancy = std::numeric_limits<double>::quiet_NaN();
         } else {
-            double radius = 0;
-            for (std::size_t f = 0; f < n; ++f) radius += area[f] * (centre[f] - centroid).norm();
-            radius /= total;
             const auto [s12, n12] = sum_at(distance_from(m, c2), c1);
-            const auto [s21, n21] = sum_at(distance_from(m, c1), c2);
-            s.cut_discrepancy = n12 + n21 ? (s12 + s21) / static_cast<double>(n12 + n21) / radius
+            const auto [s21, n21] = sum_at(side.from_cut, c2);
+            s.cut_discrepancy = n12 + n21 ? (s12 + s21) / static_cast<double>(n12 + n21) / side.radius
                                           : std::numeric_limits<double>::quiet_NaN();
         }
     }
     return s;
+}
+
+}  // namespace
+
+SegmentationScores score_segmentation(const TriMesh& m, const Labels& seg, const Labels& ref) {
+    if (ref.size() != m.n_faces() || seg.size() != m.n_faces())
+        throw InputError(fmt::format("segmentations have {} and {} labels but the mesh has {} faces", seg.size(),
+                                     ref.size(), m.n_faces()));
+    return score_with(m, scored_side(m, seg), seg, ref);
 }
 
 SegmentationScores mean_scores(const std::vector<SegmentationScores>& all) {
@@ -227,7 +262,12 @@ nlohmann::json to_json(const SegmentationScores& s) {
 
 ReferenceScores score_against(const TriMesh& mesh, const Labels& segmentation, const std::vector<Labels>& references) {
     ReferenceScores out;
-    for (const auto& ref : references) out.each.push_back(score_segmentation(mesh, segmentation, ref));
+    if (references.empty()) {
+        out.mean = mean_scores(out.each);
+        return out;
+    }
+    const ScoredSide side = scored_side(mesh, segmentation);
+    for (const auto& ref : references) out.each.push_back(score_with(mesh, side, segmentation, ref));
     out.mean = mean_scores(out.each);
     return out;
 }
