@@ -19,6 +19,9 @@ namespace skelseg {
 
 namespace {
 
+// The start value of the voxels to solve for: no distance known yet.
+constexpr float kUnknown = std::numeric_limits<float>::max();
+
 // The interior as the sweeps see it: its voxels numbered in storage order, each one's distance
 // (world units), and for the voxels the sweeps solve for, the numbers of their six face neighbours
 // (all interior: a voxel with a face neighbour outside, or beyond the grid, is a boundary voxel).
@@ -47,7 +50,7 @@ SweepDomain sweep_domain(const InteriorMask& mask, float h) {
         const int axes = int{!in(i - 1, j, k) || !in(i + 1, j, k)} + int{!in(i, j - 1, k) || !in(i, j + 1, k)} +
                          int{!in(i, j, k - 1) || !in(i, j, k + 1)};
         if (axes == 0) {
-            d.u[q] = std::numeric_limits<float>::max();
+            d.u[q] = kUnknown;
             d.solved.push_back(static_cast<std::uint32_t>(q));
             d.neighbours.push_back({number[g.index(i - 1, j, k)], number[g.index(i + 1, j, k)],
                                     number[g.index(i, j - 1, k)], number[g.index(i, j + 1, k)],
@@ -66,7 +69,7 @@ SweepDomain sweep_domain(const InteriorMask& mask, float h) {
 // only decreases. The same operations in the same order as OpenVDB's SweepingKernel.
 inline void godunov_update(float* u, std::uint32_t self, const std::array<std::uint32_t, 6>& n, float h, float sqrt2h) {
     float d1 = std::min(u[n[0]], u[n[1]]), d2 = std::min(u[n[2]], u[n[3]]), d3 = std::min(u[n[4]], u[n[5]]);
-    if (!(d1 < 1000.0f || d2 < 1000.0f || d3 < 1000.0f)) return;  // OpenVDB's test for a known neighbour
+    if (!(d1 < kUnknown || d2 < kUnknown || d3 < kUnknown)) return;  // no neighbour known yet
     float& value = u[self];
     if (d2 < d1) std::swap(d1, d2);
     if (d3 < d2) std::swap(d2, d3);

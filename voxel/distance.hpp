@@ -14,11 +14,15 @@ namespace skelseg {
 //! boundary of the voxelized object (the iso-surface halfway between inside and outside voxel
 //! centres); 0 outside. The fast sweeping of OpenVDB's fogToSdf (Zhao's scheme: Godunov's upwind
 //! update, four diagonal slice orders each way, three iterations), on the dense grid: the same
-//! operations in the same order give the same floats, at a tenth of the sparse tree's cost.
+//! operations in the same order give the same floats, at a tenth of the sparse tree's cost. One
+//! difference: OpenVDB takes a neighbour 1000 world units or more away as not yet known, so in a
+//! mesh with large coordinates its distances stop growing past 1000 units; here they do not, and
+//! the distances in voxels are the same at any scale.
 std::vector<float> interior_distance(const InteriorMask& mask);
 
 //! interior_distance by OpenVDB's fogToSdf itself (a fog volume of the mask, iso-value 0.5): the
-//! reference the dense sweep is tested and benchmarked against.
+//! reference the dense sweep is tested and benchmarked against (where distances stay below 1000
+//! world units).
 std::vector<float> interior_distance_openvdb(const InteriorMask& mask);
 
 //! The distance (as interior_distance gives it) at the voxel nearest p (continuous index

@@ -58,6 +58,12 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
             fmt::format("the mesh's coordinates (extent {:.3g}, up to {:.3g} from the origin) are out of "
                         "the range a voxel grid can hold: scale or centre the mesh",
                         longest, reach));
+    // OpenVDB refuses a transform whose scale's determinant is below 3e-15 (voxels under 1.44e-5).
+    if (g.voxel_size * g.voxel_size * g.voxel_size < 3e-15)
+        throw InputError(
+            fmt::format("the mesh is too small to voxelize: at voxel.resolution {} its voxels would be {:.3g} "
+                        "across, below OpenVDB's smallest (1.44e-5); scale the mesh up (its longest side is {:.3g})",
+                        o.resolution, g.voxel_size, longest));
     for (int a = 0; a < 3; ++a) {
         const int lo = static_cast<int>(std::floor(box.min[a] / g.voxel_size)) - o.padding;
         const int hi = static_cast<int>(std::ceil(box.max[a] / g.voxel_size)) + o.padding;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -59,4 +60,20 @@ TEST(InteriorDistance, SlabIsHalfAVoxelPlusTheStepsToItsFace) {
     for (int z = 2; z <= 10; ++z)
         EXPECT_FLOAT_EQ(d[m.geom.index(20, 20, z)], 0.5f + static_cast<float>(std::min(z - 2, 10 - z)));
     EXPECT_EQ(d[m.geom.index(6, 6, 1)], 0.0f);
+}
+
+TEST(InteriorDistance, DoesNotDependOnTheVoxelSize) {
+    // In voxels, the same at any voxel size: with a power of two the world-unit arithmetic scales
+    // exactly. (OpenVDB's sweep takes neighbours 1000 world units or more away as unknown, so in a
+    // mesh measured in millimetres its distances stopped growing past a metre.)
+    auto ball = [](double voxel_size) {
+        auto m = analytic_mask({40, 40, 40},
+                               [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 15; });
+        m.geom.voxel_size = voxel_size;
+        return m;
+    };
+    const auto unit = interior_distance(ball(1.0));
+    EXPECT_EQ(interior_distance(ball(1024.0)), unit);
+    EXPECT_EQ(interior_distance(ball(1.0 / 1024.0)), unit);
+    EXPECT_GT(*std::max_element(unit.begin(), unit.end()), 13.0f);  // the centre, 14.5 from the iso-surface
 }

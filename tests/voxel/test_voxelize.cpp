@@ -159,3 +159,26 @@ TEST(Grid, NearestIndexRoundsAsLround) {
     EXPECT_LT(nearest_index(std::nan("")), -1000000);
     EXPECT_GT(nearest_index(1e300), 1000000);
 }
+
+TEST(Voxelize, MeshTooSmallForOpenVdbsVoxelsIsAnInputError) {
+    // A torus 1e-4 across at 96 voxels: voxels of 1e-6, below OpenVDB's smallest transform; at
+    // 1e-2 across it voxelizes.
+    for (const double size : {1e-4, 1e-2}) {
+        SCOPED_TRACE(size);
+        TriangleSoup soup = soup_of(make_shape("torus").mesh);
+        const BoundingBox box = bounding_box(soup.points);
+        for (auto& p : soup.points) p = (p - box.min) * (size / box.extent().maxCoeff());
+        VoxelizeOptions o;
+        o.resolution = 96;
+        if (size < 1e-3) {
+            try {
+                voxelize(soup, o);
+                FAIL() << "expected an InputError";
+            } catch (const InputError& e) {
+                EXPECT_NE(std::string(e.what()).find("too small to voxelize"), std::string::npos) << e.what();
+            }
+        } else {
+            EXPECT_GT(voxelize(soup, o).mask.count, 1000u);
+        }
+    }
+}
