@@ -4,6 +4,7 @@
 #include "core/fill_holes.hpp"
 #include "core/mesh_info.hpp"
 #include "core/progress.hpp"
+#include "voxel/topology.hpp"
 #include "voxel/vdb_common.hpp"
 
 #include <fmt/format.h>
@@ -119,44 +120,17 @@ std::vector<std::uint8_t> flood_from_border(const GridGeometry& g, const std::ve
 
 namespace {
 
-// 6-connected components of the interior: a component id per voxel (-1 outside) and sizes.
-std::pair<std::vector<int>, std::vector<std::size_t>> label_components(const InteriorMask& mask) {
-    const GridGeometry& g = mask.geom;
-    std::vector<int> label(g.size(), -1);
-    std::vector<std::size_t> sizes;
-    std::vector<std::size_t> stack;
-    for (std::size_t s = 0; s < g.size(); ++s) {
-        if (!mask.inside[s] || label[s] >= 0) continue;
-        const int id = static_cast<int>(sizes.size());
-        sizes.push_back(0);
-        label[s] = id;
-        stack.push_back(s);
-        while (!stack.empty()) {
-            const auto [i, j, k] = g.coords(stack.back());
-            stack.pop_back();
-            ++sizes.back();
-            for (const auto& d : kFaceNeighbours) {
-                if (!mask.at(i + d[0], j + d[1], k + d[2])) continue;
-                const std::size_t w = g.index(i + d[0], j + d[1], k + d[2]);
-                if (label[w] < 0) {
-                    label[w] = id;
-                    stack.push_back(w);
-                }
-            }
-        }
-    }
-    return {std::move(label), std::move(sizes)};
-}
-
-// Removes components smaller than min_voxels; returns how many went.
-std::size_t remove_specks(InteriorMask& mask, std::size_t min_voxels) {
+// Removes interior components (6-connected, as voxel_topology counts them) smaller than
+// min_voxels; returns how many went. `topology`: the mask's, where already counted.
+std::size_t remove_specks(InteriorMask& mask, std::size_t min_voxels, const std::optional<VoxelTopology>& topology) {
     if (min_voxels <= 1) return 0;
-    const auto [label, sizes] = label_components(mask);
+    const VoxelTopology counted = topology ? VoxelTopology{} : voxel_topology(mask);
+    const VoxelTopology& t = topology ? *topology : counted;
     std::size_t removed = 0;
-    for (std::size_t s : sizes) removed += s < min_voxels;
+    for (const auto& c : t.components) removed += c.voxels < min_voxels;
     if (removed == 0) return 0;
     for (std::size_t v = 0; v < mask.inside.size(); ++v)
-        if (label[v] >= 0 && sizes[static_cast<std::size_t>(label[v])] < min_voxels) {
+        if (t.label[v] >= 0 && t.components[static_cast<std::size_t>(t.label[v])].voxels < min_voxels) {
             mask.inside[v] = 0;
             --mask.count;
         }
@@ -166,7 +140,8 @@ std::size_t remove_specks(InteriorMask& mask, std::size_t min_voxels) {
 }  // namespace
 
 std::vector<std::size_t> interior_components(const InteriorMask& mask) {
-    auto sizes = label_components(mask).second;
+    std::vector<std::size_t> sizes;
+    for (const auto& c : voxel_topology(mask).components) sizes.push_back(c.voxels);
     std::sort(sizes.begin(), sizes.end(), std::greater<>());
     return sizes;
 }
@@ -383,7 +358,7 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
         level_set_interior(in, o, progress, result);
     else
         shell_interior(in, o, progress, result);
-    result.specks_removed = remove_specks(result.mask, static_cast<std::size_t>(o.min_component));
+    result.specks_removed = remove_specks(result.mask, static_cast<std::size_t>(o.min_component), result.topology);
     if (result.specks_removed > 0) result.topology.reset();  // counted before the specks went
     progress.advance();
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
