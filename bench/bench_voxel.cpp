@@ -1,14 +1,17 @@
-// The voxel stage's parts on armadillo_15k: voxelize (all of it), the voxel topology and the
-// interior distance of its mask. Run: build/release/bench/bench_voxel
+// The voxel stage's parts on armadillo_15k: voxelize (all of it), the voxel topology, the
+// interior distance of its mask, and plane sections (AreaCS) through its interior. Run: build/release/bench/bench_voxel
 #include "core/data_path.hpp"
 #include "core/mesh_io.hpp"
 #include "voxel/distance.hpp"
+#include "voxel/section.hpp"
 #include "voxel/topology.hpp"
 #include "voxel/voxelize.hpp"
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <map>
+#include <numbers>
 
 using namespace skelseg;
 
@@ -61,11 +64,36 @@ void BM_InteriorDistanceOpenVdb(benchmark::State& state) {
     for (auto _ : state) benchmark::DoNotOptimize(interior_distance_openvdb(m));
 }
 
+// AreaCS through every 50th interior voxel, its plane's normal turning by the golden angle
+// (directions spread over the sphere, the same each run).
+void BM_CrossSections(benchmark::State& state) {
+    if (!armadillo()) return state.SkipWithError("shared data not found (set SKELSEG_DATA)");
+    const InteriorMask& m = mask_at(static_cast<int>(state.range(0)));
+    std::vector<Eigen::Vector3d> points, normals;
+    const auto& d = m.geom.dims;
+    for (int k = 0, seen = 0; k < d[2]; ++k)
+        for (int j = 0; j < d[1]; ++j)
+            for (int i = 0; i < d[0]; ++i)
+                if (m.at(i, j, k) && seen++ % 50 == 0) {
+                    const double z = 1.0 - 2.0 * (static_cast<double>(points.size() % 997) + 0.5) / 997.0;
+                    const double phi = static_cast<double>(points.size()) * std::numbers::pi * (3.0 - std::sqrt(5.0));
+                    points.emplace_back(i + 0.25, j + 0.25, k + 0.25);
+                    normals.emplace_back(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+                }
+    for (auto _ : state) {
+        double sum = 0.0;
+        for (std::size_t q = 0; q < points.size(); ++q) sum += cross_section_area(m, points[q], normals[q]);
+        benchmark::DoNotOptimize(sum);
+    }
+    state.counters["sections"] = static_cast<double>(points.size());
+}
+
 }  // namespace
 
 BENCHMARK(BM_Voxelize)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelTopology)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InteriorDistance)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InteriorDistanceOpenVdb)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CrossSections)->Arg(96)->Arg(128)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <Eigen/Dense>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -113,21 +114,32 @@ WeightOptions weight_options(const Config& c) {
     return weight_keys().read(c);
 }
 
-double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv) {
+namespace {
+
+// Melax's cost of collapsing u into v, the faces' unit normals from `normal(face)`.
+template <class Normal>
+double melax_cost_by(const TriMesh& m, OpenMesh::HalfedgeHandle uv, const Normal& normal) {
     const auto u = m.from_vertex_handle(uv);
     const double length = (P(m, m.to_vertex_handle(uv)) - P(m, u)).norm();
     // Faces on the edge (one on a boundary edge).
-    std::vector<Vec> edge_normals;
+    std::array<Vec, 2> edge_normals;
+    std::size_t sides = 0;
     for (auto h : {uv, m.opposite_halfedge_handle(uv)})
-        if (!m.is_boundary(h)) edge_normals.push_back(face_normal(m, m.face_handle(h)));
+        if (!m.is_boundary(h)) edge_normals[sides++] = normal(m.face_handle(h));
     double curvature = 0.0;
     for (auto f : m.vf_range(u)) {
-        const Vec nf = face_normal(m, f);
+        const Vec nf = normal(f);
         double best = 1.0;
-        for (const Vec& ns : edge_normals) best = std::min(best, (1.0 - nf.dot(ns)) / 2.0);
+        for (std::size_t s = 0; s < sides; ++s) best = std::min(best, (1.0 - nf.dot(edge_normals[s])) / 2.0);
         curvature = std::max(curvature, best);
     }
     return length * curvature;
+}
+
+}  // namespace
+
+double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv) {
+    return melax_cost_by(m, uv, [&](OpenMesh::FaceHandle f) { return face_normal(m, f); });
 }
 
 // Σ over the interior edges at v of length × signed dihedral angle (convex positive): four times
@@ -236,16 +248,25 @@ std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const We
     std::vector<double> w(m.n_edges(), 0.0);
     switch (which) {
         case EdgeWeight::M:
-        case EdgeWeight::RM:
+        case EdgeWeight::RM: {
+            // Each face's normal once (melax_cost would recompute it for every edge around it).
+            std::vector<Vec> normals(m.n_faces());
+            tbb::parallel_for(std::size_t{0}, m.n_faces(), [&](std::size_t f) {
+                normals[f] = face_normal(m, OpenMesh::FaceHandle(static_cast<int>(f)));
+            });
+            const auto normal = [&](OpenMesh::FaceHandle f) -> const Vec& {
+                return normals[static_cast<std::size_t>(f.idx())];
+            };
             tbb::parallel_for(std::size_t{0}, m.n_edges(), [&](std::size_t i) {
                 const OpenMesh::EdgeHandle e(static_cast<int>(i));
-                const double uv = melax_cost(m, m.halfedge_handle(e, 0));
-                const double vu = melax_cost(m, m.halfedge_handle(e, 1));
+                const double uv = melax_cost_by(m, m.halfedge_handle(e, 0), normal);
+                const double vu = melax_cost_by(m, m.halfedge_handle(e, 1), normal);
                 w[i] = o.melax_symmetry == "max"    ? std::max(uv, vu)
                        : o.melax_symmetry == "mean" ? (uv + vu) / 2
                                                     : std::min(uv, vu);
             });
             break;
+        }
         case EdgeWeight::KL:
         case EdgeWeight::RKL: {
             const auto c = kim_levin_curvature(m);

@@ -32,13 +32,10 @@ inline constexpr std::array<std::array<int, 3>, 26> kAllNeighbours = [] {
 //! and give INT_MIN or INT_MAX.
 inline int nearest_index(double x) {
     if (!(x > -2147483648.0 && x < 2147483647.0)) return x > 0 ? 2147483647 : -2147483647 - 1;
-    int t = static_cast<int>(x);
+    const int t = static_cast<int>(x);
     const double f = x - static_cast<double>(t);
-    if (f >= 0.5)
-        ++t;
-    else if (f <= -0.5)
-        --t;
-    return t;
+    // Without branches: the fraction's side is a coin toss along a sampled line or plane.
+    return t + static_cast<int>(f >= 0.5) - static_cast<int>(f <= -0.5);
 }
 
 //! Where a dense grid sits. Voxel (i, j, k) has its centre at (offset + (i, j, k)) · voxel_size in

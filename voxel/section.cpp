@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <set>
 #include <tuple>
 #include <utility>
 
@@ -26,54 +27,71 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_steps(const Eigen::Vector3d& n
 }
 
 // Flood of the lattice cells (a, b) of the plane through p spanned by the steps u, v whose
-// voxel is interior, from (0, 0); calls visit(a, b) for each and returns how many.
+// voxel is interior, from (0, 0), 4-connected, within |a|, |b| ≤ m (the grid's diagonal); calls
+// visit(a, b) for each and returns how many. Scanline: each row's run is filled whole, and the
+// rows beside it are scanned over the run for the runs to fill next; each cell is sampled once.
 template <class Visit>
 std::size_t flood_section(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& u,
                           const Eigen::Vector3d& v, Visit&& visit) {
-    auto inside = [&](int a, int b) {
-        const Eigen::Vector3d q = p + a * u + b * v;
-        return mask.at(nearest_index(q.x()), nearest_index(q.y()), nearest_index(q.z()));
+    // (p + a u) + b v per coordinate, as Eigen evaluates p + a * u + b * v.
+    auto sample = [&](int a, int b) {
+        const double x = (p.x() + a * u.x()) + b * v.x(), y = (p.y() + a * u.y()) + b * v.y(),
+                     z = (p.z() + a * u.z()) + b * v.z();
+        return mask.at(nearest_index(x), nearest_index(y), nearest_index(z));
     };
-    if (!inside(0, 0)) return 0;
+    if (!sample(0, 0)) return 0;
     const auto& d = mask.geom.dims;
     const int m = static_cast<int>(std::ceil(
                       std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) +
                   1;
     const int side = 2 * m + 1;
-    thread_local std::vector<std::uint8_t> seen;
-    thread_local std::vector<int> stack, touched;
-    if (seen.size() < static_cast<std::size_t>(side) * static_cast<std::size_t>(side))
-        seen.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), 0);
+    enum : std::uint8_t { kUnknown = 0, kFilled = 1, kOutside = 2, kInside = 3 };
+    thread_local std::vector<std::uint8_t> state;
+    thread_local std::vector<int> seeds, touched;
+    if (state.size() < static_cast<std::size_t>(side) * static_cast<std::size_t>(side))
+        state.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), kUnknown);
     auto cell = [&](int a, int b) {
         return static_cast<std::size_t>(b + m) * static_cast<std::size_t>(side) + static_cast<std::size_t>(a + m);
     };
-    stack.clear();
+    // Interior (filled or not), sampling the cell the first time it is asked about.
+    auto inside = [&](int a, int b) {
+        std::uint8_t& s = state[cell(a, b)];
+        if (s == kUnknown) {
+            s = sample(a, b) ? kInside : kOutside;
+            touched.push_back(static_cast<int>(cell(a, b)));
+        }
+        return s != kOutside;
+    };
+    seeds.clear();
     touched.clear();
-    stack.push_back(static_cast<int>(cell(0, 0)));
-    seen[cell(0, 0)] = 1;
+    state[cell(0, 0)] = kInside;
     touched.push_back(static_cast<int>(cell(0, 0)));
+    seeds.push_back(static_cast<int>(cell(0, 0)));
     std::size_t count = 0;
-    while (!stack.empty()) {
-        const int c = stack.back();
-        stack.pop_back();
-        ++count;
+    while (!seeds.empty()) {
+        const int c = seeds.back();
+        seeds.pop_back();
+        if (state[static_cast<std::size_t>(c)] == kFilled) continue;
         const int a = c % side - m, b = c / side - m;
-        visit(a, b);
-        const int na[4] = {a - 1, a + 1, a, a}, nb[4] = {b, b, b - 1, b + 1};
-        for (int q = 0; q < 4; ++q) {
-            if (na[q] < -m || na[q] > m || nb[q] < -m || nb[q] > m) continue;
-            const std::size_t id = cell(na[q], nb[q]);
-            if (seen[id]) continue;  // flooded, or sampled outside before
-            touched.push_back(static_cast<int>(id));
-            if (!inside(na[q], nb[q])) {
-                seen[id] = 2;
-                continue;
+        // A run is filled whole, so an unfilled interior cell's run has no filled cell.
+        int lo = a, hi = a;
+        while (lo > -m && inside(lo - 1, b)) --lo;
+        while (hi < m && inside(hi + 1, b)) ++hi;
+        for (int x = lo; x <= hi; ++x) {
+            state[cell(x, b)] = kFilled;
+            visit(x, b);
+        }
+        count += static_cast<std::size_t>(hi - lo + 1);
+        for (const int nb : {b - 1, b + 1}) {
+            if (nb < -m || nb > m) continue;
+            for (int x = lo; x <= hi; ++x) {
+                if (state[cell(x, nb)] == kFilled || !inside(x, nb)) continue;
+                seeds.push_back(static_cast<int>(cell(x, nb)));
+                while (x < hi && inside(x + 1, nb)) ++x;  // the rest of that run
             }
-            seen[id] = 1;
-            stack.push_back(static_cast<int>(id));
         }
     }
-    for (int id : touched) seen[static_cast<std::size_t>(id)] = 0;
+    for (int id : touched) state[static_cast<std::size_t>(id)] = kUnknown;
     return count;
 }
 
@@ -83,6 +101,36 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
     const auto [u, v] = plane_steps(n);
     return static_cast<double>(flood_section(mask, p, u, v, [](int, int) {})) * kLattice * kLattice;
 }
+
+namespace detail {
+
+double cross_section_area_reference(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    const auto [u, v] = plane_steps(n);
+    auto inside = [&](int a, int b) {
+        const Eigen::Vector3d q = p + a * u + b * v;
+        return mask.at(nearest_index(q.x()), nearest_index(q.y()), nearest_index(q.z()));
+    };
+    if (!inside(0, 0)) return 0.0;
+    const auto& d = mask.geom.dims;
+    const int m = static_cast<int>(std::ceil(
+                      std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) +
+                  1;
+    std::set<std::pair<int, int>> seen{{0, 0}};
+    std::vector<std::pair<int, int>> stack{{0, 0}};
+    std::size_t count = 0;
+    while (!stack.empty()) {
+        const auto [a, b] = stack.back();
+        stack.pop_back();
+        ++count;
+        for (const auto& [na, nb] :
+             {std::pair{a - 1, b}, std::pair{a + 1, b}, std::pair{a, b - 1}, std::pair{a, b + 1}})
+            if (std::abs(na) <= m && std::abs(nb) <= m && inside(na, nb) && seen.emplace(na, nb).second)
+                stack.emplace_back(na, nb);
+    }
+    return static_cast<double>(count) * kLattice * kLattice;
+}
+
+}  // namespace detail
 
 namespace {
 

@@ -187,6 +187,39 @@ TEST(Weights, AreScaleInvariant) {
     }
 }
 
+TEST(Weights, MelaxOfEveryEdgeIsMelaxCostOfItsTwoDirections) {
+    // edge_weights keeps the faces' normals once per mesh; melax_cost computes them per edge.
+    // A bumpy sphere (every dihedral different) and an open tube (boundary edges).
+    TriMesh bumpy = icosphere(1.0, 2);
+    for (auto v : bumpy.vertices()) {
+        const auto p = bumpy.point(v);
+        bumpy.set_point(v, p * (1.0 + 0.1 * std::sin(7.0 * p[0]) * std::cos(5.0 * p[1] + p[2])));
+    }
+    for (const TriMesh& mesh : {bumpy, cylinder(1.0, 9, 4, 3.0)}) {
+        TriMesh unit = mesh;  // as edge_weights scales it: to a unit bounding-box diagonal
+        std::vector<Eigen::Vector3d> pts;
+        for (auto v : unit.vertices()) pts.emplace_back(unit.point(v)[0], unit.point(v)[1], unit.point(v)[2]);
+        const double d = bounding_box(pts).diagonal();
+        for (auto v : unit.vertices()) unit.set_point(v, unit.point(v) / d);
+        for (const char* symmetry : {"min", "max", "mean"}) {
+            WeightOptions o;
+            o.melax_symmetry = symmetry;
+            const auto w = edge_weights(mesh, EdgeWeight::M, o);
+            std::size_t bent = 0;
+            for (auto e : unit.edges()) {
+                const double uv = melax_cost(unit, unit.halfedge_handle(e, 0)),
+                             vu = melax_cost(unit, unit.halfedge_handle(e, 1));
+                const double want = o.melax_symmetry == "min"   ? std::min(uv, vu)
+                                    : o.melax_symmetry == "max" ? std::max(uv, vu)
+                                                                : (uv + vu) / 2;
+                EXPECT_EQ(w[static_cast<std::size_t>(e.idx())], want) << symmetry << " edge " << e.idx();
+                bent += want > 0.0;
+            }
+            EXPECT_GT(bent, unit.n_edges() / 2) << symmetry;
+        }
+    }
+}
+
 TEST(Weights, DegenerateFacesAndBoundaryEdgesStayFinite) {
     // A fan with a zero-area face (collinear 0, 1, 2) and boundary all around.
     const TriMesh m = mesh_of({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}, {1, -1, 0.5}, {1, 1, 1}},

@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <numbers>
+#include <random>
 
 using namespace skelseg;
 using skelseg::test::analytic_mask;
@@ -47,6 +48,38 @@ TEST(CrossSection, CountsOnlyThePieceAroundThePoint) {
     });
     const double one = std::numbers::pi * 36.0;
     EXPECT_NEAR(cross_section_area(m, {24, 12, 24}, {1, 0, 0}), one, 0.08 * one);
+}
+
+TEST(CrossSection, ScanlineFloodCountsTheCellsOfACellByCellFlood) {
+    // Noise (ragged pieces, holes, pieces that touch the grid's border) and perforated shells
+    // (sections that are rings and arcs), cut by planes of any direction through any voxel.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(0.0, 1.0), dir(-1.0, 1.0);
+    std::size_t nonempty = 0, large = 0;
+    for (int trial = 0; trial < 24; ++trial) {
+        SCOPED_TRACE(trial);
+        const std::array<int, 3> dims{14 + trial % 9, 12 + trial % 7, 16 + trial % 5};
+        const double density = 0.45 + 0.05 * (trial % 6);
+        std::bernoulli_distribution noise(density), hole(0.03);
+        const double cx = dims[0] / 2.0, cy = dims[1] / 2.0, cz = dims[2] / 2.0;
+        const auto m = analytic_mask(dims, [&](double x, double y, double z) {
+            if (trial % 2 == 0) return noise(rng);
+            const double r = std::hypot(x - cx, y - cy, z - cz);
+            return ((r > 2.5 && r < 5.0) || r > 6.5) && !hole(rng);
+        });
+        for (int q = 0; q < 80; ++q) {
+            const Eigen::Vector3d p(unit(rng) * (dims[0] - 1), unit(rng) * (dims[1] - 1), unit(rng) * (dims[2] - 1));
+            Eigen::Vector3d n(dir(rng), dir(rng), dir(rng));
+            if (q % 8 == 0) n = Eigen::Vector3d::Unit(q % 3);  // axis planes: samples at exact halves
+            if (n.norm() < 1e-3) continue;
+            const double want = detail::cross_section_area_reference(m, p, n);
+            ASSERT_EQ(cross_section_area(m, p, n), want) << p.transpose() << " / " << n.transpose();
+            nonempty += want > 0.0;
+            large += want > 50.0;
+        }
+    }
+    EXPECT_GT(nonempty, 800u);
+    EXPECT_GT(large, 100u);
 }
 
 TEST(InteriorDistance, BallCentreIsItsRadius) {
