@@ -10,6 +10,8 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -30,7 +32,38 @@ bool straddles(const std::array<Eigen::Vector3d, 8>& c) {
     return true;
 }
 
-std::optional<Eigen::Vector3d> newton(const FieldSampler& s, const Eigen::Vector3d& lo, double size) {
+// The field within one cell, its eight corner forces at hand (FieldSampler::at's index and
+// bounds arithmetic skipped); FieldSampler::at outside it. The same operations in the same order
+// as FieldSampler::at, so the same doubles: a cell's refinement samples inside it, Newton's
+// steps and differences now and then outside.
+class CellSampler {
+public:
+    CellSampler(const FieldSampler& s, int i, int j, int k, const std::array<Eigen::Vector3d, 8>& corners)
+        : s_(s), i_(i), j_(j), k_(k), corners_(corners) {}
+    Eigen::Vector3d at(const Eigen::Vector3d& p) const {
+        if (static_cast<int>(std::floor(p.x())) != i_ || static_cast<int>(std::floor(p.y())) != j_ ||
+            static_cast<int>(std::floor(p.z())) != k_)
+            return s_.at(p);
+        const double u = p.x() - i_, v = p.y() - j_, w = p.z() - k_;
+        Eigen::Vector3d out = Eigen::Vector3d::Zero();
+        for (int c = 0; c < 8; ++c) {
+            const double wt = ((c & 1) ? u : 1 - u) * ((c >> 1 & 1) ? v : 1 - v) * ((c >> 2 & 1) ? w : 1 - w);
+            out += wt * corners_[static_cast<std::size_t>(c)];
+        }
+        return out;
+    }
+    Eigen::Matrix3d jacobian(const Eigen::Vector3d& p, double h) const {
+        return FieldSampler::central_jacobian(*this, p, h);
+    }
+
+private:
+    const FieldSampler& s_;
+    int i_, j_, k_;
+    const std::array<Eigen::Vector3d, 8>& corners_;
+};
+
+template <class Sampler>
+std::optional<Eigen::Vector3d> newton(const Sampler& s, const Eigen::Vector3d& lo, double size) {
     Eigen::Vector3d p = lo + Eigen::Vector3d::Constant(size / 2);
     const double h = std::max(size * 1e-3, 1e-7);
     for (int it = 0; it < 30; ++it) {
@@ -49,7 +82,8 @@ std::optional<Eigen::Vector3d> newton(const FieldSampler& s, const Eigen::Vector
 // sign test, subdividing where it fails. The first `min_depth` levels subdivide whether or not
 // Newton converges, so that a cell holding two critical points (a saddle beside a node, common
 // at symmetry centres) gives both rather than the one Newton finds from the cell's centre.
-void refine(const FieldSampler& s, const Eigen::Vector3d& lo, double size, int depth, const CriticalPointOptions& o,
+template <class Sampler>
+void refine(const Sampler& s, const Eigen::Vector3d& lo, double size, int depth, const CriticalPointOptions& o,
             std::vector<Eigen::Vector3d>& out, int& budget) {
     if (--budget < 0) return;
     if (depth >= o.min_depth)
@@ -143,7 +177,7 @@ void cell_critical_points(const ForceField& field, const FieldSampler& s, int i,
     if (!straddles(corners)) return;
     std::vector<Eigen::Vector3d> found;
     int budget = o.cell_budget;
-    refine(s, Eigen::Vector3d(i, j, k), 1.0, 0, o, found, budget);
+    refine(CellSampler(s, i, j, k, corners), Eigen::Vector3d(i, j, k), 1.0, 0, o, found, budget);
     for (const auto& p : found) out.push_back(classify(s, p));
 }
 

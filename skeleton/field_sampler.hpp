@@ -37,12 +37,16 @@ public:
     }
 
     //! Central-difference Jacobian of the interpolated field.
-    Eigen::Matrix3d jacobian(const Eigen::Vector3d& p, double h) const {
+    Eigen::Matrix3d jacobian(const Eigen::Vector3d& p, double h) const { return central_jacobian(*this, p, h); }
+
+    //! Central-difference Jacobian of any sampler's at(), step h.
+    template <class Sampler>
+    static Eigen::Matrix3d central_jacobian(const Sampler& s, const Eigen::Vector3d& p, double h) {
         Eigen::Matrix3d J;
         for (int c = 0; c < 3; ++c) {
             Eigen::Vector3d e = Eigen::Vector3d::Zero();
             e[c] = h;
-            J.col(c) = (at(p + e) - at(p - e)) / (2 * h);
+            J.col(c) = (s.at(p + e) - s.at(p - e)) / (2 * h);
         }
         return J;
     }

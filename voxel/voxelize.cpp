@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <optional>
 
@@ -32,9 +33,37 @@ VdbMesh to_vdb(const TriangleSoup& soup) {
     m.points.reserve(soup.points.size());
     for (const auto& p : soup.points)
         m.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    // Triangles in Morton order of their centroids: OpenVDB voxelizes them in chunks, each into
+    // its own tree, and neighbours in a chunk share tree nodes.
+    const BoundingBox box = bounding_box(soup.points);
+    const Eigen::Vector3d lo = box.min, extent = box.extent();
+    const double scale = 1023.0 / std::max(extent.maxCoeff(), 1e-300);
+    auto spread = [](std::uint64_t x) {
+        x &= 0x3ff;
+        x = (x | x << 16) & 0x30000ff;
+        x = (x | x << 8) & 0x300f00f;
+        x = (x | x << 4) & 0x30c30c3;
+        x = (x | x << 2) & 0x9249249;
+        return x;
+    };
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order(soup.triangles.size());
+    for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
+        const auto& t = soup.triangles[f];
+        const Eigen::Vector3d c =
+            (soup.points[static_cast<std::size_t>(t[0])] + soup.points[static_cast<std::size_t>(t[1])] +
+             soup.points[static_cast<std::size_t>(t[2])]) /
+            3.0;
+        const Eigen::Vector3d q = ((c - lo) * scale).cwiseMax(0.0).cwiseMin(1023.0);
+        order[f] = {spread(static_cast<std::uint64_t>(q.x())) | spread(static_cast<std::uint64_t>(q.y())) << 1 |
+                        spread(static_cast<std::uint64_t>(q.z())) << 2,
+                    static_cast<std::uint32_t>(f)};
+    }
+    std::sort(order.begin(), order.end());
     m.triangles.reserve(soup.triangles.size());
-    for (const auto& t : soup.triangles)
+    for (const auto& [key, f] : order) {
+        const auto& t = soup.triangles[f];
         m.triangles.emplace_back(static_cast<unsigned>(t[0]), static_cast<unsigned>(t[1]), static_cast<unsigned>(t[2]));
+    }
     return m;
 }
 
