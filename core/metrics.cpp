@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <queue>
@@ -68,9 +69,19 @@ std::vector<int> cut_vertices(const TriMesh& m, const Labels& labels) {
     return out;
 }
 
-// Geodesic distance (shortest paths along mesh edges) from a vertex set to every vertex.
-std::vector<double> distance_from(const TriMesh& m, const std::vector<int>& sources) {
+}  // namespace
+
+std::vector<double> detail::geodesic_distance(const TriMesh& m, const std::vector<int>& sources,
+                                              const std::vector<int>& settle) {
     std::vector<double> d(m.n_vertices(), std::numeric_limits<double>::infinity());
+    // Dijkstra's distance is final when a vertex leaves the queue: the search ends once every
+    // vertex of `settle` has left it.
+    std::vector<std::uint8_t> wanted(settle.empty() ? 0 : m.n_vertices(), 0);
+    std::size_t unsettled = 0;
+    for (int v : settle) {
+        unsettled += wanted[static_cast<std::size_t>(v)] == 0;
+        wanted[static_cast<std::size_t>(v)] = 1;
+    }
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
     for (int s : sources) {
@@ -81,6 +92,10 @@ std::vector<double> distance_from(const TriMesh& m, const std::vector<int>& sour
         const auto [du, u] = queue.top();
         queue.pop();
         if (du > d[static_cast<std::size_t>(u)]) continue;
+        if (!wanted.empty() && wanted[static_cast<std::size_t>(u)]) {
+            wanted[static_cast<std::size_t>(u)] = 0;
+            if (--unsettled == 0) break;
+        }
         for (auto h : m.voh_range(OpenMesh::VertexHandle(u))) {
             const auto v = m.to_vertex_handle(h);
             const double nd = du + (m.point(v) - m.point(OpenMesh::VertexHandle(u))).norm();
@@ -92,6 +107,8 @@ std::vector<double> distance_from(const TriMesh& m, const std::vector<int>& sour
     }
     return d;
 }
+
+namespace {
 
 // The sum of the finite distances at the given vertices, and how many there were.
 std::pair<double, std::size_t> sum_at(const std::vector<double>& d, const std::vector<int>& at) {
@@ -145,7 +162,7 @@ ScoredSide scored_side(const TriMesh& m, const Labels& seg) {
     for (std::size_t f = 0; f < n; ++f) side.radius += side.area[f] * (side.centre[f] - centroid).norm();
     side.radius /= side.total;
     side.cut = cut_vertices(m, seg);
-    if (!side.cut.empty()) side.from_cut = distance_from(m, side.cut);
+    if (!side.cut.empty()) side.from_cut = detail::geodesic_distance(m, side.cut);
     return side;
 }
 
@@ -197,7 +214,7 @@ SegmentationScores score_with(const TriMesh& m, const ScoredSide& side, const La
         if (c1.empty() || c2.empty()) {
             s.cut_discrepancy = std::numeric_limits<double>::quiet_NaN();
         } else {
-            const auto [s12, n12] = sum_at(distance_from(m, c2), c1);
+            const auto [s12, n12] = sum_at(detail::geodesic_distance(m, c2, c1), c1);
             const auto [s21, n21] = sum_at(side.from_cut, c2);
             s.cut_discrepancy = n12 + n21 ? (s12 + s21) / static_cast<double>(n12 + n21) / side.radius
                                           : std::numeric_limits<double>::quiet_NaN();

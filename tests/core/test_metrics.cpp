@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -77,6 +78,24 @@ TEST(Metrics, ScoredAgainstReferencesTheMeanIsOverThem) {
     EXPECT_EQ(j["references"][1]["reference"], "faces.seg");
     EXPECT_NEAR(j["mean"]["one_minus_rand_index"].get<double>(), s.mean.rand_index, 1e-15);
     EXPECT_FALSE(to_json(s)["references"][0].contains("reference")) << "unnamed references carry no name";
+}
+
+TEST(Metrics, GeodesicSearchStoppedAtItsTargetsGivesTheirFullDistances) {
+    // A bumpy grid (edge lengths all different); sources and targets scattered, one target a
+    // source, one repeated.
+    TriMesh m = grid(24);
+    for (auto v : m.vertices()) {
+        const auto p = m.point(v);
+        m.set_point(v, {p[0] + 0.3 * std::sin(3.1 * p[1]), p[1], 0.7 * std::cos(1.3 * p[0] + 0.4 * p[1])});
+    }
+    const std::vector<int> sources{3, 40, 333}, targets{5, 77, 77, 333, 334, 358, 410};
+    const auto full = detail::geodesic_distance(m, sources), early = detail::geodesic_distance(m, sources, targets);
+    for (int t : targets) EXPECT_EQ(early[static_cast<std::size_t>(t)], full[static_cast<std::size_t>(t)]) << t;
+    EXPECT_EQ(full[333], 0.0);
+    EXPECT_GT(full[410], 1.0);
+    // It stopped early: the far corner was never reached, and all of the grid is reachable.
+    EXPECT_TRUE(std::isinf(early[624]));
+    EXPECT_TRUE(std::all_of(full.begin(), full.end(), [](double d) { return std::isfinite(d); }));
 }
 
 TEST(Metrics, ReproduceTheBenchmarkEvaluator) {
