@@ -118,6 +118,7 @@ void join_corners(const HalfEdge& e, const HalfEdge& g, UnionFind& corners) {
 // vertices along edges and corners across manifold edges.
 void scan_edges(const TriangleSoup& soup, EdgeScan& scan, MeshInfo& info, UnionFind& corners, UnionFind& vertex_sets) {
     const auto& half = scan.half;
+    scan.edges.reserve(half.size() / 2 + 1);
     for (std::size_t i = 0; i < half.size();) {
         std::size_t j = i;
         while (j < half.size() && half[j].key == half[i].key) ++j;
@@ -140,16 +141,23 @@ void scan_edges(const TriangleSoup& soup, EdgeScan& scan, MeshInfo& info, UnionF
 // Faces around each vertex are joined through its manifold edges; more than one such fan
 // makes the vertex non-manifold.
 std::vector<char> non_manifold_vertices(const TriangleSoup& soup, UnionFind& corners, MeshInfo& info) {
-    std::vector<std::vector<std::size_t>> roots_of(soup.points.size());
+    // Each vertex's corners' fan roots, grouped by vertex (counting sort: one array for all).
+    const std::size_t nv = soup.points.size();
+    std::vector<std::size_t> start(nv + 1, 0);
+    for (const auto& t : soup.triangles)
+        for (int v : t) ++start[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<std::size_t> roots(start[nv]), fill(start.begin(), start.end() - 1);
     for (std::size_t f = 0; f < soup.triangles.size(); ++f)
         for (int k = 0; k < 3; ++k)
-            roots_of[static_cast<std::size_t>(soup.triangles[f][static_cast<std::size_t>(k)])].push_back(
-                corners.find(corner_of(static_cast<std::uint32_t>(f), k)));
-    std::vector<char> non_manifold(soup.points.size(), 0);
-    for (std::size_t v = 0; v < roots_of.size(); ++v) {
-        auto& r = roots_of[v];
-        std::sort(r.begin(), r.end());
-        if (std::unique(r.begin(), r.end()) - r.begin() > 1) {
+            roots[fill[static_cast<std::size_t>(soup.triangles[f][static_cast<std::size_t>(k)])]++] =
+                corners.find(corner_of(static_cast<std::uint32_t>(f), k));
+    std::vector<char> non_manifold(nv, 0);
+    for (std::size_t v = 0; v < nv; ++v) {
+        const auto first = roots.begin() + static_cast<std::ptrdiff_t>(start[v]),
+                   last = roots.begin() + static_cast<std::ptrdiff_t>(start[v + 1]);
+        std::sort(first, last);
+        if (std::unique(first, last) - first > 1) {
             non_manifold[v] = 1;
             ++info.non_manifold_vertices;
         }

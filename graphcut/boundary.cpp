@@ -180,8 +180,11 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
         bm.mean_edge = std::accumulate(bm.edge_length.begin(), bm.edge_length.end(), 0.0) /
                        static_cast<double>(bm.edge_length.size());
     bm.vertex_ring.resize(mesh.n_vertices());
-    for (const auto v : mesh.vertices())
-        for (const auto u : mesh.vv_range(v)) bm.vertex_ring[static_cast<std::size_t>(v.idx())].push_back(u.idx());
+    for (const auto v : mesh.vertices()) {
+        auto& ring = bm.vertex_ring[static_cast<std::size_t>(v.idx())];
+        ring.reserve(mesh.valence(v));
+        for (const auto u : mesh.vv_range(v)) ring.push_back(u.idx());
+    }
     bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation));
     bm.weight = edge_weights(mesh, weight, weights);
     return bm;

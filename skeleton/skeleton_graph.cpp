@@ -6,7 +6,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <deque>
 #include <tuple>
 
 namespace skelseg {
@@ -29,21 +28,28 @@ std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
     for (std::size_t i = 0; i < used.size(); i += stride) targets.push_back(used[i]);
     tbb::enumerable_thread_specific<std::vector<long long>> sums(std::vector<long long>(n, 0));
     tbb::enumerable_thread_specific<std::vector<long long>> counts(std::vector<long long>(n, 0));
+    // Each thread's BFS buffers, reused from target to target: every point enters the queue at
+    // most once, so the queue is a vector read from its front.
+    struct Search {
+        std::vector<int> hop, queue;
+    };
+    tbb::enumerable_thread_specific<Search> searches;
     tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
         auto& s = sums.local();
         auto& c = counts.local();
-        std::vector<int> hop(n, -1);
-        std::deque<int> queue{targets[t]};
-        hop[static_cast<std::size_t>(targets[t])] = 0;
-        while (!queue.empty()) {
-            const int u = queue.front();
-            queue.pop_front();
-            s[static_cast<std::size_t>(u)] += hop[static_cast<std::size_t>(u)];
+        Search& b = searches.local();
+        b.hop.assign(n, -1);
+        b.queue.clear();
+        b.queue.push_back(targets[t]);
+        b.hop[static_cast<std::size_t>(targets[t])] = 0;
+        for (std::size_t head = 0; head < b.queue.size(); ++head) {
+            const int u = b.queue[head];
+            s[static_cast<std::size_t>(u)] += b.hop[static_cast<std::size_t>(u)];
             ++c[static_cast<std::size_t>(u)];
             for (int v : adj[static_cast<std::size_t>(u)])
-                if (hop[static_cast<std::size_t>(v)] < 0) {
-                    hop[static_cast<std::size_t>(v)] = hop[static_cast<std::size_t>(u)] + 1;
-                    queue.push_back(v);
+                if (b.hop[static_cast<std::size_t>(v)] < 0) {
+                    b.hop[static_cast<std::size_t>(v)] = b.hop[static_cast<std::size_t>(u)] + 1;
+                    b.queue.push_back(v);
                 }
         }
     });
