@@ -6,26 +6,43 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <optional>
 #include <tuple>
 
 namespace skelseg {
 
-std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
+namespace {
+
+// What avgH sums: the graph's neighbours, its points with edges, and the points hops are
+// counted to (all of them up to exact_limit, an even sample beyond).
+struct HopProblem {
+    std::vector<std::vector<int>> adj;
+    std::vector<int> used, targets;
+};
+
+HopProblem hop_problem(const SkeletonGraph& g, std::size_t exact_limit) {
+    HopProblem h;
     const std::size_t n = g.points.size();
-    std::vector<std::vector<int>> adj(n);
+    h.adj.resize(n);
     for (const auto& [u, v] : g.edges) {
-        adj[static_cast<std::size_t>(u)].push_back(v);
-        adj[static_cast<std::size_t>(v)].push_back(u);
+        h.adj[static_cast<std::size_t>(u)].push_back(v);
+        h.adj[static_cast<std::size_t>(v)].push_back(u);
     }
-    std::vector<int> used;
     for (std::size_t i = 0; i < n; ++i)
-        if (!adj[i].empty()) used.push_back(static_cast<int>(i));
-    std::vector<double> mean(n, 0.0);
-    if (used.empty()) return mean;
-    // Exact integer sums in any order: the same result at any thread count.
-    const std::size_t stride = std::max<std::size_t>(1, (used.size() + exact_limit - 1) / exact_limit);
-    std::vector<int> targets;
-    for (std::size_t i = 0; i < used.size(); i += stride) targets.push_back(used[i]);
+        if (!h.adj[i].empty()) h.used.push_back(static_cast<int>(i));
+    const std::size_t stride = std::max<std::size_t>(1, (h.used.size() + exact_limit - 1) / exact_limit);
+    for (std::size_t i = 0; i < h.used.size(); i += stride) h.targets.push_back(h.used[i]);
+    return h;
+}
+
+// Per point: the hops to the targets of its component, summed, and how many targets that is.
+struct HopSums {
+    std::vector<long long> total, count;
+};
+
+// By a breadth-first search from every target (any graph). Exact integer sums in any order: the
+// same result at any thread count.
+HopSums hop_sums_by_search(const HopProblem& h, std::size_t n) {
     tbb::enumerable_thread_specific<std::vector<long long>> sums(std::vector<long long>(n, 0));
     tbb::enumerable_thread_specific<std::vector<long long>> counts(std::vector<long long>(n, 0));
     // Each thread's BFS buffers, reused from target to target: every point enters the queue at
@@ -34,35 +51,100 @@ std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
         std::vector<int> hop, queue;
     };
     tbb::enumerable_thread_specific<Search> searches;
-    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
+    tbb::parallel_for(std::size_t{0}, h.targets.size(), [&](std::size_t t) {
         auto& s = sums.local();
         auto& c = counts.local();
         Search& b = searches.local();
         b.hop.assign(n, -1);
         b.queue.clear();
-        b.queue.push_back(targets[t]);
-        b.hop[static_cast<std::size_t>(targets[t])] = 0;
+        b.queue.push_back(h.targets[t]);
+        b.hop[static_cast<std::size_t>(h.targets[t])] = 0;
         for (std::size_t head = 0; head < b.queue.size(); ++head) {
             const int u = b.queue[head];
             s[static_cast<std::size_t>(u)] += b.hop[static_cast<std::size_t>(u)];
             ++c[static_cast<std::size_t>(u)];
-            for (int v : adj[static_cast<std::size_t>(u)])
+            for (int v : h.adj[static_cast<std::size_t>(u)])
                 if (b.hop[static_cast<std::size_t>(v)] < 0) {
                     b.hop[static_cast<std::size_t>(v)] = b.hop[static_cast<std::size_t>(u)] + 1;
                     b.queue.push_back(v);
                 }
         }
     });
-    std::vector<long long> total(n, 0), count(n, 0);
+    HopSums out{std::vector<long long>(n, 0), std::vector<long long>(n, 0)};
     for (const auto& s : sums)
-        for (std::size_t i = 0; i < n; ++i) total[i] += s[i];
+        for (std::size_t i = 0; i < n; ++i) out.total[i] += s[i];
     for (const auto& c : counts)
-        for (std::size_t i = 0; i < n; ++i) count[i] += c[i];
-    for (int i : used) {
+        for (std::size_t i = 0; i < n; ++i) out.count[i] += c[i];
+    return out;
+}
+
+// The same sums on a forest, in linear time: in a tree the hops from a point to the targets are
+// its parent's sum, one less for each target in the point's subtree and one more for each other
+// target. Empty when the graph has a cycle (or an edge twice, or a loop).
+std::optional<HopSums> hop_sums_on_forest(const HopProblem& h, std::size_t n, std::size_t edges) {
+    std::vector<int> parent(n, -2), order, root_of(n, -1);
+    order.reserve(h.used.size());
+    std::size_t trees = 0;
+    for (int r : h.used) {
+        if (parent[static_cast<std::size_t>(r)] != -2) continue;
+        ++trees;
+        parent[static_cast<std::size_t>(r)] = -1;
+        root_of[static_cast<std::size_t>(r)] = r;
+        order.push_back(r);
+        for (std::size_t head = order.size() - 1; head < order.size(); ++head) {  // breadth first
+            const int u = order[head];
+            for (int v : h.adj[static_cast<std::size_t>(u)])
+                if (parent[static_cast<std::size_t>(v)] == -2) {
+                    parent[static_cast<std::size_t>(v)] = u;
+                    root_of[static_cast<std::size_t>(v)] = r;
+                    order.push_back(v);
+                }
+        }
+    }
+    if (edges + trees != h.used.size()) return std::nullopt;  // not a forest
+    std::vector<long long> below(n, 0), down(n, 0);           // targets in the subtree, their hops
+    for (int t : h.targets) below[static_cast<std::size_t>(t)] = 1;
+    for (auto it = order.rbegin(); it != order.rend(); ++it) {
+        const auto u = static_cast<std::size_t>(*it);
+        if (parent[u] < 0) continue;
+        below[static_cast<std::size_t>(parent[u])] += below[u];
+        down[static_cast<std::size_t>(parent[u])] += down[u] + below[u];
+    }
+    HopSums out{std::vector<long long>(n, 0), std::vector<long long>(n, 0)};
+    for (int v : order) {
+        const auto u = static_cast<std::size_t>(v);
+        const long long in_tree = below[static_cast<std::size_t>(root_of[u])];
+        out.count[u] = in_tree;
+        out.total[u] =
+            parent[u] < 0 ? down[u] : out.total[static_cast<std::size_t>(parent[u])] - below[u] + (in_tree - below[u]);
+    }
+    return out;
+}
+
+std::vector<double> mean_of(const HopProblem& h, const HopSums& sums, std::size_t n) {
+    std::vector<double> mean(n, 0.0);
+    for (int i : h.used) {
         const auto ui = static_cast<std::size_t>(i);
-        mean[ui] = count[ui] ? static_cast<double>(total[ui]) / static_cast<double>(count[ui]) : 0.0;
+        mean[ui] = sums.count[ui] ? static_cast<double>(sums.total[ui]) / static_cast<double>(sums.count[ui]) : 0.0;
     }
     return mean;
+}
+
+}  // namespace
+
+std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
+    const std::size_t n = g.points.size();
+    const HopProblem h = hop_problem(g, exact_limit);
+    if (h.used.empty()) return std::vector<double>(n, 0.0);
+    if (auto sums = hop_sums_on_forest(h, n, g.edges.size())) return mean_of(h, *sums, n);
+    return mean_of(h, hop_sums_by_search(h, n), n);
+}
+
+std::vector<double> detail::mean_hops_by_search(const SkeletonGraph& g, std::size_t exact_limit) {
+    const std::size_t n = g.points.size();
+    const HopProblem h = hop_problem(g, exact_limit);
+    if (h.used.empty()) return std::vector<double>(n, 0.0);
+    return mean_of(h, hop_sums_by_search(h, n), n);
 }
 
 SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limit) {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <set>
 
 using namespace skelseg;
@@ -120,6 +122,29 @@ TEST(Smoothing, TheSleeveHoldsABend) {
     EXPECT_LE(st.max_move, 0.5 * std::sqrt(2.0) + 0.6);
     const Eigen::Vector3d corner = g.points[10];
     EXPECT_GT((corner - Eigen::Vector3d(10, 0, 0)).norm(), 0.2);  // the corner was cut
+}
+
+TEST(SkeletonGraph, MeanHopsOnForestsEqualTheBreadthFirstSearches) {
+    // Random forests (several trees, isolated points, sampled targets beyond the limit), and the
+    // same graphs with a ring, a repeated edge or a loop added (the searches' path).
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 40; ++trial) {
+        SCOPED_TRACE(trial);
+        SkeletonGraph g;
+        const int n = 20 + 97 * (trial % 9);
+        for (int i = 0; i < n; ++i) g.points.emplace_back(i, 0, 0);
+        for (int i = 1; i < n; ++i) {
+            if (i % 37 == 0 || i % 53 == 0) continue;  // a new tree, or an isolated point
+            g.edges.emplace_back(std::uniform_int_distribution<int>(std::max(0, i - 1 - trial % 5), i - 1)(rng), i);
+        }
+        std::shuffle(g.edges.begin(), g.edges.end(), rng);
+        g.critical_point.assign(g.points.size(), -1);
+        const std::size_t limit = trial % 2 ? 64 : 4000;
+        EXPECT_EQ(mean_hops(g, limit), detail::mean_hops_by_search(g, limit));
+        const int extra = trial % 3;
+        g.edges.push_back(extra == 0 ? std::pair{2, n - 1} : extra == 1 ? g.edges.front() : std::pair{4, 4});
+        EXPECT_EQ(mean_hops(g, limit), detail::mean_hops_by_search(g, limit));
+    }
 }
 
 TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormaliseAfterRemoval) {
