@@ -128,7 +128,7 @@ double melax_cost_by(const TriMesh& m, OpenMesh::HalfedgeHandle uv, const Normal
         if (!m.is_boundary(h)) edge_normals[sides++] = normal(m.face_handle(h));
     double curvature = 0.0;
     for (auto f : m.vf_range(u)) {
-        const Vec nf = normal(f);
+        const auto& nf = normal(f);
         double best = 1.0;
         for (std::size_t s = 0; s < sides; ++s) best = std::min(best, (1.0 - nf.dot(edge_normals[s])) / 2.0);
         curvature = std::max(curvature, best);

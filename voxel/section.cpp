@@ -27,72 +27,110 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> plane_steps(const Eigen::Vector3d& n
 }
 
 // Flood of the lattice cells (a, b) of the plane through p spanned by the steps u, v whose
-// voxel is interior, from (0, 0), 4-connected, within |a|, |b| ≤ m (the grid's diagonal); calls
-// visit(a, b) for each and returns how many. Scanline: each row's run is filled whole, and the
-// rows beside it are scanned over the run for the runs to fill next; each cell is sampled once.
+// voxel is interior, from (0, 0), 4-connected, within |a|, |b| ≤ m (the grid's diagonal).
+// Scanline: each row's run is filled whole, and the rows beside it are scanned over the run for
+// the runs to fill next; each cell is sampled once.
+class SectionFlood {
+public:
+    SectionFlood(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& u, const Eigen::Vector3d& v)
+        : mask_(mask), p_(p), u_(u), v_(v), scratch_(scratch()) {
+        const auto& d = mask.geom.dims;
+        m_ = static_cast<int>(
+                 std::ceil(std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) +
+             1;
+        side_ = 2 * m_ + 1;
+        const auto cells = static_cast<std::size_t>(side_) * static_cast<std::size_t>(side_);
+        if (scratch_.state.size() < cells) scratch_.state.assign(cells, kUnknown);
+        scratch_.seeds.clear();
+        scratch_.touched.clear();
+    }
+    SectionFlood(const SectionFlood&) = delete;
+    SectionFlood& operator=(const SectionFlood&) = delete;
+    ~SectionFlood() {
+        for (std::size_t id : scratch_.touched) scratch_.state[id] = kUnknown;
+    }
+
+    //! Calls visit(a, b) for each cell of the piece through (0, 0) and returns how many.
+    template <class Visit>
+    std::size_t run(Visit&& visit) {
+        if (!inside(0, 0)) return 0;
+        scratch_.seeds.push_back(cell(0, 0));
+        std::size_t count = 0;
+        while (!scratch_.seeds.empty()) {
+            const std::size_t c = scratch_.seeds.back();
+            scratch_.seeds.pop_back();
+            if (scratch_.state[c] == kFilled) continue;
+            const int a = static_cast<int>(c % static_cast<std::size_t>(side_)) - m_;
+            const int b = static_cast<int>(c / static_cast<std::size_t>(side_)) - m_;
+            const auto [lo, hi] = run_through(a, b);
+            for (int x = lo; x <= hi; ++x) {
+                scratch_.state[cell(x, b)] = kFilled;
+                visit(x, b);
+            }
+            count += static_cast<std::size_t>(hi - lo + 1);
+            seed_row(lo, hi, b - 1);
+            seed_row(lo, hi, b + 1);
+        }
+        return count;
+    }
+
+private:
+    enum : std::uint8_t { kUnknown = 0, kFilled = 1, kOutside = 2, kInside = 3 };
+    struct Scratch {
+        std::vector<std::uint8_t> state;
+        std::vector<std::size_t> seeds, touched;
+    };
+    static Scratch& scratch() {
+        thread_local Scratch s;
+        return s;
+    }
+    std::size_t cell(int a, int b) const {
+        return static_cast<std::size_t>(b + m_) * static_cast<std::size_t>(side_) + static_cast<std::size_t>(a + m_);
+    }
+    // (p + a u) + b v per coordinate, as Eigen evaluates p + a * u + b * v.
+    bool sample(int a, int b) const {
+        const double x = (p_.x() + a * u_.x()) + b * v_.x(), y = (p_.y() + a * u_.y()) + b * v_.y(),
+                     z = (p_.z() + a * u_.z()) + b * v_.z();
+        return mask_.at(nearest_index(x), nearest_index(y), nearest_index(z));
+    }
+    // Interior (filled or not), sampling the cell the first time it is asked about.
+    bool inside(int a, int b) {
+        std::uint8_t& s = scratch_.state[cell(a, b)];
+        if (s == kUnknown) {
+            s = sample(a, b) ? kInside : kOutside;
+            scratch_.touched.push_back(cell(a, b));
+        }
+        return s != kOutside;
+    }
+    // The run of row b through the unfilled interior cell (a, b): a run is filled whole, so it
+    // has no filled cell.
+    std::pair<int, int> run_through(int a, int b) {
+        int lo = a, hi = a;
+        while (lo > -m_ && inside(lo - 1, b)) --lo;
+        while (hi < m_ && inside(hi + 1, b)) ++hi;
+        return {lo, hi};
+    }
+    // A seed for each unfilled run of row `row` beside the cells lo..hi.
+    void seed_row(int lo, int hi, int row) {
+        if (row < -m_ || row > m_) return;
+        for (int x = lo; x <= hi; ++x) {
+            if (scratch_.state[cell(x, row)] == kFilled || !inside(x, row)) continue;
+            scratch_.seeds.push_back(cell(x, row));
+            while (x < hi && inside(x + 1, row)) ++x;  // the rest of that run
+        }
+    }
+
+    const InteriorMask& mask_;
+    const Eigen::Vector3d &p_, &u_, &v_;
+    Scratch& scratch_;
+    int m_ = 0, side_ = 0;
+};
+
 template <class Visit>
 std::size_t flood_section(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& u,
                           const Eigen::Vector3d& v, Visit&& visit) {
-    // (p + a u) + b v per coordinate, as Eigen evaluates p + a * u + b * v.
-    auto sample = [&](int a, int b) {
-        const double x = (p.x() + a * u.x()) + b * v.x(), y = (p.y() + a * u.y()) + b * v.y(),
-                     z = (p.z() + a * u.z()) + b * v.z();
-        return mask.at(nearest_index(x), nearest_index(y), nearest_index(z));
-    };
-    if (!sample(0, 0)) return 0;
-    const auto& d = mask.geom.dims;
-    const int m = static_cast<int>(std::ceil(
-                      std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]) / kLattice)) +
-                  1;
-    const int side = 2 * m + 1;
-    enum : std::uint8_t { kUnknown = 0, kFilled = 1, kOutside = 2, kInside = 3 };
-    thread_local std::vector<std::uint8_t> state;
-    thread_local std::vector<int> seeds, touched;
-    if (state.size() < static_cast<std::size_t>(side) * static_cast<std::size_t>(side))
-        state.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), kUnknown);
-    auto cell = [&](int a, int b) {
-        return static_cast<std::size_t>(b + m) * static_cast<std::size_t>(side) + static_cast<std::size_t>(a + m);
-    };
-    // Interior (filled or not), sampling the cell the first time it is asked about.
-    auto inside = [&](int a, int b) {
-        std::uint8_t& s = state[cell(a, b)];
-        if (s == kUnknown) {
-            s = sample(a, b) ? kInside : kOutside;
-            touched.push_back(static_cast<int>(cell(a, b)));
-        }
-        return s != kOutside;
-    };
-    seeds.clear();
-    touched.clear();
-    state[cell(0, 0)] = kInside;
-    touched.push_back(static_cast<int>(cell(0, 0)));
-    seeds.push_back(static_cast<int>(cell(0, 0)));
-    std::size_t count = 0;
-    while (!seeds.empty()) {
-        const int c = seeds.back();
-        seeds.pop_back();
-        if (state[static_cast<std::size_t>(c)] == kFilled) continue;
-        const int a = c % side - m, b = c / side - m;
-        // A run is filled whole, so an unfilled interior cell's run has no filled cell.
-        int lo = a, hi = a;
-        while (lo > -m && inside(lo - 1, b)) --lo;
-        while (hi < m && inside(hi + 1, b)) ++hi;
-        for (int x = lo; x <= hi; ++x) {
-            state[cell(x, b)] = kFilled;
-            visit(x, b);
-        }
-        count += static_cast<std::size_t>(hi - lo + 1);
-        for (const int nb : {b - 1, b + 1}) {
-            if (nb < -m || nb > m) continue;
-            for (int x = lo; x <= hi; ++x) {
-                if (state[cell(x, nb)] == kFilled || !inside(x, nb)) continue;
-                seeds.push_back(static_cast<int>(cell(x, nb)));
-                while (x < hi && inside(x + 1, nb)) ++x;  // the rest of that run
-            }
-        }
-    }
-    for (int id : touched) state[static_cast<std::size_t>(id)] = kUnknown;
-    return count;
+    SectionFlood flood(mask, p, u, v);
+    return flood.run(std::forward<Visit>(visit));
 }
 
 }  // namespace
@@ -105,7 +143,8 @@ double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, co
 namespace detail {
 
 double cross_section_area_reference(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
-    const auto [u, v] = plane_steps(n);
+    const auto steps = plane_steps(n);
+    const Eigen::Vector3d u = steps.first, v = steps.second;
     auto inside = [&](int a, int b) {
         const Eigen::Vector3d q = p + a * u + b * v;
         return mask.at(nearest_index(q.x()), nearest_index(q.y()), nearest_index(q.z()));
