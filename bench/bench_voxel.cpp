@@ -1,5 +1,6 @@
 // The voxel stage's parts on armadillo_15k: voxelize (all of it), the voxel topology, the
-// interior distance of its mask, and plane sections (AreaCS) through its interior. Run: build/release/bench/bench_voxel
+// interior distance of its mask, and plane sections (AreaCS) through its interior.
+// Run: build/release/bench/bench_voxel
 #include "core/data_path.hpp"
 #include "core/mesh_io.hpp"
 #include "voxel/distance.hpp"

@@ -222,8 +222,8 @@ private:
     // The skeleton's branches and priorities. ALGORITHM §5 recomputes centricity (avgH) after a
     // part is cut off; after a branch that cut nothing only the branch structure is redone
     // (linear in the graph), with the avgH kept: the cost of a level is O(branches · points +
-    // cuts · 512 · points), where a full recomputation per branch made thin-walled models spend
-    // minutes here.
+    // cuts · 512 · points) (cuts · points where the skeleton is a forest: mean_hops), where a
+    // full recomputation per branch made thin-walled models spend minutes here.
     SkeletonAnalysis analyse() {
         const auto t = Clock::now();
         std::vector<double> hops;

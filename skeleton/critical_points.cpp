@@ -46,10 +46,8 @@ public:
             return s_.at(p);
         const double u = p.x() - i_, v = p.y() - j_, w = p.z() - k_;
         Eigen::Vector3d out = Eigen::Vector3d::Zero();
-        for (int c = 0; c < 8; ++c) {
-            const double wt = ((c & 1) ? u : 1 - u) * ((c >> 1 & 1) ? v : 1 - v) * ((c >> 2 & 1) ? w : 1 - w);
-            out += wt * corners_[static_cast<std::size_t>(c)];
-        }
+        for (int c = 0; c < 8; ++c)
+            out += FieldSampler::corner_weight(c, u, v, w) * corners_[static_cast<std::size_t>(c)];
         return out;
     }
     Eigen::Matrix3d jacobian(const Eigen::Vector3d& p, double h) const {

@@ -23,10 +23,15 @@ public:
         for (int c = 0; c < 8; ++c) {
             const int a = i + (c & 1), b = j + (c >> 1 & 1), e = k + (c >> 2 & 1);
             if (a < 0 || b < 0 || e < 0 || a >= d[0] || b >= d[1] || e >= d[2]) continue;
-            const double wt = ((c & 1) ? u : 1 - u) * ((c >> 1 & 1) ? v : 1 - v) * ((c >> 2 & 1) ? w : 1 - w);
-            out += wt * f_.force[f_.geom.index(a, b, e)].cast<double>();
+            out += corner_weight(c, u, v, w) * f_.force[f_.geom.index(a, b, e)].cast<double>();
         }
         return out;
+    }
+
+    //! Trilinear weight of a cell's corner c (bit 0: +x, bit 1: +y, bit 2: +z) at the fractions
+    //! (u, v, w) of a point in the cell.
+    static double corner_weight(int c, double u, double v, double w) {
+        return ((c & 1) ? u : 1 - u) * ((c >> 1 & 1) ? v : 1 - v) * ((c >> 2 & 1) ? w : 1 - w);
     }
 
     //! Whether the voxel nearest p is interior.

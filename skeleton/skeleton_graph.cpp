@@ -130,21 +130,23 @@ std::vector<double> mean_of(const HopProblem& h, const HopSums& sums, std::size_
     return mean;
 }
 
-}  // namespace
-
-std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
+std::vector<double> mean_hops_of(const SkeletonGraph& g, std::size_t exact_limit, bool forest_sums) {
     const std::size_t n = g.points.size();
     const HopProblem h = hop_problem(g, exact_limit);
     if (h.used.empty()) return std::vector<double>(n, 0.0);
-    if (auto sums = hop_sums_on_forest(h, n, g.edges.size())) return mean_of(h, *sums, n);
+    if (forest_sums)
+        if (auto sums = hop_sums_on_forest(h, n, g.edges.size())) return mean_of(h, *sums, n);
     return mean_of(h, hop_sums_by_search(h, n), n);
 }
 
+}  // namespace
+
+std::vector<double> mean_hops(const SkeletonGraph& g, std::size_t exact_limit) {
+    return mean_hops_of(g, exact_limit, true);
+}
+
 std::vector<double> detail::mean_hops_by_search(const SkeletonGraph& g, std::size_t exact_limit) {
-    const std::size_t n = g.points.size();
-    const HopProblem h = hop_problem(g, exact_limit);
-    if (h.used.empty()) return std::vector<double>(n, 0.0);
-    return mean_of(h, hop_sums_by_search(h, n), n);
+    return mean_hops_of(g, exact_limit, false);
 }
 
 SkeletonAnalysis analyze_skeleton(const SkeletonGraph& g, std::size_t exact_limit) {

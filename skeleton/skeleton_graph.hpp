@@ -37,9 +37,9 @@ struct SkeletonAnalysis {
 
 //! avgH(t) per point: the mean hop count to every point of its component for graphs up to
 //! `exact_limit` points with edges, and to an even sample of that many beyond (deterministic);
-//! 0 for points without edges. The one costly part of the analysis: O(min(n, limit) · n).
-//! Linear in the graph where it is a forest (the sums rerooted from parent to child), a
-//! breadth-first search from every counted point otherwise.
+//! 0 for points without edges. Linear in the graph where it is a forest (the sums rerooted from
+//! parent to child); otherwise a breadth-first search from every counted point, O(min(n, limit) · n),
+//! the one costly part of the analysis.
 std::vector<double> mean_hops(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
 
 namespace detail {
