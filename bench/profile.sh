@@ -9,7 +9,7 @@ data="${SKELSEG_DATA:-../shared/data}"
 mesh="${1:-$data/meshes/armadillo_15k.obj}"
 res="${2:-96}"
 top="${3:-25}"
-bin=build/release/skelseg
+bin=${SKELSEG_BIN:-build/release/skelseg}
 [[ -x $bin ]] || { echo "bench/profile.sh: $bin not built (scripts/setup)" >&2; exit 1; }
 [[ -f $mesh ]] || { echo "bench/profile.sh: mesh '$mesh' not found (set SKELSEG_DATA)" >&2; exit 1; }
 command -v perf >/dev/null || { echo "bench/profile.sh: perf not installed (scripts/setup --perf)" >&2; exit 1; }
