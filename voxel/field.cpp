@@ -16,8 +16,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <type_traits>
 
 namespace skelseg {
 namespace {
@@ -95,14 +97,55 @@ TransformBuffer<T> transform_buffer(std::size_t n) {
     return TransformBuffer<T>(static_cast<T*>(p));
 }
 
-struct Plan {
-    fftw_plan p = nullptr;
-    ~Plan() {
-        if (p) {
-            std::lock_guard lock(fftw_planner_mutex());
-            fftw_destroy_plan(p);
-        }
+// FFTW plans kept for the process, one per transform shape and thread count: making an
+// FFTW_ESTIMATE plan (its search and its allocations) cost about as much as running it, and the
+// parts of a hierarchy and the models of a run repeat the same padded lengths. A plan runs on new
+// arrays of the same layout and alignment (the new-array execute functions, which FFTW allows
+// from any thread); every buffer here is 2 MB aligned. The plan for a shape is the one
+// FFTW_ESTIMATE makes for it, so the transforms are those a fresh plan would compute.
+class PlanCache {
+public:
+    using Key = std::array<long, 9>;
+    //! A plan in use stays alive though the cache lets it go.
+    using Plan = std::shared_ptr<std::remove_pointer_t<fftw_plan>>;
+
+    static PlanCache& instance() {
+        static PlanCache cache;
+        return cache;
     }
+    PlanCache(const PlanCache&) = delete;
+    PlanCache& operator=(const PlanCache&) = delete;
+    ~PlanCache() = default;
+
+    //! The plan of `key`, made by make() (under the planner's lock) the first time.
+    template <class Make>
+    Plan get(const Key& key, int threads, Make&& make) {
+        Plan evicted;  // let go after the lock (a plan's deleter takes it)
+        const std::lock_guard lock(fftw_planner_mutex());
+        if (const auto it = plans_.find(key); it != plans_.end()) return it->second;
+        if (plans_.size() >= kMostPlans) {  // the oldest goes; a shape seen once rarely returns
+            evicted = std::move(plans_.at(order_.front()));
+            plans_.erase(order_.front());
+            order_.erase(order_.begin());
+        }
+        fftw_plan_with_nthreads(threads);
+        const fftw_plan made = make();
+        SKELSEG_ASSERT(made, "FFTW could not plan a field transform");
+        Plan plan(made, [](fftw_plan p) {
+            const std::lock_guard destroying(fftw_planner_mutex());
+            fftw_destroy_plan(p);
+        });
+        plans_.emplace(key, plan);
+        order_.push_back(key);
+        return plan;
+    }
+
+private:
+    // The planner's lock is made first, so that it outlives the cache at exit.
+    PlanCache() { fftw_planner_mutex(); }
+    static constexpr std::size_t kMostPlans = 96;
+    std::map<Key, Plan> plans_;
+    std::vector<Key> order_;
 };
 
 // The padded transform grid over the charges' bounding box: charges enclose every target, so
@@ -189,14 +232,10 @@ void kernel_transform(double* kernel, const std::array<int, 3>& n, int a, int m,
     });
     std::array<fftw_r2r_kind, 3> kind{};
     for (int b = 0; b < 3; ++b) kind[static_cast<std::size_t>(b)] = b == a ? FFTW_RODFT00 : FFTW_REDFT00;
-    Plan r2r;
-    {
-        std::lock_guard lock(fftw_planner_mutex());
-        fftw_plan_with_nthreads(threads);
-        r2r.p = fftw_plan_r2r_3d(n[2], n[1], n[0], kernel, kernel, kind[2], kind[1], kind[0], FFTW_ESTIMATE);
-    }
-    SKELSEG_ASSERT(r2r.p, "FFTW could not plan the kernel transform");
-    fftw_execute(r2r.p);
+    const PlanCache::Plan r2r = PlanCache::instance().get({0, a, n[0], n[1], n[2], 0, 0, 0, threads}, threads, [&] {
+        return fftw_plan_r2r_3d(n[2], n[1], n[0], kernel, kernel, kind[2], kind[1], kind[0], FFTW_ESTIMATE);
+    });
+    fftw_execute_r2r(r2r.get(), kernel, kernel);
 }
 
 // Where each frequency along one axis reads the octant: its index and sign, sign 0 where the odd
@@ -243,7 +282,8 @@ void multiply_by_kernel(const FftLayout& f, int a, const std::array<int, 3>& n, 
 // whose outputs are read. A pass costs its line count times its length: 1/4 + 1/2 + 1 of a full
 // 3-D transform's three passes.
 struct PrunedTransforms {
-    Plan x, y, z;
+    PlanCache::Plan x, y, z;
+    fftw_complex* buffer = nullptr;
     int sign = FFTW_FORWARD;
 
     static PrunedTransforms forward(const FftLayout& f, fftw_complex* buffer, int threads) {
@@ -254,30 +294,42 @@ struct PrunedTransforms {
     }
     //! Forward: x, y, z passes; inverse: z, y, x.
     void execute() const {
-        for (const Plan* p : sign == FFTW_FORWARD ? std::array{&x, &y, &z} : std::array{&z, &y, &x}) fftw_execute(p->p);
+        auto* real = reinterpret_cast<double*>(buffer);
+        if (sign == FFTW_FORWARD) fftw_execute_dft_r2c(x.get(), real, buffer);
+        for (const auto* p : sign == FFTW_FORWARD ? std::array{&y, &z} : std::array{&z, &y})
+            fftw_execute_dft(p->get(), buffer, buffer);
+        if (sign == FFTW_BACKWARD) fftw_execute_dft_c2r(x.get(), buffer, real);
     }
 
 private:
-    PrunedTransforms(const FftLayout& f, fftw_complex* buffer, int direction, int threads) : sign(direction) {
+    PrunedTransforms(const FftLayout& f, fftw_complex* data, int direction, int threads)
+        : buffer(data), sign(direction) {
         const auto hx = static_cast<int>(f.hx), row = static_cast<int>(f.row), ny = static_cast<int>(f.ny);
         auto* real = reinterpret_cast<double*>(buffer);
-        std::lock_guard lock(fftw_planner_mutex());
-        fftw_plan_with_nthreads(threads);
+        // The passes' shapes follow from the lengths L and the extents D.
+        auto key = [&](long pass) {
+            return PlanCache::Key{pass, sign, f.L[0], f.L[1], f.L[2], f.D[0], f.D[1], f.D[2], threads};
+        };
+        PlanCache& cache = PlanCache::instance();
         const fftw_iodim lx{f.L[0], 1, 1}, ly{f.L[1], hx, hx}, lz{f.L[2], hx * ny, hx * ny};
         // x: the rows of the first D1 × D2 lines; real rows are `row` apart, complex ones hx.
-        if (sign == FFTW_FORWARD) {
-            const std::array<fftw_iodim, 2> rows{{{f.D[1], row, hx}, {f.D[2], row * ny, hx * ny}}};
-            x.p = fftw_plan_guru_dft_r2c(1, &lx, 2, rows.data(), real, buffer, FFTW_ESTIMATE);
-        } else {
+        x = cache.get(key(1), threads, [&] {
+            if (sign == FFTW_FORWARD) {
+                const std::array<fftw_iodim, 2> rows{{{f.D[1], row, hx}, {f.D[2], row * ny, hx * ny}}};
+                return fftw_plan_guru_dft_r2c(1, &lx, 2, rows.data(), real, buffer, FFTW_ESTIMATE);
+            }
             const std::array<fftw_iodim, 2> rows{{{f.D[1], hx, row}, {f.D[2], hx * ny, row * ny}}};
-            x.p = fftw_plan_guru_dft_c2r(1, &lx, 2, rows.data(), buffer, real, FFTW_ESTIMATE);
-        }
+            return fftw_plan_guru_dft_c2r(1, &lx, 2, rows.data(), buffer, real, FFTW_ESTIMATE);
+        });
         // y: every x of the first D2 planes; z: every (x, y) line.
-        const std::array<fftw_iodim, 2> columns{{{hx, 1, 1}, {f.D[2], hx * ny, hx * ny}}};
-        y.p = fftw_plan_guru_dft(1, &ly, 2, columns.data(), buffer, buffer, sign, FFTW_ESTIMATE);
-        const fftw_iodim all{hx * ny, 1, 1};
-        z.p = fftw_plan_guru_dft(1, &lz, 1, &all, buffer, buffer, sign, FFTW_ESTIMATE);
-        SKELSEG_ASSERT(x.p && y.p && z.p, "FFTW could not plan the field transforms");
+        y = cache.get(key(2), threads, [&] {
+            const std::array<fftw_iodim, 2> columns{{{hx, 1, 1}, {f.D[2], hx * ny, hx * ny}}};
+            return fftw_plan_guru_dft(1, &ly, 2, columns.data(), buffer, buffer, sign, FFTW_ESTIMATE);
+        });
+        z = cache.get(key(3), threads, [&] {
+            const fftw_iodim all{hx * ny, 1, 1};
+            return fftw_plan_guru_dft(1, &lz, 1, &all, buffer, buffer, sign, FFTW_ESTIMATE);
+        });
     }
 };
 

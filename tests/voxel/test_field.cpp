@@ -7,6 +7,7 @@
 #include "voxel/voxelize.hpp"
 
 #include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -151,6 +152,27 @@ TEST(Field, DirectIsBitIdenticalAndFftCloseAtAnyThreadCount) {
     EXPECT_EQ(d1.divergence, d2.divergence);
     const ForceField f1 = run(1, FieldMethod::Fft), f2 = run(2, FieldMethod::Fft);
     EXPECT_LT(compare(f1, f2).max, 1e-3);
+}
+
+// The transforms' plans are made once per shape and kept for the process, then run on other
+// buffers, also at the same time: a field from kept plans is, bit for bit, the field its first
+// run computed.
+TEST(Field, FftFromKeptPlansIsTheFirstRunsField) {
+    const InteriorMask a = voxelize(soup_of(make_shape("quadruped").mesh), at(41)).mask;
+    const InteriorMask b = voxelize(soup_of(make_shape("dumbbell").mesh), at(53)).mask;
+    FieldOptions o;
+    o.method = FieldMethod::Fft;
+    const ForceField first = compute_field(a, o);
+    const ForceField other = compute_field(b, o);
+    const ForceField again = compute_field(a, o), other_again = compute_field(b, o);
+    EXPECT_EQ(first.method, FieldMethod::Fft);
+    EXPECT_EQ(first.force, again.force);
+    EXPECT_EQ(first.divergence, again.divergence);
+    EXPECT_EQ(other.force, other_again.force);
+    ForceField together1, together2;
+    tbb::parallel_invoke([&] { together1 = compute_field(a, o); }, [&] { together2 = compute_field(a, o); });
+    EXPECT_EQ(first.force, together1.force);
+    EXPECT_EQ(first.force, together2.force);
 }
 
 TEST(Field, AutoTakesTheDirectSumOnSmallGridsAndTheFftOnLargeOnes) {
