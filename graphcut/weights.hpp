@@ -34,6 +34,7 @@ struct WeightOptions {
 
     //! Throws ConfigError for a field outside its key's range (edge_weights calls it).
     void validate() const;
+    bool operator==(const WeightOptions&) const = default;
 };
 
 //! The six weights by name ("M", "RM", ...), for configs.

@@ -456,16 +456,23 @@ private:
 
 }  // namespace
 
-LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index) {
+LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index,
+                       const PreparedBoundary& prepared) {
     LevelRun run;
     run.level.level = level_index;
     run.labels.assign(mesh.n_faces(), 0);
-    std::optional<BoundaryMesh> bm;
+    std::optional<BoundaryMesh> own;
+    const BoundaryMesh* bm = nullptr;
     std::optional<InteriorVolume> volume;
     tbb::parallel_invoke(
         [&] {
             const auto t = Clock::now();
-            bm.emplace(prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights));
+            if (prepared) {
+                bm = &prepared();
+            } else {
+                own.emplace(prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights));
+                bm = &*own;
+            }
             run.seconds_prepare = since(t);
         },
         [&] { volume.emplace(upstream_stages(mesh, o, run.level)); });

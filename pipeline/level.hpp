@@ -6,6 +6,8 @@
 #include "graphcut/boundary.hpp"
 #include "pipeline/segment.hpp"
 
+#include <functional>
+
 namespace skelseg {
 
 //! A level's labels (0: what is left, 1..: the parts it cut off), cuts and record.
@@ -16,9 +18,15 @@ struct LevelRun {
     double seconds_prepare = 0.0;  //!< the boundary data (curvature, edge weights)
 };
 
+//! The boundary data of a mesh prepared elsewhere (the whole mesh's, which the creases share), or
+//! an empty function: the level prepares its own.
+using PreparedBoundary = std::function<const BoundaryMesh&()>;
+
 //! Segments one level of `mesh`. `level_index`: 0 for the mesh, its depth for a part;
 //! `orientation`: the whole mesh's (surface_orientation). The boundary data of the mesh (its
-//! curvature and edge weights) are prepared while the upstream stages run: neither reads the other.
-LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& options, int level_index);
+//! curvature and edge weights) are prepared, or taken from `prepared`, while the upstream stages
+//! run: neither reads the other.
+LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& options, int level_index,
+                       const PreparedBoundary& prepared = {});
 
 }  // namespace skelseg

@@ -101,7 +101,8 @@ struct PartRefinement {
 };
 
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
-                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths);
+                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths,
+                       const PreparedBoundary& prepared = {});
 
 void refine_part(const TriMesh& mesh, const Labels& labels, int label, const SegmentOptions& o, int level,
                  double orientation, PartRefinement& w) {
@@ -163,8 +164,9 @@ int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& 
 // The parts of a level are refined in parallel, each on its own, and joined in label order: the
 // result is the same at any thread count.
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
-                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths) {
-    LevelRun run = segment_level(mesh, orientation, o, level);
+                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths,
+                       const PreparedBoundary& prepared) {
+    LevelRun run = segment_level(mesh, orientation, o, level, prepared);
     result.seconds_prepare += run.seconds_prepare;
     run.level.parent_label = parent;
     labels = run.labels;
@@ -269,11 +271,15 @@ void relabel(SegmentResult& result, const Labels& labels, const std::vector<std:
         result.paths[static_cast<std::size_t>(result.labels[f])] = paths[static_cast<std::size_t>(labels[f])];
 }
 
-SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double orientation) {
+// `whole_mesh`: the whole mesh's boundary data for the creases and merges (RM weights, default
+// weight options); level 0 takes it where its own boundary options are those.
+SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double orientation,
+                           const PreparedBoundary& whole_mesh) {
     SegmentResult result;
     Labels labels;
     std::vector<std::vector<int>> paths;
-    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths);
+    const bool same = o.boundary.weight == EdgeWeight::RM && o.weights == WeightOptions{};
+    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, same ? whole_mesh : PreparedBoundary{});
     relabel(result, labels, paths);
     return result;
 }
@@ -375,7 +381,7 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
 // crease.every_part they also divide each part of a several-part answer.
 SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, double orientation,
                                  const std::function<const BoundaryMesh&()>& whole_mesh) {
-    SegmentResult result = segment_once(mesh, o, orientation);
+    SegmentResult result = segment_once(mesh, o, orientation, whole_mesh);
     if (!o.crease.enable) return result;
     CreaseOptions crease{o.boundary.contour_threshold, o.salience.min_area, o.salience.max_strength};
     if (result.parts == 1) {
@@ -404,7 +410,8 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     segment_keys().validate(o);
     const auto t = Clock::now();
     const double orientation = surface_orientation(mesh);
-    // The whole mesh's curvature and edges, for the creases and the merges: prepared once, when needed.
+    // The whole mesh's curvature and edges, for level 0, the creases and the merges: prepared once,
+    // when first needed.
     std::optional<BoundaryMesh> whole;
     const std::function<const BoundaryMesh&()> whole_mesh = [&]() -> const BoundaryMesh& {
         if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
@@ -423,7 +430,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
             relaxed.salience.max_strength = kRelaxed[step][0];
             relaxed.salience.min_protrusion = std::min(kRelaxed[step][1], o.salience.min_protrusion);
             relaxed.salience.min_area = std::min(kRelaxed[step][2], o.salience.min_area);
-            SegmentResult more = segment_once(mesh, relaxed, orientation);
+            SegmentResult more = segment_once(mesh, relaxed, orientation, whole_mesh);
             if (more.parts <= result.parts) continue;
             more.parts_requested = k;
             more.salience_relaxed = static_cast<int>(step) + 1;
