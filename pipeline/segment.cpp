@@ -380,7 +380,7 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
 // The skeleton's hierarchy, then the concave creases: on a one-part answer they decide; with
 // crease.every_part they also divide each part of a several-part answer.
 SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, double orientation,
-                                 const std::function<const BoundaryMesh&()>& whole_mesh) {
+                                 const PreparedBoundary& whole_mesh) {
     SegmentResult result = segment_once(mesh, o, orientation, whole_mesh);
     if (!o.crease.enable) return result;
     CreaseOptions crease{o.boundary.contour_threshold, o.salience.min_area, o.salience.max_strength};
@@ -413,7 +413,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     // The whole mesh's curvature and edges, for level 0, the creases and the merges: prepared once,
     // when first needed.
     std::optional<BoundaryMesh> whole;
-    const std::function<const BoundaryMesh&()> whole_mesh = [&]() -> const BoundaryMesh& {
+    const PreparedBoundary whole_mesh = [&]() -> const BoundaryMesh& {
         if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
         return *whole;
     };

@@ -47,7 +47,7 @@ constexpr double kSpread = 0.75;
 // Triangles per block: each block floods into arrays over its own bounding box.
 constexpr std::size_t kBlock = 2048;
 // Boxes above this many voxels (2 GiB of join arrays) go to OpenVDB's sparse voxelization.
-constexpr std::int64_t kMostVoxels = std::int64_t{1} << 28;
+constexpr std::size_t kMostVoxels = std::size_t{1} << 28;
 
 struct Triangle {
     Vec3d a, b, c;
@@ -60,7 +60,6 @@ struct DenseBox {
     std::array<std::int64_t, 3> n{};
 
     std::size_t size() const { return static_cast<std::size_t>(n[0] * n[1] * n[2]); }
-    std::int64_t volume() const { return n[0] * n[1] * n[2]; }
     std::size_t at(const Coord& c) const {
         return static_cast<std::size_t>((c.x() - lo.x()) + n[0] * ((c.y() - lo.y()) + n[1] * (c.z() - lo.z())));
     }
@@ -303,11 +302,15 @@ void voxelize_polygons(const Mesh& mesh, const DenseBox& around, FloatTree& dist
 void sign_and_trim(const Mesh& mesh, FloatTree& dist, Int32Tree& index, float voxel_size, float exterior,
                    float interior) {
     namespace internal = openvdb::tools::mesh_to_volume_internal;
-    openvdb::tools::traceExteriorBoundaries(dist);
-    {
+    auto leaves = [&dist] {
         std::vector<FloatLeaf*> nodes;
         nodes.reserve(dist.leafCount());
         dist.getNodes(nodes);
+        return nodes;
+    };
+    openvdb::tools::traceExteriorBoundaries(dist);
+    {
+        auto nodes = leaves();
         const tbb::blocked_range<std::size_t> range(0, nodes.size());
         tbb::parallel_for(range, internal::ComputeIntersectingVoxelSign<FloatTree, Mesh>(nodes, dist, index, mesh));
         tbb::parallel_for(range, internal::ValidateIntersectingVoxels<FloatTree>(dist, nodes));
@@ -320,12 +323,6 @@ void sign_and_trim(const Mesh& mesh, FloatTree& dist, Int32Tree& index, float vo
         dist.root().setBackground(exterior, /*updateChildNodes=*/false);
         return;
     }
-    auto leaves = [&dist] {
-        std::vector<FloatLeaf*> nodes;
-        nodes.reserve(dist.leafCount());
-        dist.getNodes(nodes);
-        return nodes;
-    };
     {
         auto nodes = leaves();
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nodes.size()),
@@ -368,7 +365,10 @@ openvdb::FloatGrid::Ptr mesh_to_level_set(const openvdb::math::Transform& xform,
     const bool dense = SKELSEG_DENSE_VOXELIZATION && !points.empty() && !triangles.empty() && std::isfinite(width) &&
                        width > 0.0f && !(width > voxel_size * 2.0f) && std::isfinite(voxel_size) &&
                        !openvdb::math::isZero(voxel_size) && finite_points(points);
-    if (!dense) return openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(xform, points, triangles, half_width);
+    auto openvdbs = [&] {
+        return openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(xform, points, triangles, half_width);
+    };
+    if (!dense) return openvdbs();
 
     // The points in index space, as meshToVolume transforms them (to float again).
     std::vector<Vec3s> local(points.size());
@@ -376,14 +376,13 @@ openvdb::FloatGrid::Ptr mesh_to_level_set(const openvdb::math::Transform& xform,
         tbb::blocked_range<std::size_t>(0, points.size()),
         openvdb::tools::mesh_to_volume_internal::TransformPoints<Vec3s>(points.data(), local.data(), xform));
     const Mesh mesh(local.data(), local.size(), triangles.data(), triangles.size());
+    // Dense arrays over the mesh's box: 8 bytes a voxel for the join, 12 for each thread's block.
+    const DenseBox around = box_around(mesh, 0, triangles.size());
+    if (around.size() > kMostVoxels) return openvdbs();
 
     auto grid = openvdb::FloatGrid::create(kFar);
     grid->setTransform(xform.copy());
     grid->setGridClass(openvdb::GRID_LEVEL_SET);
-    // Dense arrays over the mesh's box: 8 bytes a voxel for the join, 12 for each thread's block.
-    const DenseBox around = box_around(mesh, 0, triangles.size());
-    if (around.volume() > kMostVoxels)
-        return openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(xform, points, triangles, half_width);
     Int32Tree index(kNoPrim);
     voxelize_polygons(mesh, around, grid->tree(), index);
     sign_and_trim(mesh, grid->tree(), index, voxel_size, width, width);
