@@ -1,12 +1,10 @@
 # Every third-party dependency is found here, in one place; all come from Debian 12 packages
 # (scripts/setup installs them).
 #
-# Order matters: Ceres's config pulls in TBB's CMake config, and OpenVDB's find module defines
-# its own TBB targets unless TBB::tbb already exists. So TBB and Ceres first, then OpenVDB's
-# module folder, then OpenVDB.
+# Order matters: OpenVDB's find module defines its own TBB targets unless TBB::tbb already
+# exists. So TBB's CMake config first, then OpenVDB's module folder, then OpenVDB.
 find_package(Threads REQUIRED)
 find_package(TBB CONFIG REQUIRED)
-find_package(Ceres REQUIRED)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)

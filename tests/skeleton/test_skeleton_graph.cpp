@@ -124,6 +124,70 @@ TEST(Smoothing, TheSleeveHoldsABend) {
     EXPECT_GT((corner - Eigen::Vector3d(10, 0, 0)).norm(), 0.2);  // the corner was cut
 }
 
+namespace {
+
+// A noisy helix like a traced skeleton branch: points 0.3 voxels apart, jittered by up to 0.3.
+std::vector<Eigen::Vector3d> noisy_helix(std::size_t n, std::mt19937& rng) {
+    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+    std::vector<Eigen::Vector3d> p;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = 0.3 * static_cast<double>(i);
+        p.emplace_back(3.0 * std::cos(t / 3.0) + jitter(rng), 3.0 * std::sin(t / 3.0) + jitter(rng),
+                       0.4 * t + jitter(rng));
+    }
+    return p;
+}
+
+}  // namespace
+
+TEST(Smoothing, TheBandsGradientIsTheEnergysDerivative) {
+    // Central differences of the energy at points half a sleeve off the branch (some inside
+    // their sleeve, some outside), where every link is longer than 0.05 voxels.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> offset(-0.3, 0.3);
+    const std::vector<Eigen::Vector3d> p = noisy_helix(60, rng);
+    for (const double sigma : {0.2, 0.5}) {
+        std::vector<Eigen::Vector3d> x = p;
+        for (std::size_t i = 1; i + 1 < x.size(); ++i) x[i] += Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+        const std::vector<Eigen::Vector3d> g = detail::band_gradient(p, sigma, x);
+        const double h = 1e-6;
+        for (std::size_t i = 1; i + 1 < x.size(); ++i) {
+            for (int k = 0; k < 3; ++k) {
+                const double xi = x[i][k];
+                x[i][k] = xi + h;
+                const double up = detail::band_energy(p, sigma, x);
+                x[i][k] = xi - h;
+                const double down = detail::band_energy(p, sigma, x);
+                x[i][k] = xi;
+                EXPECT_NEAR(g[i][k], (up - down) / (2.0 * h), 1e-5) << i << " " << k;
+            }
+        }
+    }
+}
+
+TEST(Smoothing, TheBandIsTheEnergysMinimum) {
+    // The energy is convex, so where its gradient vanishes the band is its minimum. On these
+    // branches Ceres' L-BFGS (the solver before, stopped at a relative decrease of 1e-12 or 1000
+    // steps) left largest gradients of 5e-5 to 2e-4 at 40 points and 0.2 at 400; these Newton
+    // steps capped at 20 leave 0.3 to 6.
+    std::mt19937 rng(11);
+    for (const std::size_t n : {std::size_t{4}, std::size_t{40}, std::size_t{400}}) {
+        for (const double sigma : {0.2, 0.5}) {
+            SCOPED_TRACE(testing::Message() << n << " points, sleeve " << sigma);
+            const std::vector<Eigen::Vector3d> p = noisy_helix(n, rng);
+            const std::vector<Eigen::Vector3d> x = detail::shortest_band(p, sigma);
+            ASSERT_EQ(x.size(), n);
+            EXPECT_EQ(x.front(), p.front());
+            EXPECT_EQ(x.back(), p.back());
+            EXPECT_LT(detail::band_energy(p, sigma, x), detail::band_energy(p, sigma, p));
+            double largest = 0.0;
+            for (const auto& g : detail::band_gradient(p, sigma, x))
+                largest = std::max(largest, g.cwiseAbs().maxCoeff());
+            EXPECT_LT(largest, 1e-7);
+        }
+    }
+}
+
 TEST(SkeletonGraph, MeanHopsOnForestsEqualTheBreadthFirstSearches) {
     // Random forests (several trees, isolated points, sampled targets beyond the limit), and the
     // same graphs with a ring, a repeated edge or a loop added (the searches' path).
