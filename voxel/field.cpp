@@ -73,9 +73,20 @@ std::mutex& fftw_planner_mutex() {
     return m;
 }
 
+// FFTW's threaded plans split each loop into a fixed number of jobs; they run here as TBB tasks
+// (FFTW 3.3.9's callback) instead of on FFTW's own threads. The split is the plan's, so the
+// transforms are the same at any thread count and on either runner; TBB's tasks do not
+// oversubscribe the cores when several models run at once, and nothing is spawned per loop.
+void fftw_parallel_loop(void* (*work)(char*), char* jobdata, std::size_t elsize, int njobs, void* /*data*/) {
+    tbb::parallel_for(0, njobs, [&](int j) { work(jobdata + elsize * static_cast<std::size_t>(j)); });
+}
+
 void fftw_threads_once() {
     static std::once_flag once;
-    std::call_once(once, [] { fftw_init_threads(); });
+    std::call_once(once, [] {
+        fftw_init_threads();
+        fftw_threads_set_callback(fftw_parallel_loop, nullptr);
+    });
 }
 
 // Transform buffers in 2 MB huge pages where the kernel offers them (transparent huge pages in

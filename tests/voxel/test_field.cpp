@@ -8,6 +8,7 @@
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -138,7 +139,11 @@ TEST(Field, CapsuleForceHasNoAxialComponentOnTheMidPlane) {
     }
 }
 
-TEST(Field, DirectIsBitIdenticalAndFftCloseAtAnyThreadCount) {
+// Both sums are the same bits at any thread count: the direct sum adds each target's charges in
+// order, and FFTW's plans for one thread or several (a plan splits its loops into as many jobs as
+// the arena has threads: a run's `--jobs`) compute each transform alike, their jobs run as TBB
+// tasks.
+TEST(Field, DirectAndFftAreBitIdenticalAtAnyThreadCount) {
     const ShapeResult s = make_shape("quadruped");
     const InteriorMask mask = voxelize(soup_of(s.mesh), at(48)).mask;
     auto run = [&](int threads, FieldMethod method) {
@@ -151,7 +156,16 @@ TEST(Field, DirectIsBitIdenticalAndFftCloseAtAnyThreadCount) {
     EXPECT_EQ(d1.force, d2.force);
     EXPECT_EQ(d1.divergence, d2.divergence);
     const ForceField f1 = run(1, FieldMethod::Fft), f2 = run(2, FieldMethod::Fft);
-    EXPECT_LT(compare(f1, f2).max, 1e-3);
+    EXPECT_EQ(f1.force, f2.force);
+    EXPECT_EQ(f1.divergence, f2.divergence);
+    FieldOptions o;
+    o.method = FieldMethod::Fft;
+    for (const int concurrency : {1, 3}) {
+        ForceField in_arena;
+        tbb::task_arena(concurrency).execute([&] { in_arena = compute_field(mask, o); });
+        EXPECT_EQ(in_arena.force, f2.force) << concurrency;
+        EXPECT_EQ(in_arena.divergence, f2.divergence) << concurrency;
+    }
 }
 
 // The transforms' plans are made once per shape and kept for the process, then run on other
