@@ -14,3 +14,8 @@ target_link_libraries(bench_voxel PRIVATE skelseg::voxel benchmark::benchmark)
 add_executable(bench_graphcut bench_graphcut.cpp)
 skelseg_target(bench_graphcut)
 target_link_libraries(bench_graphcut PRIVATE skelseg::graphcut benchmark::benchmark)
+
+add_executable(bench_skeleton bench_skeleton.cpp)
+skelseg_target(bench_skeleton)
+target_include_directories(bench_skeleton PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(bench_skeleton PRIVATE skelseg::skeleton benchmark::benchmark)

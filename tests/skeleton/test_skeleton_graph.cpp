@@ -1,3 +1,4 @@
+#include "noisy_helix.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "skeleton/smoothing.hpp"
 
@@ -126,16 +127,9 @@ TEST(Smoothing, TheSleeveHoldsABend) {
 
 namespace {
 
-// A noisy helix like a traced skeleton branch: points 0.3 voxels apart, jittered by up to 0.3.
+// Branches jittered beyond the default sleeve (0.3 against 0.2), so the sleeve binds at most points.
 std::vector<Eigen::Vector3d> noisy_helix(std::size_t n, std::mt19937& rng) {
-    std::uniform_real_distribution<double> jitter(-0.3, 0.3);
-    std::vector<Eigen::Vector3d> p;
-    for (std::size_t i = 0; i < n; ++i) {
-        const double t = 0.3 * static_cast<double>(i);
-        p.emplace_back(3.0 * std::cos(t / 3.0) + jitter(rng), 3.0 * std::sin(t / 3.0) + jitter(rng),
-                       0.4 * t + jitter(rng));
-    }
-    return p;
+    return test::noisy_helix(n, 0.3, rng);
 }
 
 }  // namespace
