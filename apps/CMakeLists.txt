@@ -1,4 +1,4 @@
-add_executable(skelseg skelseg.cpp)
+add_executable(skelseg skelseg.cpp config_reference.cpp)
 skelseg_target(skelseg)
 target_link_libraries(skelseg PRIVATE skelseg::runners CLI11::CLI11 TBB::tbb)
 # The program lands at the top of the build folder: build/release/skelseg.

@@ -1,5 +1,6 @@
 // skelseg: the command-line program. One line on stderr and a non-zero exit for any error.
 
+#include "apps/config_reference.hpp"
 #include "core/config.hpp"
 #include "core/decimate.hpp"
 #include "core/errors.hpp"
@@ -707,6 +708,10 @@ int skelseg_main(int argc, char** argv) {
     add_config_options(demo, demo_cfg, "set a parameter, e.g. --set demo.resolution=48 (repeatable)");
     demo->footer("\nParameters:\n" + demo_schema().describe());
 
+    bool config_markdown = false;
+    auto* config_cmd = app.add_subcommand("config", "every config key with its default, range and help");
+    config_cmd->add_flag("--markdown", config_markdown, "print docs/config.md (Markdown tables) instead of text");
+
     const fs::path program = fs::absolute(fs::path(argv[0]));
     const std::vector<Command> commands = {
         {info, {}, [&] { return run_info(info_mesh, info_json); }},
@@ -738,6 +743,12 @@ int skelseg_main(int argc, char** argv) {
              return 0;
          }},
         {demo, [&] { check_folder_out(demo_out); }, [&] { return run_demo_cmd(demo_out, demo_cfg); }},
+        {config_cmd,
+         {},
+         [&] {
+             std::cout << (config_markdown ? config_reference_markdown() : config_reference_text());
+             return 0;
+         }},
     };
 
     install_interrupt_handler();
@@ -766,7 +777,7 @@ int skelseg_main(int argc, char** argv) {
         }
         std::fprintf(stderr,
                      "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, "
-                     "sweep, cut, duo-spheres-study, eval, decimate, view or demo (see --help)\n");
+                     "sweep, cut, duo-spheres-study, eval, decimate, view, demo or config (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", one_line(e.what()).c_str());

@@ -115,6 +115,20 @@ std::string ParamSchema::describe() const {
     return s;
 }
 
+std::string ParamSchema::markdown(const std::string& prefix, const ParamSchema* except) const {
+    auto cell = [](std::string text) {
+        std::string out;
+        for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+        return out;
+    };
+    std::string s = "| key | default | allowed | meaning |\n|---|---|---|---|\n";
+    for (const auto& p : params_) {
+        if (p.key.rfind(prefix, 0) != 0 || (except && except->find(p.key))) continue;
+        s += fmt::format("| `{}` | `{}` | {} | {} |\n", p.key, show(p.default_value), cell(p.allowed()), cell(p.help));
+    }
+    return s;
+}
+
 Config::Config(const ParamSchema& schema) : schema_(std::make_shared<const ParamSchema>(schema)) {
     for (const auto& p : schema.params()) values_.emplace(p.key, p.default_value);
 }

@@ -52,6 +52,9 @@ public:
     const std::vector<ParamSpec>& params() const { return params_; }
     //! One line per key: key, default, allowed values, help.
     std::string describe() const;
+    //! A Markdown table of the keys (key, default, allowed values, meaning), in declaration order;
+    //! only the keys whose name starts with `prefix`, and none of those in `except`.
+    std::string markdown(const std::string& prefix = "", const ParamSchema* except = nullptr) const;
 
 private:
     std::vector<ParamSpec> params_;

@@ -1,6 +1,6 @@
 #pragma once
 //! The Princeton Segmentation Benchmark metrics (Chen, Golovinskiy, Funkhouser 2009),
-//! following the conventions of the benchmark's own evaluator (ALGORITHM.md §11 and
+//! following the conventions of the benchmark's own evaluator (docs/method.md §11 and
 //! ../shared/data/psb-dev/REFERENCE_SCORES.tsv). Lower is better everywhere.
 
 #include "core/labels.hpp"

@@ -35,22 +35,19 @@ KROW
 
 ## Beside others on the same split
 
-From `../shared/docs/BENCHMARK.md` (measured by others with the benchmark's own evaluator on these
-76 models; human agreement on 40 of them). Lower is better.
+From `reference_methods.tsv` beside this file (measured by others with the benchmark's own
+evaluator on these 76 models; human agreement on 40 of them). Lower is better.
 
 | method | CD | Hamming | GCE | LCE | 1 − RI | segments (mean) |
 |---|---|---|---|---|---|---|
-| human vs human | 0.156 | 0.097 | 0.068 | 0.044 | 0.089 | 8.6 |
-| CGAL SDF (defaults) | 0.377 | 0.223 | 0.159 | 0.087 | 0.309 | 12.9 |
-
-Published over the whole benchmark (Chen et al. 2009; BENCHMARK.md quotes them from memory, not
-checked here; most of those methods were given the human part count, so they stand beside the
-"by model" row): 1 − RI about 0.15 randomized cuts, 0.17 shape diameter and normalized cuts, 0.21
-core extraction, 0.25 k-means.
 REF
+  grep -v '^#' experiments/results/reference_methods.tsv | tail -n +2 |
+    awk -F'\t' '{ printf "| %s | %s | %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6, $7 }'
 } > experiments/results/psb_dev.md.tmp
 mv experiments/results/psb_dev.md.tmp experiments/results/psb_dev.md
 cp "$out/summary.csv" experiments/results/psb_dev.csv
 cp "$out_k/summary.csv" experiments/results/psb_dev_k.csv
 cp "$out/config.toml" experiments/results/psb_dev.config.toml
+# The headline tables of README.md and docs/results.md come from it.
+/usr/bin/python3 experiments/results/headline.py
 echo "experiments/results/psb_dev.md and psb_dev.csv written (commit ${commit})"

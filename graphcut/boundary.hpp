@@ -1,5 +1,5 @@
 #pragma once
-//! Cut boundaries inside restricting zones (ALGORITHM.md §7): the zone, concave feature
+//! Cut boundaries inside restricting zones (docs/method.md §7): the zone, concave feature
 //! contours, and the min cut that closes the boundary.
 //!
 //! A zone is the slab |(x − c)·n| ≤ d around a cutting point c, limited to the surface piece

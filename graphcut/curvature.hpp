@@ -1,5 +1,5 @@
 #pragma once
-//! Principal curvatures per vertex by local quadric fitting (ALGORITHM.md §7), and the
+//! Principal curvatures per vertex by local quadric fitting (docs/method.md §7), and the
 //! normalised minimal curvature that marks concave feature vertices.
 //!
 //! At each vertex, the 2-ring neighbours are expressed in a tangent frame of the area-weighted

@@ -1,5 +1,5 @@
 #pragma once
-//! Part salience (ALGORITHM.md §7): whether the part a boundary cuts off is kept.
+//! Part salience (docs/method.md §7): whether the part a boundary cuts off is kept.
 
 #include "core/options.hpp"
 #include "graphcut/boundary.hpp"

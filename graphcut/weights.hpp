@@ -1,5 +1,5 @@
 #pragma once
-//! The six edge weights of the duo-spheres paper (ALGORITHM.md §8): Melax (M), Kim–Levin (KL),
+//! The six edge weights of the duo-spheres paper (docs/method.md §8): Melax (M), Kim–Levin (KL),
 //! Lindström–Turk (LT), and their reciprocals RM, RKL, RLT.
 //!
 //! All are computed on the mesh scaled to a unit bounding-box diagonal (LT's volume term grows
@@ -48,7 +48,7 @@ WeightOptions weight_options(const Config& config);
 //! One weight per mesh edge (OpenMesh edge index). Finite and ≥ 0.
 std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const WeightOptions& options = {});
 
-//! Melax's directed collapse cost u→v (ALGORITHM.md §8), on the mesh as given (not rescaled).
+//! Melax's directed collapse cost u→v (docs/method.md §8), on the mesh as given (not rescaled).
 double melax_cost(const TriMesh& m, OpenMesh::HalfedgeHandle uv);
 
 //! Kim–Levin's |κ1| + |κ2| per vertex from the discrete K and H with the A/3 area, on the mesh

@@ -171,7 +171,7 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
     return volume;
 }
 
-// The cuts of one level (ALGORITHM §5–7): the branch of maximal priority is swept, its cutting
+// The cuts of one level (docs/method.md §5–7): the branch of maximal priority is swept, its cutting
 // points are tried as cuts (zones, boundary, salience), an accepted cut labels its part and removes
 // the part's skeleton, and the branch goes; until no branch is left.
 class LevelCutter {
@@ -219,7 +219,7 @@ private:
         std::vector<const CuttingPoint*> points;
     };
 
-    // The skeleton's branches and priorities. ALGORITHM §5 recomputes centricity (avgH) after a
+    // The skeleton's branches and priorities. docs/method.md §5 recomputes centricity (avgH) after a
     // part is cut off; after a branch that cut nothing only the branch structure is redone
     // (linear in the graph), with the avgH kept: the cost of a level is O(branches · points +
     // cuts · 512 · points) (cuts · points where the skeleton is a forest: mean_hops), where a
@@ -390,7 +390,7 @@ private:
 
     // A cycle split into several branches (a spur joins it) gives each of them one cut, and one
     // cut of a ring separates nothing: a lone cut that leaked is paired with the lone cuts of the
-    // branches swept before on a cycle, latest first (ALGORITHM §6's constraint over the cycle, not
+    // branches swept before on a cycle, latest first (docs/method.md §6's constraint over the cycle, not
     // the branch), or waits for a later one.
     void pair_lone_ring_cut(const CutTry& cut, const Eigen::Vector3d& at, std::size_t prof_index) {
         const std::size_t sample = cut.points[0]->sample;

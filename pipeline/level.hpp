@@ -1,5 +1,5 @@
 #pragma once
-//! One level of the segmentation on one mesh (ALGORITHM.md §1–7): the upstream stages (or the
+//! One level of the segmentation on one mesh (docs/method.md §1–7): the upstream stages (or the
 //! stage cache), then the cuts branch by branch. The hierarchy (pipeline/segment.cpp) runs it on
 //! the mesh and on each part.
 

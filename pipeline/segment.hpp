@@ -1,5 +1,5 @@
 #pragma once
-//! `skelseg segment`: the short-cut-rule segmentation end to end (ALGORITHM.md §9).
+//! `skelseg segment`: the short-cut-rule segmentation end to end (docs/method.md §9).
 //!
 //! voxelize → field → skeleton → (branch of maximal priority → sweep → cutting points →
 //! zone, contours, min cut → salience → label; remove the part's skeleton, recompute

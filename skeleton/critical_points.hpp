@@ -1,5 +1,5 @@
 #pragma once
-//! Critical points of the force field (ALGORITHM.md §3).
+//! Critical points of the force field (docs/method.md §3).
 
 #include "voxel/field.hpp"
 

@@ -429,7 +429,7 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 
 namespace {
 
-// The skeleton of one field, step by step (ALGORITHM.md §4): graph nodes at the critical points,
+// The skeleton of one field, step by step (docs/method.md §4): graph nodes at the critical points,
 // the core traces from the saddles, the terminals extended to their limbs' ends, the level-1
 // traces from divergence minima, the pieces joined, the rings fixed to the object's genus, the
 // spurs pruned, then analysis and smoothing.

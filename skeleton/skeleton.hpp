@@ -1,5 +1,5 @@
 #pragma once
-//! The core skeleton by force following (ALGORITHM.md §4), the level-1 skeleton from
+//! The core skeleton by force following (docs/method.md §4), the level-1 skeleton from
 //! divergence minima, and the skeleton graph.
 
 #include "core/config.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-//! The skeleton as a graph of points, and its analysis (ALGORITHM.md §5): node types, branches
+//! The skeleton as a graph of points, and its analysis (docs/method.md §5): node types, branches
 //! between feature points, centricity, branch type and priority, rings.
 
 #include <Eigen/Core>

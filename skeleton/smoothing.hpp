@@ -1,5 +1,5 @@
 #pragma once
-//! The rubber band in a sleeve (ALGORITHM.md §4): each branch of the skeleton is replaced by the
+//! The rubber band in a sleeve (docs/method.md §4): each branch of the skeleton is replaced by the
 //! shortest polyline that stays within a ball of radius σ around each of its points, and every
 //! point is moved to its nearest point on that polyline. Feature points (branch ends) stay put,
 //! so the graph's topology and every branch's ends are unchanged.

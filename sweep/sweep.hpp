@@ -1,5 +1,5 @@
 #pragma once
-//! Space sweeping along skeleton branches and the critical cutting points (ALGORITHM.md §6).
+//! Space sweeping along skeleton branches and the critical cutting points (docs/method.md §6).
 //!
 //! A branch is resampled at `sweep.spacing` voxels; at each sample a plane normal to the local
 //! tangent cuts the interior, and AreaCS is the area of the connected piece of that section

@@ -49,3 +49,11 @@ add_test(NAME View.Chromium
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/view)
 set_tests_properties(View.Chromium PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "[0-9]+ skipped")
+
+# The manual against the code: docs/config.md is what `skelseg config --markdown` prints, and the
+# API reference (scripts/api-docs: Doxygen over the public headers) builds without a warning.
+add_test(NAME Docs.ConfigReferenceIsCurrent
+         COMMAND bash -c "diff -u '${PROJECT_SOURCE_DIR}/docs/config.md' <('$<TARGET_FILE:skelseg>' config --markdown) || { echo 'docs/config.md is stale: build/release/skelseg config --markdown > docs/config.md'; exit 1; }")
+add_test(NAME Docs.ApiReference
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/api-docs ${CMAKE_CURRENT_BINARY_DIR}/api-docs)
+set_tests_properties(Docs.ApiReference PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

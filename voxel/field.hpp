@@ -1,5 +1,5 @@
 #pragma once
-//! The repulsive potential field (ALGORITHM.md §2, after Cornea et al. 2005) and its divergence.
+//! The repulsive potential field (docs/method.md §2, after Cornea et al. 2005) and its divergence.
 //!
 //! Charges sit on the boundary of the object grown by `charge_layers` voxel layers. At every
 //! interior voxel R the force is F(R) = Σ_s (R − P_s) / |R − P_s|^(m+1) over all charges (no

@@ -1,6 +1,6 @@
 #pragma once
 //! Plane sections of the interior: the connected piece of the section through a point (AreaCS,
-//! ALGORITHM.md §6), sampled on a lattice of half-voxel spacing in the plane.
+//! docs/method.md §6), sampled on a lattice of half-voxel spacing in the plane.
 
 #include "voxel/grid.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-//! Voxelization of a mesh into an interior mask (ALGORITHM.md §1).
+//! Voxelization of a mesh into an interior mask (docs/method.md §1).
 
 #include "core/config.hpp"
 #include "core/mesh.hpp"

@@ -407,3 +407,54 @@ def run_config(run):
                 out[prefix + k] = v
     walk(t, "")
     return out
+
+
+def code_stamp():
+    """'<commit> on <date>' of the code the figures are made from; '+ uncommitted changes' when the
+    tracked sources differ from the commit (the figure outputs themselves aside)."""
+    import datetime
+    def git(*args):
+        r = subprocess.run(["git", "-C", ROOT] + list(args), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        return r.stdout.strip() if r.returncode == 0 else ""
+    commit = git("rev-parse", "--short", "HEAD") or "unknown commit"
+    dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!experiments/figures/*.png",
+                ":!experiments/figures/*.md")
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
+    return f"{commit}{' + uncommitted changes' if dirty else ''} on {date}"
+
+
+def stamp_outputs(since):
+    """Stamps every PNG and table in OUT written after the time `since` (seconds): a caption strip
+    under each PNG and a first line in each table naming the commit and date they were made at."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.image as mpimg
+    stamp = code_stamp()
+    for name in sorted(os.listdir(OUT)):
+        path = os.path.join(OUT, name)
+        if os.path.getmtime(path) < since or name == "README.md":
+            continue
+        if name.endswith(".png"):
+            img = mpimg.imread(path)
+            h, w = img.shape[:2]
+            strip, dpi = 22, 100
+            fig = plt.figure(figsize=(w / dpi, (h + strip) / dpi), dpi=dpi)
+            fig.patch.set_facecolor("white")
+            fig.figimage(img, 0, strip)
+            fig.text(0.5 / w * 8, strip / 2 / (h + strip), f"skelseg {stamp}: experiments/figures/{name}",
+                     fontsize=8, color="0.35", va="center")
+            fig.savefig(path, dpi=dpi)
+            plt.close(fig)
+        elif name.endswith(".md"):
+            with open(path) as f:
+                lines = f.read().splitlines()
+            if lines and lines[0].startswith("<!-- made by experiments/figures/make_all.sh"):
+                lines = lines[1:]
+            lines.insert(0, f"<!-- made by experiments/figures/make_all.sh at {stamp} -->")
+            with open(path, "w") as f:
+                f.write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__" and len(sys.argv) == 3 and sys.argv[1] == "--stamp-since":
+    stamp_outputs(float(sys.argv[2]))
