@@ -19,36 +19,45 @@
 
 namespace skelseg {
 
+//! A config value: a bool, an integer, a number or a string.
 using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
 
+//! One config key: its name, default, range or choices and help.
 struct ParamSpec {
-    std::string key;
-    ParamValue default_value;
+    std::string key;                   //!< dotted: `table.name`
+    ParamValue default_value;          //!< also fixes the key's type
     std::optional<double> min;         //!< inclusive, numeric keys only
     std::optional<double> max;         //!< inclusive, numeric keys only
     std::vector<std::string> choices;  //!< allowed values of a string key (empty: any)
-    std::string help;
+    std::string help;                  //!< one line for --help and docs/config.md
 
     //! "integer in [16, 1024]", "one of direct, fft", ... for messages and --help.
     std::string allowed() const;
 };
 
+//! The keys a command reads, in declaration order.
 class ParamSchema {
 public:
+    //! Adds a bool key.
     ParamSchema& add_bool(std::string key, bool def, std::string help);
+    //! Adds an integer key with its inclusive range.
     ParamSchema& add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help);
+    //! Adds a number key with its inclusive range.
     ParamSchema& add_double(std::string key, double def, double min, double max, std::string help);
+    //! Adds a string key, free text when `choices` is empty.
     ParamSchema& add_string(std::string key, std::string def, std::vector<std::string> choices, std::string help);
     //! Adds a key (a duplicate key is a programming error).
     ParamSchema& add(ParamSpec spec);
     //! Adds every key of another schema (duplicates are a programming error).
     ParamSchema& merge(const ParamSchema& other);
 
+    //! The key's spec, or nullptr.
     const ParamSpec* find(const std::string& key) const;
     //! Throws ConfigError naming the key and its range where `value` (an options struct's field
     //! for that key) is not finite or out of the key's range: the options' validate() uses the
     //! ranges the config uses. An unknown key is a programming error.
     void check(const std::string& key, double value) const;
+    //! Every key, in declaration order.
     const std::vector<ParamSpec>& params() const { return params_; }
     //! One line per key: key, default, allowed values, help.
     std::string describe() const;
@@ -67,11 +76,16 @@ void check_range(const std::string& name, double value, double min, double max);
 //! A complete set of values for a schema (it keeps its own copy of the schema).
 class Config {
 public:
+    //! Every key at its default.
     explicit Config(const ParamSchema& schema);
 
+    //! A bool key's value.
     bool get_bool(const std::string& key) const;
+    //! An integer key's value.
     std::int64_t get_int(const std::string& key) const;
+    //! A number key's value.
     double get_double(const std::string& key) const;
+    //! A string key's value.
     const std::string& get_string(const std::string& key) const;
     //! The value as TOML writes it (numbers in their shortest exact form, strings quoted).
     std::string get_text(const std::string& key) const;
@@ -81,8 +95,11 @@ public:
     //! Parses `text` as the type of `key` and sets it.
     void set_from_string(const std::string& key, const std::string& text);
 
+    //! The keys this config holds.
     const ParamSchema& schema() const { return *schema_; }
+    //! Every value as a TOML document (dotted keys as tables), as runs write `config.toml`.
     std::string to_toml() const;
+    //! Every value as a JSON object keyed by the dotted keys.
     nlohmann::json to_json() const;
 
 private:

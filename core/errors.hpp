@@ -36,7 +36,7 @@ public:
 };
 
 //! A message fit for one terminal line: control bytes, DEL and bytes that are not part of valid
-//! UTF-8 written as \xNN (a newline as \n, a tab as \t), everything else kept.
+//! UTF-8 written as `\xNN` (a newline as `\n`, a tab as `\t`), everything else kept.
 std::string one_line(std::string_view message);
 
 namespace detail {

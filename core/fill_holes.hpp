@@ -5,10 +5,11 @@
 
 namespace skelseg {
 
+//! A soup with its holes closed, for voxelizing.
 struct FilledSoup {
     TriangleSoup soup;             //!< the input triangles first, in order, then the fill
     std::size_t holes_filled = 0;  //!< boundary loops closed
-    std::size_t faces_added = 0;
+    std::size_t faces_added = 0;   //!< triangles of the fill
 };
 
 //! Closes every boundary loop with a fan of triangles around the loop's centroid, oriented to

@@ -18,6 +18,7 @@ void install_interrupt_handler();
 //! file is not registered and an interruption may leave it behind.
 class InterruptCleanup {
 public:
+    //! Registers `path` for removal on an interruption, until this object is destroyed.
     explicit InterruptCleanup(const std::filesystem::path& path);
     ~InterruptCleanup();
     InterruptCleanup(const InterruptCleanup&) = delete;
@@ -37,6 +38,7 @@ public:
 //! Python module on Ctrl-C): sets or clears the process-wide request, which every running
 //! computation sees at its next progress step.
 void request_cancel(bool requested = true);
+//! Whether a cancel is requested.
 bool cancel_requested();
 //! Throws Cancelled when a cancel is requested.
 void throw_if_cancelled();

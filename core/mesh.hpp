@@ -14,9 +14,10 @@
 
 namespace skelseg {
 
+//! OpenMesh traits of TriMesh: points and normals in double precision.
 struct MeshTraits : OpenMesh::DefaultTraits {
-    using Point = OpenMesh::Vec3d;
-    using Normal = OpenMesh::Vec3d;
+    using Point = OpenMesh::Vec3d;   //!< vertex positions
+    using Normal = OpenMesh::Vec3d;  //!< normals
 };
 //! Half-edge triangle mesh, double precision.
 using TriMesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
@@ -44,9 +45,11 @@ struct Mesh {
     //! For each mesh vertex, the soup vertex it stands for (identity on the first
     //! soup.points.size() vertices; repair copies come after).
     std::vector<int> source_vertex;
-    MeshRepair repair;
+    MeshRepair repair;  //!< what building it changed
 
+    //! Faces: the soup's triangles.
     std::size_t n_faces() const { return tri.n_faces(); }
+    //! Vertices: the soup's and the repair's copies.
     std::size_t n_vertices() const { return tri.n_vertices(); }
 };
 
@@ -61,12 +64,16 @@ TriangleSoup soup_of(const TriMesh& mesh);
 
 //! Axis-aligned bounding box of the points.
 struct BoundingBox {
-    Eigen::Vector3d min = Eigen::Vector3d::Zero();
-    Eigen::Vector3d max = Eigen::Vector3d::Zero();
+    Eigen::Vector3d min = Eigen::Vector3d::Zero();  //!< the smallest coordinates
+    Eigen::Vector3d max = Eigen::Vector3d::Zero();  //!< the largest coordinates
+    //! The box's side lengths.
     Eigen::Vector3d extent() const { return max - min; }
+    //! The length of its diagonal.
     double diagonal() const { return extent().norm(); }
 };
+//! The bounding box of points.
 BoundingBox bounding_box(const std::vector<Eigen::Vector3d>& points);
+//! The bounding box of a mesh's vertices.
 BoundingBox bounding_box(const TriMesh& mesh);
 
 //! Area of a triangle of the mesh.

@@ -13,18 +13,19 @@ namespace skelseg {
 
 //! One connected component (faces joined through shared vertices).
 struct ComponentInfo {
-    std::size_t faces = 0;
-    std::size_t vertices = 0;
-    std::size_t edges = 0;
-    std::size_t boundary_edges = 0;
-    bool closed = false;    //!< every edge has exactly two faces
-    bool manifold = false;  //!< no non-manifold edge or vertex
-    bool oriented = false;  //!< every interior edge is used once in each direction
-    long euler = 0;         //!< V − E + F
+    std::size_t faces = 0;           //!< its faces
+    std::size_t vertices = 0;        //!< its vertices
+    std::size_t edges = 0;           //!< its edges
+    std::size_t boundary_edges = 0;  //!< its edges with one face
+    bool closed = false;             //!< every edge has exactly two faces
+    bool manifold = false;           //!< no non-manifold edge or vertex
+    bool oriented = false;           //!< every interior edge is used once in each direction
+    long euler = 0;                  //!< V − E + F
     //! (2 − χ)/2, defined for closed, manifold, oriented components only.
     std::optional<long> genus;
 };
 
+//! What `skelseg info` reports of a mesh: counts, size, defects and topology.
 struct MeshInfo {
     std::size_t vertices = 0;               //!< as in the file
     std::size_t unreferenced_vertices = 0;  //!< vertices no face uses
@@ -32,9 +33,9 @@ struct MeshInfo {
     std::size_t faces_in_file = 0;          //!< faces the file declares
     std::size_t polygons_triangulated = 0;  //!< file faces with more than 3 corners
     std::size_t faces_kept = 0;             //!< faces of the half-edge mesh (always == faces)
-    BoundingBox bbox;
-    std::size_t edges = 0;
-    double mean_edge_length = 0.0;
+    BoundingBox bbox;                       //!< of the referenced vertices
+    std::size_t edges = 0;                  //!< distinct edges
+    double mean_edge_length = 0.0;          //!< over those edges
     std::size_t boundary_edges = 0;         //!< edges with one face
     std::size_t non_manifold_edges = 0;     //!< edges with more than two faces
     std::size_t non_manifold_vertices = 0;  //!< vertices whose faces form more than one fan
@@ -52,7 +53,9 @@ MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair = {});
 //! over the half-edge mesh (which build_mesh keeps manifold); nullopt for several pieces or none.
 std::optional<long> surface_genus(const TriMesh& mesh);
 
+//! `skelseg info --json`.
 nlohmann::json to_json(const MeshInfo& info);
+//! `skelseg info`'s text.
 std::string to_text(const MeshInfo& info);
 
 }  // namespace skelseg

@@ -25,8 +25,8 @@ TriangleSoup read_soup(const std::filesystem::path& path);
 
 //! A mesh as loaded: the soup as read and the half-edge mesh built from it.
 struct LoadedMesh {
-    TriangleSoup soup;
-    Mesh mesh;
+    TriangleSoup soup;  //!< the file's triangles, in order
+    Mesh mesh;          //!< the half-edge mesh that keeps every one
 };
 
 //! Reads and builds a mesh (every file face kept, see build_mesh).

@@ -34,6 +34,7 @@
 
 namespace skelseg {
 
+//! The config keys of an options struct (see the file's comment): one declaration per key.
 template <class Options>
 class OptionKeys {
     //! The type of the field `Field` names in an Options.

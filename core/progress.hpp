@@ -12,19 +12,24 @@
 
 namespace skelseg {
 
+//! When progress bars are drawn: on a terminal (Auto), always, or never.
 enum class ProgressMode { Auto, Always, Never };
 
+//! A progress bar of one stage on stderr; each step is also where a requested cancel is seen.
 class Progress {
 public:
     //! Sets the process-wide mode (the command line does this once).
     static void set_mode(ProgressMode mode);
+    //! Whether bars are drawn in the current mode.
     static bool enabled();
 
+    //! A bar for `stage` of `total` steps.
     Progress(std::string stage, std::size_t total);
     ~Progress();
     Progress(const Progress&) = delete;
     Progress& operator=(const Progress&) = delete;
 
+    //! `n` more steps done; throws Cancelled when a cancel is requested.
     void advance(std::size_t n = 1);
 
 private:

@@ -14,17 +14,20 @@
 
 namespace skelseg {
 
+//! Which graph the binary cut cuts: the mesh's vertices and edges, or its faces and their adjacency.
 enum class CutGraphKind { Vertices, Faces };
 
+//! The binary cut's options (cut.* and weights.* keys).
 struct BinaryCutOptions {
-    EdgeWeight weight = EdgeWeight::RM;
-    CutGraphKind graph = CutGraphKind::Vertices;
-    WeightOptions weights;
+    EdgeWeight weight = EdgeWeight::RM;           //!< the capacity of an edge
+    CutGraphKind graph = CutGraphKind::Vertices;  //!< the graph cut
+    WeightOptions weights;                        //!< the weights' own options
 
     //! Throws ConfigError where the weights' options are out of range (binary_cut calls it).
     void validate() const { weights.validate(); }
 };
 
+//! A binary segmentation: the two sides, the cut and its value.
 struct BinaryCut {
     Labels labels;                       //!< per face: 0 source side, 1 sink side
     std::vector<int> cut_edges;          //!< mesh edges across the cut
@@ -32,7 +35,8 @@ struct BinaryCut {
     double value = 0.0;                  //!< cut value (sum of the cut edges' weights)
     std::array<std::size_t, 2> faces{};  //!< faces per side
     std::array<double, 2> area{};        //!< surface area per side
-    double seconds_weights = 0.0, seconds_cut = 0.0;
+    double seconds_weights = 0.0;        //!< seconds computing the weights
+    double seconds_cut = 0.0;            //!< seconds of the max-flow
 };
 
 //! Cuts between the source and sink vertex sets. With CutGraphKind::Faces each terminal vertex
@@ -46,7 +50,9 @@ int parse_vertex(const TriMesh& mesh, const std::string& spec);
 
 //! cut.* and weights.* keys: each key's field, default, range and help.
 const OptionKeys<BinaryCutOptions>& cut_keys();
+//! The schema of cut_keys().
 ParamSchema cut_schema();
+//! The options of a resolved config holding cut_schema() keys.
 BinaryCutOptions cut_options(const Config& config);
 
 //! Writes labels.seg, segmented.ply, cut_edges.csv, cut_edges.obj and report.json into dir.

@@ -32,19 +32,22 @@
 
 namespace skelseg {
 
+//! boundary.method: the capacities of the zone's min cut (docs/method.md §7).
 enum class BoundaryMethod { Contour, GraphCut, ContourGraphCut };
+//! The method's config name.
 const char* to_string(BoundaryMethod m);
 
+//! The boundary stage's options (zone.*, contour.*, boundary.* keys).
 struct BoundaryOptions {
-    BoundaryMethod method = BoundaryMethod::ContourGraphCut;
-    double zone_scale = 3.0;          //!< d = zone_scale · max(σ · voxel size, mean edge length)
-    double zone_sigma = 1.0;          //!< σ of that formula, voxels (see README: not skeleton.step)
-    double zone_radius_scale = 2.0;   //!< zone faces lie within this many inscribed radii of c (plus d)
-    double contour_threshold = -1.0;  //!< concave feature vertices: normalised κ_min below this
-    double contour_angle = 45.0;      //!< degrees: a contour's plane normal must be this close to n
-    double contour_bias = 0.1;        //!< capacity factor of the contour's edges
-    bool contour_required = false;    //!< with a contour method, a zone without a surviving contour gives no cut
-    EdgeWeight weight = EdgeWeight::RM;
+    BoundaryMethod method = BoundaryMethod::ContourGraphCut;  //!< boundary.method
+    double zone_scale = 3.0;             //!< d = zone_scale · max(σ · voxel size, mean edge length)
+    double zone_sigma = 1.0;             //!< σ of that formula, voxels (docs/method.md §7: not skeleton.step)
+    double zone_radius_scale = 2.0;      //!< zone faces lie within this many inscribed radii of c (plus d)
+    double contour_threshold = -1.0;     //!< concave feature vertices: normalised κ_min below this
+    double contour_angle = 45.0;         //!< degrees: a contour's plane normal must be this close to n
+    double contour_bias = 0.1;           //!< capacity factor of the contour's edges
+    bool contour_required = false;       //!< with a contour method, a zone without a surviving contour gives no cut
+    EdgeWeight weight = EdgeWeight::RM;  //!< the min cut's edge capacity
     //! Zones limited to the surface around the cross-section's connected piece (ZoneRequest::
     //! around_section, which the caller builds with this margin); false: balls of zone_radius_scale radii.
     bool zone_footprint = true;
@@ -59,24 +62,26 @@ double zone_half_width(const BoundaryOptions& options, double voxel_size, double
 
 //! zone.* , contour.* and boundary.* keys: each key's field, default, range and help.
 const OptionKeys<BoundaryOptions>& boundary_keys();
+//! The schema of boundary_keys().
 ParamSchema boundary_schema();
+//! The options of a resolved config holding boundary_schema() keys.
 BoundaryOptions boundary_options(const Config& config);
 
 //! Everything about a mesh the boundary stage needs, computed once per mesh.
 struct BoundaryMesh {
-    const TriMesh* mesh = nullptr;
-    std::vector<Eigen::Vector3d> centroid;  //!< per face
-    std::vector<double> face_area;
-    std::vector<std::array<int, 3>> face_vertices;
-    std::vector<std::array<int, 3>> face_edges;   //!< edge opposite nothing: the three edges of the face
-    std::vector<std::array<int, 3>> face_across;  //!< neighbour face across each edge, −1 on the border
-    std::vector<std::array<int, 2>> edge_vertices;
-    std::vector<double> edge_length;
-    std::vector<double> kappa;                  //!< normalised κ_min per vertex
-    std::vector<double> weight;                 //!< the chosen weight per edge
-    std::vector<std::vector<int>> vertex_ring;  //!< one-ring neighbours of each vertex, in order
-    double mean_edge = 0.0;
-    double total_area = 0.0;
+    const TriMesh* mesh = nullptr;                  //!< the mesh it was prepared from
+    std::vector<Eigen::Vector3d> centroid;          //!< per face
+    std::vector<double> face_area;                  //!< per face
+    std::vector<std::array<int, 3>> face_vertices;  //!< per face, its corners
+    std::vector<std::array<int, 3>> face_edges;     //!< edge opposite nothing: the three edges of the face
+    std::vector<std::array<int, 3>> face_across;    //!< neighbour face across each edge, −1 on the border
+    std::vector<std::array<int, 2>> edge_vertices;  //!< per edge, its two vertices
+    std::vector<double> edge_length;                //!< per edge
+    std::vector<double> kappa;                      //!< normalised κ_min per vertex
+    std::vector<double> weight;                     //!< the chosen weight per edge
+    std::vector<std::vector<int>> vertex_ring;      //!< one-ring neighbours of each vertex, in order
+    double mean_edge = 0.0;                         //!< mean edge length
+    double total_area = 0.0;                        //!< the mesh's area
 };
 //! `orientation`: as principal_curvatures takes it (0: from this mesh; a part passes its mesh's).
 BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation = 0.0,
@@ -94,6 +99,7 @@ struct ZoneRequest {
     std::function<bool(const Eigen::Vector3d&)> around_section;
 };
 
+//! What one zone held: its faces and feature contours.
 struct ZoneResult {
     std::vector<int> faces;                  //!< zone faces
     std::vector<std::vector<int>> contours;  //!< thinned concave contours (vertex indices), all found
@@ -101,19 +107,20 @@ struct ZoneResult {
     int used_contour = -1;                   //!< the longest kept one, or −1
 };
 
+//! A cut boundary: the part it cuts off, its loops and measures, or why there is none.
 struct Boundary {
-    bool ok = false;
+    bool ok = false;                      //!< a boundary was found and it separates the part
     std::string reason;                   //!< why not, when !ok
     bool leaks = false;                   //!< !ok because part and rest stay joined (one cut of a ring)
     int region = -1;                      //!< the label of the part that was cut
     std::vector<int> part_faces;          //!< faces of the part cut off (sorted)
     std::vector<int> cut_edges;           //!< mesh edges of the boundary
     std::vector<std::vector<int>> loops;  //!< the boundary as closed vertex loops
-    std::vector<ZoneResult> zones;
-    double cut_length = 0.0;  //!< world
-    double cut_value = 0.0;   //!< the min cut's capacity
-    double strength = 0.0;    //!< mean normalised κ_min of the boundary's vertices
-    double part_area = 0.0;
+    std::vector<ZoneResult> zones;        //!< per zone requested
+    double cut_length = 0.0;              //!< world
+    double cut_value = 0.0;               //!< the min cut's capacity
+    double strength = 0.0;                //!< mean normalised κ_min of the boundary's vertices
+    double part_area = 0.0;               //!< the part's area, world
 };
 
 //! Cuts the part of `labels` that holds the zones into two pieces: the part beyond the zones'

@@ -17,6 +17,7 @@
 
 namespace skelseg {
 
+//! The crease regions' thresholds: the feature contours' and the salience tests' own.
 struct CreaseOptions {
     double threshold = -1.0;      //!< crease faces: mean normalised κ_min of the corners below this
     double min_area = 0.01;       //!< a part's area at least this fraction of the mesh's
@@ -31,11 +32,12 @@ struct CreaseOptions {
     void validate() const;
 };
 
+//! The surface divided along its concave creases.
 struct CreaseResult {
-    Labels labels;  //!< one per face, 0..parts−1 (all 0: no crease divides the surface)
-    std::size_t parts = 1;
-    std::size_t crease_faces = 0;
-    std::size_t regions = 0;  //!< regions between the creases before merging
+    Labels labels;                 //!< one per face, 0..parts−1 (all 0: no crease divides the surface)
+    std::size_t parts = 1;         //!< regions left after merging
+    std::size_t crease_faces = 0;  //!< faces on a crease
+    std::size_t regions = 0;       //!< regions between the creases before merging
 };
 
 //! `within` (optional, one label per face): the regions are found inside each of its parts and

@@ -18,10 +18,11 @@
 
 namespace skelseg {
 
+//! Principal curvatures per vertex, signed for outward faces.
 struct PrincipalCurvatures {
     std::vector<double> kmin;  //!< per vertex, κ_min ≤ κ_max
-    std::vector<double> kmax;
-    double mean_abs = 0.0;  //!< mean of (|κ_min| + |κ_max|) / 2 over the vertices with a fit
+    std::vector<double> kmax;  //!< per vertex
+    double mean_abs = 0.0;     //!< mean of (|κ_min| + |κ_max|) / 2 over the vertices with a fit
 };
 
 //! +1 when the faces face outwards, −1 inwards: the sign of the volume enclosed, summed as cones

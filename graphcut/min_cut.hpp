@@ -13,18 +13,19 @@ namespace skelseg {
 
 //! An undirected capacitated graph with hard source and sink sets.
 struct CutGraph {
-    std::size_t nodes = 0;
+    std::size_t nodes = 0;                   //!< nodes 0..nodes−1
     std::vector<std::pair<int, int>> edges;  //!< node pairs
     std::vector<double> capacity;            //!< one per edge, ≥ 0
     std::vector<int> sources;                //!< nodes tied to the source (hard constraints)
     std::vector<int> sinks;                  //!< nodes tied to the sink
 };
 
+//! A minimum s–t cut.
 struct CutResult {
     std::vector<std::uint8_t> source_side;  //!< per node: 1 on the source side
     double value = 0.0;                     //!< the max flow = capacity of the cut edges
     std::vector<std::size_t> cut_edges;     //!< indices into CutGraph::edges
-    double seconds = 0.0;
+    double seconds = 0.0;                   //!< the max-flow's time
 };
 
 //! Solves the cut. Throws InputError when a node is both source and sink, or an index is out of
@@ -36,11 +37,12 @@ CutResult min_cut(const CutGraph& graph);
 //! `node_of` maps every vertex to its node (−1 when inactive) and `edge_of` every graph edge
 //! to its mesh edge.
 struct MeshCutGraph {
-    CutGraph graph;
-    std::vector<int> node_of;
-    std::vector<int> vertex_of;
-    std::vector<int> edge_of;
+    CutGraph graph;              //!< the graph to cut
+    std::vector<int> node_of;    //!< per mesh vertex, its node or −1
+    std::vector<int> vertex_of;  //!< per node, its mesh vertex
+    std::vector<int> edge_of;    //!< per graph edge, its mesh edge
 };
+//! The vertex graph of `mesh` (see MeshCutGraph) with `sources` and `sinks` as hard terminals.
 MeshCutGraph vertex_cut_graph(const TriMesh& mesh, const std::vector<double>& w, const std::vector<int>& sources,
                               const std::vector<int>& sinks, const std::vector<std::uint8_t>& active = {});
 

@@ -8,6 +8,7 @@
 
 namespace skelseg {
 
+//! The salience tests' thresholds (salience.* keys, docs/method.md §7).
 struct SalienceOptions {
     double min_area = 0.01;       //!< the part and the rest: at least this fraction of the mesh's area
     double min_protrusion = 0.1;  //!< the part's area / cut length² at least this

@@ -16,13 +16,17 @@
 
 namespace skelseg {
 
+//! The duo-spheres paper's six edge weights: Melax, Kim–Levin, Lindström–Turk and their reciprocals.
 enum class EdgeWeight { M, RM, KL, RKL, LT, RLT };
 
 //! "M", "RM", ... and back (throws InputError naming the six for an unknown name).
 const char* to_string(EdgeWeight w);
+//! The weight of a name (throws InputError naming the six for an unknown one).
 EdgeWeight edge_weight_from_string(const std::string& name);
+//! The six, in the paper's order.
 const std::vector<EdgeWeight>& all_edge_weights();
 
+//! The weights' options (weights.* keys).
 struct WeightOptions {
     //! Melax's cost is directed; the edge weight takes min (the paper's edge), max or mean of
     //! the two directions.
@@ -34,6 +38,7 @@ struct WeightOptions {
 
     //! Throws ConfigError for a field outside its key's range (edge_weights calls it).
     void validate() const;
+    //! Equal in every field.
     bool operator==(const WeightOptions&) const = default;
 };
 
@@ -42,7 +47,9 @@ std::vector<std::pair<std::string, EdgeWeight>> edge_weight_names();
 
 //! weights.* keys: each key's field, default, range and help.
 const OptionKeys<WeightOptions>& weight_keys();
+//! The schema of weight_keys().
 ParamSchema weight_schema();
+//! The options of a resolved config holding weight_schema() keys.
 WeightOptions weight_options(const Config& config);
 
 //! One weight per mesh edge (OpenMesh edge index). Finite and ≥ 0.

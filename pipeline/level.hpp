@@ -12,9 +12,9 @@ namespace skelseg {
 
 //! A level's labels (0: what is left, 1..: the parts it cut off), cuts and record.
 struct LevelRun {
-    Labels labels;
-    std::vector<CutRecord> cuts;
-    SegmentLevel level;
+    Labels labels;                 //!< one per face of the level's mesh
+    std::vector<CutRecord> cuts;   //!< every cutting point it tried
+    SegmentLevel level;            //!< what it computed
     double seconds_prepare = 0.0;  //!< the boundary data (curvature, edge weights)
 };
 

@@ -42,8 +42,8 @@ struct CreaseSwitches {
 
 //! A part count asked for.
 struct PartCount {
-    std::int64_t parts = 0;  //!< 0: as the salience tests decide
-    MergeRule merge = MergeRule::Salience;
+    std::int64_t parts = 0;                 //!< 0: as the salience tests decide
+    MergeRule merge = MergeRule::Salience;  //!< which adjacent parts are merged first when there are too many
 };
 
 //! What write_segmentation writes beside the always-written outputs.
@@ -55,41 +55,45 @@ struct SegmentOutputs {
 //! Every setting of a segmentation, each stage's options as a value: one key per field (see
 //! segment_keys()). The hierarchy derives a part's options from its parent's as values.
 struct SegmentOptions {
-    VoxelizeOptions voxel;  //!< its padding is not read: each level pads for field.charge_layers and voxel.shell
-    FieldOptions field;
-    SkeletonOptions skeleton;
-    SweepOptions sweep;
-    BoundaryOptions boundary;
-    WeightOptions weights;  //!< the edge weights of the boundary's graph cut
-    CacheOptions cache;
-    SalienceOptions salience;
-    HierarchyOptions hierarchy;
-    CreaseSwitches crease;
-    PartCount segment;
-    SegmentOutputs output;
+    VoxelizeOptions voxel;       //!< its padding is not read: each level pads for field.charge_layers and voxel.shell
+    FieldOptions field;          //!< the potential field (charges.*, field.*)
+    SkeletonOptions skeleton;    //!< skeleton.*
+    SweepOptions sweep;          //!< sweep.*
+    BoundaryOptions boundary;    //!< zone.*, contour.*, boundary.*
+    WeightOptions weights;       //!< the edge weights of the boundary's graph cut
+    CacheOptions cache;          //!< cache.*: the stage cache of the upstream stages
+    SalienceOptions salience;    //!< salience.*: which cuts are kept
+    HierarchyOptions hierarchy;  //!< hierarchy.*
+    CreaseSwitches crease;       //!< crease.*
+    PartCount segment;           //!< segment.*: a part count asked for
+    SegmentOutputs output;       //!< output.*: the optional outputs
 };
 
 //! Every key of a segmentation: voxel.*, charges.*, field.*, skeleton.*, sweep.*, zone.*,
 //! contour.*, boundary.*, weights.*, cache.*, salience.*, hierarchy.*, crease.*, segment.*, output.*.
 const OptionKeys<SegmentOptions>& segment_keys();
+//! The schema of segment_keys(): every key with its default, range and help.
 const ParamSchema& segment_schema();
 //! The options of a resolved config holding segment_schema() keys.
 SegmentOptions segment_options(const Config& config);
 
 //! One cutting point and what became of it.
 struct CutRecord {
-    int level = 0;            //!< depth in the hierarchy (several level runs share one)
-    std::size_t run = 0;      //!< index into SegmentResult::levels: the level run whose profile it is on
-    std::size_t profile = 0;  //!< index into that level run's profiles
-    std::size_t sample = 0;
-    CutKind kind = CutKind::Peak;
-    Eigen::Vector3d position;  //!< world
-    Eigen::Vector3d to_part;   //!< unit
-    bool accepted = false;
-    std::string reason;       //!< why not, when rejected
-    std::string paired_with;  //!< an accepted pair of lone ring cuts: the other one ("profile P sample S")
-    int label = -1;           //!< the part's label, when accepted
-    double part_area = 0.0, cut_length = 0.0, strength = 0.0, protrusion = 0.0;
+    int level = 0;                 //!< depth in the hierarchy (several level runs share one)
+    std::size_t run = 0;           //!< index into SegmentResult::levels: the level run whose profile it is on
+    std::size_t profile = 0;       //!< index into that level run's profiles
+    std::size_t sample = 0;        //!< the profile's sample it lies at
+    CutKind kind = CutKind::Peak;  //!< which rule made it
+    Eigen::Vector3d position;      //!< world
+    Eigen::Vector3d to_part;       //!< unit
+    bool accepted = false;         //!< its cut was kept
+    std::string reason;            //!< why not, when rejected
+    std::string paired_with;       //!< an accepted pair of lone ring cuts: the other one ("profile P sample S")
+    int label = -1;                //!< the part's label, when accepted
+    double part_area = 0.0;        //!< the part's area, world units²
+    double cut_length = 0.0;       //!< the boundary's length, world units
+    double strength = 0.0;         //!< mean normalised κ_min on the boundary (negative: concave)
+    double protrusion = 0.0;       //!< part area / cut length²
     //! Indices below are of the input mesh's vertices and faces, at every level.
     std::vector<std::vector<int>> loops;           //!< the boundary's vertex loops
     std::vector<std::array<int, 2>> zone_outline;  //!< zone outline edges as vertex pairs
@@ -97,40 +101,46 @@ struct CutRecord {
     std::vector<int> zone_faces;                   //!< faces of the zones (sorted)
     //! The zones' concave feature contours (thinned vertex sets) and what became of each: 0
     //! dropped by the angle test, 1 kept, 2 the one the boundary followed.
-    std::vector<std::vector<int>> contours;
-    std::vector<int> contour_state;
+    std::vector<std::vector<int>> contours;  //!< the contours' vertices
+    std::vector<int> contour_state;          //!< per contour: 0 dropped, 1 kept, 2 followed
 };
 
+//! One level run: one part (or the mesh) segmented at one depth, with what it computed.
 struct SegmentLevel {
-    int level = 0;
-    int parent_label = -1;  //!< the part of the level above it refines (−1: the mesh)
-    GridGeometry geom;
-    SkeletonResult skeleton;
+    int level = 0;                             //!< depth in the hierarchy
+    int parent_label = -1;                     //!< the part of the level above it refines (−1: the mesh)
+    GridGeometry geom;                         //!< the part's voxel grid
+    SkeletonResult skeleton;                   //!< the part's skeleton
     std::vector<BranchProfile> profiles;       //!< every swept branch, in processing order
     std::vector<Eigen::Vector3d> cut_world;    //!< accepted cutting points, world
     std::size_t volume_pieces = 1;             //!< pieces of the mesh apart in the volume (each a part of its own)
     bool upstream_cached = false;              //!< voxelize, field and skeleton read from the stage cache (cache.dir)
     std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
     std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
-    double seconds_voxelize = 0, seconds_field = 0, seconds_skeleton = 0, seconds_sweep = 0, seconds_boundary = 0,
-           seconds_graph = 0;  //!< graph: re-analysing the skeleton between branches
+    double seconds_voxelize = 0;               //!< seconds voxelizing
+    double seconds_field = 0;                  //!< seconds computing the field
+    double seconds_skeleton = 0;               //!< seconds extracting the skeleton
+    double seconds_sweep = 0;                  //!< seconds sweeping branches
+    double seconds_boundary = 0;               //!< seconds finding boundaries
+    double seconds_graph = 0;                  //!< seconds re-analysing the skeleton between branches
 };
 
 //! A part of the hierarchy that could not be refined (it stays one part).
 struct PartFailure {
     int level = 0;          //!< the level its refinement would have been
     int parent_label = -1;  //!< the part's label at the level above
-    std::string error;
+    std::string error;      //!< the error's one-line message
 };
 
+//! A segmentation: labels per face, the parts' places in the hierarchy, every cut and level run.
 struct SegmentResult {
-    Labels labels;  //!< one per face, 0..parts-1
-    std::size_t parts = 0;
+    Labels labels;          //!< one per face, 0..parts-1
+    std::size_t parts = 0;  //!< the number of parts
     //! Per part, its place in the hierarchy: its ancestor's label at each depth, coarsest first
     //! (level 0's part, then the part of it that level 1 cut, ...; the crease regions of a part
     //! one deeper). Two parts were separated at the first depth where their paths differ.
     std::vector<std::vector<int>> paths;
-    std::vector<CutRecord> cuts;
+    std::vector<CutRecord> cuts;             //!< every cutting point of every level run
     std::vector<SegmentLevel> levels;        //!< level 0 first, then refinements
     std::vector<PartFailure> part_failures;  //!< refinements that failed, in the order tried
     std::size_t crease_regions = 0;          //!< crease.enable on a one-part answer: regions between the creases
@@ -139,8 +149,8 @@ struct SegmentResult {
     int salience_relaxed = 0;                //!< relaxation steps taken to reach segment.parts (0–3)
     std::size_t parts_merged = 0;            //!< merges made to come down to segment.parts
     double seconds_prepare = 0.0;            //!< curvature and weights
-    double seconds_total = 0.0;
-    long peak_rss_kb = 0;
+    double seconds_total = 0.0;              //!< wall time
+    long peak_rss_kb = 0;                    //!< the process's peak resident memory
 };
 
 //! Segments a mesh. Throws InputError when the mesh cannot be voxelized or has no faces, and

@@ -14,32 +14,35 @@ namespace skelseg {
 //! demo.* parameters.
 const ParamSchema& demo_schema();
 
+//! What the demo found for one built-in shape, against what the shape has.
 struct DemoShapeResult {
-    std::string shape;
-    bool ok = false;
-    std::string error;  //!< why the shape failed, when !ok
-    std::size_t vertices = 0;
-    std::size_t faces = 0;
-    std::size_t parts_expected = 0;
-    std::size_t parts_labelled = 0;
-    int genus_expected = 0;
-    long genus = -1;  //!< measured; -1 when undefined
-    bool closed = false;
-    std::size_t components = 0;
-    std::size_t interior_voxels = 0;  //!< of the voxelized shape
-    std::size_t charge_voxels = 0;
-    double field_seconds = 0.0;
-    std::size_t skeleton_terminals = 0;
-    long skeleton_rings = 0;
-    std::size_t parts_segmented = 0;  //!< parts `segment` found
-    double one_minus_rand = 0.0;      //!< 1 − Rand Index of that segmentation against the shape's parts
-    std::size_t skeleton_components = 0;
-    double seconds = 0.0;
+    std::string shape;                    //!< the shape's name
+    bool ok = false;                      //!< every stage ran
+    std::string error;                    //!< why the shape failed, when !ok
+    std::size_t vertices = 0;             //!< of the meshed shape
+    std::size_t faces = 0;                //!< of the meshed shape
+    std::size_t parts_expected = 0;       //!< the shape's parts
+    std::size_t parts_labelled = 0;       //!< parts that label at least one face
+    int genus_expected = 0;               //!< the shape's genus
+    long genus = -1;                      //!< measured; -1 when undefined
+    bool closed = false;                  //!< the mesh has no boundary edge
+    std::size_t components = 0;           //!< connected components of the mesh
+    std::size_t interior_voxels = 0;      //!< of the voxelized shape
+    std::size_t charge_voxels = 0;        //!< the field's charges
+    double field_seconds = 0.0;           //!< seconds computing the field
+    std::size_t skeleton_terminals = 0;   //!< terminal nodes of the skeleton
+    long skeleton_rings = 0;              //!< independent cycles of the skeleton
+    std::size_t parts_segmented = 0;      //!< parts `segment` found
+    double one_minus_rand = 0.0;          //!< 1 − Rand Index of that segmentation against the shape's parts
+    std::size_t skeleton_components = 0;  //!< connected pieces of the skeleton
+    double seconds = 0.0;                 //!< the shape's whole time
 };
 
+//! Every shape's result and where they were written.
 struct DemoResult {
-    std::vector<DemoShapeResult> shapes;
-    std::filesystem::path out_dir;
+    std::vector<DemoShapeResult> shapes;  //!< in demo.shapes order
+    std::filesystem::path out_dir;        //!< the output folder
+    //! Every shape ran.
     bool all_ok() const;
 };
 

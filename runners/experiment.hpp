@@ -24,6 +24,7 @@
 
 namespace skelseg {
 
+//! One input of an experiment: a mesh file or a built-in shape, with its references.
 struct ExperimentInput {
     std::string name;                                 //!< run folder name: the file stem, or shape-NAME
     std::filesystem::path file;                       //!< the mesh, for file inputs
@@ -32,11 +33,12 @@ struct ExperimentInput {
     std::string category;                             //!< from a categories TSV, or "shape"
 };
 
+//! An experiment file: its name, output folder and inputs.
 struct Experiment {
-    std::string name;
-    std::filesystem::path file;    //!< the experiment's TOML file
-    std::filesystem::path output;  //!< resolved against the file's folder
-    std::vector<ExperimentInput> inputs;
+    std::string name;                     //!< `[experiment] name`
+    std::filesystem::path file;           //!< the experiment's TOML file
+    std::filesystem::path output;         //!< resolved against the file's folder
+    std::vector<ExperimentInput> inputs;  //!< every input, expanded from the globs
     //! `parts = "human"`: each model segmented into as many parts as its references have most
     //! often (the benchmark's "by model" protocol: segment.parts set per model); "auto" (default):
     //! as the config says.
@@ -53,20 +55,23 @@ Config experiment_config(const Experiment& experiment, const std::vector<std::st
 
 //! One input's outcome, as summary.csv holds it.
 struct RunRow {
-    std::string name, input, category;
-    std::string status;  //!< "ok" (run now), "cached" (finished earlier), "failed"
-    std::string error;
+    std::string name;                      //!< the run folder's name
+    std::string input;                     //!< the mesh file or shape
+    std::string category;                  //!< from the categories TSV
+    std::string status;                    //!< "ok" (run now), "cached" (finished earlier), "failed"
+    std::string error;                     //!< the failure's message
     std::map<std::string, double> values;  //!< faces, parts, human_parts, timings, metrics, ...
 };
 
 //! The columns of summary.csv after name, input, category, status and error.
 const std::vector<std::string>& run_columns();
 
+//! How an experiment runs.
 struct RunOptions {
     bool force = false;               //!< rerun finished runs
     int jobs = 1;                     //!< inputs run in parallel
     std::optional<std::string> only;  //!< run just this input (by name)
-    bool quiet_progress = false;
+    bool quiet_progress = false;      //!< no progress line
 };
 
 //! Runs (or resumes) every input into `output/runs/NAME`, then writes the summaries. A failing

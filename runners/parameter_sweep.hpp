@@ -16,10 +16,11 @@
 
 namespace skelseg {
 
+//! A sweep file: its base experiment, output folder and settings.
 struct ParameterSweep {
-    std::filesystem::path file;
-    Experiment base;
-    std::filesystem::path output;
+    std::filesystem::path file;                      //!< the sweep file
+    Experiment base;                                 //!< the experiment it runs at every setting
+    std::filesystem::path output;                    //!< the sweep's folder
     std::vector<std::string> keys;                   //!< swept keys, sorted (TOML tables are unordered)
     std::vector<std::vector<std::string>> settings;  //!< per setting, one value per key (TOML text)
 };
@@ -32,9 +33,10 @@ std::vector<std::string> setting_sets(const ParameterSweep& sweep, std::size_t s
 //! The folder of one setting: OUTPUT/sNNN.
 std::filesystem::path setting_dir(const ParameterSweep& sweep, std::size_t setting);
 
+//! How a sweep runs locally.
 struct ParameterSweepOptions {
-    int jobs = 1;
-    bool force = false;
+    int jobs = 1;        //!< runs at a time
+    bool force = false;  //!< rerun finished runs
 };
 
 //! Runs every (setting, input) job, `jobs` at a time, with a progress line, then collects.
@@ -45,9 +47,9 @@ std::size_t run_parameter_sweep(const ParameterSweep& sweep, const std::vector<s
 //! One job of a sweep: its line of jobs.txt (1-based; the Slurm array task), its setting, and its
 //! run folder as it stands (collect_run: the input's name, ok, failed or missing, the values).
 struct SweepJob {
-    std::size_t task = 0;
-    std::size_t setting = 0;
-    RunRow row;
+    std::size_t task = 0;     //!< its line of jobs.txt, 1-based
+    std::size_t setting = 0;  //!< its setting's index
+    RunRow row;               //!< its run folder's state and values
 };
 //! Every job, settings in order and inputs within each, as jobs.txt lists them; each run folder
 //! read once.

@@ -9,6 +9,7 @@
 
 namespace skelseg {
 
+//! The kinds of folder `skelseg view` makes a page of.
 enum class ViewFolder { Segment, Skeleton, Experiment, Sweep };
 
 //! What a folder holds: a segment output (labels.seg + segmented.ply), a skeleton output

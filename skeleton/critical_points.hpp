@@ -9,16 +9,20 @@
 
 namespace skelseg {
 
+//! A critical point's kind by its Jacobian's eigenvalues; Reversal: where a trace turned back.
 enum class CriticalType { Attracting, Repelling, Saddle, Reversal };
+//! The kind's name in outputs.
 const char* to_string(CriticalType t);
 
+//! A zero of the force field.
 struct CriticalPoint {
-    Eigen::Vector3d position;  //!< voxel-index coordinates
-    CriticalType type = CriticalType::Saddle;
-    Eigen::Vector3d eigenvalues;   //!< real parts, ascending
-    Eigen::Matrix3d eigenvectors;  //!< columns, unit, matching eigenvalues (real parts)
+    Eigen::Vector3d position;                  //!< voxel-index coordinates
+    CriticalType type = CriticalType::Saddle;  //!< its kind
+    Eigen::Vector3d eigenvalues;               //!< real parts, ascending
+    Eigen::Matrix3d eigenvectors;              //!< columns, unit, matching eigenvalues (real parts)
 };
 
+//! How critical points are found and merged (docs/method.md §3).
 struct CriticalPointOptions {
     int max_depth = 20;  //!< subdivision depth
     int min_depth = 1;   //!< levels subdivided whatever Newton finds (every point of a cell is kept)

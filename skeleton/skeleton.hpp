@@ -17,6 +17,7 @@
 
 namespace skelseg {
 
+//! The skeleton stage's options (skeleton.* keys, docs/method.md §3–§5).
 struct SkeletonOptions {
     double step = 0.2;                 //!< σ, voxels
     int max_steps = 6000;              //!< per trace
@@ -42,7 +43,7 @@ struct SkeletonOptions {
     //! largest interior pieces served first): parts closer than a voxel join in the voxels into
     //! tunnels the object does not have, and a re-voxelized open part is full of such.
     long genus_cap = -1;
-    RingOptions rings;
+    RingOptions rings;  //!< the ring rules: tunnels kept, false rings broken, missing tunnels threaded
 
     //! Throws ConfigError for a field outside its key's range (compute_skeleton calls it).
     void validate() const;
@@ -51,11 +52,14 @@ struct SkeletonOptions {
 //! How a trace ended.
 enum class TraceEnd { CriticalPoint, Segment, Reversal, LeftObject, StepLimit, Dropped };
 
+//! The skeleton of one field: its points and graph, their analysis, and what each step did.
 struct SkeletonResult {
-    std::vector<CriticalPoint> critical_points;  //!< found ones, then reversal points added by traces
-    SkeletonGraph graph;
-    SkeletonAnalysis analysis;
-    std::size_t core_traces = 0, level1_seeds = 0, level1_traces = 0;
+    std::vector<CriticalPoint> critical_points;    //!< found ones, then reversal points added by traces
+    SkeletonGraph graph;                           //!< the skeleton's points and edges, smoothed
+    SkeletonAnalysis analysis;                     //!< node types, branches, centricity, priorities
+    std::size_t core_traces = 0;                   //!< traces from the saddles
+    std::size_t level1_seeds = 0;                  //!< divergence minima taken as level-1 seeds
+    std::size_t level1_traces = 0;                 //!< level-1 traces kept
     std::size_t bridges = 0;                       //!< edges added to join components
     std::size_t connections = 0;                   //!< medial paths through the interior joining the pieces left
     std::size_t connection_points = 0;             //!< points those paths added
@@ -67,10 +71,16 @@ struct SkeletonResult {
     std::vector<VoxelComponent> voxel_components;  //!< the object's topology (the field's interior)
     std::vector<long> component_rings;             //!< per voxel component: the final skeleton's rings
     std::vector<long> ring_target;                 //!< per voxel component: the rings aimed at (genus, capped)
-    RingBreaking ring_breaking;
-    double smoothing_max_move = 0.0, smoothing_length_before = 0.0, smoothing_length_after = 0.0;  //!< voxels
-    double seconds_topology = 0.0, seconds_critical = 0.0, seconds_core = 0.0, seconds_level1 = 0.0,
-           seconds_graph = 0.0, seconds_smooth = 0.0;
+    RingBreaking ring_breaking;                    //!< what the ring rules did
+    double smoothing_max_move = 0.0;               //!< the smoothing's largest point move, voxels
+    double smoothing_length_before = 0.0;          //!< the skeleton's length before smoothing, voxels
+    double smoothing_length_after = 0.0;           //!< and after, voxels
+    double seconds_topology = 0.0;                 //!< seconds of the voxel topology
+    double seconds_critical = 0.0;                 //!< seconds finding critical points
+    double seconds_core = 0.0;                     //!< seconds of the core traces
+    double seconds_level1 = 0.0;                   //!< seconds of the level-1 traces
+    double seconds_graph = 0.0;                    //!< seconds building and analysing the graph
+    double seconds_smooth = 0.0;                   //!< seconds smoothing
 };
 
 //! Computes the skeleton of a field. Traces run in parallel and are merged in seed order, so
@@ -83,9 +93,11 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 
 //! skeleton.* keys: each key's field, default, range and help.
 const OptionKeys<SkeletonOptions>& skeleton_keys();
+//! The schema of skeleton_keys().
 ParamSchema skeleton_schema();
 //! The keys of `skelseg skeleton`: volume_schema() and skeleton_schema().
 const ParamSchema& skeleton_command_schema();
+//! The options of a resolved config holding skeleton_schema() keys.
 SkeletonOptions skeleton_options(const Config& config);
 
 //! The object's voxel topology beside the skeleton's rings: per voxel component its voxels, χ,

@@ -10,14 +10,17 @@
 
 namespace skelseg {
 
+//! The skeleton: points and the edges between them.
 struct SkeletonGraph {
     std::vector<Eigen::Vector3d> points;     //!< voxel-index coordinates
     std::vector<std::pair<int, int>> edges;  //!< undirected
     std::vector<int> critical_point;         //!< per point: index into the critical points, or −1
 };
 
+//! A point's role by its degree: 0 isolated, 1 terminal, 2 common, 3 or more a branch node.
 enum class NodeType { Isolated, Terminal, Common, Branch };
 
+//! A maximal chain of points between two feature points (or a ring).
 struct SkeletonBranch {
     std::vector<int> points;  //!< in order, both feature ends included (a ring repeats its start)
     int type = 0;             //!< 2: terminal–terminal, 1: terminal–branch node, 0: branch–branch or ring
@@ -26,13 +29,14 @@ struct SkeletonBranch {
     bool on_cycle = false;    //!< a ring, or a branch whose ends stay joined without it (not a bridge)
 };
 
+//! The graph's analysis (docs/method.md §5).
 struct SkeletonAnalysis {
-    std::vector<int> degree;
-    std::vector<NodeType> node_type;
-    std::vector<double> centricity;  //!< C(t) = avgH(t) / max avgH
-    std::vector<SkeletonBranch> branches;
-    std::size_t components = 0;  //!< over points with at least one edge
-    long rings = 0;              //!< independent cycles: E − V + components
+    std::vector<int> degree;               //!< per point
+    std::vector<NodeType> node_type;       //!< per point
+    std::vector<double> centricity;        //!< C(t) = avgH(t) / max avgH
+    std::vector<SkeletonBranch> branches;  //!< every branch
+    std::size_t components = 0;            //!< over points with at least one edge
+    long rings = 0;                        //!< independent cycles: E − V + components
 };
 
 //! avgH(t) per point: the mean hop count to every point of its component for graphs up to

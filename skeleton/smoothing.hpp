@@ -8,10 +8,12 @@
 
 namespace skelseg {
 
+//! What the smoothing did.
 struct SmoothingStats {
-    std::size_t branches = 0;                        //!< branches smoothed
-    double max_move = 0.0;                           //!< largest point displacement, voxels
-    double length_before = 0.0, length_after = 0.0;  //!< total branch length, voxels
+    std::size_t branches = 0;    //!< branches smoothed
+    double max_move = 0.0;       //!< largest point displacement, voxels
+    double length_before = 0.0;  //!< total branch length, voxels
+    double length_after = 0.0;   //!< total branch length, voxels
 };
 
 //! Smooths the branches of `analysis` (computed on `graph`) in place, with sleeve radius

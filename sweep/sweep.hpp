@@ -31,6 +31,7 @@ namespace skelseg {
 //! section grows most in one sample), at the growth, or at the maximum alone.
 enum class PeakAt { Span, Growth, Peak };
 
+//! The sweep's options (sweep.* keys, docs/method.md §6).
 struct SweepOptions {
     double trough = -0.1;           //!< a negative pulse must reach below this (spec: −0.15; dev split: −0.1)
     double peak = 0.3;              //!< a positive pulse must exceed this (spec: 0.4; dev split: 0.3)
@@ -54,35 +55,42 @@ struct SweepOptions {
 
 //! sweep.* keys: each key's field, default, range and help.
 const OptionKeys<SweepOptions>& sweep_keys();
+//! The schema of sweep_keys().
 ParamSchema sweep_schema();
+//! The options of a resolved config holding sweep_schema() keys.
 SweepOptions sweep_options(const Config& config);
 
+//! Which rule made a cutting point: a trough's rising edge, a peak, or the ring constraint.
 enum class CutKind { Trough, Peak, Ring };
+//! The kind's name in outputs.
 const char* to_string(CutKind kind);
 
+//! A candidate cut on a swept branch.
 struct CuttingPoint {
-    std::size_t sample = 0;    //!< index into the profile's samples
-    Eigen::Vector3d position;  //!< voxel coordinates
-    Eigen::Vector3d normal;    //!< unit sweep direction there (from the part towards P_end)
-    CutKind kind = CutKind::Peak;
-    double strength = 0.0;  //!< |G| of the trough or peak
-    bool kept = true;       //!< false: removed by the exclusion rule
+    std::size_t sample = 0;        //!< index into the profile's samples
+    Eigen::Vector3d position;      //!< voxel coordinates
+    Eigen::Vector3d normal;        //!< unit sweep direction there (from the part towards P_end)
+    CutKind kind = CutKind::Peak;  //!< the rule that made it
+    double strength = 0.0;         //!< |G| of the trough or peak
+    bool kept = true;              //!< false: removed by the exclusion rule
     double span = 0.0;  //!< voxels along `normal` from the position to a peak's growth: the zone reaches that far on
 };
 
+//! One swept branch: its samples, sections, G(p) and candidates.
 struct BranchProfile {
-    std::size_t branch = 0;                             //!< index into the analysis' branches
-    std::vector<Eigen::Vector3d> samples;               //!< voxel coordinates, P_start first
-    std::vector<Eigen::Vector3d> tangents;              //!< unit, sweep direction
-    std::vector<int> graph_point;                       //!< nearest skeleton graph point of each sample
-    std::vector<double> area;                           //!< AreaCS per sample
-    std::vector<double> ahead;                          //!< AreaCS a stride further, with p's normal (the swept plane)
-    std::vector<double> g;                              //!< G(p) = (ahead − area) / area, last sample 0
-    std::vector<int> stride;                            //!< samples between p and the section G(p) compares it with
-    std::vector<std::uint8_t> swept;                    //!< 0: inside an exclusion sphere (no candidates)
-    std::vector<CuttingPoint> candidates;               //!< in sweep order; `kept` after exclusion
-    bool reversed = false;                              //!< swept from the branch's last point
-    bool start_terminal = false, end_terminal = false;  //!< the sweep's ends are terminal nodes
+    std::size_t branch = 0;                 //!< index into the analysis' branches
+    std::vector<Eigen::Vector3d> samples;   //!< voxel coordinates, P_start first
+    std::vector<Eigen::Vector3d> tangents;  //!< unit, sweep direction
+    std::vector<int> graph_point;           //!< nearest skeleton graph point of each sample
+    std::vector<double> area;               //!< AreaCS per sample
+    std::vector<double> ahead;              //!< AreaCS a stride further, with p's normal (the swept plane)
+    std::vector<double> g;                  //!< G(p) = (ahead − area) / area, last sample 0
+    std::vector<int> stride;                //!< samples between p and the section G(p) compares it with
+    std::vector<std::uint8_t> swept;        //!< 0: inside an exclusion sphere (no candidates)
+    std::vector<CuttingPoint> candidates;   //!< in sweep order; `kept` after exclusion
+    bool reversed = false;                  //!< swept from the branch's last point
+    bool start_terminal = false;            //!< the sweep's first end is a terminal node
+    bool end_terminal = false;              //!< the sweep's last end is a terminal node
 };
 
 //! Sweeps one branch: direction (terminal → branch node; otherwise from the end with the

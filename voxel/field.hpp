@@ -25,29 +25,33 @@ namespace skelseg {
 //! chosen from the grid alone, so the same input always takes the same method.
 enum class FieldMethod { Auto, Direct, Fft };
 
+//! The field's options (charges.* and field.* keys, docs/method.md §2).
 struct FieldOptions {
-    int order = 6;          //!< m: each charge contributes magnitude 1/r^m
-    int charge_layers = 1;  //!< layers the object grows by before charges are placed
-    FieldMethod method = FieldMethod::Auto;
-    double max_memory_gb = 8.0;  //!< refuse an Fft grid whose estimated peak exceeds this
+    int order = 6;                           //!< m: each charge contributes magnitude 1/r^m
+    int charge_layers = 1;                   //!< layers the object grows by before charges are placed
+    FieldMethod method = FieldMethod::Auto;  //!< the sum: direct, FFT, or chosen from the grid
+    double max_memory_gb = 8.0;              //!< refuse an Fft grid whose estimated peak exceeds this
 
     //! Throws ConfigError for a field outside its key's range (compute_field calls it).
     void validate() const;
 };
 
+//! The unit repulsive force and its divergence on a voxel grid.
 struct ForceField {
-    GridGeometry geom;
-    std::vector<std::uint8_t> interior;  //!< the mask the field was computed on
-    std::vector<Eigen::Vector3f> force;  //!< unit force per voxel; zero outside the interior
-    std::vector<float> divergence;       //!< div F per voxel; zero outside the interior
-    std::size_t interior_voxels = 0;
-    std::size_t charge_voxels = 0;
-    std::size_t boundary_layer_voxels = 0;
+    GridGeometry geom;                      //!< the grid
+    std::vector<std::uint8_t> interior;     //!< the mask the field was computed on
+    std::vector<Eigen::Vector3f> force;     //!< unit force per voxel; zero outside the interior
+    std::vector<float> divergence;          //!< div F per voxel; zero outside the interior
+    std::size_t interior_voxels = 0;        //!< voxels of the mask
+    std::size_t charge_voxels = 0;          //!< charges summed over
+    std::size_t boundary_layer_voxels = 0;  //!< interior voxels given their neighbours' mean
     std::size_t zero_force_voxels = 0;      //!< interior voxels whose force is below the floor
     double zero_force_floor = 0.0;          //!< 1e-10 of the largest raw force
     FieldMethod method = FieldMethod::Fft;  //!< the method used (Auto resolved)
     std::size_t working_bytes = 0;          //!< memory the sum itself used (Fft: FFT buffers)
-    double seconds_charges = 0.0, seconds_sum = 0.0, seconds_post = 0.0;
+    double seconds_charges = 0.0;           //!< seconds placing the charges
+    double seconds_sum = 0.0;               //!< seconds of the sum
+    double seconds_post = 0.0;              //!< seconds normalising and of the divergence
 };
 
 //! Charge voxels (grid coordinates) for a mask, in grid storage order. The grid must leave
@@ -80,6 +84,7 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& options =
 //! charges.layers, field.order, field.method, field.max_memory_gb: each key's field, default,
 //! range and help.
 const OptionKeys<FieldOptions>& field_keys();
+//! The schema of field_keys().
 ParamSchema field_schema();
 //! The keys of `skelseg voxelize` and `skelseg field`: voxel_schema() and field_schema().
 const ParamSchema& volume_schema();
@@ -89,7 +94,9 @@ VoxelizeOptions volume_voxelize_options(const Config& config);
 //! Voxelizes `soup` for a field (a config holding volume_schema() keys): a field whose estimated
 //! memory exceeds field.max_memory_gb is refused (check_field_memory) before the voxelization.
 VoxelizeResult voxelize_for_field(const TriangleSoup& soup, const Config& config);
+//! The field options of a resolved config holding field_schema() keys.
 FieldOptions field_options(const Config& config);
+//! The method's config name.
 const char* to_string(FieldMethod method);
 
 //! Angle in degrees between two vectors (0 when either is zero).

@@ -42,22 +42,26 @@ inline int nearest_index(double x) {
 //! world space, exactly as OpenVDB's linear transform with that voxel size maps index
 //! coordinate offset + (i, j, k). Storage is x-fastest: index = (k · ny + j) · nx + i.
 struct GridGeometry {
-    std::array<int, 3> dims{0, 0, 0};
-    std::array<int, 3> offset{0, 0, 0};
-    double voxel_size = 1.0;
+    std::array<int, 3> dims{0, 0, 0};    //!< voxels per axis
+    std::array<int, 3> offset{0, 0, 0};  //!< OpenVDB index coordinate of voxel (0, 0, 0)
+    double voxel_size = 1.0;             //!< world length of a voxel's side
 
+    //! Voxels in the grid.
     std::size_t size() const {
         return static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(dims[1]) *
                static_cast<std::size_t>(dims[2]);
     }
+    //! Storage index of voxel (i, j, k).
     std::size_t index(int i, int j, int k) const {
         return (static_cast<std::size_t>(k) * static_cast<std::size_t>(dims[1]) + static_cast<std::size_t>(j)) *
                    static_cast<std::size_t>(dims[0]) +
                static_cast<std::size_t>(i);
     }
+    //! Whether (i, j, k) lies in the grid.
     bool contains(int i, int j, int k) const {
         return i >= 0 && j >= 0 && k >= 0 && i < dims[0] && j < dims[1] && k < dims[2];
     }
+    //! The voxel (i, j, k) of a storage index.
     std::array<int, 3> coords(std::size_t idx) const {
         const auto nx = static_cast<std::size_t>(dims[0]), ny = static_cast<std::size_t>(dims[1]);
         return {static_cast<int>(idx % nx), static_cast<int>(idx / nx % ny), static_cast<int>(idx / (nx * ny))};
@@ -76,10 +80,11 @@ struct GridGeometry {
 
 //! The voxels inside an object. One byte per voxel of geom (1 inside, 0 outside).
 struct InteriorMask {
-    GridGeometry geom;
-    std::vector<std::uint8_t> inside;
-    std::size_t count = 0;  //!< number of inside voxels
+    GridGeometry geom;                 //!< the grid
+    std::vector<std::uint8_t> inside;  //!< per voxel, storage order
+    std::size_t count = 0;             //!< number of inside voxels
 
+    //! Whether voxel (i, j, k) is inside (false outside the grid).
     bool at(int i, int j, int k) const { return geom.contains(i, j, k) && inside[geom.index(i, j, k)] != 0; }
     //! Interior volume in world units.
     double volume() const { return static_cast<double>(count) * geom.voxel_size * geom.voxel_size * geom.voxel_size; }

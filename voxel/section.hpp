@@ -23,13 +23,19 @@ double cross_section_area_reference(const InteriorMask& mask, const Eigen::Vecto
 //! it: the restricting zone's faces are those that project onto it (or near it).
 struct SectionFootprint {
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();  //!< the point the section was taken at (voxel coordinates)
-    Eigen::Vector3d u = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();  //!< in-plane lattice steps
-    int lo_a = 0, lo_b = 0, width = 0, height = 0;                             //!< lattice box, margin included
-    std::vector<float> distance;  //!< per lattice cell: voxels to the piece (chamfer)
+    Eigen::Vector3d u = Eigen::Vector3d::Zero();       //!< in-plane lattice steps
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();       //!< in-plane lattice steps
+    int lo_a = 0;                                      //!< lattice box, margin included
+    int lo_b = 0;                                      //!< lattice box, margin included
+    int width = 0;                                     //!< lattice box, margin included
+    int height = 0;                                    //!< lattice box, margin included
+    std::vector<float> distance;                       //!< per lattice cell: voxels to the piece (chamfer)
     //! In-plane distance (voxels) from the projection of q (voxel coordinates) to the piece;
     //! huge beyond the margin it was built with, or when the section was empty.
     double distance_to(const Eigen::Vector3d& q) const;
 };
+//! The footprint of the section through p with normal n (voxel coordinates): the connected piece
+//! holding p and a chamfer distance map to it, `margin` voxels beyond it.
 SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                    double margin);
 
@@ -37,9 +43,10 @@ SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector
 //! least half a voxel), and how many times as long as thick it is, width / 2r. A limb's section
 //! is about 0.8 times as long as thick, a cube's across its diagonal about 4, a thin wall's tens.
 struct SectionExtent {
-    double width = 0.0;  //!< voxels
-    double aspect = 0.0;
+    double width = 0.0;   //!< voxels
+    double aspect = 0.0;  //!< width / 2r
 };
+//! The extent of a section of `area` voxels at a point of inscribed radius `radius` voxels.
 inline SectionExtent section_extent(double area, double radius) {
     const double thick = 2.0 * (radius > 0.5 ? radius : 0.5);
     const double width = area / thick;

@@ -16,6 +16,7 @@
 
 namespace skelseg {
 
+//! A built-in shape: its mesh and ground-truth parts.
 struct ShapeResult {
     TriMesh mesh;                         //!< closed, outward-oriented triangle mesh
     Labels labels;                        //!< one part per face, mesh face order

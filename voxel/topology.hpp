@@ -12,13 +12,15 @@
 
 namespace skelseg {
 
+//! One 6-connected interior component and its topology.
 struct VoxelComponent {
-    std::size_t voxels = 0;
-    long euler = 0;    //!< χ of the component's cubical complex
-    int cavities = 0;  //!< enclosed background components (b2)
-    int genus = 0;     //!< tunnels (b1) = 1 + cavities − χ
+    std::size_t voxels = 0;  //!< its voxels
+    long euler = 0;          //!< χ of the component's cubical complex
+    int cavities = 0;        //!< enclosed background components (b2)
+    int genus = 0;           //!< tunnels (b1) = 1 + cavities − χ
 };
 
+//! The interior's components and their topology (docs/method.md §1).
 struct VoxelTopology {
     std::vector<int> label;                  //!< per voxel of the grid: its component, −1 outside
     std::vector<VoxelComponent> components;  //!< in the order of their first voxel (x fastest)
@@ -49,6 +51,7 @@ struct SurfacePieces {
 SurfacePieces surface_pieces(const std::vector<std::array<int, 3>>& triangles, std::size_t vertex_count,
                              const std::vector<Eigen::Vector3d>& centroids, const GridGeometry& geom,
                              const VoxelTopology& topology);
+//! The topology of a mask.
 inline VoxelTopology voxel_topology(const InteriorMask& mask) {
     return voxel_topology(mask.geom, mask.inside);
 }

@@ -13,11 +13,13 @@
 
 namespace skelseg {
 
+//! The interior with what the skeleton and the sweep read of it, computed once per level.
 struct InteriorVolume {
-    InteriorMask mask;
-    std::vector<float> distance;  //!< per voxel of mask.geom, voxels (interior_distance); 0 outside
-    VoxelTopology topology;       //!< voxel_topology of the mask
-    double seconds_distance = 0.0, seconds_topology = 0.0;
+    InteriorMask mask;              //!< the voxels inside
+    std::vector<float> distance;    //!< per voxel of mask.geom, voxels (interior_distance); 0 outside
+    VoxelTopology topology;         //!< voxel_topology of the mask
+    double seconds_distance = 0.0;  //!< seconds of the distances
+    double seconds_topology = 0.0;  //!< seconds of the topology
 
     //! Inscribed radius at p (continuous index coordinates): the distance of the nearest voxel.
     double radius(const Eigen::Vector3d& p) const;

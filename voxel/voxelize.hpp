@@ -14,12 +14,14 @@
 
 namespace skelseg {
 
+//! voxel.method: how the interior is found (docs/method.md §1).
 enum class VoxelizeMethod {
     Auto,      //!< LevelSet for closed, manifold, one-component meshes (after hole filling); Shell otherwise
     LevelSet,  //!< OpenVDB's signed distance (meshToLevelSet); interior = negative distance
     Shell,     //!< unsigned-distance shell + exterior flood fill, for open or broken meshes
 };
 
+//! The voxelization's options (voxel.* keys).
 struct VoxelizeOptions {
     int resolution = 96;            //!< voxels along the longest bounding-box side
     int padding = 3;                //!< empty voxels beyond the bounding box (≥ charge layers + 2)
@@ -29,22 +31,23 @@ struct VoxelizeOptions {
     bool correct_sign = false;      //!< LevelSet: the surface's crossings decide where the sign test errs
     bool carve_gaps = false;        //!< LevelSet: keep gaps thinner than a voxel open (voxel/crossings.hpp)
     bool fill_perforations = true;  //!< LevelSet, closed surface: fill holes sampling made in thin parts
-    VoxelizeMethod method = VoxelizeMethod::Auto;
+    VoxelizeMethod method = VoxelizeMethod::Auto;  //!< voxel.method
 
     //! Throws ConfigError for a field outside its voxel.* key's range, or a negative padding
     //! (voxelize calls it).
     void validate() const;
 };
 
+//! A voxelized mesh: its interior and what voxelizing did.
 struct VoxelizeResult {
-    InteriorMask mask;
+    InteriorMask mask;                                 //!< the interior
     VoxelizeMethod method = VoxelizeMethod::LevelSet;  //!< the method actually used
     std::size_t shell_voxels = 0;                      //!< Shell: voxels within the shell
     std::size_t holes_filled = 0;                      //!< boundary loops closed before voxelizing
     std::size_t specks_removed = 0;                    //!< components below min_component removed
     CrossingCorrection gaps;                           //!< LevelSet: gaps thinner than a voxel opened
     PerforationFill perforations;                      //!< LevelSet: holes of thin parts filled
-    double seconds = 0.0;
+    double seconds = 0.0;                              //!< the voxelization's time
     //! The topology of `mask` where voxelize counted it on the way (filling perforations), so that
     //! the interior volume need not count it again; not kept in the stage cache.
     std::optional<VoxelTopology> topology;
@@ -60,12 +63,14 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& options
 
 //! voxel.* keys: each key's field, default, range and help.
 const OptionKeys<VoxelizeOptions>& voxel_keys();
+//! The schema of voxel_keys().
 ParamSchema voxel_schema();
 //! The padding voxelize needs around the bounding box for the field's charge layers and the shell.
 int voxel_padding(int charge_layers, double shell);
 //! Options from a resolved config holding voxel_schema() keys; padding from `charge_layers`.
 VoxelizeOptions voxelize_options(const Config& config, int charge_layers);
 
+//! The method's config name.
 const char* to_string(VoxelizeMethod method);
 
 //! Voxel counts of the 6-connected components of the interior, largest first.
