@@ -417,8 +417,9 @@ def code_stamp():
         r = subprocess.run(["git", "-C", ROOT] + list(args), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
         return r.stdout.strip() if r.returncode == 0 else ""
     commit = git("rev-parse", "--short", "HEAD") or "unknown commit"
-    dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":!experiments/figures/*.png",
-                ":!experiments/figures/*.md")
+    # Changes to the manual (Markdown) and to the figures themselves do not change what is made.
+    changed = [line[3:] for line in git("status", "--porcelain", "--untracked-files=no").splitlines()]
+    dirty = [p for p in changed if not p.endswith((".md", ".png")) and not p.startswith("docs/")]
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d")
     return f"{commit}{' + uncommitted changes' if dirty else ''} on {date}"
 
