@@ -123,7 +123,15 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
                   "zone.radius_scale radii)")
             .number("zone.footprint_margin", &O::footprint_margin, 0.0, 100.0,
                     "voxels beyond d (zone.scale times max(zone.sigma voxels, mean edge)) that a face may project off "
-                    "that piece");
+                    "that piece")
+            .flag("boundary.close", &O::close_loops,
+                  "where a zone's cut leaves the part joined to the rest, cut again over the part's whole surface, "
+                  "edges off the zone dearer, so the loop closes (not on skeleton cycles)")
+            .number("boundary.close_penalty", &O::close_penalty, 1.0, 1e6,
+                    "boundary.close: capacity factor of the edges off the zone")
+            .flag("boundary.open_ends", &O::open_ends,
+                  "the boundary may end on the mesh's border (a part of the hierarchy is open where it was cut); "
+                  "false: it must be closed loops");
     return keys;
 }
 
@@ -201,6 +209,7 @@ struct ZoneGraph {
     std::vector<int> faces;  // graph faces in node order
     std::vector<int> tie;    // per node: +1 source (the part), −1 sink (the rest), 0 free
     Flags contour_vertex;    // per vertex: on a feature contour the boundary should follow
+    Flags outside;           // per node: a face of the region off every zone (boundary.close only)
 };
 
 // The face across the zone's plane nearest its centre, or −1.
@@ -357,6 +366,9 @@ CutGraph cut_graph(const BoundaryMesh& bm, const ZoneGraph& zg, const BoundaryOp
             }
             if (zg.contour_vertex[static_cast<std::size_t>(va)] && zg.contour_vertex[static_cast<std::size_t>(vb)])
                 cap *= o.contour_bias;
+            if (!zg.outside.empty() &&
+                (zg.outside[a] || zg.outside[static_cast<std::size_t>(zg.node[static_cast<std::size_t>(h)])]))
+                cap *= o.close_penalty;
             g.edges.emplace_back(static_cast<int>(a), zg.node[static_cast<std::size_t>(h)]);
             g.capacity.push_back(cap);
         }
@@ -419,16 +431,24 @@ std::vector<int> edges_between(const BoundaryMesh& bm, const Flags& part, const 
     return edges;
 }
 
-// The cut edges as closed vertex loops (a vertex of even degree > 2 is passed through once per
-// pair); `incident` lists each vertex's cut edges.
+// The cut edges as vertex loops (a vertex of even degree > 2 is passed through once per pair);
+// `incident` lists each vertex's cut edges. Open paths (between the `ends`, the vertices of odd
+// degree where the surface ends) are walked first, from an end; then the closed loops.
 std::vector<std::vector<int>> walk_loops(const BoundaryMesh& bm, const std::vector<int>& cut_edges,
-                                         const std::vector<std::vector<int>>& incident) {
+                                         const std::vector<std::vector<int>>& incident, const std::vector<int>& ends,
+                                         std::vector<std::uint8_t>& open) {
     std::vector<std::vector<int>> loops;
+    open.clear();
     Flags used(bm.edge_length.size(), 0);
-    for (int e0 : cut_edges) {
+    std::vector<std::pair<int, int>> starts;  // (edge, its vertex to start from)
+    for (int v : ends)
+        for (int e : incident[static_cast<std::size_t>(v)]) starts.emplace_back(e, v);
+    for (int e : cut_edges) starts.emplace_back(e, bm.edge_vertices[static_cast<std::size_t>(e)][0]);
+    for (const auto& [e0, v0] : starts) {
         if (used[static_cast<std::size_t>(e0)]) continue;
         std::vector<int> loop;
-        int v = bm.edge_vertices[static_cast<std::size_t>(e0)][0];
+        int v = v0;
+        bool closed = false;
         const int start = v;
         int e = e0;
         while (e >= 0) {
@@ -437,13 +457,18 @@ std::vector<std::vector<int>> walk_loops(const BoundaryMesh& bm, const std::vect
             const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(e)];
             v = a == v ? b : a;
             e = -1;
-            if (v == start) break;
+            if (v == start) {
+                closed = true;
+                break;
+            }
             for (int x : incident[static_cast<std::size_t>(v)])
                 if (!used[static_cast<std::size_t>(x)]) {
                     e = x;
                     break;
                 }
+            if (e < 0) loop.push_back(v);  // an open path's last vertex
         }
+        open.push_back(closed ? 0 : 1);
         loops.push_back(std::move(loop));
     }
     return loops;
@@ -451,7 +476,14 @@ std::vector<std::vector<int>> walk_loops(const BoundaryMesh& bm, const std::vect
 
 // The boundary between the part and the rest: its edges, length, strength (mean normalised
 // κ_min of its vertices) and loops. Returns why not, or empty.
-std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flags& rest, Boundary& out) {
+// Whether the surface ends at vertex v: it lies on the mesh's border. (A boundary that ends at
+// another part's faces is not taken: it would cut a wedge off beside an accepted cut.)
+bool surface_ends_at(const BoundaryMesh& bm, int v) {
+    return bm.mesh->is_boundary(bm.mesh->vertex_handle(static_cast<unsigned>(v)));
+}
+
+std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flags& rest, bool open_ends,
+                           Boundary& out) {
     out.cut_edges = edges_between(bm, part, rest);
     if (out.cut_edges.empty()) return "the cut is empty";
     std::vector<std::vector<int>> incident(bm.kappa.size());
@@ -463,14 +495,18 @@ std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flag
     }
     double strength = 0.0;
     std::size_t strength_n = 0;
+    std::vector<int> ends;
     for (std::size_t v = 0; v < incident.size(); ++v) {
         if (incident[v].empty()) continue;
-        if (incident[v].size() % 2) return "the boundary is not a closed loop";
+        if (incident[v].size() % 2) {
+            if (!open_ends || !surface_ends_at(bm, static_cast<int>(v))) return "the boundary is not a closed loop";
+            ends.push_back(static_cast<int>(v));
+        }
         strength += bm.kappa[v];
         ++strength_n;
     }
     out.strength = strength / static_cast<double>(strength_n);
-    out.loops = walk_loops(bm, out.cut_edges, incident);
+    out.loops = walk_loops(bm, out.cut_edges, incident, ends, out.open);
     return {};
 }
 
@@ -503,8 +539,21 @@ std::string build_zone(const BoundaryMesh& bm, const Labels& labels, const ZoneR
     return {};
 }
 
+// Every face of the region that no zone holds, as a free node off the zones (boundary.close).
+void add_outside(const BoundaryMesh& bm, const Labels& labels, int region, ZoneGraph& graph) {
+    graph.outside.assign(graph.faces.size(), 0);
+    for (std::size_t f = 0; f < bm.centroid.size(); ++f) {
+        if (labels[f] != region || graph.node[f] >= 0) continue;
+        graph.node[f] = static_cast<int>(graph.faces.size());
+        graph.faces.push_back(static_cast<int>(f));
+        graph.tie.push_back(0);
+        graph.outside.push_back(1);
+    }
+}
+
+// `close`: the cut runs over the region's whole surface (add_outside), not the zones alone.
 Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
-                           const BoundaryOptions& o) {
+                           const BoundaryOptions& o, bool close = false) {
     Boundary out;
     const std::size_t nf = bm.centroid.size();
     SKELSEG_ASSERT(labels.size() == nf && !zones.empty(), "one label per face and at least one zone");
@@ -513,9 +562,10 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
         out.reason = std::move(why);
         return out;
     };
-    ZoneGraph graph{std::vector<int>(nf, -1), {}, {}, Flags(bm.kappa.size(), 0)};
+    ZoneGraph graph{std::vector<int>(nf, -1), {}, {}, Flags(bm.kappa.size(), 0), {}};
     for (const ZoneRequest& z : zones)
         if (std::string why = build_zone(bm, labels, z, o, graph, out); !why.empty()) return fail(why);
+    if (close) add_outside(bm, labels, out.region, graph);
 
     const CutResult cut = min_cut(cut_graph(bm, graph, o));
     out.cut_value = cut.value;
@@ -542,7 +592,7 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
     for (std::size_t f = 0; f < nf; ++f) rest_all[f] = labels[f] == out.region && !part[f];
     if (!connected(bm, part) || !connected(bm, rest_all))
         return fail("the cut leaves a piece in more than one connected part");
-    if (std::string why = trace_boundary(bm, part, rest_all, out); !why.empty()) return fail(why);
+    if (std::string why = trace_boundary(bm, part, rest_all, o.open_ends, out); !why.empty()) return fail(why);
     if (out.loops.size() != zones.size())
         return fail("the boundary has " + std::to_string(out.loops.size()) + " loops where " +
                     std::to_string(zones.size()) + " were cut");
@@ -558,11 +608,15 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
     Boundary bd = boundary_of_zones(bm, labels, zones, o);
     const bool limited =
         std::any_of(zones.begin(), zones.end(), [](const ZoneRequest& z) { return bool(z.around_section); });
-    if (bd.ok || !limited) return bd;
-    std::vector<ZoneRequest> balls = zones;
-    for (auto& z : balls) z.around_section = {};
-    Boundary retry = boundary_of_zones(bm, labels, balls, o);
-    return retry.ok ? retry : bd;
+    if (!bd.ok && limited) {
+        std::vector<ZoneRequest> balls = zones;
+        for (auto& z : balls) z.around_section = {};
+        Boundary retry = boundary_of_zones(bm, labels, balls, o);
+        if (retry.ok) return retry;
+    }
+    if (bd.ok || !bd.leaks || !o.close_loops) return bd;
+    Boundary closed = boundary_of_zones(bm, labels, zones, o, true);
+    return closed.ok ? closed : bd;
 }
 
 std::vector<std::array<int, 2>> zone_outline(const BoundaryMesh& bm, const std::vector<ZoneResult>& zones) {

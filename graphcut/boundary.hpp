@@ -52,6 +52,15 @@ struct BoundaryOptions {
     //! around_section, which the caller builds with this margin); false: balls of zone_radius_scale radii.
     bool zone_footprint = true;
     double footprint_margin = 2.0;  //!< voxels beyond d that a face may project off that piece
+    //! Where the zone's cut leaves part and rest joined (the zone's band does not go all round
+    //! the part), cut again over the whole part's surface with the edges off the zone
+    //! `close_penalty` times dearer: the cut keeps to the zone and closes its loop across the gap.
+    //! Not for a branch on a cycle, where one cut alone must not separate (docs/method.md §7).
+    bool close_loops = true;
+    //! The boundary between part and rest may end where the surface ends: on the mesh's border
+    //! (a part of the hierarchy is open where it was cut).
+    bool open_ends = true;
+    double close_penalty = 10.0;  //!< capacity factor of the edges off the zone in that cut
 
     //! Throws ConfigError for a field outside its key's range (find_boundary calls it).
     void validate() const;
@@ -115,7 +124,8 @@ struct Boundary {
     int region = -1;                      //!< the label of the part that was cut
     std::vector<int> part_faces;          //!< faces of the part cut off (sorted)
     std::vector<int> cut_edges;           //!< mesh edges of the boundary
-    std::vector<std::vector<int>> loops;  //!< the boundary as closed vertex loops
+    std::vector<std::vector<int>> loops;  //!< the boundary as vertex loops (an open path's ends on the border)
+    std::vector<std::uint8_t> open;       //!< per loop: 1 for an open path (boundary.open_ends)
     std::vector<ZoneResult> zones;        //!< per zone requested
     double cut_length = 0.0;              //!< world
     double cut_value = 0.0;               //!< the min cut's capacity

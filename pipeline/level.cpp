@@ -274,7 +274,8 @@ private:
             std::vector<Eigen::Vector3d> at;
             for (const auto* c : cut.points) at.push_back(c->position);
             bool leaks = false;
-            CutRecord rec = attempt(cut.zones, at, cut.points[0]->sample, cut.points[0]->kind, prof_index, leaks);
+            CutRecord rec =
+                attempt(cut.zones, at, cut.points[0]->sample, cut.points[0]->kind, prof_index, br.on_cycle, leaks);
             run_.cuts.push_back(std::move(rec));
             if (br.on_cycle && cut.zones.size() == 1 && leaks) pair_lone_ring_cut(cut, at[0], prof_index);
         }
@@ -336,9 +337,13 @@ private:
 
     // One try: the boundary of the zones, the salience tests, and the labels if it passes.
     // `leaks`: the boundary failed because part and rest stay joined (one cut of a ring).
+    // `on_cycle`: the cut's branch is on a cycle of the skeleton, where one cut alone separates
+    // nothing, so the boundary is not closed across the zone's gaps (boundary.close).
     CutRecord attempt(const std::vector<ZoneRequest>& zones, const std::vector<Eigen::Vector3d>& at, std::size_t sample,
-                      CutKind kind, std::size_t profile, bool& leaks) {
-        const Boundary bd = find_boundary(bm_, run_.labels, zones, o_.boundary);
+                      CutKind kind, std::size_t profile, bool on_cycle, bool& leaks) {
+        BoundaryOptions bo = o_.boundary;
+        bo.close_loops = bo.close_loops && !on_cycle;
+        const Boundary bd = find_boundary(bm_, run_.labels, zones, bo);
         leaks = !bd.ok && bd.leaks;
         CutRecord rec = record_of(bd, zones, sample, kind, profile);
         rec.reason = bd.ok ? salience_failure(bd, bm_.total_area, rec.kind == CutKind::Ring, o_.salience) : bd.reason;
@@ -380,6 +385,7 @@ private:
         recompute_ = true;
         rec.label = next_label_++;
         rec.loops = bd.loops;
+        rec.loop_open = bd.open;
         for (int f : bd.part_faces) run_.labels[static_cast<std::size_t>(f)] = rec.label;
         for (const auto& c : at) lv_.cut_world.push_back(geom_.world(c));
         for (std::size_t p = 0; p < graph_.points.size(); ++p) {
@@ -397,7 +403,7 @@ private:
         for (std::size_t q = pending_.size(), tried = 0; q-- > 0 && tried < 4; ++tried) {
             bool pair_leaks = false;
             CutRecord pair = attempt({pending_[q].zone, cut.zones[0]}, {pending_[q].position, at}, sample,
-                                     cut.points[0]->kind, prof_index, pair_leaks);
+                                     cut.points[0]->kind, prof_index, true, pair_leaks);
             if (!pair.accepted) {
                 spdlog::debug("lone ring cuts (profile {} sample {}) and (profile {} sample {}) together: {}",
                               pending_[q].profile, pending_[q].sample, prof_index, sample, pair.reason);

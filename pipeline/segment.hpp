@@ -96,6 +96,7 @@ struct CutRecord {
     double protrusion = 0.0;       //!< part area / cut length²
     //! Indices below are of the input mesh's vertices and faces, at every level.
     std::vector<std::vector<int>> loops;           //!< the boundary's vertex loops
+    std::vector<std::uint8_t> loop_open;           //!< per loop: 1 for an open path ending on the part's border
     std::vector<std::array<int, 2>> zone_outline;  //!< zone outline edges as vertex pairs
     double zone_half_width = 0.0;                  //!< d of the zones, world
     std::vector<int> zone_faces;                   //!< faces of the zones (sorted)

@@ -16,17 +16,19 @@
 namespace skelseg {
 namespace {
 
+// `closed`: per line, whether it is a loop (its last point joined to its first); empty: none is.
 void write_obj_lines(const std::filesystem::path& path, const std::vector<std::vector<Eigen::Vector3d>>& lines,
-                     bool closed, const std::string& header) {
+                     const std::vector<bool>& closed, const std::string& header) {
     std::ostringstream o;
     o << "# " << header << "\n";
     std::size_t base = 1;
-    for (const auto& l : lines) {
+    for (std::size_t k = 0; k < lines.size(); ++k) {
+        const auto& l = lines[k];
         for (const auto& p : l) o << fmt::format("v {:.9g} {:.9g} {:.9g}\n", p.x(), p.y(), p.z());
         if (l.size() >= 2) {
             o << "l";
             for (std::size_t i = 0; i < l.size(); ++i) o << ' ' << base + i;
-            if (closed) o << ' ' << base;
+            if (k < closed.size() && closed[k]) o << ' ' << base;
             o << "\n";
         }
         base += l.size();
@@ -144,7 +146,7 @@ namespace {
 
 // cutting_points.csv, and the accepted cuts' boundary loops and the tried cuts' zone outlines.
 std::string cutting_points_csv(const TriMesh& mesh, const SegmentResult& r,
-                               std::vector<std::vector<Eigen::Vector3d>>& loops,
+                               std::vector<std::vector<Eigen::Vector3d>>& loops, std::vector<bool>& loop_closed,
                                std::vector<std::vector<Eigen::Vector3d>>& zones) {
     auto vpos = [&](int v) {
         const auto& p = mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)));
@@ -159,9 +161,10 @@ std::string cutting_points_csv(const TriMesh& mesh, const SegmentResult& r,
             c.level, c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(),
             c.to_part.x(), c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length,
             c.protrusion, c.strength, c.reason, c.run);
-        for (const auto& l : c.loops) {
+        for (std::size_t k = 0; k < c.loops.size(); ++k) {
             loops.emplace_back();
-            for (int v : l) loops.back().push_back(vpos(v));
+            for (int v : c.loops[k]) loops.back().push_back(vpos(v));
+            loop_closed.push_back(k >= c.loop_open.size() || !c.loop_open[k]);
         }
         for (const auto& e : c.zone_outline) zones.push_back({vpos(e[0]), vpos(e[1])});
     }
@@ -183,11 +186,13 @@ nlohmann::json zones_json(const SegmentResult& r) {
                         {"half_width", c.zone_half_width},
                         {"zone_faces", c.zone_faces},
                         {"loops", c.loops},
+                        {"loop_open", c.loop_open},
                         {"contours", std::move(contours)}});
     }
     return {{"about",
              "every cut: row of cutting_points.csv, zone faces (segmented.ply's order), half width d "
-             "(world), the boundary's vertex loops (accepted cuts), feature contours (vertex sets) "
+             "(world), the boundary's vertex loops (accepted cuts; loop_open: 1 for a path ending on the part's "
+             "border), feature contours (vertex sets) "
              "used by the boundary, kept by the angle test or dropped"},
             {"cuts", std::move(cuts)}};
 }
@@ -232,10 +237,12 @@ nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMes
     if (top.field) write_field_vdb(dir / "field.vdb", *top.field);
 
     std::vector<std::vector<Eigen::Vector3d>> loops, zones;
-    write_text_atomically(dir / "cutting_points.csv", cutting_points_csv(mesh, r, loops, zones));
-    write_obj_lines(dir / "boundaries.obj", loops, true,
-                    "skelseg segment: accepted cut boundaries of every level (closed loops)");
-    write_obj_lines(dir / "zones.obj", zones, false,
+    std::vector<bool> loop_closed;
+    write_text_atomically(dir / "cutting_points.csv", cutting_points_csv(mesh, r, loops, loop_closed, zones));
+    write_obj_lines(dir / "boundaries.obj", loops, loop_closed,
+                    "skelseg segment: accepted cut boundaries of every level (loops, and open paths that end on a "
+                    "part's border)");
+    write_obj_lines(dir / "zones.obj", zones, {},
                     "skelseg segment: restricting zone outlines of every tried cut, every level");
     if (segment_options(config).output.zones) write_text_atomically(dir / "zones.json", zones_json(r).dump() + "\n");
     write_text_atomically(dir / "profiles.csv", profiles_csv(r));

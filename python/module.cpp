@@ -363,6 +363,7 @@ py::dict segment_py(const PointsIn& V, const FacesIn& F, const py::object& confi
         cd["strength"] = k.strength;
         cd["protrusion"] = k.protrusion;
         cd["loops"] = k.loops;
+        cd["loop_open"] = k.loop_open;
         cuts.append(cd);
     }
     d["cuts"] = cuts;

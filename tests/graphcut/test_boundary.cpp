@@ -17,6 +17,25 @@ ZoneRequest zone(const Eigen::Vector3d& centre, const Eigen::Vector3d& to_part, 
     return ZoneRequest{centre, to_part, 0.3, radius, true, {}};
 }
 
+// An open tube, the cylinder x² + y² = r² for 0 ≤ z ≤ length without caps, `around` × `along`
+// quads each split in two.
+TriMesh open_tube(double r, double length, int around, int along) {
+    TriMesh m;
+    std::vector<TriMesh::VertexHandle> v;
+    for (int j = 0; j <= along; ++j)
+        for (int i = 0; i < around; ++i) {
+            const double a = 2 * std::numbers::pi * i / around;
+            v.push_back(m.add_vertex({r * std::cos(a), r * std::sin(a), length * j / along}));
+        }
+    auto at = [&](int i, int j) { return v[static_cast<std::size_t>(j * around + (i % around))]; };
+    for (int j = 0; j < along; ++j)
+        for (int i = 0; i < around; ++i) {
+            m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+            m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+    return m;
+}
+
 double face_fraction(const Boundary& b, const ShapeResult& s, int label) {
     std::size_t in = 0;
     for (int f : b.part_faces) in += s.labels[static_cast<std::size_t>(f)] == label;
@@ -54,7 +73,9 @@ TEST(Boundary, OneCutOfARingLeaksAndTwoCutItInHalves) {
     const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
     const Labels labels(s.mesh.n_faces(), 0);
     const Eigen::Vector3d up(0, 1, 0);
-    const Boundary one = find_boundary(bm, labels, {zone({1, 0, 0}, up, 0.35)}, BoundaryOptions{});
+    BoundaryOptions on_a_cycle;
+    on_a_cycle.close_loops = false;  // as a level asks on a branch of a cycle
+    const Boundary one = find_boundary(bm, labels, {zone({1, 0, 0}, up, 0.35)}, on_a_cycle);
     EXPECT_FALSE(one.ok);
     EXPECT_TRUE(one.leaks) << one.reason;
     const Boundary two =
@@ -142,4 +163,58 @@ TEST(Salience, EachTestRejectsWithItsReason) {
     weak.strength = 0.0;
     EXPECT_NE(salience_failure(weak, 1.0, false, o).find("salience.max_boundary_strength"), std::string::npos);
     EXPECT_EQ(salience_failure(weak, 1.0, true, o), "");
+}
+
+// A zone whose band does not go all round the part (a ball of 0.34 about a point on the bar's
+// surface covers a third of its circumference): its own cut leaves the end joined to the rest.
+// boundary.close cuts again over the whole surface, the edges off the zone dearer, and the loop
+// closes across the gap: the part is the end sphere, cut off by one loop round the neck.
+TEST(Boundary, AZoneWithAGapIsClosedAcrossIt) {
+    const ShapeResult s = make_shape("dumbbell");
+    const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, EdgeWeight::RM);
+    const Labels labels(s.mesh.n_faces(), 0);
+    const ZoneRequest partial = ZoneRequest{{1.2, 0.35, 0}, {-1, 0, 0}, 0.3, 0.02, true, {}};
+    BoundaryOptions open;
+    open.close_loops = false;
+    const Boundary leaking = find_boundary(bm, labels, {partial}, open);
+    EXPECT_FALSE(leaking.ok);
+    EXPECT_TRUE(leaking.leaks) << leaking.reason;
+    const Boundary closed = find_boundary(bm, labels, {partial}, BoundaryOptions{});
+    ASSERT_TRUE(closed.ok) << closed.reason;
+    EXPECT_EQ(closed.loops.size(), 1u);
+    EXPECT_GT(face_fraction(closed, s, 0), 0.95) << "the part is the end sphere";
+    // Round the neck, along mesh edges (a zigzag is up to half as long again as the circle).
+    EXPECT_GT(closed.cut_length, 2 * std::numbers::pi * 0.35);
+    EXPECT_LT(closed.cut_length, 1.5 * 2 * std::numbers::pi * 0.35);
+    for (int v : closed.loops[0]) {
+        const auto p = s.mesh.point(s.mesh.vertex_handle(static_cast<unsigned>(v)));
+        ASSERT_NEAR(p[0], 1.2, 0.35) << "every vertex of the loop lies at the neck";
+    }
+}
+
+// On an open surface (a part of the hierarchy is open where it was cut) a zone across the rim
+// gives a boundary that runs from the border to the border: with boundary.open_ends it is one
+// open path and the part the corner beyond the zone; without, it is refused as no closed loop.
+TEST(Boundary, ABoundaryMayEndOnTheMeshsBorder) {
+    const TriMesh tube = open_tube(0.5, 2.0, 48, 64);
+    const BoundaryMesh bm = prepare_boundary_mesh(tube, EdgeWeight::RM);
+    const Labels labels(tube.n_faces(), 0);
+    const Eigen::Vector3d n = Eigen::Vector3d(1, 0, 1).normalized();
+    const ZoneRequest across_rim{{0.5, 0, 1.8}, n, 0.1, 0.5, true, {}};
+    BoundaryOptions closed_only;
+    closed_only.open_ends = false;
+    const Boundary refused = find_boundary(bm, labels, {across_rim}, closed_only);
+    EXPECT_FALSE(refused.ok);
+    EXPECT_EQ(refused.reason, "the boundary is not a closed loop");
+    const Boundary b = find_boundary(bm, labels, {across_rim}, BoundaryOptions{});
+    ASSERT_TRUE(b.ok) << b.reason;
+    ASSERT_EQ(b.loops.size(), 1u);
+    EXPECT_TRUE(tube.is_boundary(tube.vertex_handle(static_cast<unsigned>(b.loops[0].front()))));
+    EXPECT_TRUE(tube.is_boundary(tube.vertex_handle(static_cast<unsigned>(b.loops[0].back()))));
+    for (int f : b.part_faces) {
+        const Eigen::Vector3d c = bm.centroid[static_cast<std::size_t>(f)];
+        ASSERT_GT((c - across_rim.center).dot(n), -across_rim.half_width) << "the part lies beyond the zone";
+    }
+    EXPECT_GT(b.part_area, 0.0);
+    EXPECT_LT(b.part_area, 0.2 * bm.total_area);
 }

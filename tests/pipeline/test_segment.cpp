@@ -62,20 +62,32 @@ void expect_connected_parts(const TriMesh& mesh, const Labels& labels, std::size
     EXPECT_EQ(started.size(), parts);
 }
 
-// Every accepted boundary, at every level, is a closed loop of the input mesh's edges.
+// Every accepted boundary, at every level, is a path of the input mesh's edges: a closed loop, or
+// (boundary.open_ends) an open path whose ends lie where the part's surface ended, on the mesh's
+// border or on the loop of a cut accepted before it.
 void expect_closed_loops(const TriMesh& mesh, const SegmentResult& r) {
+    std::set<int> on_earlier_cuts;
     for (const auto& c : r.cuts) {
         if (!c.accepted) continue;
         ASSERT_FALSE(c.loops.empty());
-        for (const auto& loop : c.loops) {
-            ASSERT_GE(loop.size(), 3u);
-            for (std::size_t i = 0; i < loop.size(); ++i) {
+        ASSERT_EQ(c.loop_open.size(), c.loops.size());
+        for (std::size_t k = 0; k < c.loops.size(); ++k) {
+            const auto& loop = c.loops[k];
+            const bool open = c.loop_open[k] != 0;
+            ASSERT_GE(loop.size(), open ? 2u : 3u);
+            for (std::size_t i = 0; i + (open ? 1 : 0) < loop.size(); ++i) {
                 const auto a = mesh.vertex_handle(static_cast<unsigned>(loop[i]));
                 const auto b = mesh.vertex_handle(static_cast<unsigned>(loop[(i + 1) % loop.size()]));
                 EXPECT_TRUE(mesh.find_halfedge(a, b).is_valid())
                     << "loop vertices " << loop[i] << " and " << loop[(i + 1) % loop.size()] << " share no edge";
             }
+            if (!open) continue;
+            for (int end : {loop.front(), loop.back()})
+                EXPECT_TRUE(on_earlier_cuts.count(end) ||
+                            mesh.is_boundary(mesh.vertex_handle(static_cast<unsigned>(end))))
+                    << "an open path ends at vertex " << end << ", inside the part's surface";
         }
+        for (const auto& loop : c.loops) on_earlier_cuts.insert(loop.begin(), loop.end());
     }
 }
 
@@ -371,7 +383,7 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
 
 // segment.parts = k on the quadruped (7 parts of its own): k parts for k = 2…7, each connected,
 // and each of the shape's parts lies (≥ 95% of its faces) in one of them: fewer parts are unions
-// of the shape's, by merging. At k = 8 the relaxed salience tests add a cut.
+// of the shape's, by merging. At k = 8 the relaxed salience tests add cuts.
 TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
     // The default rule (salience) at every k, the others at every second k.
@@ -384,7 +396,10 @@ TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
             const SegmentResult r = segment_mesh(shape.mesh, config);
             EXPECT_EQ(r.parts, static_cast<std::size_t>(k));
             EXPECT_EQ(r.parts_requested, static_cast<std::size_t>(k));
-            EXPECT_EQ(r.parts_merged, static_cast<std::size_t>(std::max(0, 7 - k)));
+            // Down to k from the shape's 7 by merging; above 7 the relaxed tests cut more (then merge to k).
+            if (k <= 7) {
+                EXPECT_EQ(r.parts_merged, static_cast<std::size_t>(7 - k));
+            }
             EXPECT_EQ(r.salience_relaxed > 0, k > 7);
             expect_connected_parts(shape.mesh, r.labels, r.parts);
             if (k > 7) continue;
