@@ -129,6 +129,9 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
                   "edges off the zone dearer, so the loop closes (not on skeleton cycles)")
             .number("boundary.close_penalty", &O::close_penalty, 1.0, 1e6,
                     "boundary.close: capacity factor of the edges off the zone")
+            .number("contour.radius", &O::curvature_radius, 0.0, 16.0,
+                    "voxels: each vertex's curvature is fitted over every vertex this close (at least its 2-ring), "
+                    "so a finer tessellation of the same surface gives the same contours and creases (0: the 2-ring)")
             .flag("boundary.open_ends", &O::open_ends,
                   "the boundary may end on the mesh's border (a part of the hierarchy is open where it was cut); "
                   "false: it must be closed loops");
@@ -150,7 +153,7 @@ BoundaryOptions boundary_options(const Config& c) {
 }
 
 BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation,
-                                   const WeightOptions& weights) {
+                                   const WeightOptions& weights, double curvature_radius) {
     BoundaryMesh bm;
     bm.mesh = &mesh;
     const std::size_t nf = mesh.n_faces();
@@ -193,7 +196,7 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
         ring.reserve(mesh.valence(v));
         for (const auto u : mesh.vv_range(v)) ring.push_back(u.idx());
     }
-    bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation));
+    bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation, curvature_radius));
     bm.weight = edge_weights(mesh, weight, weights);
     return bm;
 }

@@ -52,6 +52,10 @@ struct BoundaryOptions {
     //! around_section, which the caller builds with this margin); false: balls of zone_radius_scale radii.
     bool zone_footprint = true;
     double footprint_margin = 2.0;  //!< voxels beyond d that a face may project off that piece
+    //! Voxels: the curvature fit of each vertex holds every vertex this close (and at least its
+    //! 2-ring), so the feature contours and creases do not depend on how finely the surface is
+    //! tessellated. 0: the 2-ring alone.
+    double curvature_radius = 2.0;
     //! Where the zone's cut leaves part and rest joined (the zone's band does not go all round
     //! the part), cut again over the whole part's surface with the edges off the zone
     //! `close_penalty` times dearer: the cut keeps to the zone and closes its loop across the gap.
@@ -93,8 +97,9 @@ struct BoundaryMesh {
     double total_area = 0.0;                        //!< the mesh's area
 };
 //! `orientation`: as principal_curvatures takes it (0: from this mesh; a part passes its mesh's).
+//! `curvature_radius`: as principal_curvatures takes it (world; 0: the 2-ring alone).
 BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation = 0.0,
-                                   const WeightOptions& weights = {});
+                                   const WeightOptions& weights = {}, double curvature_radius = 0.0);
 
 //! One restricting zone.
 struct ZoneRequest {

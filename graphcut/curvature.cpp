@@ -64,6 +64,32 @@ void two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& r
     ring.erase(std::remove(ring.begin(), ring.end(), vh.idx()), ring.end());
 }
 
+// The 2-ring of vh and every vertex within `radius` of it reached through such vertices, without
+// vh, sorted. `seen` is all zero on entry and on return (a thread's buffer).
+void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius, std::vector<int>& ring,
+                   std::vector<std::uint8_t>& seen) {
+    two_ring(mesh, vh, ring);
+    if (radius <= 0.0) return;
+    const auto p = mesh.point(vh);
+    const double r2 = radius * radius;
+    seen[static_cast<std::size_t>(vh.idx())] = 1;
+    for (int q : ring) seen[static_cast<std::size_t>(q)] = 1;
+    std::vector<int> queue;
+    for (int q : ring)
+        if ((mesh.point(mesh.vertex_handle(static_cast<unsigned>(q))) - p).sqrnorm() <= r2) queue.push_back(q);
+    for (std::size_t i = 0; i < queue.size(); ++i)
+        for (const auto u : mesh.vv_range(mesh.vertex_handle(static_cast<unsigned>(queue[i])))) {
+            const auto ui = static_cast<std::size_t>(u.idx());
+            if (seen[ui] || (mesh.point(u) - p).sqrnorm() > r2) continue;
+            seen[ui] = 1;
+            ring.push_back(u.idx());
+            queue.push_back(u.idx());
+        }
+    seen[static_cast<std::size_t>(vh.idx())] = 0;
+    for (int q : ring) seen[static_cast<std::size_t>(q)] = 0;
+    std::sort(ring.begin(), ring.end());
+}
+
 // GCC 12 flags the fixed-size SVD's last singular value as maybe uninitialized: Eigen fills all
 // five in compute() through a loop it cannot follow.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -129,7 +155,7 @@ std::optional<std::pair<double, double>> fit_curvatures(const TriMesh& mesh, con
 
 }  // namespace
 
-PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation) {
+PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation, double radius) {
     const std::size_t n = mesh.n_vertices();
     PrincipalCurvatures k;
     k.kmin.assign(n, 0.0);
@@ -138,12 +164,13 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
     const double sign = orientation != 0.0 ? (orientation < 0.0 ? -1.0 : 1.0) : surface_orientation(mesh);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<int> ring;
+        std::vector<std::uint8_t> seen(radius > 0.0 ? n : 0, 0);
         FitScratch scratch;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
             const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
             const Eigen::Vector3d normal = vertex_normal(mesh, vh, sign);
             if (normal.norm() == 0.0) continue;
-            two_ring(mesh, vh, ring);
+            neighbourhood(mesh, vh, radius, ring, seen);
             if (ring.size() < 5) continue;
             const auto kappa = fit_curvatures(mesh, vec(mesh.point(vh)), normal, ring, scratch);
             if (!kappa) continue;

@@ -31,10 +31,12 @@ struct PrincipalCurvatures {
 //! from it read as inward-facing and concave everywhere).
 double surface_orientation(const TriMesh& mesh);
 
-//! Curvatures of every vertex; a vertex with fewer than 5 distinct 2-ring neighbours (or a
-//! degenerate fit) gets 0. `orientation`: ±1 as surface_orientation gives it (a part cut from a
-//! mesh passes the mesh's), or 0 to compute it from this mesh.
-PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation = 0.0);
+//! Curvatures of every vertex, each from a quadric fit over its neighbourhood: the 2-ring and
+//! every vertex within `radius` (world; reached through vertices within it), so that a finer
+//! tessellation of the same surface fits the same patch. A vertex with fewer than 5 distinct
+//! neighbours (or a degenerate fit) gets 0. `orientation`: ±1 as surface_orientation gives it (a
+//! part cut from a mesh passes the mesh's), or 0 to compute it from this mesh.
+PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation = 0.0, double radius = 0.0);
 
 //! κ_min divided by the mesh's mean absolute curvature (mean of (|κ_min| + |κ_max|) / 2): scale-free,
 //! and stable where most of the surface is cylindrical (κ_min ≈ 0 there, so a mean of |κ_min|

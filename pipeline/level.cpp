@@ -462,6 +462,10 @@ private:
 
 }  // namespace
 
+double curvature_radius(const TriMesh& mesh, const SegmentOptions& o) {
+    return o.boundary.curvature_radius * bounding_box(mesh).extent().maxCoeff() / o.voxel.resolution;
+}
+
 LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index,
                        const PreparedBoundary& prepared) {
     LevelRun run;
@@ -476,7 +480,8 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
             if (prepared) {
                 bm = &prepared();
             } else {
-                own.emplace(prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights));
+                own.emplace(
+                    prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights, curvature_radius(mesh, o)));
                 bm = &*own;
             }
             run.seconds_prepare = since(t);

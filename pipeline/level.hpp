@@ -22,6 +22,10 @@ struct LevelRun {
 //! an empty function: the level prepares its own.
 using PreparedBoundary = std::function<const BoundaryMesh&()>;
 
+//! The world radius of the curvature fits on `mesh` (contour.radius voxels of the grid
+//! voxel.resolution lays over it), for prepare_boundary_mesh.
+double curvature_radius(const TriMesh& mesh, const SegmentOptions& options);
+
 //! Segments one level of `mesh`. `level_index`: 0 for the mesh, its depth for a part;
 //! `orientation`: the whole mesh's (surface_orientation). The boundary data of the mesh (its
 //! curvature and edge weights) are prepared, or taken from `prepared`, while the upstream stages

@@ -414,7 +414,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     // when first needed.
     std::optional<BoundaryMesh> whole;
     const PreparedBoundary whole_mesh = [&]() -> const BoundaryMesh& {
-        if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation);
+        if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation, {}, curvature_radius(mesh, o));
         return *whole;
     };
     SegmentResult result = segment_and_crease(mesh, o, orientation, whole_mesh);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -53,6 +54,34 @@ TriMesh uv_sphere(double r, int rings, int segments) {
         }
     }
     return m;
+}
+
+// Each triangle split in four at its edges' midpoints: the same piecewise flat surface, four
+// times the faces; the original vertices keep their indices.
+TriMesh midpoint_subdivision(const TriMesh& m) {
+    TriMesh out;
+    for (const auto v : m.vertices()) out.add_vertex(m.point(v));
+    std::vector<TriMesh::VertexHandle> mid(m.n_edges());
+    for (const auto e : m.edges()) {
+        const auto h = m.halfedge_handle(e, 0);
+        mid[static_cast<std::size_t>(e.idx())] =
+            out.add_vertex((m.point(m.from_vertex_handle(h)) + m.point(m.to_vertex_handle(h))) * 0.5);
+    }
+    for (const auto f : m.faces()) {
+        std::array<TriMesh::VertexHandle, 3> c;
+        std::array<TriMesh::VertexHandle, 3> e;
+        int k = 0;
+        for (const auto h : m.fh_range(f)) {
+            c[static_cast<std::size_t>(k)] = out.vertex_handle(static_cast<unsigned>(m.from_vertex_handle(h).idx()));
+            e[static_cast<std::size_t>(k)] = mid[static_cast<std::size_t>(m.edge_handle(h).idx())];
+            ++k;
+        }
+        out.add_face(c[0], e[0], e[2]);
+        out.add_face(e[0], c[1], e[1]);
+        out.add_face(e[2], e[1], c[2]);
+        out.add_face(e[0], e[1], e[2]);
+    }
+    return out;
 }
 
 }  // namespace
@@ -172,4 +201,32 @@ TEST(Curvature, RankCertificateNeverContradictsTheSvd) {
     }
     EXPECT_GT(certified, 1000);
     EXPECT_GT(well_conditioned, 1000);
+}
+
+// The same surface more finely tessellated: a bump's mesh and its midpoint subdivision (the same
+// piecewise flat surface). Fitted over the 2-ring, the fine mesh's curvature at the original
+// vertices is that of a patch a quarter the size and far from the coarse one's; fitted over a
+// radius as large as the coarse 2-ring, it is close to it.
+TEST(Curvature, AFinerTessellationFitsTheSamePatchOverARadius) {
+    const double h = 1.0;
+    const int n = 13;
+    const TriMesh coarse = height_field(n, h, [](double x, double y) { return 0.4 * std::exp(-2 * (x * x + y * y)); });
+    const TriMesh fine = midpoint_subdivision(midpoint_subdivision(coarse));
+    const double ring = 2 * (2 * h / (n - 1));  // the coarse 2-ring's reach
+    const auto a = principal_curvatures(coarse, 1.0);
+    const auto ring_fit = principal_curvatures(fine, 1.0);
+    const auto radius_fit = principal_curvatures(fine, 1.0, ring * 1.01);
+    double off_ring = 0, off_radius = 0, scale = 0;
+    std::size_t count = 0;
+    for (int j = 2; j < n - 2; ++j)
+        for (int i = 2; i < n - 2; ++i) {  // away from the border
+            const auto v = static_cast<std::size_t>(j * n + i);
+            off_ring += std::abs(ring_fit.kmin[v] - a.kmin[v]);
+            off_radius += std::abs(radius_fit.kmin[v] - a.kmin[v]);
+            scale += std::abs(a.kmin[v]);
+            ++count;
+        }
+    ASSERT_GT(scale / static_cast<double>(count), 0.1);
+    EXPECT_LT(off_radius, 0.25 * scale) << "over the radius, the fine mesh's curvature is the coarse one's";
+    EXPECT_GT(off_ring, 2 * off_radius) << "over the 2-ring, it is not";
 }
