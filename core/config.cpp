@@ -116,7 +116,7 @@ std::string ParamSchema::describe() const {
 }
 
 std::string ParamSchema::markdown(const std::string& prefix, const ParamSchema* except) const {
-    auto cell = [](std::string text) {
+    auto cell = [](const std::string& text) {
         std::string out;
         for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
         return out;

@@ -434,6 +434,27 @@ std::vector<int> edges_between(const BoundaryMesh& bm, const Flags& part, const 
     return edges;
 }
 
+// One walk along unused cut edges from edge e0 at vertex v0, marking them used, until it is back
+// at v0 (returns true: a loop) or at a vertex with no unused edge (false: an open path, its last
+// vertex included).
+bool walk_one(const BoundaryMesh& bm, const std::vector<std::vector<int>>& incident, Flags& used, int e0, int v0,
+              std::vector<int>& loop) {
+    int v = v0;
+    for (int e = e0; e >= 0;) {
+        used[static_cast<std::size_t>(e)] = 1;
+        loop.push_back(v);
+        const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(e)];
+        v = a == v ? b : a;
+        if (v == v0) return true;
+        const auto& around = incident[static_cast<std::size_t>(v)];
+        const auto next =
+            std::find_if(around.begin(), around.end(), [&](int x) { return !used[static_cast<std::size_t>(x)]; });
+        e = next == around.end() ? -1 : *next;
+    }
+    loop.push_back(v);
+    return false;
+}
+
 // The cut edges as vertex loops (a vertex of even degree > 2 is passed through once per pair);
 // `incident` lists each vertex's cut edges. Open paths (between the `ends`, the vertices of odd
 // degree where the surface ends) are walked first, from an end; then the closed loops.
@@ -450,41 +471,20 @@ std::vector<std::vector<int>> walk_loops(const BoundaryMesh& bm, const std::vect
     for (const auto& [e0, v0] : starts) {
         if (used[static_cast<std::size_t>(e0)]) continue;
         std::vector<int> loop;
-        int v = v0;
-        bool closed = false;
-        const int start = v;
-        int e = e0;
-        while (e >= 0) {
-            used[static_cast<std::size_t>(e)] = 1;
-            loop.push_back(v);
-            const auto [a, b] = bm.edge_vertices[static_cast<std::size_t>(e)];
-            v = a == v ? b : a;
-            e = -1;
-            if (v == start) {
-                closed = true;
-                break;
-            }
-            for (int x : incident[static_cast<std::size_t>(v)])
-                if (!used[static_cast<std::size_t>(x)]) {
-                    e = x;
-                    break;
-                }
-            if (e < 0) loop.push_back(v);  // an open path's last vertex
-        }
-        open.push_back(closed ? 0 : 1);
+        open.push_back(walk_one(bm, incident, used, e0, v0, loop) ? 0 : 1);
         loops.push_back(std::move(loop));
     }
     return loops;
 }
 
-// The boundary between the part and the rest: its edges, length, strength (mean normalised
-// κ_min of its vertices) and loops. Returns why not, or empty.
 // Whether the surface ends at vertex v: it lies on the mesh's border. (A boundary that ends at
 // another part's faces is not taken: it would cut a wedge off beside an accepted cut.)
 bool surface_ends_at(const BoundaryMesh& bm, int v) {
     return bm.mesh->is_boundary(bm.mesh->vertex_handle(static_cast<unsigned>(v)));
 }
 
+// The boundary between the part and the rest: its edges, length, strength (mean normalised
+// κ_min of its vertices) and loops. Returns why not, or empty.
 std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flags& rest, bool open_ends,
                            Boundary& out) {
     out.cut_edges = edges_between(bm, part, rest);
