@@ -44,8 +44,11 @@ def table():
     rows, commit, date = dev_rows()
     out = ["| PSB dev split, 76 models (lower is better) | 1 − RI | CD | Hamming | GCE | LCE | parts |",
            "|---|---|---|---|---|---|---|"]
-    names = {"all": "skelseg, defaults", "by model: the humans' part count": "skelseg, the humans' part count per model"}
+    names = {"all": "skelseg, defaults", "by model: the humans' part count": "skelseg, the humans' part count per model",
+             "the short-cut paper's method (configs/paper.toml)": "the short-cut paper's method, as published"}
     for key, name in names.items():
+        if key not in rows:
+            continue
         r = rows[key]
         out.append(f"| {name} | {r['1 − RI']} | {r['CD']} | {r['Hamming']} | {r['GCE']} | {r['LCE']} | {r['parts']} |")
     for m, cd, ham, gce, lce, ri, parts in reference_rows():
