@@ -107,6 +107,58 @@ void split_volume_pieces(const BoundaryMesh& bm, const GridGeometry& geom, const
     }
 }
 
+// Surface the voxels do not hold is a part of its own: a limb thinner than a voxel (an octopus'
+// tentacle, a bird's leg at 96³) has no interior, no skeleton and so no cut, and stayed with the
+// part it hangs from. A face is held when an interior voxel of a component holding at least
+// kHeldComponent of the interior lies among the 27 around its centroid; each edge-connected
+// piece of faces not held, within one label, of at least `min_area` of the mesh's area gets a
+// label of its own (smaller pieces stay: a fold, a rim).
+constexpr double kHeldComponent = 0.01;
+
+void split_unresolved_surface(const BoundaryMesh& bm, const InteriorVolume& volume, double min_area, Labels& labels,
+                              int& next_label) {
+    const GridGeometry& geom = volume.mask.geom;
+    const VoxelTopology& topo = volume.topology;
+    std::vector<std::uint8_t> big(topo.components.size(), 0);
+    for (std::size_t c = 0; c < topo.components.size(); ++c)
+        big[c] =
+            static_cast<double>(topo.components[c].voxels) >= kHeldComponent * static_cast<double>(volume.mask.count);
+    const std::size_t nf = labels.size();
+    std::vector<std::uint8_t> held(nf, 0);
+    for (std::size_t f = 0; f < nf; ++f) {
+        const Eigen::Vector3d p = geom.to_index(bm.centroid[f]);
+        const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
+                  k = static_cast<int>(std::lround(p.z()));
+        for (int dz = -1; dz <= 1 && !held[f]; ++dz)
+            for (int dy = -1; dy <= 1 && !held[f]; ++dy)
+                for (int dx = -1; dx <= 1 && !held[f]; ++dx) {
+                    if (!geom.contains(i + dx, j + dy, k + dz)) continue;
+                    const int c = topo.label[geom.index(i + dx, j + dy, k + dz)];
+                    held[f] = c >= 0 && big[static_cast<std::size_t>(c)];
+                }
+    }
+    std::vector<std::uint8_t> seen(nf, 0);
+    for (std::size_t f0 = 0; f0 < nf; ++f0) {
+        if (held[f0] || seen[f0]) continue;
+        std::vector<int> piece{static_cast<int>(f0)};
+        seen[f0] = 1;
+        double area = 0.0;
+        for (std::size_t q = 0; q < piece.size(); ++q) {
+            const auto f = static_cast<std::size_t>(piece[q]);
+            area += bm.face_area[f];
+            for (int g : bm.face_across[f])
+                if (g >= 0 && !held[static_cast<std::size_t>(g)] && !seen[static_cast<std::size_t>(g)] &&
+                    labels[static_cast<std::size_t>(g)] == labels[f]) {
+                    seen[static_cast<std::size_t>(g)] = 1;
+                    piece.push_back(g);
+                }
+        }
+        if (area < min_area * bm.total_area) continue;
+        for (int f : piece) labels[static_cast<std::size_t>(f)] = next_label;
+        ++next_label;
+    }
+}
+
 // A cache entry decoded, or nothing (absent or damaged: recomputed).
 std::optional<UpstreamLevel> read_upstream(StageCache& cache, const CacheKey& key) {
     const auto bytes = cache.get("level", key);
@@ -488,6 +540,7 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
         },
         [&] { volume.emplace(upstream_stages(mesh, o, run.level)); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();
+    if (o.unresolved.enable) split_unresolved_surface(*bm, *volume, o.salience.min_area, run.labels, next_label);
     split_volume_pieces(*bm, volume->mask.geom, volume->topology, run.labels, next_label, run.level.volume_pieces);
     return run;
 }

@@ -219,6 +219,10 @@ const OptionKeys<SegmentOptions>& segment_keys() {
                 "divide the surface, regions below salience.min_area and boundaries weaker than "
                 "salience.max_boundary_strength are merged")
             .flag(
+                "unresolved.enable", [](auto& o) -> auto& { return o.unresolved.enable; },
+                "surface the voxels do not hold (thinner than a voxel: no interior, no skeleton, no cut) is a part "
+                "of its own, each piece of at least salience.min_area")
+            .flag(
                 "crease.every_part", [](auto& o) -> auto& { return o.crease.every_part; },
                 "with crease.enable, also divide each part of a segmentation of several parts by its own concave "
                 "creases "

@@ -40,6 +40,11 @@ struct CreaseSwitches {
     bool every_part = true;  //!< also within each part of a several-part answer
 };
 
+//! Surface the voxels do not hold (a limb thinner than a voxel) as parts of their own.
+struct UnresolvedParts {
+    bool enable = true;  //!< each piece of such surface of at least salience.min_area a part
+};
+
 //! A part count asked for.
 struct PartCount {
     std::int64_t parts = 0;                 //!< 0: as the salience tests decide
@@ -65,6 +70,7 @@ struct SegmentOptions {
     SalienceOptions salience;    //!< salience.*: which cuts are kept
     HierarchyOptions hierarchy;  //!< hierarchy.*
     CreaseSwitches crease;       //!< crease.*
+    UnresolvedParts unresolved;  //!< unresolved.*: surface thinner than the voxels
     PartCount segment;           //!< segment.*: a part count asked for
     SegmentOutputs output;       //!< output.*: the optional outputs
 };

@@ -485,6 +485,29 @@ TEST(Segment, AStarWithThinArmsHasSixPartsAtTheDefaultGrid) {
     expect_connected_parts(s.mesh, r.labels, r.parts);
 }
 
+// A star whose arms (0.04 across) are thinner than a voxel at the default grid (0.05): the
+// interior holds the body alone, so no skeleton reaches the arms and no cut is tried. With the
+// creases off, the arms were the body's; unresolved.enable makes each arm's surface, which no
+// interior voxel holds, a part of its own. One arm runs along a row of voxel centres and keeps a
+// line of interior voxels, so it stays with the body: 5 of the 6 parts.
+TEST(Segment, SurfaceThinnerThanAVoxelIsAPartOfItsOwn) {
+    Config shape(shape_schema("star"));
+    shape.set("arm_radius", 0.02);
+    shape.set("arm_length", 1.5);
+    shape.set("resolution", std::int64_t{512});
+    const ShapeResult s = make_shape("star", shape);
+    Config config(segment_schema());
+    config.set("crease.enable", false);
+    const SegmentResult r = segment_mesh(s.mesh, config);
+    EXPECT_GE(r.parts, 5u);
+    EXPECT_LE(r.parts, 6u);
+    EXPECT_LT(score_segmentation(s.mesh, r.labels, s.labels).rand_index, 0.05);
+    expect_connected_parts(s.mesh, r.labels, r.parts);
+    config.set("unresolved.enable", false);
+    const SegmentResult whole = segment_mesh(s.mesh, config);
+    EXPECT_EQ(whole.parts, 1u);
+}
+
 // The binary cut's weight options are checked before any work (a negative epsilon would make the
 // reciprocal weights negative and the min cut meaningless).
 TEST(BinaryCut, OptionsOutOfRangeAreConfigErrors) {
