@@ -116,7 +116,7 @@ void split_volume_pieces(const BoundaryMesh& bm, const GridGeometry& geom, const
 constexpr double kHeldComponent = 0.01;
 
 void split_unresolved_surface(const BoundaryMesh& bm, const InteriorVolume& volume, double min_area, Labels& labels,
-                              int& next_label) {
+                              int& next_label, std::vector<int>& created) {
     const GridGeometry& geom = volume.mask.geom;
     const VoxelTopology& topo = volume.topology;
     std::vector<std::uint8_t> big(topo.components.size(), 0);
@@ -155,7 +155,7 @@ void split_unresolved_surface(const BoundaryMesh& bm, const InteriorVolume& volu
         }
         if (area < min_area * bm.total_area) continue;
         for (int f : piece) labels[static_cast<std::size_t>(f)] = next_label;
-        ++next_label;
+        created.push_back(next_label++);
     }
 }
 
@@ -540,7 +540,8 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
         },
         [&] { volume.emplace(upstream_stages(mesh, o, run.level)); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();
-    if (o.unresolved.enable) split_unresolved_surface(*bm, *volume, o.salience.min_area, run.labels, next_label);
+    if (o.unresolved.enable)
+        split_unresolved_surface(*bm, *volume, o.salience.min_area, run.labels, next_label, run.unresolved);
     split_volume_pieces(*bm, volume->mask.geom, volume->topology, run.labels, next_label, run.level.volume_pieces);
     return run;
 }

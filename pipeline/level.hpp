@@ -16,6 +16,7 @@ struct LevelRun {
     std::vector<CutRecord> cuts;   //!< every cutting point it tried
     SegmentLevel level;            //!< what it computed
     double seconds_prepare = 0.0;  //!< the boundary data (curvature, edge weights)
+    std::vector<int> unresolved;   //!< labels of surface the voxels do not hold (not refined: no interior)
 };
 
 //! The boundary data of a mesh prepared elsewhere (the whole mesh's, which the creases share), or

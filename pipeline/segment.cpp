@@ -182,7 +182,9 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
     if (parts < 2) return;  // no cutting point: nothing to refine
     std::vector<PartRefinement> work(static_cast<std::size_t>(parts));
     const Labels& level_labels = run.labels;
+    for (int label : run.unresolved) work[static_cast<std::size_t>(label)].skipped = true;  // no interior to refine
     tbb::parallel_for(0, parts, [&](int label) {
+        if (work[static_cast<std::size_t>(label)].skipped) return;
         refine_part(mesh, level_labels, label, o, level, orientation, work[static_cast<std::size_t>(label)]);
     });
     int next = parts;
