@@ -115,44 +115,57 @@ void split_volume_pieces(const BoundaryMesh& bm, const GridGeometry& geom, const
 // label of its own (smaller pieces stay: a fold, a rim).
 constexpr double kHeldComponent = 0.01;
 
-void split_unresolved_surface(const BoundaryMesh& bm, const InteriorVolume& volume, double min_area, Labels& labels,
-                              int& next_label, std::vector<int>& created) {
+// Per face of `bm`: whether an interior voxel of a component holding at least kHeldComponent of
+// the interior lies among the 27 around its centroid.
+std::vector<std::uint8_t> held_faces(const BoundaryMesh& bm, const InteriorVolume& volume) {
     const GridGeometry& geom = volume.mask.geom;
     const VoxelTopology& topo = volume.topology;
     std::vector<std::uint8_t> big(topo.components.size(), 0);
     for (std::size_t c = 0; c < topo.components.size(); ++c)
         big[c] =
             static_cast<double>(topo.components[c].voxels) >= kHeldComponent * static_cast<double>(volume.mask.count);
-    const std::size_t nf = labels.size();
-    std::vector<std::uint8_t> held(nf, 0);
-    for (std::size_t f = 0; f < nf; ++f) {
+    auto held_at = [&](int i, int j, int k) {
+        if (!geom.contains(i, j, k)) return false;
+        const int c = topo.label[geom.index(i, j, k)];
+        return c >= 0 && big[static_cast<std::size_t>(c)] != 0;
+    };
+    std::vector<std::uint8_t> held(bm.centroid.size(), 0);
+    for (std::size_t f = 0; f < held.size(); ++f) {
         const Eigen::Vector3d p = geom.to_index(bm.centroid[f]);
         const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
                   k = static_cast<int>(std::lround(p.z()));
-        for (int dz = -1; dz <= 1 && !held[f]; ++dz)
-            for (int dy = -1; dy <= 1 && !held[f]; ++dy)
-                for (int dx = -1; dx <= 1 && !held[f]; ++dx) {
-                    if (!geom.contains(i + dx, j + dy, k + dz)) continue;
-                    const int c = topo.label[geom.index(i + dx, j + dy, k + dz)];
-                    held[f] = c >= 0 && big[static_cast<std::size_t>(c)];
-                }
+        for (int n = 0; n < 27 && !held[f]; ++n) held[f] = held_at(i + n % 3 - 1, j + n / 3 % 3 - 1, k + n / 9 - 1);
     }
-    std::vector<std::uint8_t> seen(nf, 0);
-    for (std::size_t f0 = 0; f0 < nf; ++f0) {
-        if (held[f0] || seen[f0]) continue;
-        std::vector<int> piece{static_cast<int>(f0)};
-        seen[f0] = 1;
-        double area = 0.0;
-        for (std::size_t q = 0; q < piece.size(); ++q) {
-            const auto f = static_cast<std::size_t>(piece[q]);
-            area += bm.face_area[f];
-            for (int g : bm.face_across[f])
-                if (g >= 0 && !held[static_cast<std::size_t>(g)] && !seen[static_cast<std::size_t>(g)] &&
-                    labels[static_cast<std::size_t>(g)] == labels[f]) {
-                    seen[static_cast<std::size_t>(g)] = 1;
-                    piece.push_back(g);
-                }
+    return held;
+}
+
+// The edge-connected piece of faces not held, within one label, that holds `f0`; marks it seen.
+std::vector<int> unheld_piece(const BoundaryMesh& bm, const Labels& labels, const std::vector<std::uint8_t>& held,
+                              std::size_t f0, std::vector<std::uint8_t>& seen) {
+    std::vector<int> piece{static_cast<int>(f0)};
+    seen[f0] = 1;
+    for (std::size_t q = 0; q < piece.size(); ++q) {
+        const auto f = static_cast<std::size_t>(piece[q]);
+        for (int g : bm.face_across[f]) {
+            if (g < 0) continue;
+            const auto gi = static_cast<std::size_t>(g);
+            if (held[gi] || seen[gi] || labels[gi] != labels[f]) continue;
+            seen[gi] = 1;
+            piece.push_back(g);
         }
+    }
+    return piece;
+}
+
+void split_unresolved_surface(const BoundaryMesh& bm, const InteriorVolume& volume, double min_area, Labels& labels,
+                              int& next_label, std::vector<int>& created) {
+    const std::vector<std::uint8_t> held = held_faces(bm, volume);
+    std::vector<std::uint8_t> seen(labels.size(), 0);
+    for (std::size_t f0 = 0; f0 < labels.size(); ++f0) {
+        if (held[f0] || seen[f0]) continue;
+        const std::vector<int> piece = unheld_piece(bm, labels, held, f0, seen);
+        double area = 0.0;
+        for (int f : piece) area += bm.face_area[static_cast<std::size_t>(f)];
         if (area < min_area * bm.total_area) continue;
         for (int f : piece) labels[static_cast<std::size_t>(f)] = next_label;
         created.push_back(next_label++);
