@@ -1,5 +1,6 @@
 #include "graphcut/curvature.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <Eigen/Dense>
 
@@ -162,9 +163,12 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
     k.kmax.assign(n, 0.0);
     std::vector<std::uint8_t> fitted(n, 0);
     const double sign = orientation != 0.0 ? (orientation < 0.0 ? -1.0 : 1.0) : surface_orientation(mesh);
+    // Each thread's vertex flags for the neighbourhoods, all zero between vertices: one array per
+    // thread, not one per chunk of the loop.
+    tbb::enumerable_thread_specific<std::vector<std::uint8_t>> seen_of(radius > 0.0 ? n : 0, std::uint8_t{0});
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<int> ring;
-        std::vector<std::uint8_t> seen(radius > 0.0 ? n : 0, 0);
+        std::vector<std::uint8_t>& seen = seen_of.local();
         FitScratch scratch;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
             const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
