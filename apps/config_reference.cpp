@@ -112,10 +112,7 @@ std::string config_reference_text() {
     s += segment_schema().describe();
     s += "\nInteractive cut (cut):\n" + cut_schema().describe();
     s += "\nDuo-spheres study (duo-spheres-study):\n" + duo_spheres_study_schema().describe();
-    ParamSchema demo_only;
-    for (const auto& p : demo_schema().params())
-        if (!segment_schema().find(p.key)) demo_only.add(p);
-    s += "\nDemo (demo, beside the segmentation's keys):\n" + demo_only.describe();
+    s += "\nDemo (demo, beside the segmentation's keys):\n" + demo_schema().describe(&segment_schema());
     return s;
 }
 

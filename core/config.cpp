@@ -106,12 +106,21 @@ void check_range(const std::string& name, double value, double min, double max) 
         throw ConfigError(fmt::format("{} = {}: must be a number in [{}, {}]", name, value, min, max));
 }
 
-std::string ParamSchema::describe() const {
-    std::size_t width = 0;
-    for (const auto& p : params_) width = std::max(width, p.key.size());
-    std::string s;
+std::vector<const ParamSpec*> ParamSchema::selected(const std::string& prefix, const ParamSchema* except) const {
+    std::vector<const ParamSpec*> out;
     for (const auto& p : params_)
-        s += fmt::format("  {:<{}}  {} (default {}; {})\n", p.key, width, p.help, show(p.default_value), p.allowed());
+        if (p.key.rfind(prefix, 0) == 0 && !(except && except->find(p.key))) out.push_back(&p);
+    return out;
+}
+
+std::string ParamSchema::describe(const ParamSchema* except) const {
+    const std::vector<const ParamSpec*> keys = selected("", except);
+    std::size_t width = 0;
+    for (const ParamSpec* p : keys) width = std::max(width, p->key.size());
+    std::string s;
+    for (const ParamSpec* p : keys)
+        s += fmt::format("  {:<{}}  {} (default {}; {})\n", p->key, width, p->help, show(p->default_value),
+                         p->allowed());
     return s;
 }
 
@@ -122,10 +131,9 @@ std::string ParamSchema::markdown(const std::string& prefix, const ParamSchema* 
         return out;
     };
     std::string s = "| key | default | allowed | meaning |\n|---|---|---|---|\n";
-    for (const auto& p : params_) {
-        if (p.key.rfind(prefix, 0) != 0 || (except && except->find(p.key))) continue;
-        s += fmt::format("| `{}` | `{}` | {} | {} |\n", p.key, show(p.default_value), cell(p.allowed()), cell(p.help));
-    }
+    for (const ParamSpec* p : selected(prefix, except))
+        s += fmt::format("| `{}` | `{}` | {} | {} |\n", p->key, show(p->default_value), cell(p->allowed()),
+                         cell(p->help));
     return s;
 }
 

@@ -59,13 +59,16 @@ public:
     void check(const std::string& key, double value) const;
     //! Every key, in declaration order.
     const std::vector<ParamSpec>& params() const { return params_; }
-    //! One line per key: key, default, allowed values, help.
-    std::string describe() const;
+    //! One line per key: key, default, allowed values, help; none of the keys in `except`.
+    std::string describe(const ParamSchema* except = nullptr) const;
     //! A Markdown table of the keys (key, default, allowed values, meaning), in declaration order;
     //! only the keys whose name starts with `prefix`, and none of those in `except`.
     std::string markdown(const std::string& prefix = "", const ParamSchema* except = nullptr) const;
 
 private:
+    //! The keys whose name starts with `prefix` and that `except` (if any) does not hold.
+    std::vector<const ParamSpec*> selected(const std::string& prefix, const ParamSchema* except) const;
+
     std::vector<ParamSpec> params_;
 };
 
