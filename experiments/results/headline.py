@@ -15,29 +15,33 @@ TARGETS = [ROOT / "README.md", ROOT / "docs" / "results.md"]
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 
 
-def dev_rows():
-    text = (RESULTS / "psb_dev.md").read_text()
-    stamp = re.search(r"from commit (\S+).* on (\d{4}-\d\d-\d\d)", text.splitlines()[0])
-    lines = text.splitlines()
-    header = next(i for i, l in enumerate(lines) if l.startswith("| set |"))
+def md_table(lines, first_column):
+    """The rows of the Markdown table whose header starts with `| first_column |`, as dicts by column."""
+    header = next(i for i, l in enumerate(lines) if l.startswith(f"| {first_column} |"))
     cols = [c.strip() for c in lines[header].strip("|").split("|")]
-    rows = {}
+    rows = []
     for line in lines[header + 2:]:
         if not line.startswith("|"):
             break
-        cells = [c.strip() for c in line.strip("|").split("|")]
-        rows[cells[0]] = dict(zip(cols, cells))
+        rows.append(dict(zip(cols, [c.strip() for c in line.strip("|").split("|")])))
+    return rows
+
+
+def dev_rows():
+    lines = (RESULTS / "psb_dev.md").read_text().splitlines()
+    stamp = re.search(r"from commit (\S+).* on (\d{4}-\d\d-\d\d)", lines[0])
+    rows = {r["set"]: r for r in md_table(lines, "set")}
     return rows, stamp.group(1), stamp.group(2)
 
 
+def tsv_rows(name):
+    """The data rows of a TSV in experiments/results (comment lines and the header skipped), as lists."""
+    lines = [l for l in (RESULTS / name).read_text().splitlines() if l and not l.startswith("#")]
+    return [line.split("\t") for line in lines[1:]]
+
+
 def reference_rows():
-    rows = []
-    for line in (RESULTS / "reference_methods.tsv").read_text().splitlines():
-        if line.startswith("#") or line.startswith("method\t"):
-            continue
-        m, cd, ham, gce, lce, ri, parts = line.split("\t")
-        rows.append((m, cd, ham, gce, lce, ri, parts))
-    return rows
+    return [tuple(r) for r in tsv_rows("reference_methods.tsv")]
 
 
 def table():
@@ -61,21 +65,10 @@ def table():
 
 def categories():
     """The per-category table of psb_dev.md beside CGAL's and people's 1 − RI per category."""
-    text = (RESULTS / "psb_dev.md").read_text().splitlines()
-    header = next(i for i, l in enumerate(text) if l.startswith("| category |"))
-    cols = [c.strip() for c in text[header].strip("|").split("|")]
-    ref = {}
-    for line in (RESULTS / "reference_categories.tsv").read_text().splitlines():
-        if line.startswith("#") or line.startswith("category\t"):
-            continue
-        cat, cgal, cgal_parts, human, human_parts = line.split("\t")
-        ref[cat] = (cgal, human)
+    ref = {cat: (cgal, human) for cat, cgal, _, human, _ in tsv_rows("reference_categories.tsv")}
     out = ["| category | 1 − RI | CD | Hamming | parts | human parts | CGAL SDF 1 − RI | human vs human 1 − RI |",
            "|---|---|---|---|---|---|---|---|"]
-    for line in text[header + 2:]:
-        if not line.startswith("|"):
-            break
-        r = dict(zip(cols, [c.strip() for c in line.strip("|").split("|")]))
+    for r in md_table((RESULTS / "psb_dev.md").read_text().splitlines(), "category"):
         cgal, human = ref.get(r["category"], ("–", "–"))
         out.append(f"| {r['category']} | {r['1 − RI']} | {r['CD']} | {r['Hamming']} | {r['parts']} | "
                    f"{r['human parts']} | {cgal} | {human} |")
