@@ -392,6 +392,59 @@ ShapeDef quadruped_shape() {
     return d;
 }
 
+ShapeDef bent_limb_shape() {
+    ShapeDef d{"bent-limb",
+               "a body with one limb of constant radius bent at a right angle: body, upper and lower limb (the bend "
+               "does not narrow)",
+               {},
+               {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("body_radius", 1.0, 0.05, 1000.0, "radius of the body")
+        .add_double("limb_radius", 0.3, 0.01, 1000.0, "radius of the limb, the same along its length")
+        .add_double("upper_length", 1.8, 0.05, 1000.0, "length of the upper limb outside the body, to the bend")
+        .add_double("lower_length", 1.8, 0.05, 1000.0, "length of the lower limb beyond the bend")
+        .add_double("turn", 90.0, 0.0, 150.0, "how far the limb turns at the bend, degrees (90: a right angle)")
+        .add_double("blend", 0.1, 0.0, 100.0, "radius of a smooth fillet at every join (0: sharp creases)");
+    d.build = [](const Config& c) {
+        const double rb = c.get_double("body_radius"), rl = c.get_double("limb_radius");
+        const double lu = c.get_double("upper_length"), ll = c.get_double("lower_length");
+        const double turn = c.get_double("turn") * kPi / 180;
+        if (rl >= 0.7 * rb) invalid("bent-limb", "limb_radius must be below 0.7 body_radius so the limb protrudes");
+        if (lu <= 2 * rl || ll <= 2 * rl) invalid("bent-limb", "each limb must be longer than its diameter");
+        const Vec elbow(rb + lu, 0, 0);
+        const Vec hand = elbow + ll * Vec(std::cos(turn), 0, -std::sin(turn));
+        ShapeSpec spec{{sphere({0, 0, 0}, rb, 0), capsule({0.5 * rb, 0, 0}, elbow, rl, 1), capsule(elbow, hand, rl, 2)},
+                       {"body", "upper", "lower"},
+                       0};
+        spec.blend = c.get_double("blend");
+        return spec;
+    };
+    return d;
+}
+
+ShapeDef fin_shape() {
+    ShapeDef d{"fin", "a thin flat fin standing on an elongated body (a dorsal fin): body and fin", {}, {}};
+    add_common(d.schema, 64);
+    d.schema.add_double("body_length", 3.0, 0.1, 1000.0, "length of the body axis")
+        .add_double("body_radius", 0.6, 0.05, 1000.0, "radius of the body")
+        .add_double("fin_height", 1.0, 0.05, 1000.0, "how far the fin stands above the body")
+        .add_double("fin_length", 1.4, 0.05, 1000.0, "length of the fin along the body")
+        .add_double("fin_thickness", 0.1, 0.005, 100.0, "thickness of the fin");
+    d.build = [](const Config& c) {
+        const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
+        const double h = c.get_double("fin_height"), l = c.get_double("fin_length"), t = c.get_double("fin_thickness");
+        if (t >= rb) invalid("fin", "fin_thickness must be below body_radius");
+        if (l >= L) invalid("fin", "fin_length must be below body_length");
+        const double base = 0.5 * rb;  // the fin starts inside the body so the join is closed
+        ShapeSpec spec{{capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0),
+                        box({-l / 2, -t / 2, base}, {l / 2, t / 2, rb + h}, 0.45 * t, 1)},
+                       {"body", "fin"},
+                       0};
+        return spec;
+    };
+    return d;
+}
+
 std::vector<ShapeDef> make_registry() {
     std::vector<ShapeDef> defs;
     defs.push_back(duo_spheres_shape());
@@ -404,6 +457,8 @@ std::vector<ShapeDef> make_registry() {
     defs.push_back(bowl_shape());
     defs.push_back(star_shape());
     defs.push_back(quadruped_shape());
+    defs.push_back(bent_limb_shape());
+    defs.push_back(fin_shape());
     return defs;
 }
 

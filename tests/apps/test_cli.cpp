@@ -164,7 +164,7 @@ TEST(Cli, DemoRunsEveryShapeAndRecordsTheRun) {
     const CliRun r = run(dir, "demo --set demo.resolution=40 --set voxel.resolution=40 -o " + (dir / "demo").string());
     ASSERT_EQ(r.code, 0) << r.err;
     const auto summary = nlohmann::json::parse(read_file(dir / "demo/summary.json"));
-    ASSERT_EQ(summary["shapes"].size(), 10u);
+    ASSERT_EQ(summary["shapes"].size(), 12u);  // every built-in shape
     for (const auto& s : summary["shapes"]) {
         EXPECT_TRUE(s["ok"].get<bool>()) << s.dump();
         EXPECT_EQ(s["parts_labelled"], s["parts_expected"]) << s.dump();

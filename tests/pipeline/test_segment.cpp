@@ -132,6 +132,51 @@ TEST(Segment, DumbbellIsCutInBothNecks) {
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
 }
 
+// A limb of constant radius bent at a right angle: the bend does not narrow, yet the swept
+// plane, kept at the upper limb's normal, meets the lower limb lengthwise and its section grows.
+TEST(Segment, ALimbBentAtARightAngleIsCutAtTheBend) {
+    const Segmented s = segment_shape("bent-limb");
+    EXPECT_EQ(s.result.parts, 3u);  // body, upper and lower limb
+    EXPECT_LT(one_minus_rand(s), 0.02);
+    // The bend is at (body radius + upper length, 0, 0) = (2.8, 0, 0); one accepted cut lies
+    // within a limb radius (0.3) of it.
+    const Eigen::Vector3d bend(2.8, 0.0, 0.0);
+    double nearest = 1e300;
+    for (const auto& c : s.result.cuts)
+        if (c.accepted) nearest = std::min(nearest, (c.position - bend).norm());
+    EXPECT_LT(nearest, 0.3);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    expect_closed_loops(s.shape.mesh, s.result);
+}
+
+// A sheet on a blob: a fin 0.1 thick standing 1.0 on a body of radius 0.6 comes off where it
+// joins the body; no fin face stays with the body and no body face goes with the fin.
+TEST(Segment, AThinFinIsCutWhereItJoinsTheBody) {
+    const Segmented s = segment_shape("fin");
+    EXPECT_LT(one_minus_rand(s), 0.03);
+    // The label holding most body faces, and how many fin faces (truth 1) it holds.
+    std::map<int, std::size_t> body_labels;
+    for (std::size_t f = 0; f < s.shape.labels.size(); ++f)
+        if (s.shape.labels[f] == 0) ++body_labels[s.result.labels[f]];
+    const int body = std::max_element(body_labels.begin(), body_labels.end(), [](const auto& a, const auto& b) {
+                         return a.second < b.second;
+                     })->first;
+    std::size_t fin_faces = 0, fin_with_body = 0, body_faces = 0, body_elsewhere = 0;
+    for (std::size_t f = 0; f < s.shape.labels.size(); ++f) {
+        const bool with_body = s.result.labels[f] == body;
+        if (s.shape.labels[f] == 1) {
+            ++fin_faces;
+            fin_with_body += with_body ? 1 : 0;
+        } else {
+            ++body_faces;
+            body_elsewhere += with_body ? 0 : 1;
+        }
+    }
+    EXPECT_LT(static_cast<double>(fin_with_body), 0.1 * static_cast<double>(fin_faces));
+    EXPECT_LT(static_cast<double>(body_elsewhere), 0.02 * static_cast<double>(body_faces));
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+}
+
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
     // Two parts instead of three: only troughs (the first neck) make cuts, one level (and the
     // creases inside the parts, which would find the second neck, are off).

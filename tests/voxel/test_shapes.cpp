@@ -46,9 +46,10 @@ TEST_P(EveryShape, IsClosedManifoldOneComponentWithItsGenusAndEveryPartLabelled)
 
 TEST_P(EveryShape, SameSeedSameMeshOtherSeedOtherMesh) {
     const std::string name = GetParam();
-    const ShapeResult a = make_shape(name, params(name, {"perturb=0.05", "seed=11", "resolution=40"}));
-    const ShapeResult b = make_shape(name, params(name, {"perturb=0.05", "seed=11", "resolution=40"}));
-    const ShapeResult c = make_shape(name, params(name, {"perturb=0.05", "seed=12", "resolution=40"}));
+    const std::string res = "resolution=40";
+    const ShapeResult a = make_shape(name, params(name, {"perturb=0.05", "seed=11", res}));
+    const ShapeResult b = make_shape(name, params(name, {"perturb=0.05", "seed=11", res}));
+    const ShapeResult c = make_shape(name, params(name, {"perturb=0.05", "seed=12", res}));
     ASSERT_EQ(a.mesh.n_faces(), b.mesh.n_faces());
     EXPECT_EQ(a.labels, b.labels);
     for (auto v : a.mesh.vertices()) ASSERT_EQ(a.mesh.point(v), b.mesh.point(v));
