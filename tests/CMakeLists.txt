@@ -33,6 +33,14 @@ add_test(NAME Slurm.SweepSubmitCollectResubmit
                  ${CMAKE_CURRENT_BINARY_DIR}/slurm-sweep)
 set_tests_properties(Slurm.SweepSubmitCollectResubmit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 420)
 
+# The quality guard: one dev model per category with the defaults, against the committed dev
+# table (experiments/results/psb_dev.csv) plus a margin. Skipped without the data, except under
+# CI=true.
+add_test(NAME Quality.DevGuard
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/quality/dev_guard.py $<TARGET_FILE:skelseg>
+                 ${CMAKE_CURRENT_BINARY_DIR}/dev-guard)
+set_tests_properties(Quality.DevGuard PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # `import skelseg` (python/): the pytest suite in tests/python on the built module. Not in the
 # sanitizer builds (the interpreter would need the sanitizer runtimes preloaded).
 if(TARGET skelseg_python AND NOT CMAKE_BUILD_TYPE MATCHES "Sanitize|Tsan")
@@ -46,9 +54,12 @@ endif()
 # `skelseg view` in headless Chromium (Debian's chromium, WebGL through SwiftShader): a segment
 # folder's page and an experiment's index. Skipped without chromium, except under CI=true.
 add_test(NAME View.Chromium
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/view)
+         COMMAND bash -c "if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null; then \
+                            if [ \"$CI\" = true ]; then echo 'chromium is not installed and CI=true'; exit 1; fi; \
+                            echo 'skipped: chromium not installed'; exit 77; fi; \
+                          exec /usr/bin/python3 -m pytest -q -p no:cacheprovider '${PROJECT_SOURCE_DIR}/tests/view'")
 set_tests_properties(View.Chromium PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 600
-                     SKIP_REGULAR_EXPRESSION "[0-9]+ skipped")
+                     SKIP_RETURN_CODE 77)
 
 # The manual against the code: docs/config.md is what `skelseg config --markdown` prints, and the
 # API reference (scripts/api-docs: Doxygen over the public headers) builds without a warning.

@@ -185,6 +185,7 @@
     const c = layers.cuts.visible ? nearest(data.cuts.length, function (i) { const p = data.cuts[i].position; return toScreen(p[0], p[1], p[2]); }, 8) : -1;
     if (c >= 0) {
       const cut = data.cuts[c];
+      tip.dataset.cut = String(c);
       tip.textContent = cut.kind + ' at level ' + cut.level + ': ' + (cut.accepted ? 'accepted (part ' + cut.label + ')' : 'rejected: ' + cut.reason);
       tip.style.left = (mouse.x + 14) + 'px'; tip.style.top = (mouse.y + 10) + 'px'; tip.style.display = 'block';
       showProfile(data.profiles.findIndex(function (p) { return p.run === cut.run && p.profile === cut.profile; }), cut.sample);

@@ -159,6 +159,38 @@ TEST(Cli, SameOutputAtAnyThreadCount) {
     EXPECT_EQ(read_file(dir / "a.seg"), read_file(dir / "b.seg"));
 }
 
+// `segment` at one and two threads: the same labels, cuts, boundaries and profiles; `run` with one
+// and two jobs: the same labels in every run folder and the same scores.
+TEST(Cli, SegmentAndRunGiveTheSameOutputAtOneAndTwoThreads) {
+    TempDir dir;
+    const std::string mesh = (dir / "q.ply").string();
+    ASSERT_EQ(run(dir, "shape quadruped --set perturb=0.05 -o " + mesh).code, 0);
+    for (const char* threads : {"1", "2"}) {
+        const CliRun r = run(dir, fmt::format("--threads {} segment {} --set cache.enable=false -o {}", threads, mesh,
+                                              (dir / fmt::format("seg{}", threads)).string()));
+        ASSERT_EQ(r.code, 0) << r.err;
+    }
+    for (const char* f : {"labels.seg", "segmented.ply", "cutting_points.csv", "boundaries.obj", "profiles.csv"})
+        EXPECT_EQ(read_file(dir / "seg1" / f), read_file(dir / "seg2" / f)) << f;
+
+    write_file(dir / "exp.toml",
+               "[experiment]\nname = \"det\"\n\n[[inputs]]\nshape = \"dumbbell\"\n\n[[inputs]]\nshape = \"star\"\n\n"
+               "[[inputs]]\nshape = \"bent-limb\"\n\n[voxel]\nresolution = 64\n\n[cache]\nenable = false\n");
+    for (const char* jobs : {"1", "2"}) {
+        const CliRun r = run(dir, fmt::format("--quiet run {} --jobs {} -o {}", (dir / "exp.toml").string(), jobs,
+                                              (dir / fmt::format("run{}", jobs)).string()));
+        ASSERT_EQ(r.code, 0) << r.err;
+    }
+    std::size_t runs = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir / "run1" / "runs")) {
+        const auto other = dir / "run2" / "runs" / entry.path().filename();
+        EXPECT_EQ(read_file(entry.path() / "labels.seg"), read_file(other / "labels.seg")) << entry.path();
+        EXPECT_EQ(read_file(entry.path() / "cutting_points.csv"), read_file(other / "cutting_points.csv"));
+        ++runs;
+    }
+    EXPECT_EQ(runs, 3u);
+}
+
 TEST(Cli, DemoRunsEveryShapeAndRecordsTheRun) {
     TempDir dir;
     const CliRun r = run(dir, "demo --set demo.resolution=40 --set voxel.resolution=40 -o " + (dir / "demo").string());
@@ -355,8 +387,14 @@ TEST(Cli, SegmentScoresAgainstGroundTruth) {
     const CliRun r = run(dir, "segment " + mesh + " --ground-truth " + seg + " -o " + (dir / "out").string());
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("parts               6"), std::string::npos) << r.out;
-    const std::string report = read_file(dir / "out" / "report.json");
-    EXPECT_NE(report.find("\"metrics\""), std::string::npos);
+    // The star's own parts as its one reference: the body and five arms, found (1 − RI below
+    // 0.05), and the printed score is the report's.
+    const auto report = nlohmann::json::parse(read_file(dir / "out" / "report.json"));
+    ASSERT_EQ(report["metrics"]["count"], 1);
+    const double ri = report["metrics"]["mean"]["one_minus_rand_index"].get<double>();
+    EXPECT_GE(ri, 0.0);
+    EXPECT_LT(ri, 0.05);
+    EXPECT_NE(r.out.find(fmt::format("1-RI {:.4f}", ri)), std::string::npos) << r.out;
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / "config.toml"));
 }
 

@@ -42,5 +42,8 @@ TEST(Labels, ColoursAreDistinctAndStable) {
     std::set<std::array<unsigned char, 3>> seen;
     for (int l = 0; l < 40; ++l) seen.insert(label_colour(l));
     EXPECT_EQ(seen.size(), 40u);
-    EXPECT_EQ(label_colour(3), label_colour(3));
+    // The colours files and figures carry (experiments/figures/figlib.py mirrors them): the
+    // palette's first and last, then the golden-angle hues.
+    EXPECT_EQ(label_colour(0), (std::array<unsigned char, 3>{31, 120, 180}));
+    EXPECT_EQ(label_colour(11), (std::array<unsigned char, 3>{255, 255, 153}));
 }

@@ -26,8 +26,10 @@ struct Segmented {
     SegmentResult result;
 };
 
-Segmented segment_shape(const std::string& name, const std::vector<std::string>& sets = {}) {
-    Segmented s{make_shape(name), {}};
+// The shape `name` with its parameters `shape_sets` (key=value), segmented with `sets`.
+Segmented segment_shape(const std::string& name, const std::vector<std::string>& sets = {},
+                        const std::vector<std::string>& shape_sets = {}) {
+    Segmented s{make_shape(name, resolve_config(shape_schema(name), std::nullopt, shape_sets)), {}};
     Config config(segment_schema());
     for (const auto& kv : sets) {
         const auto eq = kv.find('=');
@@ -260,22 +262,50 @@ TEST(Segment, DuoSpheresSplitIntoTheTwoSpheres) {
     expect_shape_parts("duo-spheres", 2);
 }
 
+namespace {
+// The share of truth part `part`'s faces in the label that holds most of them, and that label.
+std::pair<double, int> majority(const Segmented& s, int part) {
+    std::map<int, std::size_t> count;
+    std::size_t total = 0;
+    for (std::size_t f = 0; f < s.shape.labels.size(); ++f)
+        if (s.shape.labels[f] == part) {
+            ++count[s.result.labels[f]];
+            ++total;
+        }
+    const auto best =
+        std::max_element(count.begin(), count.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    return {static_cast<double>(best->second) / static_cast<double>(total), best->first};
+}
+}  // namespace
+
 TEST(Segment, DoubleTorusCyclesAreDivided) {
     // Its skeleton is a theta graph: no branch is a ring, every branch is on a cycle. One cut
-    // on such a branch separates nothing; two together cut a part off.
+    // on such a branch separates nothing; two together cut a part off. Each torus is mostly one
+    // part, and the two are different parts (the join may be a part of its own).
     const Segmented s = segment_shape("double-torus");
     EXPECT_GE(s.result.parts, 2u);
+    const auto [share1, label1] = majority(s, 0);
+    const auto [share2, label2] = majority(s, 1);
+    EXPECT_GT(share1, 0.8);
+    EXPECT_GT(share2, 0.8);
+    EXPECT_NE(label1, label2);
+    EXPECT_LT(one_minus_rand(s), 0.2);
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
     expect_closed_loops(s.shape.mesh, s.result);
 }
 
 TEST(Segment, TorusIsDividedByTheRingConstraint) {
+    // Two ring cuts, at the smallest section and on the half opposite it: two arcs, the smaller
+    // at least a quarter of the ring.
     const Segmented s = segment_shape("torus");
-    EXPECT_GE(s.result.parts, 2u);
+    ASSERT_EQ(s.result.parts, 2u);
+    const auto smaller = static_cast<double>(std::count(s.result.labels.begin(), s.result.labels.end(), 1));
+    const double faces = static_cast<double>(s.result.labels.size());
+    EXPECT_GT(std::min(smaller, faces - smaller), 0.25 * faces);
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
-    bool ring = false;
-    for (const auto& c : s.result.cuts) ring |= c.accepted && c.kind == CutKind::Ring;
-    EXPECT_TRUE(ring);
+    std::size_t ring = 0;
+    for (const auto& c : s.result.cuts) ring += c.accepted && c.kind == CutKind::Ring;
+    EXPECT_GE(ring, 1u);
 }
 
 TEST(Segment, SameResultAtOneAndTwoThreads) {
@@ -317,13 +347,20 @@ TEST(Segment, WritesEveryOutput) {
 }
 
 TEST(Segment, HierarchyRefinesParts) {
-    // A second level re-voxelizes each part: the result has at least the first level's parts
-    // and every face still has exactly one label.
-    const Segmented one = segment_shape("quadruped", {"hierarchy.max_level=1"});
-    const Segmented two = segment_shape("quadruped", {"hierarchy.max_level=2"});
-    EXPECT_GE(two.result.parts, one.result.parts);
-    EXPECT_GT(two.result.levels.size(), 1u);
+    // A limb bent by 45 degrees: level 0 cuts it off the body at the narrowing; the bend is no
+    // cutting point of the whole shape's skeleton, but of the limb's own, re-voxelized at level 1.
+    const std::vector<std::string> bent{"turn=45"};
+    const Segmented one = segment_shape("bent-limb", {"hierarchy.max_level=1"}, bent);
+    const Segmented two = segment_shape("bent-limb", {"hierarchy.max_level=2"}, bent);
+    EXPECT_EQ(one.result.parts, 2u);
+    EXPECT_EQ(two.result.parts, 3u);
+    std::size_t refined = 0;
+    for (const auto& c : two.result.cuts) refined += c.accepted && c.level == 1;
+    EXPECT_EQ(refined, 1u);
+    EXPECT_LT(one_minus_rand(two), 0.03);
+    EXPECT_GT(one_minus_rand(one), one_minus_rand(two) + 0.03);
     expect_connected_parts(two.shape.mesh, two.result.labels, two.result.parts);
+    expect_closed_loops(two.shape.mesh, two.result);
 }
 
 TEST(Segment, EverySharedMeshSegmentsAt96) {
@@ -335,7 +372,8 @@ TEST(Segment, EverySharedMeshSegmentsAt96) {
         const LoadedMesh m = load_mesh(entry.path());
         const SegmentResult r = segment_mesh(m.mesh.tri, config);
         EXPECT_EQ(r.labels.size(), m.mesh.n_faces());
-        EXPECT_GE(r.parts, 1u);
+        // Every shared mesh has parts people name (limbs, ears, a head, a tail, fingers).
+        EXPECT_GE(r.parts, 2u);
         // The refinements' boundaries and zones are carried over to the input mesh.
         expect_closed_loops(m.mesh.tri, r);
         for (const auto& c : r.cuts) {

@@ -20,8 +20,15 @@ RES = 64  # the quadruped's legs, tail and head are 6+ voxels thick here: every 
 @pytest.fixture(scope="module")
 def quadruped(tmp_path_factory):
     path = tmp_path_factory.mktemp("shape") / "quadruped.off"
-    subprocess.run([BIN, "--quiet", "shape", "quadruped", "-o", str(path)], check=True)
+    subprocess.run([BIN, "--quiet", "shape", "quadruped", "-o", str(path), "--labels", str(path.with_suffix(".seg"))],
+                   check=True)
     return path
+
+
+@pytest.fixture(scope="module")
+def truth(quadruped):
+    """The quadruped's parts per face: body 0, legs 1-4, head 5, tail 6."""
+    return np.array([int(x) for x in quadruped.with_suffix(".seg").read_text().split()])
 
 
 @pytest.fixture(scope="module")
@@ -121,21 +128,25 @@ def test_segment_labels_equal_the_command_lines(mesh, quadruped, segmented, tmp_
     assert len(p["g"]) == len(p["area"]) == len(p["samples"]) > 0
 
 
-def test_cut_separates_two_legs(mesh):
+def test_cut_separates_the_head(mesh, truth):
     V, F = mesh
-    # The lowest vertex under each of two far-apart corners of the body: two feet.
+    # The vertex nearest the box's lowest corner (a back foot) and nearest the corner of largest x
+    # and z at the lowest y (the head's side): the cheapest cut is the neck, which takes the head
+    # off with nothing else.
     lo, hi = V.min(axis=0), V.max(axis=0)
-    corner_a = np.array([lo[0], lo[1], lo[2]])
-    corner_b = np.array([hi[0], lo[1], hi[2]])
-    a = int(np.argmin(np.linalg.norm(V - corner_a, axis=1)))
-    b = int(np.argmin(np.linalg.norm(V - corner_b, axis=1)))
+    a = int(np.argmin(np.linalg.norm(V - np.array([lo[0], lo[1], lo[2]]), axis=1)))
+    b = int(np.argmin(np.linalg.norm(V - np.array([hi[0], lo[1], hi[2]]), axis=1)))
     cut = skelseg.cut(V, F, a, b, weight="RM")
-    assert set(np.unique(cut["labels"])) == {0, 1}
+    labels = cut["labels"]
     assert cut["faces"][0] + cut["faces"][1] == len(F)
     assert cut["value"] > 0
+    sink = labels == labels[np.nonzero((F == b).any(axis=1))[0][0]]  # the side of b's faces
+    head = truth == 5
+    assert (sink & head).sum() >= 0.95 * head.sum()
+    assert (sink & ~head).sum() <= 0.02 * (~head).sum()
     # A point terminal picks its nearest vertex: the same cut.
     again = skelseg.cut(V, F, tuple(V[a]), [b], weight="RM")
-    assert (again["labels"] == cut["labels"]).all()
+    assert (again["labels"] == labels).all()
 
 
 def test_evaluate_scores_a_segmentation_against_itself_as_perfect(mesh, segmented):
@@ -212,6 +223,8 @@ def test_example_script_prints_metrics_and_plots_a_profile(tmp_path):
     root = pathlib.Path(__file__).resolve().parents[2]
     data = pathlib.Path(os.environ.get("SKELSEG_DATA", root.parent / "shared" / "data"))
     if not (data / "psb-dev" / "off" / "1.off").exists():
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"shared data not found at {data} and CI=true: the data-dependent tests must run")
         pytest.skip(f"shared data not found at {data} (set SKELSEG_DATA)")
     out = tmp_path / "profile.png"
     r = subprocess.run(["/usr/bin/python3", str(root / "experiments" / "python_example.py"), "1", "-o", str(out),

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -15,12 +16,23 @@
 
 namespace skelseg::test {
 
-//! Skips the test, visibly, when the shared data folder is absent.
-#define SKELSEG_REQUIRE_DATA(var)                                                                \
-    const auto var##_opt = ::skelseg::data_dir();                                                \
-    if (!var##_opt)                                                                              \
-        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string() \
-                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                            \
+//! Whether the suite runs under CI (CI=true), where a test that needs the shared data fails
+//! without it instead of skipping.
+inline bool under_ci() {
+    const char* ci = std::getenv("CI");
+    return ci != nullptr && std::string(ci) == "true";
+}
+
+//! Skips the test, visibly, when the shared data folder is absent; under CI=true, fails it.
+#define SKELSEG_REQUIRE_DATA(var)                                                                      \
+    const auto var##_opt = ::skelseg::data_dir();                                                      \
+    if (!var##_opt) {                                                                                  \
+        if (::skelseg::test::under_ci())                                                               \
+            FAIL() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()         \
+                   << "' and CI=true: the data-dependent tests must run (set SKELSEG_DATA)";          \
+        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()       \
+                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                                  \
+    }                                                                                                  \
     const std::filesystem::path var = *var##_opt
 
 //! A fresh, empty folder for one test, removed afterwards.

@@ -129,13 +129,14 @@ def test_hovering_a_cutting_point_gives_its_reason_and_profile(segment_folder, t
     rows = list(csv.DictReader(open(segment_folder / "cutting_points.csv")))
     rejected = [i for i, r in enumerate(rows) if r["accepted"] == "0"]
     assert rejected, "the quadruped at 64 has rejected cutting points"
-    i = rejected[0]
+    # The rejected point farthest from every other cutting point: the cursor on it finds it.
+    pos = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
+    apart = [min(np.linalg.norm(pos[i] - pos[j]) for j in range(len(rows)) if j != i) for i in rejected]
+    i = rejected[int(np.argmax(apart))]
     e = Elements(dom(pathlib.Path(f"{segment_folder / 'view.html'}"), tmp_path, f"#cut={i}"))
     assert e.by_id("status").get("data-errors") == "0"
-    tip = e.text_of("tip")
-    # The nearest cutting point on screen is the one pointed at, or one drawn on top of it.
-    assert any(tip == f"{r['kind']} at level {r['level']}: rejected: {r['reason']}" or
-               tip == f"{r['kind']} at level {r['level']}: accepted (part {r['label']})" for r in rows), tip
+    assert e.by_id("tip").get("data-cut") == str(i)
+    assert e.text_of("tip") == f"{rows[i]['kind']} at level {rows[i]['level']}: rejected: {rows[i]['reason']}"
     assert e.by_id("profile").get("data-profile") is not None
 
 
