@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <chrono>
+#include <map>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -348,12 +349,35 @@ TEST(Cli, DuoSpheresStudyWritesTable2) {
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);  // header + six weights
 }
 
-TEST(Cli, CommittedTable2IsWhatTheCodeProduces) {
+// Table 2's default column against the duo-spheres paper's marks: the same for M, RM, KL and LT;
+// RKL (paper △, measured ×) and RLT (paper ×, measured △) differ, for the reasons
+// experiments/duo_spheres/README.md gives. The committed tables are what the code produces.
+TEST(Cli, Table2MatchesThePapersMarksButTheTwoDocumentedOnes) {
     TempDir dir;
     const std::filesystem::path exp = std::filesystem::path(SKELSEG_SOURCE_DIR) / "experiments/duo_spheres";
     const CliRun r =
         run(dir, "duo-spheres-study --config " + (exp / "study.toml").string() + " -o " + (dir / "s").string());
     ASSERT_EQ(r.code, 0) << r.err;
+    const std::map<std::string, std::pair<std::string, std::string>> expected{
+        {"M", {"×", "×"}},   {"RM", {"✓", "✓"}}, {"KL", {"×", "×"}},
+        {"RKL", {"△", "×"}}, {"LT", {"×", "×"}}, {"RLT", {"×", "△"}}};  // weight: paper, measured
+    std::istringstream csv(read_file(dir / "s/table2.csv"));
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(line.rfind("variant,weight,", 0), 0u) << line;
+    std::size_t checked = 0;
+    while (std::getline(csv, line)) {
+        std::vector<std::string> cells;
+        std::istringstream row(line);
+        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+        ASSERT_EQ(cells.size(), 13u) << line;
+        if (cells[0] != "default") continue;
+        const auto& [paper, measured] = expected.at(cells[1]);
+        EXPECT_EQ(cells[12], paper) << cells[1];
+        EXPECT_EQ(cells[11], measured) << cells[1];
+        ++checked;
+    }
+    EXPECT_EQ(checked, 6u);
     EXPECT_EQ(read_file(dir / "s/table2.csv"), read_file(exp / "results/table2.csv"))
         << "regenerate with: skelseg duo-spheres-study --config experiments/duo_spheres/study.toml -o "
            "experiments/duo_spheres/results";
