@@ -184,6 +184,13 @@ std::optional<UpstreamLevel> read_upstream(StageCache& cache, const CacheKey& ke
     }
 }
 
+// The voxelization's options at a level: the padding the field's charge layers and the shell need.
+VoxelizeOptions level_voxel_options(const SegmentOptions& o) {
+    VoxelizeOptions v = o.voxel;
+    v.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
+    return v;
+}
+
 // Voxelize, field and skeleton of a level, or what the stage cache (cache.dir) holds of them for
 // this mesh and these upstream parameters (not with output.grids, which needs the field itself).
 // Sets the level's grid, skeleton, timings and kept grids; returns the interior volume, which the
@@ -199,10 +206,8 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
     std::optional<UpstreamLevel> up = cache ? read_upstream(*cache, *key) : std::nullopt;
     lv.upstream_cached = up.has_value();
     if (!up) {
-        VoxelizeOptions vopt = o.voxel;
-        vopt.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
         up.emplace();
-        up->vox = voxelize(soup, vopt);
+        up->vox = voxelize(soup, level_voxel_options(o));
     }
     lv.seconds_voxelize = since(t);  // from the cache: reading the entry
     const InteriorMask& mask = up->vox.mask;
@@ -526,6 +531,11 @@ private:
 };
 
 }  // namespace
+
+void check_grid_memory(const TriMesh& mesh, const SegmentOptions& o) {
+    const GridGeometry grid = voxel_grid(soup_of(mesh), level_voxel_options(o));
+    check_field_memory(grid, grid.size(), o.field);
+}
 
 double curvature_radius(const TriMesh& mesh, const SegmentOptions& o) {
     return o.boundary.curvature_radius * bounding_box(mesh).extent().maxCoeff() / o.voxel.resolution;

@@ -27,6 +27,11 @@ using PreparedBoundary = std::function<const BoundaryMesh&()>;
 //! voxel.resolution lays over it), for prepare_boundary_mesh.
 double curvature_radius(const TriMesh& mesh, const SegmentOptions& options);
 
+//! Throws ConfigError when the level-0 grid of `mesh` at these options would need more memory for
+//! its field than field.max_memory_gb allows, the interior bounded by the whole grid: the check
+//! segment_mesh makes before any work (compute_field checks the exact interior again).
+void check_grid_memory(const TriMesh& mesh, const SegmentOptions& options);
+
 //! Segments one level of `mesh`. `level_index`: 0 for the mesh, its depth for a part;
 //! `orientation`: the whole mesh's (surface_orientation). The boundary data of the mesh (its
 //! curvature and edge weights) are prepared, or taken from `prepared`, while the upstream stages

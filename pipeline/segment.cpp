@@ -415,6 +415,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
     segment_keys().validate(o);
     const auto t = Clock::now();
+    check_grid_memory(mesh, o);  // a grid the field cannot afford is refused before any work
     const double orientation = surface_orientation(mesh);
     // The whole mesh's curvature and edges, for level 0, the creases and the merges: prepared once,
     // when first needed.

@@ -302,6 +302,12 @@ TEST(CliRejects, LeakingOpenMeshAndOversizedField) {
                      " --set voxel.resolution=400 --set field.max_memory_gb=0.5 -o " + (dir / "o.vdb").string()),
         "above field.max_memory_gb = 0.5");
     EXPECT_FALSE(std::filesystem::exists(dir / "o.vdb"));
+    // segment refuses the grid from its size alone, before voxelizing, and writes nothing.
+    ASSERT_EQ(run(dir, "shape star --set resolution=32 -o " + (dir / "star.off").string()).code, 0);
+    expect_one_line_error(run(dir, "segment " + (dir / "star.off").string() + " --set voxel.resolution=1024 -o " +
+                                       (dir / "seg").string()),
+                          "above field.max_memory_gb = 8");
+    EXPECT_FALSE(std::filesystem::exists(dir / "seg" / "report.json"));
 }
 
 TEST(Cli, CutSeparatesTheDuoSpheresWithRm) {
