@@ -417,7 +417,7 @@ private:
         leaks = !bd.ok && bd.leaks;
         CutRecord rec = record_of(bd, zones, sample, kind, profile);
         rec.reason = bd.ok ? salience_failure(bd, bm_.total_area, rec.kind == CutKind::Ring, o_.salience) : bd.reason;
-        if (rec.reason.empty()) accept(rec, bd, at);
+        if (rec.reason.empty()) accept(rec, bd, zones, at);
         return rec;
     }
 
@@ -448,9 +448,13 @@ private:
         return rec;
     }
 
-    // An accepted cut: its part gets a label of its own, and the part's skeleton goes (points
-    // whose nearest face is now in the part).
-    void accept(CutRecord& rec, const Boundary& bd, const std::vector<Eigen::Vector3d>& at) {
+    // An accepted cut: its part gets a label of its own, and the part's skeleton goes. Near a
+    // cutting point (within kNearCut inscribed radii) a skeleton point goes when it lies on the
+    // part's side of the cut's plane: there, on the axis of a limb, faces of both sides are about
+    // equally near, and which is nearest depends on the tessellation. Elsewhere a point goes when
+    // its nearest face is now in the part.
+    void accept(CutRecord& rec, const Boundary& bd, const std::vector<ZoneRequest>& zones,
+                const std::vector<Eigen::Vector3d>& at) {
         rec.accepted = true;
         recompute_ = true;
         rec.label = next_label_++;
@@ -459,6 +463,15 @@ private:
         for (int f : bd.part_faces) run_.labels[static_cast<std::size_t>(f)] = rec.label;
         for (const auto& c : at) lv_.cut_world.push_back(geom_.world(c));
         for (std::size_t p = 0; p < graph_.points.size(); ++p) {
+            const Eigen::Vector3d w = geom_.world(graph_.points[p]);
+            int side = 0;  // +1: the part's side of a near cut's plane, −1: the other, 0: no cut near
+            for (std::size_t k = 0; k < at.size() && side == 0; ++k) {
+                const Eigen::Vector3d c = geom_.world(at[k]);
+                if ((w - c).norm() < kNearCut * std::max(zones[k].radius, geom_.voxel_size))
+                    side = (w - c).dot(zones[k].to_part) > 0 ? 1 : -1;
+            }
+            if (side > 0) remove_[p] = 1;
+            if (side != 0) continue;
             const int f = nearest_face(p);
             if (f >= 0 && run_.labels[static_cast<std::size_t>(f)] == rec.label) remove_[p] = 1;
         }
@@ -527,6 +540,11 @@ private:
     std::vector<LoneRingCut> pending_;
     int next_label_ = 1;
     static constexpr int kNotLocated = -2;
+    // accept(): inscribed radii around a cutting point where its plane decides. At t radii along a
+    // limb's axis from the cut, the rest's nearest faces (from the cut's loop on) are
+    // sqrt(1 + t²) radii away against the part's 1: a tie only near t = 0, but the loop follows
+    // contours and creases up to a zone's width off the plane, so twice the radius.
+    static constexpr double kNearCut = 2.0;
     std::vector<int> nearest_face_;  // per original point: its nearest face (nearest_face), or kNotLocated
 };
 
@@ -538,7 +556,8 @@ void check_grid_memory(const TriMesh& mesh, const SegmentOptions& o) {
 }
 
 double curvature_radius(const TriMesh& mesh, const SegmentOptions& o) {
-    return o.boundary.curvature_radius * bounding_box(mesh).extent().maxCoeff() / o.voxel.resolution;
+    const double voxel = o.voxel.size > 0 ? o.voxel.size : bounding_box(mesh).extent().maxCoeff() / o.voxel.resolution;
+    return o.boundary.curvature_radius * voxel;
 }
 
 LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index,

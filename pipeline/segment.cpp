@@ -104,21 +104,30 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths,
                        const PreparedBoundary& prepared = {});
 
+// A part spans at least this many voxels along its longest side: a smaller one is re-voxelized
+// finer than its parent (a finger of a hand at 96³ would otherwise have a few voxels to its skeleton).
+constexpr int kMinPartResolution = 32;
+
+// `voxel_size`: the level's own, which its parts keep (hierarchy.same_voxel_size).
 void refine_part(const TriMesh& mesh, const Labels& labels, int label, const SegmentOptions& o, int level,
-                 double orientation, PartRefinement& w) {
+                 double orientation, double voxel_size, PartRefinement& w) {
     w.sub = extract(mesh, labels, label);
     if (w.sub.mesh.n_faces() < 64) {
         w.skipped = true;
         return;
     }
     try {
-        // The part is re-voxelized at the level above's voxel size (not at the full resolution
-        // across the part): the same detail, a fraction of the voxels.
+        // The part is re-voxelized at about the level above's voxel size (the resolution across
+        // the part that gives it), not at the full resolution across the part: the same detail,
+        // a fraction of the voxels. Exactly the parent's size (voxel.size, on the parent's lattice)
+        // was tried: it cut slivers of the parent's flank off near the part's open end (two of the
+        // quadruped's legs, the cup), extra parts the rounded size does not make.
         SegmentOptions sub_options = o;
         if (o.hierarchy.same_voxel_size) {
-            const double scale = bounding_box(w.sub.mesh).extent().maxCoeff() / bounding_box(mesh).extent().maxCoeff();
-            const auto res = static_cast<int>(std::lround(static_cast<double>(o.voxel.resolution) * scale));
-            sub_options.voxel.resolution = std::max(32, std::min(res, o.voxel.resolution));
+            const double longest = bounding_box(w.sub.mesh).extent().maxCoeff();
+            const auto res = static_cast<int>(std::lround(longest / voxel_size));
+            sub_options.voxel.size = 0.0;
+            sub_options.voxel.resolution = std::max(kMinPartResolution, res);
         }
         segment_recursive(w.sub.mesh, sub_options, level + 1, label, orientation, w.result, w.labels, w.paths);
     } catch (const std::exception& e) {
@@ -174,6 +183,7 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
         c.run = result.levels.size();
         result.cuts.push_back(std::move(c));
     }
+    const double voxel_size = run.level.geom.voxel_size;
     result.levels.push_back(std::move(run.level));
     const int parts = *std::max_element(labels.begin(), labels.end()) + 1;
     paths.assign(static_cast<std::size_t>(parts), {});
@@ -185,7 +195,7 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
     for (int label : run.unresolved) work[static_cast<std::size_t>(label)].skipped = true;  // no interior to refine
     tbb::parallel_for(0, parts, [&](int label) {
         if (work[static_cast<std::size_t>(label)].skipped) return;
-        refine_part(mesh, level_labels, label, o, level, orientation, work[static_cast<std::size_t>(label)]);
+        refine_part(mesh, level_labels, label, o, level, orientation, voxel_size, work[static_cast<std::size_t>(label)]);
     });
     int next = parts;
     for (int label = 0; label < parts; ++label) {

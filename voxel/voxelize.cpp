@@ -82,7 +82,7 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
             throw InputError(
                 fmt::format("the mesh is flat (no extent along {}): it encloses no volume to voxelize", axis[a]));
     GridGeometry g;
-    g.voxel_size = longest / o.resolution;
+    g.voxel_size = o.size > 0 ? o.size : longest / o.resolution;
     // The voxel transform needs a normal, non-tiny scale, and every index must fit an int.
     const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
     if (!std::isnormal(g.voxel_size) || g.voxel_size < 1e-20 || reach / g.voxel_size > 1e8)
@@ -194,6 +194,10 @@ const OptionKeys<VoxelizeOptions>& voxel_keys() {
     static const auto keys =
         OptionKeys<O>()
             .number("voxel.resolution", &O::resolution, 8, 1024, "voxels along the longest side of the bounding box")
+            .number("voxel.size", &O::size, 0.0, 1e12,
+                    "voxel edge in the mesh's units, in place of voxel.resolution (0: the longest side / "
+                    "voxel.resolution); the grid's lattice is anchored at the origin, so two meshes voxelized at one "
+                    "size share their voxels")
             .choice("voxel.method", &O::method,
                     {{"auto", VoxelizeMethod::Auto},
                      {"level-set", VoxelizeMethod::LevelSet},

@@ -24,6 +24,7 @@ enum class VoxelizeMethod {
 //! The voxelization's options (voxel.* keys).
 struct VoxelizeOptions {
     int resolution = 96;            //!< voxels along the longest bounding-box side
+    double size = 0.0;              //!< voxel edge in world units (0: the longest side / resolution)
     int padding = 3;                //!< empty voxels beyond the bounding box (≥ charge layers + 2)
     double shell = 1.0;             //!< Shell: half thickness of the shell around the surface, in voxels
     bool fill_holes = true;         //!< close boundary loops (centroid fans) before voxelizing

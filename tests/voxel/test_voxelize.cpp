@@ -75,6 +75,25 @@ TEST(Voxelize, GridFitsTheLongestSideAndPadsForCharges) {
                 }
 }
 
+// voxel.size in place of the resolution: that edge, whatever the mesh's extent, on the lattice of
+// the origin, so that a mesh and a moved copy of it (by whole voxels) have the same voxels.
+TEST(Voxelize, AGivenVoxelSizeIsKeptOnTheOriginsLattice) {
+    const TriangleSoup sphere = uv_sphere(1.0, 40, 80);
+    VoxelizeOptions o;
+    o.size = 0.05;
+    const VoxelizeResult v = voxelize(sphere, o);
+    EXPECT_DOUBLE_EQ(v.mask.geom.voxel_size, 0.05);
+    EXPECT_GE(v.mask.geom.dims[0], 40);  // 2 / 0.05 across, and the padding
+    TriangleSoup moved = sphere;
+    for (auto& p : moved.points) p += Eigen::Vector3d(0.35, -0.2, 0.05);  // 7, −4 and 1 voxels
+    const VoxelizeResult w = voxelize(moved, o);
+    ASSERT_EQ(w.mask.geom.dims, v.mask.geom.dims);
+    EXPECT_EQ(w.mask.geom.offset[0] - v.mask.geom.offset[0], 7);
+    EXPECT_EQ(w.mask.geom.offset[1] - v.mask.geom.offset[1], -4);
+    EXPECT_EQ(w.mask.geom.offset[2] - v.mask.geom.offset[2], 1);
+    EXPECT_EQ(w.mask.inside, v.mask.inside);
+}
+
 TEST(Voxelize, AutoPicksLevelSetForCleanMeshesAndShellForBrokenOnes) {
     const ShapeResult s = make_shape("torus");
     EXPECT_EQ(voxelize(soup_of(s.mesh)).method, VoxelizeMethod::LevelSet);
