@@ -542,6 +542,34 @@ std::string build_zone(const BoundaryMesh& bm, const Labels& labels, const ZoneR
     return {};
 }
 
+// The edge-connected piece of `in` holding the most graph faces tied to `tie` (the first such
+// piece on a tie), as flags.
+Flags piece_with_most(const BoundaryMesh& bm, const Flags& in, const ZoneGraph& graph, int tie) {
+    const std::size_t nf = in.size();
+    std::vector<int> piece(nf, -1);
+    std::vector<std::size_t> tied;
+    for (std::size_t f0 = 0; f0 < nf; ++f0) {
+        if (!in[f0] || piece[f0] >= 0) continue;
+        const int id = static_cast<int>(tied.size());
+        tied.push_back(0);
+        std::vector<int> queue{static_cast<int>(f0)};
+        piece[f0] = id;
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+            const auto f = static_cast<std::size_t>(queue[q]);
+            if (graph.node[f] >= 0 && graph.tie[static_cast<std::size_t>(graph.node[f])] == tie) ++tied.back();
+            for (int h : bm.face_across[f])
+                if (h >= 0 && in[static_cast<std::size_t>(h)] && piece[static_cast<std::size_t>(h)] < 0) {
+                    piece[static_cast<std::size_t>(h)] = id;
+                    queue.push_back(h);
+                }
+        }
+    }
+    const auto best = static_cast<int>(std::max_element(tied.begin(), tied.end()) - tied.begin());
+    Flags out(nf, 0);
+    for (std::size_t f = 0; f < nf; ++f) out[f] = piece[f] == best ? 1 : 0;
+    return out;
+}
+
 // Every face of the region that no zone holds, as a free node off the zones (boundary.close).
 void add_outside(const BoundaryMesh& bm, const Labels& labels, int region, ZoneGraph& graph) {
     graph.outside.assign(graph.faces.size(), 0);
@@ -578,13 +606,17 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
     std::vector<int> side(nf, 0);  // +1 / −1 for graph faces
     for (std::size_t a = 0; a < graph.faces.size(); ++a)
         side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
-    const Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
+    Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
     const Flags rest = flood_side(bm, labels, out.region, graph.faces, side, -1);
     for (std::size_t f = 0; f < nf; ++f)
         if (part[f] && rest[f]) {
             out.leaks = true;
             return fail("the cut does not separate the part (its boundary is not closed around it)");
         }
+    // Over the whole surface the cut may also ring islands of surface that no zone reaches (a
+    // neighbouring finger's tip beside the zone): the part is the piece holding its zones' part
+    // side, the islands go with the rest they lie in.
+    if (close) part = piece_with_most(bm, part, graph, 1);
     for (std::size_t f = 0; f < nf; ++f)
         if (part[f]) {
             out.part_faces.push_back(static_cast<int>(f));
