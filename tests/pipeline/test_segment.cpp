@@ -420,6 +420,27 @@ TEST(Segment, LoneRingCutsOfOneCyclePairUp) {
     EXPECT_LT(sum / refs, 0.15);
 }
 
+TEST(Segment, FingersSideBySideAreCutOff) {
+    // The dev split's hand 183: three fingers lie side by side, and a finger's zone reaches over
+    // the palm onto its neighbours. The cut closed over the whole surface (boundary.close) also
+    // rings the neighbours' tips; those islands go with the rest and the finger comes off (mean
+    // 1 − RI over the references 0.16; while islands refused the cut, 0.30 and 6 parts).
+    SKELSEG_REQUIRE_DATA(data);
+    const LoadedMesh m = load_mesh(data / "psb-dev/off/183.off");
+    Config config(segment_schema());
+    const SegmentResult r = segment_mesh(m.mesh.tri, config);
+    EXPECT_GE(r.parts, 7u);  // a palm and five fingers at least
+    double sum = 0;
+    int refs = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(data / "psb-dev/seg/183")) {
+        sum += score_segmentation(m.mesh.tri, r.labels, read_seg(entry.path(), m.mesh.n_faces())).rand_index;
+        ++refs;
+    }
+    ASSERT_GT(refs, 0);
+    EXPECT_LT(sum / refs, 0.2);
+    expect_closed_loops(m.mesh.tri, r);
+}
+
 TEST(Segment, CupIsBodyAndHandleAndTheBowlOnePart) {
     // The handle's loop runs back over the cup's thin wall: its two cuts make the handle the part
     // (the thinner side), not the wall between them, which spreads past both zones.
