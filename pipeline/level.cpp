@@ -191,18 +191,28 @@ VoxelizeOptions level_voxel_options(const SegmentOptions& o) {
     return v;
 }
 
-// Voxelize, field and skeleton of a level, or what the stage cache (cache.dir) holds of them for
-// this mesh and these upstream parameters (not with output.grids, which needs the field itself).
-// Sets the level's grid, skeleton, timings and kept grids; returns the interior volume, which the
-// skeleton and the sweep share.
-InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, SegmentLevel& lv) {
+// Voxelize, field and skeleton of a level, or what `memo` (this segmentation's earlier levels)
+// or the stage cache (cache.dir) holds of them for this mesh and these upstream parameters (not
+// with output.grids, which needs the field itself). Sets the level's grid, skeleton, timings and
+// kept grids; returns the interior volume, which the skeleton and the sweep share.
+InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, SegmentLevel& lv, UpstreamMemo* memo) {
     auto t = Clock::now();
     const TriangleSoup soup = soup_of(mesh);
     const long genus_cap = surface_genus(mesh).value_or(-1);
     const bool keep_grids = lv.level == 0 && o.output.grids;
+    if (keep_grids) memo = nullptr;
     std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(o.cache);
-    const std::optional<CacheKey> key =
-        cache ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap)) : std::nullopt;
+    const std::optional<CacheKey> key = cache || memo ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap))
+                                                      : std::nullopt;
+    if (const auto known = memo ? memo->find(*key) : nullptr) {
+        lv.upstream_cached = true;
+        lv.geom = known->volume.mask.geom;
+        lv.skeleton = known->skeleton;
+        InteriorVolume volume = known->volume;
+        volume.seconds_distance = volume.seconds_topology = 0.0;
+        lv.seconds_voxelize = since(t);
+        return volume;
+    }
     std::optional<UpstreamLevel> up = cache ? read_upstream(*cache, *key) : std::nullopt;
     lv.upstream_cached = up.has_value();
     if (!up) {
@@ -227,17 +237,16 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
     if (lv.upstream_cached) {
         lv.skeleton = std::move(up->skeleton);
         lv.seconds_skeleton = volume.seconds_topology;
-        return volume;
-    }
-    t = Clock::now();
-    SkeletonOptions sopt = o.skeleton;
-    sopt.genus_cap = genus_cap;
-    lv.skeleton = compute_skeleton(*field, volume, sopt);
-    lv.seconds_skeleton = volume.seconds_topology + since(t);
-    if (cache) {
+    } else {
+        t = Clock::now();
+        SkeletonOptions sopt = o.skeleton;
+        sopt.genus_cap = genus_cap;
+        lv.skeleton = compute_skeleton(*field, volume, sopt);
+        lv.seconds_skeleton = volume.seconds_topology + since(t);
         up->skeleton = lv.skeleton;
-        cache->put("level", *key, encode_upstream(*up));
+        if (cache) cache->put("level", *key, encode_upstream(*up));
     }
+    if (memo) memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{volume, lv.skeleton}));
     return volume;
 }
 
@@ -560,8 +569,19 @@ double curvature_radius(const TriMesh& mesh, const SegmentOptions& o) {
     return o.boundary.curvature_radius * voxel;
 }
 
+std::shared_ptr<const UpstreamMemo::Entry> UpstreamMemo::find(const CacheKey& key) const {
+    const std::lock_guard lock(mutex_);
+    const auto it = entries_.find({key.high, key.low});
+    return it == entries_.end() ? nullptr : it->second;
+}
+
+void UpstreamMemo::put(const CacheKey& key, std::shared_ptr<const Entry> entry) {
+    const std::lock_guard lock(mutex_);
+    entries_.emplace(std::make_pair(key.high, key.low), std::move(entry));
+}
+
 LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index,
-                       const PreparedBoundary& prepared) {
+                       const PreparedBoundary& prepared, UpstreamMemo* memo) {
     LevelRun run;
     run.level.level = level_index;
     run.labels.assign(mesh.n_faces(), 0);
@@ -580,7 +600,7 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
             }
             run.seconds_prepare = since(t);
         },
-        [&] { volume.emplace(upstream_stages(mesh, o, run.level)); });
+        [&] { volume.emplace(upstream_stages(mesh, o, run.level, memo)); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();
     if (o.unresolved.enable)
         split_unresolved_surface(*bm, *volume, o.salience.min_area, run.labels, next_label, run.unresolved);

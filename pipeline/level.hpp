@@ -3,10 +3,16 @@
 //! stage cache), then the cuts branch by branch. The hierarchy (pipeline/segment.cpp) runs it on
 //! the mesh and on each part.
 
+#include "core/stage_cache.hpp"
 #include "graphcut/boundary.hpp"
+#include "pipeline/level_cache.hpp"
 #include "pipeline/segment.hpp"
+#include "voxel/volume.hpp"
 
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 
 namespace skelseg {
 
@@ -27,6 +33,28 @@ using PreparedBoundary = std::function<const BoundaryMesh&()>;
 //! voxel.resolution lays over it), for prepare_boundary_mesh.
 double curvature_radius(const TriMesh& mesh, const SegmentOptions& options);
 
+//! The upstream stages (voxelize, field, skeleton) of the levels one segmentation has run, by
+//! upstream_key: the reruns with relaxed salience tests (segment.parts) meet the same meshes and
+//! options again, level 0 and every part that comes out the same, and take them from here.
+//! Safe to use from the threads that refine a level's parts.
+class UpstreamMemo {
+public:
+    //! What a level's upstream stages leave: the interior with its distances and topology, and
+    //! the skeleton.
+    struct Entry {
+        InteriorVolume volume;
+        SkeletonResult skeleton;
+    };
+    //! The entry of `key`, or null.
+    std::shared_ptr<const Entry> find(const CacheKey& key) const;
+    //! Keeps `entry` under `key` (an entry already there stays).
+    void put(const CacheKey& key, std::shared_ptr<const Entry> entry);
+
+private:
+    mutable std::mutex mutex_;
+    std::map<std::pair<std::uint64_t, std::uint64_t>, std::shared_ptr<const Entry>> entries_;
+};
+
 //! Throws ConfigError when the level-0 grid of `mesh` at these options would need more memory for
 //! its field than field.max_memory_gb allows, the interior bounded by the whole grid: the check
 //! segment_mesh makes before any work (compute_field checks the exact interior again).
@@ -35,8 +63,9 @@ void check_grid_memory(const TriMesh& mesh, const SegmentOptions& options);
 //! Segments one level of `mesh`. `level_index`: 0 for the mesh, its depth for a part;
 //! `orientation`: the whole mesh's (surface_orientation). The boundary data of the mesh (its
 //! curvature and edge weights) are prepared, or taken from `prepared`, while the upstream stages
-//! run: neither reads the other.
+//! run: neither reads the other. `memo` (optional): upstream stages computed earlier in the same
+//! segmentation, taken from and added to.
 LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& options, int level_index,
-                       const PreparedBoundary& prepared = {});
+                       const PreparedBoundary& prepared = {}, UpstreamMemo* memo = nullptr);
 
 }  // namespace skelseg

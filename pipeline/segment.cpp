@@ -101,7 +101,7 @@ struct PartRefinement {
 };
 
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
-                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths,
+                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths, UpstreamMemo& memo,
                        const PreparedBoundary& prepared = {});
 
 // A part spans at least this many voxels along its longest side: a smaller one is re-voxelized
@@ -110,7 +110,7 @@ constexpr int kMinPartResolution = 32;
 
 // `voxel_size`: the level's own, which its parts keep (hierarchy.same_voxel_size).
 void refine_part(const TriMesh& mesh, const Labels& labels, int label, const SegmentOptions& o, int level,
-                 double orientation, double voxel_size, PartRefinement& w) {
+                 double orientation, double voxel_size, UpstreamMemo& memo, PartRefinement& w) {
     w.sub = extract(mesh, labels, label);
     if (w.sub.mesh.n_faces() < 64) {
         w.skipped = true;
@@ -129,7 +129,7 @@ void refine_part(const TriMesh& mesh, const Labels& labels, int label, const Seg
             sub_options.voxel.size = 0.0;
             sub_options.voxel.resolution = std::max(kMinPartResolution, res);
         }
-        segment_recursive(w.sub.mesh, sub_options, level + 1, label, orientation, w.result, w.labels, w.paths);
+        segment_recursive(w.sub.mesh, sub_options, level + 1, label, orientation, w.result, w.labels, w.paths, memo);
     } catch (const std::exception& e) {
         // Any failure of a sub-part (bad input or not) leaves that part unsplit and is recorded.
         w.error = e.what();
@@ -173,9 +173,9 @@ int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& 
 // The parts of a level are refined in parallel, each on its own, and joined in label order: the
 // result is the same at any thread count.
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
-                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths,
+                       SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths, UpstreamMemo& memo,
                        const PreparedBoundary& prepared) {
-    LevelRun run = segment_level(mesh, orientation, o, level, prepared);
+    LevelRun run = segment_level(mesh, orientation, o, level, prepared, &memo);
     result.seconds_prepare += run.seconds_prepare;
     run.level.parent_label = parent;
     labels = run.labels;
@@ -195,7 +195,8 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
     for (int label : run.unresolved) work[static_cast<std::size_t>(label)].skipped = true;  // no interior to refine
     tbb::parallel_for(0, parts, [&](int label) {
         if (work[static_cast<std::size_t>(label)].skipped) return;
-        refine_part(mesh, level_labels, label, o, level, orientation, voxel_size, work[static_cast<std::size_t>(label)]);
+        refine_part(mesh, level_labels, label, o, level, orientation, voxel_size, memo,
+                    work[static_cast<std::size_t>(label)]);
     });
     int next = parts;
     for (int label = 0; label < parts; ++label) {
@@ -290,12 +291,13 @@ void relabel(SegmentResult& result, const Labels& labels, const std::vector<std:
 // `whole_mesh`: the whole mesh's boundary data for the creases and merges (RM weights, default
 // weight options); level 0 takes it where its own boundary options are those.
 SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double orientation,
-                           const PreparedBoundary& whole_mesh) {
+                           const PreparedBoundary& whole_mesh, UpstreamMemo& memo) {
     SegmentResult result;
     Labels labels;
     std::vector<std::vector<int>> paths;
     const bool same = o.boundary.weight == EdgeWeight::RM && o.weights == WeightOptions{};
-    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, same ? whole_mesh : PreparedBoundary{});
+    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, memo,
+                      same ? whole_mesh : PreparedBoundary{});
     relabel(result, labels, paths);
     return result;
 }
@@ -396,8 +398,8 @@ std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t 
 // The skeleton's hierarchy, then the concave creases: on a one-part answer they decide; with
 // crease.every_part they also divide each part of a several-part answer.
 SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, double orientation,
-                                 const PreparedBoundary& whole_mesh) {
-    SegmentResult result = segment_once(mesh, o, orientation, whole_mesh);
+                                 const PreparedBoundary& whole_mesh, UpstreamMemo& memo) {
+    SegmentResult result = segment_once(mesh, o, orientation, whole_mesh, memo);
     if (!o.crease.enable) return result;
     CreaseOptions crease{o.boundary.contour_threshold, o.salience.min_area, o.salience.max_strength};
     if (result.parts == 1) {
@@ -434,7 +436,10 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
         if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation, {}, curvature_radius(mesh, o));
         return *whole;
     };
-    SegmentResult result = segment_and_crease(mesh, o, orientation, whole_mesh);
+    // The reruns below meet level 0 and the parts that come out the same again: their upstream
+    // stages are computed once.
+    UpstreamMemo memo;
+    SegmentResult result = segment_and_crease(mesh, o, orientation, whole_mesh, memo);
     const auto k = static_cast<std::size_t>(o.segment.parts);
     if (k > 0) {
         result.parts_requested = k;
@@ -447,7 +452,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
             relaxed.salience.max_strength = kRelaxed[step][0];
             relaxed.salience.min_protrusion = std::min(kRelaxed[step][1], o.salience.min_protrusion);
             relaxed.salience.min_area = std::min(kRelaxed[step][2], o.salience.min_area);
-            SegmentResult more = segment_once(mesh, relaxed, orientation, whole_mesh);
+            SegmentResult more = segment_once(mesh, relaxed, orientation, whole_mesh, memo);
             if (more.parts <= result.parts) continue;
             more.parts_requested = k;
             more.salience_relaxed = static_cast<int>(step) + 1;

@@ -121,7 +121,7 @@ struct SegmentLevel {
     std::vector<BranchProfile> profiles;       //!< every swept branch, in processing order
     std::vector<Eigen::Vector3d> cut_world;    //!< accepted cutting points, world
     std::size_t volume_pieces = 1;             //!< pieces of the mesh apart in the volume (each a part of its own)
-    bool upstream_cached = false;              //!< voxelize, field and skeleton read from the stage cache (cache.dir)
+    bool upstream_cached = false;              //!< voxelize, field and skeleton from the stage cache (cache.dir) or an earlier run of the same segmentation
     std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
     std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
     double seconds_voxelize = 0;               //!< seconds voxelizing

@@ -488,6 +488,23 @@ TEST(Segment, PiecesApartInTheVolumeArePartsAndOverlappingOnesOneVolume) {
 // segment.parts = k on the quadruped (7 parts of its own): k parts for k = 2…7, each connected,
 // and each of the shape's parts lies (≥ 95% of its faces) in one of them: fewer parts are unions
 // of the shape's, by merging. At k = 8 the relaxed salience tests add cuts.
+// With more parts asked than the salience tests give, the hierarchy runs again with relaxed tests;
+// the upstream stages of level 0 (and of every part that comes out the same) are the first run's,
+// not computed again, and the stage cache is not involved (cache.dir is empty).
+TEST(Segment, ARelaxedRunTakesTheUpstreamStagesComputedBefore) {
+    const ShapeResult shape = make_shape("quadruped");
+    Config config(segment_schema());
+    config.set("segment.parts", std::int64_t{8});
+    const SegmentResult r = segment_mesh(shape.mesh, config);
+    ASSERT_GT(r.salience_relaxed, 0);
+    ASSERT_FALSE(r.levels.empty());
+    EXPECT_TRUE(r.levels[0].upstream_cached);
+    EXPECT_EQ(r.levels[0].seconds_field, 0.0);
+    std::size_t reused = 0;
+    for (const auto& l : r.levels) reused += l.upstream_cached ? 1 : 0;
+    EXPECT_GE(reused, 7u) << "level 0 and the six parts the first run refined";
+}
+
 TEST(Segment, APartCountGivesThatManyPartsOnTheQuadruped) {
     const ShapeResult shape = make_shape("quadruped");
     // The default rule (salience) at every k, the others at every second k.
