@@ -68,21 +68,8 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     write_text_atomically(dir / "info.json", to_json(info).dump(2) + "\n");
     write_config(dir / "shape.toml", params, fmt::format("skelseg shape {}", name));
 
-    const FieldOptions field_opts = field_options(config);
-    const VoxelizeResult vox = voxelize(soup_of(shape.mesh), volume_voxelize_options(config));
-    const ForceField field = compute_field(vox.mask, field_opts);
-    write_field_vdb(dir / "field.vdb", field);
-    const SkeletonResult skeleton = compute_skeleton(field, skeleton_options(config));
-    write_skeleton(dir / "skeleton", skeleton, field.geom, {{"shape", name}});
-    std::size_t terminals = 0;
-    for (int d : skeleton.analysis.degree) terminals += d == 1;
-    r.skeleton_terminals = terminals;
-    r.skeleton_rings = skeleton.analysis.rings;
-    r.skeleton_components = skeleton.analysis.components;
-    r.interior_voxels = field.interior_voxels;
-    r.charge_voxels = field.charge_voxels;
-    r.field_seconds = field.seconds_charges + field.seconds_sum + field.seconds_post;
-    // The segmentation, with the demo's values of every segment key.
+    // The segmentation, with the demo's values of every segment key; its level 0 keeps the field
+    // (output.grids), so the voxels, the field and the skeleton are computed once.
     Config seg(segment_schema());
     for (const auto& spec : segment_schema().params()) {
         if (std::holds_alternative<bool>(spec.default_value))
@@ -94,7 +81,23 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
         else
             seg.set(spec.key, config.get_string(spec.key));
     }
-    const SegmentResult segmented = segment_mesh(shape.mesh, seg);
+    SegmentOptions seg_options = segment_options(seg);
+    seg_options.output.grids = true;
+    SegmentResult segmented = segment_mesh(shape.mesh, seg_options);
+    SegmentLevel& top = segmented.levels.front();
+    const ForceField& field = *top.field;
+    write_field_vdb(dir / "field.vdb", field);
+    write_skeleton(dir / "skeleton", top.skeleton, top.geom, {{"shape", name}});
+    std::size_t terminals = 0;
+    for (int d : top.skeleton.analysis.degree) terminals += d == 1;
+    r.skeleton_terminals = terminals;
+    r.skeleton_rings = top.skeleton.analysis.rings;
+    r.skeleton_components = top.skeleton.analysis.components;
+    r.interior_voxels = field.interior_voxels;
+    r.charge_voxels = field.charge_voxels;
+    r.field_seconds = field.seconds_charges + field.seconds_sum + field.seconds_post;
+    top.mask.reset();  // the grids are the demo's own outputs, not the segment folder's
+    top.field.reset();
     write_segmentation(dir / "segment", shape.mesh, segmented, seg, {{"shape", name}});
     r.parts_segmented = segmented.parts;
     r.one_minus_rand = score_segmentation(shape.mesh, segmented.labels, shape.labels).rand_index;
