@@ -12,6 +12,7 @@
 #include "core/progress.hpp"
 #include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
+#include "pipeline/upstream.hpp"
 #include "runners/demo.hpp"
 #include "runners/duo_spheres_study.hpp"
 #include "runners/experiment.hpp"
@@ -146,9 +147,8 @@ fs::path config_beside(fs::path out) {
     return out.replace_extension(".config.toml");
 }
 
-VoxelizeResult voxelize_file(const fs::path& mesh_path, const TriangleSoup& soup, const Config& config,
-                             bool for_field) {
-    VoxelizeResult vox = for_field ? voxelize_for_field(soup, config) : voxelize(soup, volume_voxelize_options(config));
+// What voxelizing did, on stdout; `topology`: the mask's, where counted (else the components are).
+void print_voxelization(const fs::path& mesh_path, const VoxelizeResult& vox, const VoxelTopology* topology) {
     const auto& g = vox.mask.geom;
     std::cout << fmt::format(
         "{:<24}{}\n{:<24}{} x {} x {} ({} voxels), voxel size {:.6g}\n{:<24}{}\n{:<24}{} ({:.6g} cubic units)\n",
@@ -156,8 +156,8 @@ VoxelizeResult voxelize_file(const fs::path& mesh_path, const TriangleSoup& soup
         to_string(vox.method), "interior voxels", vox.mask.count, vox.mask.volume());
     // The components' sizes, from the topology where voxelize counted it.
     std::vector<std::size_t> parts;
-    if (vox.topology) {
-        for (const auto& c : vox.topology->components) parts.push_back(c.voxels);
+    if (topology) {
+        for (const auto& c : topology->components) parts.push_back(c.voxels);
         std::sort(parts.begin(), parts.end(), std::greater<>());
     } else {
         parts = interior_components(vox.mask);
@@ -178,6 +178,12 @@ VoxelizeResult voxelize_file(const fs::path& mesh_path, const TriangleSoup& soup
     if (vox.holes_filled) std::cout << fmt::format("{:<24}{}\n", "holes filled", vox.holes_filled);
     if (vox.method == VoxelizeMethod::Shell) std::cout << fmt::format("{:<24}{}\n", "shell voxels", vox.shell_voxels);
     std::cout << fmt::format("{:<24}{:.3f}\n", "voxelize seconds", vox.seconds);
+}
+
+VoxelizeResult voxelize_file(const fs::path& mesh_path, const TriangleSoup& soup, const Config& config,
+                             bool for_field) {
+    VoxelizeResult vox = for_field ? voxelize_for_field(soup, config) : voxelize(soup, volume_voxelize_options(config));
+    print_voxelization(mesh_path, vox, vox.topology ? &*vox.topology : nullptr);
     return vox;
 }
 
@@ -284,12 +290,12 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
     const Config config = resolve_config(skeleton_command_schema(), cfg.file, cfg.sets);
     const auto t0 = std::chrono::steady_clock::now();
     const TriangleSoup soup = read_soup(mesh_path);
-    VoxelizeResult vox = voxelize_file(mesh_path, soup, config, true);
-    const ForceField field = compute_field(vox.mask, field_options(config));
-    SkeletonOptions sopt = skeleton_options(config);
-    sopt.genus_cap = surface_genus(build_mesh(soup).tri).value_or(-1);
-    // The volume takes the topology voxelize counted (when it did), not counting it again.
-    const SkeletonResult sk = compute_skeleton(field, interior_volume(vox.mask, std::move(vox.topology)), sopt);
+    UpstreamOptions uo = upstream_options(config);
+    uo.skeleton.genus_cap = surface_genus(build_mesh(soup).tri).value_or(-1);
+    const Upstream up = compute_upstream(soup, uo);
+    print_voxelization(mesh_path, up.vox, &up.volume.topology);
+    const ForceField& field = up.field;
+    const SkeletonResult& sk = up.skeleton;
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& a = sk.analysis;
     std::size_t terminals = 0, branch_nodes = 0;
@@ -306,7 +312,7 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
         field.seconds_charges + field.seconds_sum + field.seconds_post, sk.seconds_critical, sk.seconds_core,
         sk.seconds_level1, sk.seconds_graph, sk.seconds_smooth);
     nlohmann::json extra = {{"mesh", mesh_path.string()}, {"parameters", config.to_json()}};
-    extra["seconds"] = {{"voxelize", vox.seconds},
+    extra["seconds"] = {{"voxelize", up.vox.seconds},
                         {"field", field.seconds_charges + field.seconds_sum + field.seconds_post},
                         {"total", total}};
     write_skeleton(out, sk, field.geom, extra);

@@ -2,6 +2,7 @@
 
 #include "core/mesh_info.hpp"
 #include "pipeline/level_cache.hpp"
+#include "pipeline/upstream.hpp"
 #include "voxel/field.hpp"
 #include "voxel/topology.hpp"
 #include "voxel/volume.hpp"
@@ -202,8 +203,8 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
     const bool keep_grids = lv.level == 0 && o.output.grids;
     if (keep_grids) memo = nullptr;
     std::optional<StageCache> cache = keep_grids ? std::nullopt : stage_cache(o.cache);
-    const std::optional<CacheKey> key = cache || memo ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap))
-                                                      : std::nullopt;
+    const std::optional<CacheKey> key =
+        cache || memo ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap)) : std::nullopt;
     if (const auto known = memo ? memo->find(*key) : nullptr) {
         lv.upstream_cached = true;
         lv.geom = known->volume.mask.geom;
@@ -213,41 +214,35 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
         lv.seconds_voxelize = since(t);
         return volume;
     }
-    std::optional<UpstreamLevel> up = cache ? read_upstream(*cache, *key) : std::nullopt;
-    lv.upstream_cached = up.has_value();
-    if (!up) {
-        up.emplace();
-        up->vox = voxelize(soup, level_voxel_options(o));
-    }
-    lv.seconds_voxelize = since(t);  // from the cache: reading the entry
-    const InteriorMask& mask = up->vox.mask;
-    lv.geom = mask.geom;
-    std::optional<ForceField> field;
-    if (!lv.upstream_cached) {
-        t = Clock::now();
-        field = compute_field(mask, o.field);
-        lv.seconds_field = since(t);
-    }
-    if (keep_grids) {
-        lv.mask = std::make_shared<const InteriorMask>(mask);
-        lv.field = std::make_shared<const ForceField>(*field);
-    }
-    InteriorVolume volume = interior_volume(mask, std::move(up->vox.topology));
-    lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
-    if (lv.upstream_cached) {
-        lv.skeleton = std::move(up->skeleton);
+    if (std::optional<UpstreamLevel> stored = cache ? read_upstream(*cache, *key) : std::nullopt) {
+        lv.upstream_cached = true;
+        lv.seconds_voxelize = since(t);  // reading the entry
+        lv.geom = stored->vox.mask.geom;
+        InteriorVolume volume = interior_volume(stored->vox.mask);
+        lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
+        lv.skeleton = std::move(stored->skeleton);
         lv.seconds_skeleton = volume.seconds_topology;
-    } else {
-        t = Clock::now();
-        SkeletonOptions sopt = o.skeleton;
-        sopt.genus_cap = genus_cap;
-        lv.skeleton = compute_skeleton(*field, volume, sopt);
-        lv.seconds_skeleton = volume.seconds_topology + since(t);
-        up->skeleton = lv.skeleton;
-        if (cache) cache->put("level", *key, encode_upstream(*up));
+        if (memo)
+            memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{volume, lv.skeleton}));
+        return volume;
     }
-    if (memo) memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{volume, lv.skeleton}));
-    return volume;
+    const double seconds_key = since(t);
+    SkeletonOptions sopt = o.skeleton;
+    sopt.genus_cap = genus_cap;
+    Upstream up = compute_upstream(soup, {o.voxel, o.field, sopt});
+    lv.seconds_voxelize = seconds_key + up.seconds_voxelize;
+    lv.seconds_field = up.seconds_field;
+    lv.seconds_sweep += up.volume.seconds_distance;  // the inscribed radii serve the sweep first
+    lv.seconds_skeleton = up.seconds_skeleton;
+    lv.geom = up.volume.mask.geom;
+    lv.skeleton = up.skeleton;
+    if (keep_grids) {
+        lv.mask = std::make_shared<const InteriorMask>(up.volume.mask);
+        lv.field = std::make_shared<const ForceField>(std::move(up.field));
+    }
+    if (cache) cache->put("level", *key, encode_upstream(UpstreamLevel{std::move(up.vox), up.skeleton}));
+    if (memo) memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{up.volume, lv.skeleton}));
+    return std::move(up.volume);
 }
 
 // The cuts of one level (docs/method.md §5–7): the branch of maximal priority is swept, its cutting

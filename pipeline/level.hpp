@@ -42,8 +42,8 @@ public:
     //! What a level's upstream stages leave: the interior with its distances and topology, and
     //! the skeleton.
     struct Entry {
-        InteriorVolume volume;
-        SkeletonResult skeleton;
+        InteriorVolume volume;    //!< the interior, its distances and topology
+        SkeletonResult skeleton;  //!< the skeleton
     };
     //! The entry of `key`, or null.
     std::shared_ptr<const Entry> find(const CacheKey& key) const;

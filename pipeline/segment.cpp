@@ -296,8 +296,7 @@ SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double 
     Labels labels;
     std::vector<std::vector<int>> paths;
     const bool same = o.boundary.weight == EdgeWeight::RM && o.weights == WeightOptions{};
-    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, memo,
-                      same ? whole_mesh : PreparedBoundary{});
+    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, memo, same ? whole_mesh : PreparedBoundary{});
     relabel(result, labels, paths);
     return result;
 }

@@ -114,14 +114,15 @@ struct CutRecord {
 
 //! One level run: one part (or the mesh) segmented at one depth, with what it computed.
 struct SegmentLevel {
-    int level = 0;                             //!< depth in the hierarchy
-    int parent_label = -1;                     //!< the part of the level above it refines (−1: the mesh)
-    GridGeometry geom;                         //!< the part's voxel grid
-    SkeletonResult skeleton;                   //!< the part's skeleton
-    std::vector<BranchProfile> profiles;       //!< every swept branch, in processing order
-    std::vector<Eigen::Vector3d> cut_world;    //!< accepted cutting points, world
-    std::size_t volume_pieces = 1;             //!< pieces of the mesh apart in the volume (each a part of its own)
-    bool upstream_cached = false;              //!< voxelize, field and skeleton from the stage cache (cache.dir) or an earlier run of the same segmentation
+    int level = 0;                           //!< depth in the hierarchy
+    int parent_label = -1;                   //!< the part of the level above it refines (−1: the mesh)
+    GridGeometry geom;                       //!< the part's voxel grid
+    SkeletonResult skeleton;                 //!< the part's skeleton
+    std::vector<BranchProfile> profiles;     //!< every swept branch, in processing order
+    std::vector<Eigen::Vector3d> cut_world;  //!< accepted cutting points, world
+    std::size_t volume_pieces = 1;           //!< pieces of the mesh apart in the volume (each a part of its own)
+    bool upstream_cached = false;  //!< voxelize, field and skeleton from the stage cache (cache.dir) or an earlier run
+                                   //!< of the same segmentation
     std::shared_ptr<const InteriorMask> mask;  //!< kept with output.grids (level 0 only)
     std::shared_ptr<const ForceField> field;   //!< kept with output.grids (level 0 only)
     double seconds_voxelize = 0;               //!< seconds voxelizing

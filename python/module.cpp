@@ -14,6 +14,7 @@
 #include "core/metrics.hpp"
 #include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
+#include "pipeline/upstream.hpp"
 #include "skeleton/skeleton.hpp"
 #include "voxel/field.hpp"
 #include "voxel/volume.hpp"
@@ -304,11 +305,10 @@ py::dict skeleton_py(const PointsIn& V, const FacesIn& F, const py::object& conf
     const TriangleSoup soup = soup_of(V, F);
     const Mesh mesh = build_mesh(soup);
     auto [sk, geom] = released([&] {
-        VoxelizeResult vox = voxelize_for_field(soup, c);
-        const ForceField field = compute_field(vox.mask, field_options(c));
-        SkeletonOptions so = skeleton_options(c);
-        so.genus_cap = surface_genus(mesh.tri).value_or(-1);
-        return std::pair{compute_skeleton(field, interior_volume(vox.mask, std::move(vox.topology)), so), field.geom};
+        UpstreamOptions uo = upstream_options(c);
+        uo.skeleton.genus_cap = surface_genus(mesh.tri).value_or(-1);
+        Upstream up = compute_upstream(soup, uo);
+        return std::pair{std::move(up.skeleton), up.field.geom};
     });
     py::dict d = skeleton_dict(sk, geom);
     d["transform"] = transform_of(geom);

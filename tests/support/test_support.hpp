@@ -24,15 +24,15 @@ inline bool under_ci() {
 }
 
 //! Skips the test, visibly, when the shared data folder is absent; under CI=true, fails it.
-#define SKELSEG_REQUIRE_DATA(var)                                                                      \
-    const auto var##_opt = ::skelseg::data_dir();                                                      \
-    if (!var##_opt) {                                                                                  \
-        if (::skelseg::test::under_ci())                                                               \
-            FAIL() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()         \
-                   << "' and CI=true: the data-dependent tests must run (set SKELSEG_DATA)";          \
-        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()       \
-                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                                  \
-    }                                                                                                  \
+#define SKELSEG_REQUIRE_DATA(var)                                                                \
+    const auto var##_opt = ::skelseg::data_dir();                                                \
+    if (!var##_opt) {                                                                            \
+        if (::skelseg::test::under_ci())                                                         \
+            FAIL() << "shared data not found at '" << ::skelseg::data_dir_candidate().string()   \
+                   << "' and CI=true: the data-dependent tests must run (set SKELSEG_DATA)";     \
+        GTEST_SKIP() << "shared data not found at '" << ::skelseg::data_dir_candidate().string() \
+                     << "' (set SKELSEG_DATA or -DSKELSEG_DATA_DIR)";                            \
+    }                                                                                            \
     const std::filesystem::path var = *var##_opt
 
 //! A fresh, empty folder for one test, removed afterwards.

@@ -1,0 +1,34 @@
+#include "pipeline/upstream.hpp"
+
+#include <chrono>
+
+namespace skelseg {
+
+UpstreamOptions upstream_options(const Config& config) {
+    return {volume_voxelize_options(config), field_options(config), skeleton_options(config)};
+}
+
+Upstream compute_upstream(const TriangleSoup& soup, const UpstreamOptions& o) {
+    using Clock = std::chrono::steady_clock;
+    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    VoxelizeOptions voxel = o.voxel;
+    voxel.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
+    const GridGeometry grid = voxel_grid(soup, voxel);
+    check_field_memory(grid, grid.size(), o.field);
+    Upstream up;
+    auto t = Clock::now();
+    up.vox = voxelize(soup, voxel);
+    up.seconds_voxelize = since(t);
+    t = Clock::now();
+    up.field = compute_field(up.vox.mask, o.field);
+    up.seconds_field = since(t);
+    // The volume takes the topology voxelize counted (when it did), not counting it again.
+    up.volume = interior_volume(up.vox.mask, std::move(up.vox.topology));
+    up.vox.topology.reset();
+    t = Clock::now();
+    up.skeleton = compute_skeleton(up.field, up.volume, o.skeleton);
+    up.seconds_skeleton = up.volume.seconds_topology + since(t);
+    return up;
+}
+
+}  // namespace skelseg
