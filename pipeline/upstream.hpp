@@ -24,10 +24,10 @@ UpstreamOptions upstream_options(const Config& config);
 
 //! A mesh's upstream stages and what each took.
 struct Upstream {
-    VoxelizeResult vox;       //!< the voxelization (its topology moved into `volume`)
-    ForceField field;         //!< the repulsive force
-    InteriorVolume volume;    //!< the interior, its distances and topology
-    SkeletonResult skeleton;  //!< the skeleton
+    VoxelizeResult vox;             //!< the voxelization (its topology moved into `volume`)
+    ForceField field;               //!< the repulsive force
+    InteriorVolume volume;          //!< the interior, its distances and topology
+    SkeletonResult skeleton;        //!< the skeleton
     double seconds_voxelize = 0.0;  //!< the voxelization
     double seconds_field = 0.0;     //!< the field
     double seconds_skeleton = 0.0;  //!< the topology's count and the skeleton
