@@ -5,6 +5,9 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
 #include <cmath>
 #include <optional>
 #include <tuple>
@@ -91,6 +94,71 @@ void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius,
     std::sort(ring.begin(), ring.end());
 }
 
+// A fit over a radius varies over distances of the radius, not of the edges: where the mesh is
+// finer than kCentreSpacing radii, a vertex that near an earlier fit's centre (with its normal
+// within 45 degrees) takes that fit instead of one of its own. The cost is then set by the
+// surface's area in fits, not by its vertices. 3/16 of the radius (3/8 voxel at contour.radius 2)
+// lies below the dev split's edges (10th to 90th percentile 0.92–1.69 voxels), so its meshes fit
+// at nearly every vertex (1 − RI the same to the third digit; a quarter of the radius moved one
+// vase by 0.22), while on armadillo_15k subdivided 64 times the whole segmentation takes 20 s
+// instead of 82.
+constexpr double kCentreSpacing = 0.1875;
+constexpr double kCentreNormalCos = 0.7071;
+
+// Per vertex, the vertex whose fit it takes: itself (a centre), or the nearest centre within
+// `spacing` whose normal agrees with its own, centres chosen greedily in index order (the first
+// vertex of a patch is its centre). 0 spacing: every vertex is a centre.
+std::vector<int> fit_centres(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing) {
+    const std::size_t n = mesh.n_vertices();
+    std::vector<int> centre(n);
+    for (std::size_t i = 0; i < n; ++i) centre[i] = static_cast<int>(i);
+    if (!(spacing > 0.0)) return centre;
+    auto cell_of = [&](const Eigen::Vector3d& p) {
+        return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / spacing)),
+                                           static_cast<std::int64_t>(std::floor(p.y() / spacing)),
+                                           static_cast<std::int64_t>(std::floor(p.z() / spacing))};
+    };
+    // Centres by cell; cells whose keys collide share a list (the distance test sorts them out).
+    std::unordered_map<std::uint64_t, std::vector<int>> cells;
+    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+        return static_cast<std::uint64_t>(x * 73856093) ^ static_cast<std::uint64_t>(y * 19349663) ^
+               static_cast<std::uint64_t>(z * 83492791);
+    };
+    // The nearest centre within spacing whose normal agrees with vertex i's, or −1.
+    auto nearest = [&](std::size_t i) {
+        const Eigen::Vector3d p = vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(i))));
+        const auto c = cell_of(p);
+        int best = -1;
+        double bd = spacing;
+        for (std::int64_t dz = -1; dz <= 1; ++dz)
+            for (std::int64_t dy = -1; dy <= 1; ++dy)
+                for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                    const auto it = cells.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+                    if (it == cells.end()) continue;
+                    for (int q : it->second) {
+                        const auto qi = static_cast<std::size_t>(q);
+                        if (normals[qi].dot(normals[i]) < kCentreNormalCos) continue;
+                        const double d = (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(q)))) - p).norm();
+                        if (d < bd || (d == bd && q < best)) {
+                            best = q;
+                            bd = d;
+                        }
+                    }
+                }
+        return best;
+    };
+    std::vector<std::uint8_t> is_centre(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (normals[i].norm() == 0.0 || nearest(i) >= 0) continue;
+        is_centre[i] = 1;
+        const auto c = cell_of(vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(i)))));
+        cells[key(c[0], c[1], c[2])].push_back(static_cast<int>(i));
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        if (!is_centre[i] && normals[i].norm() > 0.0) centre[i] = nearest(i);
+    return centre;
+}
+
 // GCC 12 flags the fixed-size SVD's last singular value as maybe uninitialized: Eigen fills all
 // five in compute() through a loop it cannot follow.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -163,6 +231,11 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
     k.kmax.assign(n, 0.0);
     std::vector<std::uint8_t> fitted(n, 0);
     const double sign = orientation != 0.0 ? (orientation < 0.0 ? -1.0 : 1.0) : surface_orientation(mesh);
+    std::vector<Eigen::Vector3d> normals(n);
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+        normals[i] = vertex_normal(mesh, mesh.vertex_handle(static_cast<unsigned>(i)), sign);
+    });
+    const std::vector<int> centre = fit_centres(mesh, normals, kCentreSpacing * radius);
     // Each thread's vertex flags for the neighbourhoods, all zero between vertices: one array per
     // thread, not one per chunk of the loop.
     tbb::enumerable_thread_specific<std::vector<std::uint8_t>> seen_of(radius > 0.0 ? n : 0, std::uint8_t{0});
@@ -171,8 +244,9 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
         std::vector<std::uint8_t>& seen = seen_of.local();
         FitScratch scratch;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            if (centre[i] != static_cast<int>(i)) continue;
             const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
-            const Eigen::Vector3d normal = vertex_normal(mesh, vh, sign);
+            const Eigen::Vector3d& normal = normals[i];
             if (normal.norm() == 0.0) continue;
             neighbourhood(mesh, vh, radius, ring, seen);
             if (ring.size() < 5) continue;
@@ -182,6 +256,14 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
             fitted[i] = 1;
         }
     });
+    for (std::size_t i = 0; i < n; ++i) k.fits += centre[i] == static_cast<int>(i) && fitted[i];
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto c = static_cast<std::size_t>(centre[i]);
+        if (c == i) continue;
+        k.kmin[i] = k.kmin[c];
+        k.kmax[i] = k.kmax[c];
+        fitted[i] = fitted[c];
+    }
     double sum = 0.0;
     std::size_t count = 0;
     for (std::size_t i = 0; i < n; ++i)

@@ -229,4 +229,9 @@ TEST(Curvature, AFinerTessellationFitsTheSamePatchOverARadius) {
     ASSERT_GT(scale / static_cast<double>(count), 0.1);
     EXPECT_LT(off_radius, 0.25 * scale) << "over the radius, the fine mesh's curvature is the coarse one's";
     EXPECT_GT(off_ring, 2 * off_radius) << "over the 2-ring, it is not";
+    // The fine mesh's edges are a quarter of the coarse ones, an eighth of the radius: the fits are
+    // shared among the vertices within 3/16 of the radius (a quarter of them fit), not one per vertex.
+    EXPECT_EQ(ring_fit.fits, fine.n_vertices());
+    EXPECT_LT(radius_fit.fits, fine.n_vertices() / 3);
+    EXPECT_GT(radius_fit.fits, coarse.n_vertices());
 }
