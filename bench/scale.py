@@ -6,14 +6,12 @@
 Faces: the mesh (default armadillo_15k from the shared data folder) and its midpoint
 subdivisions (each triangle into four, the surface unchanged), written by this script into a
 temporary folder, segmented at the default grid. Grid: the mesh itself at each resolution. Each
-run is a fresh process; seconds per stage come from report.json, the whole process's wall time
-and peak memory from the operating system (wait4). Medians of --reps runs; each ratio is to the
-table's first row.
+run is a fresh process; its wall time is measured here, its seconds per stage and peak memory
+come from its report.json. Medians of --reps runs; each ratio is to the table's first row.
 """
 import argparse
 import json
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -74,20 +72,29 @@ def write_off(path, V, F):
         f.writelines(f"3 {a} {b} {c}\n" for a, b, c in F)
 
 
+def write_subdivisions(mesh, times, folder):
+    """sub1.off .. sub{times}.off in folder: the mesh subdivided once, twice, ... Run in a process
+    of its own, so that the benchmark's own memory stays small (a forked child starts with it)."""
+    V, F = read_mesh(mesh)
+    for n in range(1, times + 1):
+        V, F = subdivide(V, F)
+        write_off(os.path.join(folder, f"sub{n}.off"), V, F)
+
+
 def run(skelseg, mesh, out, sets):
-    """One segmentation: report.json's seconds and parts, the process's wall seconds and peak MB."""
+    """One segmentation: report.json's seconds and parts, the process's wall seconds, and its peak
+    resident memory in MB (report.json's peak_rss_kb)."""
     cmd = [skelseg, "--quiet", "segment", mesh, "-o", out, "--set", "cache.enable=false"]
     for s in sets:
         cmd += ["--set", s]
     t = time.monotonic()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(p.pid, 0)
+    p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - t
-    if status != 0:
-        sys.exit(f"scale: {' '.join(cmd)} failed: {p.stderr.read().decode().strip()}")
+    if p.returncode != 0:
+        sys.exit(f"scale: {' '.join(cmd)} failed: {p.stderr.strip()}")
     with open(os.path.join(out, "report.json")) as f:
         r = json.load(f)
-    return r, wall, usage.ru_maxrss / 1024
+    return r, wall, r["peak_rss_kb"] / 1024
 
 
 def median_row(skelseg, mesh, out, sets, reps):
@@ -119,21 +126,23 @@ def main():
     ap.add_argument("--subdivisions", type=int, default=3)
     ap.add_argument("--resolutions", default="96,128,192,256")
     ap.add_argument("--skelseg", default=os.path.join(ROOT, "build", "release", "skelseg"))
+    ap.add_argument("--write-subdivisions", metavar="FOLDER", help=argparse.SUPPRESS)
     args = ap.parse_args()
     data = os.environ.get("SKELSEG_DATA", os.path.join(ROOT, "..", "shared", "data"))
     mesh = args.mesh or os.path.join(data, "meshes", "armadillo_15k.obj")
     if not os.path.exists(mesh):
         sys.exit(f"scale: mesh '{mesh}' not found (set SKELSEG_DATA or pass --mesh)")
+    if args.write_subdivisions:
+        write_subdivisions(mesh, args.subdivisions, args.write_subdivisions)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
-        V, F = read_mesh(mesh)
-        faces = [(f"{len(F)} faces (the mesh)", mesh)]
-        for n in range(1, args.subdivisions + 1):
-            V, F = subdivide(V, F)
-            path = os.path.join(tmp, f"sub{n}.off")
-            write_off(path, V, F)
-            faces.append((f"{len(F)} faces ({4 ** n}×)", path))
+        subprocess.run([sys.executable, __file__, "--write-subdivisions", tmp, "--mesh", mesh, "--subdivisions",
+                        str(args.subdivisions)], check=True)
+        faces = [("the mesh", mesh)] + [(f"{4 ** n}×", os.path.join(tmp, f"sub{n}.off"))
+                                         for n in range(1, args.subdivisions + 1)]
         rows = [(label, median_row(args.skelseg, path, out, [], args.reps)) for label, path in faces]
+        rows = [(f"{r['faces']} ({label})", r) for label, r in rows]
         print(f"Faces: {os.path.basename(mesh)} and its midpoint subdivisions at the default grid.\n")
         table(rows, "faces")
         for (label, r), (_, prev) in zip(rows[1:], rows[:-1]):
