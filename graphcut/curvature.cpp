@@ -105,6 +105,59 @@ void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius,
 constexpr double kCentreSpacing = 0.1875;
 constexpr double kCentreNormalCos = 0.7071;
 
+// The fit centres chosen so far, bucketed in cells of `spacing`; cells whose keys collide share a
+// list (the distance test sorts them out).
+class CentreGrid {
+public:
+    CentreGrid(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing)
+        : mesh_(mesh), normals_(normals), spacing_(spacing) {}
+
+    void insert(std::size_t i) { cells_[key(cell_of(point(i)), 0, 0, 0)].push_back(static_cast<int>(i)); }
+
+    // The nearest centre within spacing whose normal agrees with vertex i's (the lower index on a
+    // tie), or −1.
+    int nearest(std::size_t i) const {
+        const Eigen::Vector3d p = point(i);
+        const auto c = cell_of(p);
+        int best = -1;
+        double bd = spacing_;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) visit(key(c, dx, dy, dz), i, p, best, bd);
+        return best;
+    }
+
+private:
+    void visit(std::uint64_t cell, std::size_t i, const Eigen::Vector3d& p, int& best, double& bd) const {
+        const auto it = cells_.find(cell);
+        if (it == cells_.end()) return;
+        for (int q : it->second) {
+            if (normals_[static_cast<std::size_t>(q)].dot(normals_[i]) < kCentreNormalCos) continue;
+            const double d = (point(static_cast<std::size_t>(q)) - p).norm();
+            if (d < bd || (d == bd && q < best)) {
+                best = q;
+                bd = d;
+            }
+        }
+    }
+    Eigen::Vector3d point(std::size_t i) const {
+        return vec(mesh_.point(mesh_.vertex_handle(static_cast<unsigned>(i))));
+    }
+    std::array<std::int64_t, 3> cell_of(const Eigen::Vector3d& p) const {
+        return {static_cast<std::int64_t>(std::floor(p.x() / spacing_)),
+                static_cast<std::int64_t>(std::floor(p.y() / spacing_)),
+                static_cast<std::int64_t>(std::floor(p.z() / spacing_))};
+    }
+    static std::uint64_t key(const std::array<std::int64_t, 3>& c, int dx, int dy, int dz) {
+        return static_cast<std::uint64_t>((c[0] + dx) * 73856093) ^ static_cast<std::uint64_t>((c[1] + dy) * 19349663) ^
+               static_cast<std::uint64_t>((c[2] + dz) * 83492791);
+    }
+    const TriMesh& mesh_;
+    const std::vector<Eigen::Vector3d>& normals_;
+    double spacing_;
+    std::unordered_map<std::uint64_t, std::vector<int>> cells_;
+};
+
 // Per vertex, the vertex whose fit it takes: itself (a centre), or the nearest centre within
 // `spacing` whose normal agrees with its own, centres chosen greedily in index order (the first
 // vertex of a patch is its centre). 0 spacing: every vertex is a centre.
@@ -113,50 +166,31 @@ std::vector<int> fit_centres(const TriMesh& mesh, const std::vector<Eigen::Vecto
     std::vector<int> centre(n);
     for (std::size_t i = 0; i < n; ++i) centre[i] = static_cast<int>(i);
     if (!(spacing > 0.0)) return centre;
-    auto cell_of = [&](const Eigen::Vector3d& p) {
-        return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / spacing)),
-                                           static_cast<std::int64_t>(std::floor(p.y() / spacing)),
-                                           static_cast<std::int64_t>(std::floor(p.z() / spacing))};
-    };
-    // Centres by cell; cells whose keys collide share a list (the distance test sorts them out).
-    std::unordered_map<std::uint64_t, std::vector<int>> cells;
-    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-        return static_cast<std::uint64_t>(x * 73856093) ^ static_cast<std::uint64_t>(y * 19349663) ^
-               static_cast<std::uint64_t>(z * 83492791);
-    };
-    // The nearest centre within spacing whose normal agrees with vertex i's, or −1.
-    auto nearest = [&](std::size_t i) {
-        const Eigen::Vector3d p = vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(i))));
-        const auto c = cell_of(p);
-        int best = -1;
-        double bd = spacing;
-        for (std::int64_t dz = -1; dz <= 1; ++dz)
-            for (std::int64_t dy = -1; dy <= 1; ++dy)
-                for (std::int64_t dx = -1; dx <= 1; ++dx) {
-                    const auto it = cells.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
-                    if (it == cells.end()) continue;
-                    for (int q : it->second) {
-                        const auto qi = static_cast<std::size_t>(q);
-                        if (normals[qi].dot(normals[i]) < kCentreNormalCos) continue;
-                        const double d = (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(q)))) - p).norm();
-                        if (d < bd || (d == bd && q < best)) {
-                            best = q;
-                            bd = d;
-                        }
-                    }
-                }
-        return best;
-    };
+    CentreGrid grid(mesh, normals, spacing);
     std::vector<std::uint8_t> is_centre(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
-        if (normals[i].norm() == 0.0 || nearest(i) >= 0) continue;
+        if (normals[i].norm() == 0.0 || grid.nearest(i) >= 0) continue;
         is_centre[i] = 1;
-        const auto c = cell_of(vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(i)))));
-        cells[key(c[0], c[1], c[2])].push_back(static_cast<int>(i));
+        grid.insert(i);
     }
     for (std::size_t i = 0; i < n; ++i)
-        if (!is_centre[i] && normals[i].norm() > 0.0) centre[i] = nearest(i);
+        if (!is_centre[i] && normals[i].norm() > 0.0) centre[i] = grid.nearest(i);
     return centre;
+}
+
+// Every vertex that is no centre takes its centre's curvatures (and whether it had a fit); counts
+// the fits made.
+void share_fits(const std::vector<int>& centre, PrincipalCurvatures& k, std::vector<std::uint8_t>& fitted) {
+    for (std::size_t i = 0; i < centre.size(); ++i) {
+        const auto c = static_cast<std::size_t>(centre[i]);
+        if (c == i) {
+            k.fits += fitted[i];
+            continue;
+        }
+        k.kmin[i] = k.kmin[c];
+        k.kmax[i] = k.kmax[c];
+        fitted[i] = fitted[c];
+    }
 }
 
 // GCC 12 flags the fixed-size SVD's last singular value as maybe uninitialized: Eigen fills all
@@ -256,14 +290,7 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
             fitted[i] = 1;
         }
     });
-    for (std::size_t i = 0; i < n; ++i) k.fits += centre[i] == static_cast<int>(i) && fitted[i];
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto c = static_cast<std::size_t>(centre[i]);
-        if (c == i) continue;
-        k.kmin[i] = k.kmin[c];
-        k.kmax[i] = k.kmax[c];
-        fitted[i] = fitted[c];
-    }
+    share_fits(centre, k, fitted);
     double sum = 0.0;
     std::size_t count = 0;
     for (std::size_t i = 0; i < n; ++i)
