@@ -185,13 +185,6 @@ std::optional<UpstreamLevel> read_upstream(StageCache& cache, const CacheKey& ke
     }
 }
 
-// The voxelization's options at a level: the padding the field's charge layers and the shell need.
-VoxelizeOptions level_voxel_options(const SegmentOptions& o) {
-    VoxelizeOptions v = o.voxel;
-    v.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
-    return v;
-}
-
 // Voxelize, field and skeleton of a level, or what `memo` (this segmentation's earlier levels)
 // or the stage cache (cache.dir) holds of them for this mesh and these upstream parameters (not
 // with output.grids, which needs the field itself). Sets the level's grid, skeleton, timings and
@@ -555,8 +548,7 @@ private:
 }  // namespace
 
 void check_grid_memory(const TriMesh& mesh, const SegmentOptions& o) {
-    const GridGeometry grid = voxel_grid(soup_of(mesh), level_voxel_options(o));
-    check_field_memory(grid, grid.size(), o.field);
+    check_upstream_memory(soup_of(mesh), {o.voxel, o.field, o.skeleton});
 }
 
 double curvature_radius(const TriMesh& mesh, const SegmentOptions& o) {

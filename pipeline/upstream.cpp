@@ -8,13 +8,25 @@ UpstreamOptions upstream_options(const Config& config) {
     return {volume_voxelize_options(config), field_options(config), skeleton_options(config)};
 }
 
+namespace {
+// The voxelization's options: the padding the field's charge layers and the shell need.
+VoxelizeOptions padded(const UpstreamOptions& o) {
+    VoxelizeOptions voxel = o.voxel;
+    voxel.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
+    return voxel;
+}
+}  // namespace
+
+void check_upstream_memory(const TriangleSoup& soup, const UpstreamOptions& o) {
+    const GridGeometry grid = voxel_grid(soup, padded(o));
+    check_field_memory(grid, grid.size(), o.field);
+}
+
 Upstream compute_upstream(const TriangleSoup& soup, const UpstreamOptions& o) {
     using Clock = std::chrono::steady_clock;
     auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-    VoxelizeOptions voxel = o.voxel;
-    voxel.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
-    const GridGeometry grid = voxel_grid(soup, voxel);
-    check_field_memory(grid, grid.size(), o.field);
+    const VoxelizeOptions voxel = padded(o);
+    check_upstream_memory(soup, o);
     Upstream up;
     auto t = Clock::now();
     up.vox = voxelize(soup, voxel);

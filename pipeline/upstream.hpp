@@ -33,6 +33,11 @@ struct Upstream {
     double seconds_skeleton = 0.0;  //!< the topology's count and the skeleton
 };
 
+//! Throws ConfigError when the grid of `soup` at these options would need more memory for its field
+//! than field.max_memory_gb allows, the interior bounded by the whole grid (compute_field checks
+//! the exact interior again).
+void check_upstream_memory(const TriangleSoup& soup, const UpstreamOptions& options);
+
 //! Voxelizes the soup, computes the field, the interior volume and the skeleton. A grid whose
 //! field would need more than field.max_memory_gb is refused (ConfigError) from its size alone,
 //! before voxelizing.

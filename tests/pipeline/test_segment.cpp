@@ -399,6 +399,21 @@ TEST(Segment, EverySharedMeshSegmentsAt96) {
     EXPECT_GT(refined, 0u) << "no refinement accepted a cut: the carry-over is untested";
 }
 
+namespace {
+// The mean 1 − RI of `labels` over the human segmentations of dev model `model` (none: a failure).
+double mean_one_minus_rand(const std::filesystem::path& data, const std::string& model, const TriMesh& mesh,
+                           const Labels& labels) {
+    double sum = 0;
+    int refs = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(data / "psb-dev/seg" / model)) {
+        sum += score_segmentation(mesh, labels, read_seg(entry.path(), mesh.n_faces())).rand_index;
+        ++refs;
+    }
+    EXPECT_GT(refs, 0) << "no reference segmentation of model " << model;
+    return refs > 0 ? sum / refs : 1.0;
+}
+}  // namespace
+
 TEST(Segment, LoneRingCutsOfOneCyclePairUp) {
     // The dev split's chair 101: its back is a frame (genus 1) whose loop the skeleton carries in
     // several branches, each with one cut that separates nothing alone. Paired, they cut the back
@@ -410,14 +425,7 @@ TEST(Segment, LoneRingCutsOfOneCyclePairUp) {
     std::size_t paired = 0;
     for (const auto& c : r.cuts) paired += c.accepted && !c.paired_with.empty();
     EXPECT_GE(paired, 1u);
-    double sum = 0;
-    int refs = 0;
-    for (const auto& entry : std::filesystem::directory_iterator(data / "psb-dev/seg/101")) {
-        sum += score_segmentation(m.mesh.tri, r.labels, read_seg(entry.path(), m.mesh.n_faces())).rand_index;
-        ++refs;
-    }
-    ASSERT_GT(refs, 0);
-    EXPECT_LT(sum / refs, 0.15);
+    EXPECT_LT(mean_one_minus_rand(data, "101", m.mesh.tri, r.labels), 0.15);
 }
 
 TEST(Segment, FingersSideBySideAreCutOff) {
@@ -430,14 +438,7 @@ TEST(Segment, FingersSideBySideAreCutOff) {
     Config config(segment_schema());
     const SegmentResult r = segment_mesh(m.mesh.tri, config);
     EXPECT_GE(r.parts, 7u);  // a palm and five fingers at least
-    double sum = 0;
-    int refs = 0;
-    for (const auto& entry : std::filesystem::directory_iterator(data / "psb-dev/seg/183")) {
-        sum += score_segmentation(m.mesh.tri, r.labels, read_seg(entry.path(), m.mesh.n_faces())).rand_index;
-        ++refs;
-    }
-    ASSERT_GT(refs, 0);
-    EXPECT_LT(sum / refs, 0.2);
+    EXPECT_LT(mean_one_minus_rand(data, "183", m.mesh.tri, r.labels), 0.2);
     expect_closed_loops(m.mesh.tri, r);
 }
 
