@@ -11,6 +11,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <stdexcept>
 
 namespace skelseg {
 namespace {
@@ -117,7 +118,14 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
             .flag("contour.required", &O::contour_required,
                   "with a contour method, drop a cutting point whose zone has no surviving contour (false: cut without "
                   "one)")
-            .choice("boundary.weight", &O::weight, edge_weight_names(), "edge weight of the graph cut")
+            .choice("boundary.capacity", &O::capacity,
+                    {{"curvature", BoundaryCapacity::Curvature}, {"weight", BoundaryCapacity::Weight}},
+                    "edge capacity of the graphcut methods: length / (epsilon + kappa^2), kappa the fitted "
+                    "curvature's normalised kappa_min (as contour.threshold), or boundary.weight")
+            .number("boundary.curvature_epsilon", &O::curvature_epsilon, 1e-6, 100.0,
+                    "epsilon of the curvature capacity, in units of kappa^2")
+            .choice("boundary.weight", &O::weight, edge_weight_names(),
+                    "edge weight of the graph cut with boundary.capacity = \"weight\"")
             .flag("zone.footprint", &O::zone_footprint,
                   "limit a zone to faces that project onto the cross-section's connected piece (false: a ball of "
                   "zone.radius_scale radii)")
@@ -152,7 +160,12 @@ BoundaryOptions boundary_options(const Config& c) {
     return boundary_keys().read(c);
 }
 
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation,
+std::optional<EdgeWeight> boundary_edge_weight(const BoundaryOptions& o) {
+    if (o.method == BoundaryMethod::Contour || o.capacity != BoundaryCapacity::Weight) return std::nullopt;
+    return o.weight;
+}
+
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, std::optional<EdgeWeight> weight, double orientation,
                                    const WeightOptions& weights, double curvature_radius) {
     BoundaryMesh bm;
     bm.mesh = &mesh;
@@ -197,7 +210,7 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, doubl
         for (const auto u : mesh.vv_range(v)) ring.push_back(u.idx());
     }
     bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation, curvature_radius));
-    bm.weight = edge_weights(mesh, weight, weights);
+    if (weight) bm.weight = edge_weights(mesh, *weight, weights);
     return bm;
 }
 
@@ -347,8 +360,8 @@ void feature_contours(const BoundaryMesh& bm, const std::vector<int>& zone, cons
             zr.used_contour = static_cast<int>(c);
 }
 
-// The min-cut graph over the graph faces: an edge per shared mesh edge, its capacity the edge
-// weight (or, for the contour method, length / (1 + concavity)), cheaper on the contours used.
+// The min-cut graph over the graph faces: an edge per shared mesh edge, its capacity the
+// options' (the contour method: length / (1 + concavity)), cheaper on the contours used.
 CutGraph cut_graph(const BoundaryMesh& bm, const ZoneGraph& zg, const BoundaryOptions& o) {
     CutGraph g;
     g.nodes = zg.faces.size();
@@ -361,12 +374,14 @@ CutGraph cut_graph(const BoundaryMesh& bm, const ZoneGraph& zg, const BoundaryOp
             if (h < 0 || zg.node[static_cast<std::size_t>(h)] < 0 || h < zg.faces[a]) continue;
             const auto ei = static_cast<std::size_t>(bm.face_edges[f][k]);
             const auto [va, vb] = bm.edge_vertices[ei];
-            double cap = bm.weight[ei];
-            if (o.method == BoundaryMethod::Contour) {
-                const double kap =
-                    0.5 * (bm.kappa[static_cast<std::size_t>(va)] + bm.kappa[static_cast<std::size_t>(vb)]);
+            const double kap = 0.5 * (bm.kappa[static_cast<std::size_t>(va)] + bm.kappa[static_cast<std::size_t>(vb)]);
+            double cap = 0.0;
+            if (o.method == BoundaryMethod::Contour)
                 cap = bm.edge_length[ei] / (1.0 + std::max(0.0, -kap));
-            }
+            else if (o.capacity == BoundaryCapacity::Curvature)
+                cap = bm.edge_length[ei] / (o.curvature_epsilon + kap * kap);
+            else
+                cap = bm.weight[ei];
             if (zg.contour_vertex[static_cast<std::size_t>(va)] && zg.contour_vertex[static_cast<std::size_t>(vb)])
                 cap *= o.contour_bias;
             if (!zg.outside.empty() &&
@@ -640,6 +655,8 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
 Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
                        const BoundaryOptions& o) {
     o.validate();
+    if (boundary_edge_weight(o) && bm.weight.size() != bm.edge_length.size())
+        throw std::invalid_argument("find_boundary: boundary.capacity = \"weight\" on a mesh prepared without one");
     Boundary bd = boundary_of_zones(bm, labels, zones, o);
     const bool limited =
         std::any_of(zones.begin(), zones.end(), [](const ZoneRequest& z) { return bool(z.around_section); });

@@ -10,13 +10,19 @@
 //! the sink; the min cut of the face graph between them is a closed loop through the zone.
 //!
 //! The three `boundary.method`s differ only in the edge capacities of that cut:
-//! - `graphcut`: the RM weight (the duo-spheres paper's choice for boundaries);
+//! - `graphcut`: the `boundary.capacity` of each edge;
 //! - `contour`: edge length, cheaper on concave edges (1/(1 + max(0, −κ̂))), and the longest
 //!   surviving feature contour's edges scaled by `boundary.contour_bias`. On the annulus a zone
 //!   is, this min cut is the shortest closed path around the part that follows the contour: the
 //!   contour "completed to a closed loop by a shortest path";
-//! - `contour+graphcut`: RM with the contour's edges scaled by `boundary.contour_bias`.
+//! - `contour+graphcut`: the `boundary.capacity` with the contour's edges scaled by
+//!   `boundary.contour_bias`.
 //! With a contour method, a zone with no surviving contour gives no cut.
+//!
+//! `boundary.capacity` is `curvature` (length / (ε + κ̂²), κ̂ the normalised κ_min of the fitted
+//! curvature: the RM weight's continuous form, measured at a scale set by the voxels, so a finer
+//! tessellation of the same surface gives the same cut) or `weight` (one of the duo-spheres
+//! paper's six, `boundary.weight`, the short-cut paper's RM by default; each from the one-ring).
 
 #include "core/config.hpp"
 #include "core/labels.hpp"
@@ -27,6 +33,7 @@
 
 #include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,17 +44,27 @@ enum class BoundaryMethod { Contour, GraphCut, ContourGraphCut };
 //! The method's config name.
 const char* to_string(BoundaryMethod m);
 
+//! boundary.capacity: what an edge costs in the min cut of the graphcut methods.
+enum class BoundaryCapacity { Curvature, Weight };
+
 //! The boundary stage's options (zone.*, contour.*, boundary.* keys).
 struct BoundaryOptions {
     BoundaryMethod method = BoundaryMethod::ContourGraphCut;  //!< boundary.method
-    double zone_scale = 3.0;             //!< d = zone_scale · max(σ · voxel size, mean edge length)
-    double zone_sigma = 1.0;             //!< σ of that formula, voxels (docs/method.md §7: not skeleton.step)
-    double zone_radius_scale = 2.0;      //!< zone faces lie within this many inscribed radii of c (plus d)
-    double contour_threshold = -1.0;     //!< concave feature vertices: normalised κ_min below this
-    double contour_angle = 45.0;         //!< degrees: a contour's plane normal must be this close to n
-    double contour_bias = 0.1;           //!< capacity factor of the contour's edges
-    bool contour_required = false;       //!< with a contour method, a zone without a surviving contour gives no cut
-    EdgeWeight weight = EdgeWeight::RM;  //!< the min cut's edge capacity
+    double zone_scale = 3.0;          //!< d = zone_scale · max(σ · voxel size, mean edge length)
+    double zone_sigma = 1.0;          //!< σ of that formula, voxels (docs/method.md §7: not skeleton.step)
+    double zone_radius_scale = 2.0;   //!< zone faces lie within this many inscribed radii of c (plus d)
+    double contour_threshold = -1.0;  //!< concave feature vertices: normalised κ_min below this
+    double contour_angle = 45.0;      //!< degrees: a contour's plane normal must be this close to n
+    double contour_bias = 0.1;        //!< capacity factor of the contour's edges
+    bool contour_required = false;    //!< with a contour method, a zone without a surviving contour gives no cut
+    //! The graphcut methods' edge capacity: length / (ε + κ̂²) from the fitted curvature, or
+    //! `weight`.
+    BoundaryCapacity capacity = BoundaryCapacity::Curvature;
+    //! ε of the curvature capacity, in units of κ̂² (κ̂ = 1 is the mesh's mean curvature): an edge
+    //! where the surface is flat or bends only along the cut costs 1/ε = 100 times one at mean
+    //! curvature, per unit length.
+    double curvature_epsilon = 0.01;
+    EdgeWeight weight = EdgeWeight::RM;  //!< the edge capacity with `capacity = weight`
     //! Zones limited to the surface around the cross-section's connected piece (ZoneRequest::
     //! around_section, which the caller builds with this margin); false: balls of zone_radius_scale radii.
     bool zone_footprint = true;
@@ -79,6 +96,8 @@ const OptionKeys<BoundaryOptions>& boundary_keys();
 ParamSchema boundary_schema();
 //! The options of a resolved config holding boundary_schema() keys.
 BoundaryOptions boundary_options(const Config& config);
+//! The edge weight the options' min cut reads, or none (the curvature capacity, the contour method).
+std::optional<EdgeWeight> boundary_edge_weight(const BoundaryOptions& options);
 
 //! Everything about a mesh the boundary stage needs, computed once per mesh.
 struct BoundaryMesh {
@@ -91,14 +110,15 @@ struct BoundaryMesh {
     std::vector<std::array<int, 2>> edge_vertices;  //!< per edge, its two vertices
     std::vector<double> edge_length;                //!< per edge
     std::vector<double> kappa;                      //!< normalised κ_min per vertex
-    std::vector<double> weight;                     //!< the chosen weight per edge
+    std::vector<double> weight;                     //!< the chosen weight per edge (empty: none chosen)
     std::vector<std::vector<int>> vertex_ring;      //!< one-ring neighbours of each vertex, in order
     double mean_edge = 0.0;                         //!< mean edge length
     double total_area = 0.0;                        //!< the mesh's area
 };
 //! `orientation`: as principal_curvatures takes it (0: from this mesh; a part passes its mesh's).
 //! `curvature_radius`: as principal_curvatures takes it (world; 0: the 2-ring alone).
-BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, EdgeWeight weight, double orientation = 0.0,
+//! `weight`: the edge weight to compute (boundary_edge_weight), or none.
+BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, std::optional<EdgeWeight> weight, double orientation = 0.0,
                                    const WeightOptions& weights = {}, double curvature_radius = 0.0);
 
 //! One restricting zone.

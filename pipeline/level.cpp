@@ -581,8 +581,8 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
             if (prepared) {
                 bm = &prepared();
             } else {
-                own.emplace(
-                    prepare_boundary_mesh(mesh, o.boundary.weight, orientation, o.weights, curvature_radius(mesh, o)));
+                own.emplace(prepare_boundary_mesh(mesh, boundary_edge_weight(o.boundary), orientation, o.weights,
+                                                  curvature_radius(mesh, o)));
                 bm = &*own;
             }
             run.seconds_prepare = since(t);

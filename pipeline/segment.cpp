@@ -288,15 +288,14 @@ void relabel(SegmentResult& result, const Labels& labels, const std::vector<std:
         result.paths[static_cast<std::size_t>(result.labels[f])] = paths[static_cast<std::size_t>(labels[f])];
 }
 
-// `whole_mesh`: the whole mesh's boundary data for the creases and merges (RM weights, default
-// weight options); level 0 takes it where its own boundary options are those.
+// `whole_mesh`: the whole mesh's boundary data (with `o`'s edge weight), for level 0, the
+// creases and the merges.
 SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double orientation,
                            const PreparedBoundary& whole_mesh, UpstreamMemo& memo) {
     SegmentResult result;
     Labels labels;
     std::vector<std::vector<int>> paths;
-    const bool same = o.boundary.weight == EdgeWeight::RM && o.weights == WeightOptions{};
-    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, memo, same ? whole_mesh : PreparedBoundary{});
+    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, memo, whole_mesh);
     relabel(result, labels, paths);
     return result;
 }
@@ -432,7 +431,9 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
     // when first needed.
     std::optional<BoundaryMesh> whole;
     const PreparedBoundary whole_mesh = [&]() -> const BoundaryMesh& {
-        if (!whole) whole = prepare_boundary_mesh(mesh, EdgeWeight::RM, orientation, {}, curvature_radius(mesh, o));
+        if (!whole)
+            whole = prepare_boundary_mesh(mesh, boundary_edge_weight(o.boundary), orientation, o.weights,
+                                          curvature_radius(mesh, o));
         return *whole;
     };
     // The reruns below meet level 0 and the parts that come out the same again: their upstream
