@@ -5,6 +5,7 @@
 // the sleeve bind at most points (the tests' helices). The counter is the time per point.
 // Run: build/release/bench/bench_skeleton
 #include "noisy_helix.hpp"
+#include "skeleton/detail/smoothing.hpp"
 #include "skeleton/smoothing.hpp"
 
 #include <benchmark/benchmark.h>

@@ -3,6 +3,7 @@
 // Run: build/release/bench/bench_voxel
 #include "core/data_path.hpp"
 #include "core/mesh_io.hpp"
+#include "voxel/detail/distance.hpp"
 #include "voxel/distance.hpp"
 #include "voxel/section.hpp"
 #include "voxel/topology.hpp"
@@ -62,7 +63,7 @@ void BM_InteriorDistance(benchmark::State& state) {
 void BM_InteriorDistanceOpenVdb(benchmark::State& state) {
     if (!armadillo()) return state.SkipWithError("shared data not found (set SKELSEG_DATA)");
     const InteriorMask& m = mask_at(static_cast<int>(state.range(0)));
-    for (auto _ : state) benchmark::DoNotOptimize(interior_distance_openvdb(m));
+    for (auto _ : state) benchmark::DoNotOptimize(detail::interior_distance_openvdb(m));
 }
 
 // AreaCS through every 50th interior voxel, its plane's normal turning by the golden angle

@@ -1,4 +1,5 @@
 #include "core/metrics.hpp"
+#include "core/detail/metrics.hpp"
 
 #include "core/errors.hpp"
 

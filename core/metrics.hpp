@@ -49,12 +49,4 @@ ReferenceScores score_against(const TriMesh& mesh, const Labels& segmentation, c
 //! `skelseg eval --json` hold; `names` names the references (none: unnamed).
 nlohmann::json to_json(const ReferenceScores& s, const std::vector<std::string>& names = {});
 
-namespace detail {
-//! Geodesic distance (shortest paths along mesh edges) from the vertices `sources` to every
-//! vertex. With `settle`, the search stops once those vertices have their distances; farther
-//! ones may then be left too large.
-std::vector<double> geodesic_distance(const TriMesh& mesh, const std::vector<int>& sources,
-                                      const std::vector<int>& settle = {});
-}  // namespace detail
-
 }  // namespace skelseg

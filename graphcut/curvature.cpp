@@ -1,4 +1,5 @@
 #include "graphcut/curvature.hpp"
+#include "graphcut/detail/curvature.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,5 @@
 #include "skeleton/skeleton_graph.hpp"
+#include "skeleton/detail/skeleton_graph.hpp"
 
 #include "core/union_find.hpp"
 

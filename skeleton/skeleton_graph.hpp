@@ -46,11 +46,6 @@ struct SkeletonAnalysis {
 //! the one costly part of the analysis.
 std::vector<double> mean_hops(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
 
-namespace detail {
-//! mean_hops by the breadth-first searches on any graph, for tests.
-std::vector<double> mean_hops_by_search(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
-}  // namespace detail
-
 //! Analyses the graph. Centricity uses exact hop counts to every point for graphs up to
 //! `exact_limit` points, and to an even sample of that many points beyond (deterministic).
 SkeletonAnalysis analyze_skeleton(const SkeletonGraph& graph, std::size_t exact_limit = 4000);

@@ -1,4 +1,5 @@
 #include "skeleton/smoothing.hpp"
+#include "skeleton/detail/smoothing.hpp"
 
 #include <tbb/parallel_for.h>
 #include <Eigen/Cholesky>

@@ -1,4 +1,5 @@
 #include "voxel/distance.hpp"
+#include "voxel/detail/distance.hpp"
 
 #include "voxel/vdb_common.hpp"
 
@@ -156,7 +157,7 @@ std::vector<float> interior_distance(const InteriorMask& mask) {
     return out;
 }
 
-std::vector<float> interior_distance_openvdb(const InteriorMask& mask) {
+std::vector<float> detail::interior_distance_openvdb(const InteriorMask& mask) {
     init_openvdb();
     const GridGeometry& g = mask.geom;
     std::vector<float> out(g.size(), 0.0f);

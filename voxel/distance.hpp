@@ -20,11 +20,6 @@ namespace skelseg {
 //! the distances in voxels are the same at any scale.
 std::vector<float> interior_distance(const InteriorMask& mask);
 
-//! interior_distance by OpenVDB's fogToSdf itself (a fog volume of the mask, iso-value 0.5): the
-//! reference the dense sweep is tested and benchmarked against (where distances stay below 1000
-//! world units).
-std::vector<float> interior_distance_openvdb(const InteriorMask& mask);
-
 //! The distance (as interior_distance gives it) at the voxel nearest p (continuous index
 //! coordinates); 0 outside the grid.
 double distance_at(const GridGeometry& geom, const std::vector<float>& distance, const Eigen::Vector3d& p);

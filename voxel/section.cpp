@@ -1,4 +1,5 @@
 #include "voxel/section.hpp"
+#include "voxel/detail/section.hpp"
 
 #include <Eigen/Geometry>
 

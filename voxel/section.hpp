@@ -14,11 +14,6 @@ namespace skelseg {
 //! p with normal n that contains p; 0 when p is outside.
 double cross_section_area(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n);
 
-namespace detail {
-//! cross_section_area by a cell-by-cell flood (a set of visited cells), for tests.
-double cross_section_area_reference(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n);
-}  // namespace detail
-
 //! The connected piece of a plane section that AreaCS counts, as a map of in-plane distances to
 //! it: the restricting zone's faces are those that project onto it (or near it).
 struct SectionFootprint {

@@ -1,4 +1,5 @@
 #include "voxel/voxelize.hpp"
+#include "voxel/detail/voxelize.hpp"
 
 #include "core/errors.hpp"
 #include "core/fill_holes.hpp"

@@ -1,3 +1,4 @@
+#include "core/detail/metrics.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"

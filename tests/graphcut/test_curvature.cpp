@@ -1,4 +1,5 @@
 #include "graphcut/curvature.hpp"
+#include "graphcut/detail/curvature.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,6 @@
 #include "noisy_helix.hpp"
+#include "skeleton/detail/skeleton_graph.hpp"
+#include "skeleton/detail/smoothing.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "skeleton/smoothing.hpp"
 

@@ -1,6 +1,7 @@
 #include "analytic_mask.hpp"
 #include "core/errors.hpp"
 #include "sweep/sweep.hpp"
+#include "voxel/detail/section.hpp"
 #include "voxel/distance.hpp"
 
 #include <gtest/gtest.h>

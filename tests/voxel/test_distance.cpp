@@ -1,4 +1,5 @@
 #include "analytic_mask.hpp"
+#include "voxel/detail/distance.hpp"
 #include "voxel/distance.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
@@ -16,7 +17,7 @@ namespace {
 
 // Every interior voxel's distance equal, float for float, to OpenVDB's fogToSdf.
 void expect_same_as_openvdb(const InteriorMask& m) {
-    const std::vector<float> dense = interior_distance(m), vdb = interior_distance_openvdb(m);
+    const std::vector<float> dense = interior_distance(m), vdb = detail::interior_distance_openvdb(m);
     ASSERT_EQ(dense.size(), vdb.size());
     std::size_t differ = 0;
     for (std::size_t v = 0; v < dense.size(); ++v) differ += dense[v] != vdb[v];

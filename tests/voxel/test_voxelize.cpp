@@ -1,6 +1,7 @@
 #include "core/errors.hpp"
 #include "core/mesh_io.hpp"
 #include "test_support.hpp"
+#include "voxel/detail/voxelize.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
 
