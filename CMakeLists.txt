@@ -22,6 +22,8 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(Warnings)
 include(Sanitize)
 include(Dependencies)
+include(GNUInstallDirs)
+include(Version)
 
 # Every stage is a library; links follow the data flow, upstream only.
 add_subdirectory(core)
@@ -33,6 +35,9 @@ add_subdirectory(pipeline)
 add_subdirectory(runners)
 add_subdirectory(apps)
 add_subdirectory(python)
+# What `cmake --install` and the .deb carry: the program, one shared library of the stages, the
+# public headers, the CMake package and the Python module (docs/install.md).
+include(Install)
 
 # The optional CGAL peer for the comparison figures (libcgal-dev; scripts/setup installs it).
 find_package(CGAL QUIET)

@@ -10,6 +10,7 @@
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
 #include "core/progress.hpp"
+#include "core/version.hpp"
 #include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
 #include "pipeline/upstream.hpp"
@@ -550,7 +551,7 @@ struct Command {
 int skelseg_main(int argc, char** argv) {
     CLI::App app{"skelseg: skeleton-driven segmentation of 3-D meshes"};
     app.require_subcommand(0, 1);
-    app.set_version_flag("--version", "skelseg 0.1.0");
+    app.set_version_flag("--version", fmt::format("skelseg {} (commit {})", version(), commit()));
     int threads = 0;
     std::string log_level = "info";
     bool quiet = false, progress = false;

@@ -12,6 +12,7 @@
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
 #include "core/metrics.hpp"
+#include "core/version.hpp"
 #include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
 #include "pipeline/upstream.hpp"
@@ -463,6 +464,8 @@ py::object evaluate_py(const PointsIn& V, const FacesIn& F, const py::object& la
 
 PYBIND11_MODULE(skelseg, m) {
     m.doc() = "skelseg: skeleton-driven segmentation of 3-D meshes (the command line's stages on numpy arrays)";
+    m.attr("__version__") = version();
+    m.attr("__commit__") = commit();
     // The command line's error classes as Python's: bad input and bad config are ValueError.
     py::register_exception_translator(
         [](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param): pybind11's signature

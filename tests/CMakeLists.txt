@@ -68,3 +68,11 @@ add_test(NAME Docs.ConfigReferenceIsCurrent
 add_test(NAME Docs.ApiReference
          COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/api-docs ${CMAKE_CURRENT_BINARY_DIR}/api-docs)
 set_tests_properties(Docs.ApiReference PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Installing: a prefix with examples/consumer built against it, the Python module from the
+# prefix alone, and the .deb installed, run and removed (scripts/check-install). Release only;
+# alone, since it installs a package system-wide for a moment.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME Install.PrefixConsumerPythonDeb COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-install ${CMAKE_BINARY_DIR})
+  set_tests_properties(Install.PrefixConsumerPythonDeb PROPERTIES RUN_SERIAL TRUE TIMEOUT 900 LABELS install)
+endif()
