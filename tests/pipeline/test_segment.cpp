@@ -430,7 +430,7 @@ TriMesh subdivided(const TriMesh& mesh) {
             out.add_vertex((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) * 0.5F);
     }
     for (const auto f : mesh.faces()) {
-        std::array<TriMesh::VertexHandle, 3> c{}, m{};
+        std::array<TriMesh::VertexHandle, 3> c, m;
         std::size_t k = 0;
         for (const auto h : mesh.fh_range(f)) {  // c[k] → c[k+1] along halfedge h, m[k] its midpoint
             c[k] = OpenMesh::VertexHandle(mesh.from_vertex_handle(h).idx());
