@@ -1,5 +1,6 @@
 #include "graphcut/curvature.hpp"
 #include "graphcut/detail/curvature.hpp"
+#include "subdivision.hpp"
 
 #include <gtest/gtest.h>
 
@@ -55,34 +56,6 @@ TriMesh uv_sphere(double r, int rings, int segments) {
         }
     }
     return m;
-}
-
-// Each triangle split in four at its edges' midpoints: the same piecewise flat surface, four
-// times the faces; the original vertices keep their indices.
-TriMesh midpoint_subdivision(const TriMesh& m) {
-    TriMesh out;
-    for (const auto v : m.vertices()) out.add_vertex(m.point(v));
-    std::vector<TriMesh::VertexHandle> mid(m.n_edges());
-    for (const auto e : m.edges()) {
-        const auto h = m.halfedge_handle(e, 0);
-        mid[static_cast<std::size_t>(e.idx())] =
-            out.add_vertex((m.point(m.from_vertex_handle(h)) + m.point(m.to_vertex_handle(h))) * 0.5);
-    }
-    for (const auto f : m.faces()) {
-        std::array<TriMesh::VertexHandle, 3> c;
-        std::array<TriMesh::VertexHandle, 3> e;
-        int k = 0;
-        for (const auto h : m.fh_range(f)) {
-            c[static_cast<std::size_t>(k)] = out.vertex_handle(static_cast<unsigned>(m.from_vertex_handle(h).idx()));
-            e[static_cast<std::size_t>(k)] = mid[static_cast<std::size_t>(m.edge_handle(h).idx())];
-            ++k;
-        }
-        out.add_face(c[0], e[0], e[2]);
-        out.add_face(e[0], c[1], e[1]);
-        out.add_face(e[2], e[1], c[2]);
-        out.add_face(e[0], e[1], e[2]);
-    }
-    return out;
 }
 
 }  // namespace
@@ -212,7 +185,7 @@ TEST(Curvature, AFinerTessellationFitsTheSamePatchOverARadius) {
     const double h = 1.0;
     const int n = 13;
     const TriMesh coarse = height_field(n, h, [](double x, double y) { return 0.4 * std::exp(-2 * (x * x + y * y)); });
-    const TriMesh fine = midpoint_subdivision(midpoint_subdivision(coarse));
+    const TriMesh fine = test::midpoint_subdivision(test::midpoint_subdivision(coarse));
     const double ring = 2 * (2 * h / (n - 1));  // the coarse 2-ring's reach
     const auto a = principal_curvatures(coarse, 1.0);
     const auto ring_fit = principal_curvatures(fine, 1.0);

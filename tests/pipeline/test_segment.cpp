@@ -4,6 +4,7 @@
 #include "core/metrics.hpp"
 #include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
+#include "subdivision.hpp"
 #include "test_support.hpp"
 #include "voxel/shapes.hpp"
 
@@ -417,34 +418,6 @@ double mean_one_minus_rand(const std::filesystem::path& data, const std::string&
 }
 }  // namespace
 
-namespace {
-// Each triangle into four at its edges' midpoints: the same surface, four times the faces; the
-// children of face f are faces 4f .. 4f + 3.
-TriMesh subdivided(const TriMesh& mesh) {
-    TriMesh out;
-    for (const auto v : mesh.vertices()) out.add_vertex(mesh.point(v));
-    std::vector<TriMesh::VertexHandle> mid(mesh.n_edges());
-    for (const auto e : mesh.edges()) {
-        const auto h = mesh.halfedge_handle(e, 0);
-        mid[static_cast<std::size_t>(e.idx())] =
-            out.add_vertex((mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h))) * 0.5F);
-    }
-    for (const auto f : mesh.faces()) {
-        std::array<TriMesh::VertexHandle, 3> c, m;
-        std::size_t k = 0;
-        for (const auto h : mesh.fh_range(f)) {  // c[k] → c[k+1] along halfedge h, m[k] its midpoint
-            c[k] = OpenMesh::VertexHandle(mesh.from_vertex_handle(h).idx());
-            m[k++] = mid[static_cast<std::size_t>(mesh.edge_handle(h).idx())];
-        }
-        out.add_face(c[0], m[0], m[2]);
-        out.add_face(m[0], c[1], m[1]);
-        out.add_face(m[2], m[1], c[2]);
-        out.add_face(m[0], m[1], m[2]);
-    }
-    return out;
-}
-}  // namespace
-
 // The same surface finely tessellated gives the same parts: armadillo_15k subdivided to 4× and
 // 16× its faces against its own labels, each face's children taking its label (docs/method.md §7:
 // the curvature and the boundary's capacity are measured at a scale set by the voxels).
@@ -457,7 +430,7 @@ TEST(Segment, AFinerTessellationOfTheSameSurfaceGivesTheSameParts) {
     Labels expected = coarse.labels;
     for (int times = 1; times <= 2; ++times) {
         SCOPED_TRACE(fmt::format("subdivided {} times", times));
-        fine = subdivided(fine);
+        fine = test::midpoint_subdivision(fine);
         Labels children(expected.size() * 4);
         for (std::size_t f = 0; f < children.size(); ++f) children[f] = expected[f / 4];
         expected = std::move(children);
