@@ -1,5 +1,6 @@
 #include "pipeline/level.hpp"
 
+#include "core/clock.hpp"
 #include "core/mesh_info.hpp"
 #include "pipeline/level_cache.hpp"
 #include "pipeline/upstream.hpp"
@@ -14,7 +15,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -25,11 +25,6 @@
 
 namespace skelseg {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // Nearest face centroid of a point, over a uniform bucket grid.
 class FaceLocator {
@@ -204,12 +199,12 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
         lv.skeleton = known->skeleton;
         InteriorVolume volume = known->volume;
         volume.seconds_distance = volume.seconds_topology = 0.0;
-        lv.seconds_voxelize = since(t);
+        lv.seconds_voxelize = seconds_since(t);
         return volume;
     }
     if (std::optional<UpstreamLevel> stored = cache ? read_upstream(*cache, *key) : std::nullopt) {
         lv.upstream_cached = true;
-        lv.seconds_voxelize = since(t);  // reading the entry
+        lv.seconds_voxelize = seconds_since(t);  // reading the entry
         lv.geom = stored->vox.mask.geom;
         InteriorVolume volume = interior_volume(stored->vox.mask);
         lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
@@ -219,7 +214,7 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
             memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{volume, lv.skeleton}));
         return volume;
     }
-    const double seconds_key = since(t);
+    const double seconds_key = seconds_since(t);
     SkeletonOptions sopt = o.skeleton;
     sopt.genus_cap = genus_cap;
     Upstream up = compute_upstream(soup, {o.voxel, o.field, sopt});
@@ -304,7 +299,7 @@ private:
             for (std::size_t p = 0; p < hops.size(); ++p) hops[p] = hops_orig_[static_cast<std::size_t>(orig_[p])];
         }
         SkeletonAnalysis analysis = analyze_skeleton(graph_, hops);
-        lv_.seconds_graph += since(t);
+        lv_.seconds_graph += seconds_since(t);
         return analysis;
     }
 
@@ -334,7 +329,7 @@ private:
         BranchProfile prof = sweep_branch(volume_, graph_, analysis, branch, o_.sweep);
         if (br.on_cycle) ring_constraint(prof, br.ring);
         for (int& gp : prof.graph_point) gp = orig_[static_cast<std::size_t>(gp)];
-        lv_.seconds_sweep += since(t);
+        lv_.seconds_sweep += seconds_since(t);
         const std::size_t prof_index = lv_.profiles.size();
         t = Clock::now();
         for (const CutTry& cut : cut_tries(prof, br.on_cycle)) {
@@ -346,7 +341,7 @@ private:
             run_.cuts.push_back(std::move(rec));
             if (br.on_cycle && cut.zones.size() == 1 && leaks) pair_lone_ring_cut(cut, at[0], prof_index);
         }
-        lv_.seconds_boundary += since(t);
+        lv_.seconds_boundary += seconds_since(t);
         lv_.profiles.push_back(std::move(prof));
     }
 
@@ -585,7 +580,7 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
                                                   curvature_radius(mesh, o)));
                 bm = &*own;
             }
-            run.seconds_prepare = since(t);
+            run.seconds_prepare = seconds_since(t);
         },
         [&] { volume.emplace(upstream_stages(mesh, o, run.level, memo)); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();

@@ -1,6 +1,7 @@
 // The segmentation's hierarchy (each part segmented again), the creases and the part count.
 #include "pipeline/segment.hpp"
 
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_info.hpp"
 #include "graphcut/crease.hpp"
@@ -12,7 +13,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -21,11 +21,6 @@
 
 namespace skelseg {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 long peak_rss_kb() {
     std::ifstream in("/proc/self/status");
@@ -462,7 +457,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
             result.parts_merged = merge_to(result, whole_mesh(), k, o.segment.merge);
         }
     }
-    result.seconds_total = since(t);
+    result.seconds_total = seconds_since(t);
     result.peak_rss_kb = peak_rss_kb();
     return result;
 }

@@ -1,6 +1,6 @@
 #include "pipeline/upstream.hpp"
 
-#include <chrono>
+#include "core/clock.hpp"
 
 namespace skelseg {
 
@@ -23,23 +23,21 @@ void check_upstream_memory(const TriangleSoup& soup, const UpstreamOptions& o) {
 }
 
 Upstream compute_upstream(const TriangleSoup& soup, const UpstreamOptions& o) {
-    using Clock = std::chrono::steady_clock;
-    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
     const VoxelizeOptions voxel = padded(o);
     check_upstream_memory(soup, o);
     Upstream up;
     auto t = Clock::now();
     up.vox = voxelize(soup, voxel);
-    up.seconds_voxelize = since(t);
+    up.seconds_voxelize = seconds_since(t);
     t = Clock::now();
     up.field = compute_field(up.vox.mask, o.field);
-    up.seconds_field = since(t);
+    up.seconds_field = seconds_since(t);
     // The volume takes the topology voxelize counted (when it did), not counting it again.
     up.volume = interior_volume(up.vox.mask, std::move(up.vox.topology));
     up.vox.topology.reset();
     t = Clock::now();
     up.skeleton = compute_skeleton(up.field, up.volume, o.skeleton);
-    up.seconds_skeleton = up.volume.seconds_topology + since(t);
+    up.seconds_skeleton = up.volume.seconds_topology + seconds_since(t);
     return up;
 }
 

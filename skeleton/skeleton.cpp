@@ -3,9 +3,10 @@
 #include "skeleton/smoothing.hpp"
 
 #include "core/atomic_file.hpp"
+#include "skeleton/cell_buckets.hpp"
+#include "core/clock.hpp"
 #include "core/progress.hpp"
 #include "core/union_find.hpp"
-#include "skeleton/cell_buckets.hpp"
 #include "skeleton/field_sampler.hpp"
 #include "voxel/distance.hpp"
 #include "voxel/section.hpp"
@@ -16,7 +17,6 @@
 #include <Eigen/LU>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -28,11 +28,6 @@ namespace skelseg {
 namespace {
 
 using Vec = Eigen::Vector3d;
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 // Points bucketed by voxel, for "within r of an existing point" queries.
 class PointHash {
 public:
@@ -441,10 +436,10 @@ public:
     SkeletonResult build() {
         auto t = Clock::now();
         critical_nodes();
-        r_.seconds_critical = since(t);
+        r_.seconds_critical = seconds_since(t);
         t = Clock::now();
         core_traces();
-        r_.seconds_core = since(t);
+        r_.seconds_core = seconds_since(t);
         if (o_.extend_terminals) extend_terminals(false);
         t = Clock::now();
         const std::size_t core_points = g_.points.size();  // later points come from level-1 traces
@@ -452,7 +447,7 @@ public:
         level1_point_.assign(g_.points.size(), 0);
         for (std::size_t i = core_points; i < g_.points.size(); ++i) level1_point_[i] = 1;
         if (o_.extend_terminals && core_points < g_.points.size()) extend_terminals(true);
-        r_.seconds_level1 = since(t);
+        r_.seconds_level1 = seconds_since(t);
         t = Clock::now();
         join_pieces();
         r_.seconds_topology = volume_.seconds_topology;
@@ -465,7 +460,7 @@ public:
             r_.sheet_spurs = prune_sheet_spurs(g_, field_, volume_.distance, o_.sheet_spur_scale, o_.sheet_aspect);
         // Centricity (hop counts: the graph, not the positions) once the graph is final.
         r_.analysis = analyze_skeleton(g_);
-        r_.seconds_graph = since(t);
+        r_.seconds_graph = seconds_since(t);
         t = Clock::now();
         if (o_.smooth_sigma > 0) {
             const SmoothingStats st = smooth_skeleton(g_, r_.analysis, o_.smooth_sigma);
@@ -473,7 +468,7 @@ public:
             r_.smoothing_length_before = st.length_before;
             r_.smoothing_length_after = st.length_after;
         }
-        r_.seconds_smooth = since(t);
+        r_.seconds_smooth = seconds_since(t);
         r_.component_rings = rings_per_component(g_, volume_.topology, field_.geom);
         return std::move(r_);
     }

@@ -1,5 +1,6 @@
 #include "voxel/field.hpp"
 
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "core/progress.hpp"
 #include "voxel/field_direct.hpp"
@@ -13,7 +14,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -23,11 +23,6 @@
 
 namespace skelseg {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 bool smooth(int n) {
     for (int p : {2, 3, 5, 7})
@@ -558,7 +553,7 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     auto t = Clock::now();
     const auto charges = charge_voxels(mask, o.charge_layers);
     field.charge_voxels = charges.size();
-    field.seconds_charges = since(t);
+    field.seconds_charges = seconds_since(t);
     field.method = o.method == FieldMethod::Auto ? auto_field_method(g, targets.size(), charges) : o.method;
 
     t = Clock::now();
@@ -571,13 +566,13 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
         Progress progress("field (fft)", 4);
         raw = fft_sum(g, targets, charges, o.order, progress, field.working_bytes);
     }
-    field.seconds_sum = since(t);
+    field.seconds_sum = seconds_since(t);
 
     t = Clock::now();
     normalise_forces(raw, targets, field);
     smooth_boundary_layer(mask, targets, field);
     add_divergence(mask, targets, field);
-    field.seconds_post = since(t);
+    field.seconds_post = seconds_since(t);
     return field;
 }
 

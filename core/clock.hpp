@@ -1,0 +1,16 @@
+#pragma once
+//! The stages' wall-clock timing: one clock and one way to read seconds off it.
+
+#include <chrono>
+
+namespace skelseg {
+
+//! The clock every stage times itself with.
+using Clock = std::chrono::steady_clock;
+
+//! Seconds from `start` to now.
+inline double seconds_since(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace skelseg
