@@ -1,17 +1,17 @@
 #include "graphcut/curvature.hpp"
 #include "graphcut/detail/curvature.hpp"
 
+#include "core/cell_buckets.hpp"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
 #include <tuple>
-#include <unordered_map>
 #include <utility>
 
 namespace skelseg {
@@ -106,57 +106,39 @@ void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius,
 constexpr double kCentreSpacing = 0.1875;
 constexpr double kCentreNormalCos = 0.7071;
 
-// The fit centres chosen so far, bucketed in cells of `spacing`; cells whose keys collide share a
-// list (the distance test sorts them out).
+// The fit centres chosen so far, bucketed in cells of `spacing`.
 class CentreGrid {
 public:
     CentreGrid(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing)
-        : mesh_(mesh), normals_(normals), spacing_(spacing) {}
+        : mesh_(mesh), normals_(normals), spacing_(spacing), cells_(spacing) {}
 
-    void insert(std::size_t i) { cells_[key(cell_of(point(i)), 0, 0, 0)].push_back(static_cast<int>(i)); }
+    void insert(std::size_t i) { cells_.add(point(i), static_cast<int>(i)); }
 
     // The nearest centre within spacing whose normal agrees with vertex i's (the lower index on a
     // tie), or −1.
     int nearest(std::size_t i) const {
         const Eigen::Vector3d p = point(i);
-        const auto c = cell_of(p);
         int best = -1;
         double bd = spacing_;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) visit(key(c, dx, dy, dz), i, p, best, bd);
-        return best;
-    }
-
-private:
-    void visit(std::uint64_t cell, std::size_t i, const Eigen::Vector3d& p, int& best, double& bd) const {
-        const auto it = cells_.find(cell);
-        if (it == cells_.end()) return;
-        for (int q : it->second) {
-            if (normals_[static_cast<std::size_t>(q)].dot(normals_[i]) < kCentreNormalCos) continue;
+        cells_.for_each_near(p, [&](int q) {
+            if (normals_[static_cast<std::size_t>(q)].dot(normals_[i]) < kCentreNormalCos) return;
             const double d = (point(static_cast<std::size_t>(q)) - p).norm();
             if (d < bd || (d == bd && q < best)) {
                 best = q;
                 bd = d;
             }
-        }
+        });
+        return best;
     }
+
+private:
     Eigen::Vector3d point(std::size_t i) const {
         return vec(mesh_.point(mesh_.vertex_handle(static_cast<unsigned>(i))));
-    }
-    std::array<std::int64_t, 3> cell_of(const Eigen::Vector3d& p) const {
-        return {static_cast<std::int64_t>(std::floor(p.x() / spacing_)),
-                static_cast<std::int64_t>(std::floor(p.y() / spacing_)),
-                static_cast<std::int64_t>(std::floor(p.z() / spacing_))};
-    }
-    static std::uint64_t key(const std::array<std::int64_t, 3>& c, int dx, int dy, int dz) {
-        return static_cast<std::uint64_t>((c[0] + dx) * 73856093) ^ static_cast<std::uint64_t>((c[1] + dy) * 19349663) ^
-               static_cast<std::uint64_t>((c[2] + dz) * 83492791);
     }
     const TriMesh& mesh_;
     const std::vector<Eigen::Vector3d>& normals_;
     double spacing_;
-    std::unordered_map<std::uint64_t, std::vector<int>> cells_;
+    CellBuckets<int> cells_;
 };
 
 // Per vertex, the vertex whose fit it takes: itself (a centre), or the nearest centre within

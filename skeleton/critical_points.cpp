@@ -1,8 +1,8 @@
 #include "skeleton/critical_points.hpp"
 
+#include "core/cell_buckets.hpp"
 #include "core/config.hpp"
 #include "core/union_find.hpp"
-#include "skeleton/cell_buckets.hpp"
 #include "skeleton/field_sampler.hpp"
 
 #include <tbb/parallel_for.h>

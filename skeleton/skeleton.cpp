@@ -3,7 +3,7 @@
 #include "skeleton/smoothing.hpp"
 
 #include "core/atomic_file.hpp"
-#include "skeleton/cell_buckets.hpp"
+#include "core/cell_buckets.hpp"
 #include "core/clock.hpp"
 #include "core/progress.hpp"
 #include "core/union_find.hpp"
