@@ -1,6 +1,7 @@
 // skelseg: the command-line program. One line on stderr and a non-zero exit for any error.
 
 #include "apps/config_reference.hpp"
+#include "core/clock.hpp"
 #include "core/config.hpp"
 #include "core/decimate.hpp"
 #include "core/errors.hpp"
@@ -38,7 +39,6 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -289,7 +289,7 @@ int run_eval(const fs::path& mesh_path, const fs::path& seg_path, const std::vec
 
 int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out) {
     const Config config = resolve_config(skeleton_command_schema(), cfg.file, cfg.sets);
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     const TriangleSoup soup = read_soup(mesh_path);
     UpstreamOptions uo = upstream_options(config);
     uo.skeleton.genus_cap = surface_genus(build_mesh(soup).tri).value_or(-1);
@@ -297,7 +297,7 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
     print_voxelization(mesh_path, up.vox, &up.volume.topology);
     const ForceField& field = up.field;
     const SkeletonResult& sk = up.skeleton;
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double total = seconds_since(t0);
     const auto& a = sk.analysis;
     std::size_t terminals = 0, branch_nodes = 0;
     for (std::size_t i = 0; i < a.degree.size(); ++i) {

@@ -1,6 +1,7 @@
 #include "graphcut/binary_cut.hpp"
 
 #include "core/atomic_file.hpp"
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "core/mesh_io.hpp"
 #include "graphcut/min_cut.hpp"
@@ -8,16 +9,11 @@
 #include <fmt/format.h>
 
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
 namespace skelseg {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-}  // namespace
+namespace {}  // namespace
 
 const OptionKeys<BinaryCutOptions>& cut_keys() {
     using O = BinaryCutOptions;
@@ -114,13 +110,13 @@ BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const
     BinaryCut out;
     auto t = Clock::now();
     out.edge_weight = edge_weights(mesh, o.weight, o.weights);
-    out.seconds_weights = std::chrono::duration<double>(Clock::now() - t).count();
+    out.seconds_weights = seconds_since(t);
     t = Clock::now();
     for (int v : sources)
         if (std::find(sinks.begin(), sinks.end(), v) != sinks.end())
             throw InputError(fmt::format("vertex {} is both a source and a sink", v));
     const std::vector<int> side = cut_sides(mesh, sources, sinks, o.graph, out);
-    out.seconds_cut = std::chrono::duration<double>(Clock::now() - t).count();
+    out.seconds_cut = seconds_since(t);
     out.labels.resize(mesh.n_faces());
     for (auto f : mesh.faces()) {
         const int label = side[static_cast<std::size_t>(f.idx())] ? 0 : 1;

@@ -1,11 +1,11 @@
 #include "graphcut/min_cut.hpp"
 
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 
 #include <fmt/format.h>
 #include <maxflow/graph.h>
 
-#include <chrono>
 #include <numeric>
 #include <stdexcept>
 
@@ -21,7 +21,7 @@ using Graph = maxflow::Graph<double, double, double>;
 }  // namespace
 
 CutResult min_cut(const CutGraph& g) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     const int n = static_cast<int>(g.nodes);
     auto check = [&](int v, const char* what) {
         if (v < 0 || v >= n)
@@ -66,7 +66,7 @@ CutResult min_cut(const CutGraph& g) {
         if (r.source_side[static_cast<std::size_t>(g.edges[e].first)] !=
             r.source_side[static_cast<std::size_t>(g.edges[e].second)])
             r.cut_edges.push_back(e);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.seconds = seconds_since(t0);
     return r;
 }
 

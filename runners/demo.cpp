@@ -1,6 +1,7 @@
 #include "runners/demo.hpp"
 
 #include "core/atomic_file.hpp"
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_info.hpp"
@@ -15,7 +16,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <sstream>
 
 namespace skelseg {
@@ -57,7 +57,7 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     const std::int64_t resolution = config.get_int("demo.resolution");
     DemoShapeResult r;
     r.shape = name;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     Config params(shape_schema(name));
     params.set("resolution", resolution);
     ShapeResult shape = make_shape(name, params);
@@ -111,7 +111,7 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     r.genus = info.components.size() == 1 && info.components[0].genus ? *info.components[0].genus : -1;
     r.closed = info.closed;
     r.components = info.components.size();
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.seconds = seconds_since(t0);
     return r;
 }
 

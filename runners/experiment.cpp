@@ -1,6 +1,7 @@
 #include "runners/experiment.hpp"
 
 #include "core/atomic_file.hpp"
+#include "core/clock.hpp"
 #include "core/data_path.hpp"
 #include "core/errors.hpp"
 #include "core/labels.hpp"
@@ -21,7 +22,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -34,8 +34,6 @@
 namespace skelseg {
 namespace fs = std::filesystem;
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // Expands {data}; throws naming the folder when the pattern needs it and it is absent.
 std::string expand_data(const std::string& pattern, const fs::path& file) {
@@ -352,7 +350,7 @@ void run_jobs(std::size_t count, int parallel, bool quiet,
             const auto [label, row] = job(i);
             if (row.status == "failed") ++failed;
             const std::size_t n = ++done;
-            const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+            const double el = seconds_since(t0);
             const double eta = el / static_cast<double>(n) * static_cast<double>(count - n);
             std::lock_guard lock(log);
             if (!quiet)

@@ -1,6 +1,7 @@
 #include "voxel/voxelize.hpp"
 #include "voxel/detail/voxelize.hpp"
 
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "core/fill_holes.hpp"
 #include "core/mesh_info.hpp"
@@ -17,7 +18,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -368,7 +368,7 @@ void shell_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progress&
 
 VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     o.validate();
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     init_openvdb();
     VoxelizeResult result;
     result.method = o.method;
@@ -397,7 +397,7 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     result.specks_removed = remove_specks(result.mask, static_cast<std::size_t>(o.min_component), result.topology);
     if (result.specks_removed > 0) result.topology.reset();  // counted before the specks went
     progress.advance();
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.seconds = seconds_since(t0);
     return result;
 }
 
