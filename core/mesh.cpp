@@ -165,6 +165,12 @@ double face_area(const TriMesh& mesh, OpenMesh::FaceHandle f) {
     return 0.5 * OpenMesh::cross(p[1] - p[0], p[2] - p[0]).norm();
 }
 
+double mesh_area(const TriMesh& mesh) {
+    double a = 0.0;
+    for (auto f : mesh.faces()) a += face_area(mesh, f);
+    return a;
+}
+
 double signed_volume(const TriangleSoup& soup) {
     double v = 0.0;
     for (const auto& t : soup.triangles)

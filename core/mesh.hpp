@@ -78,6 +78,8 @@ BoundingBox bounding_box(const TriMesh& mesh);
 
 //! Area of a triangle of the mesh.
 double face_area(const TriMesh& mesh, OpenMesh::FaceHandle f);
+//! The mesh's area: the sum of its faces'.
+double mesh_area(const TriMesh& mesh);
 
 //! Signed volume enclosed by the triangles (positive for a closed, outward-oriented mesh).
 double signed_volume(const TriangleSoup& soup);

@@ -598,6 +598,46 @@ void add_outside(const BoundaryMesh& bm, const Labels& labels, int region, ZoneG
 }
 
 // `close`: the cut runs over the region's whole surface (add_outside), not the zones alone.
+// The part and the rest of the min cut over the graph's faces, into `out` (its region set): the
+// part floods from the source side over the region, never entering a sink-side face, the rest
+// from the sink side likewise (a face both reach: the cut leaks). `keep_piece`: the part is the
+// source side's piece holding the most part-tied faces (a cut over the whole surface may also
+// ring islands that no tie reaches; they go with the rest they lie in). The boundary must have
+// `loops` loops. Returns why not, or empty.
+std::string split_by_cut(const BoundaryMesh& bm, const Labels& labels, const ZoneGraph& graph, const BoundaryOptions& o,
+                         bool keep_piece, std::size_t loops, Boundary& out) {
+    const std::size_t nf = bm.centroid.size();
+    const CutResult cut = min_cut(cut_graph(bm, graph, o));
+    out.cut_value = cut.value;
+    std::vector<int> side(nf, 0);  // +1 / −1 for graph faces
+    for (std::size_t a = 0; a < graph.faces.size(); ++a)
+        side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
+    Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
+    const Flags rest = flood_side(bm, labels, out.region, graph.faces, side, -1);
+    for (std::size_t f = 0; f < nf; ++f)
+        if (part[f] && rest[f]) {
+            out.leaks = true;
+            return "the cut does not separate the part (its boundary is not closed around it)";
+        }
+    if (keep_piece) part = piece_with_most(bm, part, graph, 1);
+    Flags rest_all(nf, 0);
+    for (std::size_t f = 0; f < nf; ++f) {
+        rest_all[f] = labels[f] == out.region && !part[f];
+        if (!part[f]) continue;
+        out.part_faces.push_back(static_cast<int>(f));
+        out.part_area += bm.face_area[f];
+    }
+    // Each piece must be one connected piece of surface.
+    if (!connected(bm, part) || !connected(bm, rest_all))
+        return "the cut leaves a piece in more than one connected part";
+    if (std::string why = trace_boundary(bm, part, rest_all, o.open_ends, out); !why.empty()) return why;
+    if (out.loops.size() != loops)
+        return "the boundary has " + std::to_string(out.loops.size()) + " loops where " + std::to_string(loops) +
+               " were cut";
+    return {};
+}
+
+// `close`: the cut runs over the region's whole surface (add_outside), not the zones alone.
 Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
                            const BoundaryOptions& o, bool close = false) {
     Boundary out;
@@ -612,42 +652,31 @@ Boundary boundary_of_zones(const BoundaryMesh& bm, const Labels& labels, const s
     for (const ZoneRequest& z : zones)
         if (std::string why = build_zone(bm, labels, z, o, graph, out); !why.empty()) return fail(why);
     if (close) add_outside(bm, labels, out.region, graph);
-
-    const CutResult cut = min_cut(cut_graph(bm, graph, o));
-    out.cut_value = cut.value;
-
-    // The part: flood from the source side over the region, never entering a sink-side face;
-    // the rest: flood from the sink side likewise. A face both reach means the zones leak.
-    std::vector<int> side(nf, 0);  // +1 / −1 for graph faces
-    for (std::size_t a = 0; a < graph.faces.size(); ++a)
-        side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
-    Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
-    const Flags rest = flood_side(bm, labels, out.region, graph.faces, side, -1);
-    for (std::size_t f = 0; f < nf; ++f)
-        if (part[f] && rest[f]) {
-            out.leaks = true;
-            return fail("the cut does not separate the part (its boundary is not closed around it)");
-        }
-    // Over the whole surface the cut may also ring islands of surface that no zone reaches (a
-    // neighbouring finger's tip beside the zone): the part is the piece holding its zones' part
-    // side, the islands go with the rest they lie in.
-    if (close) part = piece_with_most(bm, part, graph, 1);
-    for (std::size_t f = 0; f < nf; ++f)
-        if (part[f]) {
-            out.part_faces.push_back(static_cast<int>(f));
-            out.part_area += bm.face_area[f];
-        }
-    // Each piece must be one connected piece of surface.
-    Flags rest_all(nf, 0);
-    for (std::size_t f = 0; f < nf; ++f) rest_all[f] = labels[f] == out.region && !part[f];
-    if (!connected(bm, part) || !connected(bm, rest_all))
-        return fail("the cut leaves a piece in more than one connected part");
-    if (std::string why = trace_boundary(bm, part, rest_all, o.open_ends, out); !why.empty()) return fail(why);
-    if (out.loops.size() != zones.size())
-        return fail("the boundary has " + std::to_string(out.loops.size()) + " loops where " +
-                    std::to_string(zones.size()) + " were cut");
+    if (std::string why = split_by_cut(bm, labels, graph, o, close, zones.size(), out); !why.empty()) return fail(why);
     out.ok = true;
     return out;
+}
+
+// The graph of a cut between terminals: the region's faces of `faces`, tied as `tie` says; whether
+// each side has a tie.
+ZoneGraph terminal_graph(const BoundaryMesh& bm, const Labels& labels, int region, const std::vector<int>& faces,
+                         const std::vector<int>& tie, bool& both_sides) {
+    const std::size_t nf = bm.centroid.size();
+    ZoneGraph graph{std::vector<int>(nf, -1), {}, {}, Flags(bm.kappa.size(), 0), {}};
+    bool any_source = false, any_sink = false;
+    for (std::size_t a = 0; a < faces.size(); ++a) {
+        const auto f = static_cast<std::size_t>(faces[a]);
+        if (f >= nf) throw std::invalid_argument("find_boundary_between: a face index out of range");
+        if (labels[f] != region || graph.node[f] >= 0) continue;
+        graph.node[f] = static_cast<int>(graph.faces.size());
+        graph.faces.push_back(faces[a]);
+        const int t = tie[a] > 0 ? 1 : (tie[a] < 0 ? -1 : 0);
+        graph.tie.push_back(t);
+        any_source = any_source || t > 0;
+        any_sink = any_sink || t < 0;
+    }
+    both_sides = any_source && any_sink;
+    return graph;
 }
 
 }  // namespace
@@ -669,6 +698,23 @@ Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::
     if (bd.ok || !bd.leaks || !o.close_loops) return bd;
     Boundary closed = boundary_of_zones(bm, labels, zones, o, true);
     return closed.ok ? closed : bd;
+}
+
+Boundary find_boundary_between(const BoundaryMesh& bm, const Labels& labels, int region, const std::vector<int>& faces,
+                               const std::vector<int>& tie, const BoundaryOptions& o) {
+    o.validate();
+    if (faces.size() != tie.size() || labels.size() != bm.centroid.size())
+        throw std::invalid_argument("find_boundary_between: one tie per face and one label per mesh face");
+    if (boundary_edge_weight(o) && bm.weight.size() != bm.edge_length.size())
+        throw std::invalid_argument(
+            "find_boundary_between: boundary.capacity = \"weight\" on a mesh prepared without one");
+    Boundary out;
+    out.region = region;
+    bool both_sides = false;
+    const ZoneGraph graph = terminal_graph(bm, labels, region, faces, tie, both_sides);
+    out.reason = both_sides ? split_by_cut(bm, labels, graph, o, true, 1, out) : "no face tied to one side of the cut";
+    out.ok = out.reason.empty();
+    return out;
 }
 
 std::vector<std::array<int, 2>> zone_outline(const BoundaryMesh& bm, const std::vector<ZoneResult>& zones) {

@@ -167,6 +167,15 @@ struct Boundary {
 Boundary find_boundary(const BoundaryMesh& bm, const Labels& labels, const std::vector<ZoneRequest>& zones,
                        const BoundaryOptions& options);
 
+//! Cuts region `region` of `labels` between hard terminals, without zones: the min cut of the
+//! face graph over `faces` (faces of the region; those off it are ignored), each tied by `tie`
+//! (+1: the part, −1: the rest, 0: free; one per entry of `faces`), with the capacities of
+//! `options`. The part is the source side's connected piece holding the most part-tied faces;
+//! the boundary must be one closed loop (or an open path with boundary.open_ends). Never throws
+//! for geometry.
+Boundary find_boundary_between(const BoundaryMesh& bm, const Labels& labels, int region, const std::vector<int>& faces,
+                               const std::vector<int>& tie, const BoundaryOptions& options);
+
 //! The outline of each zone of a boundary: the edges of its faces that border a face outside it
 //! (or the mesh's border), as vertex pairs.
 std::vector<std::array<int, 2>> zone_outline(const BoundaryMesh& bm, const std::vector<ZoneResult>& zones);

@@ -1,5 +1,7 @@
 #include "pipeline/level.hpp"
 
+#include "pipeline/sheet_parts.hpp"
+
 #include "core/clock.hpp"
 #include "core/mesh_info.hpp"
 #include "pipeline/level_cache.hpp"
@@ -562,7 +564,7 @@ void UpstreamMemo::put(const CacheKey& key, std::shared_ptr<const Entry> entry) 
     entries_.emplace(std::make_pair(key.high, key.low), std::move(entry));
 }
 
-LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& o, int level_index,
+LevelRun segment_level(const TriMesh& mesh, const WholeMesh& whole, const SegmentOptions& o, int level_index,
                        const PreparedBoundary& prepared, UpstreamMemo* memo) {
     LevelRun run;
     run.level.level = level_index;
@@ -576,7 +578,7 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
             if (prepared) {
                 bm = &prepared();
             } else {
-                own.emplace(prepare_boundary_mesh(mesh, boundary_edge_weight(o.boundary), orientation, o.weights,
+                own.emplace(prepare_boundary_mesh(mesh, boundary_edge_weight(o.boundary), whole.orientation, o.weights,
                                                   curvature_radius(mesh, o)));
                 bm = &*own;
             }
@@ -584,6 +586,8 @@ LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOpt
         },
         [&] { volume.emplace(upstream_stages(mesh, o, run.level, memo)); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();
+    next_label =
+        cut_sheet_parts(*bm, *volume, whole, o, level_index, run.labels, next_label, run.cuts, run.medial_radius);
     if (o.unresolved.enable)
         split_unresolved_surface(*bm, *volume, o.salience.min_area, run.labels, next_label, run.unresolved);
     split_volume_pieces(*bm, volume->mask.geom, volume->topology, run.labels, next_label, run.level.volume_pieces);

@@ -23,6 +23,16 @@ struct LevelRun {
     SegmentLevel level;            //!< what it computed
     double seconds_prepare = 0.0;  //!< the boundary data (curvature, edge weights)
     std::vector<int> unresolved;   //!< labels of surface the voxels do not hold (not refined: no interior)
+    double medial_radius = 0.0;    //!< the largest medial radius of the surface the sheet cuts read, world
+};
+
+//! What a level knows of the whole mesh it is a part of (the hierarchy passes it down).
+struct WholeMesh {
+    double orientation = 1.0;  //!< the whole mesh's surface_orientation: +1 when its faces face outwards
+    double area = 0.0;         //!< the whole mesh's area (0: the level's mesh is the whole)
+    //! The largest medial radius of the whole mesh's surface, world (LevelRun::medial_radius of
+    //! level 0; 0: the level's mesh is the whole), which sheets are measured against.
+    double medial_radius = 0.0;
 };
 
 //! The boundary data of a mesh prepared elsewhere (the whole mesh's, which the creases share), or
@@ -61,11 +71,11 @@ private:
 void check_grid_memory(const TriMesh& mesh, const SegmentOptions& options);
 
 //! Segments one level of `mesh`. `level_index`: 0 for the mesh, its depth for a part;
-//! `orientation`: the whole mesh's (surface_orientation). The boundary data of the mesh (its
+//! `whole`: the whole mesh's orientation and area. The boundary data of the mesh (its
 //! curvature and edge weights) are prepared, or taken from `prepared`, while the upstream stages
 //! run: neither reads the other. `memo` (optional): upstream stages computed earlier in the same
 //! segmentation, taken from and added to.
-LevelRun segment_level(const TriMesh& mesh, double orientation, const SegmentOptions& options, int level_index,
+LevelRun segment_level(const TriMesh& mesh, const WholeMesh& whole, const SegmentOptions& options, int level_index,
                        const PreparedBoundary& prepared = {}, UpstreamMemo* memo = nullptr);
 
 }  // namespace skelseg

@@ -95,7 +95,7 @@ struct PartRefinement {
     std::optional<std::string> error;  // the refinement failed: the part stays unsplit
 };
 
-void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
+void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, const WholeMesh& whole,
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths, UpstreamMemo& memo,
                        const PreparedBoundary& prepared = {});
 
@@ -105,7 +105,7 @@ constexpr int kMinPartResolution = 32;
 
 // `voxel_size`: the level's own, which its parts keep (hierarchy.same_voxel_size).
 void refine_part(const TriMesh& mesh, const Labels& labels, int label, const SegmentOptions& o, int level,
-                 double orientation, double voxel_size, UpstreamMemo& memo, PartRefinement& w) {
+                 const WholeMesh& whole, double voxel_size, UpstreamMemo& memo, PartRefinement& w) {
     w.sub = extract(mesh, labels, label);
     if (w.sub.mesh.n_faces() < 64) {
         w.skipped = true;
@@ -124,7 +124,7 @@ void refine_part(const TriMesh& mesh, const Labels& labels, int label, const Seg
             sub_options.voxel.size = 0.0;
             sub_options.voxel.resolution = std::max(kMinPartResolution, res);
         }
-        segment_recursive(w.sub.mesh, sub_options, level + 1, label, orientation, w.result, w.labels, w.paths, memo);
+        segment_recursive(w.sub.mesh, sub_options, level + 1, label, whole, w.result, w.labels, w.paths, memo);
     } catch (const std::exception& e) {
         // Any failure of a sub-part (bad input or not) leaves that part unsplit and is recorded.
         w.error = e.what();
@@ -162,15 +162,15 @@ int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& 
     return next + *std::max_element(w.labels.begin(), w.labels.end());
 }
 
-// `orientation`: the whole mesh's (surface_orientation), kept by its parts: an open part's own
-// faces say little about which way they face.
+// `whole`: the whole mesh's orientation (surface_orientation), kept by its parts: an open
+// part's own faces say little about which way they face; and its area.
 // `paths`: per label of `labels`, its hierarchy path from this level down (SegmentResult::paths).
 // The parts of a level are refined in parallel, each on its own, and joined in label order: the
 // result is the same at any thread count.
-void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, double orientation,
+void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, const WholeMesh& whole,
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths, UpstreamMemo& memo,
                        const PreparedBoundary& prepared) {
-    LevelRun run = segment_level(mesh, orientation, o, level, prepared, &memo);
+    LevelRun run = segment_level(mesh, whole, o, level, prepared, &memo);
     result.seconds_prepare += run.seconds_prepare;
     run.level.parent_label = parent;
     labels = run.labels;
@@ -179,6 +179,8 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
         result.cuts.push_back(std::move(c));
     }
     const double voxel_size = run.level.geom.voxel_size;
+    WholeMesh below = whole;  // the parts' sheets are measured against the whole mesh's body
+    if (!(below.medial_radius > 0)) below.medial_radius = run.medial_radius;
     result.levels.push_back(std::move(run.level));
     const int parts = *std::max_element(labels.begin(), labels.end()) + 1;
     paths.assign(static_cast<std::size_t>(parts), {});
@@ -190,7 +192,7 @@ void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, 
     for (int label : run.unresolved) work[static_cast<std::size_t>(label)].skipped = true;  // no interior to refine
     tbb::parallel_for(0, parts, [&](int label) {
         if (work[static_cast<std::size_t>(label)].skipped) return;
-        refine_part(mesh, level_labels, label, o, level, orientation, voxel_size, memo,
+        refine_part(mesh, level_labels, label, o, level, below, voxel_size, memo,
                     work[static_cast<std::size_t>(label)]);
     });
     int next = parts;
@@ -230,6 +232,19 @@ const OptionKeys<SegmentOptions>& segment_keys() {
                 "unresolved.enable", [](auto& o) -> auto& { return o.unresolved.enable; },
                 "surface the voxels do not hold (thinner than a voxel: no interior, no skeleton, no cut) is a part "
                 "of its own, each piece of at least salience.min_area")
+            .flag(
+                "sheet.enable", [](auto& o) -> auto& { return o.sheet.enable; },
+                "after the skeleton's cuts, cut flat appendages (fins, wings) off what is left: surface whose "
+                "medial radius is at most sheet.thin of the largest, cut by the boundary's min cut from the "
+                "surface at least sheet.thick of it, and kept when the salience tests pass")
+            .number(
+                "sheet.thin", [](auto& o) -> auto& { return o.sheet.thin; }, 0.01, 1.0,
+                "a face whose medial radius (the largest inscribed ball touching it) is at most this fraction of "
+                "the surface's largest lies on a sheet")
+            .number(
+                "sheet.thick", [](auto& o) -> auto& { return o.sheet.thick; }, 0.01, 1.0,
+                "a face whose medial radius is at least this fraction of the surface's largest lies on the body a "
+                "sheet is cut from (above sheet.thin)")
             .flag(
                 "crease.every_part", [](auto& o) -> auto& { return o.crease.every_part; },
                 "with crease.enable, also divide each part of a segmentation of several parts by its own concave "
@@ -290,7 +305,7 @@ SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double 
     SegmentResult result;
     Labels labels;
     std::vector<std::vector<int>> paths;
-    segment_recursive(mesh, o, 0, -1, orientation, result, labels, paths, memo, whole_mesh);
+    segment_recursive(mesh, o, 0, -1, WholeMesh{orientation, mesh_area(mesh)}, result, labels, paths, memo, whole_mesh);
     relabel(result, labels, paths);
     return result;
 }

@@ -45,6 +45,15 @@ struct UnresolvedParts {
     bool enable = true;  //!< each piece of such surface of at least salience.min_area a part
 };
 
+//! Flat appendages (fins, wings, ears): thin surface hanging off a thicker body, cut where the
+//! medial radius falls (pipeline/sheet_parts.hpp). Fractions of the largest medial radius of
+//! the surface being cut.
+struct SheetParts {
+    bool enable = true;  //!< after the skeleton's cuts, cut thin surface off what is left
+    double thin = 0.2;   //!< a face with at most this fraction lies on a sheet (the part's side)
+    double thick = 0.5;  //!< a face with at least this fraction lies on the body (the rest's side)
+};
+
 //! A part count asked for.
 struct PartCount {
     std::int64_t parts = 0;                 //!< 0: as the salience tests decide
@@ -71,6 +80,7 @@ struct SegmentOptions {
     HierarchyOptions hierarchy;  //!< hierarchy.*
     CreaseSwitches crease;       //!< crease.*
     UnresolvedParts unresolved;  //!< unresolved.*: surface thinner than the voxels
+    SheetParts sheet;            //!< sheet.*: flat appendages off a thicker body
     PartCount segment;           //!< segment.*: a part count asked for
     SegmentOutputs output;       //!< output.*: the optional outputs
 };
@@ -87,8 +97,8 @@ SegmentOptions segment_options(const Config& config);
 struct CutRecord {
     int level = 0;                 //!< depth in the hierarchy (several level runs share one)
     std::size_t run = 0;           //!< index into SegmentResult::levels: the level run whose profile it is on
-    std::size_t profile = 0;       //!< index into that level run's profiles
-    std::size_t sample = 0;        //!< the profile's sample it lies at
+    std::size_t profile = 0;       //!< index into that level run's profiles (none for kind Sheet)
+    std::size_t sample = 0;        //!< the profile's sample it lies at (none for kind Sheet)
     CutKind kind = CutKind::Peak;  //!< which rule made it
     Eigen::Vector3d position;      //!< world
     Eigen::Vector3d to_part;       //!< unit

@@ -60,11 +60,17 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     std::size_t accepted = 0;
     for (const auto& c : r.cuts) {
         accepted += c.accepted;
-        json j = {{"level", c.level},           {"run", c.run},
-                  {"profile", c.profile},       {"sample", c.sample},
-                  {"kind", to_string(c.kind)},  {"position", {c.position.x(), c.position.y(), c.position.z()}},
-                  {"accepted", c.accepted},     {"part_area", c.part_area},
-                  {"cut_length", c.cut_length}, {"strength", c.strength},
+        const bool on_profile = c.kind != CutKind::Sheet;
+        json j = {{"level", c.level},
+                  {"run", c.run},
+                  {"profile", on_profile ? json(c.profile) : json()},
+                  {"sample", on_profile ? json(c.sample) : json()},
+                  {"kind", to_string(c.kind)},
+                  {"position", {c.position.x(), c.position.y(), c.position.z()}},
+                  {"accepted", c.accepted},
+                  {"part_area", c.part_area},
+                  {"cut_length", c.cut_length},
+                  {"strength", c.strength},
                   {"protrusion", c.protrusion}};
         if (!c.accepted) j["reason"] = c.reason;
         if (!c.paired_with.empty()) j["paired_with"] = c.paired_with;
@@ -158,9 +164,10 @@ std::string cutting_points_csv(const TriMesh& mesh, const SegmentResult& r,
     for (const auto& c : r.cuts) {
         cp += fmt::format(
             "{},{},{},{},{:.9g},{:.9g},{:.9g},{:.6f},{:.6f},{:.6f},{},{},{:.9g},{:.9g},{:.6g},{:.6g},\"{}\",{}\n",
-            c.level, c.profile, c.sample, to_string(c.kind), c.position.x(), c.position.y(), c.position.z(),
-            c.to_part.x(), c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label, c.part_area, c.cut_length,
-            c.protrusion, c.strength, c.reason, c.run);
+            c.level, c.kind == CutKind::Sheet ? std::string() : std::to_string(c.profile),
+            c.kind == CutKind::Sheet ? std::string() : std::to_string(c.sample), to_string(c.kind), c.position.x(),
+            c.position.y(), c.position.z(), c.to_part.x(), c.to_part.y(), c.to_part.z(), c.accepted ? 1 : 0, c.label,
+            c.part_area, c.cut_length, c.protrusion, c.strength, c.reason, c.run);
         for (std::size_t k = 0; k < c.loops.size(); ++k) {
             loops.emplace_back();
             for (int v : c.loops[k]) loops.back().push_back(vpos(v));

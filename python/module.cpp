@@ -350,9 +350,14 @@ py::dict segment_py(const PointsIn& V, const FacesIn& F, const py::object& confi
     for (const auto& k : r.cuts) {
         py::dict cd;
         cd["level"] = k.level;
-        cd["run"] = k.run;  // levels[run]["profiles"][profile] is its branch's profile
-        cd["profile"] = k.profile;
-        cd["sample"] = k.sample;
+        cd["run"] = k.run;               // levels[run]["profiles"][profile] is its branch's profile
+        if (k.kind != CutKind::Sheet) {  // a sheet cut lies on no profile: None
+            cd["profile"] = k.profile;
+            cd["sample"] = k.sample;
+        } else {
+            cd["profile"] = py::none();
+            cd["sample"] = py::none();
+        }
         cd["kind"] = to_string(k.kind);
         cd["position"] = std::vector<double>{k.position.x(), k.position.y(), k.position.z()};
         cd["to_part"] = std::vector<double>{k.to_part.x(), k.to_part.y(), k.to_part.z()};

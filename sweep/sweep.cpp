@@ -124,6 +124,8 @@ const char* to_string(CutKind kind) {
             return "peak";
         case CutKind::Ring:
             return "ring";
+        case CutKind::Sheet:
+            return "sheet";
     }
     return "?";
 }

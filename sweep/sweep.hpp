@@ -61,7 +61,12 @@ ParamSchema sweep_schema();
 SweepOptions sweep_options(const Config& config);
 
 //! Which rule made a cutting point: a trough's rising edge, a peak, or the ring constraint.
-enum class CutKind { Trough, Peak, Ring };
+enum class CutKind {
+    Trough,  //!< a negative pulse of G(p)
+    Peak,    //!< a positive pulse of G(p)
+    Ring,    //!< a cut on a skeleton cycle
+    Sheet,   //!< a flat appendage cut where the medial radius falls (on no branch's profile)
+};
 //! The kind's name in outputs.
 const char* to_string(CutKind kind);
 

@@ -25,6 +25,19 @@ struct InteriorVolume {
     double radius(const Eigen::Vector3d& p) const;
 };
 
+//! The medial radius, in voxels, at each surface point: the radius of the largest ball inside
+//! the object that touches the surface there. Read along the inward normal as the largest
+//! min(D(p + s·n), s + ½) over the depths s (steps of a quarter voxel), D the interior distance:
+//! the ball centred s deep holds p while D there is at least s (the half voxel allows for the
+//! surface lying between voxel centres). The ray stops where D first falls below the best so far
+//! (past the centre of the ball), where D falls behind the depth (D < 0.8 s − 1: no ball centred
+//! farther holds p; down a fin's plane from its tip the ray does not run on into the body), or
+//! where it leaves the interior. About half the thickness on a sheet or a limb, the radius on a
+//! blob (as D gives it: about 10% under the true distance 12 voxels deep).
+//! `points`: world; `inward`: unit world normals pointing into the object, one per point.
+std::vector<double> medial_radius(const InteriorVolume& volume, const std::vector<Eigen::Vector3d>& points,
+                                  const std::vector<Eigen::Vector3d>& inward);
+
 //! The distance transform and the topology of a mask (`topology`, where given, is the mask's,
 //! already counted).
 InteriorVolume interior_volume(const InteriorMask& mask, std::optional<VoxelTopology> topology = std::nullopt);

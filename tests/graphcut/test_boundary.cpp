@@ -42,6 +42,17 @@ double face_fraction(const Boundary& b, const ShapeResult& s, int label) {
     return b.part_faces.empty() ? 0.0 : static_cast<double>(in) / static_cast<double>(b.part_faces.size());
 }
 
+// The dumbbell's end sphere (truth 0) cut off by one loop round the neck (the bar's radius 0.35):
+// at least 90% of its faces, and 95% of the part's faces its own.
+void expect_end_sphere_at_neck(const Boundary& b, const ShapeResult& s) {
+    EXPECT_EQ(b.loops.size(), 1u);
+    EXPECT_NEAR(b.cut_length, 2 * std::numbers::pi * 0.35, 0.5);
+    EXPECT_GT(face_fraction(b, s, 0), 0.95) << "the part is the end sphere";
+    std::size_t end_faces = 0;
+    for (int l : s.labels) end_faces += l == 0;
+    EXPECT_GT(static_cast<double>(b.part_faces.size()), 0.9 * static_cast<double>(end_faces));
+}
+
 }  // namespace
 
 // A zone on the dumbbell's bar next to one end, facing that end: the boundary follows the concave
@@ -53,12 +64,7 @@ TEST(Boundary, ADumbbellsZoneCutsOffItsEndAtTheNeck) {
     const Labels labels(s.mesh.n_faces(), 0);
     const Boundary b = find_boundary(bm, labels, {zone({1.2, 0, 0}, {-1, 0, 0}, 0.35)}, BoundaryOptions{});
     ASSERT_TRUE(b.ok) << b.reason;
-    EXPECT_EQ(b.loops.size(), 1u);
-    EXPECT_NEAR(b.cut_length, 2 * std::numbers::pi * 0.35, 0.5);
-    EXPECT_GT(face_fraction(b, s, 0), 0.95) << "the part is the end sphere";
-    std::size_t end_faces = 0;
-    for (int l : s.labels) end_faces += l == 0;
-    EXPECT_GT(static_cast<double>(b.part_faces.size()), 0.9 * static_cast<double>(end_faces));
+    expect_end_sphere_at_neck(b, s);
     EXPECT_LT(b.strength, SalienceOptions{}.max_strength);
     EXPECT_EQ(salience_failure(b, bm.total_area, false, SalienceOptions{}), "");
     EXPECT_TRUE(std::is_sorted(b.part_faces.begin(), b.part_faces.end()));
@@ -217,4 +223,31 @@ TEST(Boundary, ABoundaryMayEndOnTheMeshsBorder) {
     }
     EXPECT_GT(b.part_area, 0.0);
     EXPECT_LT(b.part_area, 0.2 * bm.total_area);
+}
+
+// Between hard terminals, without zones: the end sphere's far half (x < 0) tied to the part,
+// the bar's middle (1.5 < x < 2.5) to the rest, the rest free. The min cut with the curvature
+// capacity runs round the concave neck where bar (radius 0.35) meets sphere: one loop about
+// 2π · 0.35 long, the part the end sphere.
+TEST(Boundary, BetweenTerminalsTheCutFollowsTheNeck) {
+    const ShapeResult s = make_shape("dumbbell");
+    const BoundaryMesh bm = prepare_boundary_mesh(s.mesh, std::nullopt);
+    const Labels labels(s.mesh.n_faces(), 0);
+    std::vector<int> faces, tie;
+    for (std::size_t f = 0; f < bm.centroid.size(); ++f) {
+        const double x = bm.centroid[f].x();
+        if (x > 2.5) continue;  // the other end: off the graph
+        faces.push_back(static_cast<int>(f));
+        tie.push_back(x < 0.0 ? 1 : (x > 1.5 ? -1 : 0));
+    }
+    const Boundary b = find_boundary_between(bm, labels, 0, faces, tie, BoundaryOptions{});
+    ASSERT_TRUE(b.ok) << b.reason;
+    expect_end_sphere_at_neck(b, s);
+    EXPECT_LT(b.strength, -0.4) << "a concave loop";
+    // No face tied to one side: no cut, with the reason. A tie per face, or an error.
+    std::vector<int> only_part(tie.size(), 1);
+    const Boundary none = find_boundary_between(bm, labels, 0, faces, only_part, BoundaryOptions{});
+    EXPECT_FALSE(none.ok);
+    EXPECT_FALSE(none.reason.empty());
+    EXPECT_THROW(find_boundary_between(bm, labels, 0, faces, {}, BoundaryOptions{}), std::invalid_argument);
 }

@@ -153,13 +153,9 @@ TEST(Segment, ALimbBentAtARightAngleIsCutAtTheBend) {
     expect_closed_loops(s.shape.mesh, s.result);
 }
 
-// A sheet on a blob: a fin 0.1 thick standing 1.0 on a body of radius 0.6 comes off where it
-// joins the body: few fin faces stay with the body (those near the root: the curvature fit blurs
-// the root of a sheet this thin) and no body face goes with the fin.
-TEST(Segment, AThinFinIsCutWhereItJoinsTheBody) {
-    const Segmented s = segment_shape("fin");
-    EXPECT_LT(one_minus_rand(s), 0.03);
-    // The label holding most body faces, and how many fin faces (truth 1) it holds.
+// How a fin shape's segmentation splits body (truth 0) and fin (truth 1): the fractions of fin
+// faces in the label holding most body faces, and of body faces outside it.
+std::pair<double, double> fin_split(const Segmented& s) {
     std::map<int, std::size_t> body_labels;
     for (std::size_t f = 0; f < s.shape.labels.size(); ++f)
         if (s.shape.labels[f] == 0) ++body_labels[s.result.labels[f]];
@@ -177,9 +173,42 @@ TEST(Segment, AThinFinIsCutWhereItJoinsTheBody) {
             body_elsewhere += with_body ? 0 : 1;
         }
     }
-    EXPECT_LT(static_cast<double>(fin_with_body), 0.15 * static_cast<double>(fin_faces));
-    EXPECT_LT(static_cast<double>(body_elsewhere), 0.02 * static_cast<double>(body_faces));
+    return {static_cast<double>(fin_with_body) / static_cast<double>(fin_faces),
+            static_cast<double>(body_elsewhere) / static_cast<double>(body_faces)};
+}
+
+// A sheet on a blob: a fin 0.1 thick standing 1.0 on a body of radius 0.6 comes off where it
+// joins the body: few fin faces stay with the body (those near the root: the curvature fit blurs
+// the root of a sheet this thin) and no body face goes with the fin.
+TEST(Segment, AThinFinIsCutWhereItJoinsTheBody) {
+    const Segmented s = segment_shape("fin");
+    EXPECT_LT(one_minus_rand(s), 0.03);
+    const auto [fin_with_body, body_elsewhere] = fin_split(s);
+    EXPECT_LT(fin_with_body, 0.15);
+    EXPECT_LT(body_elsewhere, 0.02);
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+}
+
+// A low fin (0.5 high, 1.4 long, 0.1 thick on a body 1.2 thick) has no skeleton branch of its
+// own and its join no change of cross-section the sweep sees: without the sheet cuts (and the
+// creases) the shape is one part. The sheet cut takes it off at the join, as one loop.
+TEST(Segment, ALowFinWithoutASkeletonBranchIsCutAsASheet) {
+    const Segmented s = segment_shape("fin", {}, {"fin_height=0.5"});
+    std::size_t sheet_cuts = 0;
+    for (const auto& c : s.result.cuts) {
+        if (!c.accepted || c.kind != CutKind::Sheet) continue;
+        ++sheet_cuts;
+        EXPECT_EQ(c.loops.size(), 1u);
+        EXPECT_GT(c.to_part.z(), 0.9);  // from the join up into the fin (the fin stands along +z)
+    }
+    EXPECT_EQ(sheet_cuts, 1u);
+    EXPECT_LT(one_minus_rand(s), 0.02);
+    const auto [fin_with_body, body_elsewhere] = fin_split(s);
+    EXPECT_LT(fin_with_body, 0.1);
+    EXPECT_LT(body_elsewhere, 0.02);
+    expect_closed_loops(s.shape.mesh, s.result);
+    const Segmented off = segment_shape("fin", {"sheet.enable=false", "crease.enable=false"}, {"fin_height=0.5"});
+    EXPECT_EQ(off.result.parts, 1u);
 }
 
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
@@ -386,6 +415,7 @@ TEST(Segment, EverySharedMeshSegmentsAt96) {
             // candidate (level and profile alone repeat across the parts of one depth).
             ASSERT_LT(c.run, r.levels.size());
             EXPECT_EQ(r.levels[c.run].level, c.level);
+            if (c.kind == CutKind::Sheet) continue;  // a flat appendage's cut lies on no profile
             ASSERT_LT(c.profile, r.levels[c.run].profiles.size());
             const auto& cands = r.levels[c.run].profiles[c.profile].candidates;
             EXPECT_TRUE(c.kind == CutKind::Ring ||
@@ -651,7 +681,11 @@ TEST(Segment, SurfaceThinnerThanAVoxelIsAPartOfItsOwn) {
     EXPECT_LE(r.parts, 6u);
     EXPECT_LT(score_segmentation(s.mesh, r.labels, s.labels).rand_index, 0.05);
     expect_connected_parts(s.mesh, r.labels, r.parts);
+    // Without it, and without the sheet cuts (the arms' roots, which the voxels hold in part,
+    // are thin surface on a blob), the star is one part: nothing else cuts surface the voxels
+    // do not hold.
     config.set("unresolved.enable", false);
+    config.set("sheet.enable", false);
     const SegmentResult whole = segment_mesh(s.mesh, config);
     EXPECT_EQ(whole.parts, 1u);
 }

@@ -2,6 +2,7 @@
 #include "voxel/detail/distance.hpp"
 #include "voxel/distance.hpp"
 #include "voxel/shapes.hpp"
+#include "voxel/volume.hpp"
 #include "voxel/voxelize.hpp"
 
 #include <gtest/gtest.h>
@@ -77,4 +78,31 @@ TEST(InteriorDistance, DoesNotDependOnTheVoxelSize) {
     EXPECT_EQ(interior_distance(ball(1024.0)), unit);
     EXPECT_EQ(interior_distance(ball(1.0 / 1024.0)), unit);
     EXPECT_GT(*std::max_element(unit.begin(), unit.end()), 13.0f);  // the centre, 14.5 from the iso-surface
+}
+
+// The medial radius reads the largest inscribed ball touching the surface: half the thickness on
+// a slab, the radius on a ball. Voxel size 1, surfaces halfway between inside and outside centres.
+TEST(MedialRadius, HalfTheThicknessOnASheetTheRadiusOnABall) {
+    // A slab 6 voxels thick (z in 10..15) and a ball of radius 12 centred at (20, 20, 40), apart.
+    const InteriorMask m = analytic_mask({41, 41, 60}, [](double x, double y, double z) {
+        const bool slab = x >= 4 && x <= 36 && y >= 4 && y <= 36 && z >= 10 && z <= 15;
+        const bool ball = std::hypot(x - 20, y - 20, z - 40) <= 12.0;
+        return slab || ball;
+    });
+    const InteriorVolume v = interior_volume(m);
+    const std::vector<Eigen::Vector3d> points{{20, 20, 15.5}, {20, 20, 9.5}, {32.3, 20, 40}, {20, 7.7, 40}};
+    const std::vector<Eigen::Vector3d> inward{{0, 0, -1}, {0, 0, 1}, {-1, 0, 0}, {0, 1, 0}};
+    const std::vector<double> r = medial_radius(v, points, inward);
+    ASSERT_EQ(r.size(), 4u);
+    EXPECT_NEAR(r[0], 3.0, 0.5);
+    EXPECT_NEAR(r[1], 3.0, 0.5);
+    // The fast-sweeping distances run about 10% under the true ones 12 voxels deep (10.8 at the
+    // centre): the radius as they give it.
+    for (std::size_t q : {2u, 3u}) {
+        EXPECT_GT(r[q], 0.85 * 12.0);
+        EXPECT_LT(r[q], 12.5);
+    }
+    // A point outside pointing away never enters: 0. One normal per point.
+    EXPECT_EQ(medial_radius(v, {{20, 20, 59}}, {{0, 0, 1}})[0], 0.0);
+    EXPECT_THROW(medial_radius(v, points, {}), std::invalid_argument);
 }
