@@ -232,6 +232,14 @@ const OptionKeys<SegmentOptions>& segment_keys() {
                 "unresolved.enable", [](auto& o) -> auto& { return o.unresolved.enable; },
                 "surface the voxels do not hold (thinner than a voxel: no interior, no skeleton, no cut) is a part "
                 "of its own, each piece of at least salience.min_area")
+            .number(
+                "voxel.min_radius", [](auto& o) -> auto& { return o.grid.min_radius; }, 0.0, 100.0,
+                "segment: where the faces' area-weighted median medial radius spans fewer voxels than this at "
+                "voxel.resolution (a thin frame), segment on a grid that much finer, up to voxel.max_resolution "
+                "(0: voxel.resolution as it is; ignored with voxel.size)")
+            .number(
+                "voxel.max_resolution", [](auto& o) -> auto& { return o.grid.max_resolution; }, 8, 1024,
+                "segment: the finest level-0 grid voxel.min_radius chooses")
             .flag(
                 "sheet.enable", [](auto& o) -> auto& { return o.sheet.enable; },
                 "after the skeleton's cuts, cut flat appendages (fins, wings) off what is left: surface whose "
@@ -431,12 +439,19 @@ SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     return segment_mesh(mesh, segment_options(config));
 }
 
-SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
+SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
     if (mesh.n_faces() == 0) throw InputError("segment: the mesh has no faces");
-    segment_keys().validate(o);
+    segment_keys().validate(options);
     const auto t = Clock::now();
-    check_grid_memory(mesh, o);  // a grid the field cannot afford is refused before any work
+    check_grid_memory(mesh, options);  // a grid the field cannot afford is refused before any work
     const double orientation = surface_orientation(mesh);
+    // The level-0 grid from the object: finer where its surface is a thin frame.
+    const GridChoice grid = choose_grid(mesh, orientation, options);
+    SegmentOptions o = options;
+    o.voxel.resolution = grid.resolution;
+    if (grid.finer)
+        spdlog::info("segment: median medial radius {:.2f} voxels at voxel.resolution {}: segmenting at {}",
+                     grid.median_radius, options.voxel.resolution, grid.resolution);
     // The whole mesh's curvature and edges, for level 0, the creases and the merges: prepared once,
     // when first needed.
     std::optional<BoundaryMesh> whole;
@@ -472,6 +487,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& o) {
             result.parts_merged = merge_to(result, whole_mesh(), k, o.segment.merge);
         }
     }
+    result.grid = grid;
     result.seconds_total = seconds_since(t);
     result.peak_rss_kb = peak_rss_kb();
     return result;

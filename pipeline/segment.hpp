@@ -11,6 +11,7 @@
 #include "core/mesh.hpp"
 #include "graphcut/boundary.hpp"
 #include "graphcut/salience.hpp"
+#include "pipeline/grid_choice.hpp"
 #include "pipeline/level_cache.hpp"
 #include "skeleton/skeleton.hpp"
 #include "sweep/sweep.hpp"
@@ -54,6 +55,12 @@ struct SheetParts {
     double thick = 0.5;  //!< a face with at least this fraction lies on the body (the rest's side)
 };
 
+//! The level-0 grid chosen from the object's thickness (pipeline/grid_choice.hpp).
+struct GridFromThickness {
+    double min_radius = 0.0;   //!< voxels the surface's median medial radius must span (0: voxel.resolution as it is)
+    int max_resolution = 256;  //!< the finest level-0 grid the choice takes
+};
+
 //! A part count asked for.
 struct PartCount {
     std::int64_t parts = 0;                 //!< 0: as the salience tests decide
@@ -81,6 +88,7 @@ struct SegmentOptions {
     CreaseSwitches crease;       //!< crease.*
     UnresolvedParts unresolved;  //!< unresolved.*: surface thinner than the voxels
     SheetParts sheet;            //!< sheet.*: flat appendages off a thicker body
+    GridFromThickness grid;      //!< voxel.min_radius, voxel.max_resolution: the level-0 grid from the object
     PartCount segment;           //!< segment.*: a part count asked for
     SegmentOutputs output;       //!< output.*: the optional outputs
 };
@@ -167,6 +175,7 @@ struct SegmentResult {
     int salience_relaxed = 0;                //!< relaxation steps taken to reach segment.parts (0–3)
     std::size_t parts_merged = 0;            //!< merges made to come down to segment.parts
     double seconds_prepare = 0.0;            //!< curvature and weights
+    GridChoice grid;                         //!< the level-0 grid chosen (voxel.min_radius)
     double seconds_total = 0.0;              //!< wall time
     long peak_rss_kb = 0;                    //!< the process's peak resident memory
 };

@@ -25,7 +25,9 @@ const ParamSchema& demo_schema() {
     static const ParamSchema schema = [] {
         ParamSchema s;
         s.add_string("demo.shapes", "all", {}, "comma-separated built-in shapes to run, or 'all'")
-            .add_int("demo.resolution", 64, 16, 512, "grid resolution the shapes are meshed at");
+            .add_int("demo.resolution", 64, 16, 512,
+                     "grid resolution the shapes are meshed at (a thin shape whose own default is finer than 96: that "
+                     "default)");
         s.merge(segment_schema());
         return s;
     }();
@@ -59,7 +61,9 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     r.shape = name;
     const auto t0 = Clock::now();
     Config params(shape_schema(name));
-    params.set("resolution", resolution);
+    // A shape thinner than demo.resolution can mesh (the glasses' frame) keeps its own, finer default.
+    params.set("resolution",
+               std::max(resolution, params.get_int("resolution") > 96 ? params.get_int("resolution") : 0));
     ShapeResult shape = make_shape(name, params);
     const MeshInfo info = analyze_mesh(soup_of(shape.mesh));
 

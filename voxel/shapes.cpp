@@ -445,6 +445,28 @@ ShapeDef fin_shape() {
     return d;
 }
 
+ShapeDef glasses_shape() {
+    ShapeDef d{
+        "glasses", "a thin frame: two rings joined by a bridge (glasses without temples): rings and bridge", {}, {}};
+    add_common(d.schema, 192);
+    d.schema.add_double("ring", 1.0, 0.05, 1000.0, "radius of each ring (its centre line)")
+        .add_double("frame", 0.06, 0.005, 100.0, "radius of the rings' tube")
+        .add_double("gap", 0.5, 0.01, 1000.0, "distance between the two rings' tubes (the bridge's span)")
+        .add_double("bridge", 0.05, 0.005, 100.0, "radius of the bridge");
+    d.build = [](const Config& c) {
+        const double ring = c.get_double("ring"), frame = c.get_double("frame"), gap = c.get_double("gap");
+        const double bridge = c.get_double("bridge");
+        if (frame >= ring) invalid("glasses", "frame must be below ring");
+        if (bridge > frame) invalid("glasses", "bridge must be at most frame (it joins the two tubes)");
+        const double centre = ring + frame + gap / 2;  // each ring's centre, on the x axis
+        return ShapeSpec{{torus({-centre, 0, 0}, ring, frame, 0), torus({centre, 0, 0}, ring, frame, 1),
+                          capsule({-centre + ring, 0, 0}, {centre - ring, 0, 0}, bridge, 2)},
+                         {"left ring", "right ring", "bridge"},
+                         2};
+    };
+    return d;
+}
+
 std::vector<ShapeDef> make_registry() {
     std::vector<ShapeDef> defs;
     defs.push_back(duo_spheres_shape());
@@ -459,6 +481,7 @@ std::vector<ShapeDef> make_registry() {
     defs.push_back(quadruped_shape());
     defs.push_back(bent_limb_shape());
     defs.push_back(fin_shape());
+    defs.push_back(glasses_shape());
     return defs;
 }
 

@@ -3,6 +3,7 @@
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "test_support.hpp"
+#include "voxel/shapes.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -197,14 +198,18 @@ TEST(Cli, DemoRunsEveryShapeAndRecordsTheRun) {
     const CliRun r = run(dir, "demo --set demo.resolution=40 --set voxel.resolution=40 -o " + (dir / "demo").string());
     ASSERT_EQ(r.code, 0) << r.err;
     const auto summary = nlohmann::json::parse(read_file(dir / "demo/summary.json"));
-    ASSERT_EQ(summary["shapes"].size(), 12u);  // every built-in shape
+    ASSERT_EQ(summary["shapes"].size(), skelseg::shape_names().size());  // every built-in shape
     for (const auto& s : summary["shapes"]) {
         EXPECT_TRUE(s["ok"].get<bool>()) << s.dump();
         EXPECT_EQ(s["parts_labelled"], s["parts_expected"]) << s.dump();
         EXPECT_EQ(s["genus"], s["genus_expected"]) << s.dump();
         const std::string name = s["shape"];
-        EXPECT_GT(s["interior_voxels"].get<int>(), 1000) << s.dump();
-        EXPECT_GT(s["charge_voxels"].get<int>(), 100) << s.dump();
+        // The glasses' frame is a voxel or less thick at 40³: a few voxels hold it (the thin
+        // frame's own test chooses a finer grid).
+        if (name != "glasses") {
+            EXPECT_GT(s["interior_voxels"].get<int>(), 1000) << s.dump();
+            EXPECT_GT(s["charge_voxels"].get<int>(), 100) << s.dump();
+        }
         for (const char* f : {"mesh.ply", "labels.seg", "info.json", "shape.toml", "field.vdb"})
             EXPECT_TRUE(std::filesystem::exists(dir / "demo" / name / f)) << name << "/" << f;
     }

@@ -211,6 +211,26 @@ TEST(Segment, ALowFinWithoutASkeletonBranchIsCutAsASheet) {
     EXPECT_EQ(off.result.parts, 1u);
 }
 
+// A thin frame: two rings (tube radius 0.06) and a bridge, 4.7 long. At 96³ the tubes are about
+// 2.4 voxels across and the skeleton has one branch and no ring (one part). voxel.min_radius 2
+// chooses the grid from the surface's median medial radius (0.87 voxels at 96: about 220) and
+// the rings and the bridge come apart.
+TEST(Segment, AThinFrameIsSegmentedOnTheGridItsThicknessChooses) {
+    const Segmented s = segment_shape("glasses", {"voxel.min_radius=2"});
+    EXPECT_TRUE(s.result.grid.finer);
+    EXPECT_GT(s.result.grid.resolution, 150);
+    EXPECT_LE(s.result.grid.resolution, 256);  // voxel.max_resolution
+    EXPECT_LT(s.result.grid.median_radius, 1.5);
+    EXPECT_GE(s.result.parts, 3u);
+    EXPECT_LE(s.result.parts, 5u);
+    EXPECT_LT(one_minus_rand(s), 0.04);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    // Off by default (on the dev split's glasses, lenses and all, the finer grid measured worse).
+    const Segmented plain = segment_shape("glasses");
+    EXPECT_FALSE(plain.result.grid.finer);
+    EXPECT_EQ(plain.result.grid.resolution, 96);
+}
+
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
     // Two parts instead of three: only troughs (the first neck) make cuts, one level (and the
     // creases inside the parts, which would find the second neck, are off).

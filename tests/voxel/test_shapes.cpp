@@ -46,7 +46,9 @@ TEST_P(EveryShape, IsClosedManifoldOneComponentWithItsGenusAndEveryPartLabelled)
 
 TEST_P(EveryShape, SameSeedSameMeshOtherSeedOtherMesh) {
     const std::string name = GetParam();
-    const std::string res = "resolution=40";
+    // Coarse for speed; a thin shape that 40 cannot mesh (the glasses' frame) at its own default.
+    const std::int64_t own = Config(shape_schema(name)).get_int("resolution");
+    const std::string res = "resolution=" + std::to_string(own > 96 ? own : 40);
     const ShapeResult a = make_shape(name, params(name, {"perturb=0.05", "seed=11", res}));
     const ShapeResult b = make_shape(name, params(name, {"perturb=0.05", "seed=11", res}));
     const ShapeResult c = make_shape(name, params(name, {"perturb=0.05", "seed=12", res}));
