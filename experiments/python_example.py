@@ -41,8 +41,10 @@ print(f"  1-RI {m['one_minus_rand_index']:.4f}  HD {m['hamming']:.4f}  GCE {m['g
       f"CD {'n/a' if cd is None else f'{cd:.4f}'}")
 
 # The profile of the first accepted cut (level 0 when there is one), with its cutting points.
-accepted = [c for c in result["cuts"] if c["accepted"]]
-cut = accepted[0] if accepted else (result["cuts"][0] if result["cuts"] else None)
+# Sheet cuts (flat appendages) lie on no profile: their profile is None.
+swept = [c for c in result["cuts"] if c["profile"] is not None]
+accepted = [c for c in swept if c["accepted"]]
+cut = accepted[0] if accepted else (swept[0] if swept else None)
 level = result["levels"][cut["run"] if cut is not None else 0]
 if not level["profiles"]:
     raise SystemExit("no branch was swept: nothing to plot")

@@ -122,6 +122,12 @@ def test_segment_labels_equal_the_command_lines(mesh, quadruped, segmented, tmp_
     accepted = [c for c in segmented["cuts"] if c["accepted"]]
     assert len(accepted) == segmented["parts"] - 1
     assert all(c["reason"] for c in segmented["cuts"] if not c["accepted"])
+    # A cut on a branch names its profile; a sheet cut (a flat appendage) none.
+    for c in segmented["cuts"]:
+        if c["kind"] == "sheet":
+            assert c["profile"] is None and c["sample"] is None
+        else:
+            assert c["profile"] < len(segmented["levels"][c["run"]]["profiles"])
     level0 = segmented["levels"][0]
     assert level0["level"] == 0 and level0["profiles"]
     p = level0["profiles"][0]
