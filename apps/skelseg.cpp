@@ -342,11 +342,11 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     std::cout << fmt::format(
         "{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"
         "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, graph {:.3f}, "
-        "prepare {:.3f})\n",
+        "sheet {:.3f}, prepare {:.3f})\n",
         "mesh", mesh_path.string(), "faces", loaded.mesh.n_faces(), "parts", r.parts, r.cuts.size(), accepted,
         "seconds", sec["total"].get<double>(), sec["voxelize"].get<double>(), sec["field"].get<double>(),
         sec["skeleton"].get<double>(), sec["sweep"].get<double>(), sec["boundary"].get<double>(),
-        sec["graph"].get<double>(), sec["prepare"].get<double>());
+        sec["graph"].get<double>(), sec["sheet"].get<double>(), sec["prepare"].get<double>());
     if (extra.contains("metrics")) {
         const auto& m = extra["metrics"]["mean"];
         const auto& cd = m["cut_discrepancy"];  // null when neither side has a boundary

@@ -1,5 +1,6 @@
 #include "pipeline/grid_choice.hpp"
 
+#include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "pipeline/segment.hpp"
 #include "pipeline/upstream.hpp"
@@ -48,12 +49,14 @@ GridChoice choose_grid(const TriMesh& mesh, double orientation, const SegmentOpt
     GridChoice choice;
     choice.resolution = o.voxel.resolution;
     if (o.voxel.size > 0 || !(o.grid.min_radius > 0) || o.grid.max_resolution <= o.voxel.resolution) return choice;
+    const auto t = Clock::now();
     const TriangleSoup soup = soup_of(mesh);
     UpstreamOptions up{o.voxel, o.field, o.skeleton};
     VoxelizeOptions probe = up.voxel;
     probe.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
     const InteriorVolume volume = interior_volume(voxelize(soup, probe).mask);
     choice.median_radius = median_medial_radius(soup, volume, orientation >= 0 ? 1.0 : -1.0);
+    choice.seconds = seconds_since(t);
     if (!(choice.median_radius > 0) || choice.median_radius >= o.grid.min_radius) return choice;
     int res = std::min(o.grid.max_resolution,
                        static_cast<int>(std::ceil(o.voxel.resolution * o.grid.min_radius / choice.median_radius)));

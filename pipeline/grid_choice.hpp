@@ -13,9 +13,10 @@ struct SegmentOptions;
 
 //! What the choice measured and chose.
 struct GridChoice {
-    int resolution = 0;            //!< the level-0 voxel.resolution to segment at
-    double median_radius = 0.0;    //!< the area-weighted median medial radius of the faces, voxels of the first grid
-    bool finer = false;            //!< a finer grid than voxel.resolution was chosen
+    int resolution = 0;          //!< the level-0 voxel.resolution to segment at
+    double median_radius = 0.0;  //!< the area-weighted median medial radius of the faces, voxels of the first grid
+    bool finer = false;          //!< a finer grid than voxel.resolution was chosen
+    double seconds = 0.0;        //!< the probe's voxelization and medial radii
 };
 
 //! The level-0 resolution for `mesh` (`orientation`: its surface_orientation). Voxelizes at

@@ -586,8 +586,10 @@ LevelRun segment_level(const TriMesh& mesh, const WholeMesh& whole, const Segmen
         },
         [&] { volume.emplace(upstream_stages(mesh, o, run.level, memo)); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();
+    const auto t_sheet = Clock::now();
     next_label =
         cut_sheet_parts(*bm, *volume, whole, o, level_index, run.labels, next_label, run.cuts, run.medial_radius);
+    run.level.seconds_sheet = seconds_since(t_sheet);
     if (o.unresolved.enable)
         split_unresolved_surface(*bm, *volume, o.salience.min_area, run.labels, next_label, run.unresolved);
     split_volume_pieces(*bm, volume->mask.geom, volume->topology, run.labels, next_label, run.level.volume_pieces);

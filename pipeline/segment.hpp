@@ -149,6 +149,7 @@ struct SegmentLevel {
     double seconds_sweep = 0;                  //!< seconds sweeping branches
     double seconds_boundary = 0;               //!< seconds finding boundaries
     double seconds_graph = 0;                  //!< seconds re-analysing the skeleton between branches
+    double seconds_sheet = 0;                  //!< seconds of the sheet cuts (medial radii and their min cuts)
 };
 
 //! A part of the hierarchy that could not be refined (it stays one part).

@@ -77,7 +77,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
         cuts.push_back(j);
     }
     json levels = json::array();
-    double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0, sg = 0;
+    double sv = 0, sf = 0, ss = 0, sw = 0, sb = 0, sg = 0, sh = 0;
     for (const auto& l : r.levels) {
         const auto& a = l.skeleton.analysis;
         levels.push_back({{"level", l.level},
@@ -97,7 +97,8 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
                             {"skeleton", l.seconds_skeleton},
                             {"sweep", l.seconds_sweep},
                             {"boundary", l.seconds_boundary},
-                            {"graph", l.seconds_graph}}},
+                            {"graph", l.seconds_graph},
+                            {"sheet", l.seconds_sheet}}},
                           {"topology", topology_json(l.skeleton)}});
         sv += l.seconds_voxelize;
         sf += l.seconds_field;
@@ -105,6 +106,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
         sw += l.seconds_sweep;
         sb += l.seconds_boundary;
         sg += l.seconds_graph;
+        sh += l.seconds_sheet;
     }
     // The object's topology at the first level: the voxel genus per component, the skeleton's
     // rings beside it, and the mesh's own genus per closed component (null where undefined).
@@ -133,6 +135,8 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
           {"sweep", sw},
           {"boundary", sb},
           {"graph", sg},
+          {"sheet", sh},
+          {"grid", r.grid.seconds},
           {"prepare", r.seconds_prepare},
           {"total", r.seconds_total}}},
         {"peak_rss_kb", r.peak_rss_kb},
