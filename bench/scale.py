@@ -20,7 +20,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-STAGES = ["voxelize", "field", "skeleton", "sweep", "boundary", "prepare"]
+STAGES = ["voxelize", "field", "skeleton", "sweep", "boundary", "sheet", "prepare"]
 
 
 def read_mesh(path):
