@@ -17,6 +17,7 @@ struct GridChoice {
     double median_radius = 0.0;  //!< the area-weighted median medial radius of the faces, voxels of the first grid
     bool finer = false;          //!< a finer grid than voxel.resolution was chosen
     double seconds = 0.0;        //!< the probe's voxelization and medial radii
+    int ring_refinements = 0;    //!< times the grid was refined for a skeleton short of its rings (voxel.ring_refine)
 };
 
 //! The level-0 resolution for `mesh` (`orientation`: its surface_orientation). Voxelizes at

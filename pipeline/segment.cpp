@@ -239,7 +239,12 @@ const OptionKeys<SegmentOptions>& segment_keys() {
                 "(0: voxel.resolution as it is; ignored with voxel.size)")
             .number(
                 "voxel.max_resolution", [](auto& o) -> auto& { return o.grid.max_resolution; }, 8, 1024,
-                "segment: the finest level-0 grid voxel.min_radius chooses")
+                "segment: the finest level-0 grid voxel.min_radius and voxel.ring_refine choose")
+            .flag(
+                "voxel.ring_refine", [](auto& o) -> auto& { return o.grid.ring_refine; },
+                "segment: where level 0's skeleton holds fewer rings than the voxels' tunnels (its ring target: a "
+                "frame too thin for the grid to follow), segment again on a grid 1.5 times finer, while that is so, "
+                "up to voxel.max_resolution (ignored with voxel.size)")
             .flag(
                 "sheet.enable", [](auto& o) -> auto& { return o.sheet.enable; },
                 "after the skeleton's cuts, cut flat appendages (fins, wings) off what is left: surface whose "
@@ -435,6 +440,31 @@ SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, d
 
 }  // namespace
 
+namespace {
+
+// Whether a skeleton holds fewer rings than its ring target in some voxel component.
+bool rings_short(const SkeletonResult& s) {
+    for (std::size_t c = 0; c < s.ring_target.size(); ++c)
+        if ((c < s.component_rings.size() ? s.component_rings[c] : 0) < s.ring_target[c]) return true;
+    return false;
+}
+
+// voxel.resolution 1.5 times finer, within voxel.max_resolution and the field's memory; the same
+// where neither allows a finer one.
+int finer_resolution(const TriMesh& mesh, const SegmentOptions& o) {
+    SegmentOptions next = o;
+    next.voxel.resolution = std::min(o.grid.max_resolution, (o.voxel.resolution * 3 + 1) / 2);
+    if (next.voxel.resolution <= o.voxel.resolution) return o.voxel.resolution;
+    try {
+        check_grid_memory(mesh, next);
+    } catch (const ConfigError&) {
+        return o.voxel.resolution;
+    }
+    return next.voxel.resolution;
+}
+
+}  // namespace
+
 SegmentResult segment_mesh(const TriMesh& mesh, const Config& config) {
     return segment_mesh(mesh, segment_options(config));
 }
@@ -446,7 +476,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
     check_grid_memory(mesh, options);  // a grid the field cannot afford is refused before any work
     const double orientation = surface_orientation(mesh);
     // The level-0 grid from the object: finer where its surface is a thin frame.
-    const GridChoice grid = choose_grid(mesh, orientation, options);
+    GridChoice grid = choose_grid(mesh, orientation, options);
     SegmentOptions o = options;
     o.voxel.resolution = grid.resolution;
     if (grid.finer)
@@ -465,6 +495,22 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
     // stages are computed once.
     UpstreamMemo memo;
     SegmentResult result = segment_and_crease(mesh, o, orientation, whole_mesh, memo);
+    // A skeleton short of the voxels' rings did not follow a frame the grid holds a voxel or two
+    // thick (the rings' cuts then separate nothing): segmented again on a finer grid while so.
+    while (o.grid.ring_refine && !(o.voxel.size > 0) && rings_short(result.levels.front().skeleton)) {
+        const int finer = finer_resolution(mesh, o);
+        if (finer <= o.voxel.resolution) break;
+        spdlog::info(
+            "segment: the skeleton at voxel.resolution {} holds fewer rings than the voxels' tunnels: "
+            "segmenting at {}",
+            o.voxel.resolution, finer);
+        o.voxel.resolution = finer;
+        whole.reset();  // its curvature radius is in voxels
+        result = segment_and_crease(mesh, o, orientation, whole_mesh, memo);
+        grid.resolution = finer;
+        grid.finer = true;
+        ++grid.ring_refinements;
+    }
     const auto k = static_cast<std::size_t>(o.segment.parts);
     if (k > 0) {
         result.parts_requested = k;

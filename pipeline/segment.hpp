@@ -59,6 +59,9 @@ struct SheetParts {
 struct GridFromThickness {
     double min_radius = 0.0;   //!< voxels the surface's median medial radius must span (0: voxel.resolution as it is)
     int max_resolution = 256;  //!< the finest level-0 grid the choice takes
+    //! Where level 0's skeleton holds fewer rings than its ring target (a frame too thin for the
+    //! grid to follow), segment again on a grid 1.5 times finer, up to max_resolution.
+    bool ring_refine = true;
 };
 
 //! A part count asked for.

@@ -212,23 +212,34 @@ TEST(Segment, ALowFinWithoutASkeletonBranchIsCutAsASheet) {
 }
 
 // A thin frame: two rings (tube radius 0.06) and a bridge, 4.7 long. At 96³ the tubes are about
-// 2.4 voxels across and the skeleton has one branch and no ring (one part). voxel.min_radius 2
-// chooses the grid from the surface's median medial radius (0.87 voxels at 96: about 220) and
-// the rings and the bridge come apart.
-TEST(Segment, AThinFrameIsSegmentedOnTheGridItsThicknessChooses) {
-    const Segmented s = segment_shape("glasses", {"voxel.min_radius=2"});
-    EXPECT_TRUE(s.result.grid.finer);
-    EXPECT_GT(s.result.grid.resolution, 150);
-    EXPECT_LE(s.result.grid.resolution, 256);  // voxel.max_resolution
-    EXPECT_LT(s.result.grid.median_radius, 1.5);
-    EXPECT_GE(s.result.parts, 3u);
-    EXPECT_LE(s.result.parts, 5u);
-    EXPECT_LT(one_minus_rand(s), 0.04);
-    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
-    // Off by default (on the dev split's glasses, lenses and all, the finer grid measured worse).
+// 2.4 voxels across: the voxels hold the two tunnels but the skeleton is one branch without a
+// ring, and every cut separates nothing. With the defaults (voxel.ring_refine) the run goes on to
+// 144³, where the skeleton has its rings, and the rings and the bridge come apart. voxel.min_radius
+// 2 chooses the grid from the surface's median medial radius (0.87 voxels at 96: about 220) in one
+// step.
+TEST(Segment, AThinFrameIsSegmentedOnAGridThatHoldsItsRings) {
+    auto expect_frame = [](const Segmented& s) {
+        EXPECT_TRUE(s.result.grid.finer);
+        EXPECT_GT(s.result.grid.resolution, 96);
+        EXPECT_LE(s.result.grid.resolution, 256);  // voxel.max_resolution
+        EXPECT_GE(s.result.parts, 3u);
+        EXPECT_LE(s.result.parts, 5u);
+        EXPECT_LT(one_minus_rand(s), 0.08);
+        expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    };
     const Segmented plain = segment_shape("glasses");
-    EXPECT_FALSE(plain.result.grid.finer);
-    EXPECT_EQ(plain.result.grid.resolution, 96);
+    expect_frame(plain);
+    EXPECT_EQ(plain.result.grid.ring_refinements, 1);
+    EXPECT_EQ(plain.result.levels.front().skeleton.analysis.rings, 2);
+    const Segmented chosen = segment_shape("glasses", {"voxel.min_radius=2"});
+    expect_frame(chosen);
+    EXPECT_EQ(chosen.result.grid.ring_refinements, 0);
+    EXPECT_LT(chosen.result.grid.median_radius, 1.5);
+    EXPECT_LT(one_minus_rand(chosen), 0.04);
+    // Neither: one part at 96³.
+    const Segmented coarse = segment_shape("glasses", {"voxel.ring_refine=false"});
+    EXPECT_FALSE(coarse.result.grid.finer);
+    EXPECT_EQ(coarse.result.parts, 1u);
 }
 
 TEST(Segment, DumbbellCanKeepTheBarWithAnEnd) {
