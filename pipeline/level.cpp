@@ -255,7 +255,7 @@ public:
 
     // Every branch in turn; returns the next free label.
     int run() {
-        const std::size_t limit = 4 * lv_.skeleton.analysis.branches.size() + 16;
+        const std::size_t limit = kPassesPerBranch * lv_.skeleton.analysis.branches.size() + kExtraPasses;
         for (std::size_t iter = 0; iter < limit && !graph_.points.empty(); ++iter) {
             const SkeletonAnalysis analysis = analyse();
             const std::optional<std::size_t> pick = pick_branch(analysis);
@@ -286,13 +286,13 @@ private:
     // The skeleton's branches and priorities. docs/method.md §5 recomputes centricity (avgH) after a
     // part is cut off; after a branch that cut nothing only the branch structure is redone
     // (linear in the graph), with the avgH kept: the cost of a level is O(branches · points +
-    // cuts · 512 · points) (cuts · points where the skeleton is a forest: mean_hops), where a
+    // cuts · kCentricityPoints · points) (cuts · points where the skeleton is a forest: mean_hops), where a
     // full recomputation per branch made thin-walled models spend minutes here.
     SkeletonAnalysis analyse() {
         const auto t = Clock::now();
         std::vector<double> hops;
         if (recompute_) {
-            hops = mean_hops(graph_, 512);
+            hops = mean_hops(graph_, kCentricityPoints);
             hops_orig_.assign(lv_.skeleton.graph.points.size(), 0.0);
             for (std::size_t p = 0; p < hops.size(); ++p) hops_orig_[static_cast<std::size_t>(orig_[p])] = hops[p];
             recompute_ = false;
@@ -534,6 +534,12 @@ private:
     std::vector<LoneRingCut> pending_;
     int next_label_ = 1;
     static constexpr int kNotLocated = -2;
+    // run(): a bound on the passes, against a loop without end rather than a setting. Each pass
+    // marks one branch (its ends and length) processed; a part's skeleton going splits the
+    // branches it touched into pieces that are new branches, so a level may take more passes than
+    // its skeleton had branches, a few per branch.
+    static constexpr std::size_t kPassesPerBranch = 4;
+    static constexpr std::size_t kExtraPasses = 16;
     // accept(): inscribed radii around a cutting point where its plane decides. At t radii along a
     // limb's axis from the cut, the rest's nearest faces (from the cut's loop on) are
     // sqrt(1 + t²) radii away against the part's 1: a tie only near t = 0, but the loop follows

@@ -39,16 +39,22 @@ struct SkeletonAnalysis {
     long rings = 0;                        //!< independent cycles: E − V + components
 };
 
+//! The points centricity counts exactly (mean_hops, analyze_skeleton): beyond, an even sample of
+//! this many. On a graph with cycles each counted point is a breadth-first search, and a level
+//! recomputes centricity after every accepted cut, so the segmentation, the skeleton's report and
+//! `skelseg skeleton` all use this one limit.
+inline constexpr std::size_t kCentricityPoints = 512;
+
 //! avgH(t) per point: the mean hop count to every point of its component for graphs up to
 //! `exact_limit` points with edges, and to an even sample of that many beyond (deterministic);
 //! 0 for points without edges. Linear in the graph where it is a forest (the sums rerooted from
 //! parent to child); otherwise a breadth-first search from every counted point, O(min(n, limit) · n),
 //! the one costly part of the analysis.
-std::vector<double> mean_hops(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
+std::vector<double> mean_hops(const SkeletonGraph& graph, std::size_t exact_limit = kCentricityPoints);
 
 //! Analyses the graph. Centricity uses exact hop counts to every point for graphs up to
 //! `exact_limit` points, and to an even sample of that many points beyond (deterministic).
-SkeletonAnalysis analyze_skeleton(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
+SkeletonAnalysis analyze_skeleton(const SkeletonGraph& graph, std::size_t exact_limit = kCentricityPoints);
 
 //! The same analysis with avgH given per point (e.g. kept from before some points were removed):
 //! C(t) = avgH(t) / max avgH over the points with edges. Linear in the size of the graph.

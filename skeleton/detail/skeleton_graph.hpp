@@ -6,6 +6,6 @@
 namespace skelseg::detail {
 
 //! mean_hops by the breadth-first searches on any graph, for tests.
-std::vector<double> mean_hops_by_search(const SkeletonGraph& graph, std::size_t exact_limit = 4000);
+std::vector<double> mean_hops_by_search(const SkeletonGraph& graph, std::size_t exact_limit = kCentricityPoints);
 
 }  // namespace skelseg::detail
