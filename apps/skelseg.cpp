@@ -291,9 +291,7 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
     const Config config = resolve_config(skeleton_command_schema(), cfg.file, cfg.sets);
     const auto t0 = Clock::now();
     const TriangleSoup soup = read_soup(mesh_path);
-    UpstreamOptions uo = upstream_options(config);
-    uo.skeleton.genus_cap = surface_genus(build_mesh(soup).tri).value_or(-1);
-    const Upstream up = compute_upstream(soup, uo);
+    const Upstream up = compute_upstream(soup, upstream_options(config, build_mesh(soup).tri));
     print_voxelization(mesh_path, up.vox, &up.volume.topology);
     const ForceField& field = up.field;
     const SkeletonResult& sk = up.skeleton;

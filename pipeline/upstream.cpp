@@ -1,11 +1,18 @@
 #include "pipeline/upstream.hpp"
 
 #include "core/clock.hpp"
+#include "core/mesh_info.hpp"
 
 namespace skelseg {
 
 UpstreamOptions upstream_options(const Config& config) {
     return {volume_voxelize_options(config), field_options(config), skeleton_options(config)};
+}
+
+UpstreamOptions upstream_options(const Config& config, const TriMesh& mesh) {
+    UpstreamOptions o = upstream_options(config);
+    o.skeleton.genus_cap = surface_genus(mesh).value_or(-1);
+    return o;
 }
 
 namespace {

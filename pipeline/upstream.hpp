@@ -21,6 +21,9 @@ struct UpstreamOptions {
 
 //! The upstream options of a resolved config holding those keys; genus_cap −1.
 UpstreamOptions upstream_options(const Config& config);
+//! The same for one mesh, its genus cap the surface's genus (surface_genus; −1 where it has
+//! none): how `skelseg skeleton`, the Python module and the segmentation's levels run a mesh.
+UpstreamOptions upstream_options(const Config& config, const TriMesh& mesh);
 
 //! A mesh's upstream stages and what each took.
 struct Upstream {

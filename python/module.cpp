@@ -306,9 +306,7 @@ py::dict skeleton_py(const PointsIn& V, const FacesIn& F, const py::object& conf
     const TriangleSoup soup = soup_of(V, F);
     const Mesh mesh = build_mesh(soup);
     auto [sk, geom] = released([&] {
-        UpstreamOptions uo = upstream_options(c);
-        uo.skeleton.genus_cap = surface_genus(mesh.tri).value_or(-1);
-        Upstream up = compute_upstream(soup, uo);
+        Upstream up = compute_upstream(soup, upstream_options(c, mesh.tri));
         return std::pair{std::move(up.skeleton), up.field.geom};
     });
     py::dict d = skeleton_dict(sk, geom);
