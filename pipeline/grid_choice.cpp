@@ -15,19 +15,15 @@ namespace {
 
 // The area-weighted median of the faces' medial radii (faces the voxels do not hold left out).
 double median_medial_radius(const TriangleSoup& soup, const InteriorVolume& volume, double orientation) {
-    std::vector<Eigen::Vector3d> points, inward;
-    std::vector<double> area;
-    for (const auto& t : soup.triangles) {
-        const Eigen::Vector3d &a = soup.points[static_cast<std::size_t>(t[0])],
-                              &b = soup.points[static_cast<std::size_t>(t[1])],
-                              &c = soup.points[static_cast<std::size_t>(t[2])];
-        const Eigen::Vector3d n = (b - a).cross(c - a);
-        if (!(n.norm() > 0)) continue;
-        points.push_back((a + b + c) / 3.0);
-        inward.push_back(-orientation * n.normalized());
-        area.push_back(0.5 * n.norm());
+    const std::vector<double> r = triangle_medial_radius(volume, soup.points, soup.triangles, orientation);
+    std::vector<double> area(r.size());
+    for (std::size_t q = 0; q < r.size(); ++q) {
+        const auto& t = soup.triangles[q];
+        const Eigen::Vector3d& a = soup.points[static_cast<std::size_t>(t[0])];
+        area[q] = 0.5 * (soup.points[static_cast<std::size_t>(t[1])] - a)
+                            .cross(soup.points[static_cast<std::size_t>(t[2])] - a)
+                            .norm();
     }
-    const std::vector<double> r = medial_radius(volume, points, inward);
     std::vector<std::size_t> order;
     for (std::size_t q = 0; q < r.size(); ++q)
         if (r[q] > 0) order.push_back(q);
@@ -52,9 +48,7 @@ GridChoice choose_grid(const TriMesh& mesh, double orientation, const SegmentOpt
     const auto t = Clock::now();
     const TriangleSoup soup = soup_of(mesh);
     UpstreamOptions up{o.voxel, o.field, o.skeleton};
-    VoxelizeOptions probe = up.voxel;
-    probe.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
-    const InteriorVolume volume = interior_volume(voxelize(soup, probe).mask);
+    const InteriorVolume volume = interior_volume(voxelize(soup, padded_voxel_options(up)).mask);
     choice.median_radius = median_medial_radius(soup, volume, orientation >= 0 ? 1.0 : -1.0);
     choice.seconds = seconds_since(t);
     if (!(choice.median_radius > 0) || choice.median_radius >= o.grid.min_radius) return choice;

@@ -97,22 +97,11 @@ CutRecord sheet_record(const BoundaryMesh& bm, const Boundary& bd, int level) {
 
 std::vector<double> face_medial_radius(const BoundaryMesh& bm, const InteriorVolume& volume, double orientation,
                                        const Labels& labels, int region) {
-    std::vector<int> faces;
-    std::vector<Eigen::Vector3d> points, inward;
-    for (std::size_t f = 0; f < labels.size(); ++f) {
-        if (labels[f] != region) continue;
-        const auto& c = bm.face_vertices[f];
-        const Eigen::Vector3d a = point_of(*bm.mesh, c[0]);
-        const Eigen::Vector3d n = (point_of(*bm.mesh, c[1]) - a).cross(point_of(*bm.mesh, c[2]) - a);
-        if (!(n.norm() > 0)) continue;  // a degenerate face: no normal, no radius
-        faces.push_back(static_cast<int>(f));
-        points.push_back(bm.centroid[f]);
-        inward.push_back(-orientation * n.normalized());
-    }
-    const std::vector<double> r = medial_radius(volume, points, inward);
-    std::vector<double> out(labels.size(), 0.0);
-    for (std::size_t q = 0; q < faces.size(); ++q) out[static_cast<std::size_t>(faces[q])] = r[q];
-    return out;
+    std::vector<Eigen::Vector3d> points(bm.mesh->n_vertices());
+    for (std::size_t v = 0; v < points.size(); ++v) points[v] = point_of(*bm.mesh, static_cast<int>(v));
+    std::vector<std::uint8_t> in_region(labels.size(), 0);
+    for (std::size_t f = 0; f < labels.size(); ++f) in_region[f] = labels[f] == region ? 1 : 0;
+    return triangle_medial_radius(volume, points, bm.face_vertices, orientation, in_region);
 }
 
 namespace {

@@ -15,22 +15,19 @@ UpstreamOptions upstream_options(const Config& config, const TriMesh& mesh) {
     return o;
 }
 
-namespace {
-// The voxelization's options: the padding the field's charge layers and the shell need.
-VoxelizeOptions padded(const UpstreamOptions& o) {
+VoxelizeOptions padded_voxel_options(const UpstreamOptions& o) {
     VoxelizeOptions voxel = o.voxel;
     voxel.padding = voxel_padding(o.field.charge_layers, o.voxel.shell);
     return voxel;
 }
-}  // namespace
 
 void check_upstream_memory(const TriangleSoup& soup, const UpstreamOptions& o) {
-    const GridGeometry grid = voxel_grid(soup, padded(o));
+    const GridGeometry grid = voxel_grid(soup, padded_voxel_options(o));
     check_field_memory(grid, grid.size(), o.field);
 }
 
 Upstream compute_upstream(const TriangleSoup& soup, const UpstreamOptions& o) {
-    const VoxelizeOptions voxel = padded(o);
+    const VoxelizeOptions voxel = padded_voxel_options(o);
     check_upstream_memory(soup, o);
     Upstream up;
     auto t = Clock::now();

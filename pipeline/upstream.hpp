@@ -36,6 +36,10 @@ struct Upstream {
     double seconds_skeleton = 0.0;  //!< the topology's count and the skeleton
 };
 
+//! The voxelization's options of `options`: its padding what the field's charge layers and the
+//! shell need (as compute_upstream voxelizes).
+VoxelizeOptions padded_voxel_options(const UpstreamOptions& options);
+
 //! Throws ConfigError when the grid of `soup` at these options would need more memory for its field
 //! than field.max_memory_gb allows, the interior bounded by the whole grid (compute_field checks
 //! the exact interior again).

@@ -4,6 +4,7 @@
 #include "voxel/distance.hpp"
 
 #include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <stdexcept>
@@ -67,6 +68,31 @@ std::vector<double> medial_radius(const InteriorVolume& volume, const std::vecto
         radius[q] = medial_radius_at(volume, geom.to_index(points[q]), inward[q], reach);
     });
     return radius;
+}
+
+std::vector<double> triangle_medial_radius(const InteriorVolume& volume, const std::vector<Eigen::Vector3d>& points,
+                                           const std::vector<std::array<int, 3>>& triangles, double orientation,
+                                           const std::vector<std::uint8_t>& which) {
+    if (!which.empty() && which.size() != triangles.size())
+        throw std::invalid_argument("triangle_medial_radius: one flag per triangle");
+    std::vector<std::size_t> measured;
+    std::vector<Eigen::Vector3d> centre, inward;
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+        if (!which.empty() && !which[t]) continue;
+        const auto& c = triangles[t];
+        const Eigen::Vector3d& a = points[static_cast<std::size_t>(c[0])];
+        const Eigen::Vector3d& b = points[static_cast<std::size_t>(c[1])];
+        const Eigen::Vector3d& d = points[static_cast<std::size_t>(c[2])];
+        const Eigen::Vector3d n = (b - a).cross(d - a);
+        if (!(n.norm() > 0)) continue;  // a degenerate triangle: no normal, no radius
+        measured.push_back(t);
+        centre.push_back((a + b + d) / 3.0);
+        inward.push_back(-orientation * n.normalized());
+    }
+    const std::vector<double> r = medial_radius(volume, centre, inward);
+    std::vector<double> out(triangles.size(), 0.0);
+    for (std::size_t q = 0; q < measured.size(); ++q) out[measured[q]] = r[q];
+    return out;
 }
 
 }  // namespace skelseg

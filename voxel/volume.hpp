@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -37,6 +39,13 @@ struct InteriorVolume {
 //! `points`: world; `inward`: unit world normals pointing into the object, one per point.
 std::vector<double> medial_radius(const InteriorVolume& volume, const std::vector<Eigen::Vector3d>& points,
                                   const std::vector<Eigen::Vector3d>& inward);
+
+//! medial_radius at each triangle's centroid along its inward normal, in voxels; 0 for a
+//! degenerate triangle and for the triangles `which` leaves out (when not empty: one flag per
+//! triangle). `points`: world; `orientation`: +1 when the triangles face outwards, −1 inwards.
+std::vector<double> triangle_medial_radius(const InteriorVolume& volume, const std::vector<Eigen::Vector3d>& points,
+                                           const std::vector<std::array<int, 3>>& triangles, double orientation,
+                                           const std::vector<std::uint8_t>& which = {});
 
 //! The distance transform and the topology of a mask (`topology`, where given, is the mask's,
 //! already counted).
