@@ -343,6 +343,8 @@ private:
             run_.cuts.push_back(std::move(rec));
             if (br.on_cycle && cut.zones.size() == 1 && leaks) pair_lone_ring_cut(cut, at[0], prof_index);
         }
+        for (const auto& c : prof.candidates)
+            if (c.through) run_.cuts.push_back(through_record(c, part_direction(prof, c), prof_index));
         lv_.seconds_boundary += seconds_since(t);
         lv_.profiles.push_back(std::move(prof));
     }
@@ -412,6 +414,20 @@ private:
         CutRecord rec = record_of(bd, zones, sample, kind, profile);
         rec.reason = bd.ok ? salience_failure(bd, bm_.total_area, rec.kind == CutKind::Ring, o_.salience) : bd.reason;
         if (rec.reason.empty()) accept(rec, bd, zones, at);
+        return rec;
+    }
+
+    // A peak the sweep left out because the tube runs on through its branch node: refused
+    // without a boundary.
+    CutRecord through_record(const CuttingPoint& c, const Eigen::Vector3d& to_part, std::size_t profile) const {
+        CutRecord rec;
+        rec.level = lv_.level;
+        rec.profile = profile;
+        rec.sample = c.sample;
+        rec.kind = c.kind;
+        rec.position = geom_.world(c.position);
+        rec.to_part = to_part.normalized();
+        rec.reason = "the tube runs on through the branch node";
         return rec;
     }
 

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <tuple>
+#include <utility>
 
 namespace skelseg {
 namespace {
@@ -100,6 +102,14 @@ const OptionKeys<SweepOptions>& sweep_keys() {
             .number("sweep.sheet_aspect", &O::sheet_aspect, 0.0, 1000.0,
                     "samples whose section is at least this many times as long as thick and longer than the branch lie "
                     "on a sheet (a cup's wall) and are not swept (0: sweep every sample)")
+            .number("sweep.through_angle", &O::through_angle, 0.0, 90.0,
+                    "a peak is no cut where its branch runs on, within this angle (degrees), into a branch as thick "
+                    "through a branch node no thicker (a fuselage through its wings; 0: keep every peak)")
+            .number("sweep.through_ratio", &O::through_ratio, 1.0, 10.0,
+                    "sweep.through_angle: radii within this factor of the part's median radius are as thick")
+            .number("sweep.core_depth", &O::core_depth, 0.0, 1.0,
+                    "G(p) from the sections' cores: the cells at least this times the sample's inscribed radius deep, "
+                    "so a thin sheet met edge-on does not change G (0: whole sections)")
             .number("sweep.end_tolerance", &O::end_tolerance, 0.0, 1.0,
                     "a branch with two terminal (or two branch-node) ends: sections within this fraction are equally "
                     "thick");
@@ -152,7 +162,16 @@ void sections_and_g(const InteriorVolume& volume, BranchProfile& prof, const Swe
     }
     tbb::parallel_for(std::size_t{0}, n - 1, [&](std::size_t i) {
         const std::size_t j = i + static_cast<std::size_t>(prof.stride[i]);
-        prof.ahead[i] = cross_section_area(mask, prof.samples[j], prof.tangents[o.swept_plane ? i : j]);
+        const Eigen::Vector3d& normal = prof.tangents[o.swept_plane ? i : j];
+        if (o.core_depth > 0.0) {
+            const double depth = o.core_depth * volume.radius(prof.samples[i]);
+            const SectionAreas here = section_areas(mask, volume.distance, prof.samples[i], prof.tangents[i], depth);
+            const SectionAreas there = section_areas(mask, volume.distance, prof.samples[j], normal, depth);
+            prof.ahead[i] = there.full;
+            prof.g[i] = here.core > 0.0 ? (there.core - here.core) / here.core : 0.0;
+            return;
+        }
+        prof.ahead[i] = cross_section_area(mask, prof.samples[j], normal);
         prof.g[i] = prof.area[i] > 0.0 ? (prof.ahead[i] - prof.area[i]) / prof.area[i] : 0.0;
     });
 }
@@ -326,6 +345,130 @@ double start_section(const BranchProfile& prof) {
 
 }  // namespace
 
+namespace {
+
+double median_of(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+}
+
+// The point `reach` voxels along a chain of graph points from its first (or its last point).
+Eigen::Vector3d along_chain(const SkeletonGraph& graph, const std::vector<int>& chain, double reach) {
+    double run = 0.0;
+    for (std::size_t k = 1; k < chain.size(); ++k) {
+        const auto& a = graph.points[static_cast<std::size_t>(chain[k - 1])];
+        const auto& b = graph.points[static_cast<std::size_t>(chain[k])];
+        run += (b - a).norm();
+        if (run >= reach) return b;
+    }
+    return graph.points[static_cast<std::size_t>(chain.back())];
+}
+
+// Peaks where the tube runs on (sweep.through_angle). The sweep ends at a branch node, and a
+// peak's part (towards the sweep's start) is a tube of median inscribed radius r. The peak is no
+// cut when
+//  - the node is no thicker than the tube (its radius within sweep.through_ratio of r),
+//  - the interior runs on beyond the node, straight ahead within the angle, for as far as the part
+//    is long (at least r beyond the node's ball), as thick as the tube (the median radius along
+//    the ridge of the distances within the ratio of r), and
+//  - the section where the swept plane grows is no wider across than the part's own (the smaller
+//    principal spread within the ratio): what joins the tube there is a sheet in the tube's own
+//    direction, met edge-on (a wing along a fuselage), not a body or a plate the tube runs into
+//    (a chair's leg into its seat, whose section spreads both ways).
+// The section grew because something thin joins the tube from the side; the sheet cuts take it,
+// and the tube stays whole. The run on is read from the distances, not the skeleton: the level
+// drops each branch once swept, so the far side's branch may be gone when this one is swept.
+class ThroughTest {
+public:
+    ThroughTest(const InteriorVolume& volume, const SkeletonGraph& graph, const std::vector<int>& ids,
+                const SweepOptions& o)
+        : volume_(volume),
+          o_(o),
+          node_(graph.points[static_cast<std::size_t>(ids.back())]),
+          r_end_(volume.radius(node_)),
+          cos_max_(std::cos(o.through_angle * M_PI / 180.0)) {
+        const std::vector<int> back(ids.rbegin(), ids.rend());
+        arrive_ = (node_ - along_chain(graph, back, std::max(3.0, 2.0 * r_end_))).normalized();
+        const Eigen::Vector3d helper =
+            std::abs(arrive_.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+        across_u_ = arrive_.cross(helper).normalized();
+        across_v_ = arrive_.cross(across_u_);
+    }
+
+    bool runs_through(const BranchProfile& prof, const CuttingPoint& c) const {
+        std::vector<double> part;
+        for (std::size_t q = 0; q <= c.sample; ++q)
+            if (prof.swept[q]) part.push_back(volume_.radius(prof.samples[q]));
+        const double r = median_of(std::move(part)), k = o_.through_ratio;
+        if (r <= 0.0 || r_end_ > k * r) return false;
+        const double length = (prof.samples[c.sample] - prof.samples.front()).norm();
+        const auto [reached, r_on] = run_on(r_end_ + std::max(length, 2.0 * r));
+        const Eigen::Vector3d ahead = reached - node_;
+        if (ahead.norm() < r_end_ + r || arrive_.dot(ahead.normalized()) < cos_max_) return false;
+        if (r_on > k * r || r > k * r_on) return false;
+        const std::size_t grown =
+            std::min(prof.samples.size() - 1, c.sample + static_cast<std::size_t>(prof.stride[c.sample]));
+        return section_minor_spread(volume_.mask, prof.samples[grown], c.normal) <=
+               k * section_minor_spread(volume_.mask, c.position, c.normal);
+    }
+
+private:
+    // The ridge of the distances from the node straight on: a voxel step along the arriving
+    // direction, then to the deepest point within two voxels across, until `reach` voxels from
+    // the node or out of the interior. Returns the last point and the median radius beyond the
+    // node's ball (0 when none).
+    std::pair<Eigen::Vector3d, double> run_on(double reach) const {
+        constexpr int kAcross = 2;
+        Eigen::Vector3d at = node_;
+        std::vector<double> radii;
+        while ((at - node_).norm() < reach) {
+            const Eigen::Vector3d next = at + arrive_;
+            Eigen::Vector3d best = next;
+            double deepest = volume_.radius(next);
+            for (int a = -kAcross; a <= kAcross; ++a)
+                for (int b = -kAcross; b <= kAcross; ++b) {
+                    const Eigen::Vector3d q = next + a * across_u_ + b * across_v_;
+                    const double d = volume_.radius(q);
+                    if (d > deepest) std::tie(deepest, best) = std::pair{d, q};
+                }
+            if (deepest <= 0.0 || arrive_.dot(best - at) <= 0.0) break;
+            at = best;
+            if ((at - node_).norm() > r_end_) radii.push_back(deepest);
+        }
+        return {at, median_of(std::move(radii))};
+    }
+
+    const InteriorVolume& volume_;
+    const SweepOptions& o_;
+    Eigen::Vector3d node_;
+    double r_end_, cos_max_;
+    Eigen::Vector3d arrive_ = Eigen::Vector3d::Zero(), across_u_ = Eigen::Vector3d::Zero(),
+                    across_v_ = Eigen::Vector3d::Zero();
+};
+
+// The swept profile with its through-going peaks marked (not kept). `ids`: the branch's points
+// in the branch's own order. Not on a cycle, where cuts pair up.
+BranchProfile finish(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
+                     BranchProfile prof, std::vector<int> ids, const SweepOptions& o) {
+    if (o.through_angle <= 0.0 || prof.end_terminal || ids.size() < 2 || analysis.branches[prof.branch].on_cycle)
+        return prof;
+    if (prof.reversed) std::reverse(ids.begin(), ids.end());
+    std::optional<ThroughTest> test;
+    for (auto& c : prof.candidates) {
+        if (!c.kept || c.kind != CutKind::Peak || part_direction(prof, c).dot(c.normal) > 0.0) continue;
+        if (!test) test.emplace(volume, graph, ids, o);
+        if (test->runs_through(prof, c)) {
+            c.kept = false;
+            c.through = true;
+        }
+    }
+    return prof;
+}
+
+}  // namespace
+
 BranchProfile sweep_branch(const InteriorVolume& volume, const SkeletonGraph& graph, const SkeletonAnalysis& analysis,
                            std::size_t branch, const SweepOptions& o) {
     o.validate();
@@ -337,7 +480,8 @@ BranchProfile sweep_branch(const InteriorVolume& volume, const SkeletonGraph& gr
     if (terminal(ids.front()) != terminal(ids.back())) {  // medium: from the terminal
         const bool reversed = terminal(ids.back());
         if (reversed) std::reverse(ids.begin(), ids.end());
-        return profile_along(volume, graph, analysis, branch, ids, reversed, o);
+        return finish(volume, graph, analysis, profile_along(volume, graph, analysis, branch, ids, reversed, o),
+                      b.points, o);
     }
     // High or low: from the end with the smaller cross-section. Ends within
     // `sweep.end_tolerance` of each other are equally thick: then from the end whose first
@@ -346,8 +490,10 @@ BranchProfile sweep_branch(const InteriorVolume& volume, const SkeletonGraph& gr
     std::reverse(ids.begin(), ids.end());
     BranchProfile backward = profile_along(volume, graph, analysis, branch, ids, true, o);
     const double a0 = start_section(forward), a1 = start_section(backward);
-    if (std::min(a0, a1) < (1.0 - o.end_tolerance) * std::max(a0, a1)) return a1 < a0 ? backward : forward;
-    return first_kept(backward) < first_kept(forward) ? backward : forward;
+    const bool thinner_back = std::min(a0, a1) < (1.0 - o.end_tolerance) * std::max(a0, a1)
+                                  ? a1 < a0
+                                  : first_kept(backward) < first_kept(forward);
+    return finish(volume, graph, analysis, thinner_back ? std::move(backward) : std::move(forward), b.points, o);
 }
 
 Eigen::Vector3d part_direction(const BranchProfile& prof, const CuttingPoint& c) {

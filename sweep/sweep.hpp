@@ -48,6 +48,13 @@ struct SweepOptions {
     bool swept_plane = true;          //!< G from the plane swept on with p's normal (false: each sample's own plane)
     PeakAt peak_at = PeakAt::Span;    //!< where a peak's cut goes (sweep.peak_at)
     double same_space_strides = 1.0;  //!< same-space reach: larger radius × (1 + this × g_step_radius)
+    //! A peak where the branch runs on through its branch node: within this angle (degrees) of a
+    //! branch there as thick as it, at a node no thicker (0: keep every peak).
+    double through_angle = 30.0;
+    double through_ratio = 1.25;  //!< "as thick": radii within this factor
+    //! G from the sections' cores: the cells at least this × the sample's inscribed radius deep
+    //! (0: the whole section).
+    double core_depth = 0.0;
 
     //! Throws ConfigError for a field outside its sweep.* key's range (sweep_branch calls it).
     void validate() const;
@@ -78,7 +85,8 @@ struct CuttingPoint {
     CutKind kind = CutKind::Peak;  //!< the rule that made it
     double strength = 0.0;         //!< |G| of the trough or peak
     bool kept = true;              //!< false: removed by the exclusion rule
-    double span = 0.0;  //!< voxels along `normal` from the position to a peak's growth: the zone reaches that far on
+    double span = 0.0;     //!< voxels along `normal` from the position to a peak's growth: the zone reaches that far on
+    bool through = false;  //!< a peak where the tube runs on through the junction (not kept)
 };
 
 //! One swept branch: its samples, sections, G(p) and candidates.

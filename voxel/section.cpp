@@ -1,5 +1,6 @@
 #include "voxel/section.hpp"
 #include "voxel/detail/section.hpp"
+#include "voxel/distance.hpp"
 
 #include <Eigen/Geometry>
 
@@ -231,6 +232,37 @@ SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector
                    static_cast<std::size_t>(a - f.lo_a)] = 0.0f;
     chamfer_distance(f.distance, f.width, f.height);
     return f;
+}
+
+SectionAreas section_areas(const InteriorMask& mask, const std::vector<float>& distance, const Eigen::Vector3d& p,
+                           const Eigen::Vector3d& n, double min_depth) {
+    const auto steps = plane_steps(n);
+    const Eigen::Vector3d u = steps.first, v = steps.second;
+    std::size_t core = 0;
+    const std::size_t full = flood_section(mask, p, u, v, [&](int a, int b) {
+        const Eigen::Vector3d q = p + a * u + b * v;
+        if (distance_at(mask.geom, distance, q) >= min_depth) ++core;
+    });
+    return {static_cast<double>(full) * kLattice * kLattice, static_cast<double>(core) * kLattice * kLattice};
+}
+
+double section_minor_spread(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    const auto [u, v] = plane_steps(n);
+    double count = 0.0, sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
+    flood_section(mask, p, u, v, [&](int a, int b) {
+        count += 1.0;
+        sa += a;
+        sb += b;
+        saa += static_cast<double>(a) * a;
+        sbb += static_cast<double>(b) * b;
+        sab += static_cast<double>(a) * b;
+    });
+    if (count == 0.0) return 0.0;
+    const double ma = sa / count, mb = sb / count;
+    const double caa = saa / count - ma * ma, cbb = sbb / count - mb * mb, cab = sab / count - ma * mb;
+    const double half_trace = 0.5 * (caa + cbb);
+    const double root = std::sqrt(std::max(0.0, 0.25 * (caa - cbb) * (caa - cbb) + cab * cab));
+    return std::sqrt(std::max(0.0, half_trace - root)) * u.norm();
 }
 
 double SectionFootprint::distance_to(const Eigen::Vector3d& q) const {

@@ -34,6 +34,20 @@ struct SectionFootprint {
 SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                    double margin);
 
+//! AreaCS and the area of its core: the cells of the same connected piece at least `min_depth`
+//! voxels deep (interior distance `distance`, per voxel of mask.geom, read at the nearest voxel).
+struct SectionAreas {
+    double full = 0.0;  //!< voxels²
+    double core = 0.0;  //!< voxels²
+};
+SectionAreas section_areas(const InteriorMask& mask, const std::vector<float>& distance, const Eigen::Vector3d& p,
+                           const Eigen::Vector3d& n, double min_depth);
+
+//! The section's narrower spread: the smaller principal standard deviation (voxels) of the
+//! connected piece of the section through p with normal n that holds p; 0 when p is outside. A
+//! disc of radius r gives r/2; a strip, its thickness over √12, however long it is.
+double section_minor_spread(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n);
+
 //! How a section spreads: its width across, AreaCS / 2r (r the inscribed radius at its point, at
 //! least half a voxel), and how many times as long as thick it is, width / 2r. A limb's section
 //! is about 0.8 times as long as thick, a cube's across its diagonal about 4, a thin wall's tens.

@@ -445,6 +445,35 @@ ShapeDef fin_shape() {
     return d;
 }
 
+ShapeDef plane_shape() {
+    ShapeDef d{"plane",
+               "an elongated body with two thin wings across its middle (an aeroplane without a tail): body, left and "
+               "right wing (the body does not narrow where the wings join)",
+               {},
+               {}};
+    add_common(d.schema, 96);
+    d.schema.add_double("body_length", 4.0, 0.1, 1000.0, "length of the body axis")
+        .add_double("body_radius", 0.35, 0.05, 1000.0, "radius of the body")
+        .add_double("span", 1.8, 0.05, 1000.0, "how far each wing reaches beyond the body")
+        .add_double("chord", 0.9, 0.05, 1000.0, "width of the wings along the body")
+        .add_double("wing_thickness", 0.24, 0.005, 100.0,
+                    "thickness of the wings (at 0.24 on a body of radius 0.35 the skeleton has a branch in each "
+                    "wing at 96 voxels)");
+    d.build = [](const Config& c) {
+        const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
+        const double span = c.get_double("span"), chord = c.get_double("chord"), t = c.get_double("wing_thickness");
+        if (t >= rb) invalid("plane", "wing_thickness must be below body_radius");
+        if (chord >= 0.5 * L) invalid("plane", "chord must be below half the body_length");
+        const double root = 0.5 * rb;  // the wings start inside the body so the joins are closed
+        return ShapeSpec{{capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0),
+                          box({-chord / 2, root, -t / 2}, {chord / 2, rb + span, t / 2}, 0.45 * t, 1),
+                          box({-chord / 2, -rb - span, -t / 2}, {chord / 2, -root, t / 2}, 0.45 * t, 2)},
+                         {"body", "left wing", "right wing"},
+                         0};
+    };
+    return d;
+}
+
 ShapeDef glasses_shape() {
     ShapeDef d{
         "glasses", "a thin frame: two rings joined by a bridge (glasses without temples): rings and bridge", {}, {}};
@@ -482,6 +511,7 @@ std::vector<ShapeDef> make_registry() {
     defs.push_back(bent_limb_shape());
     defs.push_back(fin_shape());
     defs.push_back(glasses_shape());
+    defs.push_back(plane_shape());
     return defs;
 }
 

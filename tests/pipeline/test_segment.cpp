@@ -211,6 +211,29 @@ TEST(Segment, ALowFinWithoutASkeletonBranchIsCutAsASheet) {
     EXPECT_EQ(off.result.parts, 1u);
 }
 
+// A body with two wings across its middle: sweeping each half of the body towards the wings'
+// branch node, the section grows where the plane meets a wing edge-on (a peak), yet the body runs
+// on beyond the node as thick as before, and the grown section is no wider across than the
+// body's: no cut (sweep.through_angle). The wings come off at their roots and the body stays
+// whole; without the rule the body is cut in two at the wings.
+TEST(Segment, ABodyRunsOnThroughItsWings) {
+    const Segmented s = segment_shape("plane");
+    EXPECT_EQ(s.result.parts, 3u);
+    EXPECT_LT(one_minus_rand(s), 0.02);
+    expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
+    std::size_t through = 0;
+    for (const auto& c : s.result.cuts)
+        if (c.reason == "the tube runs on through the branch node") {
+            ++through;
+            EXPECT_EQ(c.kind, CutKind::Peak);
+            EXPECT_GT(std::abs(c.to_part.x()), 0.9);  // along the body
+        }
+    EXPECT_GE(through, 1u);
+    const Segmented off = segment_shape("plane", {"sweep.through_angle=0"});
+    EXPECT_GT(off.result.parts, 3u);
+    EXPECT_GT(one_minus_rand(off), 0.1);
+}
+
 // A thin frame: two rings (tube radius 0.06) and a bridge, 4.7 long. At 96³ the tubes are about
 // 2.4 voxels across: the voxels hold the two tunnels but the skeleton is one branch without a
 // ring, and every cut separates nothing. With the defaults (voxel.ring_refine) the run goes on to

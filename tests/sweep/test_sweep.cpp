@@ -127,6 +127,31 @@ TEST(SectionFootprint, MapsTheConnectedPieceAndTheDistanceToIt) {
     EXPECT_GT(section_footprint(m, {1, 1, 1}, {1, 0, 0}, 4.0).distance_to({1, 1, 1}), 1e10);  // outside: empty
 }
 
+TEST(CrossSection, MinorSpreadIsHalfADiscsRadiusAndAStripsThicknessOverRootTwelve) {
+    const int n = 48;
+    const double c = 0.5 * (n - 1);
+    const InteriorMask disc = cylinder(n, 10.0, 4, 43);
+    EXPECT_NEAR(section_minor_spread(disc, {24, c, c}, {1, 0, 0}), 5.0, 0.3);
+    // A cylinder of radius 6 with a wall 3 thick through its axis, 40 wide, along x: the section
+    // across x is the disc and the strip; its narrower spread stays below the disc's own, while
+    // a plane along the wall sees it spread both ways.
+    const InteriorMask winged = analytic_mask({n, n, n}, [=](double x, double y, double z) {
+        const bool along = x >= 4 && x <= 43;
+        return along &&
+               ((y - c) * (y - c) + (z - c) * (z - c) <= 36.0 || (std::abs(z - c) <= 1.5 && std::abs(y - c) <= 20));
+    });
+    const double tube = section_minor_spread(cylinder(n, 6.0, 4, 43), {24, c, c}, {1, 0, 0});
+    EXPECT_NEAR(tube, 3.0, 0.3);
+    EXPECT_LT(section_minor_spread(winged, {24, c, c}, {1, 0, 0}), tube);
+    EXPECT_GT(section_minor_spread(winged, {24, c, c}, {0, 0, 1}), 3.0 * tube);
+    const InteriorMask strip = analytic_mask({n, n, n}, [=](double x, double y, double z) {
+        return x >= 4 && x <= 43 && std::abs(z - c) <= 2.0 && std::abs(y - c) <= 20;
+    });
+    // |z − 23.5| ≤ 2 holds four rows of voxel centres: a strip 4 thick.
+    EXPECT_NEAR(section_minor_spread(strip, {24, c, c}, {1, 0, 0}), 4.0 / std::sqrt(12.0), 0.1);
+    EXPECT_EQ(section_minor_spread(disc, {1, 1, 1}, {1, 0, 0}), 0.0);
+}
+
 TEST(Sweep, SamplesOnASheetAreNotSwept) {
     // A branch of 20 voxels over a plate 60 × 60 × 4 (its sections are strips 60 long: on a
     // sheet), and the same branch along a bar 4 × 4 thick (discs: swept).
