@@ -19,6 +19,7 @@
 #include "runners/duo_spheres_study.hpp"
 #include "runners/experiment.hpp"
 #include "runners/parameter_sweep.hpp"
+#include "runners/serve.hpp"
 #include "runners/slurm.hpp"
 #include "runners/view.hpp"
 #include "skeleton/skeleton.hpp"
@@ -706,6 +707,22 @@ int skelseg_main(int argc, char** argv) {
                      "the page (default DIR/view.html; DIR/index.html for an experiment or sweep, whose runs get "
                      "their own view.html)");
 
+    fs::path serve_input;
+    ServeOptions serve_options;
+    ConfigArgs serve_cfg;
+    auto* serve = app.add_subcommand(
+        "serve", "a local server of one mesh: brush source and sink, see the min cut; run the segmentation");
+    serve->add_option("MESH_OR_FOLDER", serve_input, "a mesh file, or a segment output folder (its mesh and labels)")
+        ->required();
+    serve->add_option("--port", serve_options.port, "the port (0: any free one)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 65535));
+    serve->add_option("--host", serve_options.host, "the address to listen on (beyond 127.0.0.1: a warning)")
+        ->capture_default_str();
+    serve->add_option("--token", serve_options.token, "the token every request must carry (default: a random one)");
+    add_config_options(serve, serve_cfg,
+                       "set a segment or cut parameter, e.g. --set cut.weight=RKL (repeatable; requests may override)");
+
     fs::path demo_out = "demo-out";
     ConfigArgs demo_cfg;
     auto* demo = app.add_subcommand("demo", "run every existing stage on the built-in shapes");
@@ -748,6 +765,13 @@ int skelseg_main(int argc, char** argv) {
              return 0;
          }},
         {demo, [&] { check_folder_out(demo_out); }, [&] { return run_demo_cmd(demo_out, demo_cfg); }},
+        {serve,
+         {},
+         [&] {
+             serve_options.config = serve_cfg.file;
+             serve_options.sets = serve_cfg.sets;
+             return run_serve(serve_input, serve_options);
+         }},
         {config_cmd,
          {},
          [&] {
@@ -782,7 +806,7 @@ int skelseg_main(int argc, char** argv) {
         }
         std::fprintf(stderr,
                      "skelseg: error: a command is required: info, shape, voxelize, field, skeleton, segment, run, "
-                     "sweep, cut, duo-spheres-study, eval, decimate, view, demo or config (see --help)\n");
+                     "sweep, cut, duo-spheres-study, eval, decimate, view, serve, demo or config (see --help)\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "skelseg: error: %s\n", one_line(e.what()).c_str());

@@ -5,11 +5,26 @@
 #include <fmt/format.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 namespace skelseg {
 namespace {
 std::atomic<ProgressMode> g_mode{ProgressMode::Auto};
+// The bars alive, latest last, for progress_snapshot().
+std::mutex g_live_mutex;
+std::vector<const Progress*> g_live;
+}  // namespace
+
+ProgressSnapshot progress_snapshot() {
+    const std::lock_guard lock(g_live_mutex);
+    if (g_live.empty()) return {};
+    return g_live.back()->snapshot();
+}
+
+ProgressSnapshot Progress::snapshot() const {
+    return {stage_, std::min(done_.load(), total_), total_};
 }
 
 void Progress::set_mode(ProgressMode mode) {
@@ -31,9 +46,15 @@ bool Progress::enabled() {
 Progress::Progress(std::string stage, std::size_t total)
     : stage_(std::move(stage)), total_(total), start_(std::chrono::steady_clock::now()), active_(enabled()) {
     throw_if_cancelled();
+    const std::lock_guard lock(g_live_mutex);
+    g_live.push_back(this);
 }
 
 Progress::~Progress() {
+    {
+        const std::lock_guard lock(g_live_mutex);
+        g_live.erase(std::remove(g_live.begin(), g_live.end(), this), g_live.end());
+    }
     if (active_ && drawn_) draw(true);
 }
 

@@ -16,6 +16,16 @@ namespace skelseg {
 enum class ProgressMode { Auto, Always, Never };
 
 //! A progress bar of one stage on stderr; each step is also where a requested cancel is seen.
+//! What the latest bar still running has done (`skelseg serve` reports it; counted whether or
+//! not bars are drawn). An empty stage: no bar is running.
+struct ProgressSnapshot {
+    std::string stage;
+    std::size_t done = 0;
+    std::size_t total = 0;
+};
+//! The latest started Progress still alive: its stage, steps done and total.
+ProgressSnapshot progress_snapshot();
+
 class Progress {
 public:
     //! Sets the process-wide mode (the command line does this once).
@@ -31,6 +41,8 @@ public:
 
     //! `n` more steps done; throws Cancelled when a cancel is requested.
     void advance(std::size_t n = 1);
+    //! Its stage, steps done (at most the total) and total.
+    ProgressSnapshot snapshot() const;
 
 private:
     void draw(bool final);

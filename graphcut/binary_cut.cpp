@@ -107,11 +107,22 @@ std::vector<int> cut_sides(const TriMesh& mesh, const std::vector<int>& sources,
 BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
                      const BinaryCutOptions& o) {
     o.validate();
+    const auto t = Clock::now();
+    std::vector<double> weights = edge_weights(mesh, o.weight, o.weights);
+    const double seconds = seconds_since(t);
+    BinaryCut out = binary_cut(mesh, sources, sinks, o, std::move(weights));
+    out.seconds_weights = seconds;
+    return out;
+}
+
+BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
+                     const BinaryCutOptions& o, std::vector<double> weights) {
+    o.validate();
+    if (weights.size() != mesh.n_edges())
+        throw InputError(fmt::format("{} edge weights for a mesh of {} edges", weights.size(), mesh.n_edges()));
     BinaryCut out;
-    auto t = Clock::now();
-    out.edge_weight = edge_weights(mesh, o.weight, o.weights);
-    out.seconds_weights = seconds_since(t);
-    t = Clock::now();
+    out.edge_weight = std::move(weights);
+    const auto t = Clock::now();
     for (int v : sources)
         if (std::find(sinks.begin(), sinks.end(), v) != sinks.end())
             throw InputError(fmt::format("vertex {} is both a source and a sink", v));

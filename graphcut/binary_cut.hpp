@@ -45,6 +45,12 @@ struct BinaryCut {
 BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
                      const BinaryCutOptions& options);
 
+//! The same with the weights given: `weights` as edge_weights(mesh, options.weight,
+//! options.weights) gives them, one per mesh edge (computed once by a caller that cuts many times,
+//! as `skelseg serve` does). Throws InputError where there is not one per edge.
+BinaryCut binary_cut(const TriMesh& mesh, const std::vector<int>& sources, const std::vector<int>& sinks,
+                     const BinaryCutOptions& options, std::vector<double> weights);
+
 //! "12" is vertex 12; "0.5,1,-2" is the vertex nearest that point. Throws InputError otherwise.
 int parse_vertex(const TriMesh& mesh, const std::string& spec);
 

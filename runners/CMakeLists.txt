@@ -10,9 +10,10 @@ if(NOT EXISTS ${three_js} OR NOT EXISTS ${orbit_js})
 endif()
 set(view_dir ${CMAKE_CURRENT_SOURCE_DIR}/view)
 set(view_files three=${three_js} orbit=${orbit_js} viewer=${view_dir}/viewer.js run_html=${view_dir}/run.html
-               index_html=${view_dir}/index.html index_js=${view_dir}/index.js)
+               index_html=${view_dir}/index.html index_js=${view_dir}/index.js serve_html=${view_dir}/serve.html
+               serve_js=${view_dir}/serve.js)
 set(view_inputs ${three_js} ${orbit_js} ${view_dir}/viewer.js ${view_dir}/run.html ${view_dir}/index.html
-                ${view_dir}/index.js)
+                ${view_dir}/index.js ${view_dir}/serve.html ${view_dir}/serve.js)
 string(REPLACE ";" "|" view_arg "${view_files}")
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp
@@ -24,9 +25,9 @@ add_custom_command(
 
 find_package(PNG REQUIRED)
 add_library(skelseg_runners STATIC demo.cpp duo_spheres_study.cpp experiment.cpp parameter_sweep.cpp run_support.cpp
-            slurm.cpp view.cpp ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp)
+            serve.cpp slurm.cpp view.cpp ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp)
 add_library(skelseg::runners ALIAS skelseg_runners)
 skelseg_target(skelseg_runners)
 target_link_libraries(skelseg_runners
   PUBLIC skelseg::pipeline tomlplusplus::tomlplusplus
-  PRIVATE TBB::tbb PNG::PNG)
+  PRIVATE TBB::tbb PNG::PNG PkgConfig::HTTPLIB)

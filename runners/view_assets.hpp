@@ -11,4 +11,6 @@ extern const std::string_view viewer;      //!< runners/view/viewer.js
 extern const std::string_view run_html;    //!< runners/view/run.html
 extern const std::string_view index_html;  //!< runners/view/index.html
 extern const std::string_view index_js;    //!< runners/view/index.js
+extern const std::string_view serve_html;  //!< runners/view/serve.html (skelseg serve's page)
+extern const std::string_view serve_js;    //!< runners/view/serve.js
 }  // namespace skelseg::assets

@@ -1,0 +1,351 @@
+// skelseg serve's page: the mesh from GET /api/mesh, brush strokes of source and sink marks on
+// the surface, the min cut from POST /api/cut after every stroke (the two sides, the boundary,
+// the cut value), the short-cut segmentation from POST /api/segment with progress from
+// GET /api/progress. Every request carries the page's token. The page reports itself in
+// #status: data-ready once the mesh is drawn, data-cuts (cuts drawn), data-sides (distinct
+// sides of the last cut), data-errors. With #test in the address it draws a source stroke at 30%
+// and a sink stroke at 70% of the canvas' width, on its middle row (the headless test's hook).
+(function () {
+  'use strict';
+  const status = document.getElementById('status');
+  const result = document.getElementById('result');
+  let errors = 0;
+  function say(text) { status.textContent = text; }
+  function reportError(message) {
+    status.dataset.errors = String(++errors);
+    say('error: ' + message);
+  }
+  window.addEventListener('error', function (e) { reportError(e.message); });
+  window.addEventListener('unhandledrejection', function (e) { reportError(e.reason && e.reason.message || e.reason); });
+
+  const token = new URLSearchParams(window.location.search).get('token') || '';
+  function api(path, body) {
+    const init = { headers: { Authorization: 'Bearer ' + token } };
+    if (body !== undefined) {
+      init.method = 'POST';
+      init.headers['Content-Type'] = 'application/json';
+      init.body = JSON.stringify(body);
+    }
+    return fetch(path, init).then(function (r) {
+      return r.json().then(function (j) {
+        if (!r.ok) throw new Error(j.error || ('HTTP ' + r.status));
+        return j;
+      });
+    });
+  }
+
+  // ---- scene
+  const canvas = document.getElementById('canvas');
+  const renderer = new THREE.WebGLRenderer({ canvas: canvas, antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0xf4f4f2);
+  const camera = new THREE.PerspectiveCamera(35, 1, 1e-3, 1e3);
+  scene.add(new THREE.AmbientLight(0xffffff, 0.5));
+  const sun = new THREE.DirectionalLight(0xffffff, 0.6);
+  camera.add(sun);
+  sun.position.set(0.5, 0.8, 1.0);
+  scene.add(camera);
+  const controls = new THREE.OrbitControls(camera, canvas);
+  let pending = false;
+  function requestRender() {
+    if (pending) return;
+    pending = true;
+    requestAnimationFrame(function () { pending = false; renderer.render(scene, camera); });
+  }
+  controls.addEventListener('change', requestRender);
+  function resize() {
+    const w = canvas.clientWidth, h = canvas.clientHeight;
+    renderer.setSize(w, h, false);
+    camera.aspect = w / Math.max(1, h);
+    camera.updateProjectionMatrix();
+    requestRender();
+  }
+  window.addEventListener('resize', resize);
+
+  const SIDE = [[232, 120, 110], [110, 160, 222]];  // source side, sink side
+  const NEUTRAL = [200, 200, 196];
+  let V, F, nv, nf, surface, colours, diag = 1;
+  let baseLabels = null, basePalette = null, lastLabels = null;
+  const markPoints = {};
+  let boundary = null;
+
+  function paintFaces(colourOf) {
+    for (let f = 0; f < nf; ++f) {
+      const c = colourOf(f);
+      for (let k = 0; k < 3; ++k) {
+        colours[9 * f + 3 * k] = c[0] / 255;
+        colours[9 * f + 3 * k + 1] = c[1] / 255;
+        colours[9 * f + 3 * k + 2] = c[2] / 255;
+      }
+    }
+    surface.geometry.attributes.color.needsUpdate = true;
+    requestRender();
+  }
+  function paintLabels(labels, palette) {
+    paintFaces(function (f) { return palette[String(labels[f])] || NEUTRAL; });
+  }
+  function paintBase() {
+    if (baseLabels) paintLabels(baseLabels, basePalette);
+    else paintFaces(function () { return NEUTRAL; });
+  }
+
+  function build(mesh) {
+    document.getElementById('title').textContent = mesh.name;
+    document.title = 'skelseg serve: ' + mesh.name;
+    V = Float32Array.from(mesh.vertices);
+    F = Uint32Array.from(mesh.faces);
+    nv = V.length / 3;
+    nf = F.length / 3;
+    const pos = new Float32Array(9 * nf);
+    for (let f = 0; f < nf; ++f)
+      for (let k = 0; k < 3; ++k)
+        for (let c = 0; c < 3; ++c) pos[9 * f + 3 * k + c] = V[3 * F[3 * f + k] + c];
+    colours = new Float32Array(9 * nf);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+    g.computeVertexNormals();
+    g.computeBoundingBox();
+    surface = new THREE.Mesh(g, new THREE.MeshLambertMaterial({
+      vertexColors: THREE.VertexColors, side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1,
+      polygonOffsetUnits: 1,
+    }));
+    scene.add(surface);
+    const box = g.boundingBox, centre = box.getCenter(new THREE.Vector3());
+    diag = Math.max(1e-9, box.getSize(new THREE.Vector3()).length());
+    camera.position.copy(centre).add(new THREE.Vector3(0, 0, 1.9 * diag));
+    camera.near = diag * 1e-3;
+    camera.far = diag * 20;
+    controls.target.copy(centre);
+    controls.update();
+    ['source', 'sink'].forEach(function (kind, i) {
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(0), 3));
+      const c = SIDE[i].map(function (x) { return Math.round(x * 0.6); });
+      markPoints[kind] = new THREE.Points(geometry, new THREE.PointsMaterial({
+        color: new THREE.Color(c[0] / 255, c[1] / 255, c[2] / 255), size: 4, sizeAttenuation: false, depthTest: true,
+      }));
+      scene.add(markPoints[kind]);
+    });
+    if (mesh.labels) {
+      baseLabels = mesh.labels;
+      basePalette = mesh.palette;
+      lastLabels = mesh.labels.slice();
+    }
+    paintBase();
+    resize();
+  }
+
+  // ---- marks: strokes replayed in order (a later stroke takes a vertex over)
+  let strokes = [];
+  function marks() {
+    const side = new Map();
+    strokes.forEach(function (s) { s.vertices.forEach(function (v) { side.set(v, s.kind); }); });
+    const out = { source: [], sink: [] };
+    side.forEach(function (kind, v) { out[kind].push(v); });
+    out.source.sort(function (a, b) { return a - b; });
+    out.sink.sort(function (a, b) { return a - b; });
+    return out;
+  }
+  function showMarks() {
+    const m = marks();
+    ['source', 'sink'].forEach(function (kind) {
+      const ids = m[kind], p = new Float32Array(3 * ids.length);
+      ids.forEach(function (v, i) { p[3 * i] = V[3 * v]; p[3 * i + 1] = V[3 * v + 1]; p[3 * i + 2] = V[3 * v + 2]; });
+      markPoints[kind].geometry.setAttribute('position', new THREE.BufferAttribute(p, 3));
+      markPoints[kind].geometry.computeBoundingSphere();
+    });
+    requestRender();
+    return m;
+  }
+
+  const brush = new THREE.Mesh(new THREE.RingGeometry(0.9, 1, 48),
+                               new THREE.MeshBasicMaterial({ color: 0x333333, side: THREE.DoubleSide, depthTest: false }));
+  brush.visible = false;
+  scene.add(brush);
+  function brushRadius() { return Number(document.getElementById('brush').value) * 0.01 * diag; }
+  function mode() { return document.querySelector('input[name=mode]:checked').value; }
+
+  const raycaster = new THREE.Raycaster();
+  function hitAt(clientX, clientY) {
+    const r = canvas.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    raycaster.setFromCamera(ndc, camera);
+    const hits = raycaster.intersectObject(surface);
+    return hits.length ? hits[0] : null;
+  }
+  function showBrush(hit) {
+    brush.visible = !!hit;
+    if (hit) {
+      const radius = brushRadius();
+      brush.position.copy(hit.point);
+      brush.scale.set(radius, radius, radius);
+      brush.lookAt(hit.point.clone().add(hit.face.normal));
+    }
+    requestRender();
+  }
+  function addWithin(stroke, point) {
+    const r2 = brushRadius() * brushRadius();
+    for (let v = 0; v < nv; ++v) {
+      const dx = V[3 * v] - point.x, dy = V[3 * v + 1] - point.y, dz = V[3 * v + 2] - point.z;
+      if (dx * dx + dy * dy + dz * dz <= r2) stroke.set.add(v);
+    }
+  }
+
+  let painting = null;
+  function beginStroke(kind, clientX, clientY) {
+    const hit = hitAt(clientX, clientY);
+    if (!hit) return false;
+    painting = { kind: kind, set: new Set() };
+    addWithin(painting, hit.point);
+    return true;
+  }
+  function continueStroke(clientX, clientY) {
+    const hit = hitAt(clientX, clientY);
+    showBrush(hit);
+    if (painting && hit) addWithin(painting, hit.point);
+  }
+  function endStroke() {
+    if (!painting) return;
+    if (painting.set.size) strokes.push({ kind: painting.kind, vertices: Array.from(painting.set) });
+    painting = null;
+    showMarks();
+    cut();
+  }
+  canvas.addEventListener('pointerdown', function (e) {
+    if (e.button !== 0 || e.altKey || mode() === 'orbit') return;
+    if (beginStroke(mode(), e.clientX, e.clientY)) {
+      controls.enabled = false;
+      canvas.setPointerCapture(e.pointerId);
+    }
+  });
+  canvas.addEventListener('pointermove', function (e) { if (surface) continueStroke(e.clientX, e.clientY); });
+  canvas.addEventListener('pointerup', function () { controls.enabled = true; endStroke(); });
+
+  // ---- the cut
+  let inFlight = false, again = false;
+  function cut() {
+    const m = marks();
+    if (!m.source.length || !m.sink.length) {
+      paintBase();
+      showBoundary([]);
+      result.textContent = 'mark both a source and a sink';
+      return Promise.resolve();
+    }
+    if (inFlight) { again = true; return Promise.resolve(); }
+    inFlight = true;
+    const body = { source: m.source, sink: m.sink, weight: document.getElementById('weight').value,
+                   graph: document.getElementById('graph').value };
+    return api('/api/cut', body).then(function (r) {
+      lastLabels = r.labels;
+      paintFaces(function (f) { return SIDE[r.labels[f]]; });
+      showBoundary(r.boundary);
+      result.innerHTML = 'cut value ' + r.value.toPrecision(4) + ', ' + r.cut_edges + ' edges<br>' +
+        '<span class="source">source</span> ' + r.faces[0] + ' faces, <span class="sink">sink</span> ' + r.faces[1] +
+        ' faces<br>' + r.weight + ' on the ' + r.graph + ' graph, ' + (1000 * r.seconds).toFixed(0) + ' ms';
+      status.dataset.cuts = String(Number(status.dataset.cuts) + 1);
+      status.dataset.sides = String(new Set(r.labels).size);
+      say('ready');
+    }).catch(function (e) { result.textContent = e.message; }).finally(function () {
+      inFlight = false;
+      if (again) { again = false; cut(); }
+    });
+  }
+  function showBoundary(pairs) {
+    if (boundary) scene.remove(boundary);
+    boundary = null;
+    if (!pairs.length) return requestRender();
+    const p = new Float32Array(3 * pairs.length);
+    pairs.forEach(function (v, i) { p[3 * i] = V[3 * v]; p[3 * i + 1] = V[3 * v + 1]; p[3 * i + 2] = V[3 * v + 2]; });
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(p, 3));
+    boundary = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: 0x111111 }));
+    scene.add(boundary);
+    requestRender();
+  }
+  document.getElementById('weight').addEventListener('change', cut);
+  document.getElementById('graph').addEventListener('change', cut);
+  document.getElementById('undo').addEventListener('click', function () { strokes.pop(); showMarks(); cut(); });
+  document.getElementById('clear').addEventListener('click', function () { strokes = []; showMarks(); cut(); });
+
+  // ---- save and load
+  function download(name, text, type) {
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(new Blob([text], { type: type }));
+    a.download = name;
+    a.click();
+    setTimeout(function () { URL.revokeObjectURL(a.href); }, 1000);
+  }
+  const stem = function () { return document.getElementById('title').textContent.replace(/\.[^.]*$/, ''); };
+  document.getElementById('save-marks').addEventListener('click', function () {
+    const m = marks();
+    download(stem() + '.marks.json', JSON.stringify({
+      mesh: document.getElementById('title').textContent, source: m.source, sink: m.sink, strokes: strokes,
+      weight: document.getElementById('weight').value, graph: document.getElementById('graph').value,
+    }, null, 1), 'application/json');
+  });
+  document.getElementById('save-labels').addEventListener('click', function () {
+    if (lastLabels) download(stem() + '.seg', lastLabels.join('\n') + '\n', 'text/plain');
+  });
+  document.getElementById('load-marks').addEventListener('change', function (e) {
+    const file = e.target.files[0];
+    if (!file) return;
+    file.text().then(function (text) {
+      const j = JSON.parse(text);
+      const valid = function (a) { return Array.isArray(a) && a.every(function (v) { return Number.isInteger(v) && v >= 0 && v < nv; }); };
+      const loaded = Array.isArray(j.strokes) ? j.strokes : [{ kind: 'source', vertices: j.source }, { kind: 'sink', vertices: j.sink }];
+      if (!loaded.every(function (s) { return (s.kind === 'source' || s.kind === 'sink') && valid(s.vertices); }))
+        throw new Error('not a marks file of this mesh');
+      strokes = loaded;
+      if (j.weight) document.getElementById('weight').value = j.weight;
+      if (j.graph) document.getElementById('graph').value = j.graph;
+      showMarks();
+      return cut();
+    }).catch(function (err) { result.textContent = err.message; });
+  });
+
+  // ---- the segmentation
+  document.getElementById('segment').addEventListener('click', function () {
+    const set = {};
+    document.getElementById('sets').value.split('\n').forEach(function (line) {
+      const at = line.indexOf('=');
+      if (at > 0) set[line.slice(0, at).trim()] = line.slice(at + 1).trim();
+    });
+    const button = this;
+    button.disabled = true;
+    const poll = setInterval(function () {
+      api('/api/progress').then(function (p) {
+        if (p.stage) say('segmenting: ' + p.stage + ' ' + (p.total ? Math.round(100 * p.done / p.total) + '%' : ''));
+      }).catch(function () {});
+    }, 300);
+    say('segmenting');
+    api('/api/segment', { set: set }).then(function (r) {
+      baseLabels = r.labels;
+      basePalette = r.palette;
+      lastLabels = r.labels.slice();
+      strokes = [];
+      showMarks();
+      showBoundary([]);
+      paintBase();
+      result.textContent = r.parts + ' parts in ' + r.report.seconds.total.toFixed(2) + ' s';
+      say('ready');
+    }).catch(function (e) { result.textContent = e.message; say('ready'); }).finally(function () {
+      clearInterval(poll);
+      button.disabled = false;
+    });
+  });
+
+  // ---- start
+  api('/api/mesh').then(function (mesh) {
+    build(mesh);
+    status.dataset.ready = '1';
+    say('ready');
+    if (window.location.hash === '#test') {
+      const r = canvas.getBoundingClientRect(), y = r.top + 0.5 * r.height;
+      [['source', 0.3], ['sink', 0.7]].forEach(function (s) {
+        if (beginStroke(s[0], r.left + s[1] * r.width, y)) endStroke();
+      });
+    }
+  }).catch(function (e) { reportError(e.message); });
+})();
