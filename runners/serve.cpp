@@ -124,9 +124,10 @@ Input find_input(const fs::path& input) {
     if (!fs::is_directory(input)) return {input, std::nullopt, std::nullopt};
     const fs::path report = input / "report.json";
     if (!fs::exists(report) || !fs::exists(input / "labels.seg"))
-        throw InputError(fmt::format("{}: not a segment folder (no report.json and labels.seg); serve takes a mesh or a "
-                                     "segment folder",
-                                     input.string()));
+        throw InputError(
+            fmt::format("{}: not a segment folder (no report.json and labels.seg); serve takes a mesh or a "
+                        "segment folder",
+                        input.string()));
     std::ifstream in(report);
     const nlohmann::json r = nlohmann::json::parse(in, nullptr, false);
     if (r.is_discarded() || !r.contains("mesh") || !r["mesh"].is_string())
@@ -155,8 +156,8 @@ struct SegmentServer::Impl {
     httplib::Server http;
     int port = -1;
 
-    std::mutex compute;                                   // one computation at a time
-    std::mutex weights_mutex;                             // the cache below
+    std::mutex compute;                                  // one computation at a time
+    std::mutex weights_mutex;                            // the cache below
     std::map<std::string, std::vector<double>> weights;  // by weight and weights.* values
     std::atomic<bool> busy{false};
 
@@ -237,7 +238,8 @@ struct SegmentServer::Impl {
     httplib::Server::Handler guarded(bool computes,
                                      std::function<void(const httplib::Request&, httplib::Response&)> handle) {
         return [this, computes, handle = std::move(handle)](const httplib::Request& req, httplib::Response& res) {
-            if (!authorised(req)) return send_error(res, 403, "a missing or wrong token (?token= or Authorization: Bearer)");
+            if (!authorised(req))
+                return send_error(res, 403, "a missing or wrong token (?token= or Authorization: Bearer)");
             std::unique_lock<std::mutex> lock(compute, std::defer_lock);
             if (computes && !lock.try_lock()) return send_error(res, 503, "busy: another computation is running");
             if (computes) busy = true;
@@ -250,7 +252,7 @@ struct SegmentServer::Impl {
             } catch (const std::exception& e) {
                 send_error(res, 500, e.what());
             }
-            busy = false;
+            if (computes) busy = false;
         };
     }
 
@@ -264,10 +266,10 @@ struct SegmentServer::Impl {
         http.set_payload_max_length(options.max_body);
         http.set_error_handler([this](const httplib::Request&, httplib::Response& res) {
             if (!res.body.empty()) return;
-            const std::string what = res.status == 413
-                                         ? fmt::format("the request body is over the limit of {} bytes", options.max_body)
-                                     : res.status == 404 ? std::string("no such page (the API is under /api/)")
-                                                         : fmt::format("HTTP status {}", res.status);
+            const std::string what =
+                res.status == 413   ? fmt::format("the request body is over the limit of {} bytes", options.max_body)
+                : res.status == 404 ? std::string("no such page (the API is under /api/)")
+                                    : fmt::format("HTTP status {}", res.status);
             send_error(res, res.status, what);
         });
         http.set_exception_handler([](const httplib::Request&, httplib::Response& res, const std::exception_ptr&) {
@@ -281,12 +283,10 @@ struct SegmentServer::Impl {
                  }));
         http.Get("/api/progress", guarded(false, [this](const httplib::Request&, httplib::Response& res) {
                      const ProgressSnapshot p = progress_snapshot();
-                     res.set_content(nlohmann::json{{"busy", busy.load()},
-                                                    {"stage", p.stage},
-                                                    {"done", p.done},
-                                                    {"total", p.total}}
-                                         .dump(),
-                                     "application/json");
+                     res.set_content(
+                         nlohmann::json{{"busy", busy.load()}, {"stage", p.stage}, {"done", p.done}, {"total", p.total}}
+                             .dump(),
+                         "application/json");
                  }));
         http.Post("/api/cut", guarded(true, [this](const httplib::Request& req, httplib::Response& res) {
                       res.set_content(cut(body_of(req)).dump(), "application/json");

@@ -27,12 +27,12 @@ inline constexpr std::size_t kServeMaxBody = 8u << 20;
 
 //! What `skelseg serve` listens on and starts from.
 struct ServeOptions {
-    std::string host = "127.0.0.1";                  //!< the address to listen on (loopback unless told)
-    int port = 8765;                                 //!< 0: any free port
-    std::optional<std::filesystem::path> config;     //!< a TOML file of segment and cut parameters
-    std::vector<std::string> sets;                   //!< key=value overrides, after the file
-    std::optional<std::string> token;                //!< the token to require (default: a random one)
-    std::size_t max_body = kServeMaxBody;            //!< request bodies beyond this get 413
+    std::string host = "127.0.0.1";               //!< the address to listen on (loopback unless told)
+    int port = 8765;                              //!< 0: any free port
+    std::optional<std::filesystem::path> config;  //!< a TOML file of segment and cut parameters
+    std::vector<std::string> sets;                //!< key=value overrides, after the file
+    std::optional<std::string> token;             //!< the token to require (default: a random one)
+    std::size_t max_body = kServeMaxBody;         //!< request bodies beyond this get 413
 };
 
 //! The server of one mesh. The constructor loads the mesh (a mesh file, or a segment folder's

@@ -61,6 +61,20 @@ add_test(NAME View.Chromium
 set_tests_properties(View.Chromium PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 600
                      SKIP_RETURN_CODE 77)
 
+# `skelseg serve` over HTTP on loopback: the API against `skelseg cut` and `skelseg segment`, bad
+# requests, one computation at a time, 500 cuts with memory stable; and its page in headless
+# Chromium (skipped without chromium, except under CI=true).
+add_test(NAME Serve.Api
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/serve/test_serve.py)
+set_tests_properties(Serve.Api PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 900)
+add_test(NAME Serve.Chromium
+         COMMAND bash -c "if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null; then \
+                            if [ \"$CI\" = true ]; then echo 'chromium is not installed and CI=true'; exit 1; fi; \
+                            echo 'skipped: chromium not installed'; exit 77; fi; \
+                          exec /usr/bin/python3 -m pytest -q -p no:cacheprovider '${PROJECT_SOURCE_DIR}/tests/serve/test_serve_chromium.py'")
+set_tests_properties(Serve.Chromium PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 600
+                     SKIP_RETURN_CODE 77)
+
 # The manual against the code: docs/config.md is what `skelseg config --markdown` prints, and the
 # API reference (scripts/api-docs: Doxygen over the public headers) builds without a warning.
 add_test(NAME Docs.ConfigReferenceIsCurrent

@@ -4,7 +4,9 @@
 // GET /api/progress. Every request carries the page's token. The page reports itself in
 // #status: data-ready once the mesh is drawn, data-cuts (cuts drawn), data-sides (distinct
 // sides of the last cut), data-errors. With #test in the address it draws a source stroke at 30%
-// and a sink stroke at 70% of the canvas' width, on its middle row (the headless test's hook).
+// and a sink stroke at 70% of the canvas' width, on its middle row (the headless test's hook);
+// #strokes=brush:R;source:X,Y;sink:X,Y places them at other fractions of the canvas (brush: the
+// radius in percent of the diagonal).
 (function () {
   'use strict';
   const status = document.getElementById('status');
@@ -341,10 +343,17 @@
     build(mesh);
     status.dataset.ready = '1';
     say('ready');
-    if (window.location.hash === '#test') {
-      const r = canvas.getBoundingClientRect(), y = r.top + 0.5 * r.height;
-      [['source', 0.3], ['sink', 0.7]].forEach(function (s) {
-        if (beginStroke(s[0], r.left + s[1] * r.width, y)) endStroke();
+    // The test hook: #test, or #strokes=brush:4;source:0.5,0.3;sink:0.5,0.6 (fractions of the canvas).
+    const hash = window.location.hash;
+    let marks = hash === '#test' ? 'source:0.3,0.5;sink:0.7,0.5' : '';
+    if (hash.indexOf('#strokes=') === 0) marks = decodeURIComponent(hash.slice(9));
+    if (marks) {
+      const r = canvas.getBoundingClientRect();
+      marks.split(';').forEach(function (item) {
+        const b = /^brush:([0-9.]+)$/.exec(item);
+        if (b) document.getElementById('brush').value = b[1];
+        const m = /^(source|sink):([0-9.]+),([0-9.]+)$/.exec(item);
+        if (m && beginStroke(m[1], r.left + Number(m[2]) * r.width, r.top + Number(m[3]) * r.height)) endStroke();
       });
     }
   }).catch(function (e) { reportError(e.message); });

@@ -1,0 +1,237 @@
+"""`skelseg serve` (issue 37) over HTTP on loopback: the API's cut against `skelseg cut` (same
+labels for the same terminals, three weights, both graphs), the segmentation against `skelseg
+segment`, bad requests (each a 4xx with a one-line JSON error and the server still serving),
+one computation at a time, a bounded loop of cuts with memory stable, the start line, the
+warning beyond loopback and a clean stop on SIGINT.
+
+Run from ctest (Serve.Api) with SKELSEG_BIN."""
+import http.client
+import json
+import os
+import pathlib
+import re
+import signal
+import subprocess
+import threading
+import time
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+
+BIN = os.environ["SKELSEG_BIN"]
+TOKEN = "0123456789abcdef0123456789abcdef"
+
+
+def run(*args, cwd=None):
+    subprocess.run([BIN, "--quiet", *args], check=True, cwd=cwd, stdout=subprocess.DEVNULL)
+
+
+class Server:
+    def __init__(self, mesh, *args, token=TOKEN):
+        self.proc = subprocess.Popen([BIN, "serve", str(mesh), "--port", "0", *(["--token", token] if token else []),
+                                      *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = self.proc.stdout.readline()
+        m = re.match(r"skelseg serve: (http://[0-9.]+:(\d+)/\?token=([0-9a-f]+))  \(Ctrl-C stops\)$", line.strip())
+        assert m, (line, self.proc.stderr.read() if self.proc.poll() is not None else "")
+        self.url, self.port, self.token = m.group(1), int(m.group(2)), m.group(3)
+
+    def request(self, method, path, body=None, token=True, raw=None, headers=None):
+        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=120)
+        h = dict(headers or {})
+        if token:
+            h["Authorization"] = "Bearer " + self.token
+        data = raw if raw is not None else (json.dumps(body).encode() if body is not None else None)
+        if data is not None:
+            h["Content-Type"] = "application/json"
+        conn.request(method, path, body=data, headers=h)
+        r = conn.getresponse()
+        payload = r.read()
+        conn.close()
+        return r.status, json.loads(payload) if r.getheader("Content-Type", "").startswith("application/json") else payload
+
+    def cut(self, **body):
+        return self.request("POST", "/api/cut", body)
+
+    def rss_kb(self):
+        for line in open(f"/proc/{self.proc.pid}/status"):
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+        raise AssertionError("no VmRSS")
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGINT)
+        out, err = self.proc.communicate(timeout=30)
+        return self.proc.returncode, err
+
+
+@pytest.fixture(scope="module")
+def mesh(tmp_path_factory):
+    d = tmp_path_factory.mktemp("dumbbell")
+    run("shape", "dumbbell", "-o", str(d / "dumbbell.off"))
+    return d / "dumbbell.off"
+
+
+@pytest.fixture(scope="module")
+def server(mesh):
+    s = Server(mesh)
+    assert s.url.startswith("http://127.0.0.1:")  # loopback unless told
+    yield s
+    rc, err = s.stop()
+    assert rc == 0 and "skelseg serve: stopped" in err, err
+
+
+@pytest.fixture(scope="module")
+def terminals(server):
+    status, m = server.request("GET", "/api/mesh")
+    assert status == 200
+    v = np.array(m["vertices"]).reshape(-1, 3)
+    x = v[:, 0]
+    span = x.max() - x.min()
+    source = np.flatnonzero(x < x.min() + 0.02 * span).tolist()
+    sink = np.flatnonzero(x > x.max() - 0.02 * span).tolist()
+    assert 3 <= len(source) < 200 and 3 <= len(sink) < 200
+    return m, source, sink
+
+
+def test_the_mesh_is_the_file(server, mesh, terminals):
+    m, _, _ = terminals
+    assert m["name"] == "dumbbell.off"
+    lines = [l for l in mesh.read_text().splitlines() if l.strip() and not l.startswith("#")]
+    nv, nf, _ = map(int, lines[1].split())
+    assert len(m["vertices"]) == 3 * nv and len(m["faces"]) == 3 * nf
+    assert "labels" not in m
+
+
+@pytest.mark.parametrize("weight", ["RM", "RKL", "LT"])
+@pytest.mark.parametrize("graph", ["vertices", "faces"])
+def test_the_api_cut_is_skelseg_cut(server, mesh, terminals, tmp_path, weight, graph):
+    _, source, sink = terminals
+    status, r = server.cut(source=source, sink=sink, weight=weight, graph=graph)
+    assert status == 200, r
+    args = ["cut", str(mesh), "--weight", weight, "--graph", graph, "-o", str(tmp_path / "cut")]
+    for v in source:
+        args += ["--source", str(v)]
+    for v in sink:
+        args += ["--sink", str(v)]
+    run(*args)
+    want = np.loadtxt(tmp_path / "cut" / "labels.seg", dtype=int)
+    report = json.loads((tmp_path / "cut" / "report.json").read_text())
+    assert np.array_equal(np.array(r["labels"]), want)
+    assert r["cut_edges"] == report["cut_edges"] and len(r["boundary"]) == 2 * r["cut_edges"]
+    assert r["value"] == pytest.approx(report["cut_value"], rel=1e-12)
+    assert r["weight"] == weight and r["graph"] == graph
+    # The dumbbell's ends are the two terminals' sides: both sides hold faces.
+    assert min(r["faces"]) > 0 and set(r["labels"]) == {0, 1}
+
+
+def test_the_api_segmentation_is_skelseg_segment(server, mesh, tmp_path):
+    status, r = server.request("POST", "/api/segment", {"set": {"salience.min_area": 0.02, "voxel.resolution": 64}})
+    assert status == 200, r
+    run("segment", str(mesh), "-o", str(tmp_path / "seg"), "--set", "salience.min_area=0.02",
+        "--set", "voxel.resolution=64")
+    want = np.loadtxt(tmp_path / "seg" / "labels.seg", dtype=int)
+    assert np.array_equal(np.array(r["labels"]), want)
+    assert r["parts"] == len(set(want)) == 3  # the dumbbell: two ends and the bar
+    assert r["report"]["parts"] == 3 and set(r["palette"]) == {"0", "1", "2"}
+    # Again: the same labels, the upstream stages read back from the server's cache.
+    status, again = server.request("POST", "/api/segment", {"set": {"salience.min_area": 0.02, "voxel.resolution": 64}})
+    assert status == 200 and again["labels"] == r["labels"]
+
+
+def expect_error(status, body, want_status, fragment):
+    assert status == want_status, (status, body)
+    assert isinstance(body, dict) and set(body) == {"error"}, body
+    assert "\n" not in body["error"] and fragment in body["error"], body
+
+
+def test_bad_requests_are_one_line_4xx_and_the_server_serves_on(server, terminals):
+    _, source, sink = terminals
+    expect_error(*server.request("POST", "/api/cut", raw=b'{"source": [1, 2'), 400, "malformed JSON")
+    expect_error(*server.request("POST", "/api/cut", raw=b"[1, 2]"), 400, "a JSON object")
+    expect_error(*server.request("POST", "/api/cut", raw=b"x" * (8 * 1024 * 1024 + 1)), 413, "over the limit")
+    expect_error(*server.cut(source=source, sink=sink, weight="XX"), 400, "cut.weight")
+    expect_error(*server.cut(source=source, sink=sink, graph="edges"), 400, "cut.graph")
+    expect_error(*server.cut(source=source, sink=[10 ** 8]), 400, "out of range")
+    expect_error(*server.cut(source=[-1], sink=sink), 400, "out of range")
+    expect_error(*server.cut(source=[], sink=sink), 400, "non-empty array")
+    expect_error(*server.cut(source=["a"], sink=sink), 400, "not a vertex id")
+    expect_error(*server.cut(source=source, sink=source[:1]), 400, "both a source and a sink")
+    expect_error(*server.cut(source=source, sink=sink, set={"no.such_key": 1}), 400, "unknown parameter")
+    expect_error(*server.request("POST", "/api/segment", {"set": {"salience.min_area": -1}}), 400, "salience.min_area")
+    expect_error(*server.request("POST", "/api/segment", {"set": {"voxel.resolution": [1]}}), 400, "a string, a number")
+    expect_error(*server.request("GET", "/api/mesh", token=False), 403, "token")
+    expect_error(*server.request("GET", "/api/mesh", token=False, headers={"Authorization": "Bearer nope"}), 403, "token")
+    expect_error(*server.request("GET", "/api/mesh?token=" + "0" * 32, token=False), 403, "token")
+    expect_error(*server.request("GET", "/", token=False), 403, "token")
+    for path in ["/../etc/passwd", "/api/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd", "/api/mesh/../../x", "/runs"]:
+        status, body = server.request("GET", path)
+        assert 400 <= status < 500 and set(body) == {"error"}, (path, status, body)
+    status, body = server.request("GET", "/api/mesh")
+    assert status == 200 and len(body["faces"]) > 0
+    status, page = server.request("GET", "/?token=" + server.token, token=False)
+    assert status == 200 and b"@THREE@" not in page and b"/api/cut" in page
+
+
+def test_one_computation_at_a_time(server, terminals):
+    _, source, sink = terminals
+    done = {}
+    slow = threading.Thread(target=lambda: done.update(r=server.request(
+        "POST", "/api/segment", {"set": {"voxel.resolution": 192, "cache.enable": False}})))
+    slow.start()
+    busy = False
+    for _ in range(600):
+        status, p = server.request("GET", "/api/progress")
+        assert status == 200
+        if p["busy"]:
+            busy = True
+            break
+        time.sleep(0.01)
+    if busy:
+        expect_error(*server.cut(source=source, sink=sink), 503, "busy")
+    slow.join()
+    assert done["r"][0] == 200
+    assert busy, "the segmentation at 192 was over before the progress showed it"
+    assert server.cut(source=source, sink=sink)[0] == 200
+
+
+def test_five_hundred_cuts_without_a_failure_or_growth(server, terminals):
+    _, source, sink = terminals
+    rng = np.random.default_rng(3)
+    weights = ["RM", "RKL", "RLT"]
+    before = None
+    for i in range(500):
+        s = rng.choice(source, size=3, replace=False).tolist()
+        t = rng.choice(sink, size=3, replace=False).tolist()
+        status, r = server.cut(source=s, sink=t, weight=weights[i % 3], graph=("vertices", "faces")[i % 2])
+        assert status == 200, (i, r)
+        if i == 99:
+            before = server.rss_kb()
+    after = server.rss_kb()
+    assert after - before < 20_000, f"resident memory grew from {before} kB to {after} kB over 400 cuts"
+
+
+def test_start_line_warning_and_errors(mesh, tmp_path):
+    s = Server(mesh, "--host", "0.0.0.0", token=None)
+    assert len(s.token) == 32 and s.url.startswith("http://0.0.0.0:")
+    assert s.request("GET", "/api/progress")[0] == 200
+    rc, err = s.stop()
+    assert rc == 0 and "warning: listening beyond this machine" in err
+    r = subprocess.run([BIN, "serve", str(tmp_path / "none.off")], capture_output=True, text=True, timeout=30)
+    assert r.returncode != 0 and r.stderr.count("\n") == 1, r.stderr
+    r = subprocess.run([BIN, "serve", str(tmp_path)], capture_output=True, text=True, timeout=30)
+    assert r.returncode != 0 and "not a segment folder" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    r = subprocess.run([BIN, "serve", str(mesh), "--set", "cut.weight=XX"], capture_output=True, text=True, timeout=30)
+    assert r.returncode != 0 and "cut.weight" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+
+
+def test_a_segment_folder_is_served_with_its_labels(mesh, tmp_path):
+    run("segment", str(mesh), "-o", str(tmp_path / "seg"), "--set", "voxel.resolution=48")
+    s = Server(tmp_path / "seg")
+    status, m = s.request("GET", "/api/mesh")
+    s.stop()
+    assert status == 200
+    want = np.loadtxt(tmp_path / "seg" / "labels.seg", dtype=int)
+    assert m["name"] == "dumbbell.off" and np.array_equal(np.array(m["labels"]), want)
+    assert set(m["palette"]) == {str(l) for l in set(want.tolist())}
