@@ -122,6 +122,9 @@ struct Input {
 
 Input find_input(const fs::path& input) {
     if (!fs::is_directory(input)) return {input, std::nullopt, std::nullopt};
+    if (fs::exists(input / "summary.csv") && fs::is_directory(input / "runs"))
+        throw InputError(fmt::format("{} is an experiment: serve one of its runs, {}", input.string(),
+                                     (input / "runs" / "NAME").string()));
     const fs::path report = input / "report.json";
     if (!fs::exists(report) || !fs::exists(input / "labels.seg"))
         throw InputError(

@@ -3,7 +3,7 @@
 // the cut value), the short-cut segmentation from POST /api/segment with progress from
 // GET /api/progress. Every request carries the page's token. The page reports itself in
 // #status: data-ready once the mesh is drawn, data-cuts (cuts drawn), data-sides (distinct
-// sides of the last cut), data-errors. With #test in the address it draws a source stroke at 30%
+// sides of the last cut), data-cut-ms (from asking to drawn, the last cut), data-errors. With #test in the address it draws a source stroke at 30%
 // and a sink stroke at 70% of the canvas' width, on its middle row (the headless test's hook);
 // #strokes=brush:R;source:X,Y;sink:X,Y places them at other fractions of the canvas (brush: the
 // radius in percent of the diagonal).
@@ -237,6 +237,7 @@
     }
     if (inFlight) { again = true; return Promise.resolve(); }
     inFlight = true;
+    const asked = performance.now();
     const body = { source: m.source, sink: m.sink, weight: document.getElementById('weight').value,
                    graph: document.getElementById('graph').value };
     return api('/api/cut', body).then(function (r) {
@@ -248,6 +249,7 @@
         ' faces<br>' + r.weight + ' on the ' + r.graph + ' graph, ' + (1000 * r.seconds).toFixed(0) + ' ms';
       status.dataset.cuts = String(Number(status.dataset.cuts) + 1);
       status.dataset.sides = String(new Set(r.labels).size);
+      status.dataset.cutMs = String(Math.round(performance.now() - asked));
       say('ready');
     }).catch(function (e) { result.textContent = e.message; }).finally(function () {
       inFlight = false;

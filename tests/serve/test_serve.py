@@ -138,6 +138,8 @@ def test_the_api_segmentation_is_skelseg_segment(server, mesh, tmp_path):
     # Again: the same labels, the upstream stages read back from the server's cache.
     status, again = server.request("POST", "/api/segment", {"set": {"salience.min_area": 0.02, "voxel.resolution": 64}})
     assert status == 200 and again["labels"] == r["labels"]
+    assert not any(l["upstream_cached"] for l in r["report"]["levels"])
+    assert all(l["upstream_cached"] for l in again["report"]["levels"])
 
 
 def expect_error(status, body, want_status, fragment):
@@ -235,3 +237,7 @@ def test_a_segment_folder_is_served_with_its_labels(mesh, tmp_path):
     want = np.loadtxt(tmp_path / "seg" / "labels.seg", dtype=int)
     assert m["name"] == "dumbbell.off" and np.array_equal(np.array(m["labels"]), want)
     assert set(m["palette"]) == {str(l) for l in set(want.tolist())}
+    (tmp_path / "exp" / "runs").mkdir(parents=True)
+    (tmp_path / "exp" / "summary.csv").write_text("name\n")
+    r = subprocess.run([BIN, "serve", str(tmp_path / "exp")], capture_output=True, text=True, timeout=30)
+    assert r.returncode != 0 and "serve one of its runs" in r.stderr and r.stderr.count("\n") == 1, r.stderr
