@@ -15,17 +15,17 @@ namespace skelseg {
 //! When progress bars are drawn: on a terminal (Auto), always, or never.
 enum class ProgressMode { Auto, Always, Never };
 
-//! A progress bar of one stage on stderr; each step is also where a requested cancel is seen.
 //! What the latest bar still running has done (`skelseg serve` reports it; counted whether or
 //! not bars are drawn). An empty stage: no bar is running.
 struct ProgressSnapshot {
-    std::string stage;
-    std::size_t done = 0;
-    std::size_t total = 0;
+    std::string stage;      //!< the stage's name
+    std::size_t done = 0;   //!< steps done, at most the total
+    std::size_t total = 0;  //!< the stage's steps
 };
 //! The latest started Progress still alive: its stage, steps done and total.
 ProgressSnapshot progress_snapshot();
 
+//! A progress bar of one stage on stderr; each step is also where a requested cancel is seen.
 class Progress {
 public:
     //! Sets the process-wide mode (the command line does this once).

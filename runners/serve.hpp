@@ -40,6 +40,8 @@ struct ServeOptions {
 //! bind() takes the port; run() serves until stop() (from any thread or a signal's watcher).
 class SegmentServer {
 public:
+    //! Loads `input` (a mesh file or a segment folder) and checks `options`' parameters; throws
+    //! InputError (ConfigError) with the command line's one-line message.
     SegmentServer(const std::filesystem::path& input, ServeOptions options);
     ~SegmentServer();
     SegmentServer(const SegmentServer&) = delete;
@@ -52,6 +54,7 @@ public:
     //! Stops run(); safe from any thread.
     void stop();
 
+    //! The token every request must carry.
     const std::string& token() const;
     //! The page's address with the token: http://HOST:PORT/?token=T.
     std::string url() const;

@@ -34,12 +34,14 @@ struct SectionFootprint {
 SectionFootprint section_footprint(const InteriorMask& mask, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                    double margin);
 
-//! AreaCS and the area of its core: the cells of the same connected piece at least `min_depth`
-//! voxels deep (interior distance `distance`, per voxel of mask.geom, read at the nearest voxel).
+//! AreaCS and the area of its core (sweep.core_depth).
 struct SectionAreas {
     double full = 0.0;  //!< voxels²
     double core = 0.0;  //!< voxels²
 };
+//! AreaCS of the section through p with normal n, and the area of its cells at least
+//! `min_depth` voxels deep (interior distance `distance`, per voxel of mask.geom, read at the
+//! nearest voxel) in the same connected piece.
 SectionAreas section_areas(const InteriorMask& mask, const std::vector<float>& distance, const Eigen::Vector3d& p,
                            const Eigen::Vector3d& n, double min_depth);
 
