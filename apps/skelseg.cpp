@@ -323,6 +323,7 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
 int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out,
                 const std::vector<fs::path>& truth) {
     const Config config = resolve_config(segment_schema(), cfg.file, cfg.sets);
+    const auto t_read = Clock::now();
     const LoadedMesh loaded = load_mesh(mesh_path);
     std::vector<Labels> refs;
     std::vector<std::string> names;
@@ -330,9 +331,15 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
         refs.push_back(read_seg(t, loaded.mesh.n_faces()));
         names.push_back(t.string());
     }
-    const SegmentResult r = segment_mesh(loaded.mesh.tri, config);
+    const double seconds_read = seconds_since(t_read);
+    SegmentResult r = segment_mesh(loaded.mesh.tri, config);
+    r.seconds_read = seconds_read;
     nlohmann::json extra = {{"mesh", mesh_path.string()}};
-    if (!refs.empty()) extra["metrics"] = to_json(score_against(loaded.mesh.tri, r.labels, refs), names);
+    if (!refs.empty()) {
+        const auto t_score = Clock::now();
+        extra["metrics"] = to_json(score_against(loaded.mesh.tri, r.labels, refs), names);
+        r.seconds_score = seconds_since(t_score);
+    }
     write_config(out / "config.toml", config, "skelseg segment " + mesh_path.string());
     const nlohmann::json report = write_segmentation(out, loaded.mesh.tri, r, config, extra);
     std::size_t accepted = 0;

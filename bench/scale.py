@@ -7,7 +7,9 @@ Faces: the mesh (default armadillo_15k from the shared data folder) and its midp
 subdivisions (each triangle into four, the surface unchanged), written by this script into a
 temporary folder, segmented at the default grid. Grid: the mesh itself at each resolution. Each
 run is a fresh process; its wall time is measured here, its seconds per stage and peak memory
-come from its report.json. Medians of --reps runs; each ratio is to the table's first row.
+come from its report.json. Medians of --reps runs; each ratio is to the table's first row. A
+second table per sweep gives report.json's wall phases (seconds.wall: read, grid, level 0, parts,
+crease, hierarchy, write), their sum (seconds.run) and its share of the process's wall time.
 """
 import argparse
 import json
@@ -100,8 +102,13 @@ def run(skelseg, mesh, out, sets):
 def median_row(skelseg, mesh, out, sets, reps):
     rows = [run(skelseg, mesh, out, sets) for _ in range(reps)]
     r = rows[-1][0]
-    seconds = {s: statistics.median(x[0]["seconds"][s] for x in rows) for s in STAGES + ["total"]}
+    seconds = {s: statistics.median(x[0]["seconds"][s] for x in rows) for s in STAGES + ["total", "run"]}
+    phases = {}
+    for x in rows:
+        for p in x[0]["seconds"]["wall"]:
+            phases.setdefault(p["phase"], []).append(p["seconds"])
     return {"faces": r["faces"], "parts": r["parts"], "seconds": seconds,
+            "phases": {k: statistics.median(v) for k, v in phases.items()},
             "wall": statistics.median(x[1] for x in rows), "mb": statistics.median(x[2] for x in rows),
             "grid": "x".join(str(d) for d in r["levels"][0]["grid"])}
 
@@ -116,6 +123,21 @@ def table(rows, first_column):
         print(f"| {label} | {r['grid']} | {r['parts']} | " + " | ".join(f"{s[k]:.2f}" for k in STAGES) +
               f" | {s['total']:.2f} | {r['wall']:.2f} | {r['wall'] / base[1]['wall']:.1f} | {r['mb']:.0f} |"
               f" {r['mb'] / base[1]['mb']:.1f} |")
+    print()
+
+
+def phase_table(rows, first_column):
+    """Where each row's wall time goes: report.json's seconds.wall phases (consecutive, on the
+    main thread), their sum (seconds.run) and the process's wall time around them."""
+    names = []
+    for _, r in rows:
+        names += [k for k in r["phases"] if k not in names]
+    print(f"| {first_column} | " + " | ".join(names) + " | run | process wall s | run / wall |")
+    print("|---" * (len(names) + 4) + "|")
+    for label, r in rows:
+        cells = [f"{r['phases'][k]:.2f}" if k in r["phases"] else "–" for k in names]
+        run = r["seconds"]["run"]
+        print(f"| {label} | " + " | ".join(cells) + f" | {run:.2f} | {r['wall']:.2f} | {run / r['wall']:.3f} |")
     print()
 
 
@@ -149,10 +171,12 @@ def main():
             per_face = (r["wall"] / r["faces"]) / (prev["wall"] / prev["faces"])
             print(f"- {label}: time per face {per_face:.2f}× the row above's")
         print()
+        phase_table(rows, "faces")
         grid_rows = [(f"{res}³", median_row(args.skelseg, mesh, out, [f"voxel.resolution={res}"], args.reps))
                      for res in args.resolutions.split(",")]
         print(f"Grid: {os.path.basename(mesh)} at each voxel.resolution.\n")
         table(grid_rows, "resolution")
+        phase_table(grid_rows, "resolution")
 
 
 if __name__ == "__main__":

@@ -170,8 +170,18 @@ int join_part(int level, int label, int next, PartRefinement& w, SegmentResult& 
 void segment_recursive(const TriMesh& mesh, const SegmentOptions& o, int level, int parent, const WholeMesh& whole,
                        SegmentResult& result, Labels& labels, std::vector<std::vector<int>>& paths, UpstreamMemo& memo,
                        const PreparedBoundary& prepared) {
+    const auto t_level = Clock::now();
     LevelRun run = segment_level(mesh, whole, o, level, prepared, &memo);
     result.seconds_prepare += run.seconds_prepare;
+    // Level 0's own wall time, then its parts' (from here to the return).
+    struct PartsPhase {
+        SegmentResult* result = nullptr;
+        Clock::time_point start = Clock::now();
+        ~PartsPhase() {
+            if (result) result->wall.emplace_back("parts", seconds_since(start));
+        }
+    } parts_phase{level == 0 ? &result : nullptr};
+    if (level == 0) result.wall.emplace_back("level 0", seconds_between(t_level, parts_phase.start));
     run.level.parent_label = parent;
     labels = run.labels;
     for (auto& c : run.cuts) {
@@ -422,6 +432,7 @@ SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, d
                                  const PreparedBoundary& whole_mesh, UpstreamMemo& memo) {
     SegmentResult result = segment_once(mesh, o, orientation, whole_mesh, memo);
     if (!o.crease.enable) return result;
+    const auto t = Clock::now();
     CreaseOptions crease{o.boundary.contour_threshold, o.salience.min_area, o.salience.max_strength};
     if (result.parts == 1) {
         const CreaseResult c = crease_parts(whole_mesh(), crease);
@@ -435,6 +446,7 @@ SegmentResult segment_and_crease(const TriMesh& mesh, const SegmentOptions& o, d
         result.crease_regions = c.regions;
         if (c.parts > result.parts) take_crease_parts(result, c);
     }
+    result.wall.emplace_back("crease", seconds_since(t));
     return result;
 }
 
@@ -477,6 +489,15 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
     const double orientation = surface_orientation(mesh);
     // The level-0 grid from the object: finer where its surface is a thin frame.
     GridChoice grid = choose_grid(mesh, orientation, options);
+    // The wall time in consecutive phases (SegmentResult::wall).
+    std::vector<std::pair<std::string, double>> wall;
+    auto last = t;
+    auto lap = [&](const char* phase) {
+        const auto now = Clock::now();
+        wall.emplace_back(phase, seconds_between(last, now));
+        last = now;
+    };
+    lap("grid");
     SegmentOptions o = options;
     o.voxel.resolution = grid.resolution;
     if (grid.finer)
@@ -495,6 +516,17 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
     // stages are computed once.
     UpstreamMemo memo;
     SegmentResult result = segment_and_crease(mesh, o, orientation, whole_mesh, memo);
+    {
+        // The first pass's phases, and the hierarchy's own work around them (joins, relabelling).
+        const auto now = Clock::now();
+        double inner = 0.0;
+        for (const auto& [phase, seconds] : result.wall) {
+            wall.emplace_back(phase, seconds);
+            inner += seconds;
+        }
+        wall.emplace_back("hierarchy", std::max(0.0, seconds_between(last, now) - inner));
+        last = now;
+    }
     // A skeleton short of the voxels' rings did not follow a frame the grid holds a voxel or two
     // thick (the rings' cuts then separate nothing): segmented again on a finer grid while so.
     while (o.grid.ring_refine && !(o.voxel.size > 0) && rings_short(result.levels.front().skeleton)) {
@@ -511,6 +543,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
         grid.finer = true;
         ++grid.ring_refinements;
     }
+    if (grid.ring_refinements > 0) lap("finer grid");
     const auto k = static_cast<std::size_t>(o.segment.parts);
     if (k > 0) {
         result.parts_requested = k;
@@ -532,9 +565,11 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
         if (result.parts > k) {
             result.parts_merged = merge_to(result, whole_mesh(), k, o.segment.merge);
         }
+        lap("part count");
     }
     result.grid = grid;
-    result.seconds_total = seconds_since(t);
+    result.wall = std::move(wall);
+    result.seconds_total = seconds_between(t, last);
     result.peak_rss_kb = peak_rss_kb();
     return result;
 }

@@ -181,7 +181,16 @@ struct SegmentResult {
     double seconds_prepare = 0.0;            //!< curvature and weights
     GridChoice grid;                         //!< the level-0 grid chosen (voxel.min_radius)
     double seconds_total = 0.0;              //!< wall time
-    long peak_rss_kb = 0;                    //!< the process's peak resident memory
+    //! The wall time in consecutive phases of the calling thread, in order, adding up to
+    //! seconds_total: "grid" (the checks, the orientation, the grid choice), "level 0", "parts"
+    //! (the refinement of level 0's parts, in parallel), "crease", "hierarchy" (its own work
+    //! between them: joining parts, relabelling), "finer grid" (the runs again on a finer grid,
+    //! whole), "part count" (segment.parts' reruns and merges); a phase that did not run is
+    //! absent. report.json adds "read" before them, "score" and "write" after.
+    std::vector<std::pair<std::string, double>> wall;
+    double seconds_read = 0.0;   //!< reading the mesh (and references), set by the caller that read them
+    double seconds_score = 0.0;  //!< scoring against references, set by the caller that scored
+    long peak_rss_kb = 0;        //!< the process's peak resident memory
 };
 
 //! Segments a mesh. Throws InputError when the mesh cannot be voxelized or has no faces, and

@@ -2,6 +2,7 @@
 #include "pipeline/segment.hpp"
 
 #include "core/atomic_file.hpp"
+#include "core/clock.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
 #include "core/program_id.hpp"
@@ -117,6 +118,13 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
             mesh_genus.push_back(c.genus ? json(*c.genus) : json(nullptr));
         topology["mesh_genus"] = mesh_genus;
     }
+    json wall = json::array();
+    for (const auto& [phase, seconds] : r.wall) {
+        json p = json::object();
+        p["phase"] = phase;
+        p["seconds"] = seconds;
+        wall.push_back(std::move(p));
+    }
     json out = {{"faces", mesh.n_faces()},
                 {"parts", r.parts},
                 {"part_list", parts},
@@ -137,7 +145,8 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
                   {"sheet", sh},
                   {"grid", r.grid.seconds},
                   {"prepare", r.seconds_prepare},
-                  {"total", r.seconds_total}}},
+                  {"total", r.seconds_total},
+                  {"wall", wall}}},
                 {"peak_rss_kb", r.peak_rss_kb},
                 {"grid",
                  {{"resolution", r.grid.resolution},
@@ -244,6 +253,7 @@ std::string profiles_csv(const SegmentResult& r) {
 
 nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMesh& mesh, const SegmentResult& r,
                                   const Config& config, const nlohmann::json& extra) {
+    const auto t = Clock::now();
     std::filesystem::create_directories(dir);
     write_seg(dir / "labels.seg", r.labels);
     write_coloured_ply(dir / "segmented.ply", mesh, label_colours(r.labels));
@@ -262,8 +272,22 @@ nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMes
                     "skelseg segment: restricting zone outlines of every tried cut, every level");
     if (segment_options(config).output.zones) write_text_atomically(dir / "zones.json", zones_json(r).dump() + "\n");
     write_text_atomically(dir / "profiles.csv", profiles_csv(r));
+    const double seconds_write = seconds_since(t);
     nlohmann::json report = segmentation_report(mesh, r, config);
     report.update(extra);
+    // Every second of the run, in order: reading, the segmentation's phases, writing (all but
+    // report.json itself, a few kB written last).
+    auto phase = [](const char* name, double seconds) {
+        nlohmann::json p = nlohmann::json::object();
+        p["phase"] = name;
+        p["seconds"] = seconds;
+        return p;
+    };
+    auto& sec = report["seconds"];
+    sec["wall"].insert(sec["wall"].begin(), phase("read", r.seconds_read));
+    if (r.seconds_score > 0) sec["wall"].push_back(phase("score", r.seconds_score));
+    sec["wall"].push_back(phase("write", seconds_write));
+    sec["run"] = r.seconds_read + r.seconds_total + r.seconds_score + seconds_write;
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
     return report;
 }

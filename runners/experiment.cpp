@@ -250,6 +250,7 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
     write_config(dir / "config.toml", config, "skelseg run: " + input.name);
     TriMesh mesh;
     std::vector<Labels> refs;
+    const auto t_read = Clock::now();  // reading (or making) the mesh and its references
     if (!input.shape.empty()) {
         ShapeResult shape = make_shape(input.shape);
         mesh = std::move(shape.mesh);
@@ -260,8 +261,11 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
         mesh = std::move(loaded.mesh.tri);
         for (const auto& g : input.ground_truth) refs.push_back(read_seg(g, mesh.n_faces()));
     }
-    const SegmentResult r = segment_mesh(mesh, config);
+    const double seconds_read = seconds_since(t_read);
+    SegmentResult r = segment_mesh(mesh, config);
+    r.seconds_read = seconds_read;
     nlohmann::json extra = {{"input", input.file.empty() ? input.shape : input.file.string()}, {"name", input.name}};
+    const auto t_score = Clock::now();
     if (!refs.empty()) {
         std::vector<std::string> names;
         for (const auto& g : input.ground_truth) names.push_back(g.string());
@@ -269,6 +273,7 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
         double human_parts = 0.0;
         for (const auto& ref : refs) human_parts += static_cast<double>(count_labels(ref));
         extra["human_parts"] = human_parts / static_cast<double>(refs.size());
+        r.seconds_score = seconds_since(t_score);
     }
     // The report is written last, after every other output: "complete" marks the finished run.
     extra["complete"] = true;

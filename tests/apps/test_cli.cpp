@@ -431,6 +431,27 @@ TEST(Cli, SegmentScoresAgainstGroundTruth) {
     EXPECT_LT(ri, 0.05);
     EXPECT_NE(r.out.find(fmt::format("1-RI {:.4f}", ri)), std::string::npos) << r.out;
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / "config.toml"));
+    // Every second of the run in one phase: read, the segmentation's phases, score, write; they
+    // add up to seconds.run, and the segmentation's to seconds.total.
+    const auto& sec = report["seconds"];
+    std::vector<std::string> phases;
+    double sum = 0.0, inner = 0.0;
+    for (const auto& p : sec["wall"]) {
+        phases.push_back(p["phase"].get<std::string>());
+        const double s = p["seconds"].get<double>();
+        EXPECT_GE(s, 0.0) << phases.back();
+        sum += s;
+        if (phases.back() != "read" && phases.back() != "score" && phases.back() != "write") inner += s;
+    }
+    ASSERT_GE(phases.size(), 6u);
+    EXPECT_EQ(phases.front(), "read");
+    EXPECT_EQ(phases[1], "grid");
+    EXPECT_EQ(phases[2], "level 0");
+    EXPECT_EQ(phases[3], "parts");
+    EXPECT_EQ(phases[phases.size() - 2], "score");
+    EXPECT_EQ(phases.back(), "write");
+    EXPECT_NEAR(sum, sec["run"].get<double>(), 1e-9 * sum);
+    EXPECT_NEAR(inner, sec["total"].get<double>(), 1e-9 * inner);
 }
 
 TEST(Cli, SegmentRejectsBadInputWithOneLine) {
