@@ -185,8 +185,9 @@ std::optional<UpstreamLevel> read_upstream(StageCache& cache, const CacheKey& ke
 // Voxelize, field and skeleton of a level, or what `memo` (this segmentation's earlier levels)
 // or the stage cache (cache.dir) holds of them for this mesh and these upstream parameters (not
 // with output.grids, which needs the field itself). Sets the level's grid, skeleton, timings and
-// kept grids; returns the interior volume, which the skeleton and the sweep share.
-InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, SegmentLevel& lv, UpstreamMemo* memo) {
+// kept grids; returns the interior volume, which the skeleton, the sweep and the memo share.
+std::shared_ptr<const InteriorVolume> upstream_stages(const TriMesh& mesh, const SegmentOptions& o, SegmentLevel& lv,
+                                                      UpstreamMemo* memo) {
     auto t = Clock::now();
     const TriangleSoup soup = soup_of(mesh);
     const long genus_cap = surface_genus(mesh).value_or(-1);
@@ -197,21 +198,19 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
         cache || memo ? std::optional(upstream_key(soup, o.voxel, o.field, o.skeleton, genus_cap)) : std::nullopt;
     if (const auto known = memo ? memo->find(*key) : nullptr) {
         lv.upstream_cached = true;
-        lv.geom = known->volume.mask.geom;
+        lv.geom = known->volume->mask.geom;
         lv.skeleton = known->skeleton;
-        InteriorVolume volume = known->volume;
-        volume.seconds_distance = volume.seconds_topology = 0.0;
         lv.seconds_voxelize = seconds_since(t);
-        return volume;
+        return known->volume;
     }
     if (std::optional<UpstreamLevel> stored = cache ? read_upstream(*cache, *key) : std::nullopt) {
         lv.upstream_cached = true;
         lv.seconds_voxelize = seconds_since(t);  // reading the entry
         lv.geom = stored->vox.mask.geom;
-        InteriorVolume volume = interior_volume(stored->vox.mask);
-        lv.seconds_sweep += volume.seconds_distance;  // the inscribed radii serve the sweep first
+        auto volume = std::make_shared<const InteriorVolume>(interior_volume(stored->vox.mask));
+        lv.seconds_sweep += volume->seconds_distance;  // the inscribed radii serve the sweep first
         lv.skeleton = std::move(stored->skeleton);
-        lv.seconds_skeleton = volume.seconds_topology;
+        lv.seconds_skeleton = volume->seconds_topology;
         if (memo)
             memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{volume, lv.skeleton}));
         return volume;
@@ -231,8 +230,9 @@ InteriorVolume upstream_stages(const TriMesh& mesh, const SegmentOptions& o, Seg
         lv.field = std::make_shared<const ForceField>(std::move(up.field));
     }
     if (cache) cache->put("level", *key, encode_upstream(UpstreamLevel{std::move(up.vox), up.skeleton}));
-    if (memo) memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{up.volume, lv.skeleton}));
-    return std::move(up.volume);
+    auto volume = std::make_shared<const InteriorVolume>(std::move(up.volume));
+    if (memo) memo->put(*key, std::make_shared<const UpstreamMemo::Entry>(UpstreamMemo::Entry{volume, lv.skeleton}));
+    return volume;
 }
 
 // The cuts of one level (docs/method.md §5–7): the branch of maximal priority is swept, its cutting
@@ -593,7 +593,7 @@ LevelRun segment_level(const TriMesh& mesh, const WholeMesh& whole, const Segmen
     run.labels.assign(mesh.n_faces(), 0);
     std::optional<BoundaryMesh> own;
     const BoundaryMesh* bm = nullptr;
-    std::optional<InteriorVolume> volume;
+    std::shared_ptr<const InteriorVolume> volume;
     tbb::parallel_invoke(
         [&] {
             const auto t = Clock::now();
@@ -606,7 +606,7 @@ LevelRun segment_level(const TriMesh& mesh, const WholeMesh& whole, const Segmen
             }
             run.seconds_prepare = seconds_since(t);
         },
-        [&] { volume.emplace(upstream_stages(mesh, o, run.level, memo)); });
+        [&] { volume = upstream_stages(mesh, o, run.level, memo); });
     int next_label = LevelCutter(*bm, *volume, o, run).run();
     const auto t_sheet = Clock::now();
     next_label =

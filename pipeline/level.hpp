@@ -52,7 +52,8 @@ public:
     //! What a level's upstream stages leave: the interior with its distances and topology, and
     //! the skeleton.
     struct Entry {
-        InteriorVolume volume;    //!< the interior, its distances and topology
+        std::shared_ptr<const InteriorVolume>
+            volume;               //!< the interior, its distances and topology (shared with the level that made it)
         SkeletonResult skeleton;  //!< the skeleton
     };
     //! The entry of `key`, or null.
