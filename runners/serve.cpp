@@ -2,6 +2,7 @@
 
 #include "core/config.hpp"
 #include "core/errors.hpp"
+#include "core/interrupt.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
 #include "core/progress.hpp"
@@ -407,6 +408,7 @@ int run_serve(const fs::path& input, ServeOptions options) {
     std::atomic<bool> done{false};
     std::thread watcher([&] {
         while (!done && g_stop_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        if (g_stop_signal != 0) request_cancel();  // a running computation stops at its next progress step
         server.stop();
     });
     server.run();

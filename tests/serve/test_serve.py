@@ -214,6 +214,24 @@ def test_five_hundred_cuts_without_a_failure_or_growth(server, terminals):
     assert after - before < 20_000, f"resident memory grew from {before} kB to {after} kB over 400 cuts"
 
 
+def test_sigint_stops_a_running_segmentation(mesh):
+    s = Server(mesh)
+    result = {}
+    slow = threading.Thread(target=lambda: result.update(r=s.request(
+        "POST", "/api/segment", {"set": {"voxel.resolution": 256, "cache.enable": False}})))
+    slow.start()
+    for _ in range(600):
+        if s.request("GET", "/api/progress")[1]["busy"]:
+            break
+        time.sleep(0.01)
+    rc, err = s.stop()
+    slow.join(timeout=30)
+    assert rc == 0 and "skelseg serve: stopped" in err, err
+    assert not slow.is_alive()
+    # Stopped, not finished: the request was answered "cancelled" or its connection closed.
+    assert "r" not in result or (result["r"][0] == 500 and result["r"][1]["error"] == "cancelled"), result
+
+
 def test_start_line_warning_and_errors(mesh, tmp_path):
     s = Server(mesh, "--host", "0.0.0.0", token=None)
     assert len(s.token) == 32 and s.url.startswith("http://0.0.0.0:")
