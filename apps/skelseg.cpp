@@ -323,6 +323,7 @@ int run_skeleton(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::pat
 int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& out,
                 const std::vector<fs::path>& truth) {
     const Config config = resolve_config(segment_schema(), cfg.file, cfg.sets);
+    const double seconds_start = process_age();
     const auto t_read = Clock::now();
     const LoadedMesh loaded = load_mesh(mesh_path);
     std::vector<Labels> refs;
@@ -333,6 +334,7 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     }
     const double seconds_read = seconds_since(t_read);
     SegmentResult r = segment_mesh(loaded.mesh.tri, config);
+    r.seconds_start = seconds_start;
     r.seconds_read = seconds_read;
     nlohmann::json extra = {{"mesh", mesh_path.string()}};
     if (!refs.empty()) {

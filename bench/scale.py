@@ -8,7 +8,7 @@ subdivisions (each triangle into four, the surface unchanged), written by this s
 temporary folder, segmented at the default grid. Grid: the mesh itself at each resolution. Each
 run is a fresh process; its wall time is measured here, its seconds per stage and peak memory
 come from its report.json. Medians of --reps runs; each ratio is to the table's first row. A
-second table per sweep gives report.json's wall phases (seconds.wall: read, grid, level 0, parts,
+second table per sweep gives report.json's wall phases (seconds.wall: start, read, grid, level 0, parts,
 crease, hierarchy, write), their sum (seconds.run) and its share of the process's wall time.
 """
 import argparse

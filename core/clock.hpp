@@ -18,4 +18,9 @@ inline double seconds_between(Clock::time_point start, Clock::time_point end) {
     return std::chrono::duration<double>(end - start).count();
 }
 
+//! Seconds since this process started (Linux: /proc/self/stat's start time, to the kernel's clock
+//! tick, 10 ms; 0 where it cannot be read): what a command spends before its own first timer,
+//! loading libraries and reading its command line.
+double process_age();
+
 }  // namespace skelseg

@@ -186,8 +186,10 @@ struct SegmentResult {
     //! (the refinement of level 0's parts, in parallel), "crease", "hierarchy" (its own work
     //! between them: joining parts, relabelling), "finer grid" (the runs again on a finer grid,
     //! whole), "part count" (segment.parts' reruns and merges); a phase that did not run is
-    //! absent. report.json adds "read" before them, "score" and "write" after.
+    //! absent. report.json adds "start" (a command's) and "read" before them, "score" and
+    //! "write" after.
     std::vector<std::pair<std::string, double>> wall;
+    double seconds_start = 0.0;  //!< from the process's start to reading (process_age), set by a command
     double seconds_read = 0.0;   //!< reading the mesh (and references), set by the caller that read them
     double seconds_score = 0.0;  //!< scoring against references, set by the caller that scored
     long peak_rss_kb = 0;        //!< the process's peak resident memory

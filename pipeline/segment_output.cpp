@@ -275,8 +275,8 @@ nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMes
     const double seconds_write = seconds_since(t);
     nlohmann::json report = segmentation_report(mesh, r, config);
     report.update(extra);
-    // Every second of the run, in order: reading, the segmentation's phases, writing (all but
-    // report.json itself, a few kB written last).
+    // Every second of the run, in order: the command's start, reading, the segmentation's phases,
+    // scoring, writing (all but report.json itself, a few kB written last).
     auto phase = [](const char* name, double seconds) {
         nlohmann::json p = nlohmann::json::object();
         p["phase"] = name;
@@ -285,9 +285,10 @@ nlohmann::json write_segmentation(const std::filesystem::path& dir, const TriMes
     };
     auto& sec = report["seconds"];
     sec["wall"].insert(sec["wall"].begin(), phase("read", r.seconds_read));
+    if (r.seconds_start > 0) sec["wall"].insert(sec["wall"].begin(), phase("start", r.seconds_start));
     if (r.seconds_score > 0) sec["wall"].push_back(phase("score", r.seconds_score));
     sec["wall"].push_back(phase("write", seconds_write));
-    sec["run"] = r.seconds_read + r.seconds_total + r.seconds_score + seconds_write;
+    sec["run"] = r.seconds_start + r.seconds_read + r.seconds_total + r.seconds_score + seconds_write;
     write_text_atomically(dir / "report.json", report.dump(2) + "\n");
     return report;
 }

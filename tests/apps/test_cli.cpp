@@ -431,8 +431,8 @@ TEST(Cli, SegmentScoresAgainstGroundTruth) {
     EXPECT_LT(ri, 0.05);
     EXPECT_NE(r.out.find(fmt::format("1-RI {:.4f}", ri)), std::string::npos) << r.out;
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / "config.toml"));
-    // Every second of the run in one phase: read, the segmentation's phases, score, write; they
-    // add up to seconds.run, and the segmentation's to seconds.total.
+    // Every second of the run in one phase: start, read, the segmentation's phases, score, write;
+    // they add up to seconds.run, and the segmentation's to seconds.total.
     const auto& sec = report["seconds"];
     std::vector<std::string> phases;
     double sum = 0.0, inner = 0.0;
@@ -441,13 +441,15 @@ TEST(Cli, SegmentScoresAgainstGroundTruth) {
         const double s = p["seconds"].get<double>();
         EXPECT_GE(s, 0.0) << phases.back();
         sum += s;
-        if (phases.back() != "read" && phases.back() != "score" && phases.back() != "write") inner += s;
+        const std::string& name = phases.back();
+        if (name != "start" && name != "read" && name != "score" && name != "write") inner += s;
     }
-    ASSERT_GE(phases.size(), 6u);
-    EXPECT_EQ(phases.front(), "read");
-    EXPECT_EQ(phases[1], "grid");
-    EXPECT_EQ(phases[2], "level 0");
-    EXPECT_EQ(phases[3], "parts");
+    ASSERT_GE(phases.size(), 7u);
+    EXPECT_EQ(phases[0], "start");  // the process's start to reading: libraries, the command line
+    EXPECT_EQ(phases[1], "read");
+    EXPECT_EQ(phases[2], "grid");
+    EXPECT_EQ(phases[3], "level 0");
+    EXPECT_EQ(phases[4], "parts");
     EXPECT_EQ(phases[phases.size() - 2], "score");
     EXPECT_EQ(phases.back(), "write");
     EXPECT_NEAR(sum, sec["run"].get<double>(), 1e-9 * sum);
