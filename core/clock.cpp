@@ -12,7 +12,7 @@ namespace skelseg {
 double process_age() {
     std::ifstream in("/proc/self/stat");
     std::string stat;
-    std::getline(in, stat);  // one line
+    std::getline(in, stat);              // one line
     const auto close = stat.rfind(')');  // the command's name, in parentheses, may hold spaces
     if (close == std::string::npos) return 0.0;
     std::istringstream fields(stat.substr(close + 1));
