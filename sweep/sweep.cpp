@@ -102,9 +102,11 @@ const OptionKeys<SweepOptions>& sweep_keys() {
             .number("sweep.sheet_aspect", &O::sheet_aspect, 0.0, 1000.0,
                     "samples whose section is at least this many times as long as thick and longer than the branch lie "
                     "on a sheet (a cup's wall) and are not swept (0: sweep every sample)")
-            .number("sweep.through_angle", &O::through_angle, 0.0, 90.0,
-                    "a peak is no cut where its branch runs on, within this angle (degrees), into a branch as thick "
-                    "through a branch node no thicker (a fuselage through its wings; 0: keep every peak)")
+            .number(
+                "sweep.through_angle", &O::through_angle, 0.0, 90.0,
+                "a peak at a branch node no thicker than the part is no cut where the interior runs on, within this "
+                "angle (degrees), as thick as the part and the grown section is no wider across (a fuselage "
+                "through its wings; 0: keep every peak)")
             .number("sweep.through_ratio", &O::through_ratio, 1.0, 10.0,
                     "sweep.through_angle: radii within this factor of the part's median radius are as thick")
             .number("sweep.core_depth", &O::core_depth, 0.0, 1.0,
