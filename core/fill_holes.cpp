@@ -3,30 +3,43 @@
 #include <algorithm>
 #include <cstdint>
 #include <map>
-#include <unordered_map>
+#include <vector>
 
 namespace skelseg {
 
 namespace {
 
-std::uint64_t edge_key(int a, int b) {
-    return (std::uint64_t{static_cast<std::uint32_t>(std::min(a, b))} << 32) |
-           static_cast<std::uint32_t>(std::max(a, b));
-}
-
 // The holes' steps: an edge used once (in either direction) is a boundary edge, and the hole
-// runs against the face: face edge a→b on the boundary gives hole step b→a.
+// runs against the face: face edge a→b on the boundary gives hole step b→a. The edges' uses are
+// counted per lower vertex (each vertex's higher neighbours, sorted), in steps linear in the faces.
 std::multimap<int, int> hole_steps(const TriangleSoup& soup) {
-    std::unordered_map<std::uint64_t, int> uses;
     auto for_each_edge = [&](auto&& f) {
         for (const auto& t : soup.triangles)
             for (std::size_t k = 0; k < 3; ++k)
                 if (t[k] != t[(k + 1) % 3]) f(t[k], t[(k + 1) % 3]);
     };
-    for_each_edge([&](int a, int b) { ++uses[edge_key(a, b)]; });
+    const std::size_t n = soup.points.size();
+    std::vector<std::size_t> first(n + 1, 0);
+    for_each_edge([&](int a, int b) { ++first[static_cast<std::size_t>(std::min(a, b)) + 1]; });
+    for (std::size_t v = 0; v < n; ++v) first[v + 1] += first[v];
+    std::vector<int> higher(first[n]);
+    {
+        std::vector<std::size_t> at(first.begin(), first.end() - 1);
+        for_each_edge([&](int a, int b) { higher[at[static_cast<std::size_t>(std::min(a, b))]++] = std::max(a, b); });
+    }
+    for (std::size_t v = 0; v < n; ++v)
+        std::sort(higher.begin() + static_cast<std::ptrdiff_t>(first[v]),
+                  higher.begin() + static_cast<std::ptrdiff_t>(first[v + 1]));
+    auto used_once = [&](int a, int b) {
+        const auto lo = static_cast<std::size_t>(std::min(a, b));
+        const auto begin = higher.begin() + static_cast<std::ptrdiff_t>(first[lo]),
+                   end = higher.begin() + static_cast<std::ptrdiff_t>(first[lo + 1]);
+        const auto [from, to] = std::equal_range(begin, end, std::max(a, b));
+        return to - from == 1;
+    };
     std::multimap<int, int> next;
     for_each_edge([&](int a, int b) {
-        if (uses[edge_key(a, b)] == 1) next.emplace(b, a);
+        if (used_once(a, b)) next.emplace(b, a);
     });
     return next;
 }

@@ -131,6 +131,16 @@ public:
         return best;
     }
 
+    // Whether some centre lies within spacing with its normal agreeing with vertex i's: where
+    // nearest(i) would not be −1.
+    bool any_near(std::size_t i) const {
+        const Eigen::Vector3d p = point(i);
+        return cells_.any_near(p, [&](int q) {
+            return normals_[static_cast<std::size_t>(q)].dot(normals_[i]) >= kCentreNormalCos &&
+                   (point(static_cast<std::size_t>(q)) - p).norm() < spacing_;
+        });
+    }
+
 private:
     Eigen::Vector3d point(std::size_t i) const {
         return vec(mesh_.point(mesh_.vertex_handle(static_cast<unsigned>(i))));
@@ -144,30 +154,129 @@ private:
 // Per vertex, the vertex whose fit it takes: itself (a centre), or the nearest centre within
 // `spacing` whose normal agrees with its own, centres chosen greedily in index order (the first
 // vertex of a patch is its centre). 0 spacing: every vertex is a centre.
-std::vector<int> fit_centres(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing) {
+std::vector<int> fit_centres(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing,
+                             std::vector<std::uint8_t>& is_centre) {
     const std::size_t n = mesh.n_vertices();
     std::vector<int> centre(n);
     for (std::size_t i = 0; i < n; ++i) centre[i] = static_cast<int>(i);
+    is_centre.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) is_centre[i] = normals[i].norm() > 0.0;
     if (!(spacing > 0.0)) return centre;
     CentreGrid grid(mesh, normals, spacing);
-    std::vector<std::uint8_t> is_centre(n, 0);
+    is_centre.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
-        if (normals[i].norm() == 0.0 || grid.nearest(i) >= 0) continue;
+        if (normals[i].norm() == 0.0 || grid.any_near(i)) continue;
         is_centre[i] = 1;
         grid.insert(i);
     }
-    for (std::size_t i = 0; i < n; ++i)
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
         if (!is_centre[i] && normals[i].norm() > 0.0) centre[i] = grid.nearest(i);
+    });
     return centre;
+}
+
+// Where the mesh is far finer than the radius, a fit over every vertex within it gains nothing
+// over one across the fit centres within it (spread 3/16 of the radius apart, the surface sampled
+// evenly whatever its tessellation) but costs the vertices of the whole disc: a centre whose patch
+// holds this many vertices or more (its disc about (16/3)² ≈ 28 patches, some 230 vertices) fits
+// over the centres reached through the patches' adjacency within the radius. On the dev split's
+// meshes no patch is that large (their edges are 0.9–1.7 voxels, the radius 2 voxels, the spacing
+// 3/8 voxel: nearly every vertex is its own centre), so they fit as before.
+constexpr int kDensePatch = 8;
+
+// The fit centres' adjacency where some patch holds kDensePatch vertices or more (none is built
+// otherwise): per centre, the other centres whose patches share an edge with its patch, sorted.
+struct PatchGraph {
+    std::vector<std::size_t> first;  // per vertex, into `next`; first[i] == first[i + 1] where none
+    std::vector<int> next;
+    std::vector<std::uint8_t> dense;  // per vertex: a centre that fits over the centres
+};
+
+// Per vertex, whether it is a centre whose patch holds kDensePatch vertices or more.
+std::vector<std::uint8_t> dense_centres(const std::vector<int>& centre, const std::vector<std::uint8_t>& is_centre) {
+    const std::size_t n = centre.size();
+    std::vector<int> members(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+        if (is_centre[static_cast<std::size_t>(centre[i])]) ++members[static_cast<std::size_t>(centre[i])];
+    std::vector<std::uint8_t> dense(n, 0);
+    for (std::size_t i = 0; i < n; ++i) dense[i] = is_centre[i] && members[i] >= kDensePatch;
+    return dense;
+}
+
+// Centre c's neighbouring centres, sorted and unique: those of the vertices around its patch
+// (patch[from, to)).
+std::vector<int> patch_links(const TriMesh& mesh, const std::vector<int>& centre,
+                             const std::vector<std::uint8_t>& is_centre, const std::vector<int>& patch,
+                             std::size_t from, std::size_t to, int c) {
+    std::vector<int> out;
+    for (std::size_t k = from; k < to; ++k)
+        for (const auto u : mesh.vv_range(mesh.vertex_handle(static_cast<unsigned>(patch[k])))) {
+            const int cu = centre[static_cast<std::size_t>(u.idx())];
+            if (cu != c && is_centre[static_cast<std::size_t>(cu)]) out.push_back(cu);
+        }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+PatchGraph patch_graph(const TriMesh& mesh, const std::vector<int>& centre,
+                       const std::vector<std::uint8_t>& is_centre) {
+    const std::size_t n = centre.size();
+    PatchGraph g;
+    g.dense = dense_centres(centre, is_centre);
+    g.first.assign(n + 1, 0);
+    if (std::find(g.dense.begin(), g.dense.end(), 1) == g.dense.end()) return g;
+    // Every patch's vertices in one array (a counting sort by centre), then each centre's links
+    // on the threads.
+    std::vector<std::size_t> start(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[static_cast<std::size_t>(centre[i]) + 1];
+    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    std::vector<int> patch(n);
+    std::vector<std::size_t> at(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) patch[at[static_cast<std::size_t>(centre[i])]++] = static_cast<int>(i);
+    std::vector<std::vector<int>> links(n);
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t c) {
+        if (is_centre[c])
+            links[c] = patch_links(mesh, centre, is_centre, patch, start[c], start[c + 1], static_cast<int>(c));
+    });
+    for (std::size_t c = 0; c < n; ++c) g.first[c + 1] = g.first[c] + links[c].size();
+    g.next.reserve(g.first[n]);
+    for (auto& l : links) g.next.insert(g.next.end(), l.begin(), l.end());
+    return g;
+}
+
+// The centres within `radius` of centre vh reached through such centres' patches, without vh,
+// sorted: the dense counterpart of `neighbourhood` (the same `seen` contract).
+void patch_neighbourhood(const TriMesh& mesh, const PatchGraph& g, TriMesh::VertexHandle vh, double radius,
+                         std::vector<int>& ring, std::vector<std::uint8_t>& seen) {
+    ring.clear();
+    const auto p = mesh.point(vh);
+    const double r2 = radius * radius;
+    const auto start = static_cast<std::size_t>(vh.idx());
+    seen[start] = 1;
+    std::vector<std::size_t> queue{start};
+    for (std::size_t i = 0; i < queue.size(); ++i)
+        for (std::size_t k = g.first[queue[i]]; k < g.first[queue[i] + 1]; ++k) {
+            const auto c = static_cast<std::size_t>(g.next[k]);
+            if (seen[c] || (mesh.point(mesh.vertex_handle(static_cast<unsigned>(c))) - p).sqrnorm() > r2) continue;
+            seen[c] = 1;
+            ring.push_back(static_cast<int>(c));
+            queue.push_back(c);
+        }
+    seen[start] = 0;
+    for (int q : ring) seen[static_cast<std::size_t>(q)] = 0;
+    std::sort(ring.begin(), ring.end());
 }
 
 // Every vertex that is no centre takes its centre's curvatures (and whether it had a fit); counts
 // the fits made.
-void share_fits(const std::vector<int>& centre, PrincipalCurvatures& k, std::vector<std::uint8_t>& fitted) {
+void share_fits(const std::vector<int>& centre, const PatchGraph& patches, PrincipalCurvatures& k,
+                std::vector<std::uint8_t>& fitted) {
     for (std::size_t i = 0; i < centre.size(); ++i) {
         const auto c = static_cast<std::size_t>(centre[i]);
         if (c == i) {
             k.fits += fitted[i];
+            k.patch_fits += fitted[i] && patches.dense[i];
             continue;
         }
         k.kmin[i] = k.kmin[c];
@@ -252,7 +361,9 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
         normals[i] = vertex_normal(mesh, mesh.vertex_handle(static_cast<unsigned>(i)), sign);
     });
-    const std::vector<int> centre = fit_centres(mesh, normals, kCentreSpacing * radius);
+    std::vector<std::uint8_t> is_centre;
+    const std::vector<int> centre = fit_centres(mesh, normals, kCentreSpacing * radius, is_centre);
+    const PatchGraph patches = patch_graph(mesh, centre, is_centre);
     // Each thread's vertex flags for the neighbourhoods, all zero between vertices: one array per
     // thread, not one per chunk of the loop.
     tbb::enumerable_thread_specific<std::vector<std::uint8_t>> seen_of(radius > 0.0 ? n : 0, std::uint8_t{0});
@@ -261,19 +372,20 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
         std::vector<std::uint8_t>& seen = seen_of.local();
         FitScratch scratch;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
-            if (centre[i] != static_cast<int>(i)) continue;
+            if (centre[i] != static_cast<int>(i) || normals[i].norm() == 0.0) continue;
             const auto vh = mesh.vertex_handle(static_cast<unsigned>(i));
-            const Eigen::Vector3d& normal = normals[i];
-            if (normal.norm() == 0.0) continue;
-            neighbourhood(mesh, vh, radius, ring, seen);
-            if (ring.size() < 5) continue;
-            const auto kappa = fit_curvatures(mesh, vec(mesh.point(vh)), normal, ring, scratch);
+            if (patches.dense[i])
+                patch_neighbourhood(mesh, patches, vh, radius, ring, seen);
+            else
+                neighbourhood(mesh, vh, radius, ring, seen);
+            const auto kappa =
+                ring.size() < 5 ? std::nullopt : fit_curvatures(mesh, vec(mesh.point(vh)), normals[i], ring, scratch);
             if (!kappa) continue;
             std::tie(k.kmin[i], k.kmax[i]) = *kappa;
             fitted[i] = 1;
         }
     });
-    share_fits(centre, k, fitted);
+    share_fits(centre, patches, k, fitted);
     double sum = 0.0;
     std::size_t count = 0;
     for (std::size_t i = 0; i < n; ++i)

@@ -20,10 +20,11 @@ namespace skelseg {
 
 //! Principal curvatures per vertex, signed for outward faces.
 struct PrincipalCurvatures {
-    std::vector<double> kmin;  //!< per vertex, κ_min ≤ κ_max
-    std::vector<double> kmax;  //!< per vertex
-    double mean_abs = 0.0;     //!< mean of (|κ_min| + |κ_max|) / 2 over the vertices with a fit
-    std::size_t fits = 0;      //!< quadric fits made (with a radius, nearby vertices share one)
+    std::vector<double> kmin;    //!< per vertex, κ_min ≤ κ_max
+    std::vector<double> kmax;    //!< per vertex
+    double mean_abs = 0.0;       //!< mean of (|κ_min| + |κ_max|) / 2 over the vertices with a fit
+    std::size_t fits = 0;        //!< quadric fits made (with a radius, nearby vertices share one)
+    std::size_t patch_fits = 0;  //!< of those, fits over the nearby fit centres, not every vertex
 };
 
 //! +1 when the faces face outwards, −1 inwards: the sign of the volume enclosed, summed as cones
@@ -36,7 +37,9 @@ double surface_orientation(const TriMesh& mesh);
 //! every vertex within `radius` (world; reached through vertices within it), so that a finer
 //! tessellation of the same surface fits the same patch; where the mesh is finer than 3/16 of the
 //! radius, a vertex takes the fit of a nearby vertex (its normal within 45°) instead of its own,
-//! so the fits grow with the surface's area, not its vertices. A vertex with fewer than 5 distinct
+//! so the fits grow with the surface's area, not its vertices; where such a shared patch holds 8
+//! vertices or more, its fit runs over the patches' centres within the radius instead of every
+//! vertex, so each fit's cost is set by the radius, not the tessellation. A vertex with fewer than 5 distinct
 //! neighbours (or a degenerate fit) gets 0. `orientation`: ±1 as surface_orientation gives it (a
 //! part cut from a mesh passes the mesh's), or 0 to compute it from this mesh.
 PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation = 0.0, double radius = 0.0);

@@ -209,3 +209,44 @@ TEST(Curvature, AFinerTessellationFitsTheSamePatchOverARadius) {
     EXPECT_LT(radius_fit.fits, fine.n_vertices() / 3);
     EXPECT_GT(radius_fit.fits, coarse.n_vertices());
 }
+
+// Far finer than the radius (the bump subdivided three times: edges an eighth of the coarse ones,
+// a sixteenth of the radius), the shared patches hold about nine vertices and their fits run over
+// the patches' centres: the curvature is still the coarse mesh's, from far fewer rows than the
+// disc's vertices.
+TEST(Curvature, AFarFinerTessellationFitsOverThePatchCentres) {
+    const double h = 1.0;
+    const int n = 13;
+    const TriMesh coarse = height_field(n, h, [](double x, double y) { return 0.4 * std::exp(-2 * (x * x + y * y)); });
+    const TriMesh fine = test::midpoint_subdivision(test::midpoint_subdivision(test::midpoint_subdivision(coarse)));
+    const double ring = 2 * (2 * h / (n - 1));
+    const auto a = principal_curvatures(coarse, 1.0);
+    const auto b = principal_curvatures(fine, 1.0, ring * 1.01);
+    double off = 0, scale = 0;
+    for (int j = 2; j < n - 2; ++j)
+        for (int i = 2; i < n - 2; ++i) {
+            const auto v = static_cast<std::size_t>(j * n + i);
+            off += std::abs(b.kmin[v] - a.kmin[v]) + std::abs(b.kmax[v] - a.kmax[v]);
+            scale += std::abs(a.kmin[v]) + std::abs(a.kmax[v]);
+        }
+    EXPECT_LT(off, 0.2 * scale);
+    EXPECT_GT(b.patch_fits, b.fits / 2) << "most fits run over the patch centres";
+    EXPECT_LT(b.fits, fine.n_vertices() / 6);
+}
+
+// A sphere tessellated far finer than the radius: every fit over the patch centres gives 1/r.
+TEST(Curvature, ASphereFitsOneOverRadiusOverThePatchCentres) {
+    const double r = 1.0;
+    const TriMesh m = uv_sphere(r, 200, 400);
+    const auto k = principal_curvatures(m, 1.0, 0.25);
+    ASSERT_GT(k.patch_fits, 0u);
+    std::size_t checked = 0;
+    for (const auto v : m.vertices()) {
+        const auto p = m.point(v);
+        if (std::abs(p[2]) > 0.9 * r) continue;  // the poles' fans
+        EXPECT_NEAR(k.kmin[static_cast<std::size_t>(v.idx())], 1.0 / r, 0.03 / r);
+        EXPECT_NEAR(k.kmax[static_cast<std::size_t>(v.idx())], 1.0 / r, 0.03 / r);
+        ++checked;
+    }
+    EXPECT_GT(checked, 50000u);
+}
