@@ -76,6 +76,23 @@ std::size_t corner_of(std::uint32_t face, int k) {
     return std::size_t{face} * 3 + static_cast<std::size_t>(k % 3);
 }
 
+// The half-edges sorted by key, then face: a counting sort by the lower vertex, then each
+// vertex's few sorted (linear in the faces, not n log n).
+std::vector<HalfEdge> sorted_half_edges(const std::vector<HalfEdge>& half, std::size_t vertices) {
+    std::vector<std::size_t> start(vertices + 1, 0);
+    for (const HalfEdge& h : half) ++start[static_cast<std::size_t>(h.key >> 32) + 1];
+    for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+    std::vector<HalfEdge> out(half.size());
+    std::vector<std::size_t> at(start.begin(), start.end() - 1);
+    for (const HalfEdge& h : half) out[at[static_cast<std::size_t>(h.key >> 32)]++] = h;
+    for (std::size_t v = 0; v < vertices; ++v)
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(start[v]),
+                  out.begin() + static_cast<std::ptrdiff_t>(start[v + 1]), [](const HalfEdge& x, const HalfEdge& y) {
+                      return x.key != y.key ? x.key < y.key : x.face < y.face;
+                  });
+    return out;
+}
+
 // The half-edges of all faces, sorted; degenerate faces counted on the way.
 EdgeScan scan_half_edges(const TriangleSoup& soup, double diag, MeshInfo& info) {
     EdgeScan scan;
@@ -96,8 +113,7 @@ EdgeScan scan_half_edges(const TriangleSoup& soup, double diag, MeshInfo& info) 
             scan.half.push_back({key, static_cast<std::uint32_t>(f), static_cast<std::uint8_t>(k), a < b});
         }
     }
-    std::sort(scan.half.begin(), scan.half.end(),
-              [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
+    scan.half = sorted_half_edges(scan.half, soup.points.size());
     return scan;
 }
 

@@ -37,6 +37,11 @@ std::string read_file(const fs::path& path) {
 }
 
 // Line-oriented reading of text formats, with the line number kept for messages.
+// Whitespace as the C locale has it, inline (std::isspace is a call through the locale).
+constexpr bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
+
 class Lines {
 public:
     explicit Lines(std::string_view text) : text_(text) {}
@@ -49,8 +54,8 @@ public:
             pos_ = end + 1;
             ++number_;
             if (auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-            while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.remove_suffix(1);
-            while (!line.empty() && std::isspace(static_cast<unsigned char>(line.front()))) line.remove_prefix(1);
+            while (!line.empty() && is_space(line.back())) line.remove_suffix(1);
+            while (!line.empty() && is_space(line.front())) line.remove_prefix(1);
             if (!line.empty()) return line;
         }
         return std::nullopt;
@@ -68,9 +73,9 @@ std::vector<std::string_view> split(std::string_view line) {
     std::vector<std::string_view> out;
     std::size_t i = 0;
     while (i < line.size()) {
-        while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+        while (i < line.size() && is_space(line[i])) ++i;
         std::size_t j = i;
-        while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
+        while (j < line.size() && !is_space(line[j])) ++j;
         if (j > i) out.push_back(line.substr(i, j - i));
         i = j;
     }
@@ -380,10 +385,10 @@ public:
 
 private:
     std::string_view next_token() {
-        while (pos_ < body_.size() && std::isspace(static_cast<unsigned char>(body_[pos_]))) ++pos_;
+        while (pos_ < body_.size() && is_space(body_[pos_])) ++pos_;
         if (pos_ >= body_.size()) ctx_.fail("file ends inside the PLY body (truncated file)");
         std::size_t end = pos_;
-        while (end < body_.size() && !std::isspace(static_cast<unsigned char>(body_[end]))) ++end;
+        while (end < body_.size() && !is_space(body_[end])) ++end;
         std::string_view token = body_.substr(pos_, end - pos_);
         pos_ = end;
         return token;
