@@ -234,6 +234,9 @@ int seed_face(const BoundaryMesh& bm, const ZoneRequest& z, const Eigen::Vector3
     int seed = -1;
     double best = 0.0;
     for (std::size_t f = 0; f < bm.centroid.size(); ++f) {
+        // The distance first: only a face nearer than the best so far needs the plane test.
+        const double dist = (bm.centroid[f] - z.center).squaredNorm();
+        if (seed >= 0 && !(dist < best)) continue;
         double lo = 1e300, hi = -1e300;
         for (int v : bm.face_vertices[f]) {
             const double sv = (vec(mesh.point(mesh.vertex_handle(static_cast<unsigned>(v)))) - z.center).dot(n);
@@ -241,11 +244,8 @@ int seed_face(const BoundaryMesh& bm, const ZoneRequest& z, const Eigen::Vector3
             hi = std::max(hi, sv);
         }
         if (lo > 0.0 || hi < 0.0) continue;
-        const double dist = (bm.centroid[f] - z.center).squaredNorm();
-        if (seed < 0 || dist < best) {
-            seed = static_cast<int>(f);
-            best = dist;
-        }
+        seed = static_cast<int>(f);
+        best = dist;
     }
     return seed;
 }
@@ -414,6 +414,20 @@ Flags flood_side(const BoundaryMesh& bm, const Labels& labels, int region, const
             queue.push_back(h);
         }
     return reached;
+}
+
+// Whether the part's flood and the rest's (flood_side from the sink side) would share a face,
+// without flooding the rest: a shared face is free (each flood stops at the other's tied
+// faces), and the rest's flood reaches a free face of the part exactly when the part holds a
+// free face beside a sink-tied one (walk the rest's path back to its last sink-tied face: the
+// free faces after it are the part's too).
+bool part_meets_the_sink(const BoundaryMesh& bm, const Flags& part, const std::vector<int>& side) {
+    for (std::size_t f = 0; f < part.size(); ++f) {
+        if (!part[f] || side[f] != 0) continue;
+        for (int h : bm.face_across[f])
+            if (h >= 0 && side[static_cast<std::size_t>(h)] == -1) return true;
+    }
+    return false;
 }
 
 // Whether the marked faces are one non-empty edge-connected piece.
@@ -613,12 +627,10 @@ std::string split_by_cut(const BoundaryMesh& bm, const Labels& labels, const Zon
     for (std::size_t a = 0; a < graph.faces.size(); ++a)
         side[static_cast<std::size_t>(graph.faces[a])] = cut.source_side[a] ? 1 : -1;
     Flags part = flood_side(bm, labels, out.region, graph.faces, side, 1);
-    const Flags rest = flood_side(bm, labels, out.region, graph.faces, side, -1);
-    for (std::size_t f = 0; f < nf; ++f)
-        if (part[f] && rest[f]) {
-            out.leaks = true;
-            return "the cut does not separate the part (its boundary is not closed around it)";
-        }
+    if (part_meets_the_sink(bm, part, side)) {
+        out.leaks = true;
+        return "the cut does not separate the part (its boundary is not closed around it)";
+    }
     if (keep_piece) part = piece_with_most(bm, part, graph, 1);
     Flags rest_all(nf, 0);
     for (std::size_t f = 0; f < nf; ++f) {
