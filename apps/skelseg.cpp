@@ -325,25 +325,26 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
     const Config config = resolve_config(segment_schema(), cfg.file, cfg.sets);
     const double seconds_start = process_age();
     const auto t_read = Clock::now();
-    const LoadedMesh loaded = load_mesh(mesh_path);
+    // Segmenting reads the half-edge mesh alone: the file's soup goes once it is built.
+    const Mesh mesh = std::move(load_mesh(mesh_path).mesh);
     std::vector<Labels> refs;
     std::vector<std::string> names;
     for (const auto& t : truth) {
-        refs.push_back(read_seg(t, loaded.mesh.n_faces()));
+        refs.push_back(read_seg(t, mesh.n_faces()));
         names.push_back(t.string());
     }
     const double seconds_read = seconds_since(t_read);
-    SegmentResult r = segment_mesh(loaded.mesh.tri, config);
+    SegmentResult r = segment_mesh(mesh.tri, config);
     r.seconds_start = seconds_start;
     r.seconds_read = seconds_read;
     nlohmann::json extra = {{"mesh", mesh_path.string()}};
     if (!refs.empty()) {
         const auto t_score = Clock::now();
-        extra["metrics"] = to_json(score_against(loaded.mesh.tri, r.labels, refs), names);
+        extra["metrics"] = to_json(score_against(mesh.tri, r.labels, refs), names);
         r.seconds_score = seconds_since(t_score);
     }
     write_config(out / "config.toml", config, "skelseg segment " + mesh_path.string());
-    const nlohmann::json report = write_segmentation(out, loaded.mesh.tri, r, config, extra);
+    const nlohmann::json report = write_segmentation(out, mesh.tri, r, config, extra);
     std::size_t accepted = 0;
     for (const auto& c : r.cuts) accepted += c.accepted;
     const auto& sec = report["seconds"];
@@ -351,8 +352,8 @@ int run_segment(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path
         "{:<20}{}\n{:<20}{} faces\n{:<20}{} ({} cutting points, {} accepted)\n"
         "{:<20}{:.3f} (voxelize {:.3f}, field {:.3f}, skeleton {:.3f}, sweep {:.3f}, boundary {:.3f}, graph {:.3f}, "
         "sheet {:.3f}, prepare {:.3f})\n",
-        "mesh", mesh_path.string(), "faces", loaded.mesh.n_faces(), "parts", r.parts, r.cuts.size(), accepted,
-        "seconds", sec["total"].get<double>(), sec["voxelize"].get<double>(), sec["field"].get<double>(),
+        "mesh", mesh_path.string(), "faces", mesh.n_faces(), "parts", r.parts, r.cuts.size(), accepted, "seconds",
+        sec["total"].get<double>(), sec["voxelize"].get<double>(), sec["field"].get<double>(),
         sec["skeleton"].get<double>(), sec["sweep"].get<double>(), sec["boundary"].get<double>(),
         sec["graph"].get<double>(), sec["sheet"].get<double>(), sec["prepare"].get<double>());
     if (extra.contains("metrics")) {

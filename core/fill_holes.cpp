@@ -62,9 +62,8 @@ std::vector<int> take_loop(std::multimap<int, int>& next) {
 
 }  // namespace
 
-FilledSoup fill_holes(const TriangleSoup& soup) {
-    FilledSoup out;
-    out.soup = soup;
+HoleFill hole_fill(const TriangleSoup& soup) {
+    HoleFill fill;
     std::multimap<int, int> next = hole_steps(soup);
     while (!next.empty()) {
         const std::vector<int> loop = take_loop(next);
@@ -72,16 +71,26 @@ FilledSoup fill_holes(const TriangleSoup& soup) {
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
         for (int v : loop) c += soup.points[static_cast<std::size_t>(v)];
         c /= static_cast<double>(loop.size());
-        const int centre = static_cast<int>(out.soup.points.size());
-        out.soup.points.push_back(c);
-        for (std::size_t i = 0; i < loop.size(); ++i) {
-            out.soup.triangles.push_back({loop[i], loop[(i + 1) % loop.size()], centre});
-            out.soup.source_face.push_back(out.soup.faces_in_file);
-        }
-        out.faces_added += loop.size();
-        ++out.holes_filled;
+        const auto centre = static_cast<int>(soup.points.size() + fill.points.size());
+        fill.points.push_back(c);
+        for (std::size_t i = 0; i < loop.size(); ++i)
+            fill.triangles.push_back({loop[i], loop[(i + 1) % loop.size()], centre});
+        ++fill.holes;
     }
+    return fill;
+}
+
+TriangleSoup with_fill(const TriangleSoup& soup, const HoleFill& fill) {
+    TriangleSoup out = soup;
+    out.points.insert(out.points.end(), fill.points.begin(), fill.points.end());
+    out.triangles.insert(out.triangles.end(), fill.triangles.begin(), fill.triangles.end());
+    out.source_face.insert(out.source_face.end(), fill.triangles.size(), soup.faces_in_file);
     return out;
+}
+
+FilledSoup fill_holes(const TriangleSoup& soup) {
+    const HoleFill fill = hole_fill(soup);
+    return {with_fill(soup, fill), fill.holes, fill.triangles.size()};
 }
 
 }  // namespace skelseg

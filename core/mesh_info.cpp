@@ -62,6 +62,46 @@ std::optional<long> surface_genus(const TriMesh& mesh) {
     return (2 - chi - loops) / 2;
 }
 
+std::vector<std::optional<long>> component_genus(const TriMesh& mesh) {
+    const std::size_t nv = mesh.n_vertices();
+    UnionFind uf(nv);
+    for (const auto f : mesh.faces()) {
+        auto it = mesh.cfv_iter(f);
+        const auto a = static_cast<std::size_t>(it->idx());
+        for (++it; it.is_valid(); ++it) uf.unite(a, static_cast<std::size_t>(it->idx()));
+    }
+    struct Piece {
+        long vertices = 0, edges = 0, faces = 0;
+        bool closed = true;
+    };
+    std::vector<long> piece_of(nv, -1);
+    std::vector<Piece> pieces;
+    auto piece = [&](int v) -> Piece& {
+        const std::size_t root = uf.find(static_cast<std::size_t>(v));
+        if (piece_of[root] < 0) {
+            piece_of[root] = static_cast<long>(pieces.size());
+            pieces.emplace_back();
+        }
+        return pieces[static_cast<std::size_t>(piece_of[root])];
+    };
+    for (const auto f : mesh.faces()) ++piece(mesh.cfv_iter(f)->idx()).faces;
+    for (const auto v : mesh.vertices())
+        if (!mesh.is_isolated(v)) ++piece(v.idx()).vertices;
+    for (const auto e : mesh.edges()) {
+        const bool a = mesh.is_boundary(mesh.halfedge_handle(e, 0)), b = mesh.is_boundary(mesh.halfedge_handle(e, 1));
+        if (a && b) continue;  // an edge of no face is no edge of the soup
+        Piece& p = piece(mesh.from_vertex_handle(mesh.halfedge_handle(e, 0)).idx());
+        ++p.edges;
+        p.closed = p.closed && !a && !b;
+    }
+    std::stable_sort(pieces.begin(), pieces.end(), [](const Piece& x, const Piece& y) { return x.faces > y.faces; });
+    std::vector<std::optional<long>> genus;
+    genus.reserve(pieces.size());
+    for (const Piece& p : pieces)
+        genus.push_back(p.closed ? std::optional<long>((2 - (p.vertices - p.edges + p.faces)) / 2) : std::nullopt);
+    return genus;
+}
+
 namespace {
 
 // What one pass over the soup's faces and sorted edges leaves for the later passes.
@@ -76,44 +116,45 @@ std::size_t corner_of(std::uint32_t face, int k) {
     return std::size_t{face} * 3 + static_cast<std::size_t>(k % 3);
 }
 
-// The half-edges sorted by key, then face: a counting sort by the lower vertex, then each
-// vertex's few sorted (linear in the faces, not n log n).
-std::vector<HalfEdge> sorted_half_edges(const std::vector<HalfEdge>& half, std::size_t vertices) {
-    std::vector<std::size_t> start(vertices + 1, 0);
-    for (const HalfEdge& h : half) ++start[static_cast<std::size_t>(h.key >> 32) + 1];
-    for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
-    std::vector<HalfEdge> out(half.size());
-    std::vector<std::size_t> at(start.begin(), start.end() - 1);
-    for (const HalfEdge& h : half) out[at[static_cast<std::size_t>(h.key >> 32)]++] = h;
-    for (std::size_t v = 0; v < vertices; ++v)
-        std::sort(out.begin() + static_cast<std::ptrdiff_t>(start[v]),
-                  out.begin() + static_cast<std::ptrdiff_t>(start[v + 1]), [](const HalfEdge& x, const HalfEdge& y) {
-                      return x.key != y.key ? x.key < y.key : x.face < y.face;
-                  });
-    return out;
-}
-
-// The half-edges of all faces, sorted; degenerate faces counted on the way.
+// The half-edges of all faces sorted by key, then face (a counting sort by the lower vertex, then
+// each vertex's few sorted: linear in the faces, and no second copy); degenerate faces counted on
+// the way.
 EdgeScan scan_half_edges(const TriangleSoup& soup, double diag, MeshInfo& info) {
     EdgeScan scan;
-    scan.half.reserve(soup.triangles.size() * 3);
-    scan.used.assign(soup.points.size(), 0);
+    const std::size_t nv = soup.points.size();
+    scan.used.assign(nv, 0);
     auto P = [&](int v) -> const Eigen::Vector3d& { return soup.points[static_cast<std::size_t>(v)]; };
-    for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
-        const auto& t = soup.triangles[f];
+    auto for_each_half = [&](auto&& visit) {
+        for (std::size_t f = 0; f < soup.triangles.size(); ++f)
+            for (int k = 0; k < 3; ++k) {
+                const auto& t = soup.triangles[f];
+                const auto a = static_cast<std::uint32_t>(t[static_cast<std::size_t>(k)]);
+                const auto b = static_cast<std::uint32_t>(t[static_cast<std::size_t>((k + 1) % 3)]);
+                if (a != b) visit(a, b, f, k);
+            }
+    };
+    std::vector<std::size_t> start(nv + 1, 0);
+    for (const auto& t : soup.triangles) {
         const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
         const double area = 0.5 * (P(t[1]) - P(t[0])).cross(P(t[2]) - P(t[0])).norm();
         if (repeated || area <= 1e-14 * diag * diag) ++info.degenerate_faces;
-        for (int k = 0; k < 3; ++k) {
-            const auto a = static_cast<std::uint32_t>(t[static_cast<std::size_t>(k)]);
-            const auto b = static_cast<std::uint32_t>(t[static_cast<std::size_t>((k + 1) % 3)]);
-            scan.used[a] = 1;
-            if (a == b) continue;
-            const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
-            scan.half.push_back({key, static_cast<std::uint32_t>(f), static_cast<std::uint8_t>(k), a < b});
-        }
+        for (int v : t) scan.used[static_cast<std::size_t>(v)] = 1;
     }
-    scan.half = sorted_half_edges(scan.half, soup.points.size());
+    for_each_half([&](std::uint32_t a, std::uint32_t b, std::size_t, int) { ++start[std::min(a, b) + 1]; });
+    for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    scan.half.resize(start[nv]);
+    {
+        std::vector<std::size_t> at(start.begin(), start.end() - 1);
+        for_each_half([&](std::uint32_t a, std::uint32_t b, std::size_t f, int k) {
+            const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+            scan.half[at[std::min(a, b)]++] = {key, static_cast<std::uint32_t>(f), static_cast<std::uint8_t>(k), a < b};
+        });
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+        std::sort(
+            scan.half.begin() + static_cast<std::ptrdiff_t>(start[v]),
+            scan.half.begin() + static_cast<std::ptrdiff_t>(start[v + 1]),
+            [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
     return scan;
 }
 

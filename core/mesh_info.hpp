@@ -53,6 +53,12 @@ MeshInfo analyze_mesh(const TriangleSoup& soup, const MeshRepair& repair = {});
 //! over the half-edge mesh (which build_mesh keeps manifold); nullopt for several pieces or none.
 std::optional<long> surface_genus(const TriMesh& mesh);
 
+//! Per connected component of the half-edge mesh (faces joined through shared vertices, in
+//! analyze_mesh's order: most faces first, ties in order of their first face), its genus where it
+//! is closed, else nullopt: what analyze_mesh(soup_of(mesh)) reports per component, without the
+//! soup.
+std::vector<std::optional<long>> component_genus(const TriMesh& mesh);
+
 //! `skelseg info --json`.
 nlohmann::json to_json(const MeshInfo& info);
 //! `skelseg info`'s text.

@@ -20,6 +20,12 @@ Eigen::Vector3d vec(const OpenMesh::Vec3d& p) {
     return {p[0], p[1], p[2]};
 }
 
+// The one-ring of vertex v in the mesh's order (OpenMesh's, around the vertex), into `ring`.
+void one_ring(const BoundaryMesh& bm, int v, std::vector<int>& ring) {
+    ring.clear();
+    for (const auto u : bm.mesh->vv_range(bm.mesh->vertex_handle(static_cast<unsigned>(v)))) ring.push_back(u.idx());
+}
+
 // Thins a vertex set to curves: border vertices whose in-set neighbours form one contiguous
 // run of at least two are removed (topology kept, end points kept), least concave first, until
 // none is left to remove.
@@ -31,11 +37,12 @@ std::vector<int> thin(const BoundaryMesh& bm, std::vector<int> set) {
         return ka != kb ? ka > kb : a < b;
     });
     bool changed = true;
+    std::vector<int> ring;
     while (changed) {
         changed = false;
         for (int v : set) {
             if (!in[static_cast<std::size_t>(v)]) continue;
-            const auto& ring = bm.vertex_ring[static_cast<std::size_t>(v)];
+            one_ring(bm, v, ring);
             const std::size_t m = ring.size();
             std::size_t members = 0, runs = 0;
             for (std::size_t i = 0; i < m; ++i) {
@@ -203,12 +210,6 @@ BoundaryMesh prepare_boundary_mesh(const TriMesh& mesh, std::optional<EdgeWeight
     if (!bm.edge_length.empty())
         bm.mean_edge = std::accumulate(bm.edge_length.begin(), bm.edge_length.end(), 0.0) /
                        static_cast<double>(bm.edge_length.size());
-    bm.vertex_ring.resize(mesh.n_vertices());
-    for (const auto v : mesh.vertices()) {
-        auto& ring = bm.vertex_ring[static_cast<std::size_t>(v.idx())];
-        ring.reserve(mesh.valence(v));
-        for (const auto u : mesh.vv_range(v)) ring.push_back(u.idx());
-    }
     bm.kappa = normalized_min_curvature(principal_curvatures(mesh, orientation, curvature_radius));
     if (weight) bm.weight = edge_weights(mesh, *weight, weights);
     return bm;
@@ -326,11 +327,13 @@ std::vector<std::vector<int>> concave_pieces(const BoundaryMesh& bm, const std::
         std::vector<int> piece{v0};
         seen[static_cast<std::size_t>(v0)] = 1;
         for (std::size_t q = 0; q < piece.size(); ++q)
-            for (int u : bm.vertex_ring[static_cast<std::size_t>(piece[q])])
+            for (const auto uh : bm.mesh->vv_range(bm.mesh->vertex_handle(static_cast<unsigned>(piece[q])))) {
+                const int u = uh.idx();
                 if (is_concave[static_cast<std::size_t>(u)] && !seen[static_cast<std::size_t>(u)]) {
                     seen[static_cast<std::size_t>(u)] = 1;
                     piece.push_back(u);
                 }
+            }
         pieces.push_back(std::move(piece));
     }
     return pieces;

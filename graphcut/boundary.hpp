@@ -111,7 +111,6 @@ struct BoundaryMesh {
     std::vector<double> edge_length;                //!< per edge
     std::vector<double> kappa;                      //!< normalised κ_min per vertex
     std::vector<double> weight;                     //!< the chosen weight per edge (empty: none chosen)
-    std::vector<std::vector<int>> vertex_ring;      //!< one-ring neighbours of each vertex, in order
     double mean_edge = 0.0;                         //!< mean edge length
     double total_area = 0.0;                        //!< the mesh's area
 };

@@ -114,8 +114,7 @@ nlohmann::json segmentation_report(const TriMesh& mesh, const SegmentResult& r, 
     json topology = topology_json(r.levels.front().skeleton);
     {
         json mesh_genus = json::array();
-        for (const auto& c : analyze_mesh(soup_of(mesh)).components)
-            mesh_genus.push_back(c.genus ? json(*c.genus) : json(nullptr));
+        for (const auto& g : component_genus(mesh)) mesh_genus.push_back(g ? json(*g) : json(nullptr));
         topology["mesh_genus"] = mesh_genus;
     }
     json wall = json::array();

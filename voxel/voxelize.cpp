@@ -374,12 +374,11 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     result.method = o.method;
     // The grid is fitted to the input; the fill only closes holes inside its bounding box.
     const GridGeometry g = voxel_grid(input, o);
-    FilledSoup filled;
-    if (o.fill_holes) {
-        filled = fill_holes(input);
-        result.holes_filled = filled.holes_filled;
-    }
-    const TriangleSoup& soup = o.fill_holes ? filled.soup : input;
+    // A closed input is voxelized as it is, not copied.
+    const HoleFill fill = o.fill_holes ? hole_fill(input) : HoleFill{};
+    result.holes_filled = fill.holes;
+    const TriangleSoup filled = fill.triangles.empty() ? TriangleSoup{} : with_fill(input, fill);
+    const TriangleSoup& soup = fill.triangles.empty() ? input : filled;
     const MeshInfo info = analyze_mesh(soup);
     const bool closed_manifold = info.closed && info.non_manifold_edges == 0 && info.non_manifold_vertices == 0;
     if (o.method == VoxelizeMethod::Auto)

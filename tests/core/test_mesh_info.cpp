@@ -129,3 +129,30 @@ TEST(MeshInfo, SurfaceGenusOfClosedAndBoundedPieces) {
                               "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n5 0 0\n6 0 0\n5 1 0\n3 0 1 2\n3 3 4 5\n");
     EXPECT_FALSE(surface_genus(load_mesh(dir / "two.off").mesh.tri).has_value());
 }
+
+// The genus per component from the half-edge mesh is analyze_mesh's of its soup: several pieces
+// of different sizes (a torus, a cube, an open tube, a disc), in its order (most faces first).
+TEST(MeshInfo, ComponentGenusIsTheSoupAnalysisOfTheMesh) {
+    TriangleSoup soup;
+    auto append = [&](const TriangleSoup& s, double dx) {
+        const auto base = static_cast<int>(soup.points.size());
+        for (const auto& p : s.points) soup.points.push_back(p + Eigen::Vector3d(dx, 0, 0));
+        for (const auto& t : s.triangles) soup.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    };
+    append(torus_soup(6, 5, 0, true), 0);     // an open tube: 60 faces
+    append(torus_soup(12, 8, 0, false), 10);  // a torus: 192 faces, the first in the order
+    append(torus_soup(6, 5, 2, false), 20);   // a torus with a hole
+    TempDir dir;
+    skelseg::test::write_file(dir / "cube.off", skelseg::test::cube_off());
+    append(load_mesh(dir / "cube.off").soup, 30);
+    for (std::size_t f = 0; f < soup.triangles.size(); ++f) soup.source_face.push_back(f);
+    soup.faces_in_file = soup.triangles.size();
+    const TriMesh mesh = build_mesh(soup).tri;
+    const MeshInfo info = analyze_mesh(soup_of(mesh));
+    ASSERT_EQ(info.components.size(), 4u);
+    std::vector<std::optional<long>> expected;
+    for (const auto& c : info.components) expected.push_back(c.genus);
+    EXPECT_EQ(component_genus(mesh), expected);
+    EXPECT_EQ(expected.front(), 1);  // the closed torus
+    EXPECT_EQ(expected.back(), 0);   // the cube
+}
