@@ -14,7 +14,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <string_view>
 #include <unordered_map>
 
@@ -31,9 +30,14 @@ std::string read_file(const fs::path& path) {
     if (fs::is_directory(path, ec)) throw FileError(fmt::format("'{}' is a folder, not a mesh file", path.string()));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw FileError(fmt::format("cannot open mesh file '{}'", path.string()));
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return std::move(ss).str();
+    // Read in one piece into a string of the file's size (no stream buffer copied twice).
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    if (size < 0) throw FileError(fmt::format("cannot read mesh file '{}'", path.string()));
+    std::string text(static_cast<std::size_t>(size), '\0');
+    if (!in.read(text.data(), size)) throw FileError(fmt::format("cannot read mesh file '{}'", path.string()));
+    return text;
 }
 
 // Line-oriented reading of text formats, with the line number kept for messages.
@@ -69,8 +73,9 @@ private:
     std::size_t number_ = 0;
 };
 
-std::vector<std::string_view> split(std::string_view line) {
-    std::vector<std::string_view> out;
+// The line's whitespace-separated tokens into `out` (cleared first; a reused buffer).
+void split(std::string_view line, std::vector<std::string_view>& out) {
+    out.clear();
     std::size_t i = 0;
     while (i < line.size()) {
         while (i < line.size() && is_space(line[i])) ++i;
@@ -79,6 +84,11 @@ std::vector<std::string_view> split(std::string_view line) {
         if (j > i) out.push_back(line.substr(i, j - i));
         i = j;
     }
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+    std::vector<std::string_view> out;
+    split(line, out);
     return out;
 }
 
@@ -130,14 +140,16 @@ void check_face(const Context& ctx, const std::vector<int>& corners, std::size_t
             fail(fmt::format("face {} refers to vertex {}, but there are {} vertices", face, v, n_points));
 }
 
-// Parses three coordinates from tokens[first..first+2]; `what` names the entity in messages.
+// Parses three coordinates from tokens[first..first+2]; what() names the entity in messages (made
+// only for a message: formatting it per vertex cost a third of a large file's parse).
+template <class What>
 std::array<double, 3> parse_coordinates(const Context& ctx, const std::vector<std::string_view>& t, std::size_t first,
-                                        std::size_t line, const std::string& what) {
-    if (t.size() < first + 3) ctx.fail_at(line, fmt::format("{} has fewer than 3 coordinates", what));
+                                        std::size_t line, const What& what) {
+    if (t.size() < first + 3) ctx.fail_at(line, fmt::format("{} has fewer than 3 coordinates", what()));
     std::array<double, 3> c{};
     for (std::size_t k = 0; k < 3; ++k) {
         auto value = parse_number<double>(t[first + k]);
-        if (!value) ctx.fail_at(line, fmt::format("{}: '{}' is not a number", what, t[first + k]));
+        if (!value) ctx.fail_at(line, fmt::format("{}: '{}' is not a number", what(), t[first + k]));
         c[k] = *value;
     }
     return c;
@@ -176,8 +188,8 @@ OffCounts read_off_header(const Context& ctx, Lines& lines, std::size_t text_siz
 
 // One face line, "n v0 ... v(n-1)", into corners; indices beyond int become -1 (rejected later).
 void read_off_face(const Context& ctx, const Lines& lines, std::string_view line, std::size_t f, std::size_t n_points,
-                   std::vector<int>& corners) {
-    auto t = split(line);
+                   std::vector<std::string_view>& t, std::vector<int>& corners) {
+    split(line, t);
     auto n = parse_number<std::size_t>(t.front());
     if (!n) ctx.fail_at(lines.number(), fmt::format("face {}: '{}' is not a corner count", f, t.front()));
     if (t.size() < *n + 1)
@@ -198,10 +210,12 @@ TriangleSoup read_off(const Context& ctx, std::string_view text) {
     const OffCounts counts = read_off_header(ctx, lines, text.size());
     TriangleSoup soup;
     soup.points.reserve(counts.vertices);
+    std::vector<std::string_view> tokens;
     for (std::size_t i = 0; i < counts.vertices; ++i) {
         auto line = lines.next();
         if (!line) ctx.fail(fmt::format("file ends after {} of {} vertices", i, counts.vertices));
-        const auto c = parse_coordinates(ctx, split(*line), 0, lines.number(), fmt::format("vertex {}", i));
+        split(*line, tokens);
+        const auto c = parse_coordinates(ctx, tokens, 0, lines.number(), [&] { return fmt::format("vertex {}", i); });
         soup.points.push_back(checked_point(ctx, c[0], c[1], c[2], i));
     }
     std::vector<int> corners;
@@ -209,7 +223,7 @@ TriangleSoup read_off(const Context& ctx, std::string_view text) {
     for (std::size_t f = 0; f < counts.faces; ++f) {
         auto line = lines.next();
         if (!line) ctx.fail(fmt::format("file ends after {} of {} faces", f, counts.faces));
-        read_off_face(ctx, lines, *line, f, soup.points.size(), corners);
+        read_off_face(ctx, lines, *line, f, soup.points.size(), tokens, corners);
         check_face(ctx, corners, soup.points.size(), f, lines.number());
         add_polygon(soup, corners);
     }
@@ -256,13 +270,14 @@ TriangleSoup read_obj(const Context& ctx, std::string_view text) {
     TriangleSoup soup;
     std::vector<ObjFace> faces;
     Lines lines(text);
+    std::vector<std::string_view> t;
     while (auto line = lines.next()) {
-        auto t = split(*line);
+        split(*line, t);
         if (t[0] == "v") {
-            const std::string what = fmt::format("vertex {}", soup.points.size());
+            const auto what = [&] { return fmt::format("vertex {}", soup.points.size()); };
             const auto c = parse_coordinates(ctx, t, 1, lines.number(), what);
             if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
-                ctx.fail_at(lines.number(), fmt::format("{} has a non-finite coordinate", what));
+                ctx.fail_at(lines.number(), fmt::format("{} has a non-finite coordinate", what()));
             soup.points.emplace_back(c[0], c[1], c[2]);
         } else if (t[0] == "f") {
             faces.push_back(parse_obj_face(ctx, t, lines.number(), soup.points.size()));
@@ -570,10 +585,11 @@ private:
 void read_ascii_stl(const Context& ctx, std::string_view text, StlWelder& weld, TriangleSoup& soup) {
     Lines lines(text);
     std::vector<int> corners;
+    std::vector<std::string_view> t;
     while (auto line = lines.next()) {
-        auto t = split(*line);
+        split(*line, t);
         if (t[0] == "vertex") {
-            const auto c = parse_coordinates(ctx, t, 1, lines.number(), "STL vertex");
+            const auto c = parse_coordinates(ctx, t, 1, lines.number(), [] { return std::string("STL vertex"); });
             corners.push_back(weld.vertex(ctx, c[0], c[1], c[2]));
         } else if (t[0] == "endfacet") {
             check_face(ctx, corners, soup.points.size(), soup.faces_in_file, lines.number());

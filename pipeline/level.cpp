@@ -3,6 +3,7 @@
 #include "pipeline/sheet_parts.hpp"
 
 #include "core/clock.hpp"
+#include "core/kd_tree.hpp"
 #include "core/mesh_info.hpp"
 #include "pipeline/level_cache.hpp"
 #include "pipeline/upstream.hpp"
@@ -23,59 +24,9 @@
 #include <numeric>
 #include <optional>
 #include <set>
-#include <unordered_map>
 
 namespace skelseg {
 namespace {
-
-// Nearest face centroid of a point, over a uniform bucket grid.
-class FaceLocator {
-public:
-    FaceLocator(const std::vector<Eigen::Vector3d>& centroids, double cell) : c_(centroids), cell_(cell) {
-        for (std::size_t f = 0; f < c_.size(); ++f) buckets_[key(cell_of(c_[f]))].push_back(static_cast<int>(f));
-    }
-    int nearest(const Eigen::Vector3d& p) const {
-        const auto c = cell_of(p);
-        int best = -1;
-        double bd = 0.0;
-        // Shells of cells at Chebyshev distance r, until the nearest found lies inside the shell.
-        for (int r = 0; r < 4096; ++r) {
-            for (int dz = -r; dz <= r; ++dz)
-                for (int dy = -r; dy <= r; ++dy) {
-                    // On the shell's faces in z or y the whole row; otherwise its two ends.
-                    const bool full = std::abs(dz) == r || std::abs(dy) == r;
-                    for (int dx = -r; dx <= r; dx += full || r == 0 ? 1 : 2 * r)
-                        visit_cell({c[0] + dx, c[1] + dy, c[2] + dz}, p, best, bd);
-                }
-            if (best >= 0 && std::sqrt(bd) < r * cell_) break;
-        }
-        return best;
-    }
-
-private:
-    void visit_cell(const std::array<int, 3>& cell, const Eigen::Vector3d& p, int& best, double& bd) const {
-        const auto it = buckets_.find(key(cell));
-        if (it == buckets_.end()) return;
-        for (int f : it->second) {
-            const double d = (c_[static_cast<std::size_t>(f)] - p).squaredNorm();
-            if (best < 0 || d < bd || (d == bd && f < best)) {
-                best = f;
-                bd = d;
-            }
-        }
-    }
-    std::array<int, 3> cell_of(const Eigen::Vector3d& p) const {
-        return {static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
-                static_cast<int>(std::floor(p.z() / cell_))};
-    }
-    static std::int64_t key(const std::array<int, 3>& c) {
-        return (static_cast<std::int64_t>(c[0]) * 73856093) ^ (static_cast<std::int64_t>(c[1]) * 19349663) ^
-               (static_cast<std::int64_t>(c[2]) * 83492791);
-    }
-    const std::vector<Eigen::Vector3d>& c_;
-    double cell_;
-    std::unordered_map<std::int64_t, std::vector<int>> buckets_;
-};
 
 // Pieces of the mesh that lie apart in the volume are parts of their own: no cut joins or
 // separates them, so without this a mesh of two separate spheres came out as one part. Each
@@ -248,7 +199,7 @@ public:
           lv_(run.level),
           geom_(run.level.geom),
           d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)),
-          locator_(bm.centroid, 4.0 * geom_.voxel_size),
+          locator_(bm.centroid),
           graph_(run.level.skeleton.graph),
           orig_(identity(graph_.points.size())),
           nearest_face_(graph_.points.size(), kNotLocated) {}
@@ -539,8 +490,8 @@ private:
     LevelRun& run_;
     SegmentLevel& lv_;
     const GridGeometry& geom_;
-    const double d_;  // the zones' half width, world
-    const FaceLocator locator_;
+    const double d_;                          // the zones' half width, world
+    const KdTree locator_;                    // the faces' centroids
     SkeletonGraph graph_;                     // what is left of the skeleton
     std::vector<int> orig_;                   // per point of graph_, its index in the level's skeleton
     std::vector<std::uint8_t> remove_;        // per point of graph_: goes after this branch
