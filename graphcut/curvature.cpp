@@ -69,16 +69,33 @@ void two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& r
     ring.erase(std::remove(ring.begin(), ring.end(), vh.idx()), ring.end());
 }
 
+// The 2-ring of vh without vh, unique, in no particular order, each vertex marked in `seen`.
+void marked_two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& ring,
+                     std::vector<std::uint8_t>& seen) {
+    ring.clear();
+    seen[static_cast<std::size_t>(vh.idx())] = 1;
+    auto add = [&](int q) {
+        if (seen[static_cast<std::size_t>(q)]) return;
+        seen[static_cast<std::size_t>(q)] = 1;
+        ring.push_back(q);
+    };
+    for (const auto u : mesh.vv_range(vh)) {
+        add(u.idx());
+        for (const auto w : mesh.vv_range(u)) add(w.idx());
+    }
+}
+
 // The 2-ring of vh and every vertex within `radius` of it reached through such vertices, without
 // vh, sorted. `seen` is all zero on entry and on return (a thread's buffer).
 void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius, std::vector<int>& ring,
                    std::vector<std::uint8_t>& seen) {
-    two_ring(mesh, vh, ring);
-    if (radius <= 0.0) return;
+    if (radius <= 0.0) {
+        two_ring(mesh, vh, ring);
+        return;
+    }
+    marked_two_ring(mesh, vh, ring, seen);
     const auto p = mesh.point(vh);
     const double r2 = radius * radius;
-    seen[static_cast<std::size_t>(vh.idx())] = 1;
-    for (int q : ring) seen[static_cast<std::size_t>(q)] = 1;
     std::vector<int> queue;
     for (int q : ring)
         if ((mesh.point(mesh.vertex_handle(static_cast<unsigned>(q))) - p).sqrnorm() <= r2) queue.push_back(q);

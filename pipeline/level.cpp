@@ -199,7 +199,6 @@ public:
           lv_(run.level),
           geom_(run.level.geom),
           d_(zone_half_width(o.boundary, geom_.voxel_size, bm.mean_edge)),
-          locator_(bm.centroid),
           graph_(run.level.skeleton.graph),
           orig_(identity(graph_.points.size())),
           nearest_face_(graph_.points.size(), kNotLocated) {}
@@ -465,7 +464,9 @@ private:
     // skeleton (points only go, so each keeps its position).
     int nearest_face(std::size_t p) {
         int& f = nearest_face_[static_cast<std::size_t>(orig_[p])];
-        if (f == kNotLocated) f = locator_.nearest(geom_.world(graph_.points[p]));
+        if (f != kNotLocated) return f;
+        if (!locator_) locator_.emplace(bm_.centroid);  // built at the first accepted cut, not per level
+        f = locator_->nearest(geom_.world(graph_.points[p]));
         return f;
     }
 
@@ -491,7 +492,7 @@ private:
     SegmentLevel& lv_;
     const GridGeometry& geom_;
     const double d_;                          // the zones' half width, world
-    const KdTree locator_;                    // the faces' centroids
+    std::optional<KdTree> locator_;           // the faces' centroids
     SkeletonGraph graph_;                     // what is left of the skeleton
     std::vector<int> orig_;                   // per point of graph_, its index in the level's skeleton
     std::vector<std::uint8_t> remove_;        // per point of graph_: goes after this branch

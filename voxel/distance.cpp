@@ -174,8 +174,7 @@ std::vector<float> detail::interior_distance_openvdb(const InteriorMask& mask) {
 }
 
 double distance_at(const GridGeometry& geom, const std::vector<float>& distance, const Eigen::Vector3d& p) {
-    const int i = static_cast<int>(std::lround(p.x())), j = static_cast<int>(std::lround(p.y())),
-              k = static_cast<int>(std::lround(p.z()));
+    const int i = nearest_index(p.x()), j = nearest_index(p.y()), k = nearest_index(p.z());
     return geom.contains(i, j, k) ? distance[geom.index(i, j, k)] : 0.0;
 }
 
