@@ -19,23 +19,33 @@ void relabel(Labels& labels, int from, int to) {
 
 }  // namespace
 
+namespace {
+
+using Shared = std::map<std::pair<int, int>, std::pair<double, double>>;
+
+// Side i of face f (face f·3 + i) where it is the lower face of an edge between two labels: the
+// edge's κ-weighted and plain lengths added to the pair's sums; false where it is not.
+bool add_boundary_side(const BoundaryMesh& bm, const Labels& labels, std::size_t side, Shared& shared) {
+    const std::size_t f = side / 3, i = side % 3;
+    const int g = bm.face_across[f][i];
+    if (g < 0 || static_cast<std::size_t>(g) < f) return false;
+    const int a = labels[f], b = labels[static_cast<std::size_t>(g)];
+    if (a == b) return false;
+    const auto e = static_cast<std::size_t>(bm.face_edges[f][i]);
+    const auto& ev = bm.edge_vertices[e];
+    const double kappa = 0.5 * (bm.kappa[static_cast<std::size_t>(ev[0])] + bm.kappa[static_cast<std::size_t>(ev[1])]);
+    auto& acc = shared[{std::min(a, b), std::max(a, b)}];
+    acc.first += kappa * bm.edge_length[e];
+    acc.second += bm.edge_length[e];
+    return true;
+}
+
+}  // namespace
+
 std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const BoundaryMesh& bm,
                                                                           const Labels& labels) {
-    std::map<std::pair<int, int>, std::pair<double, double>> shared;
-    for (std::size_t f = 0; f < bm.face_across.size(); ++f)
-        for (std::size_t i = 0; i < 3; ++i) {
-            const int g = bm.face_across[f][i];
-            if (g < 0 || static_cast<std::size_t>(g) < f) continue;
-            const int a = labels[f], b = labels[static_cast<std::size_t>(g)];
-            if (a == b) continue;
-            const auto e = static_cast<std::size_t>(bm.face_edges[f][i]);
-            const auto& ev = bm.edge_vertices[e];
-            const double kappa =
-                0.5 * (bm.kappa[static_cast<std::size_t>(ev[0])] + bm.kappa[static_cast<std::size_t>(ev[1])]);
-            auto& acc = shared[{std::min(a, b), std::max(a, b)}];
-            acc.first += kappa * bm.edge_length[e];
-            acc.second += bm.edge_length[e];
-        }
+    Shared shared;
+    for (std::size_t side = 0; side < 3 * bm.face_across.size(); ++side) add_boundary_side(bm, labels, side, shared);
     return shared;
 }
 
@@ -105,14 +115,20 @@ public:
         const double min_area = o_.min_area * bm_.total_area;
         std::set<int> stuck;
         for (;;) {
-            std::map<int, double> area;
-            for (std::size_t f = 0; f < n_; ++f) area[labels_[f]] += bm_.face_area[f];
-            if (area.size() < 2) break;
+            std::vector<double> area;
+            std::vector<std::uint8_t> present;
+            region_areas(area, present);
+            if (std::count(present.begin(), present.end(), std::uint8_t{1}) < 2) break;
             int smallest = -1;
-            for (const auto& [l, a] : area)
-                if (a < min_area && !stuck.count(l) && (smallest < 0 || a < area[smallest])) smallest = l;
+            for (std::size_t l = 0; l < area.size(); ++l) {
+                if (!present[l]) continue;
+                const double a = area[l];
+                if (a < min_area && !stuck.count(static_cast<int>(l)) &&
+                    (smallest < 0 || a < area[static_cast<std::size_t>(smallest)]))
+                    smallest = static_cast<int>(l);
+            }
             if (smallest < 0) break;
-            const int into = longest_neighbour(label_boundaries(bm_, labels_), smallest);
+            const int into = longest_neighbour(shared_boundaries(), smallest);
             if (into >= 0) {
                 relabel(labels_, smallest, into);
                 continue;
@@ -132,7 +148,7 @@ public:
     void merge_flat() {
         const std::vector<Eigen::Vector3d> normal = area_normals();
         for (;;) {
-            const auto shared = label_boundaries(bm_, labels_);
+            const auto shared = shared_boundaries();
             const int flattest = flattest_region(normal, shared);
             if (flattest < 0) break;
             relabel(labels_, flattest, longest_neighbour(shared, flattest));
@@ -142,7 +158,7 @@ public:
     //! Weak boundaries merged, the weakest first.
     void merge_weak() {
         for (;;) {
-            const auto shared = label_boundaries(bm_, labels_);
+            const auto shared = shared_boundaries();
             auto weakest = shared.end();
             auto strength = [](const auto& it) { return it->second.first / it->second.second; };
             for (auto it = shared.begin(); it != shared.end(); ++it)
@@ -157,7 +173,31 @@ public:
     const Labels& labels() const { return labels_; }
 
 private:
-    using Shared = std::map<std::pair<int, int>, std::pair<double, double>>;
+    // label_boundaries of the current labels. Regions only merge, so the sides between two labels
+    // are found once (at the first call, once every face has a region) and only those read again:
+    // the same sums in the same order, without a pass over the whole mesh per merge.
+    Shared shared_boundaries() {
+        Shared shared;
+        if (!sides_found_) {
+            for (std::size_t side = 0; side < 3 * n_; ++side)
+                if (add_boundary_side(bm_, labels_, side, shared)) sides_.push_back(side);
+            sides_found_ = true;
+            return shared;
+        }
+        for (const std::size_t side : sides_) add_boundary_side(bm_, labels_, side, shared);
+        return shared;
+    }
+
+    // Per region, its area (summed in face order) and whether any face has it.
+    void region_areas(std::vector<double>& area, std::vector<std::uint8_t>& present) const {
+        area.assign(static_cast<std::size_t>(regions_), 0.0);
+        present.assign(static_cast<std::size_t>(regions_), 0);
+        for (std::size_t f = 0; f < n_; ++f) {
+            const auto l = static_cast<std::size_t>(labels_[f]);
+            area[l] += bm_.face_area[f];
+            present[l] = 1;
+        }
+    }
 
     // Two faces may share a region only inside one part of `within`.
     bool same_part(std::size_t f, std::size_t g) const { return !within_ || (*within_)[f] == (*within_)[g]; }
@@ -212,20 +252,19 @@ private:
     // Of the regions with a neighbour in their own part, the one protruding least, below
     // min_protrusion; −1 when none.
     int flattest_region(const std::vector<Eigen::Vector3d>& normal, const Shared& shared) const {
-        std::map<int, Eigen::Vector3d> sum;
-        std::map<int, double> area;
-        for (std::size_t f = 0; f < n_; ++f) {
-            auto [it, fresh] = sum.emplace(labels_[f], Eigen::Vector3d::Zero());
-            it->second += normal[f];
-            area[labels_[f]] += bm_.face_area[f];
-        }
+        std::vector<Eigen::Vector3d> sum(static_cast<std::size_t>(regions_), Eigen::Vector3d::Zero());
+        std::vector<double> area;
+        std::vector<std::uint8_t> present;
+        region_areas(area, present);
+        for (std::size_t f = 0; f < n_; ++f) sum[static_cast<std::size_t>(labels_[f])] += normal[f];
         std::set<int> divided;
         for (const auto& [pair, acc] : shared)
             if (mergeable(pair)) divided.insert(pair.first), divided.insert(pair.second);
         int flattest = -1;
         double lowest = o_.min_protrusion;
         for (const int l : divided) {
-            const double c = area[l] > 0.0 ? sum[l].norm() / area[l] : 0.0;
+            const auto r = static_cast<std::size_t>(l);
+            const double c = area[r] > 0.0 ? sum[r].norm() / area[r] : 0.0;
             const double p = c > 0.0 ? 1.0 / (4.0 * M_PI * c) : 1e300;
             if (p < lowest) lowest = p, flattest = l;
         }
@@ -241,6 +280,8 @@ private:
     int regions_ = 0;
     std::deque<std::size_t> order_;  // faces of the non-crease regions in the order reached
     std::vector<int> part_of_;
+    std::vector<std::size_t> sides_;  // shared_boundaries: the face sides between two regions
+    bool sides_found_ = false;
 };
 
 }  // namespace
