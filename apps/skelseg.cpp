@@ -713,6 +713,11 @@ int skelseg_main(int argc, char** argv) {
                            "one self-contained HTML page (three.js) of a segment or skeleton folder, or an index of an "
                            "experiment or sweep folder");
     view->add_option("DIR", view_dir, "a segment, skeleton, experiment or sweep output folder")->required();
+    ViewOptions view_options;
+    view->add_option("--max-faces", view_options.max_faces,
+                     "show a mesh above this many faces decimated to about this many, each part's boundary kept (0: "
+                     "the whole mesh)")
+        ->capture_default_str();
     view->add_option("-o,--output", view_out,
                      "the page (default DIR/view.html; DIR/index.html for an experiment or sweep, whose runs get "
                      "their own view.html)");
@@ -770,7 +775,7 @@ int skelseg_main(int argc, char** argv) {
              if (view_out) check_file_out(*view_out);
          },
          [&] {
-             const fs::path page = write_view(view_dir, view_out);
+             const fs::path page = write_view(view_dir, view_out, view_options);
              std::cout << "view in " << page.string() << "\n";
              return 0;
          }},

@@ -1,6 +1,7 @@
 #include "runners/view.hpp"
 
 #include "core/atomic_file.hpp"
+#include "core/decimate.hpp"
 #include "core/errors.hpp"
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
@@ -164,10 +165,36 @@ bool is_segment_folder(const fs::path& dir) {
 struct RunMesh {
     std::vector<Eigen::Vector3d> points;
     std::vector<std::array<int, 3>> faces;
-    Labels labels;  // empty: no parts (a skeleton folder)
+    Labels labels;                          // empty: no parts (a skeleton folder)
+    std::size_t full_faces = 0;             // the mesh's faces before any decimation
+    std::map<int, std::size_t> part_faces;  // per label, its faces in the whole mesh
 };
 
-std::optional<RunMesh> run_mesh(const fs::path& dir, ViewFolder kind) {
+// Per label, its faces (label 0 holding all where there are no labels).
+std::map<int, std::size_t> count_faces(const Labels& labels, std::size_t faces) {
+    std::map<int, std::size_t> count;
+    for (int x : labels) ++count[x];
+    if (labels.empty()) count[0] = faces;
+    return count;
+}
+
+// The mesh decimated to about `max_faces` faces, each face keeping its label (full_faces and
+// part_faces stay the whole mesh's).
+void decimate_for_display(RunMesh& m, std::size_t max_faces) {
+    if (max_faces == 0 || m.faces.size() <= max_faces) return;
+    TriangleSoup soup;
+    soup.points = std::move(m.points);
+    soup.triangles = std::move(m.faces);
+    const Mesh mesh = build_mesh(soup);  // one face per soup face, in order
+    const Labels labels = m.labels.empty() ? Labels(soup.triangles.size(), 0) : m.labels;
+    LabelledMesh coarse = decimate_labelled(mesh.tri, labels, max_faces);
+    const TriangleSoup shown = soup_of(coarse.mesh);
+    m.points = shown.points;
+    m.faces = shown.triangles;
+    if (!m.labels.empty()) m.labels = std::move(coarse.labels);
+}
+
+std::optional<RunMesh> run_mesh(const fs::path& dir, ViewFolder kind, const ViewOptions& options) {
     fs::path mesh_path;
     if (kind == ViewFolder::Segment) {
         mesh_path = dir / "segmented.ply";
@@ -178,8 +205,11 @@ std::optional<RunMesh> run_mesh(const fs::path& dir, ViewFolder kind) {
         if (!fs::exists(mesh_path)) return std::nullopt;
     }
     TriangleSoup soup = read_soup(mesh_path);
-    RunMesh m{std::move(soup.points), std::move(soup.triangles), {}};
+    RunMesh m{std::move(soup.points), std::move(soup.triangles), {}, 0, {}};
     if (kind == ViewFolder::Segment) m.labels = read_seg(dir / "labels.seg", m.faces.size());
+    m.full_faces = m.faces.size();
+    m.part_faces = count_faces(m.labels, m.faces.size());
+    decimate_for_display(m, options.max_faces);
     return m;
 }
 
@@ -264,7 +294,7 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> bounds_of(const std::optional<RunMes
 }
 
 // The mesh quantised to uint16 per axis of the box [lo, hi], faces as uint32, labels as uint16
-// (base64); and its parts (label, faces, colour).
+// (base64), whether it is shown decimated; and its parts (label, faces in the whole mesh, colour).
 std::pair<json, json> mesh_json(const RunMesh& mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     const Eigen::Vector3d extent = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-300));
     std::vector<std::uint16_t> q;
@@ -277,16 +307,16 @@ std::pair<json, json> mesh_json(const RunMesh& mesh, const Eigen::Vector3d& lo, 
     for (const auto& t : mesh.faces)
         for (int c : t) f.push_back(static_cast<std::uint32_t>(c));
     json m = {{"positions", base64(q)}, {"faces", base64(f)}, {"labels", nullptr}};
-    std::map<int, std::size_t> count;
+    // Shown decimated: the faces shown and the whole mesh's.
+    m["decimated"] = mesh.faces.size() < mesh.full_faces
+                         ? json{{"shown", mesh.faces.size()}, {"faces", mesh.full_faces}}
+                         : json(nullptr);
     if (!mesh.labels.empty()) {
         const std::vector<std::uint16_t> l(mesh.labels.begin(), mesh.labels.end());
         m["labels"] = base64(l);
-        for (int x : mesh.labels) ++count[x];
-    } else {
-        count[0] = mesh.faces.size();
     }
     json parts = json::array();
-    for (const auto& [label, n] : count) {
+    for (const auto& [label, n] : mesh.part_faces) {
         const auto c = mesh.labels.empty() ? std::array<unsigned char, 3>{190, 190, 185} : label_colour(label);
         parts.push_back({{"label", label}, {"faces", n}, {"color", {c[0], c[1], c[2]}}});
     }
@@ -468,7 +498,7 @@ std::string thumbnail(const RunMesh& m, int size = 192) {
 
 // ---------------------------------------------------------------- experiment and sweep indexes
 
-fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out) {
+fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out, const ViewOptions& options) {
     const Table t = read_table(dir / (kind == ViewFolder::Experiment ? "summary.csv" : "sweep.csv"));
     json rows = json::array();
     for (const auto& r : t.rows) {
@@ -479,7 +509,7 @@ fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out) 
         if (!name.empty() && is_segment_folder(run_dir)) {
             try {
                 // The mesh read once, for the run's page and its thumbnail.
-                const std::optional<RunMesh> mesh = run_mesh(run_dir, ViewFolder::Segment);
+                const std::optional<RunMesh> mesh = run_mesh(run_dir, ViewFolder::Segment, options);
                 const fs::path page = run_dir / "view.html";
                 write_text_atomically(page, run_page(run_data(run_dir, ViewFolder::Segment, mesh)));
                 row["view"] = fs::relative(page, fs::absolute(out).parent_path()).generic_string();
@@ -512,19 +542,19 @@ ViewFolder view_folder_kind(const fs::path& dir) {
                     dir.string()));
 }
 
-std::string run_view_html(const fs::path& dir) {
+std::string run_view_html(const fs::path& dir, const ViewOptions& options) {
     const ViewFolder kind = view_folder_kind(dir);
     if (kind != ViewFolder::Segment && kind != ViewFolder::Skeleton)
         throw InputError(fmt::format("{}: not a run folder", dir.string()));
-    return run_page(run_data(dir, kind, run_mesh(dir, kind)));
+    return run_page(run_data(dir, kind, run_mesh(dir, kind, options)));
 }
 
-fs::path write_view(const fs::path& dir, const std::optional<fs::path>& out) {
+fs::path write_view(const fs::path& dir, const std::optional<fs::path>& out, const ViewOptions& options) {
     const ViewFolder kind = view_folder_kind(dir);
     if (kind == ViewFolder::Experiment || kind == ViewFolder::Sweep)
-        return write_index(dir, kind, out ? *out : dir / "index.html");
+        return write_index(dir, kind, out ? *out : dir / "index.html", options);
     fs::path page = out ? *out : dir / "view.html";
-    write_text_atomically(page, run_view_html(dir));
+    write_text_atomically(page, run_view_html(dir, options));
     return page;
 }
 

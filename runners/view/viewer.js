@@ -79,8 +79,14 @@
         color: hex(p.color), side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
       }));
       scene.add(mesh);
-      parts.push({ label: l, faces: counts.get(l), color: p.color, mesh: mesh, wire: null });
+      parts.push({ label: l, faces: p.faces, color: p.color, mesh: mesh, wire: null });
     });
+    if (data.mesh.decimated) {
+      const note = document.getElementById('decimated');
+      note.textContent = 'Shown decimated: ' + data.mesh.decimated.shown + ' of ' + data.mesh.decimated.faces +
+        ' faces (each part\'s boundary kept; the part counts are the whole mesh\'s).';
+      note.hidden = false;
+    }
   }
 
   // ---- skeleton, nodes, critical points, cuts, boundaries, zones

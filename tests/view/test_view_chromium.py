@@ -47,18 +47,30 @@ class Elements(html.parser.HTMLParser):
         super().__init__()
         self.found = []
         self.texts = {}
+        self.items = []  # (class, text) of every list item
         self.feed(text)
 
     def handle_starttag(self, tag, attrs):
         self.found.append((tag, dict(attrs)))
         self.open = dict(attrs).get("id")
+        if tag == "li":
+            self.item = dict(attrs).get("class", "")
+            self.items.append((self.item, ""))
 
     def handle_data(self, data):
         if getattr(self, "open", None):
             self.texts[self.open] = self.texts.get(self.open, "") + data
+        if getattr(self, "item", None) is not None:
+            self.items[-1] = (self.item, self.items[-1][1] + data)
 
     def handle_endtag(self, tag):
         self.open = None
+        if tag == "li":
+            self.item = None
+
+    def texts_of_class(self, cls):
+        """The text of each list item of the class."""
+        return [t for c, t in self.items if cls in c.split()]
 
     def text_of(self, ident):
         return self.texts.get(ident, "")
@@ -122,6 +134,25 @@ def test_run_page_draws_every_part_without_errors(segment_folder, tmp_path):
     # Every part faces the first camera except, at most, one hidden behind the body.
     assert seen >= parts - 1, f"{seen} of {parts} part colours on the canvas"
     assert len(np.unique(labels)) == parts
+
+
+def test_a_mesh_above_the_face_budget_is_shown_decimated_with_every_part(segment_folder, tmp_path):
+    labels = np.loadtxt(segment_folder / "labels.seg", dtype=int)
+    budget = len(labels) // 4
+    page = tmp_path / "small.html"
+    run("view", str(segment_folder), "-o", str(page), "--max-faces", str(budget))
+    assert page.stat().st_size < (segment_folder / "view.html").stat().st_size
+    e = Elements(dom(page, tmp_path))
+    status = e.by_id("status")
+    assert status.get("data-errors") == "0", status
+    assert status.get("data-parts") == str(len(np.unique(labels)))
+    note = e.text_of("decimated")
+    shown = int(note.split("Shown decimated: ")[1].split(" of ")[0])
+    assert budget * 0.9 <= shown <= budget, note
+    assert f" of {len(labels)} faces" in note, note
+    # The part list counts the whole mesh's faces, not the ones shown.
+    listed = sorted(int(t.split("(")[1].split(" faces")[0]) for t in e.texts_of_class("part"))
+    assert listed == sorted(np.bincount(labels)[np.unique(labels)].tolist())
 
 
 def test_hovering_a_cutting_point_gives_its_reason_and_profile(segment_folder, tmp_path):
