@@ -21,8 +21,8 @@ ViewFolder view_folder_kind(const std::filesystem::path& dir);
 //! What the pages show.
 struct ViewOptions {
     //! A mesh above this many faces is shown decimated to about this many (each part's boundary
-    //! kept, core/decimate.hpp), the page saying so; 0: always the whole mesh. At about 26 bytes
-    //! per face in the page, the default keeps a page near 13 MB.
+    //! kept, core/decimate.hpp), the page saying so; 0: always the whole mesh. The default keeps
+    //! the page of a mesh of millions of faces under 20 MB.
     std::size_t max_faces = 500000;
 };
 
