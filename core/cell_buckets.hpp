@@ -66,6 +66,22 @@ public:
         return false;
     }
 
+    //! Whether some id in the cells within `reach` cells of p's (along each axis) passes `test`;
+    //! stops at the first that does.
+    template <class Test>
+    bool any_within_cells(const Eigen::Vector3d& p, long reach, Test&& test) const {
+        if (slots_.empty()) return false;
+        const auto c = cell_of(p);
+        for (long dz = -reach; dz <= reach; ++dz)
+            for (long dy = -reach; dy <= reach; ++dy)
+                for (long dx = -reach; dx <= reach; ++dx) {
+                    const Slot& s = slots_[find(key({c[0] + dx, c[1] + dy, c[2] + dz}))];
+                    for (std::uint32_t e = s.head; e != kNone; e = next_[e])
+                        if (test(ids_[e])) return true;
+                }
+        return false;
+    }
+
 private:
     static constexpr std::uint32_t kNone = 0xffffffffu;
     // One cell of the open-addressed table (linear probing, at most half full): its key and the

@@ -22,63 +22,44 @@
 #include <map>
 #include <numeric>
 #include <tuple>
-#include <unordered_map>
 
 namespace skelseg {
 namespace {
 
 using Vec = Eigen::Vector3d;
-// Points bucketed by voxel, for "within r of an existing point" queries.
+// Points bucketed by voxel (CellBuckets of one voxel), for "within r of an existing point" queries.
 class PointHash {
 public:
-    void add(const Vec& p, int id) { buckets_[key(cell(p))].push_back({p, id}); }
-    //! The nearest point within r (r ≤ 1 voxel), or −1.
+    void add(const Vec& p, int id) {
+        cells_.add(p, static_cast<int>(points_.size()));
+        points_.emplace_back(p, id);
+    }
+    //! The nearest point within r (r ≤ 1 voxel: the 27 cells around p's hold it), or −1; of
+    //! several as near, the lowest id.
     int near(const Vec& p, double r) const {
-        const auto c = cell(p);
         int best = -1;
         double best_d = r;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-                    if (it == buckets_.end()) continue;
-                    for (const auto& [q, id] : it->second) {
-                        const double d = (q - p).norm();
-                        if (d < best_d || (d == best_d && best >= 0 && id < best)) {
-                            best_d = d;
-                            best = id;
-                        }
-                    }
-                }
+        cells_.for_each_near(p, [&](int k) {
+            const auto& [q, id] = points_[static_cast<std::size_t>(k)];
+            const double d = (q - p).norm();
+            if (d < best_d || (d == best_d && best >= 0 && id < best)) {
+                best_d = d;
+                best = id;
+            }
+        });
         return best;
     }
 
     //! Whether any point lies within r (any r).
     bool any_within(const Vec& p, double r) const {
-        const auto c = cell(p);
-        const int R = static_cast<int>(std::ceil(r));
-        for (int dz = -R; dz <= R; ++dz)
-            for (int dy = -R; dy <= R; ++dy)
-                for (int dx = -R; dx <= R; ++dx) {
-                    auto it = buckets_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-                    if (it == buckets_.end()) continue;
-                    for (const auto& [q, id] : it->second)
-                        if ((q - p).norm() < r) return true;
-                }
-        return false;
+        return cells_.any_within_cells(p, static_cast<long>(std::ceil(r)), [&](int k) {
+            return (points_[static_cast<std::size_t>(k)].first - p).norm() < r;
+        });
     }
 
 private:
-    static std::array<int, 3> cell(const Vec& p) {
-        return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())),
-                static_cast<int>(std::floor(p.z()))};
-    }
-    static std::uint64_t key(const std::array<int, 3>& c) {
-        return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0]) & 0x1fffff) << 42) |
-               (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[1]) & 0x1fffff) << 21) |
-               (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[2]) & 0x1fffff));
-    }
-    std::unordered_map<std::uint64_t, std::vector<std::pair<Vec, int>>> buckets_;
+    CellBuckets<int> cells_{1.0};
+    std::vector<std::pair<Vec, int>> points_;  // in the order added, with their ids
 };
 
 struct Trace {

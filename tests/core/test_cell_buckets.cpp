@@ -60,3 +60,32 @@ TEST(CellBuckets, AnEmptyIndexHasNothingNear) {
     EXPECT_EQ(visits, 0);
     EXPECT_FALSE(buckets.any_near(Eigen::Vector3d::Zero(), [](int) { return true; }));
 }
+
+// Within `reach` cells: some id closer than r exactly where a scan of all finds one, for radii
+// up to reach cells.
+TEST(CellBuckets, AnyWithinCellsIsAScanForRadiiUpToTheReach) {
+    const double size = 0.1;
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points;
+    CellBuckets<int> buckets(size);
+    for (int i = 0; i < 2000; ++i) {
+        points.emplace_back(u(rng), u(rng), u(rng));
+        buckets.add(points.back(), i);
+    }
+    int found = 0;
+    for (int q = 0; q < 400; ++q) {
+        const Eigen::Vector3d p(u(rng), u(rng), u(rng));
+        const long reach = 1 + q % 3;
+        const double r = size * static_cast<double>(reach) * (0.3 + 0.7 * (u(rng) + 1.0) / 2.0);
+        bool expected = false;
+        for (const auto& x : points) expected = expected || (x - p).norm() < r;
+        const bool got = buckets.any_within_cells(
+            p, reach, [&](int id) { return (points[static_cast<std::size_t>(id)] - p).norm() < r; });
+        EXPECT_EQ(got, expected) << "query " << q;
+        found += expected;
+    }
+    EXPECT_GT(found, 50);
+    EXPECT_LT(found, 350);
+    EXPECT_FALSE(CellBuckets<int>(1.0).any_within_cells({0, 0, 0}, 2, [](int) { return true; }));
+}
