@@ -202,7 +202,7 @@ int run_field(const fs::path& mesh_path, const ConfigArgs& cfg, const fs::path& 
     const VoxelizeResult vox = voxelize_file(mesh_path, read_soup(mesh_path), config, true);
     const ForceField field = compute_field(vox.mask, field_options(config));
     std::cout << fmt::format(
-        "{:<24}{}\n{:<24}{}\n{:<24}{:.3f} (charges {:.3f}, sum {:.3f}, normalise+divergence {:.3f})\n"
+        "{:<24}{}\n{:<24}{}\n{:<24}{:.3f} (charges {:.3f}, sum {:.3f}, normalize+divergence {:.3f})\n"
         "{:<24}{:.1f} MB\n",
         "charge voxels", field.charge_voxels, "field method", to_string(field.method), "field seconds",
         field.seconds_charges + field.seconds_sum + field.seconds_post, field.seconds_charges, field.seconds_sum,

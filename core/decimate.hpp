@@ -14,8 +14,8 @@ TriMesh decimate(const TriMesh& input, std::size_t target_faces);
 
 //! A decimated mesh and the label of each face left.
 struct LabelledMesh {
-    TriMesh mesh;
-    Labels labels;
+    TriMesh mesh;   //!< garbage-collected
+    Labels labels;  //!< one per face of `mesh`
 };
 
 //! decimate() with the parts kept: every vertex where faces of two labels meet is locked, so no

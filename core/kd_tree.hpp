@@ -1,7 +1,5 @@
 #pragma once
-//! A static k-d tree over 3-D points: exact nearest-point queries in about log n steps, whatever
-//! the points' density (a bucket grid scans every point within the query's distance, which grows
-//! with the tessellation's density).
+//! A static k-d tree over 3-D points (see KdTree).
 
 #include <Eigen/Core>
 
@@ -10,6 +8,9 @@
 
 namespace skelseg {
 
+//! A static k-d tree over 3-D points: exact nearest-point queries in about log n steps, whatever
+//! the points' density (a bucket grid scans every point within the query's distance, which grows
+//! with the tessellation's density). The tree is the same at any thread count.
 class KdTree {
 public:
     //! Builds the tree over a copy of the points (in the tree's order, for locality).
@@ -19,6 +20,7 @@ public:
     //! index; −1 when there are no points.
     int nearest(const Eigen::Vector3d& p) const;
 
+    //! The number of points.
     std::size_t size() const { return entry_.size(); }
 
 private:

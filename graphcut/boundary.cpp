@@ -128,7 +128,7 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
             .choice("boundary.capacity", &O::capacity,
                     {{"curvature", BoundaryCapacity::Curvature}, {"weight", BoundaryCapacity::Weight}},
                     "edge capacity of the graphcut methods: length / (epsilon + kappa^2), kappa the fitted "
-                    "curvature's normalised kappa_min (as contour.threshold), or boundary.weight")
+                    "curvature's normalized kappa_min (as contour.threshold), or boundary.weight")
             .number("boundary.curvature_epsilon", &O::curvature_epsilon, 1e-6, 100.0,
                     "epsilon of the curvature capacity, in units of kappa^2")
             .choice("boundary.weight", &O::weight, edge_weight_names(),
@@ -309,7 +309,7 @@ std::string add_zone(const BoundaryMesh& bm, const Labels& labels, int region, c
     return {};
 }
 
-// The zone's concave vertices (normalised κ_min below the threshold) in edge-connected pieces.
+// The zone's concave vertices (normalized κ_min below the threshold) in edge-connected pieces.
 std::vector<std::vector<int>> concave_pieces(const BoundaryMesh& bm, const std::vector<int>& zone, double threshold) {
     std::vector<int> concave;
     Flags is_concave(bm.kappa.size(), 0);
@@ -515,7 +515,7 @@ bool surface_ends_at(const BoundaryMesh& bm, int v) {
     return bm.mesh->is_boundary(bm.mesh->vertex_handle(static_cast<unsigned>(v)));
 }
 
-// The boundary between the part and the rest: its edges, length, strength (mean normalised
+// The boundary between the part and the rest: its edges, length, strength (mean normalized
 // κ_min of its vertices) and loops. Returns why not, or empty.
 std::string trace_boundary(const BoundaryMesh& bm, const Flags& part, const Flags& rest, bool open_ends,
                            Boundary& out) {

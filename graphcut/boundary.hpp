@@ -19,7 +19,7 @@
 //!   `boundary.contour_bias`.
 //! With a contour method, a zone with no surviving contour gives no cut.
 //!
-//! `boundary.capacity` is `curvature` (length / (ε + κ̂²), κ̂ the normalised κ_min of the fitted
+//! `boundary.capacity` is `curvature` (length / (ε + κ̂²), κ̂ the normalized κ_min of the fitted
 //! curvature: the RM weight's continuous form, measured at a scale set by the voxels, so a finer
 //! tessellation of the same surface gives the same cut) or `weight` (one of the duo-spheres
 //! paper's six, `boundary.weight`, the short-cut paper's RM by default; each from the one-ring).
@@ -53,7 +53,7 @@ struct BoundaryOptions {
     double zone_scale = 3.0;          //!< d = zone_scale · max(σ · voxel size, mean edge length)
     double zone_sigma = 1.0;          //!< σ of that formula, voxels (docs/method.md §7: not skeleton.step)
     double zone_radius_scale = 2.0;   //!< zone faces lie within this many inscribed radii of c (plus d)
-    double contour_threshold = -1.0;  //!< concave feature vertices: normalised κ_min below this
+    double contour_threshold = -1.0;  //!< concave feature vertices: normalized κ_min below this
     double contour_angle = 45.0;      //!< degrees: a contour's plane normal must be this close to n
     double contour_bias = 0.1;        //!< capacity factor of the contour's edges
     bool contour_required = false;    //!< with a contour method, a zone without a surviving contour gives no cut
@@ -109,7 +109,7 @@ struct BoundaryMesh {
     std::vector<std::array<int, 3>> face_across;    //!< neighbour face across each edge, −1 on the border
     std::vector<std::array<int, 2>> edge_vertices;  //!< per edge, its two vertices
     std::vector<double> edge_length;                //!< per edge
-    std::vector<double> kappa;                      //!< normalised κ_min per vertex
+    std::vector<double> kappa;                      //!< normalized κ_min per vertex
     std::vector<double> weight;                     //!< the chosen weight per edge (empty: none chosen)
     double mean_edge = 0.0;                         //!< mean edge length
     double total_area = 0.0;                        //!< the mesh's area
@@ -153,7 +153,7 @@ struct Boundary {
     std::vector<ZoneResult> zones;        //!< per zone requested
     double cut_length = 0.0;              //!< world
     double cut_value = 0.0;               //!< the min cut's capacity
-    double strength = 0.0;                //!< mean normalised κ_min of the boundary's vertices
+    double strength = 0.0;                //!< mean normalized κ_min of the boundary's vertices
     double part_area = 0.0;               //!< the part's area, world
 };
 

@@ -2,7 +2,7 @@
 //! Parts bounded by concave creases, for shapes with no narrowing (beyond the paper).
 //!
 //! A mechanical part, a bearing or a vase has no skeleton narrowing for the short-cut rule, and
-//! people cut it along its concave creases. The faces whose mean normalised κ_min is below the
+//! people cut it along its concave creases. The faces whose mean normalized κ_min is below the
 //! feature threshold are the creases; the surface between them falls into regions; regions
 //! smaller than the salience area are merged into the neighbour they share most boundary with,
 //! and two regions whose shared boundary is weaker than the salience strength are merged, the
@@ -19,9 +19,9 @@ namespace skelseg {
 
 //! The crease regions' thresholds: the feature contours' and the salience tests' own.
 struct CreaseOptions {
-    double threshold = -1.0;      //!< crease faces: mean normalised κ_min of the corners below this
+    double threshold = -1.0;      //!< crease faces: mean normalized κ_min of the corners below this
     double min_area = 0.01;       //!< a part's area at least this fraction of the mesh's
-    double max_strength = -0.25;  //!< a boundary's length-weighted mean normalised κ_min at most this
+    double max_strength = -0.25;  //!< a boundary's length-weighted mean normalized κ_min at most this
     //! With given parts only: a region must protrude at least this much (0: no test), measured
     //! as 1 / (4π c), c the length of its area-weighted mean normal — area / boundary length²
     //! exactly for a spherical cap. A flat region (c = 1) cannot pass 0.1: the isoperimetric
@@ -46,7 +46,7 @@ struct CreaseResult {
 CreaseResult crease_parts(const BoundaryMesh& bm, const CreaseOptions& options = {}, const Labels* within = nullptr);
 
 //! The boundaries between labelled regions: per pair of adjacent labels (a < b), the sum over
-//! their shared edges of normalised κ_min (mean of the edge's ends) times length, and of length.
+//! their shared edges of normalized κ_min (mean of the edge's ends) times length, and of length.
 //! Their ratio is the boundary's strength, as the salience rule measures it.
 std::map<std::pair<int, int>, std::pair<double, double>> label_boundaries(const BoundaryMesh& bm, const Labels& labels);
 

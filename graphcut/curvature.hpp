@@ -1,6 +1,6 @@
 #pragma once
 //! Principal curvatures per vertex by local quadric fitting (docs/method.md §7), and the
-//! normalised minimal curvature that marks concave feature vertices.
+//! normalized minimal curvature that marks concave feature vertices.
 //!
 //! At each vertex, the 2-ring neighbours are expressed in a tangent frame of the area-weighted
 //! vertex normal and the height field h = a x² + b xy + c y² + d x + e y is fitted by least

@@ -13,7 +13,7 @@ const OptionKeys<SalienceOptions>& salience_keys() {
             .number("salience.min_protrusion", &O::min_protrusion, 0.0, 100.0,
                     "reject a part whose area / cut length^2 is below this")
             .number("salience.max_boundary_strength", &O::max_strength, -100.0, 100.0,
-                    "reject a cut whose mean normalised kappa_min along the boundary is above this");
+                    "reject a cut whose mean normalized kappa_min along the boundary is above this");
     return keys;
 }
 
@@ -31,7 +31,7 @@ std::string salience_failure(const Boundary& b, double total_area, bool ring_cut
         return fmt::format("part does not protrude: area / cut length^2 = {:.3f} < salience.min_protrusion",
                            protrusion(b));
     if (b.strength > o.max_strength)
-        return fmt::format("weak boundary: mean normalised kappa_min {:.3f} > salience.max_boundary_strength",
+        return fmt::format("weak boundary: mean normalized kappa_min {:.3f} > salience.max_boundary_strength",
                            b.strength);
     return {};
 }

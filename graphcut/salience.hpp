@@ -12,7 +12,7 @@ namespace skelseg {
 struct SalienceOptions {
     double min_area = 0.01;       //!< the part and the rest: at least this fraction of the mesh's area
     double min_protrusion = 0.1;  //!< the part's area / cut length² at least this
-    double max_strength = -0.4;   //!< the boundary's mean normalised κ_min at most this (concave enough)
+    double max_strength = -0.4;   //!< the boundary's mean normalized κ_min at most this (concave enough)
 };
 
 //! salience.* keys: each key's field, default, range and help.

@@ -44,7 +44,7 @@ double corner_angle(const TriMesh& m, OpenMesh::HalfedgeHandle into_v) {
 }
 
 // A copy of the mesh scaled to a unit bounding-box diagonal.
-TriMesh normalised(const TriMesh& mesh) {
+TriMesh normalized(const TriMesh& mesh) {
     TriMesh m = mesh;
     std::vector<Vec> pts;
     pts.reserve(m.n_vertices());
@@ -244,7 +244,7 @@ double lindstrom_turk_cost(const TriMesh& m, OpenMesh::EdgeHandle e, double lamb
 
 std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const WeightOptions& o) {
     o.validate();
-    const TriMesh m = normalised(mesh);
+    const TriMesh m = normalized(mesh);
     std::vector<double> w(m.n_edges(), 0.0);
     switch (which) {
         case EdgeWeight::M:

@@ -207,7 +207,7 @@ public:
     int run() {
         const std::size_t limit = kPassesPerBranch * lv_.skeleton.analysis.branches.size() + kExtraPasses;
         for (std::size_t iter = 0; iter < limit && !graph_.points.empty(); ++iter) {
-            const SkeletonAnalysis analysis = analyse();
+            const SkeletonAnalysis analysis = analyze();
             const std::optional<std::size_t> pick = pick_branch(analysis);
             if (!pick) break;
             remove_.assign(graph_.points.size(), 0);
@@ -238,7 +238,7 @@ private:
     // (linear in the graph), with the avgH kept: the cost of a level is O(branches · points +
     // cuts · kCentricityPoints · points) (cuts · points where the skeleton is a forest: mean_hops), where a
     // full recomputation per branch made thin-walled models spend minutes here.
-    SkeletonAnalysis analyse() {
+    SkeletonAnalysis analyze() {
         const auto t = Clock::now();
         std::vector<double> hops;
         if (recompute_) {

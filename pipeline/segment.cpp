@@ -401,7 +401,7 @@ SharedIt chosen_merge(const SegmentResult& result, const SharedBoundaries& share
 // Merges adjacent parts of `result` until `k` are left (or no two parts touch): each time, by
 // `rule`, the pair the hierarchy separated last (deepest separation; among those, the least
 // salient cut as below), the pair whose shared boundary is the least concave (largest
-// length-weighted mean normalised κ_min), the smallest part into its longest neighbour, or the pair
+// length-weighted mean normalized κ_min), the smallest part into its longest neighbour, or the pair
 // of least concavity times area product. A merged part's path is the two paths' common start.
 // Returns the merges made.
 std::size_t merge_to(SegmentResult& result, const BoundaryMesh& bm, std::size_t k, MergeRule rule) {

@@ -119,7 +119,7 @@ struct CutRecord {
     int label = -1;                //!< the part's label, when accepted
     double part_area = 0.0;        //!< the part's area, world units²
     double cut_length = 0.0;       //!< the boundary's length, world units
-    double strength = 0.0;         //!< mean normalised κ_min on the boundary (negative: concave)
+    double strength = 0.0;         //!< mean normalized κ_min on the boundary (negative: concave)
     double protrusion = 0.0;       //!< part area / cut length²
     //! Indices below are of the input mesh's vertices and faces, at every level.
     std::vector<std::vector<int>> loops;           //!< the boundary's vertex loops
@@ -151,7 +151,7 @@ struct SegmentLevel {
     double seconds_skeleton = 0;               //!< seconds extracting the skeleton
     double seconds_sweep = 0;                  //!< seconds sweeping branches
     double seconds_boundary = 0;               //!< seconds finding boundaries
-    double seconds_graph = 0;                  //!< seconds re-analysing the skeleton between branches
+    double seconds_graph = 0;                  //!< seconds re-analyzing the skeleton between branches
     double seconds_sheet = 0;                  //!< seconds of the sheet cuts (medial radii and their min cuts)
 };
 

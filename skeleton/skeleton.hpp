@@ -79,7 +79,7 @@ struct SkeletonResult {
     double seconds_critical = 0.0;                 //!< seconds finding critical points
     double seconds_core = 0.0;                     //!< seconds of the core traces
     double seconds_level1 = 0.0;                   //!< seconds of the level-1 traces
-    double seconds_graph = 0.0;                    //!< seconds building and analysing the graph
+    double seconds_graph = 0.0;                    //!< seconds building and analyzing the graph
     double seconds_smooth = 0.0;                   //!< seconds smoothing
 };
 

@@ -470,7 +470,7 @@ namespace {
 // Unit forces from the raw sums. A force below the round-off floor of the sum has no direction
 // (the voxel is critical to machine precision, e.g. on a symmetry centre): it stays zero rather
 // than noise. The FFT's round-off is relative to the largest force in the grid, so the floor is too.
-void normalise_forces(const std::vector<Eigen::Vector3d>& raw, const std::vector<std::size_t>& targets,
+void normalize_forces(const std::vector<Eigen::Vector3d>& raw, const std::vector<std::size_t>& targets,
                       ForceField& field) {
     double largest = 0.0;
     for (const auto& f : raw) largest = std::max(largest, f.norm());
@@ -483,7 +483,7 @@ void normalise_forces(const std::vector<Eigen::Vector3d>& raw, const std::vector
     for (std::size_t n = 0; n < targets.size(); ++n) field.zero_force_voxels += field.force[targets[n]].isZero();
 }
 
-// Boundary-layer voxels (an outside face neighbour) take the normalised mean of their interior,
+// Boundary-layer voxels (an outside face neighbour) take the normalized mean of their interior,
 // non-boundary 26-neighbours.
 void smooth_boundary_layer(const InteriorMask& mask, const std::vector<std::size_t>& targets, ForceField& field) {
     const GridGeometry& g = mask.geom;
@@ -569,7 +569,7 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     field.seconds_sum = seconds_since(t);
 
     t = Clock::now();
-    normalise_forces(raw, targets, field);
+    normalize_forces(raw, targets, field);
     smooth_boundary_layer(mask, targets, field);
     add_divergence(mask, targets, field);
     field.seconds_post = seconds_since(t);

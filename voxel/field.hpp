@@ -3,7 +3,7 @@
 //!
 //! Charges sit on the boundary of the object grown by `charge_layers` voxel layers. At every
 //! interior voxel R the force is F(R) = Σ_s (R − P_s) / |R − P_s|^(m+1) over all charges (no
-//! cut-off), then normalised; boundary-layer voxels take the normalised mean of their interior
+//! cut-off), then normalized; boundary-layer voxels take the normalized mean of their interior
 //! 26-neighbours. Two ways to the same sum: `Direct` (the reference, O(interior × charges)) and
 //! `Fft` (an exact circular convolution on a zero-padded grid, O(G log G)).
 
@@ -51,7 +51,7 @@ struct ForceField {
     std::size_t working_bytes = 0;          //!< memory the sum itself used (Fft: FFT buffers)
     double seconds_charges = 0.0;           //!< seconds placing the charges
     double seconds_sum = 0.0;               //!< seconds of the sum
-    double seconds_post = 0.0;              //!< seconds normalising and of the divergence
+    double seconds_post = 0.0;              //!< seconds normalizing and of the divergence
 };
 
 //! Charge voxels (grid coordinates) for a mask, in grid storage order. The grid must leave

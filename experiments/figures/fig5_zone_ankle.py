@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Fig. 5 of the short-cut-rule paper: how a boundary is found — (a) the restricting zone, the
 slab of half width d between two planes perpendicular to the cutting point's direction, (b)(c)
-the concave feature contour (normalised κ_min below contour.threshold) inside the zone at the
+the concave feature contour (normalized κ_min below contour.threshold) inside the zone at the
 armadillo's ankle and the boundary it gives, on a high- and a lower-resolution mesh (defaults,
 96³, output.zones).
 

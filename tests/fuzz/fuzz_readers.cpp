@@ -1,5 +1,5 @@
 // libFuzzer target for the input readers (core/): the first byte picks what the rest is — an
-// OFF, OBJ, PLY or STL mesh (read, built and analysed as `skelseg info` does) or a TOML config
+// OFF, OBJ, PLY or STL mesh (read, built and analyzed as `skelseg info` does) or a TOML config
 // (applied to a schema of every value type). Bad input must end in an InputError; anything else
 // (a crash, a sanitizer report, another exception) is a finding. Built with clang by
 // `scripts/fuzz` (build type Fuzz); corpus in tests/fuzz/corpus.

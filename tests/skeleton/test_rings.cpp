@@ -145,7 +145,7 @@ TEST(Rings, AMissingTunnelIsClosedFromATerminal) {
 
 // Two saddles a third of a voxel apart, in neighbouring cells: F = ((x − a)(x − b), −y, z) about
 // a line between voxel rows has saddles at x = a and x = b (9.85 and 10.2); sampled on voxels
-// and normalised, its trilinear field has one in each of the cells either side of x = 10.
+// and normalized, its trilinear field has one in each of the cells either side of x = 10.
 ForceField two_saddle_field() {
     ForceField f;
     f.geom.dims = {21, 21, 21};

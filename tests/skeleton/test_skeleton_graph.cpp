@@ -207,7 +207,7 @@ TEST(SkeletonGraph, MeanHopsOnForestsEqualTheBreadthFirstSearches) {
     }
 }
 
-TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormaliseAfterRemoval) {
+TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormalizeAfterRemoval) {
     // The "Y" of PriorityMatchesAHandComputation, and a long tail 4-7-8 so that removing the tail
     // changes which point is farthest on average.
     SkeletonGraph g;
@@ -224,7 +224,7 @@ TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormaliseAfterRemoval) {
     }
     // Hop sums over the 9 points: the tail's tip 8 is the farthest (32; points 0 and 6: 28).
     EXPECT_NEAR(hops[8], (1 + 2 + 3 + 4 + 5 + 6 + 5 + 6) / 9.0, 1e-12);
-    // Without points 7 and 8, with the old avgH kept: C is normalised by the largest left (points
+    // Without points 7 and 8, with the old avgH kept: C is normalized by the largest left (points
     // 0 and 6: 28 / 9), and the branch node 2 turns the tail 2-3-4 into a terminal branch.
     std::vector<std::uint8_t> remove(9, 0);
     remove[7] = remove[8] = 1;
