@@ -106,3 +106,18 @@ TEST(MedialRadius, HalfTheThicknessOnASheetTheRadiusOnABall) {
     EXPECT_EQ(medial_radius(v, {{20, 20, 59}}, {{0, 0, 1}})[0], 0.0);
     EXPECT_THROW(medial_radius(v, points, {}), std::invalid_argument);
 }
+
+TEST(InteriorDistance, BallCentreIsItsRadius) {
+    const int n = 41;
+    const double r = 15.0;
+    const InteriorMask m = analytic_mask({n, n, n}, [=](double x, double y, double z) {
+        return (x - 20) * (x - 20) + (y - 20) * (y - 20) + (z - 20) * (z - 20) <= r * r;
+    });
+    const auto d = interior_distance(m);
+    // The surface lies halfway between the last inside and first outside voxel centres, at
+    // r + 0.5; fast sweeping is first-order and comes out up to two voxels short at this size.
+    EXPECT_NEAR(d[m.geom.index(20, 20, 20)], r + 0.5, 2.0);
+    EXPECT_NEAR(d[m.geom.index(30, 20, 20)], r + 0.5 - 10, 1.0);
+    EXPECT_GT(d[m.geom.index(20, 20, 20)], d[m.geom.index(25, 20, 20)]);
+    EXPECT_EQ(d[m.geom.index(0, 0, 0)], 0.0f);
+}
