@@ -57,18 +57,6 @@ Eigen::Vector3d vertex_normal(const TriMesh& mesh, TriMesh::VertexHandle vh, dou
     return normal.norm() == 0.0 ? normal : Eigen::Vector3d(sign * normal.normalized());
 }
 
-// The 2-ring of vh without vh, sorted and unique (deterministic, no duplicates from the two paths).
-void two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& ring) {
-    ring.clear();
-    for (const auto u : mesh.vv_range(vh)) {
-        ring.push_back(u.idx());
-        for (const auto w : mesh.vv_range(u)) ring.push_back(w.idx());
-    }
-    std::sort(ring.begin(), ring.end());
-    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-    ring.erase(std::remove(ring.begin(), ring.end(), vh.idx()), ring.end());
-}
-
 // The 2-ring of vh without vh, unique, in no particular order, each vertex marked in `seen`.
 void marked_two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<int>& ring,
                      std::vector<std::uint8_t>& seen) {
@@ -85,28 +73,27 @@ void marked_two_ring(const TriMesh& mesh, TriMesh::VertexHandle vh, std::vector<
     }
 }
 
-// The 2-ring of vh and every vertex within `radius` of it reached through such vertices, without
-// vh, sorted. `seen` is all zero on entry and on return (a thread's buffer).
+// The 2-ring of vh and every vertex within `radius` of it reached through such vertices (none for
+// radius ≤ 0), without vh, sorted and unique. `seen` is all zero on entry and on return (a
+// thread's buffer, one flag per vertex).
 void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius, std::vector<int>& ring,
                    std::vector<std::uint8_t>& seen) {
-    if (radius <= 0.0) {
-        two_ring(mesh, vh, ring);
-        return;
-    }
     marked_two_ring(mesh, vh, ring, seen);
-    const auto p = mesh.point(vh);
-    const double r2 = radius * radius;
-    std::vector<int> queue;
-    for (int q : ring)
-        if ((mesh.point(mesh.vertex_handle(static_cast<unsigned>(q))) - p).sqrnorm() <= r2) queue.push_back(q);
-    for (std::size_t i = 0; i < queue.size(); ++i)
-        for (const auto u : mesh.vv_range(mesh.vertex_handle(static_cast<unsigned>(queue[i])))) {
-            const auto ui = static_cast<std::size_t>(u.idx());
-            if (seen[ui] || (mesh.point(u) - p).sqrnorm() > r2) continue;
-            seen[ui] = 1;
-            ring.push_back(u.idx());
-            queue.push_back(u.idx());
-        }
+    if (radius > 0.0) {
+        const auto p = mesh.point(vh);
+        const double r2 = radius * radius;
+        std::vector<int> queue;
+        for (int q : ring)
+            if ((mesh.point(mesh.vertex_handle(static_cast<unsigned>(q))) - p).sqrnorm() <= r2) queue.push_back(q);
+        for (std::size_t i = 0; i < queue.size(); ++i)
+            for (const auto u : mesh.vv_range(mesh.vertex_handle(static_cast<unsigned>(queue[i])))) {
+                const auto ui = static_cast<std::size_t>(u.idx());
+                if (seen[ui] || (mesh.point(u) - p).sqrnorm() > r2) continue;
+                seen[ui] = 1;
+                ring.push_back(u.idx());
+                queue.push_back(u.idx());
+            }
+    }
     seen[static_cast<std::size_t>(vh.idx())] = 0;
     for (int q : ring) seen[static_cast<std::size_t>(q)] = 0;
     std::sort(ring.begin(), ring.end());
@@ -383,7 +370,7 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
     const PatchGraph patches = patch_graph(mesh, centre, is_centre);
     // Each thread's vertex flags for the neighbourhoods, all zero between vertices: one array per
     // thread, not one per chunk of the loop.
-    tbb::enumerable_thread_specific<std::vector<std::uint8_t>> seen_of(radius > 0.0 ? n : 0, std::uint8_t{0});
+    tbb::enumerable_thread_specific<std::vector<std::uint8_t>> seen_of(n, std::uint8_t{0});
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<int> ring;
         std::vector<std::uint8_t>& seen = seen_of.local();

@@ -188,9 +188,9 @@ void decimate_for_display(RunMesh& m, std::size_t max_faces) {
     const Mesh mesh = build_mesh(soup);  // one face per soup face, in order
     const Labels labels = m.labels.empty() ? Labels(soup.triangles.size(), 0) : m.labels;
     LabelledMesh coarse = decimate_labelled(mesh.tri, labels, max_faces);
-    const TriangleSoup shown = soup_of(coarse.mesh);
-    m.points = shown.points;
-    m.faces = shown.triangles;
+    TriangleSoup shown = soup_of(coarse.mesh);
+    m.points = std::move(shown.points);
+    m.faces = std::move(shown.triangles);
     if (!m.labels.empty()) m.labels = std::move(coarse.labels);
 }
 
