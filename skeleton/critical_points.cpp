@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 
 #include <algorithm>
 #include <array>
@@ -69,8 +70,11 @@ std::optional<Eigen::Vector3d> newton(const Sampler& s, const Eigen::Vector3d& l
         if (f.norm() < 1e-9) return p;
         const Eigen::Matrix3d J = s.jacobian(p, h);
         Eigen::FullPivLU<Eigen::Matrix3d> lu(J);
-        if (!lu.isInvertible()) return std::nullopt;
-        p -= lu.solve(f);
+        // A singular Jacobian: the field is constant along some direction, as across a sheet so
+        // thin that its force has no normal component at all (a symmetry plane's exact zeros):
+        // the least-norm step, which leaves the point where it is along that direction.
+        p -= lu.isInvertible() ? Eigen::Vector3d(lu.solve(f))
+                               : Eigen::Vector3d(Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3d>(J).solve(f));
         if ((p - lo).minCoeff() < -1e-9 || (p - lo).maxCoeff() > size + 1e-9) return std::nullopt;
     }
     return s.at(p).norm() < 1e-6 ? std::optional<Eigen::Vector3d>(p) : std::nullopt;
@@ -156,7 +160,11 @@ CriticalPoint classify(const FieldSampler& s, const Eigen::Vector3d& p) {
         const double n = vec.norm();
         cp.eigenvectors.col(q) = n > 0 ? Eigen::Vector3d(vec / n) : Eigen::Vector3d::Zero();
     }
-    const int positive = (cp.eigenvalues.array() > 0).count();
+    // An eigenvalue within round-off of zero (a direction the field is constant along) is
+    // neither inflow nor outflow: a node that repels in a plane and is neutral across it (the
+    // middle of a thin sheet) is a saddle, whose outflow traces follow the sheet.
+    const double neutral = 1e-9 * cp.eigenvalues.cwiseAbs().maxCoeff();
+    const int positive = (cp.eigenvalues.array() > neutral).count();
     cp.type = positive == 0 ? CriticalType::Attracting : positive == 3 ? CriticalType::Repelling : CriticalType::Saddle;
     return cp;
 }

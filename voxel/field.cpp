@@ -9,6 +9,7 @@
 #include <fftw3.h>
 #include <fmt/format.h>
 #include <sys/mman.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -155,16 +156,19 @@ private:
 };
 
 // The padded transform grid over the charges' bounding box: charges enclose every target, so
-// that box is all the grid the sum needs.
+// that box is all the grid the sum needs. The charges and the targets fill only the first D of
+// each length L ≥ 2D, so every array kept whole holds D1 × D2 lines along x (compact); only one
+// x-frequency plane at a time is held at the full L1 × L2.
 struct FftLayout {
     std::array<int, 3> lo{};  // the box's lowest voxel in the grid
     std::array<int, 3> L{};   // transform lengths
     std::array<int, 3> M{};   // L / 2
     std::array<int, 3> D{};   // the box's extents: where charges and targets lie
     std::size_t hx = 0;       // complex x-length
-    std::size_t ny = 0, nz = 0;
-    std::size_t nc = 0;   // complex values
-    std::size_t row = 0;  // padded real row length of in-place transforms
+    std::size_t d1 = 0, d2 = 0;
+    std::size_t nc = 0;     // complex values of a compact array: hx · D1 · D2
+    std::size_t row = 0;    // padded real row length of in-place x transforms
+    std::size_t plane = 0;  // complex values of one x-frequency plane: L1 · L2
 
     FftLayout(const GridGeometry& g, const std::vector<std::array<int, 3>>& charges) {
         lo = {g.dims[0], g.dims[1], g.dims[2]};
@@ -180,14 +184,15 @@ struct FftLayout {
         L = fft_lengths(box);
         M = {L[0] / 2, L[1] / 2, L[2] / 2};
         hx = static_cast<std::size_t>(L[0] / 2) + 1;
-        ny = static_cast<std::size_t>(L[1]);
-        nz = static_cast<std::size_t>(L[2]);
-        nc = hx * ny * nz;
+        d1 = static_cast<std::size_t>(D[1]);
+        d2 = static_cast<std::size_t>(D[2]);
+        nc = hx * d1 * d2;
         row = 2 * hx;
+        plane = static_cast<std::size_t>(L[1]) * static_cast<std::size_t>(L[2]);
     }
-    //! Offset of grid voxel (i, j, k) in the in-place real layout.
+    //! Offset of grid voxel (i, j, k) in the compact in-place real layout.
     std::size_t real_index(int i, int j, int k) const {
-        return (static_cast<std::size_t>(k - lo[2]) * ny + static_cast<std::size_t>(j - lo[1])) * row +
+        return (static_cast<std::size_t>(k - lo[2]) * d1 + static_cast<std::size_t>(j - lo[1])) * row +
                static_cast<std::size_t>(i - lo[0]);
     }
     //! Extents of the octant of kernel component a: offsets 1..M−1 along a, 0..M along the others.
@@ -220,26 +225,27 @@ std::size_t octant_size(const std::array<int, 3>& n) {
     return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(n[2]);
 }
 
-// The octant of K_a in place, DST-I along a and DCT-I along the others.
+// The octant of K_a in place, DST-I along a and DCT-I along the others, stored with x slowest
+// and y fastest ([x][z][y]): an x-frequency plane reads one contiguous slab of it.
 void kernel_transform(double* kernel, const std::array<int, 3>& n, int a, int m, int threads) {
-    tbb::parallel_for(0, n[2], [&](int iz) {
-        for (int iy = 0; iy < n[1]; ++iy)
-            for (int ix = 0; ix < n[0]; ++ix) {
+    const auto n1 = static_cast<std::size_t>(n[1]), n2 = static_cast<std::size_t>(n[2]);
+    tbb::parallel_for(0, n[0], [&](int ix) {
+        for (int iz = 0; iz < n[2]; ++iz)
+            for (int iy = 0; iy < n[1]; ++iy) {
                 const std::array<int, 3> idx = {ix, iy, iz};
                 double d[3];
                 for (int b = 0; b < 3; ++b) d[b] = idx[static_cast<std::size_t>(b)] + (b == a ? 1 : 0);
                 const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
                 double rm = r;  // r^(m+1) by m multiplications (std::pow was a tenth of the field)
                 for (int e = 0; e < m; ++e) rm *= r;
-                kernel[(static_cast<std::size_t>(iz) * static_cast<std::size_t>(n[1]) + static_cast<std::size_t>(iy)) *
-                           static_cast<std::size_t>(n[0]) +
-                       static_cast<std::size_t>(ix)] = d[a] / rm;
+                kernel[(static_cast<std::size_t>(ix) * n2 + static_cast<std::size_t>(iz)) * n1 +
+                       static_cast<std::size_t>(iy)] = d[a] / rm;
             }
     });
     std::array<fftw_r2r_kind, 3> kind{};
     for (int b = 0; b < 3; ++b) kind[static_cast<std::size_t>(b)] = b == a ? FFTW_RODFT00 : FFTW_REDFT00;
     const PlanCache::Plan r2r = PlanCache::instance().get({0, a, n[0], n[1], n[2], 0, 0, 0, threads}, threads, [&] {
-        return fftw_plan_r2r_3d(n[2], n[1], n[0], kernel, kernel, kind[2], kind[1], kind[0], FFTW_ESTIMATE);
+        return fftw_plan_r2r_3d(n[0], n[2], n[1], kernel, kernel, kind[0], kind[2], kind[1], FFTW_ESTIMATE);
     });
     fftw_execute_r2r(r2r.get(), kernel, kernel);
 }
@@ -260,128 +266,222 @@ struct AxisMap {
     }
 };
 
-// product = spectrum times K̂_a = −i · sign · R[index].
-void multiply_by_kernel(const FftLayout& f, int a, const std::array<int, 3>& n, const double* kernel,
-                        const fftw_complex* spectrum, fftw_complex* product) {
-    const AxisMap mx(f, a, 0, static_cast<int>(f.hx)), my(f, a, 1, f.L[1]), mz(f, a, 2, f.L[2]);
-    const auto n0 = static_cast<std::size_t>(n[0]), n1 = static_cast<std::size_t>(n[1]);
-    tbb::parallel_for(0, f.L[2], [&](int kz) {
-        const auto uz = static_cast<std::size_t>(kz);
-        for (std::size_t ky = 0; ky < f.ny; ++ky) {
-            const double syz = my.sign[ky] * mz.sign[uz];
-            const double* line = kernel + (mz.index[uz] * n1 + my.index[ky]) * n0;
-            const std::size_t c0 = (uz * f.ny + ky) * f.hx;
-            for (std::size_t kx = 0; kx < f.hx; ++kx) {
-                const double v = mx.sign[kx] * syz * line[mx.index[kx]];
+// One force component's kernel spectrum: the transformed octant and the axes' maps into it.
+struct KernelSpectrum {
+    std::array<int, 3> n{};
+    TransformBuffer<double> octant;
+    AxisMap mx, my, mz;
+
+    KernelSpectrum(const FftLayout& f, int a, int m, int threads)
+        : n(f.octant(a)),
+          octant(transform_buffer<double>(octant_size(n))),
+          mx(f, a, 0, static_cast<int>(f.hx)),
+          my(f, a, 1, f.L[1]),
+          mz(f, a, 2, f.L[2]) {
+        kernel_transform(octant.get(), n, a, m, threads);
+    }
+    //! product = spectrum times K̂_a = −i · sign · R[index] on the plane of x-frequency kx; false
+    //! (nothing written) where the plane's kernel is zero.
+    bool multiply(const FftLayout& f, std::size_t kx, const fftw_complex* spectrum, fftw_complex* product) const {
+        const double sx = mx.sign[kx];
+        if (sx == 0.0) return false;
+        const auto n1 = static_cast<std::size_t>(n[1]), n2 = static_cast<std::size_t>(n[2]);
+        const auto l1 = static_cast<std::size_t>(f.L[1]), l2 = static_cast<std::size_t>(f.L[2]);
+        const double* slab = octant.get() + mx.index[kx] * n2 * n1;
+        for (std::size_t kz = 0; kz < l2; ++kz) {
+            const double sxz = sx * mz.sign[kz];
+            const double* line = slab + mz.index[kz] * n1;
+            const std::size_t c0 = kz * l1;
+            for (std::size_t ky = 0; ky < l1; ++ky) {
+                const double v = sxz * my.sign[ky] * line[my.index[ky]];
                 // (re + i·im) · (−i·v) = v·im − i·v·re
-                product[c0 + kx][0] = v * spectrum[c0 + kx][1];
-                product[c0 + kx][1] = -v * spectrum[c0 + kx][0];
+                product[c0 + ky][0] = v * spectrum[c0 + ky][1];
+                product[c0 + ky][1] = -v * spectrum[c0 + ky][0];
             }
         }
-    });
-}
+        return true;
+    }
+};
 
 // The padded transforms as three passes of 1-D transforms, one axis each, pruned to the lines
 // that carry data: the charges fill only the first D of each L ≥ 2D along every axis, and the
 // targets read only the first D. So the forward x-pass runs on the D1·D2 lines that hold charges
-// and the y-pass on the D2 planes that hold them; the inverse y-pass and x-pass only on the lines
-// whose outputs are read. A pass costs its line count times its length: 1/4 + 1/2 + 1 of a full
-// 3-D transform's three passes.
-struct PrunedTransforms {
-    PlanCache::Plan x, y, z;
-    fftw_complex* buffer = nullptr;
-    int sign = FFTW_FORWARD;
+// and the y-pass on the D2 columns of a plane that hold them; the inverse y-pass and x-pass only
+// on the lines whose outputs are read. A pass costs its line count times its length: 1/4 + 1/2 +
+// 1 of a full 3-D transform's three passes. Only the x-passes mix x-frequencies: they run on
+// the compact arrays, threaded by FFTW over their lines; the y- and z-passes run on one
+// x-frequency plane at a time, each plane on one thread.
+struct XPasses {
+    PlanCache::Plan forward, inverse;
 
-    static PrunedTransforms forward(const FftLayout& f, fftw_complex* buffer, int threads) {
-        return PrunedTransforms(f, buffer, FFTW_FORWARD, threads);
-    }
-    static PrunedTransforms inverse(const FftLayout& f, fftw_complex* buffer, int threads) {
-        return PrunedTransforms(f, buffer, FFTW_BACKWARD, threads);
-    }
-    //! Forward: x, y, z passes; inverse: z, y, x.
-    void execute() const {
-        auto* real = reinterpret_cast<double*>(buffer);
-        if (sign == FFTW_FORWARD) fftw_execute_dft_r2c(x.get(), real, buffer);
-        for (const auto* p : sign == FFTW_FORWARD ? std::array{&y, &z} : std::array{&z, &y})
-            fftw_execute_dft(p->get(), buffer, buffer);
-        if (sign == FFTW_BACKWARD) fftw_execute_dft_c2r(x.get(), buffer, real);
-    }
-
-private:
-    PrunedTransforms(const FftLayout& f, fftw_complex* data, int direction, int threads)
-        : buffer(data), sign(direction) {
-        const auto hx = static_cast<int>(f.hx), row = static_cast<int>(f.row), ny = static_cast<int>(f.ny);
-        auto* real = reinterpret_cast<double*>(buffer);
-        // The passes' shapes follow from the lengths L and the extents D.
+    XPasses(const FftLayout& f, fftw_complex* compact, int threads) {
+        const auto hx = static_cast<int>(f.hx), row = static_cast<int>(f.row), d1 = static_cast<int>(f.d1);
+        auto* real = reinterpret_cast<double*>(compact);
         auto key = [&](long pass) {
-            return PlanCache::Key{pass, sign, f.L[0], f.L[1], f.L[2], f.D[0], f.D[1], f.D[2], threads};
+            return PlanCache::Key{pass, 0, f.L[0], f.L[1], f.L[2], f.D[0], f.D[1], f.D[2], threads};
         };
-        PlanCache& cache = PlanCache::instance();
-        const fftw_iodim lx{f.L[0], 1, 1}, ly{f.L[1], hx, hx}, lz{f.L[2], hx * ny, hx * ny};
-        // x: the rows of the first D1 × D2 lines; real rows are `row` apart, complex ones hx.
-        x = cache.get(key(1), threads, [&] {
-            if (sign == FFTW_FORWARD) {
-                const std::array<fftw_iodim, 2> rows{{{f.D[1], row, hx}, {f.D[2], row * ny, hx * ny}}};
-                return fftw_plan_guru_dft_r2c(1, &lx, 2, rows.data(), real, buffer, FFTW_ESTIMATE);
-            }
-            const std::array<fftw_iodim, 2> rows{{{f.D[1], hx, row}, {f.D[2], hx * ny, row * ny}}};
-            return fftw_plan_guru_dft_c2r(1, &lx, 2, rows.data(), buffer, real, FFTW_ESTIMATE);
+        const fftw_iodim lx{f.L[0], 1, 1};
+        // Real rows are `row` apart, complex ones hx.
+        forward = PlanCache::instance().get(key(1), threads, [&] {
+            const std::array<fftw_iodim, 2> rows{{{f.D[1], row, hx}, {f.D[2], row * d1, hx * d1}}};
+            return fftw_plan_guru_dft_r2c(1, &lx, 2, rows.data(), real, compact, FFTW_ESTIMATE);
         });
-        // y: every x of the first D2 planes; z: every (x, y) line.
-        y = cache.get(key(2), threads, [&] {
-            const std::array<fftw_iodim, 2> columns{{{hx, 1, 1}, {f.D[2], hx * ny, hx * ny}}};
-            return fftw_plan_guru_dft(1, &ly, 2, columns.data(), buffer, buffer, sign, FFTW_ESTIMATE);
+        inverse = PlanCache::instance().get(key(2), threads, [&] {
+            const std::array<fftw_iodim, 2> rows{{{f.D[1], hx, row}, {f.D[2], hx * d1, row * d1}}};
+            return fftw_plan_guru_dft_c2r(1, &lx, 2, rows.data(), compact, real, FFTW_ESTIMATE);
         });
-        z = cache.get(key(3), threads, [&] {
-            const fftw_iodim all{hx * ny, 1, 1};
-            return fftw_plan_guru_dft(1, &lz, 1, &all, buffer, buffer, sign, FFTW_ESTIMATE);
-        });
+    }
+    void execute_forward(fftw_complex* compact) const {
+        fftw_execute_dft_r2c(forward.get(), reinterpret_cast<double*>(compact), compact);
+    }
+    void execute_inverse(fftw_complex* compact) const {
+        fftw_execute_dft_c2r(inverse.get(), compact, reinterpret_cast<double*>(compact));
     }
 };
+
+// The y- and z-passes of one x-frequency plane, stored [z][y]: y columns contiguous, z lines L1
+// apart. Single-threaded plans; each thread runs them on its own plane.
+struct PlanePasses {
+    PlanCache::Plan y, z;
+    int sign = FFTW_FORWARD;
+
+    PlanePasses(const FftLayout& f, fftw_complex* plane, int direction) : sign(direction) {
+        const int l1 = f.L[1], l2 = f.L[2];
+        auto key = [&](long pass) {
+            return PlanCache::Key{pass, sign, f.L[0], f.L[1], f.L[2], f.D[0], f.D[1], f.D[2], 1};
+        };
+        // y: the D2 columns that hold data; z: every y.
+        y = PlanCache::instance().get(key(3), 1, [&] {
+            const fftw_iodim len{l1, 1, 1}, many{f.D[2], l1, l1};
+            return fftw_plan_guru_dft(1, &len, 1, &many, plane, plane, sign, FFTW_ESTIMATE);
+        });
+        z = PlanCache::instance().get(key(4), 1, [&] {
+            const fftw_iodim len{l2, l1, l1}, many{l1, 1, 1};
+            return fftw_plan_guru_dft(1, &len, 1, &many, plane, plane, sign, FFTW_ESTIMATE);
+        });
+    }
+    //! Forward: y then z; inverse: z then y.
+    void execute(fftw_complex* plane) const {
+        for (const auto* p : sign == FFTW_FORWARD ? std::array{&y, &z} : std::array{&z, &y})
+            fftw_execute_dft(p->get(), plane, plane);
+    }
+};
+
+// x-frequencies a plane task takes: four complex values fill a 64-byte cache line of the compact
+// arrays, so the task's gather and scatter read and write whole lines.
+constexpr std::size_t kPlaneBlock = 4;
+
+// One thread's plane buffers: the block's input and three outputs (compact, [b][z][y]), one
+// spectrum plane and one product plane.
+struct PlaneScratch {
+    TransformBuffer<fftw_complex> block, spectrum, product;
+    explicit PlaneScratch(const FftLayout& f)
+        : block(transform_buffer<fftw_complex>(4 * kPlaneBlock * f.d1 * f.d2)),
+          spectrum(transform_buffer<fftw_complex>(f.plane)),
+          product(transform_buffer<fftw_complex>(f.plane)) {}
+    static std::size_t bytes(const FftLayout& f) {
+        return (4 * kPlaneBlock * f.d1 * f.d2 + 2 * f.plane) * sizeof(fftw_complex);
+    }
+};
+
+// The y- and z-passes, the three products and their inverse z- and y-passes for the
+// x-frequencies [k0, k0 + count): reads each one's D1 × D2 values from `compact[0]`, writes the
+// three components' to compact[0], [1], [2] (compact[0]'s values of this block are read first).
+void transform_planes(const FftLayout& f, std::size_t k0, std::size_t count,
+                      const std::array<KernelSpectrum*, 3>& kernels, const PlanePasses& forward,
+                      const PlanePasses& inverse, const std::array<fftw_complex*, 3>& compact, PlaneScratch& s) {
+    const std::size_t d1 = f.d1, d2 = f.d2, l1 = static_cast<std::size_t>(f.L[1]), lines = d1 * d2;
+    auto block = [&](std::size_t part, std::size_t b) { return s.block.get() + (part * kPlaneBlock + b) * lines; };
+    for (std::size_t line = 0; line < lines; ++line)
+        for (std::size_t b = 0; b < count; ++b) {
+            block(0, b)[line][0] = compact[0][line * f.hx + k0 + b][0];
+            block(0, b)[line][1] = compact[0][line * f.hx + k0 + b][1];
+        }
+    fftw_complex* spectrum = s.spectrum.get();
+    fftw_complex* product = s.product.get();
+    for (std::size_t b = 0; b < count; ++b) {
+        // The plane zero-padded: D1 values of each of the first D2 columns.
+        std::fill_n(&spectrum[0][0], 2 * f.plane, 0.0);
+        for (std::size_t z = 0; z < d2; ++z) std::copy_n(&block(0, b)[z * d1][0], 2 * d1, &spectrum[z * l1][0]);
+        forward.execute(spectrum);
+        for (std::size_t a = 0; a < 3; ++a) {
+            fftw_complex* out = block(1 + a, b);
+            if (!kernels[a]->multiply(f, k0 + b, spectrum, product)) {
+                std::fill_n(&out[0][0], 2 * lines, 0.0);  // the component's kernel is zero on this plane
+                continue;
+            }
+            inverse.execute(product);
+            for (std::size_t z = 0; z < d2; ++z) std::copy_n(&product[z * l1][0], 2 * d1, &out[z * d1][0]);
+        }
+    }
+    for (std::size_t a = 0; a < 3; ++a)
+        for (std::size_t line = 0; line < lines; ++line)
+            for (std::size_t b = 0; b < count; ++b) {
+                compact[a][line * f.hx + k0 + b][0] = block(1 + a, b)[line][0];
+                compact[a][line * f.hx + k0 + b][1] = block(1 + a, b)[line][1];
+            }
+}
 
 // The force is the circular convolution of the charge indicator with K(d) = d / |d|^(m+1) on a
 // grid padded to at least twice each dimension, so no wrapped term reaches a target. Component
 // a of K is odd along axis a and even along the others, so its DFT is −i times a real
 // separable DST-I/DCT-I transform of one octant: three small r2r transforms replace three
-// full-size kernel FFTs. What remains is one r2c of the charges and one c2r per component.
+// full-size kernel FFTs. What remains is one r2c of the charges and one c2r per component, run
+// plane by plane between the x-passes, so that no array of the padded grid's full size is held:
+// the compact charges' spectrum (its x-pass) becomes the first component's output as each plane
+// is read, beside two more compact outputs and the three octants.
 std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<std::size_t>& targets,
                                      const std::vector<std::array<int, 3>>& charges, int m, Progress& progress,
                                      std::size_t& working_bytes) {
     fftw_threads_once();
     const FftLayout f(g, charges);
     const int threads = tbb::this_task_arena::max_concurrency();
-    auto spectrum = transform_buffer<fftw_complex>(f.nc);
-    auto product = transform_buffer<fftw_complex>(f.nc);
-    std::size_t kernel_max = 0;
-    for (int a = 0; a < 3; ++a) kernel_max = std::max(kernel_max, octant_size(f.octant(a)));
-    auto kernel = transform_buffer<double>(kernel_max);
-    working_bytes = 2 * f.nc * sizeof(fftw_complex) + kernel_max * sizeof(double);
+    std::array<TransformBuffer<fftw_complex>, 3> compact;
+    compact[0] = transform_buffer<fftw_complex>(f.nc);
+    const XPasses x(f, compact[0].get(), threads);
 
-    const auto forward = PrunedTransforms::forward(f, spectrum.get(), threads);
-    const auto inverse = PrunedTransforms::inverse(f, product.get(), threads);
-
-    {  // Charge indicator, zero-padded, in the in-place real layout.
-        auto* real = reinterpret_cast<double*>(spectrum.get());
+    {  // Charge indicator, zero-padded, in the compact in-place real layout.
+        auto* real = reinterpret_cast<double*>(compact[0].get());
         // Zeroed by z-planes in parallel: the first touch of each page is the costly part.
-        const std::size_t plane = 2 * f.hx * f.ny;
-        tbb::parallel_for(std::size_t{0}, f.nz, [&](std::size_t z) { std::fill_n(real + z * plane, plane, 0.0); });
+        const std::size_t slab = f.row * f.d1;
+        tbb::parallel_for(std::size_t{0}, f.d2, [&](std::size_t z) { std::fill_n(real + z * slab, slab, 0.0); });
         for (const auto& c : charges) real[f.real_index(c[0], c[1], c[2])] = 1.0;
-        forward.execute();
+        x.execute_forward(compact[0].get());
     }
+    std::vector<KernelSpectrum> kernels;
+    kernels.reserve(3);
+    for (int a = 0; a < 3; ++a) kernels.emplace_back(f, a, m, threads);
+    progress.advance();
+
+    compact[1] = transform_buffer<fftw_complex>(f.nc);
+    compact[2] = transform_buffer<fftw_complex>(f.nc);
+    tbb::enumerable_thread_specific<PlaneScratch> scratch([&] { return PlaneScratch(f); });
+    const PlanePasses forward(f, scratch.local().spectrum.get(), FFTW_FORWARD);
+    const PlanePasses inverse(f, scratch.local().product.get(), FFTW_BACKWARD);
+    const std::array<KernelSpectrum*, 3> kernel{&kernels[0], &kernels[1], &kernels[2]};
+    const std::array<fftw_complex*, 3> outputs{compact[0].get(), compact[1].get(), compact[2].get()};
+    const std::size_t blocks = (f.hx + kPlaneBlock - 1) / kPlaneBlock;
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t block) {
+        const std::size_t k0 = block * kPlaneBlock;
+        transform_planes(f, k0, std::min(kPlaneBlock, f.hx - k0), kernel, forward, inverse, outputs, scratch.local());
+    });
+    std::size_t kernel_bytes = 0;
+    for (const auto& k : kernels) kernel_bytes += octant_size(k.n) * sizeof(double);
+    working_bytes = 3 * f.nc * sizeof(fftw_complex) + kernel_bytes + scratch.size() * PlaneScratch::bytes(f);
+    kernels.clear();
+    scratch.clear();
     progress.advance();
 
     std::vector<Eigen::Vector3d> raw(targets.size(), Eigen::Vector3d::Zero());
     const double norm = 1.0 / (static_cast<double>(f.L[0]) * f.L[1] * f.L[2]);
-    for (int a = 0; a < 3; ++a) {
-        const std::array<int, 3> n = f.octant(a);
-        kernel_transform(kernel.get(), n, a, m, threads);
-        multiply_by_kernel(f, a, n, kernel.get(), spectrum.get(), product.get());
-        inverse.execute();
-        const auto* real = reinterpret_cast<const double*>(product.get());
+    for (std::size_t a = 0; a < 3; ++a) {
+        x.execute_inverse(compact[a].get());
+        const auto* real = reinterpret_cast<const double*>(compact[a].get());
         tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
             const auto [i, j, k] = g.coords(targets[t]);
             raw[t][a] = real[f.real_index(i, j, k)] * norm;
         });
+        compact[a].reset();
         progress.advance();
     }
     return raw;
@@ -450,8 +550,10 @@ std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior
     if (method != FieldMethod::Direct) {
         const auto L = fft_lengths(geom);
         const std::size_t hx = static_cast<std::size_t>(L[0] / 2) + 1;
-        bytes += 2 * hx * static_cast<std::size_t>(L[1]) * static_cast<std::size_t>(L[2]) * 16;
-        bytes += hx * static_cast<std::size_t>(L[1] / 2 + 1) * static_cast<std::size_t>(L[2] / 2 + 1) * 8;
+        const auto d1 = static_cast<std::size_t>(geom.dims[1]), d2 = static_cast<std::size_t>(geom.dims[2]);
+        bytes += 3 * hx * d1 * d2 * sizeof(fftw_complex);
+        bytes +=
+            3 * hx * static_cast<std::size_t>(L[1] / 2 + 1) * static_cast<std::size_t>(L[2] / 2 + 1) * sizeof(double);
     }
     return bytes;
 }
@@ -477,8 +579,11 @@ void normalize_forces(const std::vector<Eigen::Vector3d>& raw, const std::vector
     field.zero_force_floor = 1e-10 * largest;
     field.force.assign(field.geom.size(), Eigen::Vector3f::Zero());
     tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t n) {
-        const double len = raw[n].norm();
-        if (len > field.zero_force_floor) field.force[targets[n]] = (raw[n] / len).cast<float>();
+        Eigen::Vector3d f = raw[n];
+        for (int a = 0; a < 3; ++a)
+            if (std::abs(f[a]) <= field.zero_force_floor) f[a] = 0.0;
+        const double len = f.norm();
+        if (len > field.zero_force_floor) field.force[targets[n]] = (f / len).cast<float>();
     });
     for (std::size_t n = 0; n < targets.size(); ++n) field.zero_force_voxels += field.force[targets[n]].isZero();
 }
@@ -563,7 +668,7 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
         raw = direct_sum(g, targets, charges, o.order, progress);
         field.working_bytes = charges.size() * 3 * sizeof(double);
     } else {
-        Progress progress("field (fft)", 4);
+        Progress progress("field (fft)", 5);
         raw = fft_sum(g, targets, charges, o.order, progress, field.working_bytes);
     }
     field.seconds_sum = seconds_since(t);

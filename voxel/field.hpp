@@ -69,8 +69,10 @@ FieldMethod auto_field_method(const GridGeometry& geom, std::size_t interior,
                               const std::vector<std::array<int, 3>>& charges);
 
 //! Estimated peak memory in bytes of computing a field on `geom` with `method`, outputs
-//! included (Auto counts as Fft, its largest case): for Fft, 2 complex half-spectra (32·(Lx/2+1)·Ly·Lz bytes) + one
-//! reduced kernel (8·(Lx/2+1)(Ly/2+1)(Lz/2+1)) + 17 bytes per grid voxel + 24 per interior voxel.
+//! included (Auto counts as Fft, its largest case): for Fft, 3 complex arrays compact in y and z
+//! (48·(Lx/2+1)·Dy·Dz bytes) + three reduced kernels (24·(Lx/2+1)(Ly/2+1)(Lz/2+1)) + 17 bytes per
+//! grid voxel + 24 per interior voxel; each thread's plane buffers (which grow with a face of the
+//! grid, not its volume) are left out.
 std::size_t field_memory_estimate(const GridGeometry& geom, std::size_t interior_voxels, FieldMethod method);
 
 //! Throws ConfigError when the estimate for `interior_voxels` interior voxels on `geom` exceeds

@@ -189,6 +189,17 @@ TEST(Segment, AThinFinIsCutWhereItJoinsTheBody) {
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
 }
 
+// The labels do not depend on how the field's sum is rounded: on the mirror planes of a
+// symmetric shape the two sums differ only below the field's zero floor, which is stored as zero.
+TEST(Segment, DirectAndFftSumsGiveTheSameLabelsOnSymmetricShapes) {
+    for (const char* name : {"fin", "torus", "double-torus"}) {
+        SCOPED_TRACE(name);
+        const Segmented direct = segment_shape(name, {"field.method=direct"});
+        const Segmented fft = segment_shape(name, {"field.method=fft"});
+        EXPECT_EQ(direct.result.labels, fft.result.labels);
+    }
+}
+
 // A low fin (0.5 high, 1.4 long, 0.1 thick on a body 1.2 thick) has no skeleton branch of its
 // own and its join no change of cross-section the sweep sees: without the sheet cuts (and the
 // creases) the shape is one part. The sheet cut takes it off at the join, as one loop.
