@@ -6,7 +6,8 @@
 #include "core/stage_cache.hpp"
 #include "graphcut/boundary.hpp"
 #include "pipeline/level_cache.hpp"
-#include "pipeline/segment.hpp"
+#include "pipeline/segment_options.hpp"
+#include "pipeline/segment_records.hpp"
 #include "voxel/volume.hpp"
 
 #include <functional>

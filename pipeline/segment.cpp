@@ -274,11 +274,11 @@ const OptionKeys<SegmentOptions>& segment_keys() {
                 "creases "
                 "(the same thresholds; regions merge only within their part)")
             .number(
-                "segment.parts", [](auto& o) -> auto& { return o.segment.parts; }, 0, 100000,
+                "segment.parts", [](auto& o) -> auto& { return o.part_count.parts; }, 0, 100000,
                 "parts wanted (0: as the salience tests decide): too few, the tests are relaxed in three steps; "
                 "too many, parts are merged as segment.merge says")
             .choice(
-                "segment.merge", [](auto& o) -> auto& { return o.segment.merge; },
+                "segment.merge", [](auto& o) -> auto& { return o.part_count.merge; },
                 {{"hierarchy", MergeRule::Hierarchy},
                  {"concavity", MergeRule::Concavity},
                  {"smallest", MergeRule::Smallest},
@@ -544,7 +544,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
         ++grid.ring_refinements;
     }
     if (grid.ring_refinements > 0) lap("finer grid");
-    const auto k = static_cast<std::size_t>(o.segment.parts);
+    const auto k = static_cast<std::size_t>(o.part_count.parts);
     if (k > 0) {
         result.parts_requested = k;
         // Too few: the salience tests relaxed step by step (weaker boundaries, smaller and
@@ -563,7 +563,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
             result = std::move(more);
         }
         if (result.parts > k) {
-            result.parts_merged = merge_to(result, whole_mesh(), k, o.segment.merge);
+            result.parts_merged = merge_to(result, whole_mesh(), k, o.part_count.merge);
         }
         lap("part count");
     }

@@ -9,7 +9,8 @@
 #include "core/labels.hpp"
 #include "graphcut/boundary.hpp"
 #include "pipeline/level.hpp"
-#include "pipeline/segment.hpp"
+#include "pipeline/segment_options.hpp"
+#include "pipeline/segment_records.hpp"
 #include "voxel/volume.hpp"
 
 #include <vector>

@@ -276,7 +276,7 @@ py::dict skeleton_dict(const SkeletonResult& sk, const GridGeometry& g) {
     for (const auto& b : sk.analysis.branches) {
         py::dict d;
         d["points"] = b.points;
-        d["type"] = b.type;
+        d["type"] = static_cast<int>(b.type);  // Type(b): how many of its ends are terminals
         d["ring"] = b.ring;
         d["priority"] = b.priority;
         branches.append(d);

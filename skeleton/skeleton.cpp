@@ -309,7 +309,7 @@ std::size_t prune_sheet_spurs(SkeletonGraph& g, const ForceField& field, const s
         std::vector<Spur> spurs;
         for (std::size_t b = 0; b < a.branches.size(); ++b) {
             const auto& br = a.branches[b];
-            if (br.type != 1 || br.points.size() < 5) continue;
+            if (br.type != BranchType::TerminalToBranchNode || br.points.size() < 5) continue;
             const BranchSections sec = branch_sections(g, br.points, mask, distance);
             if (sec.aspect >= min_aspect && sec.length < scale * sec.width) spurs.push_back({sec.length, b});
         }
@@ -826,7 +826,7 @@ private:
             std::vector<std::uint8_t> remove(g_.points.size(), 0);
             bool any = false;
             for (const auto& b : r_.analysis.branches) {
-                if (b.type != 1 || !is_spur(b)) continue;
+                if (b.type != BranchType::TerminalToBranchNode || !is_spur(b)) continue;
                 mark_all_but_branch_node(b, remove);
                 any = true;
                 ++r_.pruned;
@@ -946,7 +946,7 @@ void write_skeleton(const std::filesystem::path& dir, const SkeletonResult& s, c
             len +=
                 (g.points[static_cast<std::size_t>(x.points[i])] - g.points[static_cast<std::size_t>(x.points[i - 1])])
                     .norm();
-        br += fmt::format("{},{},{},{},{},{},{},{}\n", b, x.type, x.ring ? 1 : 0, x.points.size(),
+        br += fmt::format("{},{},{},{},{},{},{},{}\n", b, static_cast<int>(x.type), x.ring ? 1 : 0, x.points.size(),
                           len * geom.voxel_size, x.priority, out_id[static_cast<std::size_t>(x.points.front())] + 1,
                           out_id[static_cast<std::size_t>(x.points.back())] + 1);
     }

@@ -218,10 +218,13 @@ private:
     void finish(SkeletonBranch& b) {
         const int s = b.points.front(), t = b.points.back();
         const bool st = a_.degree[static_cast<std::size_t>(s)] == 1, tt = a_.degree[static_cast<std::size_t>(t)] == 1;
-        b.type = b.ring ? 0 : (st && tt) ? 2 : (st || tt) ? 1 : 0;
+        b.type = b.ring       ? BranchType::BetweenBranchNodes
+                 : (st && tt) ? BranchType::BetweenTerminals
+                 : (st || tt) ? BranchType::TerminalToBranchNode
+                              : BranchType::BetweenBranchNodes;
         double c = 0;
         for (int p : b.points) c += a_.centricity[static_cast<std::size_t>(p)];
-        b.priority = b.type + c / static_cast<double>(b.points.size());
+        b.priority = static_cast<int>(b.type) + c / static_cast<double>(b.points.size());
         a_.branches.push_back(std::move(b));
     }
 

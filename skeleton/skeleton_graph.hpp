@@ -20,13 +20,21 @@ struct SkeletonGraph {
 //! A point's role by its degree: 0 isolated, 1 terminal, 2 common, 3 or more a branch node.
 enum class NodeType { Isolated, Terminal, Common, Branch };
 
+//! A branch's kind by its ends: its value is how many of them are terminals, Type(b) of the
+//! branch priority (docs/method.md §5).
+enum class BranchType : int {
+    BetweenBranchNodes = 0,    //!< both ends branch nodes, or a ring
+    TerminalToBranchNode = 1,  //!< a limb: one end a terminal
+    BetweenTerminals = 2,      //!< the whole skeleton: both ends terminals
+};
+
 //! A maximal chain of points between two feature points (or a ring).
 struct SkeletonBranch {
     std::vector<int> points;  //!< in order, both feature ends included (a ring repeats its start)
-    int type = 0;             //!< 2: terminal–terminal, 1: terminal–branch node, 0: branch–branch or ring
-    double priority = 0.0;    //!< Type(b) + mean centricity of its points
-    bool ring = false;        //!< a cycle with no feature point
-    bool on_cycle = false;    //!< a ring, or a branch whose ends stay joined without it (not a bridge)
+    BranchType type = BranchType::BetweenBranchNodes;  //!< its kind by its ends
+    double priority = 0.0;                             //!< Type(b) + mean centricity of its points
+    bool ring = false;                                 //!< a cycle with no feature point
+    bool on_cycle = false;  //!< a ring, or a branch whose ends stay joined without it (not a bridge)
 };
 
 //! The graph's analysis (docs/method.md §5).

@@ -834,7 +834,7 @@ TEST(Segment, TheOptionsTreeIsTheConfigsTypedForm) {
     EXPECT_EQ(o.sweep.trough, -0.2);
     EXPECT_EQ(o.salience.max_strength, -0.5);
     EXPECT_EQ(o.hierarchy.max_level, 2);
-    EXPECT_EQ(o.segment.merge, MergeRule::Smallest);
+    EXPECT_EQ(o.part_count.merge, MergeRule::Smallest);
     Config back(segment_schema());
     segment_keys().write(o, back);
     EXPECT_EQ(back.to_toml(), config.to_toml());

@@ -26,7 +26,7 @@ TEST(SkeletonGraph, PriorityMatchesAHandComputation) {
     for (const auto& b : a.branches) {
         // Each branch: terminal, common, branch node (type 1): P = 1 + (C(terminal) + C(common) + C(2)) / 3.
         ASSERT_EQ(b.points.size(), 3u);
-        EXPECT_EQ(b.type, 1);
+        EXPECT_EQ(b.type, BranchType::TerminalToBranchNode);
         EXPECT_NEAR(b.priority, 1.0 + (17.0 + 12.0 + 9.0) / 17.0 / 3.0, 1e-12);
     }
     EXPECT_EQ(a.rings, 0);
@@ -43,7 +43,7 @@ TEST(SkeletonGraph, RingsAndRemoval) {
     EXPECT_EQ(a.rings, 1);
     EXPECT_EQ(a.branches.size(), 2u);  // the loop from node 3 back to itself, and the tail
     int terminal_terminal = 0;
-    for (const auto& b : a.branches) terminal_terminal += b.type == 2;
+    for (const auto& b : a.branches) terminal_terminal += b.type == BranchType::BetweenTerminals;
     EXPECT_EQ(terminal_terminal, 0);
     // Removing the tail leaves a pure ring: one branch, no feature point, type 0.
     std::vector<std::uint8_t> remove = {0, 0, 0, 0, 1};
@@ -51,7 +51,7 @@ TEST(SkeletonGraph, RingsAndRemoval) {
     a = analyze_skeleton(ring);
     ASSERT_EQ(a.branches.size(), 1u);
     EXPECT_TRUE(a.branches[0].ring);
-    EXPECT_EQ(a.branches[0].type, 0);
+    EXPECT_EQ(a.branches[0].type, BranchType::BetweenBranchNodes);
     EXPECT_EQ(a.rings, 1);
     for (double c : a.centricity) EXPECT_NEAR(c, 1.0, 1e-12);  // a cycle is symmetric
 }
@@ -140,5 +140,5 @@ TEST(SkeletonGraph, KeptMeanHopsGiveTheSameAnalysisAndRenormalizeAfterRemoval) {
     for (int i = 0; i < 7; ++i)
         EXPECT_NEAR(after.centricity[static_cast<std::size_t>(i)], left[static_cast<std::size_t>(i)] / largest, 1e-12);
     EXPECT_EQ(after.node_type[4], NodeType::Terminal);
-    for (const auto& b : after.branches) EXPECT_EQ(b.type, 1);
+    for (const auto& b : after.branches) EXPECT_EQ(b.type, BranchType::TerminalToBranchNode);
 }
