@@ -66,19 +66,19 @@ std::size_t count_labels(const Labels& labels) {
 std::array<unsigned char, 3> label_colour(int label) {
     // The first twelve are a qualitative palette (ColorBrewer "Paired"-like, reordered so that
     // neighbours differ); beyond it, hues step by the golden angle.
-    static constexpr std::array<std::array<unsigned char, 3>, 12> palette = {{{31, 120, 180},
-                                                                              {227, 26, 28},
-                                                                              {51, 160, 44},
-                                                                              {255, 127, 0},
-                                                                              {106, 61, 154},
-                                                                              {177, 89, 40},
-                                                                              {166, 206, 227},
-                                                                              {251, 154, 153},
-                                                                              {178, 223, 138},
-                                                                              {253, 191, 111},
-                                                                              {202, 178, 214},
-                                                                              {255, 255, 153}}};
-    if (label >= 0 && label < static_cast<int>(palette.size())) return palette[static_cast<std::size_t>(label)];
+    static constexpr std::array<std::array<unsigned char, 3>, 12> kPalette = {{{31, 120, 180},
+                                                                               {227, 26, 28},
+                                                                               {51, 160, 44},
+                                                                               {255, 127, 0},
+                                                                               {106, 61, 154},
+                                                                               {177, 89, 40},
+                                                                               {166, 206, 227},
+                                                                               {251, 154, 153},
+                                                                               {178, 223, 138},
+                                                                               {253, 191, 111},
+                                                                               {202, 178, 214},
+                                                                               {255, 255, 153}}};
+    if (label >= 0 && label < static_cast<int>(kPalette.size())) return kPalette[static_cast<std::size_t>(label)];
     if (label < 0) return {128, 128, 128};
     const double h = std::fmod(static_cast<double>(label) * 137.50776405, 360.0) / 60.0;
     const double s = 0.65, v = 0.9;

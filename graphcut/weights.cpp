@@ -17,7 +17,7 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 
-Vec P(const TriMesh& m, OpenMesh::VertexHandle v) {
+Vec point_of(const TriMesh& m, OpenMesh::VertexHandle v) {
     const auto& p = m.point(v);
     return {p[0], p[1], p[2]};
 }
@@ -25,8 +25,8 @@ Vec P(const TriMesh& m, OpenMesh::VertexHandle v) {
 // Unit normal of a face; zero for a degenerate face.
 Vec face_normal(const TriMesh& m, OpenMesh::FaceHandle f) {
     auto h = m.halfedge_handle(f);
-    const Vec a = P(m, m.from_vertex_handle(h)), b = P(m, m.to_vertex_handle(h));
-    const Vec c = P(m, m.to_vertex_handle(m.next_halfedge_handle(h)));
+    const Vec a = point_of(m, m.from_vertex_handle(h)), b = point_of(m, m.to_vertex_handle(h));
+    const Vec c = point_of(m, m.to_vertex_handle(m.next_halfedge_handle(h)));
     const Vec n = (b - a).cross(c - a);
     const double len = n.norm();
     return len > 0 ? Vec(n / len) : Vec::Zero();
@@ -37,7 +37,7 @@ double corner_angle(const TriMesh& m, OpenMesh::HalfedgeHandle into_v) {
     const auto v = m.to_vertex_handle(into_v);
     const auto a = m.from_vertex_handle(into_v);
     const auto b = m.to_vertex_handle(m.next_halfedge_handle(into_v));
-    const Vec x = P(m, a) - P(m, v), y = P(m, b) - P(m, v);
+    const Vec x = point_of(m, a) - point_of(m, v), y = point_of(m, b) - point_of(m, v);
     const double nx = x.norm(), ny = y.norm();
     if (nx == 0 || ny == 0) return 0.0;
     return std::atan2(x.cross(y).norm(), x.dot(y));
@@ -48,7 +48,7 @@ TriMesh normalized(const TriMesh& mesh) {
     TriMesh m = mesh;
     std::vector<Vec> pts;
     pts.reserve(m.n_vertices());
-    for (auto v : m.vertices()) pts.push_back(P(m, v));
+    for (auto v : m.vertices()) pts.push_back(point_of(m, v));
     const double d = bounding_box(pts).diagonal();
     if (d > 0)
         for (auto v : m.vertices()) m.set_point(v, m.point(v) / d);
@@ -120,7 +120,7 @@ namespace {
 template <class Normal>
 double melax_cost_by(const TriMesh& m, OpenMesh::HalfedgeHandle uv, const Normal& normal) {
     const auto u = m.from_vertex_handle(uv);
-    const double length = (P(m, m.to_vertex_handle(uv)) - P(m, u)).norm();
+    const double length = (point_of(m, m.to_vertex_handle(uv)) - point_of(m, u)).norm();
     // Faces on the edge (one on a boundary edge).
     std::array<Vec, 2> edge_normals;
     std::size_t sides = 0;
@@ -154,8 +154,8 @@ double edge_bending(const TriMesh& m, OpenMesh::VertexHandle v) {
         double beta = std::atan2(n1.cross(n2).norm(), n1.dot(n2));
         // Convex (positive) when the far corner of f2 lies below f1's plane.
         const auto far2 = m.to_vertex_handle(m.next_halfedge_handle(m.opposite_halfedge_handle(out)));
-        if ((P(m, far2) - P(m, v)).dot(n1) > 0) beta = -beta;
-        h += (P(m, m.to_vertex_handle(out)) - P(m, v)).norm() * beta;
+        if ((point_of(m, far2) - point_of(m, v)).dot(n1) > 0) beta = -beta;
+        h += (point_of(m, m.to_vertex_handle(out)) - point_of(m, v)).norm() * beta;
     }
     return h;
 }
@@ -194,8 +194,8 @@ double lindstrom_turk_cost(const TriMesh& m, OpenMesh::EdgeHandle e, double lamb
     for (int fi : faces) {
         const OpenMesh::FaceHandle f(fi);
         auto fh = m.halfedge_handle(f);
-        const Vec p0 = P(m, m.from_vertex_handle(fh)), p1 = P(m, m.to_vertex_handle(fh));
-        const Vec p2 = P(m, m.to_vertex_handle(m.next_halfedge_handle(fh)));
+        const Vec p0 = point_of(m, m.from_vertex_handle(fh)), p1 = point_of(m, m.to_vertex_handle(fh));
+        const Vec p2 = point_of(m, m.to_vertex_handle(m.next_halfedge_handle(fh)));
         const Vec n = (p1 - p0).cross(p2 - p0);
         const double d = n.dot(p0);
         H += n * n.transpose() / 36.0;
@@ -209,7 +209,7 @@ double lindstrom_turk_cost(const TriMesh& m, OpenMesh::EdgeHandle e, double lamb
     for (auto v : {a, b})
         for (auto out : m.voh_range(v)) {
             if (!m.is_boundary(m.edge_handle(out))) continue;
-            const Vec p = P(m, m.from_vertex_handle(out)), q = P(m, m.to_vertex_handle(out));
+            const Vec p = point_of(m, m.from_vertex_handle(out)), q = point_of(m, m.to_vertex_handle(out));
             Eigen::Matrix3d X;  // X·w = (q − p) × w
             const Vec s = q - p;
             X << 0, -s.z(), s.y(), s.z(), 0, -s.x(), -s.y(), s.x(), 0;
@@ -219,12 +219,12 @@ double lindstrom_turk_cost(const TriMesh& m, OpenMesh::EdgeHandle e, double lamb
             gB += XtX * p;
             kB += p.dot(XtX * p);
         }
-    const double L2 = (P(m, b) - P(m, a)).squaredNorm();
+    const double L2 = (point_of(m, b) - point_of(m, a)).squaredNorm();
     const Eigen::Matrix3d A = lambda * H + (1 - lambda) * L2 * HB;
     const Vec rhs = lambda * g + (1 - lambda) * L2 * gB;
     // The minimiser closest to the midpoint: v = m + A⁺(rhs − A·m), singular values below 1e-9 of
     // the largest dropped (flat or collinear stars have no unique placement).
-    const Vec mid = (P(m, a) + P(m, b)) / 2.0;
+    const Vec mid = (point_of(m, a) + point_of(m, b)) / 2.0;
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Vec& sv = svd.singularValues();
     Vec step = Vec::Zero();
@@ -274,7 +274,7 @@ std::vector<double> edge_weights(const TriMesh& mesh, EdgeWeight which, const We
                 const auto h = m.halfedge_handle(e, 0);
                 const auto a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
                 w[static_cast<std::size_t>(e.idx())] =
-                    (P(m, a) - P(m, b)).norm() *
+                    (point_of(m, a) - point_of(m, b)).norm() *
                     (c[static_cast<std::size_t>(a.idx())] + c[static_cast<std::size_t>(b.idx())]) / 2.0;
             }
             break;

@@ -43,9 +43,9 @@ struct In {
 };
 
 template <class>
-constexpr bool is_vector = false;
+constexpr bool kIsVector = false;
 template <class T>
-constexpr bool is_vector<std::vector<T>> = true;
+constexpr bool kIsVector<std::vector<T>> = true;
 
 template <class A, class T>
 void io(A& a, T& v);
@@ -148,7 +148,7 @@ void fields(A& a, UpstreamLevel& u) {
 
 template <class A, class T>
 void io(A& a, T& v) {
-    if constexpr (is_vector<T>) {
+    if constexpr (kIsVector<T>) {
         const std::size_t n = a.size(v);
         if constexpr (std::is_trivially_copyable_v<typename T::value_type>) {
             if (n > 0) a.bulk(v.data(), n * sizeof(typename T::value_type));

@@ -9,9 +9,9 @@ if(NOT EXISTS ${three_js} OR NOT EXISTS ${orbit_js})
   message(FATAL_ERROR "three.js not found in ${SKELSEG_THREE_DIR}: install libjs-three (scripts/setup)")
 endif()
 set(view_dir ${CMAKE_CURRENT_SOURCE_DIR}/view)
-set(view_files three=${three_js} orbit=${orbit_js} viewer=${view_dir}/viewer.js run_html=${view_dir}/run.html
-               index_html=${view_dir}/index.html index_js=${view_dir}/index.js serve_html=${view_dir}/serve.html
-               serve_js=${view_dir}/serve.js)
+set(view_files kThreeJs=${three_js} kOrbitJs=${orbit_js} kViewerJs=${view_dir}/viewer.js kRunHtml=${view_dir}/run.html
+               kIndexHtml=${view_dir}/index.html kIndexJs=${view_dir}/index.js kServeHtml=${view_dir}/serve.html
+               kServeJs=${view_dir}/serve.js)
 set(view_inputs ${three_js} ${orbit_js} ${view_dir}/viewer.js ${view_dir}/run.html ${view_dir}/index.html
                 ${view_dir}/index.js ${view_dir}/serve.html ${view_dir}/serve.js)
 string(REPLACE ";" "|" view_arg "${view_files}")

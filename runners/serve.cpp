@@ -103,14 +103,14 @@ bool same_token(const std::string& a, const std::string& b) {
 
 // The page: the template with three.js, its controls and the page's script inlined.
 std::string page_html() {
-    std::string html(assets::serve_html);
+    std::string html(assets::kServeHtml);
     auto put = [&](const std::string& mark, std::string_view text) {
         const auto at = html.find(mark);
         if (at != std::string::npos) html.replace(at, mark.size(), text);
     };
-    put("@THREE@", assets::three);
-    put("@ORBIT@", assets::orbit);
-    put("@SERVE@", assets::serve_js);
+    put("@THREE@", assets::kThreeJs);
+    put("@ORBIT@", assets::kOrbitJs);
+    put("@SERVE@", assets::kServeJs);
     return html;
 }
 

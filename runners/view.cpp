@@ -31,17 +31,17 @@ namespace {
 // ---------------------------------------------------------------- small readers
 
 std::string base64(const void* data, std::size_t n) {
-    static constexpr char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    static constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     const auto* b = static_cast<const unsigned char*>(data);
     std::string out;
     out.reserve((n + 2) / 3 * 4);
     for (std::size_t i = 0; i < n; i += 3) {
         const unsigned v =
             (unsigned{b[i]} << 16) | (i + 1 < n ? unsigned{b[i + 1]} << 8 : 0u) | (i + 2 < n ? unsigned{b[i + 2]} : 0u);
-        out += digits[(v >> 18) & 63];
-        out += digits[(v >> 12) & 63];
-        out += i + 1 < n ? digits[(v >> 6) & 63] : '=';
-        out += i + 2 < n ? digits[v & 63] : '=';
+        out += kDigits[(v >> 18) & 63];
+        out += kDigits[(v >> 12) & 63];
+        out += i + 1 < n ? kDigits[(v >> 6) & 63] : '=';
+        out += i + 2 < n ? kDigits[v & 63] : '=';
     }
     return out;
 }
@@ -384,10 +384,10 @@ std::string fill(std::string_view tpl, const std::map<std::string, std::string_v
 
 // A run's page: the template with its data and the scripts inlined (made script-safe once).
 std::string run_page(const json& data) {
-    static const std::string three = script_safe(assets::three), orbit = script_safe(assets::orbit),
-                             viewer = script_safe(assets::viewer);
+    static const std::string three = script_safe(assets::kThreeJs), orbit = script_safe(assets::kOrbitJs),
+                             viewer = script_safe(assets::kViewerJs);
     const std::string payload = script_safe(data.dump());
-    return fill(assets::run_html, {{"DATA", payload}, {"THREE", three}, {"ORBIT", orbit}, {"VIEWER", viewer}});
+    return fill(assets::kRunHtml, {{"DATA", payload}, {"THREE", three}, {"ORBIT", orbit}, {"VIEWER", viewer}});
 }
 
 // ---------------------------------------------------------------- thumbnails
@@ -523,8 +523,8 @@ fs::path write_index(const fs::path& dir, ViewFolder kind, const fs::path& out, 
     const std::string title = fmt::format("skelseg {}: {}", kind == ViewFolder::Experiment ? "experiment" : "sweep",
                                           fs::absolute(dir).lexically_normal().filename().string());
     const json data = {{"title", title}, {"columns", t.columns}, {"rows", rows}};
-    const std::string payload = script_safe(data.dump()), script = script_safe(assets::index_js);
-    write_text_atomically(out, fill(assets::index_html, {{"DATA", payload}, {"INDEX", script}}));
+    const std::string payload = script_safe(data.dump()), script = script_safe(assets::kIndexJs);
+    write_text_atomically(out, fill(assets::kIndexHtml, {{"DATA", payload}, {"INDEX", script}}));
     return out;
 }
 

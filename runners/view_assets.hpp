@@ -5,12 +5,12 @@
 #include <string_view>
 
 namespace skelseg::assets {
-extern const std::string_view three;       //!< three.min.js (r111)
-extern const std::string_view orbit;       //!< examples/js/controls/OrbitControls.js
-extern const std::string_view viewer;      //!< runners/view/viewer.js
-extern const std::string_view run_html;    //!< runners/view/run.html
-extern const std::string_view index_html;  //!< runners/view/index.html
-extern const std::string_view index_js;    //!< runners/view/index.js
-extern const std::string_view serve_html;  //!< runners/view/serve.html (skelseg serve's page)
-extern const std::string_view serve_js;    //!< runners/view/serve.js
+extern const std::string_view kThreeJs;    //!< three.min.js (r111)
+extern const std::string_view kOrbitJs;    //!< examples/js/controls/OrbitControls.js
+extern const std::string_view kViewerJs;   //!< runners/view/viewer.js
+extern const std::string_view kRunHtml;    //!< runners/view/run.html
+extern const std::string_view kIndexHtml;  //!< runners/view/index.html
+extern const std::string_view kIndexJs;    //!< runners/view/index.js
+extern const std::string_view kServeHtml;  //!< runners/view/serve.html (skelseg serve's page)
+extern const std::string_view kServeJs;    //!< runners/view/serve.js
 }  // namespace skelseg::assets

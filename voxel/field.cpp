@@ -96,9 +96,9 @@ using TransformBuffer = std::unique_ptr<T[], BufferFree>;
 
 template <class T>
 TransformBuffer<T> transform_buffer(std::size_t n) {
-    constexpr std::size_t huge = std::size_t{2} << 20;
-    const std::size_t bytes = (sizeof(T) * std::max<std::size_t>(n, 1) + huge - 1) / huge * huge;
-    void* p = std::aligned_alloc(huge, bytes);
+    constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    const std::size_t bytes = (sizeof(T) * std::max<std::size_t>(n, 1) + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, bytes);
     if (!p) throw std::bad_alloc();
     madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without huge pages the buffer works the same
     return TransformBuffer<T>(static_cast<T*>(p));

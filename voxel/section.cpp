@@ -42,14 +42,14 @@ public:
              1;
         side_ = 2 * m_ + 1;
         const auto cells = static_cast<std::size_t>(side_) * static_cast<std::size_t>(side_);
-        if (scratch_.state.size() < cells) scratch_.state.assign(cells, kUnknown);
+        if (scratch_.state.size() < cells) scratch_.state.assign(cells, Unknown);
         scratch_.seeds.clear();
         scratch_.touched.clear();
     }
     SectionFlood(const SectionFlood&) = delete;
     SectionFlood& operator=(const SectionFlood&) = delete;
     ~SectionFlood() {
-        for (std::size_t id : scratch_.touched) scratch_.state[id] = kUnknown;
+        for (std::size_t id : scratch_.touched) scratch_.state[id] = Unknown;
     }
 
     //! Calls visit(a, b) for each cell of the piece through (0, 0) and returns how many.
@@ -61,12 +61,12 @@ public:
         while (!scratch_.seeds.empty()) {
             const std::size_t c = scratch_.seeds.back();
             scratch_.seeds.pop_back();
-            if (scratch_.state[c] == kFilled) continue;
+            if (scratch_.state[c] == Filled) continue;
             const int a = static_cast<int>(c % static_cast<std::size_t>(side_)) - m_;
             const int b = static_cast<int>(c / static_cast<std::size_t>(side_)) - m_;
             const auto [lo, hi] = run_through(a, b);
             for (int x = lo; x <= hi; ++x) {
-                scratch_.state[cell(x, b)] = kFilled;
+                scratch_.state[cell(x, b)] = Filled;
                 visit(x, b);
             }
             count += static_cast<std::size_t>(hi - lo + 1);
@@ -77,7 +77,7 @@ public:
     }
 
 private:
-    enum : std::uint8_t { kUnknown = 0, kFilled = 1, kOutside = 2, kInside = 3 };
+    enum : std::uint8_t { Unknown = 0, Filled = 1, Outside = 2, Inside = 3 };
     struct Scratch {
         std::vector<std::uint8_t> state;
         std::vector<std::size_t> seeds, touched;
@@ -98,11 +98,11 @@ private:
     // Interior (filled or not), sampling the cell the first time it is asked about.
     bool inside(int a, int b) {
         std::uint8_t& s = scratch_.state[cell(a, b)];
-        if (s == kUnknown) {
-            s = sample(a, b) ? kInside : kOutside;
+        if (s == Unknown) {
+            s = sample(a, b) ? Inside : Outside;
             scratch_.touched.push_back(cell(a, b));
         }
-        return s != kOutside;
+        return s != Outside;
     }
     // The run of row b through the unfilled interior cell (a, b): a run is filled whole, so it
     // has no filled cell.
@@ -116,7 +116,7 @@ private:
     void seed_row(int lo, int hi, int row) {
         if (row < -m_ || row > m_) return;
         for (int x = lo; x <= hi; ++x) {
-            if (scratch_.state[cell(x, row)] == kFilled || !inside(x, row)) continue;
+            if (scratch_.state[cell(x, row)] == Filled || !inside(x, row)) continue;
             scratch_.seeds.push_back(cell(x, row));
             while (x < hi && inside(x + 1, row)) ++x;  // the rest of that run
         }
