@@ -1,3 +1,6 @@
+# gtest names of the determinism tests: they say so in their names.
+set(SKELSEG_DETERMINISM_TESTS "*AnyThreadCount*:*AtOneAndTwoThreads*")
+
 # skelseg_test(<name> <sources...> LIBS <libs...>): one GoogleTest program, discovered by ctest.
 function(skelseg_test name)
   cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
@@ -6,7 +9,11 @@ function(skelseg_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE SKELSEG_BIN="$<TARGET_FILE:skelseg>" SKELSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # The determinism tests (one computation at several thread counts, compared) carry the
+  # label `determinism`, which the ThreadSanitizer run selects (scripts/test --tsan).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${SKELSEG_DETERMINISM_TESTS}" TEST_LIST ${name}_rest)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${SKELSEG_DETERMINISM_TESTS}"
+                       TEST_LIST ${name}_determinism PROPERTIES LABELS determinism)
 endfunction()
 
 add_subdirectory(core)
