@@ -355,11 +355,13 @@ const OptionKeys<SkeletonOptions>& skeleton_keys() {
                     "the object (0: never)")
             .number("skeleton.smooth_sigma", &O::smooth_sigma, 0.0, 10.0,
                     "rubber-band smoothing: sleeve radius in voxels around each skeleton point (0: no smoothing)")
-            .number("skeleton.merge_distance", &O::merge_distance, 0.0, 2.0,
-                    "critical points of one type closer than this (voxels) are merged into one")
-            .number("skeleton.cell_subdivision", &O::cell_subdivision, 0, 4,
-                    "levels of each candidate cell subdivided before Newton, so a cell holding several critical points "
-                    "gives each (0: Newton from the cell's centre first, one point per cell)")
+            .number(
+                "skeleton.merge_distance", [](auto& o) -> auto& { return o.critical.merge_distance; }, 0.0, 2.0,
+                "critical points of one type closer than this (voxels) are merged into one")
+            .number(
+                "skeleton.cell_subdivision", [](auto& o) -> auto& { return o.critical.min_depth; }, 0, 4,
+                "levels of each candidate cell subdivided before Newton, so a cell holding several critical points "
+                "gives each (0: Newton from the cell's centre first, one point per cell)")
             .flag("skeleton.connect", &O::connect,
                   "join skeleton pieces lying in one connected piece of the interior by medial paths through it (parts "
                   "thinner than the field resolves)")
@@ -471,10 +473,7 @@ private:
 
     // Graph nodes for every critical point first; traces add their points after.
     void critical_nodes() {
-        CriticalPointOptions copt;
-        copt.merge_distance = o_.merge_distance;
-        copt.min_depth = o_.cell_subdivision;
-        r_.critical_points = find_critical_points(field_, copt);
+        r_.critical_points = find_critical_points(field_, o_.critical);
         for (std::size_t c = 0; c < r_.critical_points.size(); ++c) {
             g_.points.push_back(r_.critical_points[c].position);
             g_.critical_point.push_back(static_cast<int>(c));

@@ -8,6 +8,7 @@
 #include "skeleton/rings.hpp"
 #include "skeleton/skeleton_graph.hpp"
 #include "voxel/field.hpp"
+#include "voxel/section.hpp"
 #include "voxel/volume.hpp"
 
 #include <filesystem>
@@ -28,16 +29,17 @@ struct SkeletonOptions {
     double prune_length = 8.0;         //!< terminal branches shorter than this (voxels) are pruned
     double sheet_spur_scale =
         0.5;  //!< terminal branches across a sheet shorter than this × its width there are pruned (0: never)
-    double sheet_aspect = 6.0;           //!< a section this many times as long as thick is a sheet's
+    double sheet_aspect = kSheetAspect;  //!< a section this many times as long as thick is a sheet's
     std::size_t level1_max_traces = 64;  //!< level-1 traces kept at most (seed order)
     double level1_spur_scale =
         1.5;  //!< level-1 terminal branches ending within this × the node's inscribed radius are pruned
     double bridge_distance = 6.0;  //!< join components this close (voxels) through the object; 0: never
     double smooth_sigma = 0.2;     //!< rubber-band sleeve radius, voxels (σ, as the step; 0: no smoothing)
-    double merge_distance = 0.5;   //!< critical points of one type closer than this (voxels) are one
-    int cell_subdivision = 1;      //!< levels of a candidate cell subdivided whatever Newton finds
-    bool break_rings = true;       //!< break cycles until each component's rings equal its voxel genus
-    bool connect = true;  //!< join skeleton pieces that one piece of the interior holds (connect_through_interior)
+    //! How critical points are found and merged (skeleton.merge_distance: merge_distance,
+    //! skeleton.cell_subdivision: min_depth).
+    CriticalPointOptions critical;
+    bool break_rings = true;  //!< break cycles until each component's rings equal its voxel genus
+    bool connect = true;      //!< join skeleton pieces that one piece of the interior holds (connect_through_interior)
     //! The object's genus where the surface says it (one connected piece, closed or bounded;
     //! −1: unknown). The ring target of the interior is its voxel genus capped by this (the
     //! largest interior pieces served first): parts closer than a voxel join in the voxels into

@@ -41,7 +41,7 @@ struct SweepOptions {
     bool exclusion = true;          //!< collapse candidates in the same space (the L-shape rule)
     //! Samples on a sheet are not swept: where the section is at least this many times as long as
     //! it is thick (AreaCS / (2r)²) and longer (AreaCS / 2r) than the branch (0: sweep all).
-    double sheet_aspect = 6.0;
+    double sheet_aspect = kSheetAspect;
     double g_step_radius = 1.0;       //!< G compares sections this many local radii apart (0: next sample)
     double cap_scale = 1.5;           //!< terminal cap: samples within this × the running max radius of P_start
     double end_tolerance = 0.1;       //!< two ends whose sections differ by less than this fraction are equally thick

@@ -644,9 +644,6 @@ void add_divergence(const InteriorMask& mask, const std::vector<std::size_t>& ta
 ForceField compute_field(const InteriorMask& mask, const FieldOptions& o) {
     o.validate();
     if (mask.count == 0) throw InputError("cannot compute a field on an empty interior");
-    if (o.order < 1 || o.order > 12)
-        throw ConfigError(
-            fmt::format("config key 'field.order' = {} is out of range: must be integer in [1, 12]", o.order));
     const GridGeometry& g = mask.geom;
     ForceField field;
     field.geom = g;

@@ -57,6 +57,11 @@ struct SectionExtent {
     double width = 0.0;   //!< voxels
     double aspect = 0.0;  //!< width / 2r
 };
+//! A section at least this many times as long as it is thick (SectionExtent::aspect) is a
+//! sheet's: a limb's is about 0.8, a cube's across its diagonal about 4 (the default of both
+//! skeleton.sheet_aspect and sweep.sheet_aspect).
+constexpr double kSheetAspect = 6.0;
+
 //! The extent of a section of `area` voxels at a point of inscribed radius `radius` voxels.
 inline SectionExtent section_extent(double area, double radius) {
     const double thick = 2.0 * (radius > 0.5 ? radius : 0.5);

@@ -365,8 +365,8 @@ TEST(Skeleton, OptionsOutOfRangeAreConfigErrors) {
         set(o);
         return o;
     };
-    for (const auto& bad :
-         {with([](auto& o) { o.step = 0.0; }), with([](auto& o) { o.max_steps = 0; }),
-          with([](auto& o) { o.prune_length = -1.0; }), with([](auto& o) { o.merge_distance = std::nan(""); })})
+    for (const auto& bad : {with([](auto& o) { o.step = 0.0; }), with([](auto& o) { o.max_steps = 0; }),
+                            with([](auto& o) { o.prune_length = -1.0; }),
+                            with([](auto& o) { o.critical.merge_distance = std::nan(""); })})
         EXPECT_THROW(bad.validate(), skelseg::ConfigError);
 }
