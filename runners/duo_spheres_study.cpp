@@ -46,7 +46,7 @@ struct Seam {
 
 Seam seam_of(const Config& shape) {
     const double r1 = shape.get_double("radius"), r2 = shape.get_double("radius2");
-    const double d = r1 + r2 - shape.get_double("overlap") * 2 * std::min(r1, r2);
+    const double d = duo_spheres_distance(r1, r2, shape.get_double("overlap"));
     Seam s;
     s.x0 = (d * d + r1 * r1 - r2 * r2) / (2 * d);
     s.rho = std::sqrt(std::max(r1 * r1 - s.x0 * s.x0, 0.0));

@@ -191,7 +191,7 @@ ShapeDef duo_spheres_shape() {
         .add_double("blend", 0.0, 0.0, 100.0, "radius of a smooth fillet at the join (0: the sharp crease)");
     d.build = [](const Config& c) {
         const double r1 = c.get_double("radius"), r2 = c.get_double("radius2");
-        const double dist = r1 + r2 - c.get_double("overlap") * 2 * std::min(r1, r2);
+        const double dist = duo_spheres_distance(r1, r2, c.get_double("overlap"));
         ShapeSpec spec{{sphere({0, 0, 0}, r1, 0), sphere({dist, 0, 0}, r2, 1)}, {"sphere-1", "sphere-2"}, 0};
         spec.blend = c.get_double("blend");
         return spec;
@@ -613,6 +613,10 @@ const std::string& shape_description(const std::string& name) {
 
 const ParamSchema& shape_schema(const std::string& name) {
     return def_of(name).schema;
+}
+
+double duo_spheres_distance(double r1, double r2, double overlap) {
+    return r1 + r2 - overlap * 2 * std::min(r1, r2);
 }
 
 ShapeResult make_shape(const std::string& name) {

@@ -43,4 +43,8 @@ ShapeResult make_shape(const std::string& name, const Config& params);
 //! make_shape with default parameters.
 ShapeResult make_shape(const std::string& name);
 
+//! The duo-spheres shape's distance between its centres: spheres of radii r1 and r2 overlapping
+//! by `overlap` of the smaller one's diameter.
+double duo_spheres_distance(double r1, double r2, double overlap);
+
 }  // namespace skelseg
