@@ -1,10 +1,14 @@
 #include "core/interrupt.hpp"
 
+#include <tbb/task_arena.h>
+#include <tbb/task_scheduler_observer.h>
 #include <unistd.h>
+
 #include <array>
 #include <atomic>
 #include <csignal>
 #include <cstring>
+#include <utility>
 
 namespace skelseg {
 namespace {
@@ -68,19 +72,45 @@ InterruptCleanup::~InterruptCleanup() {
 }
 
 namespace {
-std::atomic<bool> g_cancel{false};
-}
+// The interrupter of the computation the calling thread works for, if any.
+thread_local const Interrupter* t_interrupter = nullptr;
 
-void request_cancel(bool requested) {
-    g_cancel = requested;
-}
+// Gives each thread that joins the arena the arena's interrupter, and takes it back as it leaves.
+class InterrupterObserver : public tbb::task_scheduler_observer {
+public:
+    InterrupterObserver(tbb::task_arena& arena, const Interrupter& interrupter)
+        : tbb::task_scheduler_observer(arena), interrupter_(interrupter) {
+        observe(true);
+    }
+    InterrupterObserver(const InterrupterObserver&) = delete;
+    InterrupterObserver& operator=(const InterrupterObserver&) = delete;
+    ~InterrupterObserver() override { observe(false); }
+    void on_scheduler_entry(bool /*worker*/) override { t_interrupter = &interrupter_; }
+    void on_scheduler_exit(bool /*worker*/) override { t_interrupter = nullptr; }
 
-bool cancel_requested() {
-    return g_cancel.load(std::memory_order_relaxed);
+private:
+    const Interrupter& interrupter_;
+};
+}  // namespace
+
+void detail::run_in_interruptible_arena(Interrupter& interrupter, const std::function<void()>& body) {
+    tbb::task_arena arena(tbb::this_task_arena::max_concurrency());
+    arena.initialize();
+    const InterrupterObserver observer(arena, interrupter);
+    arena.execute([&] {
+        const Interrupter* outer = std::exchange(t_interrupter, &interrupter);
+        try {
+            body();
+        } catch (...) {
+            t_interrupter = outer;
+            throw;
+        }
+        t_interrupter = outer;
+    });
 }
 
 void throw_if_cancelled() {
-    if (cancel_requested()) throw Cancelled();
+    if (t_interrupter != nullptr && t_interrupter->requested()) throw Cancelled();
 }
 
 }  // namespace skelseg

@@ -4,8 +4,12 @@
 //! flight are registered here and removed by the handler, so only finished files remain, and
 //! `run` and `sweep`, which keep finished runs, resume where they stopped.
 
+#include <atomic>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <stdexcept>
+#include <type_traits>
 
 namespace skelseg {
 
@@ -34,13 +38,48 @@ public:
     Cancelled() : std::runtime_error("cancelled") {}
 };
 
-//! Cooperative cancellation, for callers that cannot end the process as the handler does (the
-//! Python module on Ctrl-C): sets or clears the process-wide request, which every running
-//! computation sees at its next progress step.
-void request_cancel(bool requested = true);
-//! Whether a cancel is requested.
-bool cancel_requested();
-//! Throws Cancelled when a cancel is requested.
+//! One computation's cancellation, for callers that cannot end the process as the handler does
+//! (the Python module on Ctrl-C, a library caller running two computations): a computation run
+//! by run_interruptible() throws Cancelled at its next progress step, on whichever thread it
+//! takes, once request() is called; other computations run on.
+class Interrupter {
+public:
+    //! Asks the computations this watches to stop.
+    void request() noexcept { requested_.store(true, std::memory_order_relaxed); }
+    //! Withdraws the request.
+    void clear() noexcept { requested_.store(false, std::memory_order_relaxed); }
+    //! Whether a stop is asked for.
+    bool requested() const noexcept { return requested_.load(std::memory_order_relaxed); }
+
+private:
+    std::atomic<bool> requested_{false};
+};
+
+//! Runs f() watched by `interrupter`, in a TBB arena of its own (of the calling arena's
+//! concurrency): every thread that works for f sees the interrupter, so every progress step of
+//! f throws Cancelled once it is requested. Returns f's result; throws what f throws.
+template <class F>
+auto run_interruptible(Interrupter& interrupter, F&& f) -> decltype(f());
+
+//! Throws Cancelled when the calling thread works for a computation whose interrupter is
+//! requested (core/progress calls it at every step).
 void throw_if_cancelled();
+
+namespace detail {
+//! Runs `body` in an arena whose threads see `interrupter` (run_interruptible's work).
+void run_in_interruptible_arena(Interrupter& interrupter, const std::function<void()>& body);
+}  // namespace detail
+
+template <class F>
+auto run_interruptible(Interrupter& interrupter, F&& f) -> decltype(f()) {
+    using R = decltype(f());
+    if constexpr (std::is_void_v<R>) {
+        detail::run_in_interruptible_arena(interrupter, [&] { f(); });
+    } else {
+        std::optional<R> out;
+        detail::run_in_interruptible_arena(interrupter, [&] { out.emplace(f()); });
+        return std::move(*out);
+    }
+}
 
 }  // namespace skelseg

@@ -166,28 +166,28 @@ Config resolve(const ParamSchema& schema, const py::object& config, const py::di
 
 // ---------------------------------------------------------------- long calls
 
-// Runs f without the GIL on a worker thread; the calling thread checks Python's signals every
-// 50 ms, and on Ctrl-C asks the computation to stop (it throws Cancelled at its next progress
-// step), waits for it and raises KeyboardInterrupt.
+// Runs f without the GIL on a worker thread, watched by an interrupter of its own; the calling
+// thread checks Python's signals every 50 ms, and on Ctrl-C asks this computation to stop (it
+// throws Cancelled at its next progress step; others, from other Python threads, run on), waits
+// for it and raises KeyboardInterrupt.
 template <class F>
 auto released(F&& f) -> decltype(f()) {
     using R = decltype(f());
-    std::packaged_task<R()> task(std::forward<F>(f));
+    Interrupter interrupter;
+    std::packaged_task<R()> task([&] { return run_interruptible(interrupter, f); });
     std::future<R> done = task.get_future();
     bool interrupted = false;
     {
         py::gil_scoped_release release;
-        request_cancel(false);
         std::thread worker(std::move(task));
         while (done.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
             const py::gil_scoped_acquire acquire;
             if (!interrupted && PyErr_CheckSignals() != 0) {
                 interrupted = true;
-                request_cancel();
+                interrupter.request();
             }
         }
         worker.join();
-        request_cancel(false);
     }
     if (interrupted) {
         try {

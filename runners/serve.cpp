@@ -159,6 +159,7 @@ struct SegmentServer::Impl {
     std::string page;
     httplib::Server http;
     int port = -1;
+    Interrupter stopping;  // the computations in flight, asked to stop by stop()
 
     std::mutex compute;                                  // one computation at a time
     std::mutex weights_mutex;                            // the cache below
@@ -320,7 +321,8 @@ struct SegmentServer::Impl {
         const BinaryCutOptions o = cut_options(config);
         const TriMesh& mesh = loaded.mesh.tri;
         const auto t = std::chrono::steady_clock::now();
-        const BinaryCut c = binary_cut(mesh, sources, sinks, o, weights_for(o, config));
+        const BinaryCut c =
+            run_interruptible(stopping, [&] { return binary_cut(mesh, sources, sinks, o, weights_for(o, config)); });
         std::vector<int> boundary;
         for (int e : c.cut_edges) {
             const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
@@ -348,7 +350,7 @@ struct SegmentServer::Impl {
             }
             config.set_from_string("cache.dir", cache_dir.string());
         }
-        const SegmentResult r = segment_mesh(loaded.mesh.tri, config);
+        const SegmentResult r = run_interruptible(stopping, [&] { return segment_mesh(loaded.mesh.tri, config); });
         nlohmann::json report = segmentation_report(loaded.mesh.tri, r, config);
         report["mesh"] = name;
         return {{"labels", r.labels}, {"parts", r.parts}, {"palette", palette_of(r.labels)}, {"report", report}};
@@ -375,6 +377,7 @@ void SegmentServer::run() {
 }
 
 void SegmentServer::stop() {
+    impl_->stopping.request();
     impl_->http.stop();
 }
 
@@ -408,8 +411,7 @@ int run_serve(const fs::path& input, ServeOptions options) {
     std::atomic<bool> done{false};
     std::thread watcher([&] {
         while (!done && g_stop_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        if (g_stop_signal != 0) request_cancel();  // a running computation stops at its next progress step
-        server.stop();
+        server.stop();  // and a computation in flight stops at its next progress step
     });
     server.run();
     done = true;

@@ -51,7 +51,8 @@ public:
     int bind();
     //! Serves until stop(); returns once the listening socket is closed.
     void run();
-    //! Stops run(); safe from any thread.
+    //! Stops run() and the computation in flight (it throws Cancelled at its next progress
+    //! step); safe from any thread.
     void stop();
 
     //! The token every request must carry.
