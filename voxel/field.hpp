@@ -62,9 +62,9 @@ std::vector<std::array<int, 3>> charge_voxels(const InteriorMask& mask, int laye
 //! prime factor above 7.
 std::array<int, 3> fft_lengths(const GridGeometry& geom);
 
-//! The method Auto takes for `interior` voxels and these charges on `geom`: Direct when interior × charges
-//! is below 64 times the padded transform size (on this project's machine a pair term costs
-//! about 0.27 ns and a transform voxel about 17 ns, both methods on 2 threads), else Fft.
+//! The method Auto takes for `interior` voxels and these charges on `geom`: Direct when interior ×
+//! charges is below 64 times the padded transform size (the two methods' costs per pair term and
+//! per transform voxel: docs/method.md §2), else Fft.
 FieldMethod auto_field_method(const GridGeometry& geom, std::size_t interior,
                               const std::vector<std::array<int, 3>>& charges);
 
