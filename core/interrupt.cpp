@@ -8,7 +8,6 @@
 #include <atomic>
 #include <csignal>
 #include <cstring>
-#include <utility>
 
 namespace skelseg {
 namespace {
@@ -97,15 +96,18 @@ void detail::run_in_interruptible_arena(Interrupter& interrupter, const std::fun
     tbb::task_arena arena(tbb::this_task_arena::max_concurrency());
     arena.initialize();
     const InterrupterObserver observer(arena, interrupter);
+    // The calling thread's own interrupter (an enclosing run_interruptible's) comes back once it
+    // has left the arena, whose observer clears it on the way out.
+    struct Restore {
+        const Interrupter* outer;
+        explicit Restore(const Interrupter* calling) : outer(calling) {}
+        Restore(const Restore&) = delete;
+        Restore& operator=(const Restore&) = delete;
+        ~Restore() { t_interrupter = outer; }
+    } const restore{t_interrupter};
     arena.execute([&] {
-        const Interrupter* outer = std::exchange(t_interrupter, &interrupter);
-        try {
-            body();
-        } catch (...) {
-            t_interrupter = outer;
-            throw;
-        }
-        t_interrupter = outer;
+        t_interrupter = &interrupter;
+        body();
     });
 }
 

@@ -387,9 +387,9 @@ struct PlaneScratch {
 // The y- and z-passes, the three products and their inverse z- and y-passes for the
 // x-frequencies [k0, k0 + count): reads each one's D1 × D2 values from `compact[0]`, writes the
 // three components' to compact[0], [1], [2] (compact[0]'s values of this block are read first).
-void transform_planes(const FftLayout& f, std::size_t k0, std::size_t count,
-                      const std::array<KernelSpectrum*, 3>& kernels, const PlanePasses& forward,
-                      const PlanePasses& inverse, const std::array<fftw_complex*, 3>& compact, PlaneScratch& s) {
+void transform_planes(const FftLayout& f, std::size_t k0, std::size_t count, const std::vector<KernelSpectrum>& kernels,
+                      const PlanePasses& forward, const PlanePasses& inverse,
+                      const std::array<fftw_complex*, 3>& compact, PlaneScratch& s) {
     const std::size_t d1 = f.d1, d2 = f.d2, l1 = static_cast<std::size_t>(f.L[1]), lines = d1 * d2;
     auto block = [&](std::size_t part, std::size_t b) { return s.block.get() + (part * kPlaneBlock + b) * lines; };
     for (std::size_t line = 0; line < lines; ++line)
@@ -406,7 +406,7 @@ void transform_planes(const FftLayout& f, std::size_t k0, std::size_t count,
         forward.execute(spectrum);
         for (std::size_t a = 0; a < 3; ++a) {
             fftw_complex* out = block(1 + a, b);
-            if (!kernels[a]->multiply(f, k0 + b, spectrum, product)) {
+            if (!kernels[a].multiply(f, k0 + b, spectrum, product)) {
                 std::fill_n(&out[0][0], 2 * lines, 0.0);  // the component's kernel is zero on this plane
                 continue;
             }
@@ -458,12 +458,11 @@ std::vector<Eigen::Vector3d> fft_sum(const GridGeometry& g, const std::vector<st
     tbb::enumerable_thread_specific<PlaneScratch> scratch([&] { return PlaneScratch(f); });
     const PlanePasses forward(f, scratch.local().spectrum.get(), FFTW_FORWARD);
     const PlanePasses inverse(f, scratch.local().product.get(), FFTW_BACKWARD);
-    const std::array<KernelSpectrum*, 3> kernel{&kernels[0], &kernels[1], &kernels[2]};
     const std::array<fftw_complex*, 3> outputs{compact[0].get(), compact[1].get(), compact[2].get()};
     const std::size_t blocks = (f.hx + kPlaneBlock - 1) / kPlaneBlock;
     tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t block) {
         const std::size_t k0 = block * kPlaneBlock;
-        transform_planes(f, k0, std::min(kPlaneBlock, f.hx - k0), kernel, forward, inverse, outputs, scratch.local());
+        transform_planes(f, k0, std::min(kPlaneBlock, f.hx - k0), kernels, forward, inverse, outputs, scratch.local());
     });
     std::size_t kernel_bytes = 0;
     for (const auto& k : kernels) kernel_bytes += octant_size(k.n) * sizeof(double);

@@ -16,6 +16,17 @@ std::array<long, 3> cell(const Eigen::Vector3d& p, double size) {
             static_cast<long>(std::floor(p.z() / size))};
 }
 
+// n points uniform in [-1, 1]³ drawn from rng, each added to `buckets` with its index as id.
+std::vector<Eigen::Vector3d> add_random_points(CellBuckets<int>& buckets, std::mt19937& rng, int n) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < n; ++i) {
+        points.emplace_back(u(rng), u(rng), u(rng));
+        buckets.add(points.back(), i);
+    }
+    return points;
+}
+
 }  // namespace
 
 // Thousands of points over many cells (the table grows several times): each query visits
@@ -24,13 +35,9 @@ std::array<long, 3> cell(const Eigen::Vector3d& p, double size) {
 TEST(CellBuckets, VisitsTheTwentySevenCellsInOrderAsABruteForceScan) {
     const double size = 0.1;
     std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::vector<Eigen::Vector3d> points;
     CellBuckets<int> buckets(size);
-    for (int i = 0; i < 5000; ++i) {
-        points.emplace_back(u(rng), u(rng), u(rng));
-        buckets.add(points.back(), i);
-    }
+    const std::vector<Eigen::Vector3d> points = add_random_points(buckets, rng, 5000);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int q = 0; q < 300; ++q) {
         const Eigen::Vector3d p(u(rng), u(rng), u(rng));
         const auto c = cell(p, size);
@@ -66,13 +73,9 @@ TEST(CellBuckets, AnEmptyIndexHasNothingNear) {
 TEST(CellBuckets, AnyWithinCellsIsAScanForRadiiUpToTheReach) {
     const double size = 0.1;
     std::mt19937 rng(9);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::vector<Eigen::Vector3d> points;
     CellBuckets<int> buckets(size);
-    for (int i = 0; i < 2000; ++i) {
-        points.emplace_back(u(rng), u(rng), u(rng));
-        buckets.add(points.back(), i);
-    }
+    const std::vector<Eigen::Vector3d> points = add_random_points(buckets, rng, 2000);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
     int found = 0;
     for (int q = 0; q < 400; ++q) {
         const Eigen::Vector3d p(u(rng), u(rng), u(rng));

@@ -69,3 +69,16 @@ TEST(Interrupter, OnlyTheComputationsItRunsSeeIt) {
     interrupter.clear();
     EXPECT_EQ(run_interruptible(interrupter, [&] { return steps_in_parallel(100, go); }), 100u);
 }
+
+// A computation run inside another's: the inner one sees its own interrupter, and once it
+// returns, the outer one's steps on the calling thread see the outer's again.
+TEST(Interrupter, AnEnclosingComputationsInterrupterComesBack) {
+    Interrupter outer, inner;
+    const std::atomic<bool> go{true};
+    run_interruptible(outer, [&] {
+        EXPECT_EQ(run_interruptible(inner, [&] { return steps_in_parallel(100, go); }), 100u);
+        Progress progress("test", 1);
+        outer.request();
+        EXPECT_THROW(progress.advance(), Cancelled);
+    });
+}
