@@ -20,7 +20,7 @@ namespace skelseg {
 namespace {
 
 // The tables of a schema's keys, in the order their first key is declared ("voxel.", "field.", ...).
-std::vector<std::string> tables_of(const ParamSchema& schema) {
+std::vector<std::string> tables_of(const ConfigSchema& schema) {
     std::vector<std::string> tables;
     std::set<std::string> seen;
     for (const auto& p : schema.params()) {
@@ -81,7 +81,7 @@ std::string config_reference_markdown() {
     std::string s = kPreamble;
 
     s += "\n## Segmentation\n\nThe keys of `skelseg segment` (and of `run` and `sweep`), by table.\n";
-    const ParamSchema& seg = segment_schema();
+    const ConfigSchema& seg = segment_schema();
     for (const std::string& table : tables_of(seg)) {
         const std::string name =
             table.empty() ? std::string("(top level)") : fmt::format("[{}]", table.substr(0, table.size() - 1));
@@ -92,7 +92,7 @@ std::string config_reference_markdown() {
     s += "\n## Interactive cut\n\nThe keys of `skelseg cut` (the duo-spheres paper's binary segmentation).\n\n";
     s += cut_schema().markdown();
 
-    const ParamSchema study = duo_spheres_study_schema();
+    const ConfigSchema study = duo_spheres_study_schema();
     s += "\n## Duo-spheres study\n\nThe keys of `skelseg duo-spheres-study`: its own and the edge weights'.\n\n";
     s += study.markdown();
 

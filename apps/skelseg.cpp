@@ -132,7 +132,7 @@ int run_info(const fs::path& mesh_path, bool json) {
 int run_shape(const std::string& name, const ConfigArgs& cfg, const fs::path& out,
               const std::optional<fs::path>& labels_out) {
     mesh_format_of(out);  // reject an unknown output format before the work
-    const ParamSchema& schema = shape_schema(name);
+    const ConfigSchema& schema = shape_schema(name);
     const Config params = resolve_config(schema, cfg.file, cfg.sets);
     const ShapeResult shape = make_shape(name, params);
     write_mesh(out, shape.mesh);
@@ -246,7 +246,7 @@ int run_cut(const fs::path& mesh_path, const std::vector<std::string>& source_sp
 
 int run_study(const ConfigArgs& cfg, const fs::path& out) {
     const Config config = resolve_config(duo_spheres_study_schema(), cfg.file, cfg.sets);
-    const StudyResult result = run_duo_spheres_study(config, out);
+    const StudyResult result = run_duo_spheres_study(duo_spheres_study_keys().read(config), out);
     std::cout << fmt::format("{:<14}{:<7}{:>8}{:>8}{:>8}{:>10}{:>9}  {}\n", "variant", "weight", "IoU 1", "IoU 2",
                              "seam", "random", "mark", "");
     for (const auto& r : result.rows)
@@ -500,7 +500,7 @@ int run_decimate(const fs::path& mesh_path, std::size_t faces, const fs::path& o
 
 int run_demo_cmd(const fs::path& out, const ConfigArgs& cfg) {
     const Config config = resolve_config(demo_schema(), cfg.file, cfg.sets);
-    const DemoResult result = run_demo(out, config);
+    const DemoResult result = run_demo(out, demo_keys().read(config));
     std::cout << fmt::format("{:<14}{:>9}{:>9}{:>7}{:>7}{:>7}{:>7}{:>10}{:>9}{:>8}{:>7}{:>7}{:>7}{:>8}{:>8}  {}\n",
                              "shape", "vertices", "faces", "parts", "found", "genus", "want", "interior", "charges",
                              "field s", "ends", "rings", "seg", "1-RI", "total s", "status");

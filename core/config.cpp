@@ -42,7 +42,7 @@ std::string show(const ParamValue& v) {
         v);
 }
 
-std::string known_keys(const ParamSchema& schema) {
+std::string known_keys(const ConfigSchema& schema) {
     std::string s;
     for (const auto& p : schema.params()) s += (s.empty() ? "" : ", ") + p.key;
     return s.empty() ? "none" : s;
@@ -65,40 +65,27 @@ std::string ParamSpec::allowed() const {
     return s;
 }
 
-ParamSchema& ParamSchema::add(ParamSpec spec) {
+ConfigSchema& ConfigSchema::add(ParamSpec spec) {
     SKELSEG_ASSERT(find(spec.key) == nullptr, "duplicate parameter key");
     params_.push_back(std::move(spec));
     return *this;
 }
-ParamSchema& ParamSchema::add_bool(std::string key, bool def, std::string help) {
-    return add({std::move(key), def, std::nullopt, std::nullopt, {}, std::move(help)});
-}
-ParamSchema& ParamSchema::add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max,
-                                  std::string help) {
-    return add({std::move(key), def, static_cast<double>(min), static_cast<double>(max), {}, std::move(help)});
-}
-ParamSchema& ParamSchema::add_double(std::string key, double def, double min, double max, std::string help) {
-    return add({std::move(key), def, min, max, {}, std::move(help)});
-}
-ParamSchema& ParamSchema::add_string(std::string key, std::string def, std::vector<std::string> choices,
-                                     std::string help) {
-    return add({std::move(key), std::move(def), std::nullopt, std::nullopt, std::move(choices), std::move(help)});
-}
-ParamSchema& ParamSchema::merge(const ParamSchema& other) {
-    for (const auto& p : other.params()) add(p);
+ConfigSchema& ConfigSchema::merge(const ConfigSchema& other) {
+    for (const auto& p : other.params()) {
+        if (const ParamSpec* mine = find(p.key)) {
+            SKELSEG_ASSERT(mine->default_value == p.default_value && mine->min == p.min && mine->max == p.max &&
+                               mine->choices == p.choices && mine->help == p.help,
+                           "one key declared twice, differently");
+            continue;
+        }
+        add(p);
+    }
     return *this;
 }
 
-const ParamSpec* ParamSchema::find(const std::string& key) const {
+const ParamSpec* ConfigSchema::find(const std::string& key) const {
     auto it = std::find_if(params_.begin(), params_.end(), [&](const ParamSpec& p) { return p.key == key; });
     return it == params_.end() ? nullptr : &*it;
-}
-
-void ParamSchema::check(const std::string& key, double value) const {
-    const ParamSpec* spec = find(key);
-    SKELSEG_ASSERT(spec != nullptr, "options checked against an unknown key");
-    if (!std::isfinite(value) || (spec->min && value < *spec->min) || (spec->max && value > *spec->max))
-        throw ConfigError(fmt::format("{} = {}: must be {}", key, value, spec->allowed()));
 }
 
 void check_range(const std::string& name, double value, double min, double max) {
@@ -106,14 +93,14 @@ void check_range(const std::string& name, double value, double min, double max) 
         throw ConfigError(fmt::format("{} = {}: must be a number in [{}, {}]", name, value, min, max));
 }
 
-std::vector<const ParamSpec*> ParamSchema::selected(const std::string& prefix, const ParamSchema* except) const {
+std::vector<const ParamSpec*> ConfigSchema::selected(const std::string& prefix, const ConfigSchema* except) const {
     std::vector<const ParamSpec*> out;
     for (const auto& p : params_)
         if (p.key.rfind(prefix, 0) == 0 && !(except && except->find(p.key))) out.push_back(&p);
     return out;
 }
 
-std::string ParamSchema::describe(const ParamSchema* except) const {
+std::string ConfigSchema::describe(const ConfigSchema* except) const {
     const std::vector<const ParamSpec*> keys = selected("", except);
     std::size_t width = 0;
     for (const ParamSpec* p : keys) width = std::max(width, p->key.size());
@@ -124,7 +111,7 @@ std::string ParamSchema::describe(const ParamSchema* except) const {
     return s;
 }
 
-std::string ParamSchema::markdown(const std::string& prefix, const ParamSchema* except) const {
+std::string ConfigSchema::markdown(const std::string& prefix, const ConfigSchema* except) const {
     auto cell = [](const std::string& text) {
         std::string out;
         for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
@@ -137,7 +124,7 @@ std::string ParamSchema::markdown(const std::string& prefix, const ParamSchema* 
     return s;
 }
 
-Config::Config(const ParamSchema& schema) : schema_(std::make_shared<const ParamSchema>(schema)) {
+Config::Config(const ConfigSchema& schema) : schema_(std::make_shared<const ConfigSchema>(schema)) {
     for (const auto& p : schema.params()) values_.emplace(p.key, p.default_value);
 }
 
@@ -327,7 +314,7 @@ void apply_config_file(Config& config, const std::filesystem::path& file, const 
     }
 }
 
-Config resolve_config(const ParamSchema& schema, const std::optional<std::filesystem::path>& file,
+Config resolve_config(const ConfigSchema& schema, const std::optional<std::filesystem::path>& file,
                       const std::vector<std::string>& overrides) {
     Config config(schema);
     if (file) apply_config_file(config, *file, {});

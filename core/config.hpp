@@ -35,39 +35,37 @@ struct ParamSpec {
     std::string allowed() const;
 };
 
-//! The keys a command reads, in declaration order.
-class ParamSchema {
+template <class Options>
+class OptionKeys;
+
+//! The keys a command reads, in declaration order: what a Config checks its values against.
+//! Only OptionKeys (core/options.hpp) declares keys, each from an options struct's field with
+//! that field's default, so every key has one declaration and one default; a command that
+//! reads several stages merges their schemas.
+class ConfigSchema {
 public:
-    //! Adds a bool key.
-    ParamSchema& add_bool(std::string key, bool def, std::string help);
-    //! Adds an integer key with its inclusive range.
-    ParamSchema& add_int(std::string key, std::int64_t def, std::int64_t min, std::int64_t max, std::string help);
-    //! Adds a number key with its inclusive range.
-    ParamSchema& add_double(std::string key, double def, double min, double max, std::string help);
-    //! Adds a string key, free text when `choices` is empty.
-    ParamSchema& add_string(std::string key, std::string def, std::vector<std::string> choices, std::string help);
-    //! Adds a key (a duplicate key is a programming error).
-    ParamSchema& add(ParamSpec spec);
-    //! Adds every key of another schema (duplicates are a programming error).
-    ParamSchema& merge(const ParamSchema& other);
+    //! Adds every key of another schema. A key both hold must be the same key (one concept,
+    //! one default: `weights.*` in the segmentation and the binary cut); a key of the same name
+    //! with another default, range or help is a programming error.
+    ConfigSchema& merge(const ConfigSchema& other);
 
     //! The key's spec, or nullptr.
     const ParamSpec* find(const std::string& key) const;
-    //! Throws ConfigError naming the key and its range where `value` (an options struct's field
-    //! for that key) is not finite or out of the key's range: the options' validate() uses the
-    //! ranges the config uses. An unknown key is a programming error.
-    void check(const std::string& key, double value) const;
     //! Every key, in declaration order.
     const std::vector<ParamSpec>& params() const { return params_; }
     //! One line per key: key, default, allowed values, help; none of the keys in `except`.
-    std::string describe(const ParamSchema* except = nullptr) const;
+    std::string describe(const ConfigSchema* except = nullptr) const;
     //! A Markdown table of the keys (key, default, allowed values, meaning), in declaration order;
     //! only the keys whose name starts with `prefix`, and none of those in `except`.
-    std::string markdown(const std::string& prefix = "", const ParamSchema* except = nullptr) const;
+    std::string markdown(const std::string& prefix = "", const ConfigSchema* except = nullptr) const;
 
 private:
+    template <class Options>
+    friend class OptionKeys;
+    //! Adds a key (a duplicate key is a programming error).
+    ConfigSchema& add(ParamSpec spec);
     //! The keys whose name starts with `prefix` and that `except` (if any) does not hold.
-    std::vector<const ParamSpec*> selected(const std::string& prefix, const ParamSchema* except) const;
+    std::vector<const ParamSpec*> selected(const std::string& prefix, const ConfigSchema* except) const;
 
     std::vector<ParamSpec> params_;
 };
@@ -80,7 +78,7 @@ void check_range(const std::string& name, double value, double min, double max);
 class Config {
 public:
     //! Every key at its default.
-    explicit Config(const ParamSchema& schema);
+    explicit Config(const ConfigSchema& schema);
 
     //! A bool key's value.
     bool get_bool(const std::string& key) const;
@@ -99,7 +97,7 @@ public:
     void set_from_string(const std::string& key, const std::string& text);
 
     //! The keys this config holds.
-    const ParamSchema& schema() const { return *schema_; }
+    const ConfigSchema& schema() const { return *schema_; }
     //! Every value as a TOML document (dotted keys as tables), as runs write `config.toml`.
     std::string to_toml() const;
     //! Every value as a JSON object keyed by the dotted keys.
@@ -107,12 +105,12 @@ public:
 
 private:
     const ParamValue& get(const std::string& key) const;
-    std::shared_ptr<const ParamSchema> schema_;  // a copy: a Config never outlives its schema
+    std::shared_ptr<const ConfigSchema> schema_;  // a copy: a Config never outlives its schema
     std::map<std::string, ParamValue> values_;
 };
 
 //! Defaults, then the TOML file (if any), then each `key=value` override in order.
-Config resolve_config(const ParamSchema& schema, const std::optional<std::filesystem::path>& file,
+Config resolve_config(const ConfigSchema& schema, const std::optional<std::filesystem::path>& file,
                       const std::vector<std::string>& overrides);
 
 //! Applies the parameters of a TOML file to `config`, ignoring the top-level tables named in

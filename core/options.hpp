@@ -146,8 +146,8 @@ public:
     }
 
     //! The keys with their defaults, ranges and help, in declaration order.
-    ParamSchema schema() const {
-        ParamSchema s;
+    ConfigSchema schema() const {
+        ConfigSchema s;
         for (const auto& k : keys_) s.add(k.spec);
         return s;
     }

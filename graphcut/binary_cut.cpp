@@ -26,7 +26,7 @@ const OptionKeys<BinaryCutOptions>& cut_keys() {
     return keys;
 }
 
-ParamSchema cut_schema() {
+ConfigSchema cut_schema() {
     return cut_keys().schema();
 }
 BinaryCutOptions cut_options(const Config& c) {

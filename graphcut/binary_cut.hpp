@@ -57,7 +57,7 @@ int parse_vertex(const TriMesh& mesh, const std::string& spec);
 //! cut.* and weights.* keys: each key's field, default, range and help.
 const OptionKeys<BinaryCutOptions>& cut_keys();
 //! The schema of cut_keys().
-ParamSchema cut_schema();
+ConfigSchema cut_schema();
 //! The options of a resolved config holding cut_schema() keys.
 BinaryCutOptions cut_options(const Config& config);
 

@@ -153,7 +153,7 @@ const OptionKeys<BoundaryOptions>& boundary_keys() {
     return keys;
 }
 
-ParamSchema boundary_schema() {
+ConfigSchema boundary_schema() {
     return boundary_keys().schema();
 }
 

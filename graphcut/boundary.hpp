@@ -93,7 +93,7 @@ double zone_half_width(const BoundaryOptions& options, double voxel_size, double
 //! zone.* , contour.* and boundary.* keys: each key's field, default, range and help.
 const OptionKeys<BoundaryOptions>& boundary_keys();
 //! The schema of boundary_keys().
-ParamSchema boundary_schema();
+ConfigSchema boundary_schema();
 //! The options of a resolved config holding boundary_schema() keys.
 BoundaryOptions boundary_options(const Config& config);
 //! The edge weight the options' min cut reads, or none (the curvature capacity, the contour method).

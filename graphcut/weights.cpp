@@ -104,7 +104,7 @@ const OptionKeys<WeightOptions>& weight_keys() {
     return keys;
 }
 
-ParamSchema weight_schema() {
+ConfigSchema weight_schema() {
     return weight_keys().schema();
 }
 void WeightOptions::validate() const {

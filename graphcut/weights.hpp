@@ -48,7 +48,7 @@ std::vector<std::pair<std::string, EdgeWeight>> edge_weight_names();
 //! weights.* keys: each key's field, default, range and help.
 const OptionKeys<WeightOptions>& weight_keys();
 //! The schema of weight_keys().
-ParamSchema weight_schema();
+ConfigSchema weight_schema();
 //! The options of a resolved config holding weight_schema() keys.
 WeightOptions weight_options(const Config& config);
 

@@ -180,7 +180,7 @@ const OptionKeys<CacheOptions>& cache_keys() {
     return keys;
 }
 
-ParamSchema cache_schema() {
+ConfigSchema cache_schema() {
     return cache_keys().schema();
 }
 
@@ -193,7 +193,7 @@ CacheKey upstream_key(const TriangleSoup& soup, const VoxelizeOptions& voxel, co
     b.value(static_cast<std::uint64_t>(soup.triangles.size()));
     for (const auto& t : soup.triangles) b.value(t);
     // Each key with its value as a config writes it.
-    static const ParamSchema schema = voxel_schema().merge(field_schema()).merge(skeleton_schema());
+    static const ConfigSchema schema = voxel_schema().merge(field_schema()).merge(skeleton_schema());
     Config values(schema);
     voxel_keys().write(voxel, values);
     field_keys().write(field, values);

@@ -43,6 +43,6 @@ std::optional<StageCache> stage_cache(const CacheOptions& options);
 
 //! The cache.* keys: each key's field, default, range and help.
 const OptionKeys<CacheOptions>& cache_keys();
-ParamSchema cache_schema();
+ConfigSchema cache_schema();
 
 }  // namespace skelseg

@@ -301,8 +301,8 @@ const OptionKeys<SegmentOptions>& segment_keys() {
     return keys;
 }
 
-const ParamSchema& segment_schema() {
-    static const ParamSchema schema = segment_keys().schema();
+const ConfigSchema& segment_schema() {
+    static const ConfigSchema schema = segment_keys().schema();
     return schema;
 }
 

@@ -90,7 +90,7 @@ struct SegmentOptions {
 //! contour.*, boundary.*, weights.*, cache.*, salience.*, hierarchy.*, crease.*, segment.*, output.*.
 const OptionKeys<SegmentOptions>& segment_keys();
 //! The schema of segment_keys(): every key with its default, range and help.
-const ParamSchema& segment_schema();
+const ConfigSchema& segment_schema();
 //! The options of a resolved config holding segment_schema() keys.
 SegmentOptions segment_options(const Config& config);
 

@@ -149,7 +149,7 @@ void flatten(const py::dict& d, const std::string& prefix, std::vector<std::stri
 }
 
 // Defaults, then `config` (a dict or a TOML path), then the keyword overrides.
-Config resolve(const ParamSchema& schema, const py::object& config, const py::dict& overrides,
+Config resolve(const ConfigSchema& schema, const py::object& config, const py::dict& overrides,
                const std::vector<std::string>& last = {}) {
     std::optional<std::filesystem::path> file;
     std::vector<std::string> sets;

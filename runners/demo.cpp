@@ -21,16 +21,20 @@
 namespace skelseg {
 namespace fs = std::filesystem;
 
-const ParamSchema& demo_schema() {
-    static const ParamSchema schema = [] {
-        ParamSchema s;
-        s.add_string("demo.shapes", "all", {}, "comma-separated built-in shapes to run, or 'all'")
-            .add_int("demo.resolution", 64, 16, 512,
-                     "grid resolution the shapes are meshed at (a thin shape whose own default is finer than 96: that "
-                     "default)");
-        s.merge(segment_schema());
-        return s;
-    }();
+const OptionKeys<DemoOptions>& demo_keys() {
+    using O = DemoOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .text("demo.shapes", &O::shapes, {}, "comma-separated built-in shapes to run, or 'all'")
+            .number("demo.resolution", &O::resolution, 16, 512,
+                    "grid resolution the shapes are meshed at (a thin shape whose own default is finer than 96: that "
+                    "default)")
+            .nest(&O::segment, segment_keys());
+    return keys;
+}
+
+const ConfigSchema& demo_schema() {
+    static const ConfigSchema schema = demo_keys().schema();
     return schema;
 }
 
@@ -48,44 +52,37 @@ std::vector<std::string> selected_shapes(const std::string& spec) {
     std::stringstream ss(spec);
     for (std::string item; std::getline(ss, item, ',');) {
         if (item.empty()) continue;
-        shape_schema(item);  // throws InputError naming the known shapes
+        shape_defaults(item);  // throws InputError naming the known shapes
         out.push_back(item);
     }
     if (out.empty()) throw ConfigError("config key 'demo.shapes' names no shape");
     return out;
 }
 
-DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Config& config) {
-    const std::int64_t resolution = config.get_int("demo.resolution");
+// The shape's parameters: its defaults at the demo's resolution; a shape thinner than that
+// resolution can mesh (the glasses' frame) keeps its own, finer default.
+ShapeParams demo_shape(const std::string& name, int resolution) {
+    ShapeParams params = shape_defaults(name);
+    std::visit([&](auto& s) { s.resolution = std::max(resolution, s.resolution > 96 ? s.resolution : 0); }, params);
+    return params;
+}
+
+DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const DemoOptions& options) {
     DemoShapeResult r;
     r.shape = name;
     const auto t0 = Clock::now();
-    Config params(shape_schema(name));
-    // A shape thinner than demo.resolution can mesh (the glasses' frame) keeps its own, finer default.
-    params.set("resolution",
-               std::max(resolution, params.get_int("resolution") > 96 ? params.get_int("resolution") : 0));
-    ShapeResult shape = make_shape(name, params);
+    const ShapeParams params = demo_shape(name, options.resolution);
+    ShapeResult shape = make_shape(params);
     const MeshInfo info = analyze_mesh(soup_of(shape.mesh));
 
     write_coloured_ply(dir / "mesh.ply", shape.mesh, label_colours(shape.labels));
     write_seg(dir / "labels.seg", shape.labels);
     write_text_atomically(dir / "info.json", to_json(info).dump(2) + "\n");
-    write_config(dir / "shape.toml", params, fmt::format("skelseg shape {}", name));
+    write_config(dir / "shape.toml", shape_config(params), fmt::format("skelseg shape {}", name));
 
-    // The segmentation, with the demo's values of every segment key; its level 0 keeps the field
+    // The segmentation, with the demo's segmentation options; its level 0 keeps the field
     // (output.grids), so the voxels, the field and the skeleton are computed once.
-    Config seg(segment_schema());
-    for (const auto& spec : segment_schema().params()) {
-        if (std::holds_alternative<bool>(spec.default_value))
-            seg.set(spec.key, config.get_bool(spec.key));
-        else if (std::holds_alternative<std::int64_t>(spec.default_value))
-            seg.set(spec.key, config.get_int(spec.key));
-        else if (std::holds_alternative<double>(spec.default_value))
-            seg.set(spec.key, config.get_double(spec.key));
-        else
-            seg.set(spec.key, config.get_string(spec.key));
-    }
-    SegmentOptions seg_options = segment_options(seg);
+    SegmentOptions seg_options = options.segment;
     seg_options.output.grids = true;
     SegmentResult segmented = segment_mesh(shape.mesh, seg_options);
     SegmentLevel& top = segmented.levels.front();
@@ -102,6 +99,8 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
     r.field_seconds = field.seconds_charges + field.seconds_sum + field.seconds_post;
     top.mask.reset();  // the grids are the demo's own outputs, not the segment folder's
     top.field.reset();
+    Config seg(segment_schema());
+    segment_keys().write(options.segment, seg);
     write_segmentation(dir / "segment", shape.mesh, segmented, seg, {{"shape", name}});
     r.parts_segmented = segmented.parts;
     r.one_minus_rand = score_segmentation(shape.mesh, segmented.labels, shape.labels).rand_index;
@@ -121,15 +120,18 @@ DemoShapeResult run_shape(const std::string& name, const fs::path& dir, const Co
 
 }  // namespace
 
-DemoResult run_demo(const fs::path& out_dir, const Config& config) {
+DemoResult run_demo(const fs::path& out_dir, const DemoOptions& options) {
+    demo_keys().validate(options);
     DemoResult result;
     result.out_dir = out_dir;
-    const auto shapes = selected_shapes(config.get_string("demo.shapes"));
+    const auto shapes = selected_shapes(options.shapes);
+    Config config(demo_schema());
+    demo_keys().write(options, config);
     write_config(out_dir / "config.toml", config, "skelseg demo");
     for (const auto& name : shapes) {
         DemoShapeResult r;
         try {
-            r = run_shape(name, out_dir / name, config);
+            r = run_shape(name, out_dir / name, options);
         } catch (const std::exception& e) {
             r.shape = name;
             r.ok = false;

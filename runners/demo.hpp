@@ -2,6 +2,8 @@
 //! `skelseg demo`: the main job on the built-in shapes, running every stage that exists.
 
 #include "core/config.hpp"
+#include "core/options.hpp"
+#include "pipeline/segment_options.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -11,8 +13,17 @@
 
 namespace skelseg {
 
-//! demo.* parameters.
-const ParamSchema& demo_schema();
+//! What `skelseg demo` runs: which shapes, meshed how finely, segmented how.
+struct DemoOptions {
+    std::string shapes = "all";  //!< demo.shapes: comma-separated built-in shapes, or "all"
+    int resolution = 64;         //!< demo.resolution: the grid the shapes are meshed at
+    SegmentOptions segment;      //!< every segmentation key
+};
+
+//! demo.* and every segmentation key.
+const OptionKeys<DemoOptions>& demo_keys();
+//! The schema of demo_keys().
+const ConfigSchema& demo_schema();
 
 //! What the demo found for one built-in shape, against what the shape has.
 struct DemoShapeResult {
@@ -52,6 +63,7 @@ struct DemoResult {
 //! voxel.resolution), `skeleton/` (the skeleton's outputs, see write_skeleton) and `segment/`
 //! (the segmentation's outputs, see write_segmentation). A shape that fails is recorded with its error and the others
 //! go on. Writes `out_dir/summary.json` and `out_dir/config.toml`.
-DemoResult run_demo(const std::filesystem::path& out_dir, const Config& config);
+//! Throws ConfigError for an option outside its key's range and InputError for an unknown shape.
+DemoResult run_demo(const std::filesystem::path& out_dir, const DemoOptions& options);
 
 }  // namespace skelseg

@@ -22,19 +22,26 @@ namespace {
 struct Variant {
     std::string name;
     std::string description;
-    std::vector<std::string> shape_sets;  // duo-spheres parameters
+    DuoSpheresShape shape;
 };
 
 const std::vector<Variant>& variants() {
-    static const std::vector<Variant> v = {
-        {"default", "two unit spheres, overlap 0.25, resolution 64", {}},
-        {"overlap-0.1", "shallow overlap (0.1 of the diameter)", {"overlap=0.1"}},
-        {"overlap-0.45", "deep overlap (0.45 of the diameter)", {"overlap=0.45"}},
-        {"coarse", "coarse tessellation (resolution 32)", {"resolution=32"}},
-        {"fine", "fine tessellation (resolution 128)", {"resolution=128"}},
-        {"smooth-join", "the crease rounded by a fillet of radius 0.3", {"blend=0.3"}},
-        {"unequal", "second sphere of radius 0.6", {"radius2=0.6"}},
-    };
+    static const std::vector<Variant> v = [] {
+        auto with = [](auto change) {
+            DuoSpheresShape s;
+            change(s);
+            return s;
+        };
+        return std::vector<Variant>{
+            {"default", "two unit spheres, overlap 0.25, resolution 64", DuoSpheresShape{}},
+            {"overlap-0.1", "shallow overlap (0.1 of the diameter)", with([](auto& s) { s.overlap = 0.1; })},
+            {"overlap-0.45", "deep overlap (0.45 of the diameter)", with([](auto& s) { s.overlap = 0.45; })},
+            {"coarse", "coarse tessellation (resolution 32)", with([](auto& s) { s.resolution = 32; })},
+            {"fine", "fine tessellation (resolution 128)", with([](auto& s) { s.resolution = 128; })},
+            {"smooth-join", "the crease rounded by a fillet of radius 0.3", with([](auto& s) { s.blend = 0.3; })},
+            {"unequal", "second sphere of radius 0.6", with([](auto& s) { s.radius2 = 0.6; })},
+        };
+    }();
     return v;
 }
 
@@ -44,9 +51,9 @@ struct Seam {
     double distance(const TriMesh::Point& p) const { return std::hypot(p[0] - x0, std::hypot(p[1], p[2]) - rho); }
 };
 
-Seam seam_of(const Config& shape) {
-    const double r1 = shape.get_double("radius"), r2 = shape.get_double("radius2");
-    const double d = duo_spheres_distance(r1, r2, shape.get_double("overlap"));
+Seam seam_of(const DuoSpheresShape& shape) {
+    const double r1 = shape.radius, r2 = shape.radius2;
+    const double d = duo_spheres_distance(r1, r2, shape.overlap);
     Seam s;
     s.x0 = (d * d + r1 * r1 - r2 * r2) / (2 * d);
     s.rho = std::sqrt(std::max(r1 * r1 - s.x0 * s.x0, 0.0));
@@ -90,17 +97,26 @@ const char* paper_mark(const std::string& w) {
 
 }  // namespace
 
-ParamSchema duo_spheres_study_schema() {
-    ParamSchema s;
-    s.add_string("study.variants", "all", {}, "comma-separated variants to run, or 'all'")
-        .add_int("study.random_pairs", 20, 0, 10000,
-                 "random terminal pairs per variant and weight (one vertex per sphere)")
-        .add_int("study.seed", 1, 0, std::numeric_limits<std::int32_t>::max(), "seed of the random terminal pairs")
-        .add_double("study.success_iou", 0.9, 0.5, 1.0,
+const OptionKeys<StudyOptions>& duo_spheres_study_keys() {
+    using O = StudyOptions;
+    static const auto keys =
+        OptionKeys<O>()
+            .text("study.variants", &O::variants, {}, "comma-separated variants to run, or 'all'")
+            .number("study.random_pairs", &O::random_pairs, 0, 10000,
+                    "random terminal pairs per variant and weight (one vertex per sphere)")
+            .number("study.seed", &O::seed, 0, std::numeric_limits<std::int32_t>::max(),
+                    "seed of the random terminal pairs")
+            .number("study.success_iou", &O::success_iou, 0.5, 1.0,
                     "a cut succeeds when each side's IoU with its sphere reaches this")
-        .add_string("study.graph", "vertices", {"vertices", "faces"}, "cut the vertex graph or the face graph");
-    s.merge(weight_schema());
-    return s;
+            .choice("study.graph", &O::graph, {{"vertices", CutGraphKind::Vertices}, {"faces", CutGraphKind::Faces}},
+                    "cut the vertex graph or the face graph")
+            .nest(&O::weights, weight_keys());
+    return keys;
+}
+
+const ConfigSchema& duo_spheres_study_schema() {
+    static const ConfigSchema schema = duo_spheres_study_keys().schema();
+    return schema;
 }
 
 namespace {
@@ -125,7 +141,7 @@ std::vector<Variant> chosen_variants(const std::string& spec) {
 
 // One variant's shape and terminals.
 struct StudyShape {
-    Config params;
+    DuoSpheresShape params;
     ShapeResult shape;
     Seam seam;
     double mean_edge = 0.0;
@@ -134,8 +150,7 @@ struct StudyShape {
 };
 
 StudyShape study_shape(const Variant& variant, std::size_t pairs, std::uint64_t seed) {
-    StudyShape s{resolve_config(shape_schema("duo-spheres"), std::nullopt, variant.shape_sets), {}, {}, 0.0, 0, 0, {}};
-    s.shape = make_shape("duo-spheres", s.params);
+    StudyShape s{variant.shape, make_shape(variant.shape), {}, 0.0, 0, 0, {}};
     const TriMesh& mesh = s.shape.mesh;
     s.seam = seam_of(s.params);
     s.mean_edge = analyze_mesh(soup_of(mesh)).mean_edge_length;
@@ -257,26 +272,29 @@ nlohmann::json rows_json(const StudyResult& result) {
 
 }  // namespace
 
-StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::path& out_dir) {
-    const std::vector<Variant> chosen = chosen_variants(config.get_string("study.variants"));
+StudyResult run_duo_spheres_study(const StudyOptions& options, const std::filesystem::path& out_dir) {
+    duo_spheres_study_keys().validate(options);
+    const std::vector<Variant> chosen = chosen_variants(options.variants);
     BinaryCutOptions cut_opts;
-    cut_opts.weights = weight_options(config);
-    cut_opts.graph = config.get_string("study.graph") == "faces" ? CutGraphKind::Faces : CutGraphKind::Vertices;
-    const auto pairs = static_cast<std::size_t>(config.get_int("study.random_pairs"));
-    const double threshold = config.get_double("study.success_iou");
+    cut_opts.weights = options.weights;
+    cut_opts.graph = options.graph;
+    const auto pairs = static_cast<std::size_t>(options.random_pairs);
+    const double threshold = options.success_iou;
+    Config config(duo_spheres_study_schema());
+    duo_spheres_study_keys().write(options, config);
 
     StudyResult result;
     nlohmann::json variants_json = nlohmann::json::array();
     Progress progress("duo-spheres study", chosen.size() * all_edge_weights().size());
     for (const auto& variant : chosen) {
-        const StudyShape s = study_shape(variant, pairs, static_cast<std::uint64_t>(config.get_int("study.seed")));
+        const StudyShape s = study_shape(variant, pairs, static_cast<std::uint64_t>(options.seed));
         variants_json.push_back({{"name", variant.name},
                                  {"description", variant.description},
                                  {"vertices", s.shape.mesh.n_vertices()},
                                  {"faces", s.shape.mesh.n_faces()},
                                  {"mean_edge_length", s.mean_edge},
                                  {"salient_terminals", {s.pole1, s.pole2}},
-                                 {"shape", s.params.to_json()}});
+                                 {"shape", shape_config(s.params).to_json()}});
         for (EdgeWeight w : all_edge_weights()) {
             cut_opts.weight = w;
             result.rows.push_back(study_row(variant, s, cut_opts, threshold));

@@ -4,6 +4,9 @@
 //! random pairs), on several variants of the object.
 
 #include "core/config.hpp"
+#include "core/options.hpp"
+#include "graphcut/binary_cut.hpp"
+#include "graphcut/weights.hpp"
 
 #include <filesystem>
 #include <string>
@@ -11,8 +14,21 @@
 
 namespace skelseg {
 
-//! study.* keys (with weights.*).
-ParamSchema duo_spheres_study_schema();
+//! What the study runs: which variants of the object, how many random terminal pairs, when a
+//! cut counts as a success, on which graph, with which weights' options.
+struct StudyOptions {
+    std::string variants = "all";                 //!< study.variants: comma-separated, or "all"
+    int random_pairs = 20;                        //!< study.random_pairs: per variant and weight
+    int seed = 1;                                 //!< study.seed: of the random pairs
+    double success_iou = 0.9;                     //!< study.success_iou: each side's IoU with its sphere
+    CutGraphKind graph = CutGraphKind::Vertices;  //!< study.graph
+    WeightOptions weights;                        //!< weights.*
+};
+
+//! study.* keys and weights.*.
+const OptionKeys<StudyOptions>& duo_spheres_study_keys();
+//! The schema of duo_spheres_study_keys().
+const ConfigSchema& duo_spheres_study_schema();
 
 //! One weight on one variant of the duo-spheres object: a row of Table 2.
 struct StudyRow {
@@ -35,6 +51,7 @@ struct StudyResult {
 };
 
 //! Runs the study and writes table2.csv, table2.md, report.json and config.toml into out_dir.
-StudyResult run_duo_spheres_study(const Config& config, const std::filesystem::path& out_dir);
+//! Throws ConfigError for an option outside its key's range or an unknown variant.
+StudyResult run_duo_spheres_study(const StudyOptions& options, const std::filesystem::path& out_dir);
 
 }  // namespace skelseg

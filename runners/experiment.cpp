@@ -283,7 +283,7 @@ void run_one(const ExperimentInput& input, const Config& config, const fs::path&
 // The parameters that decide a run's results: all but the stage cache's (cache.*: it changes
 // how long a run takes, not what it finds).
 nlohmann::json deciding_parameters(nlohmann::json parameters) {
-    static const ParamSchema cache = cache_schema();
+    static const ConfigSchema cache = cache_schema();
     for (const auto& p : cache.params()) parameters.erase(p.key);
     return parameters;
 }

@@ -31,16 +31,13 @@ namespace skelseg {
 namespace {
 
 // Every key of the segmentation and of the binary cut (weights.* are in both).
-ParamSchema serve_schema() {
-    ParamSchema all = segment_schema();
-    const ParamSchema cut = cut_schema();
-    for (const auto& p : cut.params())
-        if (all.find(p.key) == nullptr) all.add(p);
-    return all;
+ConfigSchema serve_schema() {
+    ConfigSchema all = segment_schema();
+    return all.merge(cut_schema());
 }
 
 // A config of `schema` holding the values `from` has for its keys.
-Config narrowed(const Config& from, const ParamSchema& schema) {
+Config narrowed(const Config& from, const ConfigSchema& schema) {
     Config c(schema);
     for (const auto& p : schema.params())
         if (from.schema().find(p.key) != nullptr) {

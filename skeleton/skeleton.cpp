@@ -377,13 +377,13 @@ const OptionKeys<SkeletonOptions>& skeleton_keys() {
     return keys;
 }
 
-ParamSchema skeleton_schema() {
+ConfigSchema skeleton_schema() {
     return skeleton_keys().schema();
 }
 
-const ParamSchema& skeleton_command_schema() {
-    static const ParamSchema schema = [] {
-        ParamSchema s = volume_schema();
+const ConfigSchema& skeleton_command_schema() {
+    static const ConfigSchema schema = [] {
+        ConfigSchema s = volume_schema();
         s.merge(skeleton_schema());
         return s;
     }();

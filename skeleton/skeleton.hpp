@@ -96,9 +96,9 @@ SkeletonResult compute_skeleton(const ForceField& field, const SkeletonOptions& 
 //! skeleton.* keys: each key's field, default, range and help.
 const OptionKeys<SkeletonOptions>& skeleton_keys();
 //! The schema of skeleton_keys().
-ParamSchema skeleton_schema();
+ConfigSchema skeleton_schema();
 //! The keys of `skelseg skeleton`: volume_schema() and skeleton_schema().
-const ParamSchema& skeleton_command_schema();
+const ConfigSchema& skeleton_command_schema();
 //! The options of a resolved config holding skeleton_schema() keys.
 SkeletonOptions skeleton_options(const Config& config);
 

@@ -118,7 +118,7 @@ const OptionKeys<SweepOptions>& sweep_keys() {
     return keys;
 }
 
-ParamSchema sweep_schema() {
+ConfigSchema sweep_schema() {
     return sweep_keys().schema();
 }
 SweepOptions sweep_options(const Config& c) {

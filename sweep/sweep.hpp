@@ -63,7 +63,7 @@ struct SweepOptions {
 //! sweep.* keys: each key's field, default, range and help.
 const OptionKeys<SweepOptions>& sweep_keys();
 //! The schema of sweep_keys().
-ParamSchema sweep_schema();
+ConfigSchema sweep_schema();
 //! The options of a resolved config holding sweep_schema() keys.
 SweepOptions sweep_options(const Config& config);
 

@@ -693,15 +693,15 @@ const OptionKeys<FieldOptions>& field_keys() {
     return keys;
 }
 
-ParamSchema field_schema() {
+ConfigSchema field_schema() {
     return field_keys().schema();
 }
 void FieldOptions::validate() const {
     field_keys().validate(*this);
 }
-const ParamSchema& volume_schema() {
-    static const ParamSchema schema = [] {
-        ParamSchema s = voxel_schema();
+const ConfigSchema& volume_schema() {
+    static const ConfigSchema schema = [] {
+        ConfigSchema s = voxel_schema();
         s.merge(field_schema());
         return s;
     }();
@@ -709,7 +709,7 @@ const ParamSchema& volume_schema() {
 }
 
 VoxelizeOptions volume_voxelize_options(const Config& config) {
-    return voxelize_options(config, static_cast<int>(config.get_int("charges.layers")));
+    return voxelize_options(config, field_options(config).charge_layers);
 }
 
 VoxelizeResult voxelize_for_field(const TriangleSoup& soup, const Config& config) {

@@ -87,9 +87,9 @@ ForceField compute_field(const InteriorMask& mask, const FieldOptions& options =
 //! range and help.
 const OptionKeys<FieldOptions>& field_keys();
 //! The schema of field_keys().
-ParamSchema field_schema();
+ConfigSchema field_schema();
 //! The keys of `skelseg voxelize` and `skelseg field`: voxel_schema() and field_schema().
-const ParamSchema& volume_schema();
+const ConfigSchema& volume_schema();
 //! The voxel options of a resolved config holding volume_schema() keys: padded for its
 //! charges.layers.
 VoxelizeOptions volume_voxelize_options(const Config& config);

@@ -1,6 +1,7 @@
 #include "voxel/shapes.hpp"
 
 #include "core/errors.hpp"
+#include "core/options.hpp"
 #include "core/progress.hpp"
 #include "voxel/vdb_common.hpp"
 
@@ -19,6 +20,8 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <utility>
+#include <variant>
 
 namespace skelseg {
 namespace {
@@ -164,214 +167,270 @@ double smooth_min(double a, double b, double k) {
 }
 
 // ------------------------------------------------------------------------------ registry
-struct ShapeDef {
-    std::string name;
-    std::string description;
-    ParamSchema schema;
-    std::function<ShapeSpec(const Config&)> build;
-};
-
-void add_common(ParamSchema& s, std::int64_t resolution) {
-    s.add_int("resolution", resolution, 16, 512, "voxels along the longest side of the grid it is meshed at")
-        .add_int("seed", 0, 0, std::numeric_limits<std::int32_t>::max(), "seed of the random perturbation")
-        .add_double("perturb", 0.0, 0.0, 0.2,
-                    "random relative change of every primitive's sizes and position (0: none)");
-}
-
 [[noreturn]] void invalid(const std::string& shape, const std::string& why) {
     throw InputError(fmt::format("shape '{}': {}", shape, why));
 }
 
-ShapeDef duo_spheres_shape() {
-    ShapeDef d{"duo-spheres", "two overlapping spheres (the duo-spheres paper's test object)", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the first sphere")
-        .add_double("radius2", 1.0, 0.05, 100.0, "radius of the second sphere")
-        .add_double("overlap", 0.25, 0.02, 0.9, "depth of the overlap as a fraction of the smaller diameter")
-        .add_double("blend", 0.0, 0.0, 100.0, "radius of a smooth fillet at the join (0: the sharp crease)");
-    d.build = [](const Config& c) {
-        const double r1 = c.get_double("radius"), r2 = c.get_double("radius2");
-        const double dist = duo_spheres_distance(r1, r2, c.get_double("overlap"));
-        ShapeSpec spec{{sphere({0, 0, 0}, r1, 0), sphere({dist, 0, 0}, r2, 1)}, {"sphere-1", "sphere-2"}, 0};
-        spec.blend = c.get_double("blend");
-        return spec;
-    };
-    return d;
+// What the registry knows of a shape's struct S: its name, what it is, its config keys and
+// its primitives. Each key's default is S's own.
+template <class S>
+struct Def;
+
+// The keys every shape has, first.
+template <class S>
+OptionKeys<S> common_keys() {
+    OptionKeys<S> keys;
+    keys.number("resolution", &S::resolution, 16, 512, "voxels along the longest side of the grid it is meshed at")
+        .number("seed", &S::seed, 0, std::numeric_limits<std::int32_t>::max(), "seed of the random perturbation")
+        .number("perturb", &S::perturb, 0.0, 0.2,
+                "random relative change of every primitive's sizes and position (0: none)");
+    return keys;
 }
 
-ShapeDef dumbbell_shape() {
-    ShapeDef d{"dumbbell", "two spheres joined by a bar", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("radius", 1.0, 0.05, 100.0, "radius of the end spheres")
-        .add_double("bar_radius", 0.35, 0.01, 100.0, "radius of the bar")
-        .add_double("length", 4.0, 0.1, 1000.0, "distance between the sphere centres");
-    d.build = [](const Config& c) {
-        const double r = c.get_double("radius"), br = c.get_double("bar_radius"), len = c.get_double("length");
-        if (br >= r) invalid("dumbbell", "bar_radius must be smaller than radius");
-        if (len <= 2 * r) invalid("dumbbell", "length must exceed twice the radius so the bar shows");
-        return ShapeSpec{{sphere({0, 0, 0}, r, 0), capsule({0, 0, 0}, {len, 0, 0}, br, 1), sphere({len, 0, 0}, r, 2)},
+template <>
+struct Def<DuoSpheresShape> {
+    using S = DuoSpheresShape;
+    static constexpr const char* kName = "duo-spheres";
+    static constexpr const char* kDescription = "two overlapping spheres (the duo-spheres paper's test object)";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("radius", &S::radius, 0.05, 100.0, "radius of the first sphere")
+                .number("radius2", &S::radius2, 0.05, 100.0, "radius of the second sphere")
+                .number("overlap", &S::overlap, 0.02, 0.9, "depth of the overlap as a fraction of the smaller diameter")
+                .number("blend", &S::blend, 0.0, 100.0, "radius of a smooth fillet at the join (0: the sharp crease)");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double dist = duo_spheres_distance(s.radius, s.radius2, s.overlap);
+        ShapeSpec spec{
+            {sphere({0, 0, 0}, s.radius, 0), sphere({dist, 0, 0}, s.radius2, 1)}, {"sphere-1", "sphere-2"}, 0};
+        spec.blend = s.blend;
+        return spec;
+    }
+};
+
+template <>
+struct Def<DumbbellShape> {
+    using S = DumbbellShape;
+    static constexpr const char* kName = "dumbbell";
+    static constexpr const char* kDescription = "two spheres joined by a bar";
+    static const OptionKeys<S>& keys() {
+        static const auto k = common_keys<S>()
+                                  .number("radius", &S::radius, 0.05, 100.0, "radius of the end spheres")
+                                  .number("bar_radius", &S::bar_radius, 0.01, 100.0, "radius of the bar")
+                                  .number("length", &S::length, 0.1, 1000.0, "distance between the sphere centres");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        if (s.bar_radius >= s.radius) invalid(kName, "bar_radius must be smaller than radius");
+        if (s.length <= 2 * s.radius) invalid(kName, "length must exceed twice the radius so the bar shows");
+        return ShapeSpec{{sphere({0, 0, 0}, s.radius, 0), capsule({0, 0, 0}, {s.length, 0, 0}, s.bar_radius, 1),
+                          sphere({s.length, 0, 0}, s.radius, 2)},
                          {"end-1", "bar", "end-2"},
                          0};
-    };
-    return d;
-}
+    }
+};
 
-ShapeDef l_shape() {
-    ShapeDef d{"L", "the L-shaped object of the short-cut-rule paper: an upright bar on a foot", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("height", 3.0, 0.1, 1000.0, "height of the upright bar")
-        .add_double("length", 2.5, 0.1, 1000.0, "length of the foot")
-        .add_double("thickness", 1.0, 0.05, 1000.0, "thickness of both bars")
-        .add_double("rounding", 0.1, 0.0, 100.0, "radius of the rounded box edges");
-    d.build = [](const Config& c) {
-        const double h = c.get_double("height"), l = c.get_double("length"), t = c.get_double("thickness");
-        const double rr = c.get_double("rounding");
-        if (h <= t || l <= t) invalid("L", "height and length must exceed the thickness");
-        if (2 * rr >= t) invalid("L", "rounding must be less than half the thickness");
-        return ShapeSpec{{box({0, 0, 0}, {t, h, t}, rr, 0), box({0, 0, 0}, {l, t, t}, rr, 1)}, {"upright", "foot"}, 0};
-    };
-    return d;
-}
-
-ShapeDef t_shape() {
-    ShapeDef d{"T", "a crossbar on an upright stem", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("width", 3.0, 0.1, 1000.0, "length of the crossbar")
-        .add_double("height", 3.0, 0.1, 1000.0, "total height")
-        .add_double("thickness", 1.0, 0.05, 1000.0, "thickness of crossbar and stem")
-        .add_double("rounding", 0.1, 0.0, 100.0, "radius of the rounded box edges");
-    d.build = [](const Config& c) {
-        const double w = c.get_double("width"), h = c.get_double("height"), t = c.get_double("thickness");
-        const double rr = c.get_double("rounding");
-        if (w <= t || h <= t) invalid("T", "width and height must exceed the thickness");
-        if (2 * rr >= t) invalid("T", "rounding must be less than half the thickness");
-        return ShapeSpec{{box({-w / 2, h - t, 0}, {w / 2, h, t}, rr, 0), box({-t / 2, 0, 0}, {t / 2, h, t}, rr, 1)},
-                         {"crossbar", "stem"},
-                         0};
-    };
-    return d;
-}
-
-ShapeDef torus_shape() {
-    ShapeDef d{"torus", "a ring torus (genus 1)", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("major", 1.0, 0.05, 1000.0, "radius of the ring")
-        .add_double("minor", 0.35, 0.01, 1000.0, "radius of the tube");
-    d.build = [](const Config& c) {
-        if (c.get_double("minor") >= c.get_double("major")) invalid("torus", "minor must be smaller than major");
-        return ShapeSpec{{torus({0, 0, 0}, c.get_double("major"), c.get_double("minor"), 0)}, {"torus"}, 1};
-    };
-    return d;
-}
-
-ShapeDef double_torus_shape() {
-    ShapeDef d{"double-torus", "two ring tori fused side by side (genus 2)", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("major", 1.0, 0.05, 1000.0, "radius of each ring")
-        .add_double("minor", 0.35, 0.01, 1000.0, "radius of each tube")
-        .add_double("separation", 1.8, 0.01, 1000.0, "distance between the ring centres");
-    d.build = [](const Config& c) {
-        const double big = c.get_double("major"), r = c.get_double("minor"), s = c.get_double("separation");
-        if (r >= big) invalid("double-torus", "minor must be smaller than major");
-        if (s >= 2 * (big + r) || s - big <= r)
-            invalid("double-torus", fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
-                                                "so the tori fuse and both holes stay open",
-                                                big + r, 2 * (big + r)));
+template <>
+struct Def<LShape> {
+    using S = LShape;
+    static constexpr const char* kName = "L";
+    static constexpr const char* kDescription =
+        "the L-shaped object of the short-cut-rule paper: an upright bar on a foot";
+    static const OptionKeys<S>& keys() {
+        static const auto k = common_keys<S>()
+                                  .number("height", &S::height, 0.1, 1000.0, "height of the upright bar")
+                                  .number("length", &S::length, 0.1, 1000.0, "length of the foot")
+                                  .number("thickness", &S::thickness, 0.05, 1000.0, "thickness of both bars")
+                                  .number("rounding", &S::rounding, 0.0, 100.0, "radius of the rounded box edges");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double t = s.thickness;
+        if (s.height <= t || s.length <= t) invalid(kName, "height and length must exceed the thickness");
+        if (2 * s.rounding >= t) invalid(kName, "rounding must be less than half the thickness");
         return ShapeSpec{
-            {torus({-s / 2, 0, 0}, big, r, 0), torus({s / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
-    };
-    return d;
-}
+            {box({0, 0, 0}, {t, s.height, t}, s.rounding, 0), box({0, 0, 0}, {s.length, t, t}, s.rounding, 1)},
+            {"upright", "foot"},
+            0};
+    }
+};
 
-ShapeDef cup_shape() {
-    ShapeDef d{"cup",
-               "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)",
-               {},
-               {}};
-    add_common(d.schema, 96);
-    d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius of the body")
-        .add_double("height", 2.0, 0.05, 1000.0, "height of the body")
-        .add_double("wall", 0.12, 0.005, 100.0, "thickness of the wall and the bottom")
-        .add_double("handle_radius", 0.5, 0.01, 1000.0, "radius of the handle's arc (its centre line)")
-        .add_double("handle_thickness", 0.12, 0.005, 100.0, "radius of the handle's tube")
-        .add_double("handle_offset", 0.25, 0.0, 1000.0, "how far outside the wall the arc's centre lies");
-    d.build = [](const Config& c) {
-        const double r = c.get_double("radius"), h = c.get_double("height"), w = c.get_double("wall");
-        const double hr = c.get_double("handle_radius"), ht = c.get_double("handle_thickness"),
-                     off = c.get_double("handle_offset");
-        if (w >= r / 2 || 2 * w >= h) invalid("cup", "wall must be thinner than half the radius and half the height");
+template <>
+struct Def<TShape> {
+    using S = TShape;
+    static constexpr const char* kName = "T";
+    static constexpr const char* kDescription = "a crossbar on an upright stem";
+    static const OptionKeys<S>& keys() {
+        static const auto k = common_keys<S>()
+                                  .number("width", &S::width, 0.1, 1000.0, "length of the crossbar")
+                                  .number("height", &S::height, 0.1, 1000.0, "total height")
+                                  .number("thickness", &S::thickness, 0.05, 1000.0, "thickness of crossbar and stem")
+                                  .number("rounding", &S::rounding, 0.0, 100.0, "radius of the rounded box edges");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double w = s.width, h = s.height, t = s.thickness;
+        if (w <= t || h <= t) invalid(kName, "width and height must exceed the thickness");
+        if (2 * s.rounding >= t) invalid(kName, "rounding must be less than half the thickness");
+        return ShapeSpec{
+            {box({-w / 2, h - t, 0}, {w / 2, h, t}, s.rounding, 0), box({-t / 2, 0, 0}, {t / 2, h, t}, s.rounding, 1)},
+            {"crossbar", "stem"},
+            0};
+    }
+};
+
+template <>
+struct Def<TorusShape> {
+    using S = TorusShape;
+    static constexpr const char* kName = "torus";
+    static constexpr const char* kDescription = "a ring torus (genus 1)";
+    static const OptionKeys<S>& keys() {
+        static const auto k = common_keys<S>()
+                                  .number("major", &S::major, 0.05, 1000.0, "radius of the ring")
+                                  .number("minor", &S::minor, 0.01, 1000.0, "radius of the tube");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        if (s.minor >= s.major) invalid(kName, "minor must be smaller than major");
+        return ShapeSpec{{torus({0, 0, 0}, s.major, s.minor, 0)}, {"torus"}, 1};
+    }
+};
+
+template <>
+struct Def<DoubleTorusShape> {
+    using S = DoubleTorusShape;
+    static constexpr const char* kName = "double-torus";
+    static constexpr const char* kDescription = "two ring tori fused side by side (genus 2)";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("major", &S::major, 0.05, 1000.0, "radius of each ring")
+                .number("minor", &S::minor, 0.01, 1000.0, "radius of each tube")
+                .number("separation", &S::separation, 0.01, 1000.0, "distance between the ring centres");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double big = s.major, r = s.minor, d = s.separation;
+        if (r >= big) invalid(kName, "minor must be smaller than major");
+        if (d >= 2 * (big + r) || d - big <= r)
+            invalid(kName, fmt::format("separation must lie in ({}, {}) = (major + minor, 2 (major + minor)) "
+                                       "so the tori fuse and both holes stay open",
+                                       big + r, 2 * (big + r)));
+        return ShapeSpec{
+            {torus({-d / 2, 0, 0}, big, r, 0), torus({d / 2, 0, 0}, big, r, 1)}, {"torus-1", "torus-2"}, 2};
+    }
+};
+
+template <>
+struct Def<CupShape> {
+    using S = CupShape;
+    static constexpr const char* kName = "cup";
+    static constexpr const char* kDescription =
+        "a thin-walled open cylinder with a bottom and a handle (genus 1; perturb scales it as a whole)";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("radius", &S::radius, 0.05, 1000.0, "outer radius of the body")
+                .number("height", &S::height, 0.05, 1000.0, "height of the body")
+                .number("wall", &S::wall, 0.005, 100.0, "thickness of the wall and the bottom")
+                .number("handle_radius", &S::handle_radius, 0.01, 1000.0,
+                        "radius of the handle's arc (its centre line)")
+                .number("handle_thickness", &S::handle_thickness, 0.005, 100.0, "radius of the handle's tube")
+                .number("handle_offset", &S::handle_offset, 0.0, 1000.0,
+                        "how far outside the wall the arc's centre lies");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double r = s.radius, h = s.height, w = s.wall;
+        const double hr = s.handle_radius, ht = s.handle_thickness, off = s.handle_offset;
+        if (w >= r / 2 || 2 * w >= h) invalid(kName, "wall must be thinner than half the radius and half the height");
         if (off + ht >= hr)
-            invalid("cup", "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
+            invalid(kName, "handle_offset + handle_thickness must be below handle_radius so the handle meets the wall");
         if (hr + ht >= h / 2)
-            invalid("cup", "the handle (handle_radius + handle_thickness) must fit in half the height");
+            invalid(kName, "the handle (handle_radius + handle_thickness) must fit in half the height");
         // The handle's arc dips into the wall and stops at its middle, so it joins the wall
         // without entering the cup.
         return ShapeSpec{{cup({0, 0, 0}, r, h, w, 0), handle({r + off, 0, h / 2}, hr, ht, r - w / 2, 0.0, 0.0, 1)},
                          {"body", "handle"},
                          1};
-    };
-    return d;
-}
+    }
+};
 
-ShapeDef bowl_shape() {
-    ShapeDef d{
-        "bowl", "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)", {}, {}};
-    add_common(d.schema, 96);
-    d.schema.add_double("radius", 1.0, 0.05, 1000.0, "outer radius")
-        .add_double("wall", 0.08, 0.005, 100.0, "thickness of the shell");
-    d.build = [](const Config& c) {
-        const double r = c.get_double("radius"), w = c.get_double("wall");
-        if (w >= r / 2) invalid("bowl", "wall must be thinner than half the radius");
-        return ShapeSpec{{bowl({0, 0, 0}, r, w, 0)}, {"bowl"}, 0};
-    };
-    return d;
-}
+template <>
+struct Def<BowlShape> {
+    using S = BowlShape;
+    static constexpr const char* kName = "bowl";
+    static constexpr const char* kDescription =
+        "the lower half of a thin spherical shell (genus 0, one part; perturb scales it as a whole)";
+    static const OptionKeys<S>& keys() {
+        static const auto k = common_keys<S>()
+                                  .number("radius", &S::radius, 0.05, 1000.0, "outer radius")
+                                  .number("wall", &S::wall, 0.005, 100.0, "thickness of the shell");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        if (s.wall >= s.radius / 2) invalid(kName, "wall must be thinner than half the radius");
+        return ShapeSpec{{bowl({0, 0, 0}, s.radius, s.wall, 0)}, {"bowl"}, 0};
+    }
+};
 
-ShapeDef star_shape() {
-    ShapeDef d{"star", "a spherical body with k arms in a plane", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_int("arms", 5, 1, 16, "number of arms")
-        .add_double("body_radius", 1.0, 0.05, 1000.0, "radius of the body")
-        .add_double("arm_length", 2.0, 0.05, 1000.0, "how far each arm reaches beyond the body")
-        .add_double("arm_radius", 0.3, 0.01, 1000.0, "radius of each arm");
-    d.build = [](const Config& c) {
-        const auto k = c.get_int("arms");
-        const double rb = c.get_double("body_radius"), la = c.get_double("arm_length"), ra = c.get_double("arm_radius");
-        if (ra >= rb) invalid("star", "arm_radius must be smaller than body_radius");
-        if (k > 1 && ra >= rb * std::sin(kPi / static_cast<double>(k)))
-            invalid("star", "arms are too thick for their number: they would fuse at the body");
+template <>
+struct Def<StarShape> {
+    using S = StarShape;
+    static constexpr const char* kName = "star";
+    static constexpr const char* kDescription = "a spherical body with k arms in a plane";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("arms", &S::arms, 1, 16, "number of arms")
+                .number("body_radius", &S::body_radius, 0.05, 1000.0, "radius of the body")
+                .number("arm_length", &S::arm_length, 0.05, 1000.0, "how far each arm reaches beyond the body")
+                .number("arm_radius", &S::arm_radius, 0.01, 1000.0, "radius of each arm");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double rb = s.body_radius, la = s.arm_length, ra = s.arm_radius;
+        if (ra >= rb) invalid(kName, "arm_radius must be smaller than body_radius");
+        if (s.arms > 1 && ra >= rb * std::sin(kPi / static_cast<double>(s.arms)))
+            invalid(kName, "arms are too thick for their number: they would fuse at the body");
         ShapeSpec spec;
         spec.primitives.push_back(sphere({0, 0, 0}, rb, 0));
         spec.parts.push_back("body");
-        for (std::int64_t i = 0; i < k; ++i) {
-            const double angle = 2 * kPi * static_cast<double>(i) / static_cast<double>(k);
+        for (int i = 0; i < s.arms; ++i) {
+            const double angle = 2 * kPi * static_cast<double>(i) / static_cast<double>(s.arms);
             const Vec dir(std::cos(angle), std::sin(angle), 0);
-            spec.primitives.push_back(capsule({0, 0, 0}, dir * (rb + la - ra), ra, static_cast<int>(i) + 1));
+            spec.primitives.push_back(capsule({0, 0, 0}, dir * (rb + la - ra), ra, i + 1));
             spec.parts.push_back(fmt::format("arm-{}", i + 1));
         }
         return spec;
-    };
-    return d;
-}
+    }
+};
 
-ShapeDef quadruped_shape() {
-    ShapeDef d{"quadruped", "a four-legged animal: body, four legs, neck with head, tail", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("body_length", 2.4, 0.1, 1000.0, "length of the body axis")
-        .add_double("body_radius", 0.6, 0.05, 1000.0, "radius of the body")
-        .add_double("leg_length", 1.6, 0.05, 1000.0, "how far the legs reach below the body")
-        .add_double("leg_radius", 0.22, 0.01, 1000.0, "radius of the legs")
-        .add_double("neck_length", 1.0, 0.05, 1000.0, "length of the neck")
-        .add_double("head_radius", 0.45, 0.01, 1000.0, "radius of the head")
-        .add_double("tail_length", 1.2, 0.05, 1000.0, "length of the tail")
-        .add_double("tail_radius", 0.2, 0.01, 1000.0, "radius of the tail");
-    d.build = [](const Config& c) {
-        const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
-        const double ll = c.get_double("leg_length"), rl = c.get_double("leg_radius");
-        const double ln = c.get_double("neck_length"), rh = c.get_double("head_radius");
-        const double lt = c.get_double("tail_length"), rt = c.get_double("tail_radius");
-        if (rl >= 0.6 * rb) invalid("quadruped", "leg_radius must be below 0.6 body_radius so the legs stay apart");
-        if (rt >= rb || rh >= 2 * rb) invalid("quadruped", "tail or head too thick for the body");
+template <>
+struct Def<QuadrupedShape> {
+    using S = QuadrupedShape;
+    static constexpr const char* kName = "quadruped";
+    static constexpr const char* kDescription = "a four-legged animal: body, four legs, neck with head, tail";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("body_length", &S::body_length, 0.1, 1000.0, "length of the body axis")
+                .number("body_radius", &S::body_radius, 0.05, 1000.0, "radius of the body")
+                .number("leg_length", &S::leg_length, 0.05, 1000.0, "how far the legs reach below the body")
+                .number("leg_radius", &S::leg_radius, 0.01, 1000.0, "radius of the legs")
+                .number("neck_length", &S::neck_length, 0.05, 1000.0, "length of the neck")
+                .number("head_radius", &S::head_radius, 0.01, 1000.0, "radius of the head")
+                .number("tail_length", &S::tail_length, 0.05, 1000.0, "length of the tail")
+                .number("tail_radius", &S::tail_radius, 0.01, 1000.0, "radius of the tail");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double L = s.body_length, rb = s.body_radius, ll = s.leg_length, rl = s.leg_radius;
+        const double ln = s.neck_length, rh = s.head_radius, lt = s.tail_length, rt = s.tail_radius;
+        if (rl >= 0.6 * rb) invalid(kName, "leg_radius must be below 0.6 body_radius so the legs stay apart");
+        if (rt >= rb || rh >= 2 * rb) invalid(kName, "tail or head too thick for the body");
         ShapeSpec spec;
         spec.parts = {"body", "leg-front-left", "leg-front-right", "leg-back-left", "leg-back-right", "head", "tail"};
         spec.primitives.push_back(capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0));
@@ -388,143 +447,164 @@ ShapeDef quadruped_shape() {
         const Vec tail1 = tail0 + lt * Vec(-std::cos(35 * kPi / 180), 0, std::sin(35 * kPi / 180));
         spec.primitives.push_back(capsule(tail0, tail1, rt, 6));
         return spec;
-    };
-    return d;
-}
+    }
+};
 
-ShapeDef bent_limb_shape() {
-    ShapeDef d{"bent-limb",
-               "a body with one limb of constant radius bent at a right angle: body, upper and lower limb (the bend "
-               "does not narrow)",
-               {},
-               {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("body_radius", 1.0, 0.05, 1000.0, "radius of the body")
-        .add_double("limb_radius", 0.3, 0.01, 1000.0, "radius of the limb, the same along its length")
-        .add_double("upper_length", 1.8, 0.05, 1000.0, "length of the upper limb outside the body, to the bend")
-        .add_double("lower_length", 1.8, 0.05, 1000.0, "length of the lower limb beyond the bend")
-        .add_double("turn", 90.0, 0.0, 150.0, "how far the limb turns at the bend, degrees (90: a right angle)")
-        .add_double("blend", 0.1, 0.0, 100.0, "radius of a smooth fillet at every join (0: sharp creases)");
-    d.build = [](const Config& c) {
-        const double rb = c.get_double("body_radius"), rl = c.get_double("limb_radius");
-        const double lu = c.get_double("upper_length"), ll = c.get_double("lower_length");
-        const double turn = c.get_double("turn") * kPi / 180;
-        if (rl >= 0.7 * rb) invalid("bent-limb", "limb_radius must be below 0.7 body_radius so the limb protrudes");
-        if (lu <= 2 * rl || ll <= 2 * rl) invalid("bent-limb", "each limb must be longer than its diameter");
+template <>
+struct Def<BentLimbShape> {
+    using S = BentLimbShape;
+    static constexpr const char* kName = "bent-limb";
+    static constexpr const char* kDescription =
+        "a body with one limb of constant radius bent at a right angle: body, upper and lower limb (the bend does "
+        "not narrow)";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("body_radius", &S::body_radius, 0.05, 1000.0, "radius of the body")
+                .number("limb_radius", &S::limb_radius, 0.01, 1000.0, "radius of the limb, the same along its length")
+                .number("upper_length", &S::upper_length, 0.05, 1000.0,
+                        "length of the upper limb outside the body, to the bend")
+                .number("lower_length", &S::lower_length, 0.05, 1000.0, "length of the lower limb beyond the bend")
+                .number("turn", &S::turn, 0.0, 150.0, "how far the limb turns at the bend, degrees (90: a right angle)")
+                .number("blend", &S::blend, 0.0, 100.0, "radius of a smooth fillet at every join (0: sharp creases)");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double rb = s.body_radius, rl = s.limb_radius, lu = s.upper_length, ll = s.lower_length;
+        const double turn = s.turn * kPi / 180;
+        if (rl >= 0.7 * rb) invalid(kName, "limb_radius must be below 0.7 body_radius so the limb protrudes");
+        if (lu <= 2 * rl || ll <= 2 * rl) invalid(kName, "each limb must be longer than its diameter");
         const Vec elbow(rb + lu, 0, 0);
         const Vec hand = elbow + ll * Vec(std::cos(turn), 0, -std::sin(turn));
         ShapeSpec spec{{sphere({0, 0, 0}, rb, 0), capsule({0.5 * rb, 0, 0}, elbow, rl, 1), capsule(elbow, hand, rl, 2)},
                        {"body", "upper", "lower"},
                        0};
-        spec.blend = c.get_double("blend");
+        spec.blend = s.blend;
         return spec;
-    };
-    return d;
-}
+    }
+};
 
-ShapeDef fin_shape() {
-    ShapeDef d{"fin", "a thin flat fin standing on an elongated body (a dorsal fin): body and fin", {}, {}};
-    add_common(d.schema, 64);
-    d.schema.add_double("body_length", 3.0, 0.1, 1000.0, "length of the body axis")
-        .add_double("body_radius", 0.6, 0.05, 1000.0, "radius of the body")
-        .add_double("fin_height", 1.0, 0.05, 1000.0, "how far the fin stands above the body")
-        .add_double("fin_length", 1.4, 0.05, 1000.0, "length of the fin along the body")
-        .add_double("fin_thickness", 0.1, 0.005, 100.0, "thickness of the fin");
-    d.build = [](const Config& c) {
-        const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
-        const double h = c.get_double("fin_height"), l = c.get_double("fin_length"), t = c.get_double("fin_thickness");
-        if (t >= rb) invalid("fin", "fin_thickness must be below body_radius");
-        if (l >= L) invalid("fin", "fin_length must be below body_length");
+template <>
+struct Def<FinShape> {
+    using S = FinShape;
+    static constexpr const char* kName = "fin";
+    static constexpr const char* kDescription =
+        "a thin flat fin standing on an elongated body (a dorsal fin): body "
+        "and fin";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("body_length", &S::body_length, 0.1, 1000.0, "length of the body axis")
+                .number("body_radius", &S::body_radius, 0.05, 1000.0, "radius of the body")
+                .number("fin_height", &S::fin_height, 0.05, 1000.0, "how far the fin stands above the body")
+                .number("fin_length", &S::fin_length, 0.05, 1000.0, "length of the fin along the body")
+                .number("fin_thickness", &S::fin_thickness, 0.005, 100.0, "thickness of the fin");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double L = s.body_length, rb = s.body_radius, h = s.fin_height, l = s.fin_length, t = s.fin_thickness;
+        if (t >= rb) invalid(kName, "fin_thickness must be below body_radius");
+        if (l >= L) invalid(kName, "fin_length must be below body_length");
         const double base = 0.5 * rb;  // the fin starts inside the body so the join is closed
-        ShapeSpec spec{{capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0),
-                        box({-l / 2, -t / 2, base}, {l / 2, t / 2, rb + h}, 0.45 * t, 1)},
-                       {"body", "fin"},
-                       0};
-        return spec;
-    };
-    return d;
-}
-
-ShapeDef plane_shape() {
-    ShapeDef d{"plane",
-               "an elongated body with two thin wings across its middle (an aeroplane without a tail): body, left and "
-               "right wing (the body does not narrow where the wings join)",
-               {},
-               {}};
-    add_common(d.schema, 96);
-    d.schema.add_double("body_length", 4.0, 0.1, 1000.0, "length of the body axis")
-        .add_double("body_radius", 0.35, 0.05, 1000.0, "radius of the body")
-        .add_double("span", 1.8, 0.05, 1000.0, "how far each wing reaches beyond the body")
-        .add_double("chord", 0.9, 0.05, 1000.0, "width of the wings along the body")
-        .add_double("wing_thickness", 0.24, 0.005, 100.0,
-                    "thickness of the wings (at 0.24 on a body of radius 0.35 the skeleton has a branch in each "
-                    "wing at 96 voxels)");
-    d.build = [](const Config& c) {
-        const double L = c.get_double("body_length"), rb = c.get_double("body_radius");
-        const double span = c.get_double("span"), chord = c.get_double("chord"), t = c.get_double("wing_thickness");
-        if (t >= rb) invalid("plane", "wing_thickness must be below body_radius");
-        if (chord >= 0.5 * L) invalid("plane", "chord must be below half the body_length");
-        const double root = 0.5 * rb;  // the wings start inside the body so the joins are closed
         return ShapeSpec{{capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0),
-                          box({-chord / 2, root, -t / 2}, {chord / 2, rb + span, t / 2}, 0.45 * t, 1),
-                          box({-chord / 2, -rb - span, -t / 2}, {chord / 2, -root, t / 2}, 0.45 * t, 2)},
-                         {"body", "left wing", "right wing"},
+                          box({-l / 2, -t / 2, base}, {l / 2, t / 2, rb + h}, 0.45 * t, 1)},
+                         {"body", "fin"},
                          0};
-    };
-    return d;
-}
+    }
+};
 
-ShapeDef glasses_shape() {
-    ShapeDef d{
-        "glasses", "a thin frame: two rings joined by a bridge (glasses without temples): rings and bridge", {}, {}};
-    add_common(d.schema, 192);
-    d.schema.add_double("ring", 1.0, 0.05, 1000.0, "radius of each ring (its centre line)")
-        .add_double("frame", 0.06, 0.005, 100.0, "radius of the rings' tube")
-        .add_double("gap", 0.5, 0.01, 1000.0, "distance between the two rings' tubes (the bridge's span)")
-        .add_double("bridge", 0.05, 0.005, 100.0, "radius of the bridge");
-    d.build = [](const Config& c) {
-        const double ring = c.get_double("ring"), frame = c.get_double("frame"), gap = c.get_double("gap");
-        const double bridge = c.get_double("bridge");
-        if (frame >= ring) invalid("glasses", "frame must be below ring");
-        if (bridge > frame) invalid("glasses", "bridge must be at most frame (it joins the two tubes)");
-        const double centre = ring + frame + gap / 2;  // each ring's centre, on the x axis
-        return ShapeSpec{{torus({-centre, 0, 0}, ring, frame, 0), torus({centre, 0, 0}, ring, frame, 1),
-                          capsule({-centre + ring, 0, 0}, {centre - ring, 0, 0}, bridge, 2)},
+template <>
+struct Def<GlassesShape> {
+    using S = GlassesShape;
+    static constexpr const char* kName = "glasses";
+    static constexpr const char* kDescription =
+        "a thin frame: two rings joined by a bridge (glasses without temples): rings and bridge";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("ring", &S::ring, 0.05, 1000.0, "radius of each ring (its centre line)")
+                .number("frame", &S::frame, 0.005, 100.0, "radius of the rings' tube")
+                .number("gap", &S::gap, 0.01, 1000.0, "distance between the two rings' tubes (the bridge's span)")
+                .number("bridge", &S::bridge, 0.005, 100.0, "radius of the bridge");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        if (s.frame >= s.ring) invalid(kName, "frame must be below ring");
+        if (s.bridge > s.frame) invalid(kName, "bridge must be at most frame (it joins the two tubes)");
+        const double centre = s.ring + s.frame + s.gap / 2;  // each ring's centre, on the x axis
+        return ShapeSpec{{torus({-centre, 0, 0}, s.ring, s.frame, 0), torus({centre, 0, 0}, s.ring, s.frame, 1),
+                          capsule({-centre + s.ring, 0, 0}, {centre - s.ring, 0, 0}, s.bridge, 2)},
                          {"left ring", "right ring", "bridge"},
                          2};
-    };
-    return d;
+    }
+};
+
+template <>
+struct Def<PlaneShape> {
+    using S = PlaneShape;
+    static constexpr const char* kName = "plane";
+    static constexpr const char* kDescription =
+        "an elongated body with two thin wings across its middle (an aeroplane without a tail): body, left and right "
+        "wing (the body does not narrow where the wings join)";
+    static const OptionKeys<S>& keys() {
+        static const auto k =
+            common_keys<S>()
+                .number("body_length", &S::body_length, 0.1, 1000.0, "length of the body axis")
+                .number("body_radius", &S::body_radius, 0.05, 1000.0, "radius of the body")
+                .number("span", &S::span, 0.05, 1000.0, "how far each wing reaches beyond the body")
+                .number("chord", &S::chord, 0.05, 1000.0, "width of the wings along the body")
+                .number("wing_thickness", &S::wing_thickness, 0.005, 100.0,
+                        "thickness of the wings (at 0.24 on a body of radius 0.35 the skeleton has a branch in each "
+                        "wing at 96 voxels)");
+        return k;
+    }
+    static ShapeSpec build(const S& s) {
+        const double L = s.body_length, rb = s.body_radius, t = s.wing_thickness;
+        if (t >= rb) invalid(kName, "wing_thickness must be below body_radius");
+        if (s.chord >= 0.5 * L) invalid(kName, "chord must be below half the body_length");
+        const double root = 0.5 * rb;  // the wings start inside the body so the joins are closed
+        const double c = s.chord / 2, tip = rb + s.span;
+        return ShapeSpec{
+            {capsule({-L / 2, 0, 0}, {L / 2, 0, 0}, rb, 0), box({-c, root, -t / 2}, {c, tip, t / 2}, 0.45 * t, 1),
+             box({-c, -tip, -t / 2}, {c, -root, t / 2}, 0.45 * t, 2)},
+            {"body", "left wing", "right wing"},
+            0};
+    }
+};
+
+// One entry per alternative of ShapeParams, in its order: the name, what it is, its schema
+// and the conversions between a config and the typed parameters.
+struct ShapeEntry {
+    std::string name;
+    std::string description;
+    ConfigSchema schema;
+    std::function<ShapeParams(const Config&)> read;
+};
+
+template <std::size_t... I>
+std::vector<ShapeEntry> make_registry(std::index_sequence<I...> /*alternatives*/) {
+    std::vector<ShapeEntry> entries;
+    (
+        [&] {
+            using S = std::variant_alternative_t<I, ShapeParams>;
+            entries.push_back({Def<S>::kName, Def<S>::kDescription, Def<S>::keys().schema(),
+                               [](const Config& c) { return ShapeParams(Def<S>::keys().read(c)); }});
+        }(),
+        ...);
+    return entries;
 }
 
-std::vector<ShapeDef> make_registry() {
-    std::vector<ShapeDef> defs;
-    defs.push_back(duo_spheres_shape());
-    defs.push_back(dumbbell_shape());
-    defs.push_back(l_shape());
-    defs.push_back(t_shape());
-    defs.push_back(torus_shape());
-    defs.push_back(double_torus_shape());
-    defs.push_back(cup_shape());
-    defs.push_back(bowl_shape());
-    defs.push_back(star_shape());
-    defs.push_back(quadruped_shape());
-    defs.push_back(bent_limb_shape());
-    defs.push_back(fin_shape());
-    defs.push_back(glasses_shape());
-    defs.push_back(plane_shape());
-    return defs;
+const std::vector<ShapeEntry>& registry() {
+    static const std::vector<ShapeEntry> entries =
+        make_registry(std::make_index_sequence<std::variant_size_v<ShapeParams>>());
+    return entries;
 }
 
-const std::vector<ShapeDef>& registry() {
-    static const std::vector<ShapeDef> defs = make_registry();
-    return defs;
-}
-
-const ShapeDef& def_of(const std::string& name) {
-    for (const auto& d : registry())
-        if (d.name == name) return d;
+const ShapeEntry& entry_of(const std::string& name) {
+    for (const auto& e : registry())
+        if (e.name == name) return e;
     std::string known;
-    for (const auto& d : registry()) known += (known.empty() ? "" : ", ") + d.name;
+    for (const auto& e : registry()) known += (known.empty() ? "" : ", ") + e.name;
     throw InputError(fmt::format("unknown shape '{}' (known shapes: {})", name, known));
 }
 
@@ -607,12 +687,30 @@ const std::vector<std::string>& shape_names() {
     return names;
 }
 
-const std::string& shape_description(const std::string& name) {
-    return def_of(name).description;
+const std::string& shape_name(const ShapeParams& shape) {
+    return registry()[shape.index()].name;
 }
 
-const ParamSchema& shape_schema(const std::string& name) {
-    return def_of(name).schema;
+const std::string& shape_description(const std::string& name) {
+    return entry_of(name).description;
+}
+
+const ConfigSchema& shape_schema(const std::string& name) {
+    return entry_of(name).schema;
+}
+
+ShapeParams shape_defaults(const std::string& name) {
+    return entry_of(name).read(Config(entry_of(name).schema));
+}
+
+ShapeParams shape_params(const std::string& name, const Config& params) {
+    return entry_of(name).read(params);
+}
+
+Config shape_config(const ShapeParams& shape) {
+    Config config(registry()[shape.index()].schema);
+    std::visit([&](const auto& s) { Def<std::decay_t<decltype(s)>>::keys().write(s, config); }, shape);
+    return config;
 }
 
 double duo_spheres_distance(double r1, double r2, double overlap) {
@@ -620,8 +718,11 @@ double duo_spheres_distance(double r1, double r2, double overlap) {
 }
 
 ShapeResult make_shape(const std::string& name) {
-    const auto& d = def_of(name);
-    return make_shape(name, Config(d.schema));
+    return make_shape(shape_defaults(name));
+}
+
+ShapeResult make_shape(const std::string& name, const Config& params) {
+    return make_shape(shape_params(name, params));
 }
 
 namespace {
@@ -733,13 +834,22 @@ std::vector<int> primitive_labels(const TriangleSoup& soup, const ShapeSpec& spe
 
 }  // namespace
 
-ShapeResult make_shape(const std::string& name, const Config& params) {
+ShapeResult make_shape(const ShapeParams& shape) {
     init_openvdb();
-    const auto& d = def_of(name);
-    ShapeSpec spec = d.build(params);
-    perturb(spec, params.get_double("perturb"), static_cast<std::uint64_t>(params.get_int("seed")));
+    const std::string& name = shape_name(shape);
+    ShapeSpec spec;
+    int resolution = 0;
+    std::visit(
+        [&](const auto& s) {
+            using D = Def<std::decay_t<decltype(s)>>;
+            D::keys().validate(s);
+            spec = D::build(s);
+            perturb(spec, s.perturb, static_cast<std::uint64_t>(s.seed));
+            resolution = s.resolution;
+        },
+        shape);
     Vec lo, hi;
-    const double dx = shape_voxel_size(name, spec, static_cast<int>(params.get_int("resolution")), lo, hi);
+    const double dx = shape_voxel_size(name, spec, resolution, lo, hi);
     Progress progress(fmt::format("shape {}", name), spec.primitives.size() + 2);
     const auto uni = union_level_set(spec, lo, hi, dx, progress);
     const TriangleSoup soup = zero_surface(*uni);

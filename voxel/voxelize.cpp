@@ -225,7 +225,7 @@ const OptionKeys<VoxelizeOptions>& voxel_keys() {
     return keys;
 }
 
-ParamSchema voxel_schema() {
+ConfigSchema voxel_schema() {
     return voxel_keys().schema();
 }
 

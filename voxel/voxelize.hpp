@@ -65,7 +65,7 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& options
 //! voxel.* keys: each key's field, default, range and help.
 const OptionKeys<VoxelizeOptions>& voxel_keys();
 //! The schema of voxel_keys().
-ParamSchema voxel_schema();
+ConfigSchema voxel_schema();
 //! The padding voxelize needs around the bounding box for the field's charge layers and the shell.
 int voxel_padding(int charge_layers, double shell);
 //! Options from a resolved config holding voxel_schema() keys; padding from `charge_layers`.

@@ -2,8 +2,15 @@
 
 #include "core/labels.hpp"
 #include "core/mesh_io.hpp"
+#include "graphcut/binary_cut.hpp"
+#include "pipeline/segment_options.hpp"
+#include "runners/demo.hpp"
+#include "runners/duo_spheres_study.hpp"
+#include "skeleton/skeleton.hpp"
 #include "test_support.hpp"
+#include "voxel/field.hpp"
 #include "voxel/shapes.hpp"
+#include "voxel/voxelize.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -273,6 +280,98 @@ TEST(Cli, HelpListsShapesAndTheirParameters) {
     for (const char* s :
          {"duo-spheres", "dumbbell", "double-torus", "quadruped", "overlap", "arms", "resolution", "seed"})
         EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}
+
+namespace {
+
+// The defaults a command's --help prints, by key, from its parameter lines
+// ("  key  help (default X; allowed)"); with `sections`, keyed "section/key" where a line
+// without indentation ("name: ...") starts a section (`shape --help`'s shapes).
+std::map<std::string, std::string> help_defaults(const std::string& help, bool sections = false) {
+    std::map<std::string, std::string> out;
+    std::istringstream in(help);
+    std::string section;
+    for (std::string line; std::getline(in, line);) {
+        if (sections && !line.empty() && line[0] != ' ' && line.find(": ") != std::string::npos) {
+            section = line.substr(0, line.find(": "));
+            continue;
+        }
+        const auto at = line.rfind(" (default ");
+        if (line.rfind("  ", 0) != 0 || line[2] == ' ' || line[2] == '-' || at == std::string::npos) continue;
+        const std::string key = line.substr(2, line.find(' ', 2) - 2);
+        const auto from = at + 10;
+        const auto to = line.find("; ", from);
+        if (to == std::string::npos) continue;
+        std::string name = sections ? section + "/" : "";
+        name += key;
+        out[name] = line.substr(from, to - from);
+    }
+    return out;
+}
+
+// Every key of `schema` with the value a default-constructed options struct writes for it.
+template <class Options>
+std::map<std::string, std::string> struct_defaults(const skelseg::ConfigSchema& schema,
+                                                   const std::vector<const skelseg::OptionKeys<Options>*>& keys,
+                                                   const std::string& prefix = "") {
+    skelseg::Config config(schema);
+    for (const auto* k : keys) k->write(Options{}, config);
+    std::map<std::string, std::string> out;
+    for (const auto& p : schema.params()) out[prefix + p.key] = config.get_text(p.key);
+    return out;
+}
+
+// A command's options whose keys come from several stages' structs.
+struct Volume {
+    skelseg::VoxelizeOptions voxel;
+    skelseg::FieldOptions field;
+    skelseg::SkeletonOptions skeleton;
+};
+
+}  // namespace
+
+// Every default --help shows is the value of a default-constructed options struct's field: the
+// help is not a second place where a default is written.
+TEST(Cli, EveryDefaultInHelpIsTheOptionStructsOwn) {
+    using namespace skelseg;
+    TempDir dir;
+    auto volume_keys = OptionKeys<Volume>().nest(&Volume::voxel, voxel_keys()).nest(&Volume::field, field_keys());
+    const auto skeleton_command_keys = OptionKeys<Volume>(volume_keys).nest(&Volume::skeleton, skeleton_keys());
+    const std::vector<std::pair<std::string, std::map<std::string, std::string>>> commands = {
+        {"voxelize", struct_defaults<Volume>(volume_schema(), {&volume_keys})},
+        {"field", struct_defaults<Volume>(volume_schema(), {&volume_keys})},
+        {"skeleton", struct_defaults<Volume>(skeleton_command_schema(), {&skeleton_command_keys})},
+        {"cut", struct_defaults<BinaryCutOptions>(cut_schema(), {&cut_keys()})},
+        {"duo-spheres-study", struct_defaults<StudyOptions>(duo_spheres_study_schema(), {&duo_spheres_study_keys()})},
+        {"segment", struct_defaults<SegmentOptions>(segment_schema(), {&segment_keys()})},
+        {"demo", struct_defaults<DemoOptions>(demo_schema(), {&demo_keys()})},
+    };
+    for (const auto& [command, expected] : commands) {
+        const CliRun r = run(dir, command + " --help");
+        ASSERT_EQ(r.code, 0) << command;
+        EXPECT_EQ(help_defaults(r.out), expected) << command;
+    }
+
+    // Each shape's keys, against its struct (ShapeParams' alternative) default-constructed.
+    std::map<std::string, std::string> shapes;
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+        (
+            [&] {
+                const ShapeParams params{std::in_place_index<I>};
+                const Config c = shape_config(params);
+                for (const auto& p : c.schema().params()) {
+                    std::string name = shape_name(params) + "/";
+                    name += p.key;
+                    shapes[name] = c.get_text(p.key);
+                }
+            }(),
+            ...);
+    }
+    (std::make_index_sequence<std::variant_size_v<ShapeParams>>());
+    const CliRun r = run(dir, "shape --help");
+    ASSERT_EQ(r.code, 0);
+    EXPECT_EQ(help_defaults(r.out, true), shapes);
+    EXPECT_EQ(shapes.at("glasses/resolution"), "192");  // a shape's own resolution, not the common one
 }
 
 TEST(Cli, VoxelizeAndFieldWriteVdbAndPrintCounts) {

@@ -1,5 +1,6 @@
 #include "core/config.hpp"
 #include "core/errors.hpp"
+#include "core/options.hpp"
 #include "test_support.hpp"
 
 #include <nlohmann/json.hpp>
@@ -11,14 +12,23 @@ using skelseg::test::write_file;
 
 namespace {
 
-ParamSchema schema() {
-    ParamSchema s;
-    s.add_int("voxel.resolution", 96, 16, 1024, "voxels along the longest side")
-        .add_double("field.order", 6.0, 1.0, 12.0, "exponent m")
-        .add_bool("field.exact", true, "full sum")
-        .add_string("field.method", "fft", {"direct", "fft"}, "method")
-        .add_int("seed", 0, 0, 100, "seed");
-    return s;
+// A stage's options, one of each kind of key.
+struct Stage {
+    int resolution = 96;
+    double order = 6.0;
+    bool exact = true;
+    std::string method = "fft";
+    int seed = 0;
+};
+
+ConfigSchema schema() {
+    return OptionKeys<Stage>()
+        .number("voxel.resolution", &Stage::resolution, 16, 1024, "voxels along the longest side")
+        .number("field.order", &Stage::order, 1.0, 12.0, "exponent m")
+        .flag("field.exact", &Stage::exact, "full sum")
+        .text("field.method", &Stage::method, {"direct", "fft"}, "method")
+        .number("seed", &Stage::seed, 0, 100, "seed")
+        .schema();
 }
 
 }  // namespace

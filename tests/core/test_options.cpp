@@ -49,7 +49,7 @@ const OptionKeys<Stage>& stage_keys() {
 
 // The schema's defaults are the struct's own initial values, with the declared types and ranges.
 TEST(OptionKeys, TheSchemaTakesTheStructsDefaults) {
-    const ParamSchema s = stage_keys().schema();
+    const ConfigSchema s = stage_keys().schema();
     ASSERT_EQ(s.params().size(), 7u);
     EXPECT_EQ(std::get<std::int64_t>(s.find("stage.count")->default_value), 7);
     EXPECT_EQ(std::get<std::int64_t>(s.find("stage.limit")->default_value), 64);
@@ -67,7 +67,7 @@ TEST(OptionKeys, TheSchemaTakesTheStructsDefaults) {
 // A config read into the struct and written back gives the same values; fields without a key
 // keep their defaults.
 TEST(OptionKeys, ReadAndWriteRoundTrip) {
-    const ParamSchema s = stage_keys().schema();
+    const ConfigSchema s = stage_keys().schema();
     Config c(s);
     c.set("stage.count", std::int64_t{3});
     c.set("stage.scale", 0.75);
@@ -109,7 +109,7 @@ TEST(OptionKeys, ValidateUsesTheKeysRanges) {
 // nest() gives a tree the keys of each member: one declaration serves the stage and the tree.
 TEST(OptionKeys, NestedKeysReadIntoTheMember) {
     const auto tree = OptionKeys<Tree>().nest(&Tree::stage, stage_keys()).flag("verbose", &Tree::verbose, "talk");
-    const ParamSchema s = tree.schema();
+    const ConfigSchema s = tree.schema();
     EXPECT_EQ(s.params().size(), 8u);
     Config c(s);
     c.set("stage.count", std::int64_t{9});
@@ -127,4 +127,25 @@ TEST(OptionKeys, DuplicateKeysAreAnError) {
     EXPECT_THROW(
         OptionKeys<Stage>().flag("stage.enabled", &Stage::enabled, "a").flag("stage.enabled", &Stage::enabled, "b"),
         std::logic_error);
+}
+
+// Merging two stages' schemas keeps a key both declare the same once (one concept, one
+// default); the same name declared otherwise is a programming error.
+TEST(OptionKeys, MergedSchemasShareAKeyOnlyWhenItIsTheSame) {
+    const auto one = OptionKeys<Stage>().number("stage.count", &Stage::count, 1, 10, "a count").schema();
+    const auto same = OptionKeys<Stage>()
+                          .number("stage.count", &Stage::count, 1, 10, "a count")
+                          .flag("stage.enabled", &Stage::enabled, "on or off")
+                          .schema();
+    ConfigSchema merged = one;
+    merged.merge(same);
+    ASSERT_EQ(merged.params().size(), 2u);
+    EXPECT_EQ(merged.params()[0].key, "stage.count");
+    EXPECT_EQ(merged.params()[1].key, "stage.enabled");
+    const auto other_range = OptionKeys<Stage>().number("stage.count", &Stage::count, 1, 9, "a count").schema();
+    ConfigSchema clash = one;
+    EXPECT_THROW(clash.merge(other_range), std::logic_error);
+    const auto other_default = OptionKeys<Stage>().number("stage.count", &Stage::limit, 1, 10, "a count").schema();
+    ConfigSchema clash2 = one;
+    EXPECT_THROW(clash2.merge(other_default), std::logic_error);
 }

@@ -8,6 +8,7 @@
 #include "core/errors.hpp"
 #include "core/mesh_info.hpp"
 #include "core/mesh_io.hpp"
+#include "core/options.hpp"
 
 #include <unistd.h>
 #include <cstddef>
@@ -18,15 +19,22 @@
 
 namespace {
 
-const skelseg::ParamSchema& schema() {
-    static const skelseg::ParamSchema s = [] {
-        skelseg::ParamSchema p;
-        p.add_int("voxel.resolution", 96, 16, 512, "grid")
-            .add_double("sweep.peak", 0.3, 0.0, 100.0, "peak")
-            .add_bool("crease.enable", true, "creases")
-            .add_string("boundary.weight", "RM", {"M", "RM", "KL", "RKL", "LT", "RLT"}, "weight");
-        return p;
-    }();
+// One key of each value type.
+struct Keys {
+    int resolution = 96;
+    double peak = 0.3;
+    bool crease = true;
+    std::string weight = "RM";
+};
+
+const skelseg::ConfigSchema& schema() {
+    static const skelseg::ConfigSchema s =
+        skelseg::OptionKeys<Keys>()
+            .number("voxel.resolution", &Keys::resolution, 16, 512, "grid")
+            .number("sweep.peak", &Keys::peak, 0.0, 100.0, "peak")
+            .flag("crease.enable", &Keys::crease, "creases")
+            .text("boundary.weight", &Keys::weight, {"M", "RM", "KL", "RKL", "LT", "RLT"}, "weight")
+            .schema();
     return s;
 }
 

@@ -123,6 +123,28 @@ TEST(Shapes, StarHasOneArmPerCount) {
     }
 }
 
+// The typed parameters and a config of the same values make the same shape; a value a config
+// would refuse is refused in code too, naming the key.
+TEST(Shapes, TypedParametersAreTheConfigsValues) {
+    StarShape star;
+    star.arms = 3;
+    star.resolution = 40;
+    const ShapeResult typed = make_shape(star);
+    const ShapeResult configured = make_shape("star", params("star", {"arms=3", "resolution=40"}));
+    EXPECT_EQ(count_labels(typed.labels), 4u);
+    EXPECT_EQ(typed.labels, configured.labels);
+    EXPECT_EQ(shape_name(star), "star");
+    EXPECT_EQ(shape_config(star).get_text("arms"), "3");
+    EXPECT_EQ(std::get<StarShape>(shape_params("star", shape_config(star))).arms, 3);
+    star.arms = 17;
+    try {
+        make_shape(star);
+        FAIL();
+    } catch (const ConfigError& e) {
+        EXPECT_EQ(std::string(e.what()), "arms = 17: must be integer in [1, 16]");
+    }
+}
+
 TEST(Shapes, ResolutionSetsTheVoxelSize) {
     const ShapeResult coarse = make_shape("torus", params("torus", {"resolution=32"}));
     const ShapeResult fine = make_shape("torus", params("torus", {"resolution=64"}));
