@@ -64,8 +64,8 @@ struct TShape : ShapeGrid<64> {
 };
 //! A ring torus (genus 1).
 struct TorusShape : ShapeGrid<64> {
-    double major = 1.0;    //!< radius of the ring
-    double minor = 0.35;   //!< radius of the tube
+    double major = 1.0;   //!< radius of the ring
+    double minor = 0.35;  //!< radius of the tube
 };
 //! Two ring tori fused side by side (genus 2).
 struct DoubleTorusShape : ShapeGrid<64> {
@@ -84,8 +84,8 @@ struct CupShape : ShapeGrid<96> {
 };
 //! The lower half of a thin spherical shell (one part).
 struct BowlShape : ShapeGrid<96> {
-    double radius = 1.0;   //!< outer radius
-    double wall = 0.08;    //!< thickness of the shell
+    double radius = 1.0;  //!< outer radius
+    double wall = 0.08;   //!< thickness of the shell
 };
 //! A spherical body with arms in a plane.
 struct StarShape : ShapeGrid<64> {
