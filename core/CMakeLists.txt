@@ -1,5 +1,5 @@
 add_library(skelseg_core STATIC
-  atomic_file.cpp clock.cpp kd_tree.cpp config.cpp data_path.cpp decimate.cpp errors.cpp fill_holes.cpp interrupt.cpp metrics.cpp labels.cpp mesh.cpp mesh_info.cpp mesh_io.cpp
+  atomic_file.cpp clock.cpp config.cpp data_path.cpp decimate.cpp errors.cpp fill_holes.cpp interrupt.cpp metrics.cpp labels.cpp mesh.cpp mesh_info.cpp mesh_io.cpp
   program_id.cpp progress.cpp stage_cache.cpp ${PROJECT_BINARY_DIR}/generated/version.cpp)
 add_library(skelseg::core ALIAS skelseg_core)
 skelseg_target(skelseg_core)

@@ -1,7 +1,7 @@
 #include "graphcut/curvature.hpp"
 #include "graphcut/detail/curvature.hpp"
 
-#include "core/cell_buckets.hpp"
+#include "core/point_index.hpp"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -110,13 +110,13 @@ void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius,
 constexpr double kCentreSpacing = 0.1875;
 constexpr double kCentreNormalCos = 0.7071;
 
-// The fit centres chosen so far, bucketed in cells of `spacing`.
+// The fit centres chosen so far.
 class CentreGrid {
 public:
     CentreGrid(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing)
-        : mesh_(mesh), normals_(normals), spacing_(spacing), cells_(spacing) {}
+        : mesh_(mesh), normals_(normals), spacing_(spacing) {}
 
-    void insert(std::size_t i) { cells_.add(point(i), static_cast<int>(i)); }
+    void insert(std::size_t i) { centres_.add(point(i), static_cast<int>(i)); }
 
     // The nearest centre within spacing whose normal agrees with vertex i's (the lower index on a
     // tie), or −1.
@@ -124,9 +124,9 @@ public:
         const Eigen::Vector3d p = point(i);
         int best = -1;
         double bd = spacing_;
-        cells_.for_each_near(p, [&](int q) {
+        centres_.for_each_within(p, spacing_, [&](int q, const Eigen::Vector3d& at) {
             if (normals_[static_cast<std::size_t>(q)].dot(normals_[i]) < kCentreNormalCos) return;
-            const double d = (point(static_cast<std::size_t>(q)) - p).norm();
+            const double d = (at - p).norm();
             if (d < bd || (d == bd && q < best)) {
                 best = q;
                 bd = d;
@@ -139,9 +139,9 @@ public:
     // nearest(i) would not be −1.
     bool any_near(std::size_t i) const {
         const Eigen::Vector3d p = point(i);
-        return cells_.any_near(p, [&](int q) {
+        return centres_.any_within(p, spacing_, [&](int q, const Eigen::Vector3d& at) {
             return normals_[static_cast<std::size_t>(q)].dot(normals_[i]) >= kCentreNormalCos &&
-                   (point(static_cast<std::size_t>(q)) - p).norm() < spacing_;
+                   (at - p).norm() < spacing_;
         });
     }
 
@@ -152,7 +152,7 @@ private:
     const TriMesh& mesh_;
     const std::vector<Eigen::Vector3d>& normals_;
     double spacing_;
-    CellBuckets<int> cells_;
+    PointIndex<int> centres_;
 };
 
 // Per vertex, the vertex whose fit it takes: itself (a centre), or the nearest centre within

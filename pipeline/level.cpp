@@ -3,8 +3,8 @@
 #include "pipeline/sheet_parts.hpp"
 
 #include "core/clock.hpp"
-#include "core/kd_tree.hpp"
 #include "core/mesh_info.hpp"
+#include "core/point_index.hpp"
 #include "pipeline/level_cache.hpp"
 #include "pipeline/upstream.hpp"
 #include "voxel/field.hpp"
@@ -466,7 +466,7 @@ private:
         int& f = nearest_face_[static_cast<std::size_t>(orig_[p])];
         if (f != kNotLocated) return f;
         if (!locator_) locator_.emplace(bm_.centroid);  // built at the first accepted cut, not per level
-        f = locator_->nearest(geom_.world(graph_.points[p]));
+        f = locator_->nearest(geom_.world(graph_.points[p])).value_or(-1);
         return f;
     }
 
@@ -492,7 +492,7 @@ private:
     SegmentLevel& lv_;
     const GridGeometry& geom_;
     const double d_;                          // the zones' half width, world
-    std::optional<KdTree> locator_;           // the faces' centroids
+    std::optional<PointIndex<int>> locator_;  // the faces' centroids
     SkeletonGraph graph_;                     // what is left of the skeleton
     std::vector<int> orig_;                   // per point of graph_, its index in the level's skeleton
     std::vector<std::uint8_t> remove_;        // per point of graph_: goes after this branch

@@ -1,7 +1,7 @@
 #include "skeleton/critical_points.hpp"
 
-#include "core/cell_buckets.hpp"
 #include "core/config.hpp"
+#include "core/point_index.hpp"
 #include "core/union_find.hpp"
 #include "skeleton/field_sampler.hpp"
 
@@ -194,14 +194,14 @@ void cell_critical_points(const ForceField& field, const FieldSampler& s, int i,
 // narrowing and the bulge it leads to are that close and both matter.
 std::vector<CriticalPoint> merge_clusters(const std::vector<CriticalPoint>& found, double merge_distance) {
     UnionFind uf(found.size());
-    CellBuckets<std::size_t> buckets(std::max(merge_distance, 1e-9));
-    for (std::size_t i = 0; i < found.size(); ++i) {
-        buckets.for_each_near(found[i].position, [&](std::size_t j) {
-            if (found[j].type == found[i].type && (found[j].position - found[i].position).norm() < merge_distance)
+    std::vector<Eigen::Vector3d> positions(found.size());
+    for (std::size_t i = 0; i < found.size(); ++i) positions[i] = found[i].position;
+    const PointIndex<std::size_t> index(positions);
+    for (std::size_t i = 0; i < found.size(); ++i)
+        index.for_each_within(found[i].position, merge_distance, [&](std::size_t j, const Eigen::Vector3d& q) {
+            if (j < i && found[j].type == found[i].type && (q - found[i].position).norm() < merge_distance)
                 uf.unite(i, j);
         });
-        buckets.add(found[i].position, i);
-    }
     std::vector<long> chosen(found.size(), -1);  // per cluster root: its first point
     for (std::size_t i = 0; i < found.size(); ++i)
         if (chosen[uf.find(i)] < 0) chosen[uf.find(i)] = static_cast<long>(i);

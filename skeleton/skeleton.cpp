@@ -3,8 +3,8 @@
 #include "skeleton/smoothing.hpp"
 
 #include "core/atomic_file.hpp"
-#include "core/cell_buckets.hpp"
 #include "core/clock.hpp"
+#include "core/point_index.hpp"
 #include "core/progress.hpp"
 #include "core/union_find.hpp"
 #include "skeleton/field_sampler.hpp"
@@ -27,20 +27,15 @@ namespace skelseg {
 namespace {
 
 using Vec = Eigen::Vector3d;
-// Points bucketed by voxel (CellBuckets of one voxel), for "within r of an existing point" queries.
+// Points with ids (node ids), for "within r of an existing point" queries.
 class PointHash {
 public:
-    void add(const Vec& p, int id) {
-        cells_.add(p, static_cast<int>(points_.size()));
-        points_.emplace_back(p, id);
-    }
-    //! The nearest point within r (r ≤ 1 voxel: the 27 cells around p's hold it), or −1; of
-    //! several as near, the lowest id.
+    void add(const Vec& p, int id) { index_.add(p, id); }
+    //! The nearest point closer than r, or −1; of several as near, the lowest id.
     int near(const Vec& p, double r) const {
         int best = -1;
         double best_d = r;
-        cells_.for_each_near(p, [&](int k) {
-            const auto& [q, id] = points_[static_cast<std::size_t>(k)];
+        index_.for_each_within(p, r, [&](int id, const Vec& q) {
             const double d = (q - p).norm();
             if (d < best_d || (d == best_d && best >= 0 && id < best)) {
                 best_d = d;
@@ -50,16 +45,13 @@ public:
         return best;
     }
 
-    //! Whether any point lies within r (any r).
+    //! Whether any point lies closer than r.
     bool any_within(const Vec& p, double r) const {
-        return cells_.any_within_cells(p, static_cast<long>(std::ceil(r)), [&](int k) {
-            return (points_[static_cast<std::size_t>(k)].first - p).norm() < r;
-        });
+        return index_.any_within(p, r, [&](int, const Vec& q) { return (q - p).norm() < r; });
     }
 
 private:
-    CellBuckets<int> cells_{1.0};
-    std::vector<std::pair<Vec, int>> points_;  // in the order added, with their ids
+    PointIndex<int> index_;
 };
 
 struct Trace {
@@ -162,27 +154,28 @@ std::vector<Vec> divergence_seeds(const ForceField& f, double percent) {
 
 using Bridge = std::tuple<double, int, int>;  // length, points
 
-// The shortest pair within `reach` for each pair of components, from coarse buckets of `reach`
-// voxels (candidate pairs from neighbouring buckets); shortest first.
+// The shortest pair within `reach` for each pair of components; shortest first.
 std::vector<Bridge> bridge_candidates(const SkeletonGraph& g, const std::vector<int>& degree, UnionFind& uf,
                                       double reach) {
     const std::size_t n = g.points.size();
-    CellBuckets<int> buckets(reach);
+    PointIndex<int> index;
     for (std::size_t i = 0; i < n; ++i)
-        if (degree[i] > 0) buckets.add(g.points[i], static_cast<int>(i));
+        if (degree[i] > 0) index.add(g.points[i], static_cast<int>(i));
     std::map<std::pair<std::size_t, std::size_t>, Bridge> best;
+    // The shortest pair per pair of components; of pairs as short, the first by (i, j).
     auto consider = [&](std::size_t i, int j) {
         if (static_cast<std::size_t>(j) <= i) return;
         const std::size_t a = uf.find(i), b = uf.find(static_cast<std::size_t>(j));
         if (a == b) return;
         const double d = (g.points[i] - g.points[static_cast<std::size_t>(j)]).norm();
         if (d > reach) return;
+        const Bridge bridge{d, static_cast<int>(i), j};
         const auto pair = std::minmax(a, b);
         auto found = best.find(pair);
-        if (found == best.end() || d < std::get<0>(found->second)) best[pair] = {d, static_cast<int>(i), j};
+        if (found == best.end() || bridge < found->second) best[pair] = bridge;
     };
     for (std::size_t i = 0; i < n; ++i)
-        if (degree[i] > 0) buckets.for_each_near(g.points[i], [&](int j) { consider(i, j); });
+        if (degree[i] > 0) index.for_each_within(g.points[i], reach, [&](int j, const Vec&) { consider(i, j); });
     std::vector<Bridge> candidates;
     candidates.reserve(best.size());
     for (const auto& [k, v] : best) candidates.push_back(v);
