@@ -92,7 +92,7 @@ std::string config_reference_markdown() {
     s += "\n## Interactive cut\n\nThe keys of `skelseg cut` (the duo-spheres paper's binary segmentation).\n\n";
     s += cut_schema().markdown();
 
-    const ConfigSchema study = duo_spheres_study_schema();
+    const ConfigSchema& study = duo_spheres_study_schema();
     s += "\n## Duo-spheres study\n\nThe keys of `skelseg duo-spheres-study`: its own and the edge weights'.\n\n";
     s += study.markdown();
 
