@@ -32,7 +32,11 @@ public:
     explicit PointIndex(const std::vector<Eigen::Vector3d>& points) {
         std::vector<Entry> entries(points.size());
         for (std::size_t i = 0; i < points.size(); ++i) entries[i] = {points[i], static_cast<Id>(i), 0};
-        trees_.push_back(Tree(std::move(entries)));
+        // In the slot of the smallest merged size that holds them, so later runs merge into it.
+        std::size_t slot = 0;
+        while (kRun << slot < points.size()) ++slot;
+        trees_.resize(slot + 1);
+        trees_[slot] = Tree(std::move(entries));
         size_ = points.size();
     }
 
@@ -45,23 +49,13 @@ public:
         std::vector<Entry> merged = std::move(run_);
         run_.clear();
         std::size_t slot = 0;
-        for (; slot < levels_.size() && levels_[slot]; ++slot) {
-            Tree& t = trees_[*levels_[slot]];
-            merged.insert(merged.end(), t.entries.begin(), t.entries.end());
-            t.entries.clear();
-            free_.push_back(*levels_[slot]);
-            levels_[slot].reset();
+        for (; slot < trees_.size() && !trees_[slot].entries.empty(); ++slot) {
+            const std::vector<Entry>& e = trees_[slot].entries;
+            merged.insert(merged.end(), e.begin(), e.end());
+            trees_[slot] = Tree();
         }
-        if (slot == levels_.size()) levels_.emplace_back();
-        std::size_t at = trees_.size();
-        if (!free_.empty()) {
-            at = free_.back();
-            free_.pop_back();
-            trees_[at] = Tree(std::move(merged));
-        } else {
-            trees_.push_back(Tree(std::move(merged)));
-        }
-        levels_[slot] = at;
+        if (slot == trees_.size()) trees_.emplace_back();
+        trees_[slot] = Tree(std::move(merged));
     }
 
     //! The number of points.
@@ -72,8 +66,7 @@ public:
     std::optional<Id> nearest(const Eigen::Vector3d& p) const {
         Best best;
         for (const Entry& e : run_) best.consider(e, p);
-        for (const Tree& t : trees_)
-            if (!t.entries.empty()) t.nearest(0, t.entries.size(), p, best);
+        for (const Tree& t : trees_) t.nearest(0, t.entries.size(), p, best);
         if (!best.found) return std::nullopt;
         return best.id;
     }
@@ -94,7 +87,7 @@ public:
         for (const Entry& e : run_)
             if ((e.p - p).squaredNorm() <= r2 && test(e.id, e.p)) return true;
         for (const Tree& t : trees_)
-            if (!t.entries.empty() && t.any_within(0, t.entries.size(), p, r2, test)) return true;
+            if (t.any_within(0, t.entries.size(), p, r2, test)) return true;
         return false;
     }
 
@@ -210,9 +203,7 @@ private:
     };
 
     std::vector<Entry> run_;
-    std::vector<Tree> trees_;
-    std::vector<std::optional<std::size_t>> levels_;  // per size kRun·2^slot: the tree holding it
-    std::vector<std::size_t> free_;                   // trees emptied by merges, to reuse
+    std::vector<Tree> trees_;  // per slot s: empty, or about kRun·2^s points (a merge's, or those given at once)
     std::size_t size_ = 0;
 };
 
