@@ -1,6 +1,7 @@
 #include "skeleton/connect.hpp"
 
 #include "core/union_find.hpp"
+#include "voxel/distance.hpp"
 
 #include <algorithm>
 #include <array>
@@ -28,7 +29,9 @@ struct Neighbours {
 };
 
 double medial_weight(float r) {
-    const double d = std::max(0.5, static_cast<double>(r));
+    // The distance rounded to kDistanceTolerance: paths whose weights differ only in the
+    // distances' last bits cost the same.
+    const double d = std::max(0.5, std::round(static_cast<double>(r) / kDistanceTolerance) * kDistanceTolerance);
     return 1.0 / (d * d);
 }
 

@@ -333,8 +333,8 @@ std::vector<std::pair<int, int>> spanning_forest(const SkeletonGraph& g, std::ve
     std::vector<double> radius(g.edges.size(), 0.0);
     for (std::size_t e : rest) {
         const auto [u, v] = g.edges[e];
-        radius[e] = distance_at(geom, distance,
-                                0.5 * (g.points[static_cast<std::size_t>(u)] + g.points[static_cast<std::size_t>(v)]));
+        radius[e] = interpolated_distance(
+            geom, distance, 0.5 * (g.points[static_cast<std::size_t>(u)] + g.points[static_cast<std::size_t>(v)]));
     }
     std::stable_sort(rest.begin(), rest.end(), [&](std::size_t a, std::size_t b) { return radius[a] > radius[b]; });
     UnionFind forest(g.points.size());

@@ -6,7 +6,6 @@
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Morphology.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -14,88 +13,125 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
-#include <utility>
 
 namespace skelseg {
 
 namespace {
 
-// The start value of the voxels to solve for: no distance known yet.
-constexpr float kUnknown = std::numeric_limits<float>::max();
+// Fast sweeping (Zhao, "A fast sweeping method for Eikonal equations", 2005) on the interior
+// voxels, in voxel units: the distance u to the iso-surface solves |∇u| = 1 by Godunov's upwind
+// discretisation, relaxed voxel by voxel (Gauss–Seidel) in the eight octant orders of the grid.
+// Working in voxels rather than world units keeps the floats the same at any voxel size, and a
+// wall's centres at exact half-integers (0.5, 1.5, ...).
+//
+// Voxels with a face neighbour outside (or beyond the grid) are fixed: the iso-surface crosses
+// each of their n axes with a crossing half a voxel away, so the surface near them is the plane
+// through those n crossings, at (1/2)/√n from the centre. The others start unknown and only ever
+// decrease.
 
-// The interior as the sweeps see it: its voxels numbered in storage order, each one's distance
-// (world units), and for the voxels the sweeps solve for, the numbers of their six face neighbours
-// (all interior: a voxel with a face neighbour outside, or beyond the grid, is a boundary voxel).
-// Boundary voxels start at OpenVDB's fog initialisation, h / √(4n) for n axes with a crossing
-// (the iso-surface at 0.5 lies half a voxel away along each); the rest at the largest float.
-struct SweepDomain {
-    std::vector<std::size_t> voxel;                        // per number, its grid index
-    std::vector<float> u;                                  // per number
-    std::vector<std::uint32_t> solved;                     // the numbers solved for, in storage order
-    std::vector<std::array<std::uint32_t, 6>> neighbours;  // per solved voxel: −x, +x, −y, +y, −z, +z
+// A solved voxel: its number and its six face neighbours' numbers (−x, +x, −y, +y, −z, +z).
+struct Solved {
+    std::uint32_t self;
+    std::array<std::uint32_t, 6> n;
 };
-SweepDomain sweep_domain(const InteriorMask& mask, float h) {
+
+// The interior numbered in storage order, each number's distance, and the solved voxels in
+// storage order with the range of them in each grid row (j, k).
+struct SweepDomain {
+    std::vector<std::size_t> voxel;  // per number, its grid index
+    std::vector<float> u;            // per number
+    std::vector<Solved> solved;      // in storage order
+    std::vector<std::size_t> row;    // solved voxels of row j + ny·k: [row[r], row[r + 1])
+};
+
+SweepDomain sweep_domain(const InteriorMask& mask) {
     const GridGeometry& g = mask.geom;
     SweepDomain d;
     // Only interior entries are written and read: left uninitialised (no pass over the grid).
     const std::unique_ptr<std::uint32_t[]> number(new std::uint32_t[g.size()]);
+    d.voxel.reserve(mask.count);
     for (std::size_t v = 0; v < g.size(); ++v)
         if (mask.inside[v]) {
             number[v] = static_cast<std::uint32_t>(d.voxel.size());
             d.voxel.push_back(v);
         }
-    d.u.resize(d.voxel.size());
+    d.u.assign(d.voxel.size(), 0.0f);
+    const std::size_t rows = static_cast<std::size_t>(g.dims[1]) * static_cast<std::size_t>(g.dims[2]);
+    d.row.assign(rows + 1, 0);
     auto in = [&](int i, int j, int k) { return g.contains(i, j, k) && mask.inside[g.index(i, j, k)] != 0; };
     for (std::size_t q = 0; q < d.voxel.size(); ++q) {
         const auto [i, j, k] = g.coords(d.voxel[q]);
-        const int axes = int{!in(i - 1, j, k) || !in(i + 1, j, k)} + int{!in(i, j - 1, k) || !in(i, j + 1, k)} +
-                         int{!in(i, j, k - 1) || !in(i, j, k + 1)};
-        if (axes == 0) {
-            d.u[q] = kUnknown;
-            d.solved.push_back(static_cast<std::uint32_t>(q));
-            d.neighbours.push_back({number[g.index(i - 1, j, k)], number[g.index(i + 1, j, k)],
-                                    number[g.index(i, j - 1, k)], number[g.index(i, j + 1, k)],
-                                    number[g.index(i, j, k - 1)], number[g.index(i, j, k + 1)]});
+        int crossed = 0;  // axes with a neighbour outside
+        crossed += !in(i - 1, j, k) || !in(i + 1, j, k);
+        crossed += !in(i, j - 1, k) || !in(i, j + 1, k);
+        crossed += !in(i, j, k - 1) || !in(i, j, k + 1);
+        if (crossed > 0) {
+            d.u[q] = 0.5f / std::sqrt(static_cast<float>(crossed));
             continue;
         }
-        float sum = 0.0f;  // as OpenVDB sums it: 1 / d² with d = 0.5 per axis
-        for (int a = 0; a < axes; ++a) sum += 1.0f / (0.5f * 0.5f);
-        d.u[q] = h / std::sqrt(sum);
+        d.u[q] = std::numeric_limits<float>::infinity();
+        d.solved.push_back({static_cast<std::uint32_t>(q),
+                            {number[g.index(i - 1, j, k)], number[g.index(i + 1, j, k)], number[g.index(i, j - 1, k)],
+                             number[g.index(i, j + 1, k)], number[g.index(i, j, k - 1)],
+                             number[g.index(i, j, k + 1)]}});
+        ++d.row[static_cast<std::size_t>(j) + static_cast<std::size_t>(g.dims[1]) * static_cast<std::size_t>(k) + 1];
     }
+    for (std::size_t r = 0; r < rows; ++r) d.row[r + 1] += d.row[r];
     return d;
 }
 
-// Godunov's upwind update of one voxel from its face neighbours' distances (world units), the
-// one-, two- and three-neighbour solutions of Σ [x − dᵢ]₊² = h² tried in that order; the value
-// only decreases. The same operations in the same order as OpenVDB's SweepingKernel.
-inline void godunov_update(float* u, std::uint32_t self, const std::array<std::uint32_t, 6>& n, float h, float sqrt2h) {
-    float d1 = std::min(u[n[0]], u[n[1]]), d2 = std::min(u[n[2]], u[n[3]]), d3 = std::min(u[n[4]], u[n[5]]);
-    if (!(d1 < kUnknown || d2 < kUnknown || d3 < kUnknown)) return;  // no neighbour known yet
-    float& value = u[self];
-    if (d2 < d1) std::swap(d1, d2);
-    if (d3 < d2) std::swap(d2, d3);
-    if (d2 < d1) std::swap(d1, d2);
-    float update = d1 + h;
-    if (update <= d2) {
-        value = std::min(value, update);
-        return;
-    }
-    if (d2 <= sqrt2h + d1) {
-        const float D = 2.0f * h * h - (d1 - d2) * (d1 - d2);
-        update = 0.5f * (d1 + d2 + std::sqrt(D));
-        if (update > d2 && update <= d3) {
-            value = std::min(value, update);
-            return;
-        }
-    }
-    const float d123 = d1 + d2 + d3;
-    const float D = d123 * d123 - 3.0f * (d1 * d1 + d2 * d2 + d3 * d3 - h * h);
-    if (D >= 0.0f) value = std::min(value, static_cast<float>(1.0 / 3.0) * (d123 + std::sqrt(D)));
+// The upwind solution at a voxel from the smaller known value along each axis: with those values
+// sorted, a ≤ b ≤ c, the root x of Σ (x − aᵢ)² = 1 over the first m of them, for the least m
+// whose root does not exceed the next value (the characteristic comes from those m axes only).
+// For m = 1 the root is a + 1.
+inline float upwind(float a, float b, float c) {
+    if (b < a) std::swap(a, b);
+    if (c < b) std::swap(b, c);
+    if (b < a) std::swap(a, b);
+    const float one = a + 1.0f;
+    if (one <= b) return one;
+    // The root over m axes is (Σaᵢ + √D) / m with D = m − Σ_{i<j} (aᵢ − aⱼ)², the discriminant
+    // written by differences: it does not cancel where the values are close.
+    const float ab = a - b, ac = a - c, bc = b - c;
+    const float two = (a + b + std::sqrt(std::max(2.0f - ab * ab, 0.0f))) / 2.0f;
+    if (two <= c) return two;
+    return (a + b + c + std::sqrt(std::max(3.0f - (ab * ab + ac * ac + bc * bc), 0.0f))) / 3.0f;
 }
 
-// A fog volume, 1 inside and 0 outside, active on the interior and one voxel around it (fast
-// sweeping solves on the active voxels only): the mask copied in (in parallel, 1 inside), then
-// the ring of zeros made active by one dilation over the 26 neighbours.
+// One sweep: the solved voxels relaxed in the octant order (sx, sy, sz) (+1 ascending along an
+// axis, −1 descending): rows by k then j in their directions, each row's voxels along x in its
+// own. Each voxel then sees this sweep's values from the neighbours behind it on every axis.
+void sweep(SweepDomain& d, const GridGeometry& g, std::array<int, 3> sign) {
+    float* u = d.u.data();
+    auto relax = [&](const Solved& s) {
+        const float a = std::min(u[s.n[0]], u[s.n[1]]), b = std::min(u[s.n[2]], u[s.n[3]]),
+                    c = std::min(u[s.n[4]], u[s.n[5]]);
+        // The root exceeds the smallest neighbour's value: none below the voxel's, no change.
+        if (!(std::min({a, b, c}) < u[s.self])) return;
+        u[s.self] = std::min(u[s.self], upwind(a, b, c));
+    };
+    const int ny = g.dims[1], nz = g.dims[2];
+    for (int kk = 0; kk < nz; ++kk) {
+        const int k = sign[2] > 0 ? kk : nz - 1 - kk;
+        for (int jj = 0; jj < ny; ++jj) {
+            const int j = sign[1] > 0 ? jj : ny - 1 - jj;
+            const std::size_t r = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k);
+            const std::size_t first = d.row[r], last = d.row[r + 1];
+            if (sign[0] > 0)
+                for (std::size_t q = first; q < last; ++q) relax(d.solved[q]);
+            else
+                for (std::size_t q = last; q-- > first;) relax(d.solved[q]);
+        }
+    }
+}
+
+// Three rounds of the eight octant orders, each followed by its opposite, converge on the shapes
+// segmented here (a characteristic that turns more than that many times is rare in a solid).
+constexpr int kSweepRounds = 3;
+
+// A fog volume, 1 inside and 0 outside, active on the interior and one voxel around it (OpenVDB's
+// fast sweeping solves on the active voxels only): the mask copied in (1 inside), then the ring of
+// zeros made active by one dilation over the 26 neighbours.
 openvdb::FloatGrid::Ptr interior_fog(const InteriorMask& mask) {
     const GridGeometry& g = mask.geom;
     auto fog = openvdb::FloatGrid::create(0.0f);
@@ -110,50 +146,24 @@ openvdb::FloatGrid::Ptr interior_fog(const InteriorMask& mask) {
     return fog;
 }
 
-constexpr int kSweepIterations = 3;
-
 }  // namespace
 
 std::vector<float> interior_distance(const InteriorMask& mask) {
     const GridGeometry& g = mask.geom;
     std::vector<float> out(g.size(), 0.0f);
     if (mask.count == 0) return out;
-    const auto h = static_cast<float>(g.voxel_size);
-    const float sqrt2h = std::sqrt(2.0f) * h;
-    SweepDomain d = sweep_domain(mask, h);
-    // The solved voxels in each of the four diagonal slice orders i ± j ± k (a voxel's face
-    // neighbours lie in the slices either side, so the order within a slice is immaterial), each
-    // order with its own copy of the neighbour numbers, read front to back and back to front.
-    const int span = g.dims[0] + g.dims[1] + g.dims[2];
-    const std::size_t n = d.solved.size();
-    struct Step {
-        std::uint32_t self;
-        std::array<std::uint32_t, 6> n;
-    };
-    std::vector<std::array<int, 3>> at(n);
-    for (std::size_t q = 0; q < n; ++q) at[q] = g.coords(d.voxel[d.solved[q]]);
-    std::array<std::vector<Step>, 4> order;
-    tbb::parallel_for(0, 4, [&](int kern) {
-        const int sj = kern < 2 ? 1 : -1, sk = kern % 2 == 0 ? 1 : -1;
-        auto key = [&](std::size_t q) {
-            const int slice = at[q][0] + sj * at[q][1] + sk * at[q][2] + span;  // in [0, 2 span]
-            return static_cast<std::size_t>(slice);
-        };
-        std::vector<std::size_t> count(static_cast<std::size_t>(2 * span + 1), 0);
-        for (std::size_t q = 0; q < n; ++q) ++count[key(q)];
-        std::size_t first = 0;
-        for (auto& c : count) first += std::exchange(c, first);
-        auto& steps = order[static_cast<std::size_t>(kern)];
-        steps.resize(n);
-        for (std::size_t q = 0; q < n; ++q) steps[count[key(q)]++] = {d.solved[q], d.neighbours[q]};
-    });
-    float* u = d.u.data();
-    for (int it = 0; it < kSweepIterations; ++it)
-        for (const auto& steps : order) {
-            for (const Step& s : steps) godunov_update(u, s.self, s.n, h, sqrt2h);
-            for (auto s = steps.rbegin(); s != steps.rend(); ++s) godunov_update(u, s->self, s->n, h, sqrt2h);
-        }
-    for (std::size_t q = 0; q < d.voxel.size(); ++q) out[d.voxel[q]] = static_cast<float>(d.u[q] / g.voxel_size);
+    SweepDomain d = sweep_domain(mask);
+    static constexpr std::array<std::array<int, 3>, 8> kOctants{{{1, 1, 1},
+                                                                  {-1, -1, -1},
+                                                                  {1, 1, -1},
+                                                                  {-1, -1, 1},
+                                                                  {1, -1, 1},
+                                                                  {-1, 1, -1},
+                                                                  {1, -1, -1},
+                                                                  {-1, 1, 1}}};
+    for (int round = 0; round < kSweepRounds; ++round)
+        for (const auto& octant : kOctants) sweep(d, g, octant);
+    for (std::size_t q = 0; q < d.voxel.size(); ++q) out[d.voxel[q]] = d.u[q];
     return out;
 }
 
@@ -162,7 +172,7 @@ std::vector<float> detail::interior_distance_openvdb(const InteriorMask& mask) {
     const GridGeometry& g = mask.geom;
     std::vector<float> out(g.size(), 0.0f);
     if (mask.count == 0) return out;
-    const auto sdf = openvdb::tools::fogToSdf(*interior_fog(mask), 0.5f, kSweepIterations);
+    const auto sdf = openvdb::tools::fogToSdf(*interior_fog(mask), 0.5f, kSweepRounds);
     const auto sacc = sdf->getConstAccessor();
     for (std::size_t v = 0; v < g.size(); ++v) {
         if (!mask.inside[v]) continue;
@@ -176,6 +186,21 @@ std::vector<float> detail::interior_distance_openvdb(const InteriorMask& mask) {
 double distance_at(const GridGeometry& geom, const std::vector<float>& distance, const Eigen::Vector3d& p) {
     const int i = nearest_index(p.x()), j = nearest_index(p.y()), k = nearest_index(p.z());
     return geom.contains(i, j, k) ? distance[geom.index(i, j, k)] : 0.0;
+}
+
+double interpolated_distance(const GridGeometry& geom, const std::vector<float>& distance, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d lo = p.array().floor();
+    const Eigen::Vector3d f = p - lo;
+    double sum = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        const std::array<int, 3> at{static_cast<int>(lo.x()) + (c & 1), static_cast<int>(lo.y()) + ((c >> 1) & 1),
+                                    static_cast<int>(lo.z()) + ((c >> 2) & 1)};
+        if (!geom.contains(at[0], at[1], at[2])) continue;
+        const double w = ((c & 1) != 0 ? f.x() : 1.0 - f.x()) * ((c & 2) != 0 ? f.y() : 1.0 - f.y()) *
+                         ((c & 4) != 0 ? f.z() : 1.0 - f.z());
+        sum += w * static_cast<double>(distance[geom.index(at[0], at[1], at[2])]);
+    }
+    return sum;
 }
 
 }  // namespace skelseg

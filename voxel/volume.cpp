@@ -50,7 +50,7 @@ double medial_radius_at(const InteriorVolume& volume, const Eigen::Vector3d& p, 
         // a ball centred farther would pass here, so holds p only where D ≥ s (less the
         // distances' underestimate); down a fin's plane from its tip D stays at the fin's half
         // thickness and the ray does not run on into the body.
-        if (d < best || d < kBehind * s - 1.0) break;
+        if (d < best - kDistanceTolerance || d < kBehind * s - 1.0) break;
     }
     return best;
 }

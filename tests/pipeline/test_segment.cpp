@@ -570,6 +570,19 @@ TEST(Segment, CupIsBodyAndHandleAndTheBowlOnePart) {
     expect_shape_parts("bowl", 1);
 }
 
+TEST(Segment, PerturbedCupsAreBodyAndHandle) {
+    // Cut from its handle, the body keeps a false ring round the rim, broken at its thinnest edge;
+    // where it breaks shapes the body's skeleton. Read at the voxel nearest each edge's midpoint,
+    // the rim's edges tied in whole runs and the break fell where the distances' last bits put it
+    // (at seeds 3, 4 and 5: 5, 5 and 10 parts); interpolated, every cup varied by 5% is two parts.
+    for (const int seed : {3, 4, 5}) {
+        SCOPED_TRACE(seed);
+        const Segmented s = segment_shape("cup", {}, {fmt::format("seed={}", seed), "perturb=0.05"});
+        EXPECT_EQ(s.result.parts, 2u);
+        EXPECT_LT(one_minus_rand(s), 0.05);
+    }
+}
+
 namespace {
 // Two unit cubes as one OFF mesh, the second moved by dx along x.
 std::string two_cubes_off(double dx) {

@@ -16,27 +16,30 @@ using skelseg::test::analytic_mask;
 
 namespace {
 
-// Every interior voxel's distance equal, float for float, to OpenVDB's fogToSdf.
-void expect_same_as_openvdb(const InteriorMask& m) {
-    const std::vector<float> dense = interior_distance(m), vdb = detail::interior_distance_openvdb(m);
-    ASSERT_EQ(dense.size(), vdb.size());
-    std::size_t differ = 0;
-    for (std::size_t v = 0; v < dense.size(); ++v) differ += dense[v] != vdb[v];
-    EXPECT_EQ(differ, 0u) << "of " << m.count << " interior voxels";
+// Every interior voxel's distance within rounding of OpenVDB's fogToSdf (the same scheme in
+// world-unit floats, another sweep order and another form of the quadratic's root): 2e-5 of the
+// distance, far under kDistanceTolerance for the distances met here.
+void expect_near_openvdb(const InteriorMask& m) {
+    const std::vector<float> ours = interior_distance(m), vdb = detail::interior_distance_openvdb(m);
+    ASSERT_EQ(ours.size(), vdb.size());
+    std::size_t far = 0;
+    for (std::size_t v = 0; v < ours.size(); ++v)
+        far += std::abs(ours[v] - vdb[v]) > 2e-5 * std::max(1.0f, vdb[v]) || (ours[v] > 0) != (vdb[v] > 0);
+    EXPECT_EQ(far, 0u) << "of " << m.count << " interior voxels";
 }
 
 }  // namespace
 
-TEST(InteriorDistance, SameFloatsAsOpenVdbOnShapes) {
+TEST(InteriorDistance, NearOpenVdbOnShapes) {
     for (const char* name : {"torus", "cup", "quadruped", "duo-spheres"}) {
         SCOPED_TRACE(name);
         VoxelizeOptions vo;
         vo.resolution = 80;
-        expect_same_as_openvdb(voxelize(soup_of(make_shape(name).mesh), vo).mask);
+        expect_near_openvdb(voxelize(soup_of(make_shape(name).mesh), vo).mask);
     }
 }
 
-TEST(InteriorDistance, SameFloatsAsOpenVdbOnRandomBlobsTouchingTheBorder) {
+TEST(InteriorDistance, NearOpenVdbOnRandomBlobsTouchingTheBorder) {
     // Unions of random balls, some cut by the grid's faces (beyond them is outside).
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> pos(0.0, 30.0), rad(1.0, 9.0);
@@ -44,7 +47,7 @@ TEST(InteriorDistance, SameFloatsAsOpenVdbOnRandomBlobsTouchingTheBorder) {
         SCOPED_TRACE(trial);
         std::vector<std::array<double, 4>> balls(5);
         for (auto& b : balls) b = {pos(rng), pos(rng), pos(rng), rad(rng)};
-        expect_same_as_openvdb(analytic_mask({31, 27, 30}, [&](double x, double y, double z) {
+        expect_near_openvdb(analytic_mask({31, 27, 30}, [&](double x, double y, double z) {
             for (const auto& b : balls)
                 if (std::hypot(x - b[0], y - b[1], z - b[2]) < b[3]) return true;
             return false;
@@ -65,9 +68,9 @@ TEST(InteriorDistance, SlabIsHalfAVoxelPlusTheStepsToItsFace) {
 }
 
 TEST(InteriorDistance, DoesNotDependOnTheVoxelSize) {
-    // In voxels, the same at any voxel size: with a power of two the world-unit arithmetic scales
-    // exactly. (OpenVDB's sweep takes neighbours 1000 world units or more away as unknown, so in a
-    // mesh measured in millimetres its distances stopped growing past a metre.)
+    // In voxels, the same floats at any voxel size (the sweep works in voxel units). (OpenVDB's
+    // sweep takes neighbours 1000 world units or more away as unknown, so in a mesh measured in
+    // millimetres its distances stopped growing past a metre.)
     auto ball = [](double voxel_size) {
         auto m = analytic_mask({40, 40, 40},
                                [](double x, double y, double z) { return std::hypot(x - 20, y - 20, z - 20) < 15; });
@@ -77,6 +80,7 @@ TEST(InteriorDistance, DoesNotDependOnTheVoxelSize) {
     const auto unit = interior_distance(ball(1.0));
     EXPECT_EQ(interior_distance(ball(1024.0)), unit);
     EXPECT_EQ(interior_distance(ball(1.0 / 1024.0)), unit);
+    EXPECT_EQ(interior_distance(ball(0.3)), unit);
     EXPECT_GT(*std::max_element(unit.begin(), unit.end()), 13.0f);  // the centre, 14.5 from the iso-surface
 }
 
@@ -120,4 +124,19 @@ TEST(InteriorDistance, BallCentreIsItsRadius) {
     EXPECT_NEAR(d[m.geom.index(30, 20, 20)], r + 0.5 - 10, 1.0);
     EXPECT_GT(d[m.geom.index(20, 20, 20)], d[m.geom.index(25, 20, 20)]);
     EXPECT_EQ(d[m.geom.index(0, 0, 0)], 0.0f);
+}
+
+TEST(InteriorDistance, InterpolatedBetweenCentresAndExactAtThem) {
+    // The slab of SlabIsHalfAVoxelPlusTheStepsToItsFace: 0.5, 1.5, ... from its faces, so linear
+    // between centres across it; beyond the grid the corners count 0.
+    const auto m = analytic_mask({40, 40, 13}, [](double x, double y, double z) {
+        return x >= 2 && x <= 37 && y >= 2 && y <= 37 && z >= 2 && z <= 10;
+    });
+    const auto d = interior_distance(m);
+    EXPECT_DOUBLE_EQ(interpolated_distance(m.geom, d, {20, 20, 4}), 2.5);
+    EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, 4.25}), 2.75, 1e-6);
+    EXPECT_NEAR(interpolated_distance(m.geom, d, {20.5, 19.5, 6.5}), 4.0, 1e-6);  // the middle 4.5 and 3.5
+    EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, 1.5}), 0.25, 1e-6);    // half of the outer 0.5
+    EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, -0.5}), 0.0, 1e-12);
+    EXPECT_NEAR(distance_at(m.geom, d, {20, 20, 4.25}), 2.5, 1e-6);  // the nearest centre's
 }
