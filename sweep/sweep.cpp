@@ -159,7 +159,8 @@ void sections_and_g(const InteriorVolume& volume, BranchProfile& prof, const Swe
     prof.stride.assign(n, 1);
     for (std::size_t i = 0; i + 1 < n; ++i) {
         // Half a wall's thickness is often a half-integer: rounded half down, whatever its last bits.
-        const double k = std::ceil(o.g_step_radius * volume.radius(prof.samples[i]) / o.spacing - 0.5 - kDistanceTolerance);
+        const double k =
+            std::ceil(o.g_step_radius * volume.radius(prof.samples[i]) / o.spacing - 0.5 - kDistanceTolerance);
         prof.stride[i] =
             static_cast<int>(std::clamp<std::size_t>(static_cast<std::size_t>(std::max(1.0, k)), 1, n - 1 - i));
     }

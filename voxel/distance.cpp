@@ -70,10 +70,10 @@ SweepDomain sweep_domain(const InteriorMask& mask) {
             continue;
         }
         d.u[q] = std::numeric_limits<float>::infinity();
-        d.solved.push_back({static_cast<std::uint32_t>(q),
-                            {number[g.index(i - 1, j, k)], number[g.index(i + 1, j, k)], number[g.index(i, j - 1, k)],
-                             number[g.index(i, j + 1, k)], number[g.index(i, j, k - 1)],
-                             number[g.index(i, j, k + 1)]}});
+        d.solved.push_back(
+            {static_cast<std::uint32_t>(q),
+             {number[g.index(i - 1, j, k)], number[g.index(i + 1, j, k)], number[g.index(i, j - 1, k)],
+              number[g.index(i, j + 1, k)], number[g.index(i, j, k - 1)], number[g.index(i, j, k + 1)]}});
         ++d.row[static_cast<std::size_t>(j) + static_cast<std::size_t>(g.dims[1]) * static_cast<std::size_t>(k) + 1];
     }
     for (std::size_t r = 0; r < rows; ++r) d.row[r + 1] += d.row[r];
@@ -115,7 +115,8 @@ void sweep(SweepDomain& d, const GridGeometry& g, std::array<int, 3> sign) {
         const int k = sign[2] > 0 ? kk : nz - 1 - kk;
         for (int jj = 0; jj < ny; ++jj) {
             const int j = sign[1] > 0 ? jj : ny - 1 - jj;
-            const std::size_t r = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k);
+            const std::size_t r =
+                static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k);
             const std::size_t first = d.row[r], last = d.row[r + 1];
             if (sign[0] > 0)
                 for (std::size_t q = first; q < last; ++q) relax(d.solved[q]);
@@ -153,14 +154,8 @@ std::vector<float> interior_distance(const InteriorMask& mask) {
     std::vector<float> out(g.size(), 0.0f);
     if (mask.count == 0) return out;
     SweepDomain d = sweep_domain(mask);
-    static constexpr std::array<std::array<int, 3>, 8> kOctants{{{1, 1, 1},
-                                                                  {-1, -1, -1},
-                                                                  {1, 1, -1},
-                                                                  {-1, -1, 1},
-                                                                  {1, -1, 1},
-                                                                  {-1, 1, -1},
-                                                                  {1, -1, -1},
-                                                                  {-1, 1, 1}}};
+    static constexpr std::array<std::array<int, 3>, 8> kOctants{
+        {{1, 1, 1}, {-1, -1, -1}, {1, 1, -1}, {-1, -1, 1}, {1, -1, 1}, {-1, 1, -1}, {1, -1, -1}, {-1, 1, 1}}};
     for (int round = 0; round < kSweepRounds; ++round)
         for (const auto& octant : kOctants) sweep(d, g, octant);
     for (std::size_t q = 0; q < d.voxel.size(); ++q) out[d.voxel[q]] = d.u[q];

@@ -136,7 +136,7 @@ TEST(InteriorDistance, InterpolatedBetweenCentresAndExactAtThem) {
     EXPECT_DOUBLE_EQ(interpolated_distance(m.geom, d, {20, 20, 4}), 2.5);
     EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, 4.25}), 2.75, 1e-6);
     EXPECT_NEAR(interpolated_distance(m.geom, d, {20.5, 19.5, 6.5}), 4.0, 1e-6);  // the middle 4.5 and 3.5
-    EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, 1.5}), 0.25, 1e-6);    // half of the outer 0.5
+    EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, 1.5}), 0.25, 1e-6);     // half of the outer 0.5
     EXPECT_NEAR(interpolated_distance(m.geom, d, {20, 20, -0.5}), 0.0, 1e-12);
     EXPECT_NEAR(distance_at(m.geom, d, {20, 20, 4.25}), 2.5, 1e-6);  // the nearest centre's
 }
