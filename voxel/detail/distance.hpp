@@ -7,9 +7,9 @@
 
 namespace skelseg::detail {
 
-//! interior_distance by OpenVDB's fogToSdf itself (a fog volume of the mask, iso-value 0.5): the
-//! reference the dense sweep is tested and benchmarked against (where distances stay below 1000
-//! world units).
+//! The same distance by OpenVDB's fogToSdf (a fog volume of the mask, iso-value 0.5, three
+//! iterations), in voxels: the reference interior_distance is tested and benchmarked against
+//! (where distances stay below 1000 world units).
 std::vector<float> interior_distance_openvdb(const InteriorMask& mask);
 
 }  // namespace skelseg::detail
