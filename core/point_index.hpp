@@ -37,13 +37,11 @@ public:
         while (kRun << slot < points.size()) ++slot;
         trees_.resize(slot + 1);
         trees_[slot] = Tree(std::move(entries));
-        size_ = points.size();
     }
 
     //! Adds a point.
     void add(const Eigen::Vector3d& p, Id id) {
         run_.push_back({p, id, 0});
-        ++size_;
         if (run_.size() < kRun) return;
         // The run and every tree of its size and the next sizes up, while there are such, into one.
         std::vector<Entry> merged = std::move(run_);
@@ -59,7 +57,11 @@ public:
     }
 
     //! The number of points.
-    std::size_t size() const { return size_; }
+    std::size_t size() const {
+        std::size_t n = run_.size();
+        for (const Tree& t : trees_) n += t.entries.size();
+        return n;
+    }
 
     //! The id of the point nearest p by (p − q).squaredNorm(); of several as near, the lowest;
     //! none when the index is empty.
@@ -204,7 +206,6 @@ private:
 
     std::vector<Entry> run_;
     std::vector<Tree> trees_;  // per slot s: empty, or about kRun·2^s points (a merge's, or those given at once)
-    std::size_t size_ = 0;
 };
 
 }  // namespace skelseg
