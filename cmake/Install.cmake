@@ -45,7 +45,6 @@ install(DIRECTORY core voxel skeleton sweep graphcut pipeline
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skelseg
         FILES_MATCHING PATTERN "*.hpp"
         PATTERN "detail" EXCLUDE
-        PATTERN "level_set.hpp" EXCLUDE
         PATTERN "vdb_common.hpp" EXCLUDE
         PATTERN "field_direct.hpp" EXCLUDE
         PATTERN "view" EXCLUDE)

@@ -1,5 +1,5 @@
 add_library(skelseg_voxel STATIC
-  distance.cpp field.cpp field_direct.cpp field_vdb.cpp crossings.cpp level_set.cpp section.cpp shapes.cpp topology.cpp vdb_common.cpp volume.cpp
+  distance.cpp field.cpp field_direct.cpp field_vdb.cpp crossings.cpp section.cpp shapes.cpp topology.cpp vdb_common.cpp volume.cpp
   voxelize.cpp)
 add_library(skelseg::voxel ALIAS skelseg_voxel)
 skelseg_target(skelseg_voxel)

@@ -1,12 +1,10 @@
 #include "voxel/voxelize.hpp"
-#include "voxel/detail/voxelize.hpp"
 
 #include "core/clock.hpp"
 #include "core/errors.hpp"
 #include "core/fill_holes.hpp"
 #include "core/mesh_info.hpp"
 #include "core/progress.hpp"
-#include "voxel/level_set.hpp"
 #include "voxel/topology.hpp"
 #include "voxel/vdb_common.hpp"
 
@@ -17,7 +15,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -283,7 +280,7 @@ void level_set_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progr
     // A band of 2 voxels each side: what is read is the sign everywhere (OpenVDB floods it past
     // the band) and the distance of the perforation fill's candidates, background voxels next to
     // the surface. A band of 3 gave the same labels on all labels-check inputs and cost a fifth more.
-    auto ls = mesh_to_level_set(*in.xform, in.vm.points, in.vm.triangles, 2.0f);
+    auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*in.xform, in.vm.points, in.vm.triangles, 2.0f);
     progress.advance(2);
     InteriorMask& mask = result.mask;
     mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
@@ -403,43 +400,6 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
 }  // namespace skelseg
 
 namespace skelseg {
-
-namespace detail {
-
-LevelSetDifference level_set_against_openvdb(const TriangleSoup& soup, double voxel_size, float half_width) {
-    init_openvdb();
-    const auto xform = openvdb::math::Transform::createLinearTransform(voxel_size);
-    const VdbMesh vm = to_vdb(soup);
-    const auto ours = mesh_to_level_set(*xform, vm.points, vm.triangles, half_width);
-    const auto theirs = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, vm.points, vm.triangles, half_width);
-    LevelSetDifference d;
-    d.leaves = ours->tree().leafCount();
-    d.openvdb_leaves = theirs->tree().leafCount();
-    d.active = ours->tree().activeVoxelCount();
-    d.openvdb_active = theirs->tree().activeVoxelCount();
-    const BoundingBox box = bounding_box(soup.points);
-    const int reach = static_cast<int>(std::ceil(half_width)) + 3;
-    openvdb::Coord lo, hi;
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = static_cast<int>(std::floor(box.min[a] / voxel_size)) - reach;
-        hi[a] = static_cast<int>(std::ceil(box.max[a] / voxel_size)) + reach;
-    }
-    auto a = ours->getConstAccessor();
-    auto b = theirs->getConstAccessor();
-    for (int z = lo.z(); z <= hi.z(); ++z)
-        for (int y = lo.y(); y <= hi.y(); ++y)
-            for (int x = lo.x(); x <= hi.x(); ++x) {
-                const openvdb::Coord c(x, y, z);
-                const float va = a.getValue(c), vb = b.getValue(c);
-                ++d.voxels;
-                if (std::bit_cast<std::uint32_t>(va) != std::bit_cast<std::uint32_t>(vb) ||
-                    a.isValueOn(c) != b.isValueOn(c))
-                    ++d.differing;
-            }
-    return d;
-}
-
-}  // namespace detail
 
 void write_mask_vdb(const std::filesystem::path& path, const InteriorMask& mask) {
     init_openvdb();

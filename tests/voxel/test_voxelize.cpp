@@ -1,7 +1,6 @@
 #include "core/errors.hpp"
 #include "core/mesh_io.hpp"
 #include "test_support.hpp"
-#include "voxel/detail/voxelize.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/voxelize.hpp"
 
@@ -201,56 +200,5 @@ TEST(Voxelize, MeshTooSmallForOpenVdbsVoxelsIsAnInputError) {
         } else {
             EXPECT_GT(voxelize(soup, o).mask.count, 1000u);
         }
-    }
-}
-
-namespace {
-
-// The dense voxelization's level set against OpenVDB's: every voxel of the box round the soup.
-void expect_openvdbs_level_set(const TriangleSoup& soup, double voxel_size, const std::string& what) {
-    const auto d = detail::level_set_against_openvdb(soup, voxel_size, 2.0f);
-    EXPECT_GT(d.voxels, 0u) << what;
-    EXPECT_GT(d.openvdb_active, 0u) << what;
-    EXPECT_EQ(d.differing, 0u) << what;
-    EXPECT_EQ(d.leaves, d.openvdb_leaves) << what;
-    EXPECT_EQ(d.active, d.openvdb_active) << what;
-}
-
-TriangleSoup joined(TriangleSoup a, const TriangleSoup& b, const Eigen::Vector3d& shift) {
-    const int base = static_cast<int>(a.points.size());
-    for (const auto& p : b.points) a.points.push_back(p + shift);
-    for (auto t : b.triangles) a.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-    a.faces_in_file = a.triangles.size();
-    a.source_face.resize(a.triangles.size());
-    return a;
-}
-
-}  // namespace
-
-// Coarse spheres whose triangles span many voxels (OpenVDB subdivides the triangles of meshes
-// under a thousand), a fine one, every triangle twice (equal distances: the lower index wins),
-// two spheres through each other (the self-intersection removal), a degenerate triangle.
-TEST(LevelSet, DenseVoxelizationGivesOpenVdbsGrid) {
-    const TriangleSoup coarse = uv_sphere(1.0, 6, 10), fine = uv_sphere(1.0, 60, 120);
-    for (double voxels : {3.0, 40.0, 150.0}) expect_openvdbs_level_set(coarse, 2.0 / voxels, "coarse sphere");
-    for (double voxels : {17.0, 64.0}) expect_openvdbs_level_set(fine, 2.0 / voxels, "fine sphere");
-    expect_openvdbs_level_set(joined(fine, fine, Eigen::Vector3d::Zero()), 2.0 / 48.0, "every triangle twice");
-    expect_openvdbs_level_set(joined(fine, fine, Eigen::Vector3d(0.7, 0.2, 0.1)), 3.0 / 64.0, "two spheres");
-    TriangleSoup sliver = fine;
-    sliver.triangles.push_back({0, 0, 1});
-    sliver.triangles.push_back({1, 2, 3});
-    sliver.points[3] = (sliver.points[1] + sliver.points[2]) / 2.0;
-    expect_openvdbs_level_set(sliver, 2.0 / 40.0, "degenerate triangles");
-}
-
-TEST(LevelSet, DenseVoxelizationGivesOpenVdbsGridOnDevModels) {
-    SKELSEG_REQUIRE_DATA(data);
-    // A model of each of the first categories, at two resolutions.
-    for (const char* name : {"1", "21", "41", "61", "81", "101", "121", "141", "161", "181", "201", "221"}) {
-        const TriangleSoup soup = read_soup(data / "psb-dev" / "off" / (std::string(name) + ".off"));
-        const double longest = bounding_box(soup.points).extent().maxCoeff();
-        for (int resolution : {64, 128})
-            expect_openvdbs_level_set(soup, longest / resolution,
-                                      std::string(name) + " at " + std::to_string(resolution));
     }
 }
