@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
+#include <limits>
+#include <numbers>
 #include <optional>
 #include <tuple>
 #include <utility>
@@ -230,6 +233,12 @@ void triangle_crossings(const std::array<Eigen::Vector3d, 3>& q, int a, double o
         }
 }
 
+// The surface moved off the voxel centres' lattice by this much (voxels, a different irrational
+// multiple per axis): a face lying in a plane of centres (a flat bottom at z = 0 on a lattice
+// anchored at the origin) would otherwise hold whole rows of centres on it and lose the crossings
+// of the lines running in it; moved by far less than any feature, no centre lies on the surface.
+const Eigen::Vector3d kOffCentre(-1e-6 * std::numbers::sqrt2, -1e-6 * std::numbers::sqrt3, -1e-6 * std::numbers::phi);
+
 // Every crossing of every grid line through voxel centres, along each axis, sorted by line and
 // position; entering before leaving at the same place: a touching pair of sheets is not a gap.
 Crossings grid_crossings(const TriangleSoup& soup, const GridGeometry& g) {
@@ -237,7 +246,8 @@ Crossings grid_crossings(const TriangleSoup& soup, const GridGeometry& g) {
     Crossings crossings;
     for (const auto& tri : soup.triangles) {
         std::array<Eigen::Vector3d, 3> q;
-        for (std::size_t i = 0; i < 3; ++i) q[i] = g.to_index(soup.points[static_cast<std::size_t>(tri[i])]);
+        for (std::size_t i = 0; i < 3; ++i)
+            q[i] = g.to_index(soup.points[static_cast<std::size_t>(tri[i])]) + kOffCentre;
         for (int a = 0; a < 3; ++a) triangle_crossings(q, a, outward, g, crossings[static_cast<std::size_t>(a)]);
     }
     for (auto& xs : crossings)
@@ -247,10 +257,10 @@ Crossings grid_crossings(const TriangleSoup& soup, const GridGeometry& g) {
     return crossings;
 }
 
-// Calls visit(axis, voxel(x), first, last) for each closed line, [first, last) its crossings. A
-// line whose crossings do not close (one lost to rounding at a triangle edge) is not used.
+// Calls visit(axis, voxel(x), first, last, closed) for each line with crossings, [first, last)
+// its crossings; `closed`: they close (none lost to rounding at a triangle edge).
 template <class Visit>
-void each_closed_line(const Crossings& crossings, const GridGeometry& g, Visit&& visit) {
+void each_line(const Crossings& crossings, const GridGeometry& g, Visit&& visit) {
     for (int a = 0; a < 3; ++a) {
         const auto& xs = crossings[static_cast<std::size_t>(a)];
         const int b = (a + 1) % 3, c = (a + 2) % 3;
@@ -259,20 +269,45 @@ void each_closed_line(const Crossings& crossings, const GridGeometry& g, Visit&&
             std::size_t j = i;
             int total = 0, low = 0;
             for (; j < xs.size() && xs[j].lower == xs[i].lower; ++j) low = std::min(low, total += xs[j].sign);
-            if (total == 0 && low == 0) {
-                std::array<int, 3> ijk{};
-                ijk[static_cast<std::size_t>(b)] = static_cast<int>(xs[i].lower % nb);
-                ijk[static_cast<std::size_t>(c)] = static_cast<int>(xs[i].lower / nb);
-                auto voxel = [&g, ijk, a](int x) mutable {
-                    ijk[static_cast<std::size_t>(a)] = x;
-                    return g.index(ijk[0], ijk[1], ijk[2]);
-                };
-                visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i),
-                      xs.begin() + static_cast<std::ptrdiff_t>(j));
-            }
+            std::array<int, 3> ijk{};
+            ijk[static_cast<std::size_t>(b)] = static_cast<int>(xs[i].lower % nb);
+            ijk[static_cast<std::size_t>(c)] = static_cast<int>(xs[i].lower / nb);
+            auto voxel = [&g, ijk, a](int x) mutable {
+                ijk[static_cast<std::size_t>(a)] = x;
+                return g.index(ijk[0], ijk[1], ijk[2]);
+            };
+            visit(a, voxel, xs.begin() + static_cast<std::ptrdiff_t>(i), xs.begin() + static_cast<std::ptrdiff_t>(j),
+                  total == 0 && low == 0);
             i = j;
         }
     }
+}
+
+// Calls visit(axis, voxel(x), first, last) for each closed line. A line whose crossings do not
+// close is not used.
+template <class Visit>
+void each_closed_line(const Crossings& crossings, const GridGeometry& g, Visit&& visit) {
+    each_line(crossings, g, [&](int a, auto voxel, auto first, auto last, bool closed) {
+        if (closed) visit(a, voxel, first, last);
+    });
+}
+
+// Calls visit(v, inside, along) for each centre v of each closed line: whether the line's winding
+// number puts it inside, and how far along the line the nearest crossing lies (voxels; infinite
+// on a line without one near).
+template <class Visit>
+void each_line_centre(const Crossings& crossings, const GridGeometry& g, Visit&& visit) {
+    each_closed_line(crossings, g, [&](int a, auto voxel, auto first, auto last) {
+        int depth = 0;
+        auto k = first;
+        for (int x = 0; x < g.dims[static_cast<std::size_t>(a)]; ++x) {
+            while (k != last && k->t < x) depth += (k++)->sign;
+            double along = std::numeric_limits<double>::infinity();
+            if (k != last) along = k->t - x;
+            if (k != first) along = std::min(along, x - std::prev(k)->t);
+            visit(voxel(x), depth > 0, along);
+        }
+    });
 }
 
 // Along each line the crossings give the winding number at every centre exactly, where the level
@@ -281,15 +316,9 @@ void each_closed_line(const Crossings& crossings, const GridGeometry& g, Visit&&
 void correct_signs(const Crossings& crossings, const GridGeometry& g, std::vector<std::uint8_t>& inside,
                    CrossingCorrection& out) {
     std::vector<std::uint8_t> votes_in(g.size(), 0), votes(g.size(), 0);
-    each_closed_line(crossings, g, [&](int a, auto voxel, auto first, auto last) {
-        int depth = 0;
-        auto k = first;
-        for (int x = 0; x < g.dims[static_cast<std::size_t>(a)]; ++x) {
-            while (k != last && k->t < x) depth += (k++)->sign;
-            const std::size_t v = voxel(x);
-            ++votes[v];
-            votes_in[v] += depth > 0;
-        }
+    each_line_centre(crossings, g, [&](std::size_t v, bool in, double) {
+        ++votes[v];
+        votes_in[v] += in;
     });
     for (std::size_t v = 0; v < g.size(); ++v) {
         const int n = votes[v], in = votes_in[v];
@@ -337,6 +366,53 @@ std::vector<std::size_t> gap_voxels(const Crossings& crossings, const GridGeomet
 }
 
 }  // namespace
+
+CrossingInterior interior_by_crossings(const TriangleSoup& soup, const GridGeometry& g, bool open_gaps) {
+    const Crossings crossings = grid_crossings(soup, g);
+    CrossingInterior out;
+    const std::size_t n = g.size();
+    std::vector<std::uint8_t> votes_in(n, 0), unclosed(n, 0);
+    out.surface_distance.assign(n, 0.0f);  // Σ 1 / dₐ² first
+    each_line_centre(crossings, g, [&](std::size_t v, bool in, double along) {
+        votes_in[v] += in;
+        const double d = std::max(along, 1e-6);
+        out.surface_distance[v] += static_cast<float>(1.0 / (d * d));
+    });
+    each_line(crossings, g, [&](int a, auto voxel, auto, auto, bool closed) {
+        if (!closed)
+            for (int x = 0; x < g.dims[static_cast<std::size_t>(a)]; ++x) ++unclosed[voxel(x)];
+    });
+    out.inside.assign(n, 0);
+    std::vector<std::size_t> undecided;
+    for (std::size_t v = 0; v < n; ++v) {
+        const int votes = 3 - unclosed[v], in = votes_in[v];
+        if (2 * in > votes && votes > 0)
+            out.inside[v] = 1;
+        else if (votes == 0 || 2 * in == votes)
+            undecided.push_back(v);
+        const float s = out.surface_distance[v];
+        out.surface_distance[v] = s > 0.0f ? 1.0f / std::sqrt(s) : std::numeric_limits<float>::infinity();
+    }
+    // Centres no closed line decides (rare: crossings lost to rounding on every line through
+    // them): by the majority of their face neighbours.
+    for (const std::size_t v : undecided) {
+        const auto [i, j, k] = g.coords(v);
+        int in = 0, known = 0;
+        for (const auto& d : kFaceNeighbours) {
+            if (!g.contains(i + d[0], j + d[1], k + d[2])) continue;
+            ++known;
+            in += out.inside[g.index(i + d[0], j + d[1], k + d[2])];
+        }
+        out.inside[v] = 2 * in > known ? 1 : 0;
+    }
+    out.undecided = undecided.size();
+    if (open_gaps) {
+        const std::vector<std::size_t> removed = gap_voxels(crossings, g, out.inside, out.gaps);
+        for (const std::size_t v : removed) out.inside[v] = 0;
+        out.gaps.voxels = removed.size();
+    }
+    return out;
+}
 
 CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& g,
                                         std::vector<std::uint8_t>& inside, const CrossingOptions& options) {

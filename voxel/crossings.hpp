@@ -50,6 +50,20 @@ struct CrossingOptions {
 CrossingCorrection correct_by_crossings(const TriangleSoup& soup, const GridGeometry& geom,
                                         std::vector<std::uint8_t>& inside, const CrossingOptions& options = {});
 
+//! The interior of a closed, consistently oriented soup from its crossings alone: a centre is
+//! inside where most of the three grid lines through it whose crossings close put it at a
+//! positive winding number (a line with no crossing puts it outside; one whose crossings do not
+//! close, a crossing lost to rounding at a triangle edge, has no vote); centres no line decides
+//! go by the majority of their face neighbours. With `open_gaps`, the gaps' centres are removed as
+//! correct_by_crossings removes them.
+struct CrossingInterior {
+    std::vector<std::uint8_t> inside;     //!< one byte per voxel of the grid
+    std::vector<float> surface_distance;  //!< per voxel, voxels: the plane through the nearest crossing along each axis
+    std::size_t undecided = 0;            //!< centres decided by their neighbours
+    CrossingCorrection gaps;              //!< the gaps opened (edges, voxels)
+};
+CrossingInterior interior_by_crossings(const TriangleSoup& soup, const GridGeometry& geom, bool open_gaps);
+
 struct PerforationFill {
     std::size_t voxels = 0;  //!< background voxels added to the interior
     int genus_before = 0;    //!< voxel genus (all components) before

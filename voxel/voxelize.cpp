@@ -183,6 +183,8 @@ const char* to_string(VoxelizeMethod method) {
             return "level-set";
         case VoxelizeMethod::Shell:
             return "shell";
+        case VoxelizeMethod::Crossings:
+            return "crossings";
     }
     return "?";
 }
@@ -199,8 +201,11 @@ const OptionKeys<VoxelizeOptions>& voxel_keys() {
             .choice("voxel.method", &O::method,
                     {{"auto", VoxelizeMethod::Auto},
                      {"level-set", VoxelizeMethod::LevelSet},
-                     {"shell", VoxelizeMethod::Shell}},
-                    "auto: level-set for closed, manifold, one-component meshes, shell otherwise")
+                     {"shell", VoxelizeMethod::Shell},
+                     {"crossings", VoxelizeMethod::Crossings}},
+                    "auto: level-set for closed, manifold, one-component meshes, shell otherwise; crossings: a closed "
+                    "surface's exact winding number at each voxel centre from its crossings with the grid lines (no "
+                    "level set)")
             .number(
                 "voxel.shell", &O::shell, 0.5, 16.0,
                 "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
@@ -273,31 +278,45 @@ struct VoxelizeInput {
     VdbMesh vm;
 };
 
-// The level set's negative centres, corrected by the grid lines' crossings and with the tunnels
-// that sampling made filled.
-void level_set_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progress& progress, VoxelizeResult& result) {
+// The interior of a closed surface and, per voxel, how far from the surface it lies (what the
+// perforation fill orders its candidates by): the level set's negative centres (corrected by the
+// crossings where asked) and its distance, or the crossings' winding numbers and the distance to
+// the plane through the nearest crossing along each axis.
+std::function<double(std::size_t)> closed_interior(const VoxelizeInput& in, const VoxelizeOptions& o,
+                                                   VoxelizeResult& result) {
     const GridGeometry& g = in.g;
+    InteriorMask& mask = result.mask;
+    if (result.method == VoxelizeMethod::Crossings) {
+        CrossingInterior ci = interior_by_crossings(in.soup, g, o.carve_gaps);
+        mask.inside = std::move(ci.inside);
+        result.gaps = ci.gaps;
+        return [distance = std::move(ci.surface_distance)](std::size_t v) { return static_cast<double>(distance[v]); };
+    }
     // A band of 2 voxels each side: what is read is the sign everywhere (OpenVDB floods it past
     // the band) and the distance of the perforation fill's candidates, background voxels next to
     // the surface. A band of 3 gave the same labels on all labels-check inputs and cost a fifth more.
-    auto ls = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*in.xform, in.vm.points, in.vm.triangles, 2.0f);
-    progress.advance(2);
-    InteriorMask& mask = result.mask;
+    openvdb::FloatGrid::ConstPtr ls =
+        openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*in.xform, in.vm.points, in.vm.triangles, 2.0f);
     mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
     if (o.correct_sign || o.carve_gaps)
         result.gaps = correct_by_crossings(in.soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
+    return [ls, &g](std::size_t v) {
+        const auto [i, j, k] = g.coords(v);
+        return static_cast<double>(ls->tree().getValue(coord_of(g, i, j, k)));
+    };
+}
+
+// The interior of a closed surface with the tunnels that sampling made filled.
+void surface_interior(const VoxelizeInput& in, const VoxelizeOptions& o, Progress& progress, VoxelizeResult& result) {
+    const GridGeometry& g = in.g;
+    const std::function<double(std::size_t)> distance = closed_interior(in, o, result);
+    progress.advance(2);
+    InteriorMask& mask = result.mask;
     if (o.fill_perforations && in.closed_manifold) {
         long genus = 0;
         for (const auto& c : in.info.components) genus += c.genus.value_or(0);
-        auto acc = ls->getConstAccessor();
         result.topology.emplace();
-        result.perforations = fill_perforations(
-            g, mask.inside, static_cast<int>(genus),
-            [&](std::size_t v) {
-                const auto [i, j, k] = g.coords(v);
-                return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
-            },
-            &*result.topology);
+        result.perforations = fill_perforations(g, mask.inside, static_cast<int>(genus), distance, &*result.topology);
     }
     for (auto b : mask.inside) mask.count += b;
     if (mask.count == 0)
@@ -381,13 +400,22 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     if (o.method == VoxelizeMethod::Auto)
         result.method =
             closed_manifold && info.components.size() == 1 ? VoxelizeMethod::LevelSet : VoxelizeMethod::Shell;
+    if (result.method == VoxelizeMethod::Crossings && !info.closed)
+        throw InputError(
+            "voxel.method=crossings needs a closed surface (every edge shared by two faces after hole filling); "
+            "use voxel.method=auto or shell");
     if (closed_manifold) check_encloses_volume(soup, g, o.resolution);
-    const VoxelizeInput in{
-        soup, info, closed_manifold, g, openvdb::math::Transform::createLinearTransform(g.voxel_size), to_vdb(soup)};
+    // The crossings read the soup itself; OpenVDB's methods its float copy.
+    const VoxelizeInput in{soup,
+                           info,
+                           closed_manifold,
+                           g,
+                           openvdb::math::Transform::createLinearTransform(g.voxel_size),
+                           result.method == VoxelizeMethod::Crossings ? VdbMesh{} : to_vdb(soup)};
     Progress progress("voxelize", 3);
     result.mask.geom = g;
-    if (result.method == VoxelizeMethod::LevelSet)
-        level_set_interior(in, o, progress, result);
+    if (result.method == VoxelizeMethod::LevelSet || result.method == VoxelizeMethod::Crossings)
+        surface_interior(in, o, progress, result);
     else
         shell_interior(in, o, progress, result);
     result.specks_removed = remove_specks(result.mask, static_cast<std::size_t>(o.min_component), result.topology);

@@ -19,6 +19,9 @@ enum class VoxelizeMethod {
     Auto,      //!< LevelSet for closed, manifold, one-component meshes (after hole filling); Shell otherwise
     LevelSet,  //!< OpenVDB's signed distance (meshToLevelSet); interior = negative distance
     Shell,     //!< unsigned-distance shell + exterior flood fill, for open or broken meshes
+    //! Closed surfaces: the exact winding number at each centre from the surface's crossings with
+    //! the grid lines (interior_by_crossings); no level set
+    Crossings,
 };
 
 //! The voxelization's options (voxel.* keys).

@@ -97,8 +97,8 @@ void expect_closed_loops(const TriMesh& mesh, const SegmentResult& r) {
 
 // The shape comes out in `parts` connected parts close to its own (1 − RI below 0.05), cut by
 // closed loops.
-void expect_shape_parts(const std::string& name, std::size_t parts) {
-    const Segmented s = segment_shape(name);
+void expect_shape_parts(const std::string& name, std::size_t parts, const std::vector<std::string>& sets = {}) {
+    const Segmented s = segment_shape(name, sets);
     EXPECT_EQ(s.result.parts, parts);
     EXPECT_LT(one_minus_rand(s), 0.05);
     expect_connected_parts(s.shape.mesh, s.result.labels, s.result.parts);
@@ -113,6 +113,14 @@ TEST(Segment, StarWithFiveArmsHasSixParts) {
 
 TEST(Segment, QuadrupedHasBodyLegsHeadAndTail) {
     expect_shape_parts("quadruped", 7);  // body, four legs, neck with head, tail
+}
+
+// The interior by the crossings alone (voxel.method=crossings) gives the same parts on shapes
+// whose walls are thick: the star, the quadruped and the dumbbell.
+TEST(Segment, TheCrossingsInteriorGivesTheShapesOfThickPartsTheirParts) {
+    expect_shape_parts("star", 6, {"voxel.method=crossings"});
+    expect_shape_parts("quadruped", 7, {"voxel.method=crossings"});
+    expect_shape_parts("dumbbell", 3, {"voxel.method=crossings"});
 }
 
 TEST(Segment, DumbbellIsCutInBothNecks) {

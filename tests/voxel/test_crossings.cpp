@@ -1,3 +1,4 @@
+#include "core/errors.hpp"
 #include "voxel/crossings.hpp"
 #include "voxel/shapes.hpp"
 #include "voxel/topology.hpp"
@@ -6,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+
+#include <string>
 
 using namespace skelseg;
 
@@ -137,4 +140,60 @@ TEST(Crossings, AHoleTwoVoxelsWideIsFilledByAPair) {
     EXPECT_EQ(fill.genus_after, 0);
     EXPECT_EQ(inside[g.index(3, 3, 2)], 1);
     EXPECT_EQ(inside[g.index(4, 3, 2)], 1);
+}
+
+// The crossings' interior is the winding number at every centre: wherever it differs from the
+// level set's (on these shapes it does: centres within a hundredth of a voxel of the surface,
+// where the level set's sign test errs), and at every centre of the interior's boundary.
+TEST(Crossings, TheInteriorIsTheWindingNumberAtTheCentres) {
+    for (const char* name : {"cup", "star", "bowl"}) {
+        SCOPED_TRACE(name);
+        const TriangleSoup s = soup_of(make_shape(name).mesh);
+        VoxelizeOptions o;
+        o.fill_perforations = false;
+        o.min_component = 1;
+        o.method = VoxelizeMethod::LevelSet;
+        const VoxelizeResult level_set = voxelize(s, o);
+        o.method = VoxelizeMethod::Crossings;
+        const VoxelizeResult crossings = voxelize(s, o);
+        EXPECT_EQ(crossings.method, VoxelizeMethod::Crossings);
+        const auto& g = crossings.mask.geom;
+        const auto& in = crossings.mask.inside;
+        std::size_t differing = 0, boundary = 0, wrong = 0;
+        for (std::size_t v = 0; v < g.size(); ++v) {
+            const auto [i, j, k] = g.coords(v);
+            bool edge = false;
+            for (const auto& d : kFaceNeighbours)
+                edge = edge ||
+                       (g.contains(i + d[0], j + d[1], k + d[2]) && in[g.index(i + d[0], j + d[1], k + d[2])] != in[v]);
+            const bool differs = level_set.mask.inside[v] != in[v];
+            // Every differing centre; of the boundary's, one in 53 (the ray cast is slow).
+            if (!differs && !(edge && v % 53 == 0)) continue;
+            differing += differs;
+            boundary += edge;
+            wrong += (winding(s, g.world(i, j, k)) > 0) != (in[v] != 0);
+        }
+        EXPECT_GT(differing, 0u);
+        EXPECT_GT(boundary, 300u);
+        EXPECT_EQ(wrong, 0u);
+    }
+}
+
+// A surface with boundary edges has no winding number: the crossings refuse it by name.
+TEST(Crossings, TheCrossingsMethodRefusesAnOpenSurface) {
+    TriangleSoup s;
+    add_box(s, {0.5, 0.5, 0.5}, {8.5, 8.5, 8.5});
+    s.triangles.pop_back();
+    s.faces_in_file = s.triangles.size();
+    s.source_face.resize(s.triangles.size());
+    VoxelizeOptions o;
+    o.resolution = 16;
+    o.fill_holes = false;
+    o.method = VoxelizeMethod::Crossings;
+    try {
+        voxelize(s, o);
+        FAIL() << "expected an InputError";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("voxel.method=crossings"), std::string::npos) << e.what();
+    }
 }
