@@ -35,6 +35,14 @@ double medial_weight(float r) {
     return 1.0 / (d * d);
 }
 
+// Each interior voxel's weight, computed once rather than at every visit from its 26 neighbours.
+std::vector<double> medial_weights(const std::vector<std::uint8_t>& interior, const std::vector<float>& distance) {
+    std::vector<double> weight(interior.size(), 0.0);
+    for (std::size_t v = 0; v < interior.size(); ++v)
+        if (interior[v]) weight[v] = medial_weight(distance[v]);
+    return weight;
+}
+
 const Neighbours& neighbours() {
     static const Neighbours nb;
     return nb;
@@ -69,6 +77,7 @@ MedialRegions medial_regions(const SkeletonGraph& g, const GridGeometry& geom,
         m.source[v] = static_cast<int>(p);
         queue.emplace(0.0, v);
     }
+    const std::vector<double> weight = medial_weights(interior, distance);
     const Neighbours& nb = neighbours();
     while (!queue.empty()) {
         const auto [c, v] = queue.top();
@@ -80,7 +89,7 @@ MedialRegions medial_regions(const SkeletonGraph& g, const GridGeometry& geom,
             if (!geom.contains(i + d[0], j + d[1], k + d[2])) continue;
             const std::size_t w = geom.index(i + d[0], j + d[1], k + d[2]);
             if (!interior[w]) continue;
-            const double next = c + nb.length[q] * 0.5 * (medial_weight(distance[v]) + medial_weight(distance[w]));
+            const double next = c + nb.length[q] * 0.5 * (weight[v] + weight[w]);
             if (next < m.cost[w]) {  // ties: the first popped, in (cost, voxel index) order
                 m.cost[w] = next;
                 m.source[w] = m.source[v];

@@ -27,8 +27,8 @@ namespace skelseg {
 namespace {
 
 using Vec = Eigen::Vector3d;
-// Points with ids (node ids), for "within r of an existing point" queries.
-class PointHash {
+// Points with ids (node ids), for "the nearest point within r" queries.
+class NearestIndex {
 public:
     void add(const Vec& p, int id) { index_.add(p, id); }
     //! The nearest point closer than r, or −1; of several as near, the lowest id.
@@ -87,7 +87,7 @@ Vec correct(const FieldSampler& s, Vec q, const Vec& t, double limit) {
 // Follows the field from `start` (excluded from the output) in steps of σ: predictor along the
 // current direction, corrector onto the curve where the field is parallel to it.
 Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int seed_critical,
-             const PointHash& critical_hash, const SkeletonOptions& o, double sign = 1.0) {
+             const NearestIndex& critical_index, const SkeletonOptions& o, double sign = 1.0) {
     Trace t;
     const double h = o.step;
     Vec dir = first_dir.normalized();
@@ -97,7 +97,7 @@ Trace follow(const FieldSampler& s, const Vec& start, const Vec& first_dir, int 
             t.end = TraceEnd::LeftObject;
             return t;
         }
-        const int c = critical_hash.near(p, h);
+        const int c = critical_index.near(p, h);
         if (c >= 0 && c != seed_critical) {
             t.end = TraceEnd::CriticalPoint;
             t.joined_critical = c;
@@ -470,7 +470,7 @@ private:
         for (std::size_t c = 0; c < r_.critical_points.size(); ++c) {
             g_.points.push_back(r_.critical_points[c].position);
             g_.critical_point.push_back(static_cast<int>(c));
-            critical_hash_.add(r_.critical_points[c].position, static_cast<int>(c));
+            critical_index_.add(r_.critical_points[c].position, static_cast<int>(c));
         }
     }
 
@@ -485,8 +485,8 @@ private:
     // The node a trace that reversed ends at: a known critical point in the surrounding cell, else
     // the reversal point becomes one (and later traces reversing nearby join it).
     int reversal_node(const Vec& at, std::vector<int>& ids) {
-        int node = critical_hash_.near(at, 1.0);
-        if (node < 0) node = reversal_hash_.near(at, 1.0);
+        int node = critical_index_.near(at, 1.0);
+        if (node < 0) node = reversal_index_.near(at, 1.0);
         if (node >= 0) return node;
         CriticalPoint cp;
         cp.position = at;
@@ -497,7 +497,7 @@ private:
         node = static_cast<int>(g_.points.size());
         g_.points.push_back(at);
         g_.critical_point.push_back(static_cast<int>(r_.critical_points.size()) - 1);
-        reversal_hash_.add(at, node);
+        reversal_index_.add(at, node);
         ids.push_back(node);
         return node;
     }
@@ -508,7 +508,7 @@ private:
         int join = -1;
         std::size_t n = 0;
         for (; n < tr.points.size(); ++n) {
-            const int q = n >= 1 ? skeleton_hash_.near(tr.points[n], o_.step) : -1;
+            const int q = n >= 1 ? skeleton_index_.near(tr.points[n], o_.step) : -1;
             if (q >= 0 && q != from) {
                 join = q;
                 break;
@@ -539,8 +539,8 @@ private:
         } else {
             count_end(tr.end);
         }
-        for (int id : ids) skeleton_hash_.add(g_.points[static_cast<std::size_t>(id)], id);
-        skeleton_hash_.add(g_.points[static_cast<std::size_t>(from)], from);
+        for (int id : ids) skeleton_index_.add(g_.points[static_cast<std::size_t>(id)], id);
+        skeleton_index_.add(g_.points[static_cast<std::size_t>(from)], from);
     }
 
     // Core skeleton: from each saddle along ± every outflow eigenvector, traced in parallel and
@@ -565,7 +565,7 @@ private:
             tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t i) {
                 const auto& seed = seeds[i];
                 traces[i] = follow(s_, r_.critical_points[static_cast<std::size_t>(seed.critical)].position, seed.dir,
-                                   seed.critical, critical_hash_, o_);
+                                   seed.critical, critical_index_, o_);
                 progress.advance();
             });
         }
@@ -631,7 +631,7 @@ private:
     // and any other reaching at least half as far and twice as far as the nearest wall (the
     // shortest trace), ending away from the limbs already taken.
     std::vector<Trace> limb_traces(const End& end) const {
-        static const PointHash none;
+        static const NearestIndex none;
         const Vec& from = g_.points[static_cast<std::size_t>(end.node)];
         struct Tried {
             double reach;
@@ -681,14 +681,14 @@ private:
                 int prev = ends[i].node;
                 const std::size_t first = g_.points.size();
                 for (const Vec& p : tr.points) {
-                    if (skeleton_hash_.near(p, o_.step) >= 0 && prev != ends[i].node) break;
+                    if (skeleton_index_.near(p, o_.step) >= 0 && prev != ends[i].node) break;
                     const int id = add_point(p);
                     g_.edges.emplace_back(prev, id);
                     level1_point_.push_back(born);
                     prev = id;
                 }
                 for (std::size_t q = first; q < g_.points.size(); ++q)
-                    skeleton_hash_.add(g_.points[q], static_cast<int>(q));
+                    skeleton_index_.add(g_.points[q], static_cast<int>(q));
                 ++r_.extensions;
             }
     }
@@ -702,7 +702,7 @@ private:
         tbb::parallel_for(std::size_t{0}, starts.size(), [&](std::size_t i) {
             Vec dir = s_.at(starts[i]);
             if (dir.norm() > 0) dir.normalize();
-            l1[i] = follow(s_, starts[i] - o_.step * dir, dir, -1, critical_hash_, o_);
+            l1[i] = follow(s_, starts[i] - o_.step * dir, dir, -1, critical_index_, o_);
             progress.advance();
         });
         for (std::size_t i = 0; i < starts.size() && r_.level1_traces < o_.level1_max_traces; ++i) {
@@ -711,7 +711,7 @@ private:
             // add a spur.
             const double keep_off =
                 std::max(o_.level1_min_distance, spur_rule() ? o_.level1_spur_scale * radius_at(starts[i]) : 0.0);
-            if (skeleton_hash_.any_within(starts[i], keep_off)) {
+            if (skeleton_index_.any_within(starts[i], keep_off)) {
                 count_end(TraceEnd::Dropped);
                 continue;
             }
@@ -839,8 +839,8 @@ private:
     const FieldSampler s_;
     SkeletonResult r_;
     SkeletonGraph& g_;
-    PointHash critical_hash_, skeleton_hash_, reversal_hash_;  // critical_hash_ ids are node ids
-    std::vector<std::uint8_t> level1_point_;                   // per point: added by a level-1 trace (or its extension)
+    NearestIndex critical_index_, skeleton_index_, reversal_index_;  // critical_index_ ids are node ids
+    std::vector<std::uint8_t> level1_point_;  // per point: added by a level-1 trace (or its extension)
 };
 
 }  // namespace
