@@ -108,6 +108,17 @@ def test_skeleton_has_a_terminal_per_limb(mesh):
     assert (pts >= V.min(axis=0) - h).all() and (pts <= V.max(axis=0) + h).all()
 
 
+def test_the_crossings_interior_gives_the_command_lines_labels(mesh, quadruped, truth, tmp_path):
+    """voxel.method=crossings reads the soup's points in double: the arrays and the file agree."""
+    V, F = mesh
+    labels = skelseg.segment(V, F, **{"voxel.resolution": RES, "voxel.method": "crossings"})["labels"]
+    out = tmp_path / "cli"
+    subprocess.run([BIN, "--quiet", "segment", str(quadruped), "-o", str(out), "--set", f"voxel.resolution={RES}",
+                    "--set", "voxel.method=crossings"], check=True, stdout=subprocess.DEVNULL)
+    assert (np.loadtxt(out / "labels.seg", dtype=int) == labels).all()
+    assert len(np.unique(labels)) == len(np.unique(truth))
+
+
 def test_segment_labels_equal_the_command_lines(mesh, quadruped, segmented, tmp_path):
     V, F = mesh
     labels = segmented["labels"]
