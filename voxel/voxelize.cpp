@@ -300,9 +300,9 @@ std::function<double(std::size_t)> closed_interior(const VoxelizeInput& in, cons
     mask.inside = sample(*ls, g, [](float v) { return v < 0.0f; });
     if (o.correct_sign || o.carve_gaps)
         result.gaps = correct_by_crossings(in.soup, g, mask.inside, {o.correct_sign, o.carve_gaps});
-    return [ls, &g](std::size_t v) {
+    return [ls, acc = ls->getConstAccessor(), &g](std::size_t v) mutable {
         const auto [i, j, k] = g.coords(v);
-        return static_cast<double>(ls->tree().getValue(coord_of(g, i, j, k)));
+        return static_cast<double>(acc.getValue(coord_of(g, i, j, k)));
     };
 }
 
@@ -424,10 +424,6 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
     result.seconds = seconds_since(t0);
     return result;
 }
-
-}  // namespace skelseg
-
-namespace skelseg {
 
 void write_mask_vdb(const std::filesystem::path& path, const InteriorMask& mask) {
     init_openvdb();
