@@ -119,8 +119,8 @@ std::string ConfigSchema::markdown(const std::string& prefix, const ConfigSchema
     };
     std::string s = "| key | default | allowed | meaning |\n|---|---|---|---|\n";
     for (const ParamSpec* p : selected(prefix, except))
-        s += fmt::format("| `{}` | `{}` | {} | {} |\n", p->key, show(p->default_value), cell(p->allowed()),
-                         cell(p->help));
+        s += fmt::format("| `{}` | `{}` | {} | {}{} |\n", p->key, show(p->default_value), cell(p->allowed()),
+                         cell(p->help), p->machine ? " (a machine key: not from a `skelseg serve` request)" : "");
     return s;
 }
 

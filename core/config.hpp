@@ -30,6 +30,10 @@ struct ParamSpec {
     std::optional<double> max;         //!< inclusive, numeric keys only
     std::vector<std::string> choices;  //!< allowed values of a string key (empty: any)
     std::string help;                  //!< one line for --help and docs/config.md
+    //! A key of the machine rather than of the method: a path, or a bound on what a run may use
+    //! (memory, grid size, disk). The command line and config files set it; `skelseg serve`
+    //! refuses it in a request, so the server's limits and files are its command line's.
+    bool machine = false;
 
     //! "integer in [16, 1024]", "one of direct, fft", ... for messages and --help.
     std::string allowed() const;

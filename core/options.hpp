@@ -145,6 +145,13 @@ public:
         return *this;
     }
 
+    //! Marks the key declared last as a machine key (ParamSpec::machine: a path or a resource bound).
+    OptionKeys& machine() {
+        SKELSEG_ASSERT(!keys_.empty(), "machine() after a key");
+        keys_.back().spec.machine = true;
+        return *this;
+    }
+
     //! The keys with their defaults, ranges and help, in declaration order.
     ConfigSchema schema() const {
         ConfigSchema s;

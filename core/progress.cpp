@@ -15,6 +15,7 @@ std::atomic<ProgressMode> g_mode{ProgressMode::Auto};
 // The bars alive, latest last, for progress_snapshot().
 std::mutex g_live_mutex;
 std::vector<const Progress*> g_live;
+std::atomic<std::uint64_t> g_started{0};
 }  // namespace
 
 ProgressSnapshot progress_snapshot() {
@@ -24,7 +25,7 @@ ProgressSnapshot progress_snapshot() {
 }
 
 ProgressSnapshot Progress::snapshot() const {
-    return {stage_, std::min(done_.load(), total_), total_};
+    return {stage_, std::min(done_.load(), total_), total_, serial_};
 }
 
 void Progress::set_mode(ProgressMode mode) {
@@ -44,7 +45,7 @@ bool Progress::enabled() {
 }
 
 Progress::Progress(std::string stage, std::size_t total)
-    : stage_(std::move(stage)), total_(total), start_(std::chrono::steady_clock::now()), active_(enabled()) {
+    : stage_(std::move(stage)), total_(total), serial_(++g_started), start_(std::chrono::steady_clock::now()), active_(enabled()) {
     throw_if_cancelled();
     const std::lock_guard lock(g_live_mutex);
     g_live.push_back(this);

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 #include <string>
 
@@ -21,6 +22,9 @@ struct ProgressSnapshot {
     std::string stage;      //!< the stage's name
     std::size_t done = 0;   //!< steps done, at most the total
     std::size_t total = 0;  //!< the stage's steps
+    //! The bar's number among those this process started (1 for the first; 0: no bar), so that a
+    //! reader can tell a new bar of the same stage from the one it saw before.
+    std::uint64_t serial = 0;
 };
 //! The latest started Progress still alive: its stage, steps done and total.
 ProgressSnapshot progress_snapshot();
@@ -49,6 +53,7 @@ private:
 
     std::string stage_;
     std::size_t total_;
+    std::uint64_t serial_;
     std::atomic<std::size_t> done_{0};
     std::chrono::steady_clock::time_point start_;
     std::atomic<long long> last_draw_ms_{-1000};

@@ -175,8 +175,10 @@ const OptionKeys<CacheOptions>& cache_keys() {
                 "a folder for the voxelize, field and skeleton results of every part, reused by runs with the same "
                 "mesh, "
                 "upstream parameters and program (empty: none for segment; run and sweep keep one beside their output)")
+            .machine()
             .number("cache.max_mb", &O::max_mb, 1, 1 << 24,
-                    "the cache folder's size limit in MiB (least recently used entries go first)");
+                    "the cache folder's size limit in MiB (least recently used entries go first)")
+            .machine();
     return keys;
 }
 

@@ -250,6 +250,7 @@ const OptionKeys<SegmentOptions>& segment_keys() {
             .number(
                 "voxel.max_resolution", [](auto& o) -> auto& { return o.grid.max_resolution; }, 8, 1024,
                 "segment: the finest level-0 grid voxel.min_radius and voxel.ring_refine choose")
+            .machine()
             .flag(
                 "voxel.ring_refine", [](auto& o) -> auto& { return o.grid.ring_refine; },
                 "segment: where level 0's skeleton holds fewer rings than the voxels' tunnels (its ring target: a "
@@ -292,10 +293,12 @@ const OptionKeys<SegmentOptions>& segment_keys() {
             .flag(
                 "output.grids", [](auto& o) -> auto& { return o.output.grids; },
                 "also write the level-0 interior mask (interior.vdb) and field (field.vdb)")
+            .machine()
             .flag(
                 "output.zones", [](auto& o) -> auto& { return o.output.zones; },
                 "also write zones.json: every cut's zone faces, half width, boundary loops and feature contours (used, "
-                "kept, dropped)");
+                "kept, dropped)")
+            .machine();
         return k;
     }();
     return keys;

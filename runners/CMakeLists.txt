@@ -24,10 +24,10 @@ add_custom_command(
   VERBATIM)
 
 find_package(PNG REQUIRED)
-add_library(skelseg_runners STATIC demo.cpp duo_spheres_study.cpp experiment.cpp parameter_sweep.cpp run_support.cpp
-            serve.cpp slurm.cpp view.cpp ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp)
+add_library(skelseg_runners STATIC demo.cpp duo_spheres_study.cpp experiment.cpp http.cpp parameter_sweep.cpp
+            run_support.cpp serve.cpp slurm.cpp view.cpp ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp)
 add_library(skelseg::runners ALIAS skelseg_runners)
 skelseg_target(skelseg_runners)
 target_link_libraries(skelseg_runners
   PUBLIC skelseg::pipeline tomlplusplus::tomlplusplus
-  PRIVATE TBB::tbb PNG::PNG PkgConfig::HTTPLIB)
+  PRIVATE TBB::tbb PNG::PNG)

@@ -8,10 +8,10 @@
 #include "core/progress.hpp"
 #include "graphcut/binary_cut.hpp"
 #include "pipeline/segment.hpp"
+#include "runners/http.hpp"
 #include "runners/view_assets.hpp"
 
 #include <fmt/format.h>
-#include <httplib.h>
 #include <nlohmann/json.hpp>
 
 #include <atomic>
@@ -21,8 +21,12 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <random>
 #include <thread>
+
+#include <arpa/inet.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -54,17 +58,34 @@ std::string as_text(const std::string& key, const nlohmann::json& v) {
     throw ConfigError(fmt::format("`{}`: the value must be a string, a number or a boolean", key));
 }
 
-// Applies a request's {"key": value} object with the command line's validation.
+// Applies a request's {"key": value} object with the command line's validation. A machine key
+// (a path or a resource bound: ParamSpec::machine) is refused: the server's are its command line's.
 void apply_sets(Config& config, const nlohmann::json& sets) {
     if (sets.is_null()) return;
     if (!sets.is_object()) throw ConfigError("\"set\" must be an object of key: value");
     for (const auto& [key, value] : sets.items()) {
-        if (config.schema().find(key) == nullptr) throw ConfigError(fmt::format("unknown parameter `{}`", key));
+        const ParamSpec* spec = config.schema().find(key);
+        if (spec == nullptr) throw ConfigError(fmt::format("unknown parameter `{}`", key));
+        if (spec->machine)
+            throw ConfigError(fmt::format("`{}` is the server's own (a path or a limit): set it on serve's command "
+                                          "line, not in a request",
+                                          key));
         config.set_from_string(key, as_text(key, value));
     }
 }
 
-// Vertex ids from a JSON array (checked against the mesh by the cut).
+// Refuses a body field the request does not take (a misspelt one would be ignored otherwise).
+void only_fields(const nlohmann::json& body, std::initializer_list<const char*> known, const char* what) {
+    for (const auto& [key, value] : body.items())
+        if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
+            std::string list;
+            for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+            throw InputError(fmt::format("unknown field `{}` ({} takes {})", key, what, list));
+        }
+}
+
+// Vertex ids from a JSON array (checked against the mesh by the cut); an id out of range is
+// reported as given, whatever its size.
 std::vector<int> vertex_list(const nlohmann::json& body, const char* name) {
     const auto it = body.find(name);
     if (it == body.end() || !it->is_array() || it->empty())
@@ -72,11 +93,16 @@ std::vector<int> vertex_list(const nlohmann::json& body, const char* name) {
     std::vector<int> out;
     out.reserve(it->size());
     for (const auto& v : *it) {
-        if (!v.is_number_integer()) throw InputError(fmt::format("\"{}\" holds a value that is not a vertex id", name));
-        const auto id = v.get<std::int64_t>();
-        if (id < 0 || id > std::numeric_limits<int>::max())
-            throw InputError(fmt::format("vertex {} is out of range", id));
-        out.push_back(static_cast<int>(id));
+        if (v.is_number_unsigned()) {
+            const auto id = v.get<std::uint64_t>();
+            if (id > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+                throw InputError(fmt::format("vertex {} is out of range", id));
+            out.push_back(static_cast<int>(id));
+        } else if (v.is_number_integer()) {
+            throw InputError(fmt::format("vertex {} is out of range", v.get<std::int64_t>()));
+        } else {
+            throw InputError(fmt::format("\"{}\" holds a value that is not a vertex id", name));
+        }
     }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -142,6 +168,103 @@ Input find_input(const fs::path& input) {
     return found;
 }
 
+// The segmentation's progress as one fraction that only rises. A segmentation runs passes (the
+// level-0 object, then each part at each level), each through the same stages; within a pass
+// a stage counts by its usual share of the pass's time, and pass k of the run (from 0) spans
+// [1 - 2^-k, 1 - 2^-(k+1)) of the bar: the object's pass, the longest, half of it. The bars are
+// sampled (at each /api/progress), so a pass whose bars all came and went between two samples
+// goes uncounted; the fraction never falls.
+class OverallProgress {
+public:
+    //! Forgets the last computation's.
+    void start() {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        serial_ = 0;
+        stage_ = -1;
+        pass_ = 0;
+        last_ = 0;
+    }
+    double sample(const ProgressSnapshot& p) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        const int stage = stage_index(p.stage);
+        if (stage >= 0 && p.serial != serial_) {
+            // A new bar: a stage at or before the last one seen begins the next pass.
+            if (stage_ >= 0 && stage <= stage_) ++pass_;
+            serial_ = p.serial;
+            stage_ = stage;
+        }
+        if (stage_ >= 0) {
+            double within = 0;
+            for (int s = 0; s < stage_; ++s) within += kShare[s];
+            if (p.serial == serial_ && p.total > 0)
+                within += kShare[stage_] * static_cast<double>(p.done) / static_cast<double>(p.total);
+            const double step = std::ldexp(1.0, -(pass_ + 1));  // pass k spans 2^-(k+1) of the bar
+            last_ = std::max(last_, 1.0 - 2.0 * step + step * within);
+        }
+        return last_;
+    }
+
+private:
+    // The stages of a pass in order, and their usual shares of its time.
+    static int stage_index(const std::string& stage) {
+        if (stage == "voxelize") return 0;
+        if (stage.rfind("field", 0) == 0) return 1;
+        if (stage == "skeleton (core)") return 2;
+        if (stage == "skeleton (level 1)") return 3;
+        return -1;
+    }
+    static constexpr double kShare[4] = {0.35, 0.3, 0.3, 0.05};
+
+    std::mutex mutex_;
+    std::uint64_t serial_ = 0;
+    int stage_ = -1;
+    int pass_ = 0;
+    double last_ = 0;
+};
+
+bool is_ip_literal(const std::string& host) {
+    in6_addr a6{};
+    in_addr a4{};
+    return ::inet_pton(AF_INET, host.c_str(), &a4) == 1 || ::inet_pton(AF_INET6, host.c_str(), &a6) == 1;
+}
+
+std::string lower_case(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+// Holds the busy flag for the life of one computation, whichever way it ends.
+class BusyScope {
+public:
+    explicit BusyScope(std::atomic<bool>& busy) : busy_(busy) { busy_ = true; }
+    ~BusyScope() { busy_ = false; }
+    BusyScope(const BusyScope&) = delete;
+    BusyScope& operator=(const BusyScope&) = delete;
+
+private:
+    std::atomic<bool>& busy_;
+};
+
+http::Response json_answer(const nlohmann::json& j) {
+    http::Response r;
+    r.body = std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    return r;
+}
+
+// What every answer carries: no sniffing, no referrer (the page's address holds the token), no
+// caching, no framing, and the page's sources limited to itself and its inlined scripts.
+std::vector<std::pair<std::string, std::string>> security_headers() {
+    return {{"X-Content-Type-Options", "nosniff"},
+            {"Referrer-Policy", "no-referrer"},
+            {"Cache-Control", "no-store"},
+            {"X-Frame-Options", "DENY"},
+            {"Cross-Origin-Opener-Policy", "same-origin"},
+            {"Cross-Origin-Resource-Policy", "same-origin"},
+            {"Content-Security-Policy",
+             "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; connect-src 'self'; "
+             "img-src 'self' data: blob:; frame-ancestors 'none'; base-uri 'none'; form-action 'none'"}};
+}
+
 }  // namespace
 
 struct SegmentServer::Impl {
@@ -152,18 +275,22 @@ struct SegmentServer::Impl {
     Config base{serve_schema()};
     std::string token;
     fs::path cache_dir;  // the upstream stages of /api/segment, removed with the server
-    std::string mesh_json;
-    std::string page;
-    httplib::Server http;
+    std::shared_ptr<const std::string> mesh_json, page;
+    double longest_side = 0;  // of the mesh's bounding box, for a request's voxel.size
+    std::unique_ptr<http::Server> http;
     int port = -1;
-    Interrupter stopping;  // the computations in flight, asked to stop by stop()
+    std::set<std::string> hosts;  // the Host values this server answers to (name:port, lower case)
+    bool any_ip = false;          // listening on every address: any IP literal with the port too
+    Interrupter stopping;         // the computations in flight, asked to stop by stop()
 
     std::mutex compute;                                  // one computation at a time
     std::mutex weights_mutex;                            // the cache below
     std::map<std::string, std::vector<double>> weights;  // by weight and weights.* values
     std::atomic<bool> busy{false};
+    OverallProgress overall;
 
     Impl(const fs::path& input, ServeOptions o) : options(std::move(o)) {
+        if (options.token) check_token(*options.token);
         const Input in = find_input(input);
         loaded = load_mesh(in.mesh);
         name = in.mesh.filename().string();
@@ -179,10 +306,13 @@ struct SegmentServer::Impl {
         narrowed(base, segment_schema());  // both halves check now, not at the first request
         cut_options(narrowed(base, cut_schema()));
         token = options.token.value_or(random_token());
-        if (token.empty()) throw InputError("the token must not be empty");
-        mesh_json = mesh_payload();
-        page = page_html();
-        routes();
+        mesh_json = std::make_shared<const std::string>(mesh_payload());
+        page = std::make_shared<const std::string>(page_html());
+        http::Limits limits;
+        limits.max_body = options.max_body;
+        http = std::make_unique<http::Server>(
+            limits, [this](const http::Request& r) { return check(r); },
+            [this](const http::Request& r) { return handle(r); }, security_headers());
     }
 
     ~Impl() {
@@ -190,14 +320,32 @@ struct SegmentServer::Impl {
         if (!cache_dir.empty()) fs::remove_all(cache_dir, ec);
     }
 
-    std::string mesh_payload() const {
+    static void check_token(const std::string& t) {
+        if (t.size() < kServeMinToken)
+            throw InputError(fmt::format("--token must be at least {} characters (it is all that guards the server; "
+                                         "the default is 32 random hex digits)",
+                                         kServeMinToken));
+        for (const char c : t)
+            if (c <= 0x20 || c >= 0x7f) throw InputError("--token must be printable ASCII without spaces");
+    }
+
+    std::string mesh_payload() {
         const TriMesh& m = loaded.mesh.tri;
         nlohmann::json j;
         j["name"] = name;
         std::vector<double> v;
         v.reserve(3 * m.n_vertices());
+        std::array<double, 3> lo{}, hi{};
+        lo.fill(std::numeric_limits<double>::infinity());
+        hi.fill(-std::numeric_limits<double>::infinity());
         for (auto vh : m.vertices())
-            for (int c = 0; c < 3; ++c) v.push_back(m.point(vh)[c]);
+            for (int c = 0; c < 3; ++c) {
+                const double x = m.point(vh)[c];
+                v.push_back(x);
+                lo[c] = std::min(lo[c], x);
+                hi[c] = std::max(hi[c], x);
+            }
+        for (int c = 0; c < 3; ++c) longest_side = std::max(longest_side, hi[c] - lo[c]);
         std::vector<int> f;
         f.reserve(3 * m.n_faces());
         for (auto fh : m.faces())
@@ -208,7 +356,7 @@ struct SegmentServer::Impl {
             j["labels"] = *labels;
             j["palette"] = palette_of(*labels);
         }
-        return j.dump();
+        return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     }
 
     static nlohmann::json palette_of(const Labels& l) {
@@ -223,79 +371,117 @@ struct SegmentServer::Impl {
         return p;
     }
 
-    static void send_error(httplib::Response& res, int status, const std::string& message) {
-        std::string line = message.substr(0, message.find('\n'));
-        res.status = status;
-        res.set_content(nlohmann::json{{"error", line}}.dump(), "application/json");
-    }
-
-    bool authorised(const httplib::Request& req) const {
-        if (req.has_param("token") && same_token(req.get_param_value("token"), token)) return true;
-        const std::string auth = req.get_header_value("Authorization");
-        const std::string bearer = "Bearer ";
-        return auth.rfind(bearer, 0) == 0 && same_token(auth.substr(bearer.size()), token);
-    }
-
-    // A handler with the token check, the JSON errors and (`computes`) the one-at-a-time rule.
-    httplib::Server::Handler guarded(bool computes,
-                                     std::function<void(const httplib::Request&, httplib::Response&)> handle) {
-        return [this, computes, handle = std::move(handle)](const httplib::Request& req, httplib::Response& res) {
-            if (!authorised(req))
-                return send_error(res, 403, "a missing or wrong token (?token= or Authorization: Bearer)");
-            std::unique_lock<std::mutex> lock(compute, std::defer_lock);
-            if (computes && !lock.try_lock()) return send_error(res, 503, "busy: another computation is running");
-            if (computes) busy = true;
-            try {
-                handle(req, res);
-            } catch (const nlohmann::json::exception& e) {
-                send_error(res, 400, std::string("malformed JSON: ") + e.what());
-            } catch (const InputError& e) {
-                send_error(res, 400, e.what());
-            } catch (const std::exception& e) {
-                send_error(res, 500, e.what());
-            }
-            if (computes) busy = false;
+    // The Host values this server answers to, once its port is known.
+    void listen_names() {
+        const std::string& h = options.host;
+        const auto with_port = [&](const std::string& n) {
+            return lower_case(n.find(':') != std::string::npos ? fmt::format("[{}]:{}", n, port)
+                                                               : fmt::format("{}:{}", n, port));
         };
+        for (const char* loop : {"127.0.0.1", "localhost", "::1"}) hosts.insert(with_port(loop));
+        hosts.insert(with_port(h));
+        any_ip = h == "0.0.0.0" || h == "::";
+        if (any_ip) {
+            char machine[256] = {};
+            if (::gethostname(machine, sizeof machine - 1) == 0 && machine[0] != 0) hosts.insert(with_port(machine));
+        }
     }
 
-    static nlohmann::json body_of(const httplib::Request& req) {
-        nlohmann::json body = nlohmann::json::parse(req.body);  // throws on malformed JSON
-        if (!body.is_object()) throw InputError("the request body must be a JSON object");
-        return body;
+    bool host_allowed(const std::string& value) const {
+        const std::string v = lower_case(value);
+        if (hosts.count(v) != 0) return true;
+        if (!any_ip) return false;
+        // name:port, the name an IP literal ([v6] bracketed)
+        const auto colon = v.rfind(':');
+        if (colon == std::string::npos || v.substr(colon + 1) != std::to_string(port)) return false;
+        std::string n = v.substr(0, colon);
+        if (n.size() > 2 && n.front() == '[' && n.back() == ']') n = n.substr(1, n.size() - 2);
+        return is_ip_literal(n);
     }
 
-    void routes() {
-        http.set_payload_max_length(options.max_body);
-        http.set_error_handler([this](const httplib::Request&, httplib::Response& res) {
-            if (!res.body.empty()) return;
-            const std::string what =
-                res.status == 413   ? fmt::format("the request body is over the limit of {} bytes", options.max_body)
-                : res.status == 404 ? std::string("no such page (the API is under /api/)")
-                                    : fmt::format("HTTP status {}", res.status);
-            send_error(res, res.status, what);
-        });
-        http.set_exception_handler([](const httplib::Request&, httplib::Response& res, const std::exception_ptr&) {
-            send_error(res, 500, "internal error");
-        });
-        http.Get("/", guarded(false, [this](const httplib::Request&, httplib::Response& res) {
-                     res.set_content(page, "text/html; charset=utf-8");
-                 }));
-        http.Get("/api/mesh", guarded(false, [this](const httplib::Request&, httplib::Response& res) {
-                     res.set_content(mesh_json, "application/json");
-                 }));
-        http.Get("/api/progress", guarded(false, [this](const httplib::Request&, httplib::Response& res) {
-                     const ProgressSnapshot p = progress_snapshot();
-                     res.set_content(
-                         nlohmann::json{{"busy", busy.load()}, {"stage", p.stage}, {"done", p.done}, {"total", p.total}}
-                             .dump(),
-                         "application/json");
-                 }));
-        http.Post("/api/cut", guarded(true, [this](const httplib::Request& req, httplib::Response& res) {
-                      res.set_content(cut(body_of(req)).dump(), "application/json");
-                  }));
-        http.Post("/api/segment", guarded(true, [this](const httplib::Request& req, httplib::Response& res) {
-                      res.set_content(segment(body_of(req)).dump(), "application/json");
-                  }));
+    bool authorised(const http::Request& req) const {
+        if (const std::string* t = req.param("token"); t != nullptr && same_token(*t, token)) return true;
+        const std::string* auth = req.header("authorization");
+        const std::string bearer = "Bearer ";
+        return auth != nullptr && auth->rfind(bearer, 0) == 0 && same_token(auth->substr(bearer.size()), token);
+    }
+
+    // The head's checks, before any body byte is read: the Host this server answers to, the page's
+    // own origin, the token, a route, a JSON body's type.
+    std::optional<http::Response> check(const http::Request& req) const {
+        const std::string* host = req.header("host");
+        if (host == nullptr || !host_allowed(*host))
+            return http::error(403, fmt::format("the Host header `{}` names another server (this one is {}:{})",
+                                                host ? *host : "", options.host, port));
+        if (const std::string* origin = req.header("origin"); origin != nullptr && lower_case(*origin) != "http://" + lower_case(*host))
+            return http::error(403, fmt::format("a request from another origin (`{}`) is refused", *origin));
+        if (const std::string* site = req.header("sec-fetch-site");
+            site != nullptr && *site != "same-origin" && *site != "none")
+            return http::error(403, fmt::format("a {} request is refused", *site));
+        if (!authorised(req))
+            return http::error(403, "a missing or wrong token (?token= or Authorization: Bearer)");
+        const bool get = req.path == "/" || req.path == "/api/mesh" || req.path == "/api/progress";
+        const bool post = req.path == "/api/cut" || req.path == "/api/segment";
+        if (!get && !post) return http::error(404, "no such page (the API is under /api/)");
+        if ((get && req.method != "GET") || (post && req.method != "POST")) {
+            http::Response r = http::error(405, fmt::format("{} takes {} only", req.path, get ? "GET" : "POST"));
+            r.headers.emplace_back("Allow", get ? "GET" : "POST");
+            return r;
+        }
+        if (get && (req.header("transfer-encoding") != nullptr ||
+                    (req.header("content-length") != nullptr && *req.header("content-length") != "0")))
+            return http::error(400, "a GET request carries no body");
+        if (post) {
+            const std::string* type = req.header("content-type");
+            const std::string media = type ? lower_case(type->substr(0, type->find(';'))) : std::string();
+            if (media.find_first_not_of(" \t") == std::string::npos ||
+                media.substr(media.find_first_not_of(" \t"), media.find_last_not_of(" \t") -
+                                                                 media.find_first_not_of(" \t") + 1) != "application/json")
+                return http::error(415, "a request body must be Content-Type: application/json");
+        }
+        return std::nullopt;
+    }
+
+    http::Response handle(const http::Request& req) {
+        if (req.path == "/") {
+            http::Response r;
+            r.content_type = "text/html; charset=utf-8";
+            r.body = page;
+            return r;
+        }
+        if (req.path == "/api/mesh") {
+            http::Response r;
+            r.body = mesh_json;
+            return r;
+        }
+        if (req.path == "/api/progress") {
+            // ?wait=1: answer after a fifth of a second (sooner when the computation ends), so that
+            // a page polls by chaining requests, at most five a second, without timers.
+            if (const std::string* wait = req.param("wait"); wait != nullptr && *wait == "1")
+                for (int i = 0; i < 20 && busy.load() && !stopping.requested(); ++i)
+                    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            const ProgressSnapshot p = progress_snapshot();
+            const bool running = busy.load();
+            return json_answer({{"busy", running},
+                                {"stage", p.stage},
+                                {"done", p.done},
+                                {"total", p.total},
+                                {"fraction", running ? overall.sample(p) : 0.0}});
+        }
+        std::unique_lock<std::mutex> lock(compute, std::try_to_lock);
+        if (!lock.owns_lock()) return http::error(503, "busy: another computation is running");
+        const BusyScope scope(busy);
+        try {
+            nlohmann::json body = nlohmann::json::parse(req.body);  // throws on malformed JSON and bad UTF-8
+            if (!body.is_object()) throw InputError("the request body must be a JSON object");
+            return json_answer(req.path == "/api/cut" ? cut(body) : segment(body));
+        } catch (const nlohmann::json::exception& e) {
+            return http::error(400, std::string("malformed JSON: ") + e.what());
+        } catch (const InputError& e) {
+            return http::error(400, e.what());
+        } catch (const std::exception& e) {
+            return http::error(500, e.what());
+        }
     }
 
     // The cut's weights, computed once per weight and weights.* values.
@@ -310,6 +496,7 @@ struct SegmentServer::Impl {
     }
 
     nlohmann::json cut(const nlohmann::json& body) {
+        only_fields(body, {"source", "sink", "weight", "graph", "set"}, "/api/cut");
         const std::vector<int> sources = vertex_list(body, "source"), sinks = vertex_list(body, "sink");
         Config config = narrowed(base, cut_schema());
         if (body.contains("weight")) config.set_from_string("cut.weight", as_text("weight", body["weight"]));
@@ -318,16 +505,20 @@ struct SegmentServer::Impl {
         const BinaryCutOptions o = cut_options(config);
         const TriMesh& mesh = loaded.mesh.tri;
         const auto t = std::chrono::steady_clock::now();
-        const BinaryCut c =
-            run_interruptible(stopping, [&] { return binary_cut(mesh, sources, sinks, o, weights_for(o, config)); });
+        const std::vector<double> w = weights_for(o, config);
+        const BinaryCut c = run_interruptible(stopping, [&] { return binary_cut(mesh, sources, sinks, o, w); });
         std::vector<int> boundary;
         for (int e : c.cut_edges) {
             const auto h = mesh.halfedge_handle(OpenMesh::EdgeHandle(e), 0);
             boundary.push_back(mesh.from_vertex_handle(h).idx());
             boundary.push_back(mesh.to_vertex_handle(h).idx());
         }
+        double mean_edge = 0;
+        for (double x : w) mean_edge += x;
+        mean_edge = w.empty() ? 0.0 : mean_edge / static_cast<double>(w.size());
         return {{"labels", c.labels},
                 {"value", c.value},
+                {"mean_edge_weight", mean_edge},
                 {"cut_edges", c.cut_edges.size()},
                 {"boundary", boundary},
                 {"faces", c.faces},
@@ -337,9 +528,28 @@ struct SegmentServer::Impl {
                 {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count()}};
     }
 
+    // A request's grid must be no finer than the server's voxel.max_resolution.
+    void check_grid(const Config& config) const {
+        const long bound = static_cast<long>(base.get_int("voxel.max_resolution"));
+        const double size = config.get_double("voxel.size");
+        if (size > 0) {
+            const double cells = longest_side / size;
+            if (!(cells <= static_cast<double>(bound)))
+                throw ConfigError(fmt::format("voxel.size = {} makes a grid of {:.0f} voxels along the longest side, "
+                                              "over the server's voxel.max_resolution = {}",
+                                              size, cells, bound));
+        } else if (config.get_int("voxel.resolution") > bound) {
+            throw ConfigError(fmt::format("voxel.resolution = {} is over the server's voxel.max_resolution = {} (set "
+                                          "on serve's command line)",
+                                          config.get_int("voxel.resolution"), bound));
+        }
+    }
+
     nlohmann::json segment(const nlohmann::json& body) {
+        only_fields(body, {"set"}, "/api/segment");
         Config config = narrowed(base, segment_schema());
         if (body.contains("set")) apply_sets(config, body["set"]);
+        check_grid(config);
         if (config.get_string("cache.dir").empty() && config.get_bool("cache.enable")) {
             if (cache_dir.empty()) {
                 cache_dir = fs::temp_directory_path() / fmt::format("skelseg-serve-{}", random_token().substr(0, 12));
@@ -347,6 +557,7 @@ struct SegmentServer::Impl {
             }
             config.set_from_string("cache.dir", cache_dir.string());
         }
+        overall.start();
         const SegmentResult r = run_interruptible(stopping, [&] { return segment_mesh(loaded.mesh.tri, config); });
         nlohmann::json report = segmentation_report(loaded.mesh.tri, r, config);
         report["mesh"] = name;
@@ -361,21 +572,18 @@ SegmentServer::~SegmentServer() = default;
 
 int SegmentServer::bind() {
     auto& i = *impl_;
-    i.port = i.options.port == 0 ? i.http.bind_to_any_port(i.options.host)
-                                 : (i.http.bind_to_port(i.options.host, i.options.port) ? i.options.port : -1);
-    if (i.port < 0)
-        throw InputError(fmt::format("cannot listen on {}:{} (in use, or not an address of this machine)",
-                                     i.options.host, i.options.port));
+    i.port = i.http->bind(i.options.host, i.options.port);
+    i.listen_names();
     return i.port;
 }
 
 void SegmentServer::run() {
-    impl_->http.listen_after_bind();
+    impl_->http->run();
 }
 
 void SegmentServer::stop() {
     impl_->stopping.request();
-    impl_->http.stop();
+    impl_->http->stop();
 }
 
 const std::string& SegmentServer::token() const {
@@ -385,7 +593,7 @@ const std::string& SegmentServer::token() const {
 std::string SegmentServer::url() const {
     const std::string& host = impl_->options.host;
     const std::string shown = host.find(':') != std::string::npos ? "[" + host + "]" : host;
-    return fmt::format("http://{}:{}/?token={}", shown, impl_->port, impl_->token);
+    return fmt::format("http://{}:{}/?token={}", shown, impl_->port, http::percent_encode(impl_->token));
 }
 
 namespace {

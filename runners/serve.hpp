@@ -7,10 +7,13 @@
 //!   POST /api/cut       {"source": [v...], "sink": [v...], "weight": "RM", "graph": "vertices", "set"?: {}}
 //!                       → {"labels", "value", "cut_edges", "boundary": [v0, v1, ...], "faces", "area", "seconds"}
 //!   POST /api/segment   {"set": {"key": value}} → {"labels", "parts", "palette", "report"}
-//!   GET  /api/progress  {"busy", "stage", "done", "total"}
-//! Every request carries the token (`?token=` or `Authorization: Bearer`); bodies are bounded by
-//! kServeMaxBody; one computation runs at a time (another gets 503); errors are JSON
-//! {"error": one line} with a 4xx (5xx: busy, or an internal failure) status.
+//!   GET  /api/progress  {"busy", "stage", "done", "total", "fraction"} (`?wait=1`: after 0.2 s)
+//! Each head is checked before any body byte is read (runners/http.hpp): the Host this server
+//! answers to, no other origin, the token (`?token=` or `Authorization: Bearer`), a known route,
+//! `Content-Type: application/json` on POST, a Content-Length within kServeMaxBody. A request
+//! sets only method keys (a machine key, ParamSpec::machine, is refused) and no grid finer than
+//! the server's voxel.max_resolution. One computation runs at a time (another gets 503); errors
+//! are JSON {"error": one line} with a 4xx (5xx: busy, or an internal failure) status.
 
 #include <cstddef>
 #include <filesystem>
@@ -24,6 +27,9 @@ namespace skelseg {
 //! The largest request body the server reads (bytes): 8 MiB, terminals for a few hundred
 //! thousand vertices.
 inline constexpr std::size_t kServeMaxBody = 8u << 20;
+
+//! The shortest token `--token` may give (the default is 32 random hex digits).
+inline constexpr std::size_t kServeMinToken = 16;
 
 //! What `skelseg serve` listens on and starts from.
 struct ServeOptions {

@@ -74,6 +74,11 @@ set_tests_properties(View.Chromium PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_
 add_test(NAME Serve.Api
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/serve/test_serve.py)
 set_tests_properties(Serve.Api PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 900)
+# The attacks: paths and limits in a request, other origins and Hosts, unbounded bodies and heads,
+# slow clients, bad UTF-8, a second server on the port, unknown fields, short tokens.
+add_test(NAME Serve.Attacks
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/serve/test_serve_attacks.py)
+set_tests_properties(Serve.Attacks PROPERTIES ENVIRONMENT "SKELSEG_BIN=$<TARGET_FILE:skelseg>" TIMEOUT 600)
 add_test(NAME Serve.Chromium
          COMMAND bash -c "if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null; then \
                             if [ \"$CI\" = true ]; then echo 'chromium is not installed and CI=true'; exit 1; fi; \

@@ -689,7 +689,8 @@ const OptionKeys<FieldOptions>& field_keys() {
                     "auto: direct on small grids, fft on the rest; fft: exact full sum as an FFT convolution; "
                     "direct: the O(interior x charges) reference sum")
             .number("field.max_memory_gb", &O::max_memory_gb, 0.01, 4096.0,
-                    "refuse a grid whose estimated peak memory exceeds this");
+                    "refuse a grid whose estimated peak memory exceeds this")
+            .machine();
     return keys;
 }
 

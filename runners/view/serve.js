@@ -1,21 +1,26 @@
 // skelseg serve's page: the mesh from GET /api/mesh, brush strokes of source and sink marks on
 // the surface, the min cut from POST /api/cut after every stroke (the two sides, the boundary,
 // the cut value), the short-cut segmentation from POST /api/segment with progress from
-// GET /api/progress. Every request carries the page's token. The page reports itself in
-// #status: data-ready once the mesh is drawn, data-cuts (cuts drawn), data-sides (distinct
-// sides of the last cut), data-cut-ms (from asking to drawn, the last cut), data-errors. With #test in the address it draws a source stroke at 30%
-// and a sink stroke at 70% of the canvas' width, on its middle row (the headless test's hook);
-// #strokes=brush:R;source:X,Y;sink:X,Y places them at other fractions of the canvas (brush: the
-// radius in percent of the diagonal).
+// GET /api/progress (one overall bar over the canvas, always in view). Every request carries the
+// page's token. The page reports itself in #status: data-ready once the mesh is drawn, data-cuts
+// (cuts drawn), data-sides (distinct sides of the last cut), data-cut-ms (from asking to drawn,
+// the last cut), data-errors (errors shown), data-parts (the last segmentation's), and for the
+// progress bar data-progress (the last fraction shown), data-progress-updates, data-progress-falls
+// (updates where it fell) and data-progress-hidden (updates where it was out of view). With #test
+// in the address it draws a source stroke at 30% and a sink stroke at 70% of the canvas' width,
+// on its middle row (the headless test's hook); #strokes=brush:R;source:X,Y;sink:X,Y places them
+// at other fractions of the canvas (brush: the radius in percent of the diagonal);
+// #segment=LINE;LINE puts those lines in the parameter box and runs the segmentation.
 (function () {
   'use strict';
   const status = document.getElementById('status');
   const result = document.getElementById('result');
   let errors = 0;
-  function say(text) { status.textContent = text; }
+  function say(text) { status.textContent = text; status.classList.remove('error'); }
   function reportError(message) {
     status.dataset.errors = String(++errors);
-    say('error: ' + message);
+    status.textContent = 'error: ' + message;
+    status.classList.add('error');
   }
   window.addEventListener('error', function (e) { reportError(e.message); });
   window.addEventListener('unhandledrejection', function (e) { reportError(e.reason && e.reason.message || e.reason); });
@@ -92,6 +97,20 @@
     else paintFaces(function () { return NEUTRAL; });
   }
 
+  // A mark: a disc in the side's colour, darkened, in a white ring with a dark rim, so that it
+  // shows on either side's colour and on the neutral surface.
+  function markGlyph(rgb) {
+    const n = 32, c = document.createElement('canvas');
+    c.width = c.height = n;
+    const g = c.getContext('2d');
+    g.beginPath(); g.arc(n / 2, n / 2, n / 2 - 1, 0, 2 * Math.PI); g.fillStyle = '#222'; g.fill();
+    g.beginPath(); g.arc(n / 2, n / 2, n / 2 - 4, 0, 2 * Math.PI); g.fillStyle = '#fff'; g.fill();
+    g.beginPath(); g.arc(n / 2, n / 2, n / 2 - 8, 0, 2 * Math.PI);
+    g.fillStyle = 'rgb(' + rgb.map(function (x) { return Math.round(x * 0.7); }).join(',') + ')';
+    g.fill();
+    return new THREE.CanvasTexture(c);
+  }
+
   function build(mesh) {
     document.getElementById('title').textContent = mesh.name;
     document.title = 'skelseg serve: ' + mesh.name;
@@ -124,9 +143,8 @@
     ['source', 'sink'].forEach(function (kind, i) {
       const geometry = new THREE.BufferGeometry();
       geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(0), 3));
-      const c = SIDE[i].map(function (x) { return Math.round(x * 0.6); });
       markPoints[kind] = new THREE.Points(geometry, new THREE.PointsMaterial({
-        color: new THREE.Color(c[0] / 255, c[1] / 255, c[2] / 255), size: 4, sizeAttenuation: false, depthTest: true,
+        map: markGlyph(SIDE[i]), size: 11, sizeAttenuation: false, depthTest: true, transparent: true, alphaTest: 0.5,
       }));
       scene.add(markPoints[kind]);
     });
@@ -244,14 +262,16 @@
       lastLabels = r.labels;
       paintFaces(function (f) { return SIDE[r.labels[f]]; });
       showBoundary(r.boundary);
-      result.innerHTML = 'cut value ' + r.value.toPrecision(4) + ', ' + r.cut_edges + ' edges<br>' +
+      const relative = r.mean_edge_weight > 0 ? r.value / r.mean_edge_weight : NaN;
+      result.innerHTML = 'cut value ' + (isFinite(relative) ? relative.toPrecision(4) + ' mean edge weights' : r.value.toPrecision(4)) +
+        ' (' + r.value.toPrecision(4) + '), ' + r.cut_edges + ' edges<br>' +
         '<span class="source">source</span> ' + r.faces[0] + ' faces, <span class="sink">sink</span> ' + r.faces[1] +
         ' faces<br>' + r.weight + ' on the ' + r.graph + ' graph, ' + (1000 * r.seconds).toFixed(0) + ' ms';
       status.dataset.cuts = String(Number(status.dataset.cuts) + 1);
       status.dataset.sides = String(new Set(r.labels).size);
       status.dataset.cutMs = String(Math.round(performance.now() - asked));
       say('ready');
-    }).catch(function (e) { result.textContent = e.message; }).finally(function () {
+    }).catch(function (e) { result.textContent = ''; reportError(e.message); }).finally(function () {
       inFlight = false;
       if (again) { again = false; cut(); }
     });
@@ -306,25 +326,58 @@
       if (j.graph) document.getElementById('graph').value = j.graph;
       showMarks();
       return cut();
-    }).catch(function (err) { result.textContent = err.message; });
+    }).catch(function (err) { reportError(err.message); });
   });
 
-  // ---- the segmentation
-  document.getElementById('segment').addEventListener('click', function () {
+  // ---- the segmentation, with one overall progress bar
+  const progress = document.getElementById('progress');
+  const progressBar = document.getElementById('progress-bar');
+  const progressText = document.getElementById('progress-text');
+  function showProgress(fraction, stage) {
+    const last = Number(status.dataset.progress || 0);
+    const count = function (name) { status.dataset[name] = String(Number(status.dataset[name] || 0) + 1); };
+    count('progressUpdates');
+    if (fraction < last) count('progressFalls');
+    const r = progress.getBoundingClientRect();
+    if (progress.hidden || r.height <= 0 || r.top < 0 || r.bottom > window.innerHeight || r.left < 0 ||
+        r.right > window.innerWidth) count('progressHidden');
+    status.dataset.progress = String(fraction);
+    progressBar.style.width = (100 * fraction).toFixed(1) + '%';
+    progressText.textContent = 'segmenting: ' + Math.round(100 * fraction) + '%' + (stage ? ' (' + stage + ')' : '');
+  }
+  // The parameter box: one `key = value` a line (blank lines and # comments skipped).
+  function parameters() {
     const set = {};
-    document.getElementById('sets').value.split('\n').forEach(function (line) {
-      const at = line.indexOf('=');
-      if (at > 0) set[line.slice(0, at).trim()] = line.slice(at + 1).trim();
+    document.getElementById('sets').value.split('\n').forEach(function (line, i) {
+      const text = line.trim();
+      if (!text || text[0] === '#') return;
+      const at = text.indexOf('=');
+      if (at <= 0) throw new Error('parameter line ' + (i + 1) + ', "' + text + '": write key = value');
+      set[text.slice(0, at).trim()] = text.slice(at + 1).trim();
     });
-    const button = this;
+    return set;
+  }
+  function segment() {
+    let set;
+    try { set = parameters(); } catch (e) { reportError(e.message); return Promise.resolve(); }
+    const button = document.getElementById('segment');
     button.disabled = true;
-    const poll = setInterval(function () {
-      api('/api/progress').then(function (p) {
-        if (p.stage) say('segmenting: ' + p.stage + ' ' + (p.total ? Math.round(100 * p.done / p.total) + '%' : ''));
-      }).catch(function () {});
-    }, 300);
+    let running = true;
+    progress.hidden = false;
+    status.dataset.progress = '0';
+    showProgress(0, '');
     say('segmenting');
-    api('/api/segment', { set: set }).then(function (r) {
+    // The server answers a waiting poll after a fifth of a second, so polls chain without timers.
+    (function poll() {
+      if (!running) return;
+      api('/api/progress?wait=1').then(function (p) {
+        if (running && p.busy) showProgress(p.fraction, p.stage);
+        poll();
+      }).catch(function () { if (running) poll(); });
+    })();
+    return api('/api/segment', { set: set }).then(function (r) {
+      running = false;
+      showProgress(1, '');
       baseLabels = r.labels;
       basePalette = r.palette;
       lastLabels = r.labels.slice();
@@ -332,13 +385,16 @@
       showMarks();
       showBoundary([]);
       paintBase();
+      status.dataset.parts = String(r.parts);
       result.textContent = r.parts + ' parts in ' + r.report.seconds.total.toFixed(2) + ' s';
       say('ready');
-    }).catch(function (e) { result.textContent = e.message; say('ready'); }).finally(function () {
-      clearInterval(poll);
+    }).catch(function (e) { running = false; reportError(e.message); }).finally(function () {
+      running = false;
+      progress.hidden = true;
       button.disabled = false;
     });
-  });
+  }
+  document.getElementById('segment').addEventListener('click', segment);
 
   // ---- start
   api('/api/mesh').then(function (mesh) {
@@ -349,6 +405,10 @@
     const hash = window.location.hash;
     let marks = hash === '#test' ? 'source:0.3,0.5;sink:0.7,0.5' : '';
     if (hash.indexOf('#strokes=') === 0) marks = decodeURIComponent(hash.slice(9));
+    if (hash.indexOf('#segment=') === 0) {
+      document.getElementById('sets').value = decodeURIComponent(hash.slice(9)).split(';').join('\n');
+      segment();
+    }
     if (marks) {
       const r = canvas.getBoundingClientRect();
       marks.split(';').forEach(function (item) {

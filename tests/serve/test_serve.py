@@ -20,50 +20,7 @@ import urllib.request
 import numpy as np
 import pytest
 
-BIN = os.environ["SKELSEG_BIN"]
-TOKEN = "0123456789abcdef0123456789abcdef"
-
-
-def run(*args, cwd=None):
-    subprocess.run([BIN, "--quiet", *args], check=True, cwd=cwd, stdout=subprocess.DEVNULL)
-
-
-class Server:
-    def __init__(self, mesh, *args, token=TOKEN):
-        self.proc = subprocess.Popen([BIN, "serve", str(mesh), "--port", "0", *(["--token", token] if token else []),
-                                      *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        line = self.proc.stdout.readline()
-        m = re.match(r"skelseg serve: (http://[0-9.]+:(\d+)/\?token=([0-9a-f]+))  \(Ctrl-C stops\)$", line.strip())
-        assert m, (line, self.proc.stderr.read() if self.proc.poll() is not None else "")
-        self.url, self.port, self.token = m.group(1), int(m.group(2)), m.group(3)
-
-    def request(self, method, path, body=None, token=True, raw=None, headers=None):
-        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=120)
-        h = dict(headers or {})
-        if token:
-            h["Authorization"] = "Bearer " + self.token
-        data = raw if raw is not None else (json.dumps(body).encode() if body is not None else None)
-        if data is not None:
-            h["Content-Type"] = "application/json"
-        conn.request(method, path, body=data, headers=h)
-        r = conn.getresponse()
-        payload = r.read()
-        conn.close()
-        return r.status, json.loads(payload) if r.getheader("Content-Type", "").startswith("application/json") else payload
-
-    def cut(self, **body):
-        return self.request("POST", "/api/cut", body)
-
-    def rss_kb(self):
-        for line in open(f"/proc/{self.proc.pid}/status"):
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1])
-        raise AssertionError("no VmRSS")
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGINT)
-        out, err = self.proc.communicate(timeout=30)
-        return self.proc.returncode, err
+from serve_support import BIN, TOKEN, Server, run
 
 
 @pytest.fixture(scope="module")

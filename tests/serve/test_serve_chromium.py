@@ -1,9 +1,11 @@
-"""`skelseg serve`'s page in a real browser (issue 37): headless Chromium (Debian's chromium,
-WebGL in software through SwiftShader) opens the page of a served dumbbell with its token and the
-test hook (#test), which draws a source stroke at 30% and a sink stroke at 70% of the canvas'
-width through the page's own brush code; the page cuts through the API. Checks: no JavaScript
-error, the mesh drawn, one cut with two sides, and the screenshot's canvas showing both sides'
-colours; without the token the page gets no mesh.
+"""`skelseg serve`'s page in a real browser: headless Chromium (Debian's chromium, WebGL in
+software through SwiftShader) opens the page of a served dumbbell with its token and a test
+hook. #test draws a source stroke at 30% and a sink stroke at 70% of the canvas' width through
+the page's own brush code; the page cuts through the API. Checks: no JavaScript error, the mesh
+drawn, one cut with two sides, and the screenshot's canvas showing both sides' colours. #segment
+runs a segmentation: its progress bar stays in view and never falls, and the parts come; a
+parameter line without `=`, a value out of range and a machine key are errors shown and counted
+in data-errors. Without the token the page gets no mesh.
 
 Run from ctest (Serve.Chromium) with SKELSEG_BIN; skipped without chromium unless CI=true."""
 import os
@@ -39,7 +41,7 @@ def chromium(url, tmp_path, *args):
 def status_of(dom):
     m = re.search(r'<div id="status"([^>]*)>([^<]*)<', dom)
     assert m, dom[-2000:]
-    attrs = dict(re.findall(r'data-([a-z]+)="([^"]*)"', m.group(1)))
+    attrs = dict(re.findall(r'data-([a-z-]+)="([^"]*)"', m.group(1)))
     return attrs, m.group(2)
 
 
@@ -78,6 +80,30 @@ def test_two_strokes_draw_a_cut_in_two_colours(server, tmp_path):
         target = np.array(rgb, dtype=float) / sum(rgb)
         close = np.abs(chroma - target).max(axis=1) < 0.02
         assert close.sum() > 500, f"{close.sum()} pixels of the side coloured {rgb}"
+
+
+def test_the_progress_bar_rises_in_view_and_the_parts_come(server, tmp_path):
+    # A segmentation of a few seconds (no cache, a fine grid), started by the page's hook.
+    r = chromium(server + "#segment=voxel.resolution = 160;cache.enable = false", tmp_path, "--dump-dom")
+    assert r.returncode == 0, r.stderr[-2000:]
+    attrs, text = status_of(r.stdout)
+    assert attrs.get("errors") == "0", (attrs, text)
+    assert attrs.get("parts") == "3", (attrs, text)  # the dumbbell: two ends and the bar
+    updates = int(attrs.get("progress-updates", "0"))
+    assert updates >= 4, attrs  # the start, polls while it ran, the end
+    assert attrs.get("progress-falls", "0") == "0" and attrs.get("progress-hidden", "0") == "0", attrs
+    assert attrs.get("progress") == "1", attrs
+
+
+@pytest.mark.parametrize("lines, fragment", [("salience.min_area", "write key = value"),
+                                             ("voxel.resolution = 4096", "voxel.resolution"),
+                                             ("cache.dir = /tmp", "cache.dir")])
+def test_an_error_is_shown_and_counted(server, tmp_path, lines, fragment):
+    r = chromium(server + "#segment=" + lines, tmp_path, "--dump-dom")
+    assert r.returncode == 0, r.stderr[-2000:]
+    attrs, text = status_of(r.stdout)
+    assert attrs.get("errors") == "1" and text.startswith("error: ") and fragment in text, (attrs, text)
+    assert "class=\"error\"" in r.stdout
 
 
 def test_without_the_token_the_page_gets_nothing(server, tmp_path):
