@@ -45,7 +45,11 @@ bool Progress::enabled() {
 }
 
 Progress::Progress(std::string stage, std::size_t total)
-    : stage_(std::move(stage)), total_(total), serial_(++g_started), start_(std::chrono::steady_clock::now()), active_(enabled()) {
+    : stage_(std::move(stage)),
+      total_(total),
+      serial_(++g_started),
+      start_(std::chrono::steady_clock::now()),
+      active_(enabled()) {
     throw_if_cancelled();
     const std::lock_guard lock(g_live_mutex);
     g_live.push_back(this);

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <condition_variable>
@@ -93,23 +94,23 @@ struct Refusal {
     std::string why;
 };
 
-// Parses the request line and header lines (`head` without its closing blank line).
-std::optional<Refusal> parse_head(std::string_view head, const Limits& limits, Request& r) {
+// The head's lines (`head` without its closing blank line), split at CRLF.
+std::vector<std::string_view> head_lines(std::string_view head) {
     std::vector<std::string_view> lines;
     while (true) {
         const auto at = head.find("\r\n");
         lines.push_back(head.substr(0, at));
-        if (at == std::string_view::npos) break;
+        if (at == std::string_view::npos) return lines;
         head.remove_prefix(at + 2);
     }
-    if (lines.size() - 1 > limits.max_header_lines)
-        return Refusal{431, fmt::format("more than {} header lines", limits.max_header_lines)};
-    for (const auto line : lines)
-        for (const char c : line)
-            if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f)
-                return Refusal{400, "a control byte in the request head"};
+}
 
-    const std::string_view start = lines.front();
+bool is_control(char c) {
+    return (static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f;
+}
+
+// The request line: method, target, version; the target's path and decoded query.
+std::optional<Refusal> parse_request_line(std::string_view start, Request& r) {
     const auto sp1 = start.find(' '), sp2 = start.rfind(' ');
     if (sp1 == std::string_view::npos || sp1 == sp2 || start.find(' ', sp1 + 1) != sp2)
         return Refusal{400, "a malformed request line"};
@@ -124,37 +125,55 @@ std::optional<Refusal> parse_head(std::string_view head, const Limits& limits, R
         return Refusal{505, "only HTTP/1.1 and HTTP/1.0 are spoken"};
     const auto q = r.target.find('?');
     r.path = r.target.substr(0, q);
-    if (q != std::string::npos) {
-        std::string_view query = std::string_view(r.target).substr(q + 1);
-        while (!query.empty()) {
-            const auto amp = query.find('&');
-            const std::string_view item = query.substr(0, amp);
-            const auto eq = item.find('=');
-            auto key = percent_decode(item.substr(0, eq));
-            auto value = percent_decode(eq == std::string_view::npos ? std::string_view() : item.substr(eq + 1));
-            if (!key || !value) return Refusal{400, "a malformed %-escape in the query"};
-            if (!key->empty()) r.query.emplace_back(std::move(*key), std::move(*value));
-            if (amp == std::string_view::npos) break;
-            query.remove_prefix(amp + 1);
-        }
+    if (q == std::string::npos) return std::nullopt;
+    std::string_view query = std::string_view(r.target).substr(q + 1);
+    while (!query.empty()) {
+        const auto amp = query.find('&');
+        const std::string_view item = query.substr(0, amp);
+        const auto eq = item.find('=');
+        auto key = percent_decode(item.substr(0, eq));
+        auto value = percent_decode(eq == std::string_view::npos ? std::string_view() : item.substr(eq + 1));
+        if (!key || !value) return Refusal{400, "a malformed %-escape in the query"};
+        if (!key->empty()) r.query.emplace_back(std::move(*key), std::move(*value));
+        if (amp == std::string_view::npos) break;
+        query.remove_prefix(amp + 1);
     }
+    return std::nullopt;
+}
 
-    for (std::size_t i = 1; i < lines.size(); ++i) {
-        const std::string_view line = lines[i];
-        if (line.empty() || line.front() == ' ' || line.front() == '\t')
-            return Refusal{400, "a folded or empty header line"};
-        const auto colon = line.find(':');
-        if (colon == std::string_view::npos || colon == 0 ||
-            !std::all_of(line.begin(), line.begin() + static_cast<std::ptrdiff_t>(colon), is_token_char))
-            return Refusal{400, "a malformed header line"};
-        std::string name(line.substr(0, colon));
-        std::transform(name.begin(), name.end(), name.begin(), lower);
-        static const char* const kSingle[] = {"host",         "content-length", "content-type", "authorization",
-                                              "origin",       "transfer-encoding", "expect",    "sec-fetch-site"};
-        for (const char* single : kSingle)
-            if (name == single && r.header(name) != nullptr) return Refusal{400, fmt::format("two {} headers", name)};
-        r.headers.emplace_back(std::move(name), std::string(trim(line.substr(colon + 1))));
-    }
+// The headers a request may hold once.
+constexpr std::array<std::string_view, 8> kSingleHeaders = {"host",          "content-length", "content-type",
+                                                            "authorization", "origin",         "transfer-encoding",
+                                                            "expect",        "sec-fetch-site"};
+
+// One header line, added to `r`.
+std::optional<Refusal> parse_header_line(std::string_view line, Request& r) {
+    if (line.empty() || line.front() == ' ' || line.front() == '\t')
+        return Refusal{400, "a folded or empty header line"};
+    const auto colon = line.find(':');
+    if (colon == std::string_view::npos || colon == 0 ||
+        !std::all_of(line.begin(), line.begin() + static_cast<std::ptrdiff_t>(colon), is_token_char))
+        return Refusal{400, "a malformed header line"};
+    std::string name(line.substr(0, colon));
+    std::transform(name.begin(), name.end(), name.begin(), lower);
+    const bool single = std::find(kSingleHeaders.begin(), kSingleHeaders.end(), name) != kSingleHeaders.end();
+    if (single && r.header(name) != nullptr) return Refusal{400, fmt::format("two {} headers", name)};
+    r.headers.emplace_back(std::move(name), std::string(trim(line.substr(colon + 1))));
+    return std::nullopt;
+}
+
+// Parses the request line and header lines (`head` without its closing blank line).
+std::optional<Refusal> parse_head(std::string_view head, const Limits& limits, Request& r) {
+    const std::vector<std::string_view> lines = head_lines(head);
+    if (lines.size() - 1 > limits.max_header_lines)
+        return Refusal{431, fmt::format("more than {} header lines", limits.max_header_lines)};
+    if (std::any_of(head.begin(), head.end(), [](char c) { return is_control(c) && c != '\r' && c != '\n'; }) ||
+        std::any_of(lines.begin(), lines.end(),
+                    [](std::string_view l) { return l.find_first_of("\r\n") != std::string_view::npos; }))
+        return Refusal{400, "a control byte in the request head"};
+    if (auto bad = parse_request_line(lines.front(), r)) return bad;
+    for (std::size_t i = 1; i < lines.size(); ++i)
+        if (auto bad = parse_header_line(lines[i], r)) return bad;
     if (r.version == "HTTP/1.1" && r.header("host") == nullptr) return Refusal{400, "no Host header"};
     return std::nullopt;
 }
@@ -170,7 +189,8 @@ std::variant<std::size_t, Refusal> body_length(const Request& r, const Limits& l
         return Refusal{400, "a malformed Content-Length"};
     const auto n = std::stoull(*length);
     if (n > limits.max_body)
-        return Refusal{413, fmt::format("the request body, {} bytes, is over the limit of {} bytes", n, limits.max_body)};
+        return Refusal{413,
+                       fmt::format("the request body, {} bytes, is over the limit of {} bytes", n, limits.max_body)};
     return static_cast<std::size_t>(n);
 }
 
@@ -181,7 +201,7 @@ std::string status_and_headers(const Response& r, const std::vector<std::pair<st
     for (const auto* list : {&common, &r.headers})
         for (const auto& [name, value] : *list) {
             SKELSEG_ASSERT(value.find_first_of("\r\n") == std::string::npos, "a header value holds a line break");
-            h += name + ": " + value + "\r\n";
+            h.append(name).append(": ").append(value).append("\r\n");
         }
     h += close ? "Connection: close\r\n\r\n" : "Connection: keep-alive\r\n\r\n";
     return h;
@@ -207,12 +227,12 @@ struct Connection {
 };
 
 struct Job {
-    std::uint64_t id;
+    std::uint64_t id = 0;
     Request request;
 };
 
 struct Done {
-    std::uint64_t id;
+    std::uint64_t id = 0;
     Response response;
 };
 
@@ -241,22 +261,38 @@ Response error(int status, std::string_view message) {
 
 std::string_view reason(int status) {
     switch (status) {
-        case 100: return "Continue";
-        case 200: return "OK";
-        case 400: return "Bad Request";
-        case 403: return "Forbidden";
-        case 404: return "Not Found";
-        case 405: return "Method Not Allowed";
-        case 408: return "Request Timeout";
-        case 411: return "Length Required";
-        case 413: return "Content Too Large";
-        case 415: return "Unsupported Media Type";
-        case 417: return "Expectation Failed";
-        case 431: return "Request Header Fields Too Large";
-        case 500: return "Internal Server Error";
-        case 503: return "Service Unavailable";
-        case 505: return "HTTP Version Not Supported";
-        default: return "Unknown";
+        case 100:
+            return "Continue";
+        case 200:
+            return "OK";
+        case 400:
+            return "Bad Request";
+        case 403:
+            return "Forbidden";
+        case 404:
+            return "Not Found";
+        case 405:
+            return "Method Not Allowed";
+        case 408:
+            return "Request Timeout";
+        case 411:
+            return "Length Required";
+        case 413:
+            return "Content Too Large";
+        case 415:
+            return "Unsupported Media Type";
+        case 417:
+            return "Expectation Failed";
+        case 431:
+            return "Request Header Fields Too Large";
+        case 500:
+            return "Internal Server Error";
+        case 503:
+            return "Service Unavailable";
+        case 505:
+            return "HTTP Version Not Supported";
+        default:
+            return "Unknown";
     }
 }
 
@@ -401,47 +437,46 @@ struct Server::Impl {
         ready.notify_one();
     }
 
+    // Parses and checks a whole head in `c.in` (none yet: waits; over its limit: 431), then
+    // awaits its body.
+    void take_head(Connection& c) {
+        const auto end = c.in.find("\r\n\r\n");
+        if (end == std::string::npos || end + 4 > limits.max_head) {
+            if (c.in.size() > limits.max_head)
+                refuse(c, 431, fmt::format("the request head is over the limit of {} bytes", limits.max_head));
+            return;
+        }
+        Request r;
+        if (const auto bad = parse_head(std::string_view(c.in).substr(0, end), limits, r))
+            return refuse(c, bad->status, bad->why);
+        c.in.erase(0, end + 4);
+        const std::string* connection = r.header("connection");
+        c.keep_alive = r.version == "HTTP/1.1" && !(connection != nullptr && has_token(*connection, "close"));
+        std::optional<Response> refused;
+        try {
+            refused = check(r);
+        } catch (const std::exception& e) {
+            refused = error(500, e.what());
+        }
+        if (refused) return answer(c, *refused, true);
+        const auto framing = body_length(r, limits);
+        if (const auto* bad = std::get_if<Refusal>(&framing)) return refuse(c, bad->status, bad->why);
+        c.body = std::get<std::size_t>(framing);
+        if (const std::string* expect = r.header("expect")) {
+            if (!has_token(*expect, "100-continue")) return refuse(c, 417, "only Expect: 100-continue is met");
+            static constexpr std::string_view kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+            if (c.body > c.in.size() && ::send(c.fd, kContinue.data(), kContinue.size(), MSG_NOSIGNAL | MSG_DONTWAIT) !=
+                                            static_cast<ssize_t>(kContinue.size()))
+                return close_now(c);
+        }
+        c.request = std::move(r);
+        c.phase = Phase::Body;
+        c.deadline = Clock::now() + limits.body_timeout;
+    }
+
     // Moves `c` on with the bytes it holds: a head parsed and checked, a body completed.
     void advance(Connection& c) {
-        if (c.phase == Phase::Head) {
-            const auto end = c.in.find("\r\n\r\n");
-            if (end == std::string::npos || end + 4 > limits.max_head) {
-                if (c.in.size() > limits.max_head)
-                    refuse(c, 431, fmt::format("the request head is over the limit of {} bytes", limits.max_head));
-                return;
-            }
-            Request r;
-            const std::string_view head = std::string_view(c.in).substr(0, end);
-            if (const auto bad = parse_head(head, limits, r)) {
-                c.keep_alive = false;
-                return refuse(c, bad->status, bad->why);
-            }
-            c.in.erase(0, end + 4);
-            const std::string* connection = r.header("connection");
-            c.keep_alive = r.version == "HTTP/1.1" && !(connection != nullptr && has_token(*connection, "close"));
-            std::optional<Response> refused;
-            try {
-                refused = check(r);
-            } catch (const std::exception& e) {
-                refused = error(500, e.what());
-            }
-            if (refused) return answer(c, *refused, true);
-            const auto framing = body_length(r, limits);
-            if (const auto* bad = std::get_if<Refusal>(&framing)) return refuse(c, bad->status, bad->why);
-            c.body = std::get<std::size_t>(framing);
-            if (const std::string* expect = r.header("expect")) {
-                if (!has_token(*expect, "100-continue")) return refuse(c, 417, "only Expect: 100-continue is met");
-                if (c.body > c.in.size()) {
-                    static constexpr std::string_view kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
-                    if (::send(c.fd, kContinue.data(), kContinue.size(), MSG_NOSIGNAL | MSG_DONTWAIT) !=
-                        static_cast<ssize_t>(kContinue.size()))
-                        return close_now(c);
-                }
-            }
-            c.request = std::move(r);
-            c.phase = Phase::Body;
-            c.deadline = Clock::now() + limits.body_timeout;
-        }
+        if (c.phase == Phase::Head) take_head(c);
         if (c.phase == Phase::Body && c.in.size() >= c.body) {
             c.request.body = c.in.substr(0, c.body);
             c.in.erase(0, c.body);
@@ -467,17 +502,18 @@ struct Server::Impl {
                 if (!open || c.drained > limits.max_body + limits.max_head) close_now(c);
                 return;
             }
-            default: return;
+            default:
+                return;
         }
     }
 
     void on_deadline(Connection& c) {
         if (c.phase == Phase::Head && !c.in.empty())
-            return refuse(c, 408, fmt::format("the request head did not arrive within {} ms",
-                                              limits.head_timeout.count()));
+            return refuse(c, 408,
+                          fmt::format("the request head did not arrive within {} ms", limits.head_timeout.count()));
         if (c.phase == Phase::Body)
-            return refuse(c, 408, fmt::format("the request body did not arrive within {} ms",
-                                              limits.body_timeout.count()));
+            return refuse(c, 408,
+                          fmt::format("the request body did not arrive within {} ms", limits.body_timeout.count()));
         close_now(c);  // an idle connection, an answer not read in time, or a closing one
     }
 
@@ -523,41 +559,56 @@ struct Server::Impl {
                 if (c.id == d.id && c.fd >= 0 && c.phase == Phase::Handling) answer(c, d.response, false);
     }
 
+    // The sockets to wait on, each connection's for what its phase waits for; returns the wait
+    // in milliseconds, to the nearest deadline.
+    int watch(std::vector<pollfd>& fds, std::vector<Connection*>& of) {
+        fds.assign({{wake, POLLIN, 0}, {listener, POLLIN, 0}});
+        of.assign(2, nullptr);
+        auto next = Clock::now() + std::chrono::milliseconds(500);
+        for (auto& c : connections) {
+            short events = 0;
+            if (c.phase == Phase::Head || c.phase == Phase::Body || c.phase == Phase::Closing) events = POLLIN;
+            if (c.phase == Phase::Writing) events = POLLOUT;
+            fds.push_back({c.fd, events, 0});
+            of.push_back(&c);
+            if (c.phase != Phase::Handling) next = std::min(next, c.deadline);
+        }
+        const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next - Clock::now()).count();
+        return static_cast<int>(std::clamp<long long>(wait + 1, 0, 500));
+    }
+
+    void serve_ready(const std::vector<pollfd>& fds, const std::vector<Connection*>& of) {
+        for (std::size_t i = 2; i < fds.size(); ++i) {
+            Connection& c = *of[i];
+            const short ready = fds[i].revents;
+            if (c.fd < 0 || ready == 0) continue;
+            if (ready & POLLIN)
+                on_readable(c);
+            else if ((ready & POLLOUT) && c.phase == Phase::Writing)
+                flush(c);
+            else if (ready & (POLLERR | POLLHUP | POLLNVAL))
+                close_now(c);
+        }
+        const auto now = Clock::now();
+        for (auto& c : connections)
+            if (c.fd >= 0 && c.phase != Phase::Handling && c.deadline <= now) on_deadline(c);
+        connections.remove_if([](const Connection& c) { return c.fd < 0; });
+    }
+
     void loop() {
         std::vector<pollfd> fds;
         std::vector<Connection*> of;
         while (!stopping) {
-            fds.assign({{wake, POLLIN, 0}, {listener, POLLIN, 0}});
-            of.assign(2, nullptr);
-            auto next = Clock::now() + std::chrono::milliseconds(500);
-            for (auto& c : connections) {
-                short events = 0;
-                if (c.phase == Phase::Head || c.phase == Phase::Body || c.phase == Phase::Closing) events = POLLIN;
-                if (c.phase == Phase::Writing) events = POLLOUT;
-                fds.push_back({c.fd, events, 0});
-                of.push_back(&c);
-                if (c.phase != Phase::Handling) next = std::min(next, c.deadline);
-            }
-            const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next - Clock::now()).count();
-            const int n = ::poll(fds.data(), fds.size(), static_cast<int>(std::clamp<long long>(wait + 1, 0, 500)));
-            if (n < 0 && errno != EINTR) throw InputError(fmt::format("poll failed: {}", std::strerror(errno)));
+            const int wait = watch(fds, of);
+            if (::poll(fds.data(), fds.size(), wait) < 0 && errno != EINTR)
+                throw InputError(fmt::format("poll failed: {}", std::strerror(errno)));
             if (stopping) break;
             if (fds[0].revents & POLLIN) {
                 std::uint64_t count = 0;
                 [[maybe_unused]] const auto k = ::read(wake, &count, sizeof count);
             }
             take_done();
-            for (std::size_t i = 2; i < fds.size(); ++i) {
-                Connection& c = *of[i];
-                if (c.fd < 0 || fds[i].revents == 0) continue;
-                if (fds[i].revents & POLLIN) on_readable(c);
-                else if ((fds[i].revents & POLLOUT) && c.phase == Phase::Writing) flush(c);
-                else if (fds[i].revents & (POLLERR | POLLHUP | POLLNVAL)) close_now(c);
-            }
-            const auto now = Clock::now();
-            for (auto& c : connections)
-                if (c.fd >= 0 && c.phase != Phase::Handling && c.deadline <= now) on_deadline(c);
-            connections.remove_if([](const Connection& c) { return c.fd < 0; });
+            serve_ready(fds, of);
             if (fds[1].revents & POLLIN) accept_all();
         }
     }
@@ -616,16 +667,17 @@ void Server::run() {
     } catch (...) {
         failed = std::current_exception();
     }
-    for (auto& c : i.connections) i.close_now(c);
-    i.connections.clear();
     {
         const std::lock_guard<std::mutex> lock(i.mutex);
         i.quit = true;
         i.jobs.clear();
     }
     i.ready.notify_all();
-    for (auto& t : i.threads) t.join();
+    for (auto& t : i.threads) t.join();  // the caller has asked their computations to stop
     i.threads.clear();
+    i.take_done();  // their answers ("cancelled"), as far as the sockets take them now
+    for (auto& c : i.connections) i.close_now(c);
+    i.connections.clear();
     if (failed) std::rethrow_exception(failed);
 }
 

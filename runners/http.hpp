@@ -42,10 +42,10 @@ struct Limits {
 
 //! A request: the head as sent (header names in lower case), the decoded query, the body.
 struct Request {
-    std::string method;   //!< "GET", "POST", ...
-    std::string target;   //!< as sent: path and query
-    std::string path;     //!< the target before '?', as sent (not decoded)
-    std::string version;  //!< "HTTP/1.1" or "HTTP/1.0"
+    std::string method;                                        //!< "GET", "POST", ...
+    std::string target;                                        //!< as sent: path and query
+    std::string path;                                          //!< the target before '?', as sent (not decoded)
+    std::string version;                                       //!< "HTTP/1.1" or "HTTP/1.0"
     std::vector<std::pair<std::string, std::string>> headers;  //!< names lower case, values trimmed
     std::vector<std::pair<std::string, std::string>> query;    //!< percent-decoded key, value pairs
     std::string body;                                          //!< empty while the head is checked
@@ -89,7 +89,8 @@ public:
     //! Listens on host:port (0: any free port), exclusively: a port another socket listens on is
     //! an InputError. Returns the port.
     int bind(const std::string& host, int port);
-    //! Serves until stop(); then closes every connection and waits for the handlers running.
+    //! Serves until stop(); then waits for the handlers running, writes what they answer as far
+    //! as the sockets take it at once, and closes every connection.
     void run();
     //! Makes run() return within its next wake-up (milliseconds); safe from any thread.
     void stop();

@@ -21,8 +21,8 @@
 #include <iostream>
 #include <map>
 #include <mutex>
-#include <set>
 #include <random>
+#include <set>
 #include <thread>
 
 #include <arpa/inet.h>
@@ -67,21 +67,23 @@ void apply_sets(Config& config, const nlohmann::json& sets) {
         const ParamSpec* spec = config.schema().find(key);
         if (spec == nullptr) throw ConfigError(fmt::format("unknown parameter `{}`", key));
         if (spec->machine)
-            throw ConfigError(fmt::format("`{}` is the server's own (a path or a limit): set it on serve's command "
-                                          "line, not in a request",
-                                          key));
+            throw ConfigError(
+                fmt::format("`{}` is the server's own (a path or a limit): set it on serve's command "
+                            "line, not in a request",
+                            key));
         config.set_from_string(key, as_text(key, value));
     }
 }
 
 // Refuses a body field the request does not take (a misspelt one would be ignored otherwise).
 void only_fields(const nlohmann::json& body, std::initializer_list<const char*> known, const char* what) {
-    for (const auto& [key, value] : body.items())
-        if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
-            std::string list;
-            for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-            throw InputError(fmt::format("unknown field `{}` ({} takes {})", key, what, list));
-        }
+    for (auto it = body.begin(); it != body.end(); ++it) {
+        const std::string& key = it.key();
+        if (std::any_of(known.begin(), known.end(), [&key](const char* k) { return key == k; })) continue;
+        std::string list;
+        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        throw InputError(fmt::format("unknown field `{}` ({} takes {})", key, what, list));
+    }
 }
 
 // Vertex ids from a JSON array (checked against the mesh by the cut); an id out of range is
@@ -233,6 +235,13 @@ std::string lower_case(std::string s) {
     return s;
 }
 
+// A Content-Type's media type, lower case, without parameters or spaces.
+std::string media_type(const std::string& value) {
+    std::string m = lower_case(value.substr(0, value.find(';')));
+    m.erase(std::remove_if(m.begin(), m.end(), [](char c) { return c == ' ' || c == '\t'; }), m.end());
+    return m;
+}
+
 // Holds the busy flag for the life of one computation, whichever way it ends.
 class BusyScope {
 public:
@@ -322,9 +331,10 @@ struct SegmentServer::Impl {
 
     static void check_token(const std::string& t) {
         if (t.size() < kServeMinToken)
-            throw InputError(fmt::format("--token must be at least {} characters (it is all that guards the server; "
-                                         "the default is 32 random hex digits)",
-                                         kServeMinToken));
+            throw InputError(
+                fmt::format("--token must be at least {} characters (it is all that guards the server; "
+                            "the default is 32 random hex digits)",
+                            kServeMinToken));
         for (const char c : t)
             if (c <= 0x20 || c >= 0x7f) throw InputError("--token must be printable ASCII without spaces");
     }
@@ -406,20 +416,24 @@ struct SegmentServer::Impl {
         return auth != nullptr && auth->rfind(bearer, 0) == 0 && same_token(auth->substr(bearer.size()), token);
     }
 
-    // The head's checks, before any body byte is read: the Host this server answers to, the page's
-    // own origin, the token, a route, a JSON body's type.
-    std::optional<http::Response> check(const http::Request& req) const {
+    // Where the request comes from: a Host this server answers to (against DNS rebinding), no
+    // other origin, no cross-site fetch.
+    std::optional<http::Response> check_origin(const http::Request& req) const {
         const std::string* host = req.header("host");
         if (host == nullptr || !host_allowed(*host))
             return http::error(403, fmt::format("the Host header `{}` names another server (this one is {}:{})",
                                                 host ? *host : "", options.host, port));
-        if (const std::string* origin = req.header("origin"); origin != nullptr && lower_case(*origin) != "http://" + lower_case(*host))
+        if (const std::string* origin = req.header("origin");
+            origin != nullptr && lower_case(*origin) != "http://" + lower_case(*host))
             return http::error(403, fmt::format("a request from another origin (`{}`) is refused", *origin));
         if (const std::string* site = req.header("sec-fetch-site");
             site != nullptr && *site != "same-origin" && *site != "none")
             return http::error(403, fmt::format("a {} request is refused", *site));
-        if (!authorised(req))
-            return http::error(403, "a missing or wrong token (?token= or Authorization: Bearer)");
+        return std::nullopt;
+    }
+
+    // A known route and method; a body only on POST, and JSON.
+    static std::optional<http::Response> check_route(const http::Request& req) {
         const bool get = req.path == "/" || req.path == "/api/mesh" || req.path == "/api/progress";
         const bool post = req.path == "/api/cut" || req.path == "/api/segment";
         if (!get && !post) return http::error(404, "no such page (the API is under /api/)");
@@ -428,18 +442,20 @@ struct SegmentServer::Impl {
             r.headers.emplace_back("Allow", get ? "GET" : "POST");
             return r;
         }
-        if (get && (req.header("transfer-encoding") != nullptr ||
-                    (req.header("content-length") != nullptr && *req.header("content-length") != "0")))
+        const std::string* length = req.header("content-length");
+        if (get && (req.header("transfer-encoding") != nullptr || (length != nullptr && *length != "0")))
             return http::error(400, "a GET request carries no body");
-        if (post) {
-            const std::string* type = req.header("content-type");
-            const std::string media = type ? lower_case(type->substr(0, type->find(';'))) : std::string();
-            if (media.find_first_not_of(" \t") == std::string::npos ||
-                media.substr(media.find_first_not_of(" \t"), media.find_last_not_of(" \t") -
-                                                                 media.find_first_not_of(" \t") + 1) != "application/json")
-                return http::error(415, "a request body must be Content-Type: application/json");
-        }
+        const std::string* type = req.header("content-type");
+        if (post && (type == nullptr || media_type(*type) != "application/json"))
+            return http::error(415, "a request body must be Content-Type: application/json");
         return std::nullopt;
+    }
+
+    // The head's checks, before any body byte is read.
+    std::optional<http::Response> check(const http::Request& req) const {
+        if (auto refused = check_origin(req)) return refused;
+        if (!authorised(req)) return http::error(403, "a missing or wrong token (?token= or Authorization: Bearer)");
+        return check_route(req);
     }
 
     http::Response handle(const http::Request& req) {
@@ -513,12 +529,15 @@ struct SegmentServer::Impl {
             boundary.push_back(mesh.from_vertex_handle(h).idx());
             boundary.push_back(mesh.to_vertex_handle(h).idx());
         }
-        double mean_edge = 0;
-        for (double x : w) mean_edge += x;
-        mean_edge = w.empty() ? 0.0 : mean_edge / static_cast<double>(w.size());
+        // The scale of the value: the median edge weight (the reciprocal weights' mean is ruled by
+        // a few edges of near-infinite weight).
+        std::vector<double> sorted = w;
+        const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+        std::nth_element(sorted.begin(), mid, sorted.end());
+        const double median_edge = sorted.empty() ? 0.0 : *mid;
         return {{"labels", c.labels},
                 {"value", c.value},
-                {"mean_edge_weight", mean_edge},
+                {"median_edge_weight", median_edge},
                 {"cut_edges", c.cut_edges.size()},
                 {"boundary", boundary},
                 {"faces", c.faces},
@@ -535,13 +554,15 @@ struct SegmentServer::Impl {
         if (size > 0) {
             const double cells = longest_side / size;
             if (!(cells <= static_cast<double>(bound)))
-                throw ConfigError(fmt::format("voxel.size = {} makes a grid of {:.0f} voxels along the longest side, "
-                                              "over the server's voxel.max_resolution = {}",
-                                              size, cells, bound));
+                throw ConfigError(
+                    fmt::format("voxel.size = {} makes a grid of {:.0f} voxels along the longest side, "
+                                "over the server's voxel.max_resolution = {}",
+                                size, cells, bound));
         } else if (config.get_int("voxel.resolution") > bound) {
-            throw ConfigError(fmt::format("voxel.resolution = {} is over the server's voxel.max_resolution = {} (set "
-                                          "on serve's command line)",
-                                          config.get_int("voxel.resolution"), bound));
+            throw ConfigError(
+                fmt::format("voxel.resolution = {} is over the server's voxel.max_resolution = {} (set "
+                            "on serve's command line)",
+                            config.get_int("voxel.resolution"), bound));
         }
     }
 

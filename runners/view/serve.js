@@ -262,8 +262,8 @@
       lastLabels = r.labels;
       paintFaces(function (f) { return SIDE[r.labels[f]]; });
       showBoundary(r.boundary);
-      const relative = r.mean_edge_weight > 0 ? r.value / r.mean_edge_weight : NaN;
-      result.innerHTML = 'cut value ' + (isFinite(relative) ? relative.toPrecision(4) + ' mean edge weights' : r.value.toPrecision(4)) +
+      const relative = r.median_edge_weight > 0 ? r.value / r.median_edge_weight : NaN;
+      result.innerHTML = 'cut value ' + (isFinite(relative) ? relative.toPrecision(4) + ' median edges' : r.value.toPrecision(4)) +
         ' (' + r.value.toPrecision(4) + '), ' + r.cut_edges + ' edges<br>' +
         '<span class="source">source</span> ' + r.faces[0] + ' faces, <span class="sink">sink</span> ' + r.faces[1] +
         ' faces<br>' + r.weight + ' on the ' + r.graph + ' graph, ' + (1000 * r.seconds).toFixed(0) + ' ms';

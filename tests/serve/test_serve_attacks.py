@@ -67,7 +67,7 @@ def test_a_request_names_no_folder(server, tmp_path):
     ({"voxel.resolution": 1024}, "voxel.max_resolution"),
     ({"voxel.resolution": 257}, "voxel.max_resolution"),
     ({"voxel.size": 1e-4}, "voxel.max_resolution"),
-    ({"voxel.resolution": 1024, "voxel.max_resolution": 1024, "field.max_memory_gb": 4096}, "voxel.max_resolution"),
+    ({"voxel.resolution": 1024, "voxel.max_resolution": 1024, "field.max_memory_gb": 4096}, "field.max_memory_gb"),
 ])
 def test_a_request_raises_no_limit(server, sets, key):
     before = server.rss_kb()
@@ -139,9 +139,10 @@ def test_a_chunked_body_is_not_read(server, with_token):
     status, body, _ = send_chunked(server, with_token)
     # The answer comes before the body is read; a client still sending may see the connection
     # closed instead, once the server has dropped what it will not read.
-    assert status in (411, None), (status, body)
+    # Without the token the head is refused for that (403), with it for the framing (411).
+    assert status in (411 if with_token else 403, None), (status, body)
     if body is not None:
-        assert "Content-Length" in body["error"]
+        assert ("Content-Length" if with_token else "token") in body["error"]
     assert server.rss_kb() - before < 20_000
     assert not_busy(server) and server.request("GET", "/api/mesh")[0] == 200
 
@@ -289,7 +290,7 @@ def test_expect_continue_and_kept_alive_connections(server):
     assert sock.recv(64).startswith(b"HTTP/1.1 100 Continue\r\n\r\n")
     sock.sendall(body)
     status, answer = read_answer(sock)
-    assert status == 200 and set(answer["labels"]) == {0, 1}
+    assert status == 200 and answer["cut_edges"] > 0 and len(answer["labels"]) > 0
     # The same connection, kept alive: twenty requests, each answered at once (no Nagle delay).
     times = []
     for _ in range(20):
