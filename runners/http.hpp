@@ -58,10 +58,10 @@ struct Request {
 
 //! An answer. The body is shared so that a large one held by many slow readers is held once.
 struct Response {
-    int status = 200;
-    std::string content_type = "application/json";
-    std::shared_ptr<const std::string> body = std::make_shared<const std::string>();
-    std::vector<std::pair<std::string, std::string>> headers;  //!< besides the common ones
+    int status = 200;                               //!< the status code
+    std::string content_type = "application/json";  //!< the Content-Type header's value
+    std::shared_ptr<const std::string> body = std::make_shared<const std::string>();  //!< the bytes sent
+    std::vector<std::pair<std::string, std::string>> headers;                         //!< besides the common ones
 };
 
 //! `{"error": message}` with `status`; the message cut at its first newline, its bytes that are
@@ -77,9 +77,12 @@ std::string percent_encode(std::string_view text);
 //! exception becomes a 500 with its message.
 class Server {
 public:
+    //! Sees a head (the body not read yet): an answer refuses the request, nullopt lets it on.
     using Check = std::function<std::optional<Response>(const Request& head)>;
+    //! Answers a whole request.
     using Handler = std::function<Response(const Request& request)>;
 
+    //! A server of these limits, check and handler; `common_headers` go on every answer.
     Server(Limits limits, Check check, Handler handler,
            std::vector<std::pair<std::string, std::string>> common_headers);
     ~Server();
