@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <array>
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <numeric>
 #include <optional>
 
 namespace skelseg {
@@ -324,6 +326,59 @@ void relabel(SegmentResult& result, const Labels& labels, const std::vector<std:
         result.paths[static_cast<std::size_t>(result.labels[f])] = paths[static_cast<std::size_t>(labels[f])];
 }
 
+// Numbers the parts by their geometry, not by where their first face stands in the file: the
+// largest first, then by centroid (x, then y, then z). Each key is quantized (area to 1e-6 of the
+// mesh's, centroids to 1e-6 of its bounding box's diagonal) from sums over faces in increasing
+// order of their values, so that the file's order of faces and of each face's corners, which
+// moves their last bits, does not move the numbers.
+void number_by_geometry(const TriMesh& mesh, SegmentResult& result) {
+    const std::size_t n = result.parts;
+    if (n < 2) return;
+    std::vector<std::vector<std::array<double, 4>>> faces(n);  // area, area-weighted centre
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (auto fh : mesh.faces()) {
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        for (auto vh : mesh.fv_range(fh)) {
+            const auto& p = mesh.point(vh);
+            const Eigen::Vector3d q(p[0], p[1], p[2]);
+            centre += q / 3.0;
+            lo = lo.cwiseMin(q);
+            hi = hi.cwiseMax(q);
+        }
+        const double a = face_area(mesh, fh);
+        faces[static_cast<std::size_t>(result.labels[static_cast<std::size_t>(fh.idx())])].push_back(
+            {a, a * centre.x(), a * centre.y(), a * centre.z()});
+    }
+    const double diag = std::max((hi - lo).norm(), 1e-300);
+    std::vector<std::array<double, 4>> sums(n);
+    double total = 0;
+    for (std::size_t part = 0; part < n; ++part) {
+        for (int k = 0; k < 4; ++k) {
+            std::vector<double> v(faces[part].size());
+            for (std::size_t i = 0; i < v.size(); ++i) v[i] = faces[part][i][static_cast<std::size_t>(k)];
+            std::sort(v.begin(), v.end());
+            sums[part][static_cast<std::size_t>(k)] = std::accumulate(v.begin(), v.end(), 0.0);
+        }
+        total += sums[part][0];
+    }
+    using Key = std::array<long long, 4>;
+    std::vector<std::pair<Key, std::size_t>> keys(n);
+    for (std::size_t part = 0; part < n; ++part) {
+        const auto& s = sums[part];
+        const double a = std::max(s[0], 1e-300);
+        keys[part] = {Key{-std::llround(1e6 * s[0] / std::max(total, 1e-300)), std::llround(1e6 * (s[1] / a) / diag),
+                          std::llround(1e6 * (s[2] / a) / diag), std::llround(1e6 * (s[3] / a) / diag)},
+                      part};
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<int> number(n);
+    for (std::size_t i = 0; i < n; ++i) number[keys[i].second] = static_cast<int>(i);
+    for (int& label : result.labels) label = number[static_cast<std::size_t>(label)];
+    std::vector<std::vector<int>> paths(n);
+    for (std::size_t part = 0; part < n; ++part) paths[static_cast<std::size_t>(number[part])] = result.paths[part];
+    result.paths = std::move(paths);
+}
+
 // `whole_mesh`: the whole mesh's boundary data (with `o`'s edge weight), for level 0, the
 // creases and the merges.
 SegmentResult segment_once(const TriMesh& mesh, const SegmentOptions& o, double orientation,
@@ -570,6 +625,7 @@ SegmentResult segment_mesh(const TriMesh& mesh, const SegmentOptions& options) {
         }
         lap("part count");
     }
+    number_by_geometry(mesh, result);
     result.grid = grid;
     result.wall = std::move(wall);
     result.seconds_total = seconds_between(t, last);

@@ -45,6 +45,9 @@ struct GridGeometry {
     std::array<int, 3> dims{0, 0, 0};    //!< voxels per axis
     std::array<int, 3> offset{0, 0, 0};  //!< OpenVDB index coordinate of voxel (0, 0, 0)
     double voxel_size = 1.0;             //!< world length of a voxel's side
+    //! World position of OpenVDB index (0, 0, 0). voxel_grid puts it by the mesh's bounding box,
+    //! so that the lattice moves with the mesh.
+    std::array<double, 3> origin{0.0, 0.0, 0.0};
 
     //! Voxels in the grid.
     std::size_t size() const {
@@ -68,13 +71,15 @@ struct GridGeometry {
     }
     //! World position of continuous index coordinates (voxel centres at integers).
     Eigen::Vector3d world(const Eigen::Vector3d& index) const {
-        return (index + Eigen::Vector3d(offset[0], offset[1], offset[2])) * voxel_size;
+        return Eigen::Vector3d(origin[0], origin[1], origin[2]) +
+               (index + Eigen::Vector3d(offset[0], offset[1], offset[2])) * voxel_size;
     }
     //! World position of a voxel centre.
     Eigen::Vector3d world(int i, int j, int k) const { return world(Eigen::Vector3d(i, j, k)); }
     //! Continuous index coordinates (voxel centres at integers) of a world point.
     Eigen::Vector3d to_index(const Eigen::Vector3d& p) const {
-        return p / voxel_size - Eigen::Vector3d(offset[0], offset[1], offset[2]);
+        return (p - Eigen::Vector3d(origin[0], origin[1], origin[2])) / voxel_size -
+               Eigen::Vector3d(offset[0], offset[1], offset[2]);
     }
 };
 

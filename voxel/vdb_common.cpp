@@ -15,7 +15,9 @@ void init_openvdb() {
 }
 
 openvdb::math::Transform::Ptr transform_of(const GridGeometry& geom) {
-    return openvdb::math::Transform::createLinearTransform(geom.voxel_size);
+    auto xform = openvdb::math::Transform::createLinearTransform(geom.voxel_size);
+    xform->postTranslate(openvdb::Vec3d(geom.origin[0], geom.origin[1], geom.origin[2]));
+    return xform;
 }
 
 void write_grids_atomically(const std::filesystem::path& path, const openvdb::GridPtrVec& grids) {

@@ -28,11 +28,16 @@ struct VdbMesh {
     std::vector<openvdb::Vec3I> triangles;
 };
 
-VdbMesh to_vdb(const TriangleSoup& soup) {
+// The soup as OpenVDB takes it: float points relative to the grid's origin (so that their
+// rounding does not depend on where the mesh lies), triangles in Morton order.
+VdbMesh to_vdb(const TriangleSoup& soup, const GridGeometry& g) {
     VdbMesh m;
     m.points.reserve(soup.points.size());
-    for (const auto& p : soup.points)
-        m.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    const Eigen::Vector3d origin(g.origin[0], g.origin[1], g.origin[2]);
+    for (const auto& p : soup.points) {
+        const Eigen::Vector3d q = p - origin;
+        m.points.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
+    }
     // Triangles in Morton order of their centroids: OpenVDB voxelizes them in chunks, each into
     // its own tree, and neighbours in a chunk share tree nodes.
     const BoundingBox box = bounding_box(soup.points);
@@ -81,9 +86,12 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
                 fmt::format("the mesh is flat (no extent along {}): it encloses no volume to voxelize", axis[a]));
     GridGeometry g;
     g.voxel_size = o.size > 0 ? o.size : longest / o.resolution;
-    // The voxel transform needs a normal, non-tiny scale, and every index must fit an int.
+    // The voxel transform needs a normal, non-tiny scale, every index must fit an int, and a
+    // voxel must be large against the coordinates' rounding.
     const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
-    if (!std::isnormal(g.voxel_size) || g.voxel_size < 1e-20 || reach / g.voxel_size > 1e8)
+    const double span = o.anchor == LatticeAnchor::World ? reach : longest;  // what an index counts from
+    if (!std::isnormal(g.voxel_size) || g.voxel_size < 1e-20 || span / g.voxel_size > 1e8 ||
+        reach / g.voxel_size > 1e12)
         throw InputError(
             fmt::format("the mesh's coordinates (extent {:.3g}, up to {:.3g} from the origin) are out of "
                         "the range a voxel grid can hold: scale or centre the mesh",
@@ -95,10 +103,21 @@ GridGeometry voxel_grid(const TriangleSoup& soup, const VoxelizeOptions& o) {
                         "across, below OpenVDB's smallest (1.44e-5); scale the mesh up (its longest side is {:.3g})",
                         o.resolution, g.voxel_size, longest));
     for (int a = 0; a < 3; ++a) {
-        const int lo = static_cast<int>(std::floor(box.min[a] / g.voxel_size)) - o.padding;
-        const int hi = static_cast<int>(std::ceil(box.max[a] / g.voxel_size)) + o.padding;
-        g.offset[static_cast<std::size_t>(a)] = lo;
-        g.dims[static_cast<std::size_t>(a)] = hi - lo + 1;
+        const auto ua = static_cast<std::size_t>(a);
+        if (o.anchor == LatticeAnchor::World) {
+            const int lo = static_cast<int>(std::floor(box.min[a] / g.voxel_size)) - o.padding;
+            const int hi = static_cast<int>(std::ceil(box.max[a] / g.voxel_size)) + o.padding;
+            g.offset[ua] = lo;
+            g.dims[ua] = hi - lo + 1;
+        } else {
+            // At the bounding box: its lowest corner lies `phase` of a voxel past index 0 on each
+            // axis, so a moved mesh is sampled at the same places (up to the rounding of its
+            // coordinates) and gives the same voxels.
+            g.origin[ua] = box.min[a] - o.phase * g.voxel_size;
+            const int hi = static_cast<int>(std::ceil(o.phase + extent[a] / g.voxel_size)) + o.padding;
+            g.offset[ua] = -o.padding;
+            g.dims[ua] = hi + o.padding + 1;
+        }
     }
     return g;
 }
@@ -209,6 +228,13 @@ const OptionKeys<VoxelizeOptions>& voxel_keys() {
             .number(
                 "voxel.shell", &O::shell, 0.5, 16.0,
                 "shell method: half thickness, in voxels, of the band that seals gaps before the exterior flood fill")
+            .choice("voxel.anchor", &O::anchor, {{"world", LatticeAnchor::World}, {"box", LatticeAnchor::Box}},
+                    "where the voxel lattice is anchored: world: voxel centres at multiples of the voxel size (a moved "
+                    "mesh is sampled elsewhere); box: at the mesh's bounding box, by voxel.phase (a moved or scaled "
+                    "mesh gives the same voxels)")
+            .number("voxel.phase", &O::phase, 0.0, 1.0,
+                    "with voxel.anchor = box: the bounding box's lowest corner lies this fraction of a voxel past a "
+                    "plane of voxel centres on each axis (0.5: the box's faces midway between centre planes)")
             .number("voxel.min_component", &O::min_component, 1, 1000000,
                     "interior components with fewer voxels than this are removed as specks (1: keep all)")
             .flag("voxel.fill_holes", &O::fill_holes,
@@ -406,12 +432,10 @@ VoxelizeResult voxelize(const TriangleSoup& input, const VoxelizeOptions& o) {
             "use voxel.method=auto or shell");
     if (closed_manifold) check_encloses_volume(soup, g, o.resolution);
     // The crossings read the soup itself; OpenVDB's methods its float copy.
-    const VoxelizeInput in{soup,
-                           info,
-                           closed_manifold,
-                           g,
+    const VoxelizeInput in{soup, info, closed_manifold, g,
+                           // the float points' frame: relative to the grid's origin
                            openvdb::math::Transform::createLinearTransform(g.voxel_size),
-                           result.method == VoxelizeMethod::Crossings ? VdbMesh{} : to_vdb(soup)};
+                           result.method == VoxelizeMethod::Crossings ? VdbMesh{} : to_vdb(soup, g)};
     Progress progress("voxelize", 3);
     result.mask.geom = g;
     if (result.method == VoxelizeMethod::LevelSet || result.method == VoxelizeMethod::Crossings)

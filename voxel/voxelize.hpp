@@ -14,6 +14,12 @@
 
 namespace skelseg {
 
+//! Where the voxel lattice is anchored (voxel.anchor).
+enum class LatticeAnchor {
+    World,  //!< at the world's origin: voxel centres at multiples of the voxel size
+    Box,    //!< at the mesh's bounding box (voxel.phase): the lattice moves with the mesh
+};
+
 //! voxel.method: how the interior is found (docs/method.md §1).
 enum class VoxelizeMethod {
     Auto,      //!< LevelSet for closed, manifold, one-component meshes (after hole filling); Shell otherwise
@@ -26,9 +32,11 @@ enum class VoxelizeMethod {
 
 //! The voxelization's options (voxel.* keys).
 struct VoxelizeOptions {
-    int resolution = 96;            //!< voxels along the longest bounding-box side
-    double size = 0.0;              //!< voxel edge in world units (0: the longest side / resolution)
-    int padding = 3;                //!< empty voxels beyond the bounding box (≥ charge layers + 2)
+    int resolution = 96;                          //!< voxels along the longest bounding-box side
+    double size = 0.0;                            //!< voxel edge in world units (0: the longest side / resolution)
+    int padding = 3;                              //!< empty voxels beyond the bounding box (≥ charge layers + 2)
+    LatticeAnchor anchor = LatticeAnchor::World;  //!< voxel.anchor
+    double phase = 0.5;             //!< Box: the bounding box's lowest corner, in voxels past a centre (voxel.phase)
     double shell = 1.0;             //!< Shell: half thickness of the shell around the surface, in voxels
     bool fill_holes = true;         //!< close boundary loops (centroid fans) before voxelizing
     int min_component = 8;          //!< interior components smaller than this many voxels are removed
