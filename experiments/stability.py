@@ -10,14 +10,18 @@ would see, and scores each against the unchanged mesh's own labels (1 - RI over 
   reorder      vertices and faces written in another order, each face's corners turned (the labels
                mapped back face by face before scoring)
   scale-1000   every coordinate times 1000
+  phase-N      the mesh as it is, the lattice moved instead: voxel.phase at random (with
+               voxel.anchor = box, where a shift moves the lattice with the mesh, this is the
+               re-sampling a shift makes with the world's lattice)
 
 Writes a Markdown table (mean, median, p90 and max of 1 - RI per change; the share of models
-with the same part count, with the same level-0 branch count and, for reorder, with identical
-labels) stamped with the commit, and a CSV of every model and change.
+with the same part count, with the same level-0 branch count, with the same partition and with
+identical labels) stamped with the commit, and a CSV of every model and change.
 
   experiments/stability.py --shapes                 # the built-in shapes
   experiments/stability.py --dev [--every K]        # the PSB dev split (every K-th model)
   experiments/stability.py --dev --shapes -o experiments/results/stability
+  experiments/stability.py --shapes --set voxel.anchor=box --changes shift-1,phase-1,phase-2
 
 Runs build/release/skelseg (SKELSEG_BIN overrides) at the defaults with the stage cache off;
 the data folder is SKELSEG_DATA (default ../shared/data beside the project). Without it, --dev
@@ -41,7 +45,8 @@ BIN = Path(os.environ.get("SKELSEG_BIN", ROOT / "build/release/skelseg"))
 DATA = Path(os.environ.get("SKELSEG_DATA", ROOT.parent / "shared/data"))
 SHAPES = ["duo-spheres", "dumbbell", "torus", "double-torus", "cup", "bowl", "star", "quadruped"]
 CHANGES = ["shift-1", "shift-2", "shift-3", "jitter-1e-5", "jitter-1e-4", "rotate-1", "rotate-2", "quarter-z",
-           "quarter-x", "reorder", "scale-1000"]
+           "quarter-x", "reorder", "scale-1000", "phase-1", "phase-2", "phase-3"]
+DEFAULT_CHANGES = CHANGES[:11]
 
 
 def read_off(path):
@@ -109,6 +114,8 @@ def changed(change, v, f, resolution, seed):
         return v[vp], g, fp
     if kind == "scale":
         return v * float(arg), f, None
+    if kind == "phase":
+        return v, f, None
     raise ValueError(f"unknown change {change}")
 
 
@@ -123,9 +130,10 @@ def one_minus_ri(a, b):
     return 1.0 - agree / (n * (n - 1) // 2)
 
 
-def segment(mesh, out, threads):
+def segment(mesh, out, threads, sets):
+    extra = [a for s in sets for a in ("--set", s)]
     r = subprocess.run([str(BIN), "--quiet", "--threads", str(threads), "segment", str(mesh), "-o", str(out),
-                        "--set", "cache.enable=false"], capture_output=True, text=True)
+                        "--set", "cache.enable=false", *extra], capture_output=True, text=True)
     if r.returncode != 0:
         return None, None, None, r.stderr.strip().splitlines()[-1] if r.stderr.strip() else "failed"
     labels = np.loadtxt(out / "labels.seg", dtype=np.int64, ndmin=1)
@@ -134,11 +142,11 @@ def segment(mesh, out, threads):
     return labels, level0["branches"], level0.get("rings"), None
 
 
-def study(name, mesh, work, resolution, threads, changes):
+def study(name, mesh, work, resolution, threads, changes, sets):
     """Rows of one model: the unchanged run, then each change against it."""
     work.mkdir(parents=True, exist_ok=True)
     v, f = read_off(mesh)
-    base, branches, rings, err = segment(mesh, work / "base", threads)
+    base, branches, rings, err = segment(mesh, work / "base", threads, sets)
     if err:
         return [{"model": name, "change": "base", "error": err}]
     rows = []
@@ -146,7 +154,10 @@ def study(name, mesh, work, resolution, threads, changes):
         cv, cf, origin = changed(change, v, f, resolution, seed=1000 + k)
         path = work / f"{change}.off"
         write_off(path, cv, cf)
-        labels, b, r, err = segment(path, work / change, threads)
+        more = []
+        if change.startswith("phase-"):
+            more = [f"voxel.phase={np.random.default_rng(2000 + k).uniform(0, 1):.6f}"]
+        labels, b, r, err = segment(path, work / change, threads, sets + more)
         path.unlink()
         if err:
             rows.append({"model": name, "change": change, "error": err})
@@ -158,23 +169,26 @@ def study(name, mesh, work, resolution, threads, changes):
         rows.append({"model": name, "change": change, "one_minus_ri": one_minus_ri(base, labels),
                      "parts": len(np.unique(labels)), "base_parts": len(np.unique(base)),
                      "branches": b, "base_branches": branches, "identical": bool(np.array_equal(base, labels)),
+                     "same_partition": bool(one_minus_ri(base, labels) == 0.0),
                      "error": ""})
     return rows
 
 
 def summary(rows, title):
     out = [f"### {title}", "",
-           "| change | models | mean 1 − RI | median | p90 | max | same part count | same level-0 branches | identical labels |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "| change | models | mean 1 − RI | median | p90 | max | same part count | same level-0 branches | same partition "
+           "| identical labels |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for change in CHANGES:
-        rs = [r for r in rows if r["change"] == change and not r.get("error")]
+        rs = [r for r in rows if r["change"] == change and not r.get("error") and "one_minus_ri" in r]
         if not rs:
             continue
         x = np.array([r["one_minus_ri"] for r in rs])
         share = lambda ok: f"{sum(ok)} of {len(rs)}"
         out.append(f"| {change} | {len(rs)} | {x.mean():.4f} | {np.median(x):.4f} | {np.percentile(x, 90):.4f} | "
                    f"{x.max():.4f} | {share(r['parts'] == r['base_parts'] for r in rs)} | "
-                   f"{share(r['branches'] == r['base_branches'] for r in rs)} | {share(r['identical'] for r in rs)} |")
+                   f"{share(r['branches'] == r['base_branches'] for r in rs)} | "
+                   f"{share(r['same_partition'] for r in rs)} | {share(r['identical'] for r in rs)} |")
     failed = [r for r in rows if r.get("error")]
     if failed:
         out += ["", f"Failed runs ({len(failed)}): " + "; ".join(f"{r['model']} {r['change']}: {r['error']}"
@@ -187,7 +201,12 @@ def main():
     ap.add_argument("--shapes", action="store_true", help="the built-in shapes")
     ap.add_argument("--dev", action="store_true", help="the PSB dev split")
     ap.add_argument("--every", type=int, default=1, help="every K-th dev model (by id)")
-    ap.add_argument("--changes", default=",".join(CHANGES), help="comma-separated changes")
+    ap.add_argument("--changes", default=",".join(DEFAULT_CHANGES),
+                    help=f"comma-separated, of {', '.join(CHANGES)} (default: all but phase-N)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a parameter for every run (repeatable)")
+    ap.add_argument("--commit", help="the commit the binary was built from (default: HEAD, marked when the tree "
+                                     "differs)")
     ap.add_argument("--jobs", type=int, default=2, help="models at once (each run on one thread)")
     ap.add_argument("-o", "--output", default="build/experiments/stability",
                     help="OUTPUT.md and OUTPUT.csv (default build/experiments/stability)")
@@ -212,22 +231,25 @@ def main():
             models += [("dev", f"psb/{i}", off / f"{i}.off") for i in ids]
         rows = []
         with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            futures = [(group, pool.submit(study, name, mesh, tmp / name.replace("/", "_"), resolution, 1, changes))
+            futures = [(group, pool.submit(study, name, mesh, tmp / name.replace("/", "_"), resolution, 1, changes,
+                                           args.set))
                        for group, name, mesh in models]
             for group, fut in futures:
                 for r in fut.result():
                     r["group"] = group
                     rows.append(r)
-    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip() or "unknown"
-    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", ".", ":!experiments/results"],
-                           capture_output=True, text=True).stdout.strip()
+    commit = args.commit or subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                                           capture_output=True, text=True).stdout.strip() or "unknown"
+    dirty = "" if args.commit else subprocess.run(
+        ["git", "-C", str(ROOT), "status", "--porcelain", "--", ".", ":!experiments/results"], capture_output=True,
+        text=True).stdout.strip()
     lines = [f"<!-- generated by experiments/stability.py from commit {commit}"
              f"{' (with uncommitted changes)' if dirty else ''}: {' '.join(sys.argv[1:])} -->", "",
              "# The same shape, the same parts", "",
              "Each model segmented at the defaults as given and after each change, scored as 1 − RI against "
              "its own unchanged labels (face pairs); shifts are fractions of a voxel at voxel.resolution = 96. "
-             "`experiments/stability.py` says what each change is.", ""]
+             "`experiments/stability.py` says what each change is."
+             + (f" Parameters besides the defaults: `{'`, `'.join(args.set)}`." if args.set else ""), ""]
     if args.shapes:
         lines += summary([r for r in rows if r["group"] == "shapes"], "The built-in shapes") + [""]
         lines += ["| shape | " + " | ".join(changes) + " |", "|---|" + "---|" * len(changes)]
@@ -246,7 +268,7 @@ def main():
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     keys = ["group", "model", "change", "one_minus_ri", "parts", "base_parts", "branches", "base_branches",
-            "identical", "error"]
+            "same_partition", "identical", "error"]
     with open(out.with_suffix(".csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
         w.writeheader()

@@ -14,6 +14,8 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <numeric>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -867,5 +869,89 @@ TEST(Segment, TheOptionsTreeIsTheConfigsTypedForm) {
         ADD_FAILURE() << "no ConfigError";
     } catch (const ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("salience.min_area"), std::string::npos) << e.what();
+    }
+}
+
+namespace {
+
+// The mesh with every point moved: scaled by `scale` about the origin, then shifted.
+TriMesh placed(const TriMesh& mesh, const Eigen::Vector3d& shift, double scale = 1.0) {
+    TriangleSoup soup = soup_of(mesh);
+    for (auto& p : soup.points) p = p * scale + shift;
+    return build_mesh(soup).tri;
+}
+
+SegmentResult segment_with(const TriMesh& mesh, const std::vector<std::string>& sets) {
+    Config config(segment_schema());
+    for (const auto& kv : sets) {
+        const auto eq = kv.find('=');
+        config.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    return segment_mesh(mesh, config);
+}
+
+}  // namespace
+
+// With the lattice anchored at the bounding box, a mesh moved by any fraction of a voxel, moved
+// far from the origin or scaled is sampled at the same places: the same labels, face for face.
+TEST(Segment, ABoxAnchoredLatticeGivesTheSameLabelsWhereverTheMeshLies) {
+    const std::vector<std::string> sets = {"voxel.anchor=box", "cache.enable=false"};
+    std::mt19937 rng(20261225);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (const char* name : {"dumbbell", "star"}) {
+        const ShapeResult shape = make_shape(name, resolve_config(shape_schema(name), std::nullopt, {}));
+        const SegmentResult base = segment_with(shape.mesh, sets);
+        const double voxel = bounding_box(shape.mesh).extent().maxCoeff() / 96.0;
+        for (int trial = 0; trial < 6; ++trial) {
+            const Eigen::Vector3d shift(unit(rng) * voxel, unit(rng) * voxel, unit(rng) * voxel);
+            EXPECT_EQ(segment_with(placed(shape.mesh, shift), sets).labels, base.labels)
+                << name << " moved by (" << shift.transpose() / voxel << ") voxels";
+        }
+        EXPECT_EQ(segment_with(placed(shape.mesh, Eigen::Vector3d(1e3, -2e3, 5e2)), sets).labels, base.labels)
+            << name << " moved far from the origin";
+        EXPECT_EQ(segment_with(placed(shape.mesh, Eigen::Vector3d::Zero(), 1000.0), sets).labels, base.labels)
+            << name << " scaled by 1000";
+    }
+}
+
+// The parts are numbered by geometry (largest first), so the same surface written with its
+// vertices and faces in another order, each face's corners turned, gets the same labels.
+TEST(Segment, PartsAreNumberedByGeometryNotByTheFilesOrder) {
+    for (const char* name : {"dumbbell", "star", "duo-spheres"}) {
+        const ShapeResult shape = make_shape(name, resolve_config(shape_schema(name), std::nullopt, {}));
+        const TriangleSoup soup = soup_of(shape.mesh);
+        const SegmentResult base = segment_with(shape.mesh, {"cache.enable=false"});
+        std::mt19937 rng(7);
+        std::vector<int> vorder(soup.points.size()), forder(soup.triangles.size());
+        std::iota(vorder.begin(), vorder.end(), 0);
+        std::iota(forder.begin(), forder.end(), 0);
+        std::shuffle(vorder.begin(), vorder.end(), rng);
+        std::shuffle(forder.begin(), forder.end(), rng);
+        std::vector<int> new_index(vorder.size());
+        TriangleSoup other;
+        for (std::size_t k = 0; k < vorder.size(); ++k) {
+            other.points.push_back(soup.points[static_cast<std::size_t>(vorder[k])]);
+            new_index[static_cast<std::size_t>(vorder[k])] = static_cast<int>(k);
+        }
+        for (std::size_t k = 0; k < forder.size(); ++k) {
+            const auto& t = soup.triangles[static_cast<std::size_t>(forder[k])];
+            const std::size_t turn = k % 3;
+            std::array<int, 3> u{};
+            for (std::size_t c = 0; c < 3; ++c) u[c] = new_index[static_cast<std::size_t>(t[(c + turn) % 3])];
+            other.triangles.push_back(u);
+        }
+        other.source_face.resize(other.triangles.size());
+        std::iota(other.source_face.begin(), other.source_face.end(), std::size_t{0});
+        other.faces_in_file = other.triangles.size();
+        const SegmentResult r = segment_with(build_mesh(other).tri, {"cache.enable=false"});
+        Labels back(r.labels.size());
+        for (std::size_t k = 0; k < forder.size(); ++k) back[static_cast<std::size_t>(forder[k])] = r.labels[k];
+        EXPECT_EQ(back, base.labels) << name;
+        // Part 0 is the largest.
+        std::vector<double> area(base.parts, 0.0);
+        for (auto fh : shape.mesh.faces())
+            area[static_cast<std::size_t>(base.labels[static_cast<std::size_t>(fh.idx())])] +=
+                face_area(shape.mesh, fh);
+        EXPECT_EQ(std::max_element(area.begin(), area.end()) - area.begin(), 0) << name;
     }
 }

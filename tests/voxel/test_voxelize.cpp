@@ -94,6 +94,39 @@ TEST(Voxelize, AGivenVoxelSizeIsKeptOnTheOriginsLattice) {
     EXPECT_EQ(w.mask.inside, v.mask.inside);
 }
 
+// Anchored at the bounding box, the lattice moves with the mesh: a move by any fraction of a voxel,
+// on every method, gives the same voxels, the origin moved by the same vector.
+TEST(Voxelize, ABoxAnchoredLatticeMovesWithTheMesh) {
+    const TriangleSoup star = soup_of(make_shape("star").mesh);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (const VoxelizeMethod method : {VoxelizeMethod::LevelSet, VoxelizeMethod::Crossings, VoxelizeMethod::Shell}) {
+        VoxelizeOptions o;
+        o.anchor = LatticeAnchor::Box;
+        o.method = method;
+        const VoxelizeResult v = voxelize(star, o);
+        const double h = v.mask.geom.voxel_size;
+        for (int trial = 0; trial < 5; ++trial) {
+            const Eigen::Vector3d shift = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)) * 7.3 * h;
+            TriangleSoup moved = star;
+            for (auto& p : moved.points) p += shift;
+            const VoxelizeResult w = voxelize(moved, o);
+            ASSERT_EQ(w.mask.geom.dims, v.mask.geom.dims);
+            EXPECT_EQ(w.mask.geom.offset, v.mask.geom.offset);
+            for (int a = 0; a < 3; ++a)
+                EXPECT_NEAR(
+                    w.mask.geom.origin[static_cast<std::size_t>(a)] - v.mask.geom.origin[static_cast<std::size_t>(a)],
+                    shift[a], 1e-12);
+            EXPECT_EQ(w.mask.inside, v.mask.inside) << "method " << static_cast<int>(method) << ", trial " << trial;
+        }
+        // The box's lowest corner lies half a voxel past the first centre inside the padding.
+        const BoundingBox box = bounding_box(star.points);
+        const Eigen::Vector3d first = v.mask.geom.world(o.padding, o.padding, o.padding);
+        EXPECT_NEAR((box.min - first).maxCoeff() / h, 0.5, 1e-9);
+        EXPECT_NEAR((box.min - first).minCoeff() / h, 0.5, 1e-9);
+    }
+}
+
 TEST(Voxelize, AutoPicksLevelSetForCleanMeshesAndShellForBrokenOnes) {
     const ShapeResult s = make_shape("torus");
     EXPECT_EQ(voxelize(soup_of(s.mesh)).method, VoxelizeMethod::LevelSet);
