@@ -32,9 +32,13 @@ void one_ring(const BoundaryMesh& bm, int v, std::vector<int>& ring) {
 std::vector<int> thin(const BoundaryMesh& bm, std::vector<int> set) {
     std::vector<std::uint8_t> in(bm.kappa.size(), 0);
     for (int v : set) in[static_cast<std::size_t>(v)] = 1;
+    // Equal concavity is broken by position, not by index: the file's order must not choose.
+    const auto at = [&](int v) { return bm.mesh->point(bm.mesh->vertex_handle(static_cast<unsigned>(v))); };
     std::sort(set.begin(), set.end(), [&](int a, int b) {
         const double ka = bm.kappa[static_cast<std::size_t>(a)], kb = bm.kappa[static_cast<std::size_t>(b)];
-        return ka != kb ? ka > kb : a < b;
+        if (ka != kb) return ka > kb;
+        const auto pa = at(a), pb = at(b);
+        return std::lexicographical_compare(pa.data(), pa.data() + 3, pb.data(), pb.data() + 3);
     });
     bool changed = true;
     std::vector<int> ring;

@@ -8,17 +8,44 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <optional>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 namespace skelseg {
 namespace {
 
 Eigen::Vector3d vec(const OpenMesh::Vec3d& p) {
     return {p[0], p[1], p[2]};
+}
+
+bool lexicographic_less(const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
+}
+
+// Vertex a before vertex b in the order of their positions (x, then y, then z; the index only
+// between coincident vertices). What follows from it does not depend on the file's order.
+bool positioned_before(const TriMesh& mesh, int a, int b) {
+    const auto& p = mesh.point(mesh.vertex_handle(static_cast<unsigned>(a)));
+    const auto& q = mesh.point(mesh.vertex_handle(static_cast<unsigned>(b)));
+    for (int c = 0; c < 3; ++c)
+        if (p[c] != q[c]) return p[c] < q[c];
+    return a < b;
+}
+
+// A face's corners turned so that the first lies lowest in position order (the orientation
+// kept), so that the face's sums do not depend on which corner the file wrote first.
+std::array<Eigen::Vector3d, 3> corners(const TriMesh& mesh, TriMesh::FaceHandle f) {
+    auto it = mesh.cfv_iter(f);
+    std::array<Eigen::Vector3d, 3> c = {vec(mesh.point(*it)), vec(mesh.point(*++it)), vec(mesh.point(*++it))};
+    const auto first = std::min_element(c.begin(), c.end(), lexicographic_less);
+    std::rotate(c.begin(), first, c.end());
+    return c;
 }
 
 }  // namespace
@@ -46,14 +73,17 @@ double surface_orientation(const TriMesh& mesh) {
 
 namespace {
 
-// The area-weighted normal at vh, oriented by sign; zero where its faces have no area.
+// The area-weighted normal at vh, oriented by sign; zero where its faces have no area. The
+// faces' terms are summed in an order of their own, not the circulation's (which the file sets).
 Eigen::Vector3d vertex_normal(const TriMesh& mesh, TriMesh::VertexHandle vh, double sign) {
-    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> terms;
     for (const auto f : mesh.vf_range(vh)) {
-        auto it = mesh.cfv_iter(f);
-        const Eigen::Vector3d a = vec(mesh.point(*it)), b = vec(mesh.point(*++it)), c = vec(mesh.point(*++it));
-        normal += (b - a).cross(c - a);  // twice the area times the unit normal
+        const auto [a, b, c] = corners(mesh, f);
+        terms.push_back((b - a).cross(c - a));  // twice the area times the unit normal
     }
+    std::sort(terms.begin(), terms.end(), lexicographic_less);
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    for (const auto& t : terms) normal += t;
     return normal.norm() == 0.0 ? normal : Eigen::Vector3d(sign * normal.normalized());
 }
 
@@ -96,7 +126,7 @@ void neighbourhood(const TriMesh& mesh, TriMesh::VertexHandle vh, double radius,
     }
     seen[static_cast<std::size_t>(vh.idx())] = 0;
     for (int q : ring) seen[static_cast<std::size_t>(q)] = 0;
-    std::sort(ring.begin(), ring.end());
+    std::sort(ring.begin(), ring.end(), [&](int a, int b) { return positioned_before(mesh, a, b); });
 }
 
 // A fit over a radius varies over distances of the radius, not of the edges: where the mesh is
@@ -118,8 +148,8 @@ public:
 
     void insert(std::size_t i) { centres_.add(point(i), static_cast<int>(i)); }
 
-    // The nearest centre within spacing whose normal agrees with vertex i's (the lower index on a
-    // tie), or −1.
+    // The nearest centre within spacing whose normal agrees with vertex i's (the lower in position
+    // order on a tie), or −1.
     int nearest(std::size_t i) const {
         const Eigen::Vector3d p = point(i);
         int best = -1;
@@ -127,7 +157,7 @@ public:
         centres_.for_each_within(p, spacing_, [&](int q, const Eigen::Vector3d& at) {
             if (normals_[static_cast<std::size_t>(q)].dot(normals_[i]) < kCentreNormalCos) return;
             const double d = (at - p).norm();
-            if (d < bd || (d == bd && q < best)) {
+            if (d < bd || (d == bd && best >= 0 && positioned_before(mesh_, q, best))) {
                 best = q;
                 bd = d;
             }
@@ -156,8 +186,8 @@ private:
 };
 
 // Per vertex, the vertex whose fit it takes: itself (a centre), or the nearest centre within
-// `spacing` whose normal agrees with its own, centres chosen greedily in index order (the first
-// vertex of a patch is its centre). 0 spacing: every vertex is a centre.
+// `spacing` whose normal agrees with its own, centres chosen greedily in position order (the
+// first vertex of a patch is its centre). 0 spacing: every vertex is a centre.
 std::vector<int> fit_centres(const TriMesh& mesh, const std::vector<Eigen::Vector3d>& normals, double spacing,
                              std::vector<std::uint8_t>& is_centre) {
     const std::size_t n = mesh.n_vertices();
@@ -168,7 +198,11 @@ std::vector<int> fit_centres(const TriMesh& mesh, const std::vector<Eigen::Vecto
     if (!(spacing > 0.0)) return centre;
     CentreGrid grid(mesh, normals, spacing);
     is_centre.assign(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return positioned_before(mesh, a, b); });
+    for (const int v : order) {
+        const auto i = static_cast<std::size_t>(v);
         if (normals[i].norm() == 0.0 || grid.any_near(i)) continue;
         is_centre[i] = 1;
         grid.insert(i);
@@ -269,7 +303,7 @@ void patch_neighbourhood(const TriMesh& mesh, const PatchGraph& g, TriMesh::Vert
         }
     seen[start] = 0;
     for (int q : ring) seen[static_cast<std::size_t>(q)] = 0;
-    std::sort(ring.begin(), ring.end());
+    std::sort(ring.begin(), ring.end(), [&](int a, int b) { return positioned_before(mesh, a, b); });
 }
 
 // Every vertex that is no centre takes its centre's curvatures (and whether it had a fit); counts
@@ -390,14 +424,15 @@ PrincipalCurvatures principal_curvatures(const TriMesh& mesh, double orientation
         }
     });
     share_fits(centre, patches, k, fitted);
-    double sum = 0.0;
-    std::size_t count = 0;
+    // Summed in increasing order, so that the mean (which scales every normalized κ) does not
+    // depend on the vertices' order.
+    std::vector<double> magnitude;
+    magnitude.reserve(n);
     for (std::size_t i = 0; i < n; ++i)
-        if (fitted[i]) {
-            sum += 0.5 * (std::abs(k.kmin[i]) + std::abs(k.kmax[i]));
-            ++count;
-        }
-    k.mean_abs = count ? sum / static_cast<double>(count) : 0.0;
+        if (fitted[i]) magnitude.push_back(0.5 * (std::abs(k.kmin[i]) + std::abs(k.kmax[i])));
+    std::sort(magnitude.begin(), magnitude.end());
+    const double sum = std::accumulate(magnitude.begin(), magnitude.end(), 0.0);
+    k.mean_abs = magnitude.empty() ? 0.0 : sum / static_cast<double>(magnitude.size());
     return k;
 }
 

@@ -914,10 +914,12 @@ TEST(Segment, ABoxAnchoredLatticeGivesTheSameLabelsWhereverTheMeshLies) {
     }
 }
 
-// The parts are numbered by geometry (largest first), so the same surface written with its
-// vertices and faces in another order, each face's corners turned, gets the same labels.
-TEST(Segment, PartsAreNumberedByGeometryNotByTheFilesOrder) {
-    for (const char* name : {"dumbbell", "star", "duo-spheres"}) {
+// Nothing depends on the file's order: the curvature's sums run in an order of the geometry's,
+// ties go by position, and the parts are numbered by geometry (largest first), so the same
+// surface written with its vertices and faces in another order, each face's corners turned,
+// gets the same labels on every built-in shape.
+TEST(Segment, TheSameSurfaceInAnotherFileOrderGetsTheSameLabels) {
+    for (const char* name : {"duo-spheres", "dumbbell", "torus", "double-torus", "cup", "bowl", "star", "quadruped"}) {
         const ShapeResult shape = make_shape(name, resolve_config(shape_schema(name), std::nullopt, {}));
         const TriangleSoup soup = soup_of(shape.mesh);
         const SegmentResult base = segment_with(shape.mesh, {"cache.enable=false"});
