@@ -18,21 +18,6 @@ import pytest
 from serve_support import BIN, TOKEN, Server, read_answer, run
 
 
-@pytest.fixture(scope="module")
-def mesh(tmp_path_factory):
-    d = tmp_path_factory.mktemp("dumbbell")
-    run("shape", "dumbbell", "-o", str(d / "dumbbell.off"))
-    return d / "dumbbell.off"
-
-
-@pytest.fixture(scope="module")
-def server(mesh):
-    s = Server(mesh)
-    yield s
-    rc, err = s.stop()
-    assert rc == 0, err
-
-
 def expect_error(answer, want_status, fragment):
     status, body = answer[0], answer[1]
     assert status == want_status, answer
