@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates experiments/results/psb_dev.md: segments all 76 models of the PSB dev split
+# Regenerates experiments/results/psb_dev.md: segments every model of the PSB dev split
 # (experiments/psb_dev.toml, the defaults; then experiments/psb_dev_k.toml, each model in its
 # references' most frequent part count; then experiments/configs/paper.toml, the paper's method) and commits nothing itself. Usage: experiments/psb_dev.sh [--jobs N]
 set -euo pipefail
@@ -41,7 +41,8 @@ KROW
 ## Beside others on the same split
 
 From `reference_methods.tsv` beside this file (measured by others with the benchmark's own
-evaluator on these 76 models; human agreement on 40 of them). Lower is better.
+evaluator on these 152 models; human agreement on the 86 with two or more human segmentations).
+Lower is better.
 
 | method | CD | Hamming | GCE | LCE | 1 − RI | segments (mean) |
 |---|---|---|---|---|---|---|

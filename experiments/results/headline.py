@@ -46,7 +46,7 @@ def reference_rows():
 
 def table():
     rows, commit, date = dev_rows()
-    out = ["| PSB dev split, 76 models (lower is better) | 1 − RI | CD | Hamming | GCE | LCE | parts |",
+    out = [f"| PSB dev split, {rows['all']['models']} models (lower is better) | 1 − RI | CD | Hamming | GCE | LCE | parts |",
            "|---|---|---|---|---|---|---|"]
     names = {"all": "skelseg, defaults", "by model: the humans' part count": "skelseg, the humans' part count per model",
              "the short-cut paper's method (configs/paper.toml)": "the short-cut paper's method, as published"}
