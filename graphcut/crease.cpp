@@ -3,9 +3,11 @@
 #include "core/config.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <map>
+#include <numeric>
 #include <set>
 #include <utility>
 
@@ -64,38 +66,49 @@ public:
     CreaseRegions(const BoundaryMesh& bm, const CreaseOptions& o, const Labels* within)
         : bm_(bm), o_(o), within_(within), n_(bm.face_vertices.size()), crease_(n_, 0), labels_(n_, -1) {}
 
-    //! Faces whose mean vertex curvature is below the threshold; how many.
+    //! Faces whose mean vertex curvature is below the threshold; how many. The three values are
+    //! summed in increasing order, not in the order the file wrote the corners.
     std::size_t mark_creases() {
         std::size_t count = 0;
         for (std::size_t f = 0; f < n_; ++f) {
-            double k = 0.0;
-            for (const int v : bm_.face_vertices[f]) k += bm_.kappa[static_cast<std::size_t>(v)];
-            crease_[f] = k / 3.0 < o_.threshold;
+            std::array<double, 3> k{};
+            for (std::size_t c = 0; c < 3; ++c) k[c] = bm_.kappa[static_cast<std::size_t>(bm_.face_vertices[f][c])];
+            std::sort(k.begin(), k.end());
+            crease_[f] = (k[0] + k[1] + k[2]) / 3.0 < o_.threshold;
             count += crease_[f];
         }
         return count;
     }
 
-    //! Regions: edge-connected non-crease faces; how many.
+    //! Regions: edge-connected non-crease faces, numbered by their lowest vertex in position
+    //! order (x, then y, then z), so that the merges' ties do not follow the file's order; how many.
     int grow_regions() {
         for (std::size_t s = 0; s < n_; ++s)
-            if (!crease_[s] && labels_[s] < 0) flood(s, false, &order_);
+            if (!crease_[s] && labels_[s] < 0) flood(s, false, nullptr);
+        number_by_position();
         return regions_;
     }
 
-    //! Crease faces join the region that reaches them first (breadth first from all regions,
-    //! lower face order first: deterministic). A crease-only piece of the surface: region 0; of a
-    //! part (within): a region of its own.
+    //! Crease faces join the region that reaches them first, breadth first from all regions a
+    //! step at a time; a face reached by several at once joins the lowest-numbered (by position).
+    //! A crease-only piece of the surface: region 0; of a part (within): a region of its own.
     void assign_creases() {
-        std::deque<std::size_t> queue = std::move(order_);
-        while (!queue.empty()) {
-            const std::size_t f = queue.front();
-            queue.pop_front();
-            for (const int g : bm_.face_across[f]) {
-                if (g < 0) continue;
-                const auto h = static_cast<std::size_t>(g);
-                if (labels_[h] < 0 && same_part(f, h)) labels_[h] = labels_[f], queue.push_back(h);
-            }
+        std::vector<std::size_t> frontier;
+        for (std::size_t f = 0; f < n_; ++f)
+            if (labels_[f] >= 0) frontier.push_back(f);
+        std::vector<int> reached(n_, -1);
+        while (!frontier.empty()) {
+            std::vector<std::size_t> next;
+            for (const std::size_t f : frontier)
+                for (const int g : bm_.face_across[f]) {
+                    if (g < 0) continue;
+                    const auto h = static_cast<std::size_t>(g);
+                    if (labels_[h] >= 0 || !same_part(f, h)) continue;
+                    if (reached[h] < 0) next.push_back(h);
+                    if (reached[h] < 0 || labels_[f] < reached[h]) reached[h] = labels_[f];
+                }
+            for (const std::size_t h : next) labels_[h] = reached[h];
+            frontier = std::move(next);
         }
         for (std::size_t s = 0; s < n_; ++s) {
             if (labels_[s] >= 0) continue;
@@ -199,6 +212,29 @@ private:
         }
     }
 
+    // Renumbers the regions by their lowest vertex in position order.
+    void number_by_position() {
+        using Point = std::array<double, 3>;
+        std::vector<Point> lowest(static_cast<std::size_t>(regions_), Point{HUGE_VAL, HUGE_VAL, HUGE_VAL});
+        for (std::size_t f = 0; f < n_; ++f) {
+            if (labels_[f] < 0) continue;
+            Point& low = lowest[static_cast<std::size_t>(labels_[f])];
+            for (const int v : bm_.face_vertices[f]) {
+                const auto& q = bm_.mesh->point(bm_.mesh->vertex_handle(static_cast<unsigned>(v)));
+                low = std::min(low, Point{q[0], q[1], q[2]});
+            }
+        }
+        std::vector<int> order(static_cast<std::size_t>(regions_));
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+            return lowest[static_cast<std::size_t>(a)] < lowest[static_cast<std::size_t>(b)];
+        });
+        std::vector<int> number(order.size());
+        for (std::size_t i = 0; i < order.size(); ++i) number[static_cast<std::size_t>(order[i])] = static_cast<int>(i);
+        for (int& l : labels_)
+            if (l >= 0) l = number[static_cast<std::size_t>(l)];
+    }
+
     // Two faces may share a region only inside one part of `within`.
     bool same_part(std::size_t f, std::size_t g) const { return !within_ || (*within_)[f] == (*within_)[g]; }
     bool mergeable(const std::pair<int, int>& pair) const {
@@ -243,8 +279,14 @@ private:
             return Eigen::Vector3d(q[0], q[1], q[2]);
         };
         for (std::size_t f = 0; f < n_; ++f) {
-            const auto& fv = bm_.face_vertices[f];
-            normal[f] = 0.5 * (point(fv[1]) - point(fv[0])).cross(point(fv[2]) - point(fv[0]));
+            // From the corner lowest in position order (the orientation kept), not the file's first.
+            std::array<Eigen::Vector3d, 3> c = {point(bm_.face_vertices[f][0]), point(bm_.face_vertices[f][1]),
+                                                point(bm_.face_vertices[f][2])};
+            const auto lowest = std::min_element(c.begin(), c.end(), [](const auto& a, const auto& b) {
+                return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+            });
+            std::rotate(c.begin(), lowest, c.end());
+            normal[f] = 0.5 * (c[1] - c[0]).cross(c[2] - c[0]);
         }
         return normal;
     }
@@ -278,7 +320,6 @@ private:
     std::vector<std::uint8_t> crease_;
     Labels labels_;
     int regions_ = 0;
-    std::deque<std::size_t> order_;  // faces of the non-crease regions in the order reached
     std::vector<int> part_of_;
     std::vector<std::size_t> sides_;  // shared_boundaries: the face sides between two regions
     bool sides_found_ = false;
