@@ -97,19 +97,7 @@ public:
         for (std::size_t f = 0; f < n_; ++f)
             if (labels_[f] >= 0) frontier.push_back(f);
         std::vector<int> reached(n_, -1);
-        while (!frontier.empty()) {
-            std::vector<std::size_t> next;
-            for (const std::size_t f : frontier)
-                for (const int g : bm_.face_across[f]) {
-                    if (g < 0) continue;
-                    const auto h = static_cast<std::size_t>(g);
-                    if (labels_[h] >= 0 || !same_part(f, h)) continue;
-                    if (reached[h] < 0) next.push_back(h);
-                    if (reached[h] < 0 || labels_[f] < reached[h]) reached[h] = labels_[f];
-                }
-            for (const std::size_t h : next) labels_[h] = reached[h];
-            frontier = std::move(next);
-        }
+        while (!frontier.empty()) frontier = step(frontier, reached);
         for (std::size_t s = 0; s < n_; ++s) {
             if (labels_[s] >= 0) continue;
             if (within_)
@@ -210,6 +198,21 @@ private:
             area[l] += bm_.face_area[f];
             present[l] = 1;
         }
+    }
+
+    // One breadth-first step from `frontier`: each unlabelled face next to it (in its part) takes
+    // the lowest label among its frontier neighbours; returns those faces.
+    std::vector<std::size_t> step(const std::vector<std::size_t>& frontier, std::vector<int>& reached) {
+        std::vector<std::size_t> next;
+        for (const std::size_t f : frontier)
+            for (const int g : bm_.face_across[f]) {
+                const auto h = static_cast<std::size_t>(g);
+                if (g < 0 || labels_[h] >= 0 || !same_part(f, h)) continue;
+                if (reached[h] < 0) next.push_back(h);
+                if (reached[h] < 0 || labels_[f] < reached[h]) reached[h] = labels_[f];
+            }
+        for (const std::size_t h : next) labels_[h] = reached[h];
+        return next;
     }
 
     // Renumbers the regions by their lowest vertex in position order.
