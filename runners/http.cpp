@@ -580,13 +580,13 @@ struct Server::Impl {
     void serve_ready(const std::vector<pollfd>& fds, const std::vector<Connection*>& of) {
         for (std::size_t i = 2; i < fds.size(); ++i) {
             Connection& c = *of[i];
-            const short ready = fds[i].revents;
-            if (c.fd < 0 || ready == 0) continue;
-            if (ready & POLLIN)
+            const short events = fds[i].revents;
+            if (c.fd < 0 || events == 0) continue;
+            if (events & POLLIN)
                 on_readable(c);
-            else if ((ready & POLLOUT) && c.phase == Phase::Writing)
+            else if ((events & POLLOUT) && c.phase == Phase::Writing)
                 flush(c);
-            else if (ready & (POLLERR | POLLHUP | POLLNVAL))
+            else if (events & (POLLERR | POLLHUP | POLLNVAL))
                 close_now(c);
         }
         const auto now = Clock::now();

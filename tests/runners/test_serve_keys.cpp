@@ -17,8 +17,9 @@ TEST(ServeKeys, EveryFreeTextKeyAndEveryBoundIsAMachineKey) {
     all.merge(cut_schema());
     std::set<std::string> machine;
     for (const ParamSpec& p : all.params()) {
-        if (std::holds_alternative<std::string>(p.default_value) && p.choices.empty())
+        if (std::holds_alternative<std::string>(p.default_value) && p.choices.empty()) {
             EXPECT_TRUE(p.machine) << p.key << " is free text (a path?) but not a machine key";
+        }
         if (p.machine) machine.insert(p.key);
     }
     for (const char* key : {"cache.dir", "cache.max_mb", "voxel.max_resolution", "field.max_memory_gb"})
