@@ -51,8 +51,10 @@ REF
     awk -F'\t' '{ printf "| %s | %s | %s | %s | %s | %s | %s |\n", $1, $2, $3, $4, $5, $6, $7 }'
 } > experiments/results/psb_dev.md.tmp
 mv experiments/results/psb_dev.md.tmp experiments/results/psb_dev.md
-cp "$out/summary.csv" experiments/results/psb_dev.csv
-cp "$out_k/summary.csv" experiments/results/psb_dev_k.csv
+# The inputs as paths in the data folder, not this machine's ({data}/psb-dev/off/1.off -> psb-dev/off/1.off).
+data=$(realpath "${SKELSEG_DATA:-../shared/data}")
+sed "s|,${data}/|,|" "$out/summary.csv" > experiments/results/psb_dev.csv
+sed "s|,${data}/|,|" "$out_k/summary.csv" > experiments/results/psb_dev_k.csv
 cp "$out/config.toml" experiments/results/psb_dev.config.toml
 # The headline tables of README.md and docs/results.md come from it.
 /usr/bin/python3 experiments/results/headline.py
