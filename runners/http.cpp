@@ -530,8 +530,8 @@ struct Server::Impl {
                     if (it->phase == Phase::Head && (slowest == connections.end() || it->since < slowest->since))
                         slowest = it;
                 if (slowest == connections.end()) {
-                    const std::string busy = status_and_headers(error(503, "too many connections"), common, true) +
-                                             *error(503, "too many connections").body;
+                    const Response refusal = error(503, "too many connections");
+                    const std::string busy = status_and_headers(refusal, common, true) + *refusal.body;
                     [[maybe_unused]] const auto n = ::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
                     ::close(fd);
                     continue;

@@ -59,6 +59,14 @@ class Server:
         return socket.create_connection(("127.0.0.1", self.port), timeout=timeout)
 
 
+def expect_error(answer, want_status, fragment):
+    """`answer` (status, body, ...) is the error `want_status` with one line holding `fragment`."""
+    status, body = answer[0], answer[1]
+    assert status == want_status, answer
+    assert isinstance(body, dict) and set(body) == {"error"}, body
+    assert "\n" not in body["error"] and fragment in body["error"], body
+
+
 def read_answer(sock):
     """The status and the JSON body of one answer read from a raw socket (None, None when the
     server closed the connection without one)."""

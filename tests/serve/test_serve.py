@@ -20,6 +20,7 @@ import urllib.request
 import numpy as np
 import pytest
 
+import serve_support
 from serve_support import BIN, TOKEN, Server, run
 
 
@@ -84,9 +85,7 @@ def test_the_api_segmentation_is_skelseg_segment(server, mesh, tmp_path):
 
 
 def expect_error(status, body, want_status, fragment):
-    assert status == want_status, (status, body)
-    assert isinstance(body, dict) and set(body) == {"error"}, body
-    assert "\n" not in body["error"] and fragment in body["error"], body
+    serve_support.expect_error((status, body), want_status, fragment)
 
 
 def test_bad_requests_are_one_line_4xx_and_the_server_serves_on(server, terminals):

@@ -15,14 +15,7 @@ import time
 
 import pytest
 
-from serve_support import BIN, TOKEN, Server, read_answer, run
-
-
-def expect_error(answer, want_status, fragment):
-    status, body = answer[0], answer[1]
-    assert status == want_status, answer
-    assert isinstance(body, dict) and set(body) == {"error"}, body
-    assert "\n" not in body["error"] and fragment in body["error"], body
+from serve_support import BIN, TOKEN, Server, expect_error, read_answer, run
 
 
 def not_busy(server):
